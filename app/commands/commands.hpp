@@ -1,0 +1,17 @@
+// The subcommands of the parapick executable. Each registers itself on the CLI11 app and, when
+// run, leaves its process exit status in `exit_code`:
+//   0 done, 1 done but the asked-for thing was not found (detect), 2 bad input (files, options).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace parapick::app {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitNotFound = 1;
+inline constexpr int kExitBadInput = 2;
+
+void add_render_command(CLI::App& app, int& exit_code);
+void add_detect_command(CLI::App& app, int& exit_code);
+
+}  // namespace parapick::app

@@ -1,0 +1,46 @@
+// parapick: the command-line entry point. Wires subcommands; all work happens in lib/ and drivers/.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "app/commands/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "parapick " PARAPICK_VERSION
+      " - eye-in-hand pick and place on parallelogram markers (Shih & Lee, Sensors 2018).\n"
+      "Exit status: 0 done, 1 marker not found, 2 bad input (file, key or option)."};
+  app.set_version_flag("--version", "parapick " PARAPICK_VERSION);
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Log progress to stderr");
+
+  int exit_code = parapick::app::kExitOk;
+  parapick::app::add_render_command(app, exit_code);
+  parapick::app::add_detect_command(app, exit_code);
+
+  auto logger = spdlog::stderr_color_mt("parapick");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %n: %v");
+  app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return parapick::app::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "parapick: error: " << e.what() << "\n";
+    return parapick::app::kExitBadInput;
+  }
+  return exit_code;
+}

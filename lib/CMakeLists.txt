@@ -1,0 +1,38 @@
+# lib/: the hardware-free core. One target per part; dependencies point one way
+# (cell -> sim -> vision -> geometry, common).
+
+add_library(parapick_common STATIC common/json.cpp)
+target_include_directories(parapick_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_common PUBLIC fmt::fmt)
+parapick_target_defaults(parapick_common)
+
+add_library(parapick_geometry STATIC geometry/pose.cpp geometry/hiwin_abc.cpp)
+target_include_directories(parapick_geometry PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_geometry PUBLIC Eigen3::Eigen)
+parapick_target_defaults(parapick_geometry)
+
+add_library(parapick_vision STATIC
+  vision/camera_model.cpp
+  vision/marker_spec.cpp
+  vision/marker_pose.cpp
+  vision/detector.cpp
+  vision/report.cpp
+  vision/overlay.cpp)
+target_link_libraries(parapick_vision
+  PUBLIC parapick_geometry parapick_common opencv_core
+  PRIVATE opencv_imgproc opencv_calib3d fmt::fmt)
+parapick_target_defaults(parapick_vision)
+
+add_library(parapick_sim STATIC sim/scene.cpp sim/renderer.cpp)
+target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc)
+parapick_target_defaults(parapick_sim)
+
+add_library(parapick_cell STATIC
+  cell/config_error.cpp
+  cell/yaml_access.cpp
+  cell/yaml_sections.cpp
+  cell/cell_file.cpp
+  cell/job_file.cpp
+  cell/scene_file.cpp)
+target_link_libraries(parapick_cell PUBLIC parapick_vision parapick_sim PRIVATE yaml-cpp fmt::fmt)
+parapick_target_defaults(parapick_cell)

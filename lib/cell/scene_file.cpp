@@ -1,0 +1,112 @@
+#include "lib/cell/scene_file.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "lib/cell/job_file.hpp"
+#include "lib/cell/yaml_sections.hpp"
+
+namespace parapick::cell {
+
+namespace {
+
+geometry::Pose read_camera_pose(const detail::Node& n) {
+  if (n.has("xyz_mm")) return detail::read_pose(n);
+  n.only_keys({"look_from_mm", "look_at_mm", "roll_deg", "down_hint"});
+  const auto from = n.at("look_from_mm").numbers(3);
+  const auto at = n.at("look_at_mm").numbers(3);
+  const auto hint = n.find("down_hint") ? n.at("down_hint").numbers(3) : std::vector<double>{0, -1, 0};
+  const double roll = n.find("roll_deg") ? n.at("roll_deg").number_in(-360, 360, "degrees") : 0.0;
+  try {
+    return geometry::look_at({from[0], from[1], from[2]}, {at[0], at[1], at[2]}, {hint[0], hint[1], hint[2]},
+                             geometry::deg_to_rad(roll));
+  } catch (const std::invalid_argument& e) {
+    n.fail(std::string(e.what()) + ": look_from_mm must differ from look_at_mm and down_hint must not be along the view");
+  }
+}
+
+}  // namespace
+
+SceneConfig load_scene_file(const std::string& path) {
+  const auto root = detail::Node::load_file(path);
+  root.only_keys({"markers_from", "camera", "camera_pose", "table", "effects", "objects", "samples_per_axis"});
+  SceneConfig cfg;
+  cfg.source = path;
+  cfg.camera = detail::read_camera(root.at("camera"));
+  cfg.world_T_cam = read_camera_pose(root.at("camera_pose"));
+  if (const auto s = root.find("samples_per_axis")) cfg.samples_per_axis = s->int_in(1, 32);
+
+  if (const auto t = root.find("table")) {
+    t->only_keys({"colour_bgr", "texture", "texture_scale_mm", "seed", "pose"});
+    auto& table = cfg.scene.table;
+    if (t->has("colour_bgr")) table.colour_bgr = detail::read_colour_bgr(t->at("colour_bgr"));
+    if (t->has("texture")) table.texture_amplitude = t->at("texture").number_in(0, 1, "(relative brightness)");
+    if (t->has("texture_scale_mm")) table.texture_scale_mm = t->at("texture_scale_mm").number_in(0.5, 1e5, "mm");
+    if (t->has("seed")) table.texture_seed = static_cast<std::uint32_t>(t->at("seed").int_in(0, 1 << 30));
+    if (t->has("pose")) table.world_T_table = detail::read_pose(t->at("pose"));
+  }
+  if (const auto e = root.find("effects")) {
+    e->only_keys({"blur_sigma_px", "noise_sigma", "gain", "gradient_u", "gradient_v", "vignetting", "seed"});
+    auto& fx = cfg.effects;
+    if (e->has("blur_sigma_px")) fx.blur_sigma_px = e->at("blur_sigma_px").number_in(0, 20, "px");
+    if (e->has("noise_sigma")) fx.noise_sigma = e->at("noise_sigma").number_in(0, 64, "grey levels");
+    if (e->has("gain")) fx.gain = e->at("gain").number_in(0.05, 5);
+    if (e->has("gradient_u")) fx.gradient_u = e->at("gradient_u").number_in(-1, 1);
+    if (e->has("gradient_v")) fx.gradient_v = e->at("gradient_v").number_in(-1, 1);
+    if (e->has("vignetting")) fx.vignetting = e->at("vignetting").number_in(0, 0.9);
+    if (e->has("seed")) fx.noise_seed = static_cast<std::uint64_t>(e->at("seed").int_in(0, 1 << 30));
+  }
+
+  JobConfig markers;
+  if (const auto m = root.find("markers_from")) {
+    const std::filesystem::path job = std::filesystem::path(path).parent_path() / m->as_string();
+    markers = load_job_file(job.lexically_normal().string());
+  }
+  const auto objects = root.at("objects");
+  objects.require_sequence();
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const auto o = objects.at(i);
+    o.only_keys({"marker", "distractor", "polygon_mm", "colour_bgr", "key_colour_bgr", "pose"});
+    const geometry::Pose pose = detail::read_pose(o.at("pose"));
+    if (o.has("marker") == o.has("distractor")) o.fail("give exactly one of marker: NAME or distractor: NAME");
+    if (o.has("marker")) {
+      const std::string name = o.at("marker").as_string();
+      const MarkerEntry* entry = markers.find_marker(name);
+      if (!entry)
+        o.at("marker").fail(markers.markers.empty()
+                                ? fmt::format("'{}' is not known: set markers_from: to a job file that defines it", name)
+                                : fmt::format("'{}' is not a marker of {}: known are {}", name, markers.source,
+                                              markers.marker_names()));
+      const cv::Vec3d colour = o.has("colour_bgr") ? detail::read_colour_bgr(o.at("colour_bgr")) : cv::Vec3d(40, 40, 200);
+      auto patch = sim::marker_patch(entry->spec, pose, colour);
+      patch.key_colour_bgr = o.has("key_colour_bgr") ? detail::read_colour_bgr(o.at("key_colour_bgr"))
+                                                     : cfg.scene.table.colour_bgr;
+      cfg.scene.patches.push_back(std::move(patch));
+    } else {
+      sim::Patch p;
+      p.name = o.at("distractor").as_string();
+      p.world_T_patch = pose;
+      const auto poly = o.at("polygon_mm");
+      poly.require_sequence();
+      if (poly.size() < 3) poly.fail("a polygon needs at least 3 corners");
+      for (std::size_t k = 0; k < poly.size(); ++k) {
+        const auto xy = poly.at(k).numbers(2);
+        p.polygon_mm.emplace_back(xy[0], xy[1]);
+      }
+      // Convex and listed with positive orientation, as markers are.
+      for (std::size_t k = 0; k < p.polygon_mm.size(); ++k) {
+        const auto& a = p.polygon_mm[k];
+        const auto& b = p.polygon_mm[(k + 1) % p.polygon_mm.size()];
+        const auto& c = p.polygon_mm[(k + 2) % p.polygon_mm.size()];
+        const double cross = (b - a).x() * (c - b).y() - (b - a).y() * (c - b).x();
+        if (cross <= 0) poly.fail("the polygon must be convex with its corners in the markers' order (positive turn)");
+      }
+      p.colour_bgr = o.has("colour_bgr") ? detail::read_colour_bgr(o.at("colour_bgr")) : cv::Vec3d(90, 90, 90);
+      cfg.scene.patches.push_back(std::move(p));
+    }
+  }
+  return cfg;
+}
+
+}  // namespace parapick::cell

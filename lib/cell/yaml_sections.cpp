@@ -1,0 +1,123 @@
+#include "lib/cell/yaml_sections.hpp"
+
+#include <fmt/format.h>
+
+#include "lib/geometry/hiwin_abc.hpp"
+
+namespace parapick::cell::detail {
+
+vision::CameraModel read_camera(const Node& n) {
+  n.only_keys({"image_size_px", "intrinsics", "distortion"});
+  vision::CameraModel cam;
+  const auto size = n.at("image_size_px");
+  const auto wh = size.numbers(2);
+  cam.width_px = size.at(std::size_t{0}).int_in(16, 20000);
+  cam.height_px = size.at(std::size_t{1}).int_in(16, 20000);
+  (void)wh;
+  const Node in = n.at("intrinsics");
+  in.only_keys({"ku", "kv", "gamma", "u0", "v0"});
+  cam.ku = in.at("ku").number_in(1, 1e6, "px");
+  cam.kv = in.at("kv").number_in(1, 1e6, "px");
+  cam.gamma = in.find("gamma") ? in.at("gamma").number_in(-0.1 * cam.ku, 0.1 * cam.ku, "px") : 0.0;
+  cam.u0 = in.at("u0").number_in(0, cam.width_px, "px (inside the image width)");
+  cam.v0 = in.at("v0").number_in(0, cam.height_px, "px (inside the image height)");
+  if (const auto d = n.find("distortion")) {
+    cam.distortion = d->numbers_any_of({0, 4, 5, 8});
+    for (std::size_t i = 0; i < cam.distortion.size(); ++i) d->at(i).number_in(-100, 100);
+  }
+  const auto problems = cam.problems();
+  if (!problems.empty()) n.fail(problems.front());
+  return cam;
+}
+
+geometry::Pose read_pose(const Node& n) {
+  n.only_keys({"xyz_mm", "abc_deg"});
+  const auto xyz = n.at("xyz_mm").numbers(3);
+  const auto abc = n.find("abc_deg") ? n.at("abc_deg").numbers(3) : std::vector<double>{0, 0, 0};
+  return geometry::pose_from_xyzabc({xyz[0], xyz[1], xyz[2], abc[0], abc[1], abc[2]});
+}
+
+cv::Vec3d read_colour_bgr(const Node& n) {
+  const auto c = n.numbers(3);
+  for (std::size_t i = 0; i < 3; ++i) n.at(i).number_in(0, 255, "(8-bit BGR)");
+  return {c[0], c[1], c[2]};
+}
+
+namespace {
+
+vision::ColourRange read_colour_range(const Node& n) {
+  n.only_keys({"hue_deg", "saturation", "value"});
+  vision::ColourRange r;
+  const auto hue = n.at("hue_deg").numbers(2);
+  r.hue_lo_deg = hue[0];
+  r.hue_hi_deg = hue[1];
+  if (const auto s = n.find("saturation")) {
+    const auto v = s->numbers(2);
+    r.saturation_lo = v[0];
+    r.saturation_hi = v[1];
+  }
+  if (const auto s = n.find("value")) {
+    const auto v = s->numbers(2);
+    r.value_lo = v[0];
+    r.value_hi = v[1];
+  }
+  return r;
+}
+
+}  // namespace
+
+MarkerEntry read_marker(const Node& n) {
+  n.only_keys({"name", "corners_mm", "size_mm", "appearance", "symmetry_deg", "key", "goal"});
+  MarkerEntry e;
+  auto& s = e.spec;
+  s.name = n.at("name").as_string();
+  if (s.name.empty()) n.at("name").fail("an empty name is not allowed");
+  const bool corners = n.has("corners_mm");
+  const bool size = n.has("size_mm");
+  if (corners == size) n.fail("give exactly one of corners_mm (four [x, y] in mm) or size_mm {width, height, skew_deg}");
+  if (corners) {
+    const Node c = n.at("corners_mm");
+    c.require_sequence();
+    if (c.size() != 4) c.fail(fmt::format("{} has {} corners: expected 4, p1..p4", c.text(), c.size()));
+    for (std::size_t i = 0; i < 4; ++i) {
+      const auto xy = c.at(i).numbers(2);
+      s.corners_mm[i] = {xy[0], xy[1]};
+    }
+  } else {
+    const Node z = n.at("size_mm");
+    z.only_keys({"width", "height", "skew_deg"});
+    const double w = z.at("width").as_double();
+    const double h = z.at("height").as_double();
+    if (!(w > 0)) z.at("width").fail(fmt::format("{} is not allowed: must be > 0 mm", z.at("width").text()));
+    if (!(h > 0)) z.at("height").fail(fmt::format("{} is not allowed: must be > 0 mm", z.at("height").text()));
+    const double skew = z.find("skew_deg") ? z.at("skew_deg").number_in(-75, 75, "degrees") : 0.0;
+    s.corners_mm = vision::MarkerSpec::corners_from_size(w, h, skew);
+  }
+  const Node a = n.at("appearance");
+  if (a.is_scalar()) {
+    const std::string kind = a.as_string();
+    if (kind == "dark_on_light") s.appearance = vision::Appearance::dark_on_light;
+    else if (kind == "light_on_dark") s.appearance = vision::Appearance::light_on_dark;
+    else a.fail(fmt::format("'{}' is not allowed: dark_on_light, light_on_dark, or {{colour: {{hue_deg, saturation, value}}}}", kind));
+  } else {
+    a.only_keys({"colour"});
+    s.appearance = vision::Appearance::colour_range;
+    s.colour = read_colour_range(a.at("colour"));
+  }
+  s.symmetry_deg = n.find("symmetry_deg") ? n.at("symmetry_deg").as_int() : 180;
+  if (const auto k = n.find("key")) {
+    k->only_keys({"centre_mm", "radius_mm"});
+    const auto c = k->at("centre_mm").numbers(2);
+    s.key = vision::OrientationKey{{c[0], c[1]}, k->at("radius_mm").as_double()};
+  }
+  if (const auto g = n.find("goal")) {
+    g->only_keys({"depth_mm", "angle_deg"});
+    if (g->has("depth_mm")) e.goal.depth_mm = g->at("depth_mm").number_in(10, 5000, "mm");
+    if (g->has("angle_deg")) e.goal.angle_rad = geometry::deg_to_rad(g->at("angle_deg").number_in(-180, 180, "degrees"));
+  }
+  const auto problems = vision::validate(s);
+  if (!problems.empty()) n.fail_at_key(problems.front().key, problems.front().message);
+  return e;
+}
+
+}  // namespace parapick::cell::detail

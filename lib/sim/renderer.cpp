@@ -1,0 +1,258 @@
+#include "lib/sim/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace parapick::sim {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using geometry::Pose;
+
+namespace {
+
+std::uint32_t hash3(std::int64_t x, std::int64_t y, std::uint32_t seed) {
+  auto h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full ^
+           (static_cast<std::uint64_t>(seed) << 32);
+  h ^= h >> 29;
+  h *= 0xBF58476D1CE4E5B9ull;
+  h ^= h >> 32;
+  return static_cast<std::uint32_t>(h);
+}
+
+double lattice(std::int64_t x, std::int64_t y, std::uint32_t seed) {
+  return hash3(x, y, seed) * (2.0 / 4294967295.0) - 1.0;
+}
+
+// Smooth value noise in [-1, 1], unit lattice.
+double value_noise(double x, double y, std::uint32_t seed) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+  const double tx = x - fx, ty = y - fy;
+  const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
+  const double a = lattice(ix, iy, seed), b = lattice(ix + 1, iy, seed);
+  const double c = lattice(ix, iy + 1, seed), d = lattice(ix + 1, iy + 1, seed);
+  return (1 - sy) * ((1 - sx) * a + sx * b) + sy * ((1 - sx) * c + sx * d);
+}
+
+double table_texture(double x_mm, double y_mm, const Table& t) {
+  const double s = t.texture_scale_mm;
+  return 0.55 * value_noise(x_mm / s, y_mm / s, t.texture_seed) +
+         0.30 * value_noise(x_mm / (s / 3), y_mm / (s / 3), t.texture_seed + 1) +
+         0.15 * value_noise(x_mm / (s / 9), y_mm / (s / 9), t.texture_seed + 2);
+}
+
+// A patch seen from the camera: maps a normalised ray to the patch's label there.
+struct PatchView {
+  Eigen::Matrix3d patch_R_cam;
+  Vector3d n_cam;     // plane normal in the camera frame
+  Vector3d c_cam;     // plane origin in the camera frame
+  double n_dot_c;
+  std::vector<Vector2d> poly;
+  std::vector<Vector2d> edge;  // poly[i+1] - poly[i]
+  const Patch* patch;
+
+  PatchView(const Patch& p, const Pose& cam_T_patch) : patch(&p) {
+    patch_R_cam = cam_T_patch.linear().transpose();
+    n_cam = cam_T_patch.linear().col(2);
+    c_cam = cam_T_patch.translation();
+    n_dot_c = n_cam.dot(c_cam);
+    poly = p.polygon_mm;
+    for (std::size_t i = 0; i < poly.size(); ++i) edge.push_back(poly[(i + 1) % poly.size()] - poly[i]);
+  }
+
+  // 0: not on the patch, 1: patch, 2: key.
+  int label(double x, double y) const {
+    const Vector3d d(x, y, 1.0);
+    const double nd = n_cam.dot(d);
+    if (std::abs(nd) < 1e-12) return 0;
+    const double t = n_dot_c / nd;
+    if (t <= 0) return 0;
+    const Vector3d q = patch_R_cam * (t * d - c_cam);
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const double cr = edge[i].x() * (q.y() - poly[i].y()) - edge[i].y() * (q.x() - poly[i].x());
+      if (cr < 0) return 0;
+    }
+    if (patch->key) {
+      const double dx = q.x() - patch->key->centre_mm.x();
+      const double dy = q.y() - patch->key->centre_mm.y();
+      if (dx * dx + dy * dy < patch->key->radius_mm * patch->key->radius_mm) return 2;
+    }
+    return 1;
+  }
+};
+
+}  // namespace
+
+Renderer::Renderer(vision::CameraModel camera, int samples_per_axis) : camera_(std::move(camera)), samples_(samples_per_axis) {
+  const auto problems = camera_.problems();
+  if (!problems.empty()) throw std::invalid_argument("camera: " + problems.front());
+  if (samples_ < 1 || samples_ > 32) throw std::invalid_argument("renderer: samples_per_axis must be 1..32");
+  const int w = camera_.width_px + 1;
+  const int h = camera_.height_px + 1;
+  corner_rays_.resize(static_cast<std::size_t>(w) * h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+      corner_rays_[static_cast<std::size_t>(j) * w + i] = camera_.undistort_to_normalised(Vector2d(i - 0.5, j - 0.5));
+}
+
+Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
+  const int width = camera_.width_px;
+  const int height = camera_.height_px;
+  const int gw = width + 1;
+  const Pose cam_T_world = world_T_cam.inverse();
+  auto ray = [&](int ci, int cj) -> const Vector2d& { return corner_rays_[static_cast<std::size_t>(cj) * gw + ci]; };
+
+  cv::Mat img(height, width, CV_32FC3);
+  // The table, sampled at pixel centres: its texture is smooth, so no anti-aliasing is needed.
+  {
+    const Pose cam_T_table = cam_T_world * scene.table.world_T_table;
+    const Vector3d n = cam_T_table.linear().col(2);
+    const Vector3d c = cam_T_table.translation();
+    const Eigen::Matrix3d table_R_cam = cam_T_table.linear().transpose();
+    const double ndc = n.dot(c);
+    const auto& tc = scene.table.colour_bgr;
+    for (int j = 0; j < height; ++j) {
+      auto* row = img.ptr<cv::Vec3f>(j);
+      for (int i = 0; i < width; ++i) {
+        const Vector2d r = 0.25 * (ray(i, j) + ray(i + 1, j) + ray(i, j + 1) + ray(i + 1, j + 1));
+        const Vector3d d(r.x(), r.y(), 1.0);
+        const double nd = n.dot(d);
+        const double t = std::abs(nd) > 1e-12 ? ndc / nd : -1.0;
+        if (t <= 0) {
+          row[i] = cv::Vec3f(25, 25, 25);
+          continue;
+        }
+        const Vector3d q = table_R_cam * (t * d - c);
+        const double f = 1.0 + scene.table.texture_amplitude * table_texture(q.x(), q.y(), scene.table);
+        row[i] = cv::Vec3f(static_cast<float>(tc[0] * f), static_cast<float>(tc[1] * f), static_cast<float>(tc[2] * f));
+      }
+    }
+  }
+
+  // Patches, farthest first, so nearer ones cover them.
+  std::vector<std::pair<double, const Patch*>> order;
+  for (const auto& p : scene.patches) order.emplace_back((cam_T_world * p.world_T_patch).translation().norm(), &p);
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+
+  std::vector<int> labels;
+  for (const auto& [dist, patch] : order) {
+    const Pose cam_T_patch = cam_T_world * patch->world_T_patch;
+    const PatchView view(*patch, cam_T_patch);
+    // The pixel box the patch can touch: its outline, sampled densely enough to follow the lens.
+    int x0 = 0, y0 = 0, x1 = width - 1, y1 = height - 1;
+    std::vector<cv::Point> vertex_pixels;
+    bool all_in_front = true;
+    double minx = 1e18, miny = 1e18, maxx = -1e18, maxy = -1e18;
+    const auto& poly = patch->polygon_mm;
+    for (std::size_t k = 0; k < poly.size() && all_in_front; ++k) {
+      for (int s = 0; s < 16; ++s) {
+        const Vector2d q = poly[k] + (poly[(k + 1) % poly.size()] - poly[k]) * (s / 16.0);
+        const Vector3d pc = cam_T_patch * Vector3d(q.x(), q.y(), 0.0);
+        if (pc.z() <= 1e-6) {
+          all_in_front = false;
+          break;
+        }
+        const Vector2d px = camera_.project(pc);
+        minx = std::min(minx, px.x()), maxx = std::max(maxx, px.x());
+        miny = std::min(miny, px.y()), maxy = std::max(maxy, px.y());
+        if (s == 0) vertex_pixels.emplace_back(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())));
+      }
+    }
+    if (all_in_front) {
+      x0 = std::max(0, static_cast<int>(std::floor(minx)) - 3);
+      y0 = std::max(0, static_cast<int>(std::floor(miny)) - 3);
+      x1 = std::min(width - 1, static_cast<int>(std::ceil(maxx)) + 3);
+      y1 = std::min(height - 1, static_cast<int>(std::ceil(maxy)) + 3);
+      if (x0 > x1 || y0 > y1) continue;
+    }
+    const int bw = x1 - x0 + 2;  // corners
+    const int bh = y1 - y0 + 2;
+    labels.assign(static_cast<std::size_t>(bw) * bh, 0);
+    for (int j = 0; j < bh; ++j)
+      for (int i = 0; i < bw; ++i) {
+        const Vector2d& r = ray(x0 + i, y0 + j);
+        labels[static_cast<std::size_t>(j) * bw + i] = view.label(r.x(), r.y());
+      }
+    auto has_vertex = [&](int i, int j) {
+      for (const auto& v : vertex_pixels)
+        if (v.x == i && v.y == j) return true;
+      return false;
+    };
+    const cv::Vec3f pc(patch->colour_bgr);
+    const cv::Vec3f kc(patch->key_colour_bgr);
+    const int n = samples_;
+    const double inv_n = 1.0 / n;
+    for (int j = y0; j <= y1; ++j) {
+      auto* row = img.ptr<cv::Vec3f>(j);
+      for (int i = x0; i <= x1; ++i) {
+        const std::size_t li = static_cast<std::size_t>(j - y0) * bw + (i - x0);
+        const int l00 = labels[li], l10 = labels[li + 1], l01 = labels[li + bw], l11 = labels[li + bw + 1];
+        float cover[3] = {0, 0, 0};
+        if (l00 == l10 && l00 == l01 && l00 == l11 && !has_vertex(i, j)) {
+          if (l00 == 0) continue;
+          cover[l00] = 1.0f;
+        } else {
+          const Vector2d& r00 = ray(i, j);
+          const Vector2d& r10 = ray(i + 1, j);
+          const Vector2d& r01 = ray(i, j + 1);
+          const Vector2d& r11 = ray(i + 1, j + 1);
+          int counts[3] = {0, 0, 0};
+          for (int b = 0; b < n; ++b)
+            for (int a = 0; a < n; ++a) {
+              const std::uint32_t h = hash3(i * 64 + a, j * 64 + b, 0x5eed);
+              const double sx = (a + (h & 0xffff) / 65536.0) * inv_n;
+              const double sy = (b + (h >> 16) / 65536.0) * inv_n;
+              const Vector2d r = (1 - sy) * ((1 - sx) * r00 + sx * r10) + sy * ((1 - sx) * r01 + sx * r11);
+              ++counts[view.label(r.x(), r.y())];
+            }
+          const float total = static_cast<float>(n * n);
+          for (int k = 0; k < 3; ++k) cover[k] = counts[k] / total;
+        }
+        row[i] = cover[0] * row[i] + cover[1] * pc + cover[2] * kc;
+      }
+    }
+  }
+
+  // Lighting, then the optics' blur, then the sensor's noise.
+  const double half_diag2 = 0.25 * (static_cast<double>(width) * width + static_cast<double>(height) * height);
+  for (int j = 0; j < height; ++j) {
+    auto* row = img.ptr<cv::Vec3f>(j);
+    for (int i = 0; i < width; ++i) {
+      const double du = i - width / 2.0, dv = j - height / 2.0;
+      const double l = fx.gain * (1.0 + fx.gradient_u * (i / static_cast<double>(width) - 0.5) +
+                                  fx.gradient_v * (j / static_cast<double>(height) - 0.5)) *
+                       (1.0 - fx.vignetting * (du * du + dv * dv) / half_diag2);
+      row[i] *= static_cast<float>(l);
+    }
+  }
+  if (fx.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), fx.blur_sigma_px, fx.blur_sigma_px, cv::BORDER_REFLECT);
+  if (fx.noise_sigma > 0) {
+    cv::Mat noise(img.size(), CV_32FC3);
+    cv::RNG rng(fx.noise_seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, fx.noise_sigma);
+    img += noise;
+  }
+  Rendered out;
+  img.convertTo(out.bgr, CV_8UC3);  // rounds and saturates
+
+  for (const auto& p : scene.patches) {
+    if (!p.is_marker) continue;
+    MarkerTruth t;
+    t.name = p.name;
+    t.cam_T_marker = cam_T_world * p.world_T_patch;
+    t.in_view = p.polygon_mm.size() == 4;
+    for (std::size_t k = 0; k < 4 && k < p.polygon_mm.size(); ++k) {
+      const Vector3d pc = t.cam_T_marker * Vector3d(p.polygon_mm[k].x(), p.polygon_mm[k].y(), 0.0);
+      t.in_view = t.in_view && pc.z() > 1e-6;
+      t.corners_px[k] = pc.z() > 1e-6 ? camera_.project(pc) : Vector2d(NAN, NAN);
+      t.in_view = t.in_view && camera_.contains(t.corners_px[k]);
+    }
+    out.markers.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace parapick::sim

@@ -1,0 +1,53 @@
+// Renders what a camera sees of a Scene: an 8-bit BGR image with anti-aliased sub-pixel edges,
+// lens distortion, a lighting gradient, blur and sensor noise, plus the ground truth.
+//
+// Anti-aliasing: a pixel whose four corners see the same thing (and holds no polygon vertex) takes
+// that value; any other pixel is supersampled on a jittered n x n grid, so edges are located
+// without bias to well under 0.01 px. The lens is applied by casting each sample's ray through the
+// true camera's distortion, so straight edges curve as they do through a real lens.
+//
+// Thread-safety: a Renderer is immutable after construction (it caches the per-pixel rays of its
+// camera); render() may run concurrently.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "lib/geometry/pose.hpp"
+#include "lib/sim/scene.hpp"
+#include "lib/vision/camera_model.hpp"
+#include "lib/vision/marker_pose.hpp"
+
+namespace parapick::sim {
+
+struct MarkerTruth {
+  std::string name;
+  vision::Corners corners_px;  ///< raw (distorted) pixels, as the detector reports them
+  geometry::Pose cam_T_marker = geometry::Pose::Identity();
+  bool in_view = false;        ///< all four corners in front of the camera and inside the image
+};
+
+struct Rendered {
+  cv::Mat bgr;  ///< CV_8UC3, camera size
+  std::vector<MarkerTruth> markers;
+};
+
+class Renderer {
+ public:
+  /// `camera` is the true camera (it may differ from the one the detector is configured with).
+  /// Throws std::invalid_argument for an unusable camera or samples_per_axis outside 1..32.
+  explicit Renderer(vision::CameraModel camera, int samples_per_axis = 16);
+
+  Rendered render(const Scene& scene, const geometry::Pose& world_T_cam, const ImageEffects& fx) const;
+
+  const vision::CameraModel& camera() const { return camera_; }
+
+ private:
+  vision::CameraModel camera_;
+  int samples_;
+  // Undistorted normalised ray (x, y) through each pixel corner: (width+1) x (height+1).
+  std::vector<Eigen::Vector2d> corner_rays_;
+};
+
+}  // namespace parapick::sim

@@ -1,0 +1,58 @@
+// A simulated scene: a textured table plane and planar patches (markers and distractors) on or
+// above it, all posed in one world frame. Plain data; the renderer reads it.
+//
+// Units: mm and radians; colours are BGR on the 0..255 scale of an 8-bit image before lighting.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lib/geometry/pose.hpp"
+#include "lib/vision/marker_spec.hpp"
+
+namespace parapick::sim {
+
+/// A flat convex polygon: a marker (named, with the spec it was made from) or a distractor.
+struct Patch {
+  std::string name;
+  bool is_marker = false;
+  geometry::Pose world_T_patch = geometry::Pose::Identity();
+  std::vector<Eigen::Vector2d> polygon_mm;  ///< convex, in the patch's z = 0 plane, corner order as markers
+  cv::Vec3d colour_bgr{40, 40, 200};
+  std::optional<vision::OrientationKey> key;  ///< drawn in key_colour_bgr
+  cv::Vec3d key_colour_bgr{170, 172, 168};
+};
+
+/// The table: the plane z = 0 of world_T_table, with a smooth random texture.
+struct Table {
+  geometry::Pose world_T_table = geometry::Pose::Identity();
+  cv::Vec3d colour_bgr{168, 172, 170};
+  double texture_amplitude = 0.08;  ///< relative brightness variation, 0..1
+  double texture_scale_mm = 30.0;   ///< size of the coarsest texture blobs
+  std::uint32_t texture_seed = 1;
+};
+
+/// What the sensor and the lens do to the ideal image.
+struct ImageEffects {
+  double blur_sigma_px = 0.0;      ///< Gaussian blur, px
+  double noise_sigma = 0.0;        ///< additive Gaussian sensor noise, grey levels
+  double gain = 1.0;               ///< overall brightness factor
+  double gradient_u = 0.0;         ///< brightness change from left to right edge, relative
+  double gradient_v = 0.0;         ///< brightness change from top to bottom edge, relative
+  double vignetting = 0.0;         ///< relative darkening at the image corners
+  std::uint64_t noise_seed = 1;
+};
+
+struct Scene {
+  Table table;
+  std::vector<Patch> patches;
+};
+
+/// Makes a marker patch from a spec.
+Patch marker_patch(const vision::MarkerSpec& spec, const geometry::Pose& world_T_marker,
+                   const cv::Vec3d& colour_bgr);
+
+}  // namespace parapick::sim

@@ -1,0 +1,606 @@
+#include "lib/vision/detector.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace parapick::vision {
+
+using Eigen::Vector2d;
+
+std::string_view to_string(DetectionFailure f) {
+  switch (f) {
+    case DetectionFailure::none: return "none";
+    case DetectionFailure::no_marker: return "no_marker";
+    case DetectionFailure::ambiguous: return "ambiguous";
+    case DetectionFailure::touching_border: return "touching_border";
+    case DetectionFailure::too_small: return "too_small";
+    case DetectionFailure::not_a_parallelogram: return "not_a_parallelogram";
+  }
+  return "?";
+}
+
+namespace {
+
+// A scalar view of the frame in which the marker is bright and the background dark:
+// s = w . bgr, with w the unit vector from the background's mean colour to the marker's.
+struct ContrastChannel {
+  float wb = 0, wg = 0, wr = 0;
+  float at(const cv::Mat& img, int x, int y) const {
+    const cv::Vec3b& p = img.ptr<cv::Vec3b>(y)[x];
+    return wb * p[0] + wg * p[1] + wr * p[2];
+  }
+  // Bilinear, for the few samples that are not on the pixel grid (key check, colour means).
+  float sample(const cv::Mat& img, double x, double y) const {
+    const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, img.cols - 2);
+    const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, img.rows - 2);
+    const float fx = static_cast<float>(std::clamp(x - x0, 0.0, 1.0));
+    const float fy = static_cast<float>(std::clamp(y - y0, 0.0, 1.0));
+    const float a = at(img, x0, y0), b = at(img, x0 + 1, y0);
+    const float c = at(img, x0, y0 + 1), d = at(img, x0 + 1, y0 + 1);
+    return (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
+  }
+};
+
+cv::Vec3f bgr_at(const cv::Mat& img, const Vector2d& p) {
+  const int x = std::clamp(static_cast<int>(std::lround(p.x())), 0, img.cols - 1);
+  const int y = std::clamp(static_cast<int>(std::lround(p.y())), 0, img.rows - 1);
+  const cv::Vec3b& v = img.ptr<cv::Vec3b>(y)[x];
+  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
+struct Line {  // n . p = c, |n| = 1, in undistorted pixels
+  Vector2d n{0, 1};
+  double c = 0;
+  double rms = 0;
+  int count = 0;
+};
+
+// Total-least-squares line with two rounds of rejecting points far from the fit (a bite out of a
+// side, a speck on the edge).
+std::optional<Line> fit_line(std::vector<Vector2d> pts, int min_points) {
+  Line line;
+  for (int round = 0; round < 3; ++round) {
+    if (static_cast<int>(pts.size()) < min_points) return std::nullopt;
+    Vector2d mean = Vector2d::Zero();
+    for (const auto& p : pts) mean += p;
+    mean /= static_cast<double>(pts.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    line.n = es.eigenvectors().col(0);  // smallest eigenvalue: the normal
+    line.c = line.n.dot(mean);
+    std::vector<double> res(pts.size());
+    double ss = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      res[i] = line.n.dot(pts[i]) - line.c;
+      ss += res[i] * res[i];
+    }
+    line.rms = std::sqrt(ss / static_cast<double>(pts.size()));
+    line.count = static_cast<int>(pts.size());
+    if (round == 2) break;
+    std::vector<double> absres(res.size());
+    for (std::size_t i = 0; i < res.size(); ++i) absres[i] = std::abs(res[i]);
+    std::nth_element(absres.begin(), absres.begin() + absres.size() / 2, absres.end());
+    const double limit = std::max(3.0 * 1.4826 * absres[absres.size() / 2], 0.25);
+    std::vector<Vector2d> kept;
+    kept.reserve(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (std::abs(res[i]) <= limit) kept.push_back(pts[i]);
+    if (kept.size() == pts.size()) break;
+    pts.swap(kept);
+  }
+  return line;
+}
+
+std::optional<Vector2d> intersect(const Line& a, const Line& b) {
+  const double det = a.n.x() * b.n.y() - a.n.y() * b.n.x();
+  if (std::abs(det) < 1e-9) return std::nullopt;
+  return Vector2d((a.c * b.n.y() - b.c * a.n.y()) / det, (a.n.x() * b.c - b.n.x() * a.c) / det);
+}
+
+struct SideSamples {
+  std::vector<Vector2d> raw_points;
+};
+
+// Locates the edge at every pixel column (or row) along `curve` — the expected edge in raw pixels,
+// a polyline from corner a to corner b that follows the lens — skipping `skip_a_px` and
+// `skip_b_px` at the ends so that no profile reaches another side. The marker lies on the side of
+// `inside`. Each profile spans 2*half+1 pixels across the edge; because every pixel holds the
+// area-weighted mix of marker and background, the sum of the normalised profile is the distance
+// from the profile's inner end to the edge: exact, for any blur, as long as the profile's two ends
+// are pure marker and pure background.
+SideSamples sample_side(const cv::Mat& img, const ContrastChannel& ch, const std::vector<Vector2d>& curve,
+                        const Vector2d& inside, int half, double skip_a_px, double skip_b_px, double min_step) {
+  SideSamples out;
+  const Vector2d a = curve.front();
+  const Vector2d b = curve.back();
+  const Vector2d d = b - a;
+  const bool horizontal = std::abs(d.x()) >= std::abs(d.y());
+  const int along = horizontal ? 0 : 1;
+  const int across = 1 - along;
+  const double per_px = std::abs(d[along]) / d.norm();  // along-axis length per px of side
+  const double dir = d[along] >= 0 ? 1.0 : -1.0;
+  const double start = a[along] + dir * skip_a_px * per_px;
+  const double stop = b[along] - dir * skip_b_px * per_px;
+  const double lo = std::min(start, stop), hi = std::max(start, stop);
+  if ((stop - start) * dir <= 0) return out;
+  const bool inside_positive = (inside - (a + b) / 2.0)[across] > 0;
+  const int limit_along = horizontal ? img.cols : img.rows;
+  const int limit_across = horizontal ? img.rows : img.cols;
+  const int n = 2 * half + 1;
+  std::vector<float> prof(static_cast<std::size_t>(n));
+  std::size_t seg = 0;
+  out.raw_points.reserve(static_cast<std::size_t>(hi - lo + 1));
+  // Walk in the direction of the curve so the segment search only moves forward.
+  const int k0 = dir > 0 ? static_cast<int>(std::ceil(lo)) : static_cast<int>(std::floor(hi));
+  const int k1 = dir > 0 ? static_cast<int>(std::floor(hi)) : static_cast<int>(std::ceil(lo));
+  const int step_k = dir > 0 ? 1 : -1;
+  for (int k = k0; dir > 0 ? k <= k1 : k >= k1; k += step_k) {
+    if (k < 0 || k >= limit_along) continue;
+    while (seg + 2 < curve.size() && (curve[seg + 1][along] - k) * dir < 0) ++seg;
+    const Vector2d& p = curve[seg];
+    const Vector2d& q = curve[seg + 1];
+    const double span = q[along] - p[along];
+    const double t = std::abs(span) > 1e-12 ? (k - p[along]) / span : 0.0;
+    const double expected = p[across] + t * (q[across] - p[across]);
+    const int c = static_cast<int>(std::lround(expected));
+    const int first = c - half;
+    const int last = c + half;
+    if (first < 0 || last >= limit_across) continue;
+    for (int j = first; j <= last; ++j) prof[j - first] = horizontal ? ch.at(img, k, j) : ch.at(img, j, k);
+    const float end_lo = 0.5f * (prof[0] + prof[1]);
+    const float end_hi = 0.5f * (prof[n - 1] + prof[n - 2]);
+    const float in_level = inside_positive ? end_hi : end_lo;
+    const float out_level = inside_positive ? end_lo : end_hi;
+    const float step = in_level - out_level;
+    if (step < min_step) continue;  // hidden edge, or a profile not across this edge
+    float sum = 0;
+    const float inv = 1.0f / step;
+    for (float v : prof) sum += (v - out_level) * inv;
+    const double edge = inside_positive ? (last + 0.5) - sum : (first - 0.5) + sum;
+    Vector2d e;
+    e[along] = k;
+    e[across] = edge;
+    out.raw_points.push_back(e);
+  }
+  return out;
+}
+
+// Interior angle at corner i of a quadrilateral, radians.
+double corner_angle(const Corners& q, int i) {
+  const Vector2d u = (q[(i + 3) % 4] - q[i]).normalized();
+  const Vector2d v = (q[(i + 1) % 4] - q[i]).normalized();
+  return std::acos(std::clamp(u.dot(v), -1.0, 1.0));
+}
+
+struct Candidate {
+  Corners coarse;  // raw px, clockwise on screen
+  Vector2d centre;
+};
+
+double signed_area(const std::vector<cv::Point2f>& q) {
+  double a = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const auto& p = q[i];
+    const auto& r = q[(i + 1) % q.size()];
+    a += p.x * r.y - r.x * p.y;
+  }
+  return a / 2;
+}
+
+
+}  // namespace
+
+Detector::Detector(CameraModel camera, DetectorOptions options)
+    : camera_(std::move(camera)), options_(options) {
+  const auto problems = camera_.problems();
+  if (!problems.empty()) throw std::invalid_argument("camera: " + problems.front());
+  if (options_.decimation < 1 || options_.decimation > 8)
+    throw std::invalid_argument(fmt::format("detector.decimation: {} is not allowed: 1 to 8", options_.decimation));
+  if (options_.edge_half_window_px < 2 || options_.edge_half_window_px > 30)
+    throw std::invalid_argument(
+        fmt::format("detector.edge_half_window_px: {} is not allowed: 2 to 30", options_.edge_half_window_px));
+}
+
+DetectionResult Detector::detect(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints) const {
+  if (bgr.type() != CV_8UC3)
+    throw std::invalid_argument("frame: expected an 8-bit 3-channel BGR image");
+  if (bgr.cols != camera_.width_px || bgr.rows != camera_.height_px)
+    throw std::invalid_argument(fmt::format("frame: {}x{} px does not match the camera's {}x{} px",
+                                            bgr.cols, bgr.rows, camera_.width_px, camera_.height_px));
+  const cv::Rect full(0, 0, bgr.cols, bgr.rows);
+  if (hints.region_px) {
+    cv::Rect r = *hints.region_px;
+    const int gx = std::max(r.width / 2, 16);
+    const int gy = std::max(r.height / 2, 16);
+    r = cv::Rect(r.x - gx, r.y - gy, r.width + 2 * gx, r.height + 2 * gy) & full;
+    if (r.area() > 0) {
+      DetectionResult res = detect_in(bgr, spec, hints, r);
+      if (res.found()) {
+        res.used_region_hint = true;
+        return res;
+      }
+    }
+  }
+  return detect_in(bgr, spec, hints, full);
+}
+
+DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
+                                    const cv::Rect& roi) const {
+  DetectionResult result;
+  const int dec = options_.decimation;
+  const int sw = roi.width / dec;
+  const int sh = roi.height / dec;
+  if (sw < 4 || sh < 4) {
+    result.detail = "search region too small";
+    return result;
+  }
+  // 1. Coarse: one pixel from the centre of each dec x dec cell. Noise on single pixels is removed
+  // below by opening the mask; the fine stage works at full resolution anyway.
+  const int off = dec / 2;
+  cv::Mat small(sh, sw, CV_8UC3);
+  for (int j = 0; j < sh; ++j) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(roi.y + j * dec + off) + roi.x + off;
+    cv::Vec3b* o = small.ptr<cv::Vec3b>(j);
+    for (int i = 0; i < sw; ++i) o[i] = row[i * dec];
+  }
+  const double cell_offset = off;
+  auto to_full = [&](double i, double j) {
+    return Vector2d(roi.x + i * dec + cell_offset, roi.y + j * dec + cell_offset);
+  };
+
+  cv::Mat mask;
+  if (spec.appearance == Appearance::colour_range) {
+    // The HSV test in integers on BGR: most pixels are the grey table and fail on saturation before
+    // any hue is computed.
+    const auto& cr = spec.colour;
+    const int v_lo = static_cast<int>(std::ceil(cr.value_lo * 255)), v_hi = static_cast<int>(std::floor(cr.value_hi * 255));
+    const int s_lo = static_cast<int>(std::ceil(cr.saturation_lo * 255));
+    const int s_hi = static_cast<int>(std::floor(cr.saturation_hi * 255));
+    const bool wraps = cr.hue_lo_deg > cr.hue_hi_deg;
+    mask.create(sh, sw, CV_8U);
+    for (int j = 0; j < sh; ++j) {
+      const cv::Vec3b* px = small.ptr<cv::Vec3b>(j);
+      uchar* m = mask.ptr<uchar>(j);
+      for (int i = 0; i < sw; ++i) {
+        const int b = px[i][0], g = px[i][1], r = px[i][2];
+        const int mx = std::max(b, std::max(g, r));
+        const int mn = std::min(b, std::min(g, r));
+        const int c = mx - mn;
+        m[i] = 0;
+        if (mx < v_lo || mx > v_hi || c * 255 < s_lo * mx || c * 255 > s_hi * mx || c == 0) continue;
+        double h;
+        if (mx == r) h = 60.0 * (g - b) / c;
+        else if (mx == g) h = 120.0 + 60.0 * (b - r) / c;
+        else h = 240.0 + 60.0 * (r - g) / c;
+        if (h < 0) h += 360.0;
+        const bool in = wraps ? (h >= cr.hue_lo_deg || h <= cr.hue_hi_deg) : (h >= cr.hue_lo_deg && h <= cr.hue_hi_deg);
+        m[i] = in ? 255 : 0;
+      }
+    }
+  } else {
+    cv::Mat grey;
+    cv::cvtColor(small, grey, cv::COLOR_BGR2GRAY);
+    const int type = spec.appearance == Appearance::dark_on_light ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
+    cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
+  }
+  cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+
+  const double cell_area = static_cast<double>(dec) * dec;
+  std::vector<Candidate> candidates;
+  auto reject = [&](DetectionFailure why, std::string detail, const Vector2d& c) {
+    result.rejected.push_back({why, std::move(detail), c});
+  };
+  for (const auto& contour : contours) {
+    const double area = cv::contourArea(contour) * cell_area;
+    if (area < 4.0 * cell_area) continue;  // specks of noise are not candidates
+    const cv::Rect bb = cv::boundingRect(contour);
+    const cv::Moments mo = cv::moments(contour);
+    const Vector2d centre = mo.m00 > 0 ? to_full(mo.m10 / mo.m00, mo.m01 / mo.m00)
+                                       : to_full(bb.x + bb.width / 2.0, bb.y + bb.height / 2.0);
+    const bool at_left = bb.x <= 0 && roi.x == 0;
+    const bool at_top = bb.y <= 0 && roi.y == 0;
+    const bool at_right = bb.x + bb.width >= sw && roi.x + sw * dec >= bgr.cols - dec;
+    const bool at_bottom = bb.y + bb.height >= sh && roi.y + sh * dec >= bgr.rows - dec;
+    if (at_left || at_top || at_right || at_bottom) {
+      reject(DetectionFailure::touching_border, "the blob reaches the image border", centre);
+      continue;
+    }
+    if (area < options_.min_area_px2) {
+      reject(DetectionFailure::too_small,
+             fmt::format("area {:.0f} px^2, smaller than the minimum {:.0f} px^2", area, options_.min_area_px2),
+             centre);
+      continue;
+    }
+    std::vector<cv::Point> hull;
+    cv::convexHull(contour, hull);
+    const double hull_area = cv::contourArea(hull) * cell_area;
+    const double solidity = hull_area > 0 ? area / hull_area : 0;
+    if (solidity < options_.min_solidity) {
+      reject(DetectionFailure::not_a_parallelogram,
+             fmt::format("blob is not convex (solidity {:.2f}, minimum {:.2f}): partly hidden?", solidity,
+                         options_.min_solidity),
+             centre);
+      continue;
+    }
+    std::vector<cv::Point2f> quad;
+    const double perimeter = cv::arcLength(hull, true);
+    for (double eps : {0.04, 0.06, 0.025, 0.08}) {
+      std::vector<cv::Point> approx;
+      cv::approxPolyDP(hull, approx, eps * perimeter, true);
+      if (approx.size() == 4) {
+        for (const auto& p : approx) quad.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+        break;
+      }
+    }
+    if (quad.size() != 4) {
+      reject(DetectionFailure::not_a_parallelogram, "blob is not a quadrilateral", centre);
+      continue;
+    }
+    if (signed_area(quad) < 0) std::reverse(quad.begin(), quad.end());
+    Candidate cand;
+    for (int i = 0; i < 4; ++i) cand.coarse[i] = to_full(quad[i].x, quad[i].y);
+    cand.centre = centre;
+    candidates.push_back(cand);
+  }
+
+  // 2. Fine: sub-pixel lines per side.
+  const Eigen::Matrix3d intrinsic = camera_.intrinsic_matrix();
+  for (const auto& cand : candidates) {
+    // The contrast channel from colours just inside and just outside each side's middle half.
+    cv::Vec3f in_sum(0, 0, 0), out_sum(0, 0, 0);
+    int samples = 0;
+    const Vector2d centre = (cand.coarse[0] + cand.coarse[1] + cand.coarse[2] + cand.coarse[3]) / 4.0;
+    const double probe = 2.0 * dec + 3.0;
+    for (int s = 0; s < 4; ++s) {
+      const Vector2d a = cand.coarse[s];
+      const Vector2d b = cand.coarse[(s + 1) % 4];
+      Vector2d nrm(-(b - a).y(), (b - a).x());
+      nrm.normalize();
+      if (nrm.dot(centre - a) < 0) nrm = -nrm;
+      for (int k = 1; k <= 7; ++k) {
+        const Vector2d p = a + (b - a) * (0.25 + 0.5 * k / 8.0);
+        in_sum += bgr_at(bgr, p + probe * nrm);
+        out_sum += bgr_at(bgr, p - probe * nrm);
+        ++samples;
+      }
+    }
+    const cv::Vec3f diff = (in_sum - out_sum) / static_cast<float>(samples);
+    const double contrast = cv::norm(diff);
+    if (contrast < options_.min_contrast) {
+      reject(DetectionFailure::not_a_parallelogram,
+             fmt::format("edge contrast {:.1f} grey levels, below the minimum {:.1f}", contrast, options_.min_contrast),
+             cand.centre);
+      continue;
+    }
+    ContrastChannel ch;
+    ch.wb = static_cast<float>(diff[0] / contrast);
+    ch.wg = static_cast<float>(diff[1] / contrast);
+    ch.wr = static_cast<float>(diff[2] / contrast);
+
+    Corners raw = cand.coarse;
+    Corners und_corners;
+    std::array<Line, 4> lines;
+    bool ok = true;
+    std::string why;
+    constexpr int kPasses = 2;  // coarse lines, then one fine pass along the lens-curved edge
+    const int coarse_half = 2 * dec + 3;
+    const int fine_half = options_.edge_half_window_px;
+    for (int pass = 0; pass < kPasses && ok; ++pass) {
+      const int half = pass == 0 ? coarse_half : fine_half;
+      const double corner_error = pass == 0 ? dec : 1.0;
+      // A profile near a corner must not reach the adjacent side: the sharper the corner, the more
+      // to skip. Profiles run along pixel columns or rows, so count their full length.
+      std::array<double, 4> skip;
+      for (int i = 0; i < 4; ++i) {
+        const double ang = std::min(corner_angle(raw, i), std::numbers::pi / 2);
+        skip[i] = half * (0.5 + 1.0 / std::tan(std::max(ang, 0.2))) + corner_error + 1.0;
+      }
+      std::array<Line, 4> new_lines;
+      for (int s = 0; s < 4 && ok; ++s) {
+        const int e = (s + 1) % 4;
+        const double len = (raw[e] - raw[s]).norm();
+        std::vector<Vector2d> curve;
+        if (pass == 0 || !camera_.has_distortion()) {
+          curve = {raw[s], raw[e]};
+        } else {
+          // Follow the lens-curved edge: the last pass's straight line, distorted.
+          for (int k = 0; k <= 16; ++k) curve.push_back(camera_.distort(und_corners[s] + (und_corners[e] - und_corners[s]) * (k / 16.0)));
+        }
+        const SideSamples ss = sample_side(bgr, ch, curve, centre, half, skip[s], skip[e], 0.5 * contrast);
+        std::vector<Vector2d> und;
+        und.reserve(ss.raw_points.size());
+        // Neighbouring edge points are a pixel apart: each one's solution starts the next one's.
+        Vector2d guess(0, 0);
+        bool have_guess = false;
+        for (const auto& p : ss.raw_points) {
+          const Vector2d n = have_guess ? camera_.undistort_to_normalised(p, guess) : camera_.undistort_to_normalised(p);
+          guess = n;
+          have_guess = true;
+          und.emplace_back(camera_.ku * n.x() + camera_.gamma * n.y() + camera_.u0, camera_.kv * n.y() + camera_.v0);
+        }
+        const int min_points = std::max(6, static_cast<int>(0.1 * len));
+        const auto line = fit_line(std::move(und), min_points);
+        if (!line) {
+          ok = false;
+          why = fmt::format("side p{}-p{} has too few clean edge points", s + 1, e + 1);
+        } else if (line->rms > options_.max_line_rms_px) {
+          ok = false;
+          why = fmt::format("side p{}-p{} is not straight (RMS {:.2f} px, allowed {:.2f} px)", s + 1, e + 1, line->rms,
+                            options_.max_line_rms_px);
+        } else {
+          new_lines[s] = *line;
+        }
+      }
+      if (!ok) break;
+      lines = new_lines;
+      for (int i = 0; i < 4 && ok; ++i) {
+        const auto p = intersect(lines[(i + 3) % 4], lines[i]);
+        if (!p) {
+          ok = false;
+          why = "adjacent sides are parallel";
+        } else {
+          und_corners[i] = *p;
+        }
+      }
+      if (!ok) break;
+      for (int i = 0; i < 4; ++i) raw[i] = camera_.distort(und_corners[i]);
+    }
+    if (!ok) {
+      reject(DetectionFailure::not_a_parallelogram, why, cand.centre);
+      continue;
+    }
+    bool inside = true;
+    for (const auto& p : raw) inside = inside && camera_.contains(p, options_.border_margin_px);
+    if (!inside) {
+      reject(DetectionFailure::touching_border, "a corner lies on or beyond the image border", cand.centre);
+      continue;
+    }
+    const Corners& und = und_corners;
+    if (image_area_px2(und) <= 0) {
+      reject(DetectionFailure::not_a_parallelogram, "refined corners fold over", cand.centre);
+      continue;
+    }
+
+    // 3. Order: which detected corner is p1.
+    struct Ordering {
+      int shift;
+      double residual;
+    };
+    std::vector<Ordering> valid;
+    double best_residual = 1e9;
+    for (int k = 0; k < 4; ++k) {
+      Corners c;
+      for (int i = 0; i < 4; ++i) c[i] = und[(i + k) % 4];
+      const double r = shape_residual(homography_from_corners(spec.corners_mm, c), intrinsic);
+      best_residual = std::min(best_residual, r);
+      if (r <= options_.max_shape_residual) valid.push_back({k, r});
+    }
+    if (valid.empty()) {
+      reject(DetectionFailure::not_a_parallelogram,
+             fmt::format("the quadrilateral is not a view of marker '{}' (shape residual {:.3f}, allowed {:.3f})",
+                         spec.name, best_residual, options_.max_shape_residual),
+             cand.centre);
+      continue;
+    }
+    int chosen = -1;
+    if (spec.key) {
+      // The key is a disc of background inside the marker: the right ordering finds background there.
+      std::vector<std::pair<double, int>> scores;  // (score, shift)
+      for (const auto& o : valid) {
+        Corners c;
+        for (int i = 0; i < 4; ++i) c[i] = und[(i + o.shift) % 4];
+        const Eigen::Matrix3d h = homography_from_corners(spec.corners_mm, c);
+        double sum = 0;
+        int n = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const Vector2d q = spec.key->centre_mm + 0.4 * spec.key->radius_mm * Vector2d(dx, dy);
+            const Vector2d r = camera_.distort((h * q.homogeneous()).hnormalized());
+            sum += ch.sample(bgr, r.x(), r.y());
+            ++n;
+          }
+        // Against the level at the marker's centre: ~1 where the key is, ~0 on plain marker.
+        const Vector2d mc = camera_.distort((h * Eigen::Vector3d(0, 0, 1)).hnormalized());
+        scores.emplace_back((ch.sample(bgr, mc.x(), mc.y()) - sum / n) / contrast, o.shift);
+      }
+      std::sort(scores.rbegin(), scores.rend());
+      const double best = scores[0].first;
+      const double second = scores.size() > 1 ? scores[1].first : -1.0;
+      chosen = scores[0].second;
+      if (best < 0.5 || second > 0.35) {
+        reject(DetectionFailure::ambiguous,
+               fmt::format("orientation key not seen clearly (best {:.2f}, next {:.2f})", best, second),
+               cand.centre);
+        continue;
+      }
+    } else if (hints.previous) {
+      double best = 1e18;
+      for (const auto& o : valid) {
+        const double d = (raw[o.shift] - hints.previous->corners_px[0]).squaredNorm();
+        if (d < best) {
+          best = d;
+          chosen = o.shift;
+        }
+      }
+    } else {
+      double best = 1e18;
+      for (const auto& o : valid) {
+        const Vector2d p1 = und[o.shift];
+        const Vector2d p2 = und[(o.shift + 1) % 4];
+        const double e5 = geometry::wrap_angle(std::atan2(p2.y() - p1.y(), p2.x() - p1.x()) - hints.goal_angle_rad);
+        if (std::abs(e5) < best - 1e-12) {
+          best = std::abs(e5);
+          chosen = o.shift;
+        }
+      }
+    }
+
+    MarkerDetection det;
+    for (int i = 0; i < 4; ++i) {
+      det.corners_px[i] = raw[(i + chosen) % 4];
+      det.corners_undistorted_px[i] = und[(i + chosen) % 4];
+    }
+    const auto& cu = det.corners_undistorted_px;
+    det.quality.area_px2 = image_area_px2(cu);
+    det.quality.shape_residual = shape_residual(homography_from_corners(spec.corners_mm, cu), intrinsic);
+    det.quality.parallelism_px = std::max(std::abs(cu[0].x() - cu[1].x() + cu[2].x() - cu[3].x()),
+                                          std::abs(cu[0].y() - cu[1].y() + cu[2].y() - cu[3].y()));
+    det.quality.edge_contrast = contrast;
+    double ss = 0;
+    int n = 0;
+    for (const auto& l : lines) {
+      ss += l.rms * l.rms * l.count;
+      n += l.count;
+    }
+    det.quality.edge_points = n;
+    det.quality.line_rms_px = n > 0 ? std::sqrt(ss / n) : 0;
+    const Vector2d mean = (cu[0] + cu[1] + cu[2] + cu[3]) / 4.0;
+    det.centre_offset_px = (mean - Vector2d(camera_.u0, camera_.v0)).norm();
+    if (det.quality.area_px2 < options_.min_area_px2) {
+      reject(DetectionFailure::too_small,
+             fmt::format("area {:.0f} px^2, smaller than the minimum {:.0f} px^2", det.quality.area_px2,
+                         options_.min_area_px2),
+             cand.centre);
+      continue;
+    }
+    result.markers.push_back(det);
+  }
+
+  std::sort(result.markers.begin(), result.markers.end(),
+            [](const MarkerDetection& a, const MarkerDetection& b) { return a.centre_offset_px < b.centre_offset_px; });
+  if (result.markers.empty()) {
+    if (result.rejected.empty()) {
+      result.failure = DetectionFailure::no_marker;
+      result.detail = fmt::format("no blob of marker '{}''s appearance in view", spec.name);
+    } else {
+      // Report the most telling rejection: the one nearest the principal point.
+      const Vector2d pp(camera_.u0, camera_.v0);
+      const auto it = std::min_element(result.rejected.begin(), result.rejected.end(),
+                                       [&](const Rejection& a, const Rejection& b) {
+                                         return (a.centre_px - pp).norm() < (b.centre_px - pp).norm();
+                                       });
+      result.failure = it->reason;
+      result.detail = it->detail;
+    }
+  } else if (result.markers.size() > 1 &&
+             result.markers[1].centre_offset_px - result.markers[0].centre_offset_px < options_.ambiguity_margin_px) {
+    result.failure = DetectionFailure::ambiguous;
+    result.detail = fmt::format("{} markers '{}' in view, the two nearest the centre within {:.0f} px of each other",
+                                result.markers.size(), spec.name, options_.ambiguity_margin_px);
+  } else {
+    result.failure = DetectionFailure::none;
+  }
+  return result;
+}
+
+}  // namespace parapick::vision

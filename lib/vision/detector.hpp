@@ -1,0 +1,119 @@
+// The parallelogram marker detector: a BGR frame and a marker spec in, the marker's four corners
+// out, sub-pixel, in the order of marker_spec.hpp.
+//
+// How (details in detector.cpp):
+//  1. coarse: the frame (or a region around a hint) is decimated, segmented by the spec's
+//     appearance, and every blob that is a convex quadrilateral becomes a candidate;
+//  2. fine: at full resolution each side's edge is located at every pixel column (or row) along it
+//     by the area under the edge profile — exact for anti-aliased, blurred straight edges — the
+//     points are undistorted and a straight line is fitted robustly to each side; the corners are
+//     the intersections of adjacent lines;
+//  3. order: of the four cyclic orderings, those whose homography is a rigid view of the spec's
+//     shape are kept; the key (symmetry 360), else the previous detection, else the smallest |e5|
+//     picks one, so equivalent orderings never flip from frame to frame.
+// Several markers in view are all returned, nearest the principal point first; two nearly equally
+// near is "ambiguous". A frame with nothing usable gives a named failure, never a guess.
+//
+// Thread-safety: a Detector is immutable after construction; detect() may run concurrently.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lib/vision/camera_model.hpp"
+#include "lib/vision/marker_pose.hpp"
+#include "lib/vision/marker_spec.hpp"
+
+namespace parapick::vision {
+
+enum class DetectionFailure {
+  none,                 ///< found (no failure)
+  no_marker,            ///< nothing of the marker's appearance in view
+  ambiguous,            ///< several equally good candidates, or the orientation key not seen
+  touching_border,      ///< the marker is cut by the image border
+  too_small,            ///< a blob of the right appearance, smaller than options.min_area_px2
+  not_a_parallelogram,  ///< a blob of the right appearance that is not this marker's shape
+};
+
+std::string_view to_string(DetectionFailure f);
+
+struct DetectionQuality {
+  double area_px2 = 0.0;         ///< undistorted image area of the quadrilateral
+  double shape_residual = 0.0;   ///< rigid-view consistency with the spec (marker_pose.hpp)
+  double parallelism_px = 0.0;   ///< max(|e3|, |e4|): 0 for an affine (parallel) view
+  double edge_contrast = 0.0;    ///< marker minus background in the contrast channel, grey levels
+  double line_rms_px = 0.0;      ///< RMS distance of the edge points from their fitted lines
+  int edge_points = 0;           ///< edge points used in the four line fits
+};
+
+struct MarkerDetection {
+  Corners corners_px;              ///< raw image pixels
+  Corners corners_undistorted_px;  ///< the same corners with lens distortion removed
+  DetectionQuality quality;
+  double centre_offset_px = 0.0;   ///< |(e1, e2)|: distance of the centroid from (u0, v0)
+};
+
+struct Rejection {
+  DetectionFailure reason = DetectionFailure::no_marker;
+  std::string detail;
+  Eigen::Vector2d centre_px{0.0, 0.0};
+};
+
+struct DetectorOptions {
+  int decimation = 4;                ///< coarse search on every n-th pixel (2..8)
+  double min_area_px2 = 600.0;       ///< smaller markers are "too_small", px^2
+  double max_shape_residual = 0.1;   ///< see shape_residual(), dimensionless
+  double max_line_rms_px = 0.6;      ///< a side that is not straight to this is not an edge, px
+  double min_solidity = 0.9;         ///< blob area / convex hull area; lower means partly hidden
+  double min_contrast = 20.0;        ///< grey levels between marker and background
+  double border_margin_px = 2.0;     ///< corners closer than this to the border are "touching"
+  double ambiguity_margin_px = 10.0; ///< two candidates nearer than this in centre offset: ambiguous
+  int edge_half_window_px = 5;       ///< half-length of the fine edge profile, px (>= 3 sigma blur + 2)
+};
+
+struct DetectionHints {
+  /// Search here first (full-resolution pixels), e.g. the previous detection's bounding box; the
+  /// whole frame is searched when nothing is found there.
+  std::optional<cv::Rect> region_px;
+  /// The previous detection of the same marker: keeps the corner order stable across frames.
+  const MarkerDetection* previous = nullptr;
+  /// theta_g: the ordering with the smallest |e5| against this angle is preferred.
+  double goal_angle_rad = 0.0;
+};
+
+struct DetectionResult {
+  std::vector<MarkerDetection> markers;  ///< ranked: nearest the principal point first
+  DetectionFailure failure = DetectionFailure::no_marker;
+  std::string detail;                    ///< a sentence for people when failure != none
+  std::vector<Rejection> rejected;       ///< candidates that were not accepted, and why
+  bool used_region_hint = false;
+
+  bool found() const { return failure == DetectionFailure::none && !markers.empty(); }
+};
+
+class Detector {
+ public:
+  /// Throws std::invalid_argument when the camera or options are unusable.
+  explicit Detector(CameraModel camera, DetectorOptions options = {});
+
+  /// `bgr` must be CV_8UC3 with the camera's size (else std::invalid_argument); `spec` must have
+  /// passed validate().
+  DetectionResult detect(const cv::Mat& bgr, const MarkerSpec& spec,
+                         const DetectionHints& hints = {}) const;
+
+  const CameraModel& camera() const { return camera_; }
+  const DetectorOptions& options() const { return options_; }
+
+ private:
+  DetectionResult detect_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
+                            const cv::Rect& roi) const;
+
+  CameraModel camera_;
+  DetectorOptions options_;
+};
+
+}  // namespace parapick::vision
