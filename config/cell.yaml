@@ -17,4 +17,4 @@ detector:
   min_contrast: 20          # grey levels between marker and background
   border_margin_px: 2       # corners nearer the border than this: touching_border
   ambiguity_margin_px: 10   # two candidates this close in distance from the centre: ambiguous
-  edge_half_window_px: 5    # half-length of the sub-pixel edge profile (>= 3 x blur sigma + 2)
+  edge_half_window_px: 0    # sub-pixel edge profile half-length in px; 0 = measure the blur per side

@@ -22,7 +22,12 @@ CellConfig load_cell_file(const std::string& path) {
     if (d->has("min_contrast")) o.min_contrast = d->at("min_contrast").number_in(1, 255, "grey levels");
     if (d->has("border_margin_px")) o.border_margin_px = d->at("border_margin_px").number_in(0, 100, "px");
     if (d->has("ambiguity_margin_px")) o.ambiguity_margin_px = d->at("ambiguity_margin_px").number_in(0, 1000, "px");
-    if (d->has("edge_half_window_px")) o.edge_half_window_px = d->at("edge_half_window_px").int_in(2, 30);
+    if (d->has("edge_half_window_px")) {
+      const auto n = d->at("edge_half_window_px");
+      o.edge_half_window_px = n.as_int();
+      if (o.edge_half_window_px != 0 && (o.edge_half_window_px < 2 || o.edge_half_window_px > 30))
+        n.fail(n.text() + " is not allowed: 0 (measure the blur) or a whole number 2 to 30");
+    }
   }
   return cfg;
 }

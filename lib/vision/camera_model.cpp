@@ -26,7 +26,7 @@ std::vector<std::string> CameraModel::problems() const {
     add("image_size_px[1]: " + std::to_string(height_px) + " is not allowed: 16 to 20000");
   if (!(ku > 1.0 && ku < 1e6)) add("intrinsics.ku: " + num(ku) + " is not allowed: 1 to 1e6 px");
   if (!(kv > 1.0 && kv < 1e6)) add("intrinsics.kv: " + num(kv) + " is not allowed: 1 to 1e6 px");
-  if (!std::isfinite(gamma) || std::abs(gamma) > 0.1 * ku)
+  if (!std::isfinite(gamma) || std::abs(gamma) > 0.1 * std::abs(ku))
     add("intrinsics.gamma: " + num(gamma) + " is not allowed: |gamma| <= 0.1 * ku");
   if (!std::isfinite(u0) || u0 < 0 || u0 > width_px)
     add("intrinsics.u0: " + num(u0) + " is not allowed: inside the image, 0 to width");

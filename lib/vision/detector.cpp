@@ -106,6 +106,14 @@ std::optional<Vector2d> intersect(const Line& a, const Line& b) {
 
 struct SideSamples {
   std::vector<Vector2d> raw_points;
+  std::vector<float> rise_px;  // per profile: samples strictly between 10 % and 90 % of the step
+  // The edge's blur as a Gaussian sigma along the profile, from the median rise (a Gaussian edge
+  // rises from 10 % to 90 % over 2.563 sigma); 0 when there were no profiles.
+  double sigma_px() {
+    if (rise_px.empty()) return 0.0;
+    std::nth_element(rise_px.begin(), rise_px.begin() + rise_px.size() / 2, rise_px.end());
+    return rise_px[rise_px.size() / 2] / 2.563;
+  }
 };
 
 // Locates the edge at every pixel column (or row) along `curve` — the expected edge in raw pixels,
@@ -161,8 +169,14 @@ SideSamples sample_side(const cv::Mat& img, const ContrastChannel& ch, const std
     const float step = in_level - out_level;
     if (step < min_step) continue;  // hidden edge, or a profile not across this edge
     float sum = 0;
+    int rising = 0;
     const float inv = 1.0f / step;
-    for (float v : prof) sum += (v - out_level) * inv;
+    for (float v : prof) {
+      const float f = (v - out_level) * inv;
+      sum += f;
+      rising += (f > 0.1f && f < 0.9f) ? 1 : 0;
+    }
+    out.rise_px.push_back(static_cast<float>(rising));
     const double edge = inside_positive ? (last + 0.5) - sum : (first - 0.5) + sum;
     Vector2d e;
     e[along] = k;
@@ -203,9 +217,9 @@ Detector::Detector(CameraModel camera, DetectorOptions options)
   if (!problems.empty()) throw std::invalid_argument("camera: " + problems.front());
   if (options_.decimation < 1 || options_.decimation > 8)
     throw std::invalid_argument(fmt::format("detector.decimation: {} is not allowed: 1 to 8", options_.decimation));
-  if (options_.edge_half_window_px < 2 || options_.edge_half_window_px > 30)
+  if (options_.edge_half_window_px != 0 && (options_.edge_half_window_px < 2 || options_.edge_half_window_px > 30))
     throw std::invalid_argument(
-        fmt::format("detector.edge_half_window_px: {} is not allowed: 2 to 30", options_.edge_half_window_px));
+        fmt::format("detector.edge_half_window_px: {} is not allowed: 0 (auto) or 2 to 30", options_.edge_half_window_px));
 }
 
 DetectionResult Detector::detect(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints) const {
@@ -288,7 +302,12 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     cv::Mat grey;
     cv::cvtColor(small, grey, cv::COLOR_BGR2GRAY);
     const int type = spec.appearance == Appearance::dark_on_light ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
-    cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
+    const double t = cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
+    // Otsu splits any image in two; without a real marker the two halves differ by little more
+    // than the table's texture.
+    const cv::Scalar below = cv::mean(grey, grey <= t);
+    const cv::Scalar above = cv::mean(grey, grey > t);
+    if (above[0] - below[0] < options_.min_contrast) mask.setTo(0);
   }
   cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
 
@@ -302,7 +321,8 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
   };
   for (const auto& contour : contours) {
     const double area = cv::contourArea(contour) * cell_area;
-    if (area < 4.0 * cell_area) continue;  // specks of noise are not candidates
+    // Specks (noise, texture) are not candidates, nor worth a "too small".
+    if (area < std::max(4.0 * cell_area, options_.min_area_px2 / 4.0)) continue;
     const cv::Rect bb = cv::boundingRect(contour);
     const cv::Moments mo = cv::moments(contour);
     const Vector2d centre = mo.m00 > 0 ? to_full(mo.m10 / mo.m00, mo.m01 / mo.m00)
@@ -394,16 +414,19 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     std::string why;
     constexpr int kPasses = 2;  // coarse lines, then one fine pass along the lens-curved edge
     const int coarse_half = 2 * dec + 3;
-    const int fine_half = options_.edge_half_window_px;
+    // The fine profile spans the blurred edge and then some: fixed by the options, or measured per
+    // side in the coarse pass (so a soft lens or a slanted edge gets a longer profile).
+    std::array<int, 4> fine_half;
+    fine_half.fill(options_.edge_half_window_px > 0 ? options_.edge_half_window_px : 5);
     for (int pass = 0; pass < kPasses && ok; ++pass) {
-      const int half = pass == 0 ? coarse_half : fine_half;
       const double corner_error = pass == 0 ? dec : 1.0;
       // A profile near a corner must not reach the adjacent side: the sharper the corner, the more
       // to skip. Profiles run along pixel columns or rows, so count their full length.
       std::array<double, 4> skip;
       for (int i = 0; i < 4; ++i) {
         const double ang = std::min(corner_angle(raw, i), std::numbers::pi / 2);
-        skip[i] = half * (0.5 + 1.0 / std::tan(std::max(ang, 0.2))) + corner_error + 1.0;
+        const int half_here = pass == 0 ? coarse_half : std::max(fine_half[i], fine_half[(i + 3) % 4]);
+        skip[i] = half_here * (0.5 + 1.0 / std::tan(std::max(ang, 0.2))) + corner_error + 1.0;
       }
       std::array<Line, 4> new_lines;
       for (int s = 0; s < 4 && ok; ++s) {
@@ -416,7 +439,10 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
           // Follow the lens-curved edge: the last pass's straight line, distorted.
           for (int k = 0; k <= 16; ++k) curve.push_back(camera_.distort(und_corners[s] + (und_corners[e] - und_corners[s]) * (k / 16.0)));
         }
-        const SideSamples ss = sample_side(bgr, ch, curve, centre, half, skip[s], skip[e], 0.5 * contrast);
+        const int half = pass == 0 ? coarse_half : fine_half[s];
+        SideSamples ss = sample_side(bgr, ch, curve, centre, half, skip[s], skip[e], 0.5 * contrast);
+        if (pass == 0 && options_.edge_half_window_px == 0)
+          fine_half[s] = std::clamp(static_cast<int>(std::ceil(3.0 * ss.sigma_px() + 2.0)), 3, coarse_half);
         std::vector<Vector2d> und;
         und.reserve(ss.raw_points.size());
         // Neighbouring edge points are a pixel apart: each one's solution starts the next one's.

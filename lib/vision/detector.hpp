@@ -72,7 +72,9 @@ struct DetectorOptions {
   double min_contrast = 20.0;        ///< grey levels between marker and background
   double border_margin_px = 2.0;     ///< corners closer than this to the border are "touching"
   double ambiguity_margin_px = 10.0; ///< two candidates nearer than this in centre offset: ambiguous
-  int edge_half_window_px = 5;       ///< half-length of the fine edge profile, px (>= 3 sigma blur + 2)
+  /// Half-length of the fine edge profile in px; 0 = measure each side's blur in the coarse pass
+  /// and use 3 sigma + 2 (recommended), otherwise a fixed 2..30.
+  int edge_half_window_px = 0;
 };
 
 struct DetectionHints {

@@ -1,0 +1,10 @@
+# Benchmarks: figures, not assertions. Results and the commands that made them are in RESULTS.md.
+find_package(benchmark REQUIRED)
+
+add_executable(parapick_bench detection_bench.cpp)
+target_link_libraries(parapick_bench PRIVATE parapick_test_support parapick_vision benchmark::benchmark)
+parapick_target_defaults(parapick_bench)
+
+add_executable(parapick_accuracy accuracy_table.cpp plain_pipeline.cpp)
+target_link_libraries(parapick_accuracy PRIVATE parapick_test_support parapick_vision opencv_imgproc fmt::fmt)
+parapick_target_defaults(parapick_accuracy)

@@ -1,0 +1,157 @@
+// The corner and pose accuracy table: rendered 720 x 1280 frames of the 60 mm square over random
+// views (tilt 0-45 degrees about any axis, any yaw, off-centre), detected, and compared with the
+// truth. Prints a Markdown table.   build/bin/parapick_accuracy [frames_per_row]
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include "bench/plain_pipeline.hpp"
+#include "lib/vision/detector.hpp"
+#include "lib/vision/marker_pose.hpp"
+#include "tests/support/views.hpp"
+
+namespace parapick {
+namespace {
+
+using geometry::rad_to_deg;
+
+struct Condition {
+  const char* label;
+  double dist_lo, dist_hi, tilt_max, noise, blur;
+  bool centred = false;
+};
+
+struct Stats {
+  std::vector<double> v;
+  void add(double x) { v.push_back(x); }
+  double mean() const {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? NAN : s / static_cast<double>(v.size());
+  }
+  double rms() const {
+    double s = 0;
+    for (double x : v) s += x * x;
+    return v.empty() ? NAN : std::sqrt(s / static_cast<double>(v.size()));
+  }
+  double p95() const {
+    if (v.empty()) return NAN;
+    auto c = v;
+    std::sort(c.begin(), c.end());
+    return c[static_cast<std::size_t>(0.95 * static_cast<double>(c.size() - 1))];
+  }
+};
+
+// The truth pose turned by the symmetry step that best matches the detected corner order.
+geometry::Pose matched_truth(const vision::Corners& found, const sim::MarkerTruth& t) {
+  int best_shift = 0;
+  double best = 1e18;
+  for (int s = 0; s < 4; ++s) {
+    double e = 0;
+    for (int i = 0; i < 4; ++i) e += (found[i] - t.corners_px[(i + s) % 4]).squaredNorm();
+    if (e < best) best = e, best_shift = s;
+  }
+  return t.cam_T_marker * geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90.0 * best_shift)), {0, 0, 0});
+}
+
+double corner_error_sq(const vision::Corners& found, const vision::Corners& truth) {
+  double best = 1e18;
+  for (int s = 0; s < 4; ++s) {
+    double e = 0;
+    for (int i = 0; i < 4; ++i) e += (found[i] - truth[(i + s) % 4]).squaredNorm();
+    best = std::min(best, e);
+  }
+  return best;
+}
+
+}  // namespace
+}  // namespace parapick
+
+int main(int argc, char** argv) {
+  using namespace parapick;
+  const int frames = argc > 1 ? std::max(4, std::atoi(argv[1])) : 60;
+  const auto camera = testing::paper_camera();
+  const sim::Renderer renderer(camera);
+  const vision::Detector detector(camera);
+  const auto spec = testing::square_spec();
+  const auto scene = testing::single_marker_scene(spec);
+
+  const std::vector<Condition> conditions = {
+      {"200-300 mm, noise 2, blur 0.7 (target)", 200, 300, 45, 2, 0.7},
+      {"200 mm, noise 2, blur 0.7 (pose target)", 200, 200, 45, 2, 0.7},
+      {"200 mm, affine view (tilt 0, centred)", 200, 200, 0, 2, 0.7, true},
+      {"150 mm, noise 2, blur 0.7", 150, 150, 45, 2, 0.7},
+      {"400 mm, noise 2, blur 0.7", 400, 400, 45, 2, 0.7},
+      {"600 mm, noise 2, blur 0.7", 600, 600, 45, 2, 0.7},
+      {"200-300 mm, noise 4, blur 0.7", 200, 300, 45, 4, 0.7},
+      {"200-300 mm, noise 2, blur 1.5", 200, 300, 45, 2, 1.5},
+  };
+
+  fmt::print("{} frames per row; tilt uniform in [0, max], tilt axis and yaw uniform, centre within +-150 px (u) "
+             "and +-250 px (v) of the principal point unless centred.\n\n",
+             frames);
+  fmt::print("| condition | found / in view | corner RMS px | corner p95 px | plain pipeline RMS px | IPPE tilt mean / p95 deg | "
+             "IPPE depth mean / p95 mm | paper tilt mean / p95 deg | paper depth mean / p95 mm | SVD tilt mean deg | "
+             "eq. 3 depth mean mm |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::mt19937 rng(2018);
+  for (const auto& c : conditions) {
+    std::uniform_real_distribution<double> dist(c.dist_lo, c.dist_hi), tilt(0, c.tilt_max), angle(-180, 180),
+        du(-150, 150), dv(-250, 250);
+    Stats corner, plain, ippe_tilt, ippe_depth, paper_tilt, paper_depth, svd_tilt, eq3_depth;
+    int found = 0;
+    int in_view = 0;
+    for (int k = 0; k < frames; ++k) {
+      testing::ViewParams v;
+      v.distance_mm = dist(rng);
+      v.tilt_deg = tilt(rng);
+      v.tilt_axis_deg = angle(rng);
+      v.yaw_deg = angle(rng);
+      v.offset_u_px = c.centred ? 0 : du(rng);
+      v.offset_v_px = c.centred ? 0 : dv(rng);
+      const auto out = renderer.render(scene, testing::view_pose(v, camera), testing::effects(c.noise, c.blur, 7000 + k));
+      const auto& truth = out.markers[0];
+      bool clear_of_border = truth.in_view;
+      for (const auto& p : truth.corners_px) clear_of_border = clear_of_border && camera.contains(p, 8.0);
+      if (!clear_of_border) continue;  // partly outside the image: rightly not found, not counted
+      ++in_view;
+      if (const auto p = bench::plain_pipeline_corners(out.bgr, spec)) plain.add(std::sqrt(corner_error_sq(*p, truth.corners_px) / 4));
+      const auto r = detector.detect(out.bgr, spec);
+      if (!r.found()) continue;
+      ++found;
+      const auto& d = r.markers[0];
+      {
+        // Per-corner errors in the order that best matches the truth (the square's symmetry).
+        double best = 1e18;
+        int bs = 0;
+        for (int s = 0; s < 4; ++s) {
+          double e = 0;
+          for (int i = 0; i < 4; ++i) e += (d.corners_px[i] - truth.corners_px[(i + s) % 4]).squaredNorm();
+          if (e < best) best = e, bs = s;
+        }
+        for (int i = 0; i < 4; ++i) corner.add((d.corners_px[i] - truth.corners_px[(i + bs) % 4]).norm());
+      }
+      const auto t = matched_truth(d.corners_px, truth);
+      for (auto [method, tilt_s, depth_s] : {std::tuple{vision::PoseMethod::ippe, &ippe_tilt, &ippe_depth},
+                                             std::tuple{vision::PoseMethod::paper, &paper_tilt, &paper_depth},
+                                             std::tuple{vision::PoseMethod::svd, &svd_tilt, static_cast<Stats*>(nullptr)}}) {
+        const auto est = vision::estimate_pose(d.corners_undistorted_px, spec, camera, method);
+        tilt_s->add(rad_to_deg(geometry::z_axis_angle_between(est.linear(), t.linear())));
+        if (depth_s) depth_s->add(std::abs(est.translation().z() - t.translation().z()));
+      }
+      eq3_depth.add(std::abs(vision::depth_from_area_mm(d.corners_undistorted_px, spec, camera) - t.translation().z()));
+    }
+    fmt::print("| {} | {}/{} | {:.4f} | {:.4f} | {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | "
+               "{:.3f} | {:.2f} |\n",
+               c.label, found, in_view, corner.rms(), corner.p95(), plain.rms(), ippe_tilt.mean(), ippe_tilt.p95(),
+               ippe_depth.mean(), ippe_depth.p95(), paper_tilt.mean(), paper_tilt.p95(), paper_depth.mean(),
+               paper_depth.p95(), svd_tilt.mean(), eq3_depth.mean());
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(parapick_test_support STATIC support/views.cpp)
+target_link_libraries(parapick_test_support PUBLIC parapick_sim)
+parapick_target_defaults(parapick_test_support)
+
+# One executable per part of lib/, named after it. Tests labelled "long" are the exhaustive grids:
+# still run by CI (scripts/test.sh), skipped with `ctest -LE long` while iterating.
+function(parapick_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE parapick_test_support parapick_cell GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  parapick_target_defaults(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+parapick_unit_test(geometry_test unit/geometry_test.cpp)
+parapick_unit_test(common_test unit/json_test.cpp)
+parapick_unit_test(vision_test
+  unit/camera_model_test.cpp
+  unit/marker_spec_test.cpp
+  unit/marker_pose_test.cpp)
+parapick_unit_test(detector_test unit/detector_test.cpp)
+parapick_unit_test(sim_test unit/renderer_test.cpp)
+parapick_unit_test(cell_test unit/config_test.cpp)
+target_link_libraries(sim_test PRIVATE opencv_imgproc)
+
+# The CLI as a user runs it: real files in a temporary directory, exit codes and messages.
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 120)

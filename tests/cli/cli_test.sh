@@ -1,0 +1,151 @@
+#!/usr/bin/env bash
+# The parapick command line as a user meets it: real files in a temporary directory, exit codes,
+# messages and JSON. Usage: cli_test.sh PARAPICK SOURCE_DIR
+set -uo pipefail
+PARAPICK=$1
+SRC=$2
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+passed=0
+failed=0
+
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1))
+    echo "FAILED: $name"
+  fi
+}
+
+# run EXPECTED_STATUS CMD...: runs, captures stdout/stderr, checks the exit status.
+run() {
+  local expected=$1
+  shift
+  "$@" >"$TMP/out" 2>"$TMP/err"
+  status=$?
+  if [[ $status -ne $expected ]]; then
+    echo "  '$*' exited $status, expected $expected"
+    sed 's/^/  stdout: /' "$TMP/out" | head -5
+    sed 's/^/  stderr: /' "$TMP/err" | head -5
+    return 1
+  fi
+}
+
+json() {  # json FILE PYTHON-EXPR  (the parsed document is `d`)
+  /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if ($2) else 1)" "$1"
+}
+
+has() { grep -qF -- "$2" "$1" || { echo "  '$2' not in: $(head -3 "$1")"; return 1; }; }
+
+CELL=$SRC/config/cell.yaml
+JOB=$SRC/config/jobs/demo.yaml
+SCENE=$SRC/config/scenes/demo.yaml
+
+# --help and --version
+check "help" run 0 "$PARAPICK" --help
+check "help lists subcommands" has "$TMP/out" "detect"
+check "version" run 0 "$PARAPICK" --version
+check "no subcommand is a usage error" run 2 "$PARAPICK"
+
+# render: image and truth
+check "render demo" run 0 "$PARAPICK" render "$SCENE" --out "$TMP/frame.png" --truth "$TMP/truth.json"
+check "frame written" test -s "$TMP/frame.png"
+check "truth has markers with corners and pose" json "$TMP/truth.json" \
+  "len(d['markers']) == 4 and all(len(m['corners_px']) == 4 and len(m['cam_T_marker']['R']) == 3 and len(m['cam_T_marker']['t_mm']) == 3 for m in d['markers'])"
+check "no temporary files left" bash -c "! ls -A '$TMP' | grep -q tmp"
+
+# detect: every marker, JSON keys, corners against the truth
+for marker in square rectangle skewed keyed; do
+  check "detect $marker" run 0 "$PARAPICK" detect "$TMP/frame.png" --cell "$CELL" --job "$JOB" --marker $marker --json --overlay "$TMP/overlay-$marker.png"
+  cp "$TMP/out" "$TMP/$marker.json"
+  check "$marker json keys" json "$TMP/$marker.json" \
+    "all(k in d for k in ['found','reason','corners_px','cam_T_marker','depth_mm','errors','quality','time_ms']) and d['found'] and d['reason'] == 'none' and {'e1','e2','e3','e4','e5','e6'} <= set(d['errors'])"
+  check "$marker overlay written" test -s "$TMP/overlay-$marker.png"
+  check "$marker corners within 0.1 px of truth" /usr/bin/python3 - "$TMP/$marker.json" "$TMP/truth.json" $marker <<'PY'
+import json, sys, math
+det = json.load(open(sys.argv[1])); truth = json.load(open(sys.argv[2]))
+t = next(m for m in truth['markers'] if m['name'] == sys.argv[3])['corners_px']
+c = det['corners_px']
+best = min(max(math.dist(c[i], t[(i + s) % 4]) for i in range(4)) for s in range(4))
+sys.exit(0 if best < 0.1 else 1)
+PY
+done
+check "human output" run 0 "$PARAPICK" detect "$TMP/frame.png" --cell "$CELL" --job "$JOB" --marker square
+check "human output has errors" has "$TMP/out" "e1 "
+
+# Not in view: exit 1, found false with a reason
+cat >"$TMP/empty.yaml" <<YAML
+markers_from: $SRC/config/jobs/demo.yaml
+camera: {image_size_px: [720, 1280], intrinsics: {ku: 985.03, kv: 984.62, u0: 378.33, v0: 619.76}}
+camera_pose: {look_from_mm: [0, 0, 300], look_at_mm: [0, 0, 0]}
+effects: {noise_sigma: 2, blur_sigma_px: 0.7}
+objects: []
+YAML
+sed -i "s|markers_from: $SRC/config/jobs/demo.yaml|markers_from: $(realpath --relative-to="$TMP" "$JOB")|" "$TMP/empty.yaml"
+check "render empty scene" run 0 "$PARAPICK" render "$TMP/empty.yaml" --out "$TMP/empty.png"
+check "no marker: exit 1" run 1 "$PARAPICK" detect "$TMP/empty.png" --cell "$CELL" --job "$JOB" --marker square --json
+check "no marker: found false with reason" json "$TMP/out" "d['found'] is False and d['reason'] == 'no_marker' and d['corners_px'] is None"
+
+# Bad input: exit 2 and one clear line naming the file
+check "missing frame" run 2 "$PARAPICK" detect "$TMP/nope.png" --cell "$CELL" --job "$JOB" --marker square
+check "missing frame named" has "$TMP/err" "$TMP/nope.png: no such file"
+echo "not an image" >"$TMP/text.png"
+check "non-image" run 2 "$PARAPICK" detect "$TMP/text.png" --cell "$CELL" --job "$JOB" --marker square
+check "non-image named" has "$TMP/err" "$TMP/text.png: not an image"
+check "directory as frame" run 2 "$PARAPICK" detect "$TMP" --cell "$CELL" --job "$JOB" --marker square
+touch "$TMP/unreadable.png" && chmod 000 "$TMP/unreadable.png"
+if [[ $(id -u) -ne 0 ]]; then
+  check "unreadable" run 2 "$PARAPICK" detect "$TMP/unreadable.png" --cell "$CELL" --job "$JOB" --marker square
+fi
+check "unknown marker" run 2 "$PARAPICK" detect "$TMP/frame.png" --cell "$CELL" --job "$JOB" --marker circle
+check "unknown marker lists known ones" has "$TMP/err" "known are square, rectangle, skewed, keyed"
+
+cat >"$TMP/bad-shape.yaml" <<'YAML'
+markers:
+  - name: square
+    corners_mm: [[-30, -30], [30, -30], [34, 30], [-30, 30]]
+    appearance: dark_on_light
+YAML
+check "not a parallelogram" run 2 "$PARAPICK" detect "$TMP/frame.png" --cell "$CELL" --job "$TMP/bad-shape.yaml" --marker square
+check "not a parallelogram: file:line:col and key" has "$TMP/err" "$TMP/bad-shape.yaml:3:17: markers[0].corners_mm:"
+check "not a parallelogram: value" has "$TMP/err" "x1-x2+x3-x4 = 4 mm"
+check "one line" test "$(wc -l <"$TMP/err")" -eq 1
+
+cat >"$TMP/bad-size.yaml" <<'YAML'
+markers:
+  - name: square
+    size_mm: {width: -60, height: 60}
+    appearance: dark_on_light
+YAML
+check "negative size" run 2 "$PARAPICK" detect "$TMP/frame.png" --cell "$CELL" --job "$TMP/bad-size.yaml" --marker square
+check "negative size named" has "$TMP/err" "bad-size.yaml:3:22: markers[0].size_mm.width: -60 is not allowed: must be > 0 mm"
+
+cat >"$TMP/bad-colour.yaml" <<'YAML'
+markers:
+  - name: square
+    size_mm: {width: 60, height: 60}
+    appearance: {colour: {hue_deg: [10, 10], saturation: [0.5, 1]}}
+YAML
+check "empty colour range" run 2 "$PARAPICK" detect "$TMP/frame.png" --cell "$CELL" --job "$TMP/bad-colour.yaml" --marker square
+check "empty colour range named" has "$TMP/err" "markers[0].appearance.colour.hue_deg: [10, 10] is an empty range"
+
+check "missing cell file" run 2 "$PARAPICK" detect "$TMP/frame.png" --cell "$TMP/none.yaml" --job "$JOB" --marker square
+check "missing cell file named" has "$TMP/err" "$TMP/none.yaml: cannot open"
+
+sed 's/image_size_px: \[720, 1280\]/image_size_px: [640, 480]/; s/u0: 378.33, v0: 619.76/u0: 320, v0: 240/' "$TMP/empty.yaml" >"$TMP/small.yaml"
+check "render small" run 0 "$PARAPICK" render "$TMP/small.yaml" --out "$TMP/small.png"
+check "frame of the wrong size" run 2 "$PARAPICK" detect "$TMP/small.png" --cell "$CELL" --job "$JOB" --marker square
+check "wrong size named" has "$TMP/err" "640x480 px does not match camera.image_size_px [720, 1280]"
+
+check "overlay into a missing directory" run 2 "$PARAPICK" detect "$TMP/frame.png" --cell "$CELL" --job "$JOB" --marker square --overlay "$TMP/no/such/dir/o.png"
+mkdir -p "$TMP/cfg/scenes" "$TMP/cfg/jobs" && cp "$JOB" "$TMP/cfg/jobs/"
+sed 's/noise_sigma: 2.0/noise_sigma: -1/' "$SCENE" >"$TMP/cfg/scenes/demo.yaml"
+check "render scene with a bad key" run 2 "$PARAPICK" render "$TMP/cfg/scenes/demo.yaml" --out "$TMP/x.png"
+check "bad scene key named" has "$TMP/err" "effects.noise_sigma: -1 is not allowed: 0 to 64 grey levels"
+check "no image after a failed render" test ! -e "$TMP/x.png"
+
+echo "cli: $passed passed, $failed failed"
+[[ $failed -eq 0 ]]

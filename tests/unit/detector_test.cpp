@@ -1,0 +1,371 @@
+// The detector on rendered frames whose truth is known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "lib/vision/detector.hpp"
+#include "lib/vision/marker_pose.hpp"
+#include "tests/support/views.hpp"
+
+namespace parapick::vision {
+namespace {
+
+using geometry::deg_to_rad;
+using geometry::rad_to_deg;
+using testing::ViewParams;
+
+// Rendering needs a per-camera table of rays; build it once for the whole suite.
+const sim::Renderer& renderer() {
+  static const sim::Renderer r(testing::paper_camera());
+  return r;
+}
+const Detector& detector() {
+  static const Detector d(testing::paper_camera());
+  return d;
+}
+
+// The smallest RMS corner error over the cyclic orderings the spec's symmetry makes equivalent;
+// `shift` receives which one (0 = the truth's own order).
+double corner_rms(const Corners& found, const Corners& truth, int symmetry_deg, int* shift = nullptr) {
+  const int step = symmetry_deg / 90;
+  double best = 1e18;
+  for (int s = 0; s < 4; s += step) {
+    double e = 0;
+    for (int i = 0; i < 4; ++i) e += (found[i] - truth[(i + s) % 4]).squaredNorm();
+    if (e < best) {
+      best = e;
+      if (shift) *shift = s;
+    }
+  }
+  return std::sqrt(best / 4);
+}
+
+// Which truth corner the detected p1 is (the nearest one).
+int truth_index_of_p1(const Corners& found, const Corners& truth) {
+  int idx = 0;
+  for (int i = 1; i < 4; ++i)
+    if ((found[0] - truth[i]).norm() < (found[0] - truth[idx]).norm()) idx = i;
+  return idx;
+}
+
+struct Frame {
+  sim::Rendered image;
+  geometry::Pose cam_T_marker;
+};
+
+Frame render(const MarkerSpec& spec, const ViewParams& v, double noise, double blur, std::uint64_t seed,
+             const cv::Vec3d& colour = {40, 40, 200}) {
+  const auto scene = testing::single_marker_scene(spec, colour);
+  Frame f;
+  f.image = renderer().render(scene, testing::view_pose(v, renderer().camera()), testing::effects(noise, blur, seed));
+  f.cam_T_marker = f.image.markers.at(0).cam_T_marker;
+  return f;
+}
+
+struct GridCase {
+  double distance, tilt;
+};
+
+class DetectorGrid : public ::testing::TestWithParam<GridCase> {};
+
+// Distance 150-600 mm, tilt up to 45 degrees, yaw all round, noise up to 4 grey levels, blur.
+TEST_P(DetectorGrid, CornersAndPoseMatchTheTruth) {
+  const auto [distance, tilt] = GetParam();
+  const MarkerSpec spec = testing::square_spec();
+  const double noises[] = {0.0, 2.0, 4.0};
+  const double blurs[] = {0.7, 1.2};
+  for (int k = 0; k < 6; ++k) {
+    ViewParams v;
+    v.distance_mm = distance;
+    v.tilt_deg = tilt;
+    v.tilt_axis_deg = 35.0 + 61.0 * k;
+    v.yaw_deg = -170.0 + 67.0 * k;
+    v.offset_u_px = 40.0 * std::sin(k);
+    v.offset_v_px = 60.0 * std::cos(k);
+    const double noise = noises[k % 3];
+    const double blur = blurs[k % 2];
+    const Frame f = render(spec, v, noise, blur, 100 + k);
+    SCOPED_TRACE(::testing::Message() << "distance " << distance << " tilt " << tilt << " yaw " << v.yaw_deg
+                                      << " noise " << noise << " blur " << blur);
+    ASSERT_TRUE(f.image.markers[0].in_view);
+    const DetectionResult r = detector().detect(f.image.bgr, spec);
+    ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
+    const auto& d = r.markers.front();
+    // Corner accuracy: a few hundredths of a pixel; the bound leaves room for sigma = 4 at 600 mm.
+    EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.08);
+    // Pose from the better estimator, compared modulo the square's symmetry.
+    int shift = 0;
+    corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg, &shift);
+    const geometry::Pose truth = f.cam_T_marker * geometry::make_pose(geometry::rot_z(deg_to_rad(90.0 * shift)), {0, 0, 0});
+    const geometry::Pose est = estimate_pose(d.corners_undistorted_px, spec, detector().camera(), PoseMethod::ippe);
+    // Tilt is the weakest-determined part of a planar pose, and worsens with the square of the
+    // distance (the marker shrinks and its perspective flattens): 0.2 degrees at 200 mm, 1.0 at 600.
+    const double tilt_bound = 0.1 + 0.1 * (distance / 200.0) * (distance / 200.0);
+    EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())), tilt_bound);
+    EXPECT_LT(std::abs(est.translation().z() - truth.translation().z()), 0.002 * distance);
+    EXPECT_LT((est.translation() - truth.translation()).norm(), 0.003 * distance);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(DistanceTilt, DetectorGrid,
+                         ::testing::Values(GridCase{150, 0}, GridCase{150, 25}, GridCase{150, 45}, GridCase{250, 0},
+                                           GridCase{250, 25}, GridCase{250, 45}, GridCase{400, 0}, GridCase{400, 25},
+                                           GridCase{400, 45}, GridCase{600, 0}, GridCase{600, 25}, GridCase{600, 45}),
+                         [](const auto& param_info) {
+                           return "d" + std::to_string(static_cast<int>(param_info.param.distance)) + "_tilt" +
+                                  std::to_string(static_cast<int>(param_info.param.tilt));
+                         });
+
+struct SpecCase {
+  const char* name;
+  MarkerSpec (*make)();
+  cv::Vec3d colour;
+};
+
+MarkerSpec square60() { return testing::square_spec(); }
+
+class EveryYaw : public ::testing::TestWithParam<SpecCase> {};
+
+// At every yaw the order is the one DESIGN.md asks for: the equivalent ordering with the smallest
+// |e5| (and for a keyed marker, the one true ordering), so e5 equals the true yaw wrapped by the
+// symmetry.
+TEST_P(EveryYaw, OrderFollowsTheSymmetry) {
+  const MarkerSpec spec = GetParam().make();
+  for (int yaw = -175; yaw <= 180; yaw += 10) {
+    ViewParams v;
+    v.distance_mm = 260;
+    v.tilt_deg = 12;
+    v.tilt_axis_deg = yaw * 1.7;
+    v.yaw_deg = yaw + 1.0;  // never exactly on a symmetry boundary
+    const Frame f = render(spec, v, 2.0, 0.7, 500 + yaw, GetParam().colour);
+    SCOPED_TRACE(::testing::Message() << spec.name << " yaw " << v.yaw_deg);
+    const DetectionResult r = detector().detect(f.image.bgr, spec);
+    ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
+    const auto& d = r.markers.front();
+    EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.05);
+    // Of the orderings the symmetry makes equivalent, the chosen one turns p1->p2 least from
+    // theta_g = 0 (under perspective adjacent sides are not exactly 90 degrees apart, so this is not
+    // the same as |angle| <= symmetry / 2) ...
+    const auto& u = d.corners_undistorted_px;
+    auto side_angle = [&](int k) {
+      const auto& a = u[k % 4];
+      const auto& b = u[(k + 1) % 4];
+      return std::abs(std::atan2(b.y() - a.y(), b.x() - a.x()));
+    };
+    for (int k = spec.symmetry_deg / 90; k < 4; k += spec.symmetry_deg / 90) EXPECT_LE(side_angle(0), side_angle(k));
+    // ... and e5 is the true turn modulo the symmetry (the tilt bends the apparent angle a little).
+    const ImageErrors e = image_errors(u, spec, detector().camera(), {0.0, 260});
+    EXPECT_NEAR(rad_to_deg(geometry::wrap_angle(e.e5 - deg_to_rad(v.yaw_deg), spec.symmetry_rad())), 0.0, 4.0);
+    if (spec.key) {
+      EXPECT_EQ(truth_index_of_p1(d.corners_px, f.image.markers[0].corners_px), 0);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, EveryYaw,
+                         ::testing::Values(SpecCase{"square", &square60, {40, 40, 200}},
+                                           SpecCase{"rectangle", &testing::rectangle_spec, {200, 95, 30}},
+                                           SpecCase{"skewed", &testing::skewed_spec, {60, 170, 40}},
+                                           SpecCase{"keyed", &testing::keyed_spec, {45, 45, 45}}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(DetectorOrder, NeverFlipsBetweenFramesWithThePreviousDetection) {
+  // A square turned by 45 degrees sits exactly between two equivalent orderings: without memory
+  // the choice would follow the noise. With the previous detection it must not move.
+  const MarkerSpec spec = testing::square_spec();
+  int first_index = -1;
+  MarkerDetection previous;
+  bool have_previous = false;
+  for (int k = 0; k < 12; ++k) {
+    ViewParams v;
+    v.distance_mm = 250 + 0.3 * std::sin(k);
+    v.yaw_deg = 45.0 + ((k % 2) ? 0.4 : -0.4);
+    v.tilt_deg = 3;
+    const Frame f = render(spec, v, 2.0, 0.7, 900 + k);
+    DetectionHints hints;
+    if (have_previous) hints.previous = &previous;
+    const DetectionResult r = detector().detect(f.image.bgr, spec, hints);
+    ASSERT_TRUE(r.found());
+    const int idx = truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
+    if (first_index < 0) first_index = idx;
+    EXPECT_EQ(idx, first_index) << "frame " << k;
+    previous = r.markers.front();
+    have_previous = true;
+  }
+}
+
+TEST(DetectorOrder, IsTheSameOnRepeatedFramesWithoutMemory) {
+  const MarkerSpec spec = testing::rectangle_spec();
+  int first_index = -1;
+  for (int k = 0; k < 10; ++k) {
+    ViewParams v;
+    v.yaw_deg = 30 + 0.2 * k;
+    v.tilt_deg = 20;
+    const Frame f = render(spec, v, 4.0, 1.0, 50 + k, {200, 95, 30});
+    const DetectionResult r = detector().detect(f.image.bgr, spec);
+    ASSERT_TRUE(r.found());
+    const int idx = truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
+    if (first_index < 0) first_index = idx;
+    EXPECT_EQ(idx, first_index);
+  }
+}
+
+sim::Scene two_squares(double x1, double x2) {
+  const MarkerSpec spec = testing::square_spec(40);
+  sim::Scene scene;
+  scene.patches.push_back(sim::marker_patch(spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {x1, 0, 0}), {40, 40, 200}));
+  scene.patches.push_back(sim::marker_patch(spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {x2, 0, 0}), {40, 40, 200}));
+  return scene;
+}
+
+TEST(DetectorSeveral, ReturnsAllRankedNearestTheCentreFirst) {
+  const auto& cam = renderer().camera();
+  const auto scene = two_squares(-25, 60);
+  // Camera straight above the principal point's ray through the world origin.
+  const auto img = renderer().render(scene, testing::view_pose({}, cam), testing::effects(2, 0.7));
+  const DetectionResult r = detector().detect(img.bgr, testing::square_spec(40));
+  ASSERT_TRUE(r.found()) << to_string(r.failure);
+  ASSERT_EQ(r.markers.size(), 2u);
+  EXPECT_LT(r.markers[0].centre_offset_px, r.markers[1].centre_offset_px);
+  EXPECT_LT(corner_rms(r.markers[0].corners_px, img.markers[0].corners_px, 90), 0.05);
+  EXPECT_LT(corner_rms(r.markers[1].corners_px, img.markers[1].corners_px, 90), 0.05);
+}
+
+TEST(DetectorSeveral, TwoEquallyNearAreAmbiguous) {
+  const auto& cam = renderer().camera();
+  const auto img = renderer().render(two_squares(-45, 45), testing::view_pose({}, cam), testing::effects(2, 0.7));
+  const DetectionResult r = detector().detect(img.bgr, testing::square_spec(40));
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.failure, DetectionFailure::ambiguous);
+  EXPECT_EQ(r.markers.size(), 2u);
+}
+
+Frame render_with_occluder(const std::vector<Eigen::Vector2d>& polygon) {
+  const MarkerSpec spec = testing::square_spec();
+  sim::Scene scene = testing::single_marker_scene(spec);
+  sim::Patch occ;
+  occ.name = "hand";
+  occ.polygon_mm = polygon;
+  occ.colour_bgr = {120, 140, 150};
+  occ.world_T_patch = geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -20});  // 20 mm nearer the camera
+  scene.patches.push_back(occ);
+  Frame f;
+  ViewParams v;
+  v.yaw_deg = 10;
+  v.tilt_deg = 10;
+  f.image = renderer().render(scene, testing::view_pose(v, renderer().camera()), testing::effects(2, 0.7));
+  return f;
+}
+
+TEST(DetectorFailures, ACoveredCornerIsNotAParallelogram) {
+  const Frame f = render_with_occluder({{5, 5}, {60, 5}, {60, 60}, {5, 60}});
+  const DetectionResult r = detector().detect(f.image.bgr, testing::square_spec());
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.failure, DetectionFailure::not_a_parallelogram) << r.detail;
+}
+
+TEST(DetectorFailures, ABarAcrossTheMarkerIsNotAParallelogram) {
+  const Frame f = render_with_occluder({{-60, -6}, {60, -6}, {60, 6}, {-60, 6}});
+  const DetectionResult r = detector().detect(f.image.bgr, testing::square_spec());
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.failure, DetectionFailure::not_a_parallelogram) << r.detail;
+}
+
+TEST(DetectorFailures, ABiteOutOfOneSideIsRejectedOrHarmless) {
+  // A small bite in the middle of a side: either rejected, or the robust line fit ignores it and
+  // the corners are still right. Never a wrong pose.
+  const Frame f = render_with_occluder({{-8, -40}, {8, -40}, {8, -27}, {-8, -27}});
+  const DetectionResult r = detector().detect(f.image.bgr, testing::square_spec());
+  if (r.found()) {
+    EXPECT_LT(corner_rms(r.markers[0].corners_px, f.image.markers[0].corners_px, 90), 0.1);
+  }
+}
+
+TEST(DetectorFailures, CutByTheBorderIsTouchingBorder) {
+  ViewParams v;
+  v.offset_u_px = -300;  // the marker's centre 80 px from the left edge: its left part is cut off
+  const Frame f = render(testing::square_spec(), v, 2, 0.7, 3);
+  EXPECT_FALSE(f.image.markers[0].in_view);
+  const DetectionResult r = detector().detect(f.image.bgr, testing::square_spec());
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.failure, DetectionFailure::touching_border) << r.detail;
+}
+
+TEST(DetectorFailures, FarAndTinyIsTooSmall) {
+  ViewParams v;
+  v.distance_mm = 600;
+  const Frame f = render(testing::square_spec(12), v, 2, 0.7, 4);
+  const DetectionResult r = detector().detect(f.image.bgr, testing::square_spec(12));
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.failure, DetectionFailure::too_small) << r.detail;
+}
+
+TEST(DetectorFailures, NothingInViewIsNoMarker) {
+  const auto img = renderer().render(sim::Scene{}, testing::view_pose({}, renderer().camera()), testing::effects(4, 0.7));
+  for (const auto& spec : {testing::square_spec(), testing::keyed_spec()}) {
+    const DetectionResult r = detector().detect(img.bgr, spec);
+    EXPECT_FALSE(r.found());
+    EXPECT_EQ(r.failure, DetectionFailure::no_marker) << spec.name << ": " << r.detail;
+  }
+}
+
+TEST(DetectorFailures, AnotherMarkersColourIsNotThisMarker) {
+  const Frame f = render(testing::square_spec(), {}, 2, 0.7, 5);
+  const DetectionResult r = detector().detect(f.image.bgr, testing::rectangle_spec());
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.failure, DetectionFailure::no_marker);
+}
+
+TEST(DetectorFailures, ASquareIsNotTheRectangle) {
+  // Right colour, wrong shape: the rigid-view check rejects it.
+  MarkerSpec red_rectangle = testing::rectangle_spec();
+  red_rectangle.colour = testing::square_spec().colour;
+  const Frame f = render(testing::square_spec(), {}, 2, 0.7, 6);
+  const DetectionResult r = detector().detect(f.image.bgr, red_rectangle);
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.failure, DetectionFailure::not_a_parallelogram) << r.detail;
+}
+
+TEST(DetectorHints, ARegionHintGivesTheSameCornersAndAWrongOneFallsBack) {
+  ViewParams v;
+  v.offset_u_px = 120;
+  v.offset_v_px = -200;
+  const Frame f = render(testing::square_spec(), v, 2, 0.7, 7);
+  const DetectionResult full = detector().detect(f.image.bgr, testing::square_spec());
+  ASSERT_TRUE(full.found());
+  const auto& c = full.markers[0].corners_px;
+  cv::Rect box(static_cast<int>(c[0].x()), static_cast<int>(c[0].y()), 1, 1);
+  for (const auto& p : c) box |= cv::Rect(static_cast<int>(p.x()), static_cast<int>(p.y()), 1, 1);
+  DetectionHints hint;
+  hint.region_px = box;
+  const DetectionResult hinted = detector().detect(f.image.bgr, testing::square_spec(), hint);
+  ASSERT_TRUE(hinted.found());
+  EXPECT_TRUE(hinted.used_region_hint);
+  EXPECT_LT(corner_rms(hinted.markers[0].corners_px, c, 360), 0.01);
+  hint.region_px = cv::Rect(10, 1100, 80, 80);  // nowhere near it
+  const DetectionResult fallback = detector().detect(f.image.bgr, testing::square_spec(), hint);
+  ASSERT_TRUE(fallback.found());
+  EXPECT_FALSE(fallback.used_region_hint);
+}
+
+TEST(DetectorInput, RejectsAFrameOfTheWrongSizeOrType) {
+  EXPECT_THROW(detector().detect(cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)), testing::square_spec()), std::invalid_argument);
+  EXPECT_THROW(detector().detect(cv::Mat(1280, 720, CV_8UC1, cv::Scalar::all(0)), testing::square_spec()), std::invalid_argument);
+}
+
+TEST(DetectorInput, WorksWithoutLensDistortion) {
+  const sim::Renderer flat(testing::paper_camera(false));
+  const Detector det(testing::paper_camera(false));
+  ViewParams v;
+  v.tilt_deg = 30;
+  v.yaw_deg = 20;
+  const auto img = flat.render(testing::single_marker_scene(testing::skewed_spec(), {60, 170, 40}),
+                               testing::view_pose(v, flat.camera()), testing::effects(2, 0.7));
+  const DetectionResult r = det.detect(img.bgr, testing::skewed_spec());
+  ASSERT_TRUE(r.found());
+  EXPECT_LT(corner_rms(r.markers[0].corners_px, img.markers[0].corners_px, 180), 0.05);
+}
+
+}  // namespace
+}  // namespace parapick::vision
