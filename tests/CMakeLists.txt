@@ -8,11 +8,15 @@ parapick_target_defaults(parapick_test_support)
 # One executable per part of lib/, named after it. Tests labelled "long" are the exhaustive grids:
 # still run by CI (scripts/test.sh), skipped with `ctest -LE long` while iterating.
 function(parapick_unit_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE parapick_test_support parapick_cell GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   parapick_target_defaults(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
 endfunction()
 
 parapick_unit_test(geometry_test unit/geometry_test.cpp)
@@ -22,6 +26,7 @@ parapick_unit_test(vision_test
   unit/marker_spec_test.cpp
   unit/marker_pose_test.cpp)
 parapick_unit_test(detector_test unit/detector_test.cpp)
+parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp LABEL long)
 parapick_unit_test(sim_test unit/renderer_test.cpp)
 parapick_unit_test(cell_test unit/config_test.cpp)
 target_link_libraries(sim_test PRIVATE opencv_imgproc)

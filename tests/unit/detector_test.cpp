@@ -6,6 +6,7 @@
 
 #include "lib/vision/detector.hpp"
 #include "lib/vision/marker_pose.hpp"
+#include "tests/support/corner_match.hpp"
 #include "tests/support/views.hpp"
 
 namespace parapick::vision {
@@ -25,21 +26,7 @@ const Detector& detector() {
   return d;
 }
 
-// The smallest RMS corner error over the cyclic orderings the spec's symmetry makes equivalent;
-// `shift` receives which one (0 = the truth's own order).
-double corner_rms(const Corners& found, const Corners& truth, int symmetry_deg, int* shift = nullptr) {
-  const int step = symmetry_deg / 90;
-  double best = 1e18;
-  for (int s = 0; s < 4; s += step) {
-    double e = 0;
-    for (int i = 0; i < 4; ++i) e += (found[i] - truth[(i + s) % 4]).squaredNorm();
-    if (e < best) {
-      best = e;
-      if (shift) *shift = s;
-    }
-  }
-  return std::sqrt(best / 4);
-}
+using testing::corner_rms;
 
 // Which truth corner the detected p1 is (the nearest one).
 int truth_index_of_p1(const Corners& found, const Corners& truth) {
@@ -97,12 +84,9 @@ TEST_P(DetectorGrid, CornersAndPoseMatchTheTruth) {
     // Pose from the better estimator, compared modulo the square's symmetry.
     int shift = 0;
     corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg, &shift);
-    const geometry::Pose truth = f.cam_T_marker * geometry::make_pose(geometry::rot_z(deg_to_rad(90.0 * shift)), {0, 0, 0});
+    const geometry::Pose truth = testing::matched_truth_pose(f.cam_T_marker, shift);
     const geometry::Pose est = estimate_pose(d.corners_undistorted_px, spec, detector().camera(), PoseMethod::ippe);
-    // Tilt is the weakest-determined part of a planar pose, and worsens with the square of the
-    // distance (the marker shrinks and its perspective flattens): 0.2 degrees at 200 mm, 1.0 at 600.
-    const double tilt_bound = 0.1 + 0.1 * (distance / 200.0) * (distance / 200.0);
-    EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())), tilt_bound);
+    EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())), testing::tilt_bound_deg(distance));
     EXPECT_LT(std::abs(est.translation().z() - truth.translation().z()), 0.002 * distance);
     EXPECT_LT((est.translation() - truth.translation()).norm(), 0.003 * distance);
   }
