@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   int exit_code = parapick::app::kExitOk;
   parapick::app::add_render_command(app, exit_code);
   parapick::app::add_detect_command(app, exit_code);
+  parapick::app::add_run_command(app, exit_code);
 
   auto logger = spdlog::stderr_color_mt("parapick");
   spdlog::set_default_logger(logger);

@@ -23,7 +23,7 @@ target_link_libraries(parapick_vision
   PRIVATE opencv_imgproc opencv_calib3d fmt::fmt)
 parapick_target_defaults(parapick_vision)
 
-add_library(parapick_sim STATIC sim/scene.cpp sim/renderer.cpp)
+add_library(parapick_sim STATIC sim/scene.cpp sim/renderer.cpp sim/world.cpp)
 target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc)
 parapick_target_defaults(parapick_sim)
 
@@ -33,6 +33,15 @@ add_library(parapick_cell STATIC
   cell/yaml_sections.cpp
   cell/cell_file.cpp
   cell/job_file.cpp
-  cell/scene_file.cpp)
-target_link_libraries(parapick_cell PUBLIC parapick_vision parapick_sim PRIVATE yaml-cpp fmt::fmt)
+  cell/scene_file.cpp
+  cell/outcome.cpp
+  cell/events.cpp
+  cell/sequencer.cpp
+  cell/sim_cell.cpp
+  cell/job_report_json.cpp)
+target_link_libraries(parapick_cell PUBLIC parapick_vision parapick_sim parapick_control PRIVATE yaml-cpp fmt::fmt opencv_imgproc)
 parapick_target_defaults(parapick_cell)
+
+add_library(parapick_control STATIC control/alignment.cpp)
+target_link_libraries(parapick_control PUBLIC parapick_vision)
+parapick_target_defaults(parapick_control)

@@ -13,5 +13,6 @@ inline constexpr int kExitBadInput = 2;
 
 void add_render_command(CLI::App& app, int& exit_code);
 void add_detect_command(CLI::App& app, int& exit_code);
+void add_run_command(CLI::App& app, int& exit_code);
 
 }  // namespace parapick::app

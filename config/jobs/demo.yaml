@@ -1,7 +1,7 @@
-# parapick job file: the markers the demo job works with.
-# Corner order (DESIGN.md): p1 top-left, p2 top-right, p3 bottom-right, p4 bottom-left as the
-# camera sees the marker in the goal view; x along p1->p2, y along p2->p3, in mm, centred.
-# Parts, place targets and the operation sequence arrive with the alignment loop.
+# parapick job file: the demo job — three parts picked from one row and placed on three targets in
+# another. Corner order (DESIGN.md): p1 top-left, p2 top-right, p3 bottom-right, p4 bottom-left as
+# the camera sees the marker in the goal view; x along p1->p2, y along p2->p3, in mm, centred.
+# A marker lying face up has abc_deg [180, 0, C]; its z points into the part, away from the camera.
 
 markers:
   - name: square                 # a red 60 mm square: looks the same every 90 degrees
@@ -28,3 +28,26 @@ markers:
     symmetry_deg: 360
     key: {centre_mm: [-12, -12], radius_mm: 5}
     goal: {depth_mm: 250, angle_deg: 0}
+
+parts:                           # `at`: where the part's marker is expected (base frame)
+  - {name: red_block,   marker: square,    at: {xyz_mm: [300, -180, 20], abc_deg: [180, 0, 0]}, height_mm: 20,
+     look: {height_mm: 260}, goal: {depth_mm: 200}, grasp: {xyz_mm: [0, 0, 5]}, approach_mm: 60}
+  - {name: blue_block,  marker: rectangle, at: {xyz_mm: [450, -180, 20], abc_deg: [180, 0, 0]}, height_mm: 20,
+     look: {height_mm: 260}, goal: {depth_mm: 200}, grasp: {xyz_mm: [0, 0, 5]}, approach_mm: 60}
+  - {name: green_block, marker: skewed,    at: {xyz_mm: [600, -180, 20], abc_deg: [180, 0, 0]}, height_mm: 20,
+     look: {height_mm: 260}, goal: {depth_mm: 200}, grasp: {xyz_mm: [0, 0, 5]}, approach_mm: 60}
+
+targets:                         # `place`: where the part's marker goes, in the target marker's frame
+  - {name: slot_red,   marker: square,    at: {xyz_mm: [300, 180, 0], abc_deg: [180, 0, 0]},
+     look: {height_mm: 280}, goal: {depth_mm: 250}, place: {xyz_mm: [0, 0, -20]}, approach_mm: 60}
+  - {name: slot_blue,  marker: rectangle, at: {xyz_mm: [450, 180, 0], abc_deg: [180, 0, 0]},
+     look: {height_mm: 280}, goal: {depth_mm: 250}, place: {xyz_mm: [0, 0, -20]}, approach_mm: 60}
+  - {name: slot_green, marker: skewed,    at: {xyz_mm: [600, 180, 0], abc_deg: [180, 0, 0]},
+     look: {height_mm: 280}, goal: {depth_mm: 250}, place: {xyz_mm: [0, 0, -20]}, approach_mm: 60}
+
+sequence:
+  - {part: red_block, target: slot_red}
+  - {part: blue_block, target: slot_blue}
+  - {part: green_block, target: slot_green}
+
+cycles: 1

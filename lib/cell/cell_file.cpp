@@ -1,34 +1,171 @@
 #include "lib/cell/cell_file.hpp"
 
+#include <fmt/format.h>
+
 #include "lib/cell/yaml_sections.hpp"
 
 namespace parapick::cell {
 
+namespace {
+
+using detail::Node;
+
+void read_detector(const Node& d, vision::DetectorOptions& o) {
+  d.only_keys({"decimation", "min_area_px2", "max_shape_residual", "max_line_rms_px", "min_solidity", "min_contrast",
+               "border_margin_px", "ambiguity_margin_px", "edge_half_window_px"});
+  if (d.has("decimation")) o.decimation = d.at("decimation").int_in(1, 8);
+  if (d.has("min_area_px2")) o.min_area_px2 = d.at("min_area_px2").number_in(16, 1e8, "px^2");
+  if (d.has("max_shape_residual")) o.max_shape_residual = d.at("max_shape_residual").number_in(0.001, 1.0);
+  if (d.has("max_line_rms_px")) o.max_line_rms_px = d.at("max_line_rms_px").number_in(0.01, 10, "px");
+  if (d.has("min_solidity")) o.min_solidity = d.at("min_solidity").number_in(0.5, 1.0);
+  if (d.has("min_contrast")) o.min_contrast = d.at("min_contrast").number_in(1, 255, "grey levels");
+  if (d.has("border_margin_px")) o.border_margin_px = d.at("border_margin_px").number_in(0, 100, "px");
+  if (d.has("ambiguity_margin_px")) o.ambiguity_margin_px = d.at("ambiguity_margin_px").number_in(0, 1000, "px");
+  if (d.has("edge_half_window_px")) {
+    const auto n = d.at("edge_half_window_px");
+    o.edge_half_window_px = n.as_int();
+    if (o.edge_half_window_px != 0 && (o.edge_half_window_px < 2 || o.edge_half_window_px > 30))
+      n.fail(n.text() + " is not allowed: 0 (measure the blur) or a whole number 2 to 30");
+  }
+}
+
+void read_robot(const Node& r, RobotConfig& robot) {
+  r.only_keys({"driver", "move_timeout_s", "gripper_timeout_s", "settle_s", "home"});
+  if (r.has("driver")) {
+    const auto n = r.at("driver");
+    robot.driver = n.as_string();
+    if (robot.driver != "fake" && robot.driver != "hiwin")
+      n.fail(fmt::format("'{}' is not allowed: fake (the simulated cell) or hiwin", robot.driver));
+  }
+  if (r.has("move_timeout_s")) robot.move_timeout = detail::read_seconds(r.at("move_timeout_s"), 0.1, 600);
+  if (r.has("gripper_timeout_s")) robot.gripper_timeout = detail::read_seconds(r.at("gripper_timeout_s"), 0.05, 60);
+  if (r.has("settle_s")) robot.settle = detail::read_seconds(r.at("settle_s"), 0, 10);
+  if (r.has("home")) robot.base_T_tool_home = detail::read_pose(r.at("home"));
+}
+
+void read_strategy(const Node& s, CellConfig& cfg) {
+  s.only_keys({"name", "epsilon_px", "delta_px", "max_moves", "gains", "lateral_tol_mm", "depth_tol_mm", "angle_tol_deg",
+               "frames_per_look", "detection_attempts"});
+  auto& a = cfg.alignment;
+  if (s.has("name")) {
+    const auto n = s.at("name");
+    const std::string name = n.as_string();
+    if (name == "paper") a.strategy = control::Strategy::paper;
+    else if (name == "fast") a.strategy = control::Strategy::fast;
+    else n.fail(fmt::format("'{}' is not allowed: paper (as published) or fast (ours)", name));
+  }
+  if (s.has("epsilon_px")) a.epsilon_px = s.at("epsilon_px").number_in(0.01, 100, "px");
+  if (s.has("delta_px")) a.delta_px = s.at("delta_px").number_in(0.01, 100, "px");
+  if (s.has("max_moves")) a.max_moves = s.at("max_moves").int_in(1, 200);
+  if (s.has("lateral_tol_mm")) a.lateral_tol_mm = s.at("lateral_tol_mm").number_in(0.001, 50, "mm");
+  if (s.has("depth_tol_mm")) a.depth_tol_mm = s.at("depth_tol_mm").number_in(0.001, 50, "mm");
+  if (s.has("angle_tol_deg")) a.angle_tol_deg = s.at("angle_tol_deg").number_in(0.001, 20, "degrees");
+  if (s.has("frames_per_look")) cfg.frames_per_look = s.at("frames_per_look").int_in(1, 30);
+  if (s.has("detection_attempts")) cfg.detection_attempts = s.at("detection_attempts").int_in(1, 100);
+  if (const auto g = s.find("gains")) {
+    g->only_keys({"k1_mm_per_px", "k2_mm_per_px", "k_deg_per_px", "k5", "k6"});
+    auto& k = a.gains;
+    if (g->has("k1_mm_per_px")) k.k1_mm_per_px = g->at("k1_mm_per_px").number_in(0.001, 10, "mm/px");
+    if (g->has("k2_mm_per_px")) k.k2_mm_per_px = g->at("k2_mm_per_px").number_in(0.001, 10, "mm/px");
+    if (g->has("k_deg_per_px")) k.k_deg_per_px = g->at("k_deg_per_px").number_in(0.001, 10, "degrees/px");
+    if (g->has("k5")) k.k5 = g->at("k5").number_in(0.01, 2);
+    if (g->has("k6")) k.k6 = g->at("k6").number_in(0.01, 2);
+  }
+}
+
+void read_limits(const Node& l, Limits& lim) {
+  l.only_keys({"workspace_mm", "coarse_step", "fine_step", "frame_timeout_s"});
+  if (const auto w = l.find("workspace_mm")) {
+    w->only_keys({"min", "max"});
+    lim.workspace_min_mm = detail::read_vec3(w->at("min"));
+    lim.workspace_max_mm = detail::read_vec3(w->at("max"));
+    for (int i = 0; i < 3; ++i)
+      if (!(lim.workspace_min_mm[i] < lim.workspace_max_mm[i]))
+        w->fail("min must be below max on every axis: got min " + w->at("min").text() + ", max " + w->at("max").text());
+  }
+  auto step = [](const Node& n, double& mm, double& deg) {
+    n.only_keys({"mm", "deg"});
+    if (n.has("mm")) mm = n.at("mm").number_in(0.01, 2000, "mm");
+    if (n.has("deg")) deg = n.at("deg").number_in(0.01, 180, "degrees");
+  };
+  if (const auto c = l.find("coarse_step")) step(*c, lim.max_coarse_step_mm, lim.max_coarse_step_deg);
+  if (const auto f = l.find("fine_step")) step(*f, lim.max_fine_step_mm, lim.max_fine_step_deg);
+  if (l.has("frame_timeout_s")) lim.frame_timeout = detail::read_seconds(l.at("frame_timeout_s"), 0.01, 60);
+}
+
+void read_recovery(const Node& r, RecoveryPolicy& policy) {
+  r.only_keys({"marker_not_found", "ambiguous", "marker_left_image", "not_converged", "step_too_large", "outside_workspace",
+               "robot_fault", "camera_fault", "link_lost", "part_not_gripped"});
+  for (std::size_t i = 1; i < kOutcomeCount; ++i) {
+    const auto o = static_cast<Outcome>(i);
+    const std::string key(to_string(o));
+    const auto n = r.find(key);
+    if (!n) continue;
+    n->only_keys({"action", "attempts"});
+    const auto a = n->at("action");
+    const std::string act = a.as_string();
+    Recovery rec;
+    if (act == "retry") rec.action = RecoveryAction::retry;
+    else if (act == "skip") rec.action = RecoveryAction::skip;
+    else if (act == "stop") rec.action = RecoveryAction::stop;
+    else a.fail(fmt::format("'{}' is not allowed: retry, skip (the operation) or stop (the job)", act));
+    if (n->has("attempts")) rec.attempts = n->at("attempts").int_in(0, 100);
+    else if (rec.action == RecoveryAction::retry) rec.attempts = 1;
+    policy[o] = rec;
+  }
+}
+
+void read_sim(const Node& s, SimConfig& sim) {
+  s.only_keys({"camera", "hand_eye_error", "kinematic_error", "motion", "time_scale", "effects", "table", "scatter", "seed"});
+  if (s.has("camera")) sim.true_camera = detail::read_camera(s.at("camera"));
+  if (s.has("hand_eye_error")) sim.hand_eye_error = detail::read_pose(s.at("hand_eye_error"));
+  if (const auto k = s.find("kinematic_error")) {
+    k->only_keys({"scale", "rotation_deg_per_m", "repeat_mm", "repeat_deg"});
+    if (k->has("scale")) sim.kinematics.scale = k->at("scale").number_in(-0.1, 0.1, "(relative)");
+    if (k->has("rotation_deg_per_m"))
+      sim.kinematics.rotation_rad_per_mm = geometry::deg_to_rad(k->at("rotation_deg_per_m").number_in(0, 20, "degrees/m")) / 1000.0;
+    if (k->has("repeat_mm")) sim.kinematics.repeat_mm = k->at("repeat_mm").number_in(0, 5, "mm");
+    if (k->has("repeat_deg")) sim.kinematics.repeat_deg = k->at("repeat_deg").number_in(0, 5, "degrees");
+  }
+  if (const auto m = s.find("motion")) {
+    m->only_keys({"speed_mm_s", "speed_deg_s", "settle_s"});
+    if (m->has("speed_mm_s")) sim.motion.speed_mm_s = m->at("speed_mm_s").number_in(1, 5000, "mm/s");
+    if (m->has("speed_deg_s")) sim.motion.speed_deg_s = m->at("speed_deg_s").number_in(1, 1000, "degrees/s");
+    if (m->has("settle_s")) sim.motion.settle_s = m->at("settle_s").number_in(0, 10, "s");
+  }
+  if (s.has("time_scale")) sim.time_scale = s.at("time_scale").number_in(0, 10);
+  if (s.has("effects")) sim.effects = detail::read_effects(s.at("effects"));
+  if (s.has("table")) sim.table = detail::read_table(s.at("table"));
+  if (const auto sc = s.find("scatter")) {
+    sc->only_keys({"xy_mm", "yaw_deg"});
+    if (sc->has("xy_mm")) sim.scatter_mm = sc->at("xy_mm").number_in(0, 200, "mm");
+    if (sc->has("yaw_deg")) sim.scatter_deg = sc->at("yaw_deg").number_in(0, 180, "degrees");
+  }
+  if (s.has("seed")) sim.seed = static_cast<std::uint64_t>(s.at("seed").int_in(0, 1 << 30));
+}
+
+}  // namespace
+
 CellConfig load_cell_file(const std::string& path) {
-  const auto root = detail::Node::load_file(path);
-  root.only_keys({"camera", "detector"});
+  const auto root = Node::load_file(path);
+  root.only_keys({"camera", "detector", "hand_eye", "robot", "strategy", "limits", "recovery", "logging", "sim"});
   CellConfig cfg;
   cfg.source = path;
   cfg.camera = detail::read_camera(root.at("camera"));
-  if (const auto d = root.find("detector")) {
-    d->only_keys({"decimation", "min_area_px2", "max_shape_residual", "max_line_rms_px", "min_solidity",
-                  "min_contrast", "border_margin_px", "ambiguity_margin_px", "edge_half_window_px"});
-    auto& o = cfg.detector;
-    if (d->has("decimation")) o.decimation = d->at("decimation").int_in(1, 8);
-    if (d->has("min_area_px2")) o.min_area_px2 = d->at("min_area_px2").number_in(16, 1e8, "px^2");
-    if (d->has("max_shape_residual")) o.max_shape_residual = d->at("max_shape_residual").number_in(0.001, 1.0);
-    if (d->has("max_line_rms_px")) o.max_line_rms_px = d->at("max_line_rms_px").number_in(0.01, 10, "px");
-    if (d->has("min_solidity")) o.min_solidity = d->at("min_solidity").number_in(0.5, 1.0);
-    if (d->has("min_contrast")) o.min_contrast = d->at("min_contrast").number_in(1, 255, "grey levels");
-    if (d->has("border_margin_px")) o.border_margin_px = d->at("border_margin_px").number_in(0, 100, "px");
-    if (d->has("ambiguity_margin_px")) o.ambiguity_margin_px = d->at("ambiguity_margin_px").number_in(0, 1000, "px");
-    if (d->has("edge_half_window_px")) {
-      const auto n = d->at("edge_half_window_px");
-      o.edge_half_window_px = n.as_int();
-      if (o.edge_half_window_px != 0 && (o.edge_half_window_px < 2 || o.edge_half_window_px > 30))
-        n.fail(n.text() + " is not allowed: 0 (measure the blur) or a whole number 2 to 30");
-    }
+  if (const auto d = root.find("detector")) read_detector(*d, cfg.detector);
+  if (const auto h = root.find("hand_eye")) {
+    h->only_keys({"tool_T_cam"});
+    cfg.tool_T_cam = detail::read_pose(h->at("tool_T_cam"));
   }
+  if (const auto r = root.find("robot")) read_robot(*r, cfg.robot);
+  if (const auto s = root.find("strategy")) read_strategy(*s, cfg);
+  if (const auto l = root.find("limits")) read_limits(*l, cfg.limits);
+  if (const auto r = root.find("recovery")) read_recovery(*r, cfg.recovery);
+  if (const auto l = root.find("logging")) {
+    l->only_keys({"dir"});
+    if (l->has("dir")) cfg.log_dir = l->at("dir").as_string();
+  }
+  if (const auto s = root.find("sim")) read_sim(*s, cfg.sim);
   return cfg;
 }
 

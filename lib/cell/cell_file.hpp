@@ -1,19 +1,65 @@
-// The cell file: how this cell's hardware is configured. For now its camera (the configured model,
-// which may differ from the true lens) and the detector's options; the robot, gripper, strategy,
-// limits and recovery sections arrive with the alignment loop.
+// The cell file: how this cell is configured — camera, hand-eye calibration, robot connection,
+// gripper, alignment strategy and gains, limits, recovery policy, logging, and the simulated
+// cell used by --dry-run. Units in every key's name; durations in seconds in YAML, std::chrono
+// inside.
 #pragma once
 
+#include <chrono>
+#include <optional>
 #include <string>
 
+#include "lib/cell/outcome.hpp"
+#include "lib/control/alignment.hpp"
+#include "lib/geometry/pose.hpp"
+#include "lib/sim/world.hpp"
 #include "lib/vision/camera_model.hpp"
 #include "lib/vision/detector.hpp"
 
 namespace parapick::cell {
 
+struct RobotConfig {
+  std::string driver = "fake";  ///< "fake" (the simulated cell); "hiwin" arrives with its driver
+  std::chrono::milliseconds move_timeout{30000};     ///< longest a single move may take
+  std::chrono::milliseconds gripper_timeout{3000};
+  std::chrono::milliseconds settle{150};            ///< wait after a move before using a frame
+  geometry::Pose base_T_tool_home = geometry::Pose::Identity();  ///< where a job starts and ends
+};
+
+struct Limits {
+  Eigen::Vector3d workspace_min_mm{150, -450, -10};  ///< tool position box in the base frame
+  Eigen::Vector3d workspace_max_mm{750, 450, 700};
+  double max_coarse_step_mm = 500, max_coarse_step_deg = 90;  ///< per coarse move
+  double max_fine_step_mm = 40, max_fine_step_deg = 15;       ///< per fine move
+  std::chrono::milliseconds frame_timeout{2000};
+};
+
+/// The simulated cell's truth: how the real cell differs from this configuration.
+struct SimConfig {
+  std::optional<vision::CameraModel> true_camera;  ///< default: exactly the configured camera
+  geometry::Pose hand_eye_error = geometry::Pose::Identity();  ///< true tool_T_cam = configured * this
+  sim::KinematicError kinematics;
+  sim::MotionTime motion;
+  double time_scale = 0.0;  ///< 0: moves take no wall time; 1: real time
+  sim::ImageEffects effects;
+  sim::Table table;
+  double scatter_mm = 0.0;   ///< parts and targets lie up to this far from where the job says
+  double scatter_deg = 0.0;  ///< and turned up to this much
+  std::uint64_t seed = 1;
+};
+
 struct CellConfig {
-  std::string source;  ///< the file it was read from
+  std::string source;
   vision::CameraModel camera;
   vision::DetectorOptions detector;
+  geometry::Pose tool_T_cam = geometry::Pose::Identity();  ///< hand-eye calibration
+  RobotConfig robot;
+  control::AlignmentConfig alignment;
+  int frames_per_look = 1;       ///< frames averaged at each stop (fast strategy)
+  int detection_attempts = 3;    ///< new frames tried before "not found" at one stop
+  Limits limits;
+  RecoveryPolicy recovery;
+  std::string log_dir;           ///< JSON-lines events go here when set
+  SimConfig sim;
 };
 
 /// Reads and validates a cell file. Throws ConfigError naming file, line, column and key.

@@ -37,26 +37,8 @@ SceneConfig load_scene_file(const std::string& path) {
   cfg.world_T_cam = read_camera_pose(root.at("camera_pose"));
   if (const auto s = root.find("samples_per_axis")) cfg.samples_per_axis = s->int_in(1, 32);
 
-  if (const auto t = root.find("table")) {
-    t->only_keys({"colour_bgr", "texture", "texture_scale_mm", "seed", "pose"});
-    auto& table = cfg.scene.table;
-    if (t->has("colour_bgr")) table.colour_bgr = detail::read_colour_bgr(t->at("colour_bgr"));
-    if (t->has("texture")) table.texture_amplitude = t->at("texture").number_in(0, 1, "(relative brightness)");
-    if (t->has("texture_scale_mm")) table.texture_scale_mm = t->at("texture_scale_mm").number_in(0.5, 1e5, "mm");
-    if (t->has("seed")) table.texture_seed = static_cast<std::uint32_t>(t->at("seed").int_in(0, 1 << 30));
-    if (t->has("pose")) table.world_T_table = detail::read_pose(t->at("pose"));
-  }
-  if (const auto e = root.find("effects")) {
-    e->only_keys({"blur_sigma_px", "noise_sigma", "gain", "gradient_u", "gradient_v", "vignetting", "seed"});
-    auto& fx = cfg.effects;
-    if (e->has("blur_sigma_px")) fx.blur_sigma_px = e->at("blur_sigma_px").number_in(0, 20, "px");
-    if (e->has("noise_sigma")) fx.noise_sigma = e->at("noise_sigma").number_in(0, 64, "grey levels");
-    if (e->has("gain")) fx.gain = e->at("gain").number_in(0.05, 5);
-    if (e->has("gradient_u")) fx.gradient_u = e->at("gradient_u").number_in(-1, 1);
-    if (e->has("gradient_v")) fx.gradient_v = e->at("gradient_v").number_in(-1, 1);
-    if (e->has("vignetting")) fx.vignetting = e->at("vignetting").number_in(0, 0.9);
-    if (e->has("seed")) fx.noise_seed = static_cast<std::uint64_t>(e->at("seed").int_in(0, 1 << 30));
-  }
+  if (const auto t = root.find("table")) cfg.scene.table = detail::read_table(*t);
+  if (const auto e = root.find("effects")) cfg.effects = detail::read_effects(*e);
 
   JobConfig markers;
   if (const auto m = root.find("markers_from")) {

@@ -2,6 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
 #include "lib/geometry/hiwin_abc.hpp"
 
 namespace parapick::cell::detail {
@@ -67,7 +71,7 @@ vision::ColourRange read_colour_range(const Node& n) {
 }  // namespace
 
 MarkerEntry read_marker(const Node& n) {
-  n.only_keys({"name", "corners_mm", "size_mm", "appearance", "symmetry_deg", "key", "goal"});
+  n.only_keys({"name", "corners_mm", "size_mm", "appearance", "symmetry_deg", "key", "goal", "colour_bgr"});
   MarkerEntry e;
   auto& s = e.spec;
   s.name = n.at("name").as_string();
@@ -117,7 +121,76 @@ MarkerEntry read_marker(const Node& n) {
   }
   const auto problems = vision::validate(s);
   if (!problems.empty()) n.fail_at_key(problems.front().key, problems.front().message);
+  // How the simulated cell paints it: the middle of the colour range, or dark or light grey.
+  if (s.appearance == vision::Appearance::dark_on_light) {
+    e.colour_bgr = {45, 45, 45};
+  } else if (s.appearance == vision::Appearance::light_on_dark) {
+    e.colour_bgr = {235, 235, 235};
+  } else {
+    double lo = s.colour.hue_lo_deg, hi = s.colour.hue_hi_deg;
+    if (lo > hi) hi += 360.0;
+    const double hue = std::fmod((lo + hi) / 2.0, 360.0);
+    const double sat = std::clamp((s.colour.saturation_lo + s.colour.saturation_hi) / 2.0, 0.55, 0.85);
+    const double val = std::clamp((s.colour.value_lo + s.colour.value_hi) / 2.0, 0.6, 0.8);
+    cv::Mat hsv(1, 1, CV_32FC3, cv::Scalar(hue, sat, val)), bgr;
+    cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+    const auto c = bgr.at<cv::Vec3f>(0, 0);
+    e.colour_bgr = {c[0] * 255.0, c[1] * 255.0, c[2] * 255.0};
+  }
+  if (n.has("colour_bgr")) e.colour_bgr = read_colour_bgr(n.at("colour_bgr"));
   return e;
+}
+
+sim::ImageEffects read_effects(const Node& e) {
+  e.only_keys({"blur_sigma_px", "noise_sigma", "gain", "gradient_u", "gradient_v", "vignetting", "seed"});
+  sim::ImageEffects fx;
+  if (e.has("blur_sigma_px")) fx.blur_sigma_px = e.at("blur_sigma_px").number_in(0, 20, "px");
+  if (e.has("noise_sigma")) fx.noise_sigma = e.at("noise_sigma").number_in(0, 64, "grey levels");
+  if (e.has("gain")) fx.gain = e.at("gain").number_in(0.05, 5);
+  if (e.has("gradient_u")) fx.gradient_u = e.at("gradient_u").number_in(-1, 1);
+  if (e.has("gradient_v")) fx.gradient_v = e.at("gradient_v").number_in(-1, 1);
+  if (e.has("vignetting")) fx.vignetting = e.at("vignetting").number_in(0, 0.9);
+  if (e.has("seed")) fx.noise_seed = static_cast<std::uint64_t>(e.at("seed").int_in(0, 1 << 30));
+  return fx;
+}
+
+sim::Table read_table(const Node& t) {
+  t.only_keys({"colour_bgr", "texture", "texture_scale_mm", "seed", "pose"});
+  sim::Table table;
+  if (t.has("colour_bgr")) table.colour_bgr = read_colour_bgr(t.at("colour_bgr"));
+  if (t.has("texture")) table.texture_amplitude = t.at("texture").number_in(0, 1, "(relative brightness)");
+  if (t.has("texture_scale_mm")) table.texture_scale_mm = t.at("texture_scale_mm").number_in(0.5, 1e5, "mm");
+  if (t.has("seed")) table.texture_seed = static_cast<std::uint32_t>(t.at("seed").int_in(0, 1 << 30));
+  if (t.has("pose")) table.world_T_table = read_pose(t.at("pose"));
+  return table;
+}
+
+std::chrono::milliseconds read_seconds(const Node& n, double lo_s, double hi_s) {
+  const double s = n.number_in(lo_s, hi_s, "s");
+  return std::chrono::milliseconds(static_cast<long long>(std::llround(s * 1000.0)));
+}
+
+Eigen::Vector3d read_vec3(const Node& n) {
+  const auto v = n.numbers(3);
+  return {v[0], v[1], v[2]};
+}
+
+geometry::Pose read_matrix_pose(const Node& n) {
+  n.only_keys({"R", "t_mm"});
+  const Node r = n.at("R");
+  r.require_sequence();
+  if (r.size() != 3) r.fail(fmt::format("{} has {} rows: expected 3", r.text(), r.size()));
+  Eigen::Matrix3d m;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto row = r.at(i).numbers(3);
+    for (int j = 0; j < 3; ++j) m(static_cast<int>(i), j) = row[static_cast<std::size_t>(j)];
+  }
+  const double off = (m * m.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (off > 1e-3 || m.determinant() < 0)
+    r.fail(fmt::format("is not a rotation (|R R^T - I| = {:.2g}, det {:.4g}): rows must be orthonormal to 1e-3 "
+                       "and det = +1",
+                       off, m.determinant()));
+  return geometry::make_pose(geometry::nearest_rotation(m), read_vec3(n.at("t_mm")));
 }
 
 }  // namespace parapick::cell::detail

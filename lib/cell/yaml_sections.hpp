@@ -2,7 +2,10 @@
 // lib/cell.
 #pragma once
 
+#include <chrono>
 #include <opencv2/core.hpp>
+
+#include "lib/sim/scene.hpp"
 
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/yaml_access.hpp"
@@ -16,5 +19,13 @@ vision::CameraModel read_camera(const Node& n);
 geometry::Pose read_pose(const Node& n);
 cv::Vec3d read_colour_bgr(const Node& n);
 MarkerEntry read_marker(const Node& n);
+sim::ImageEffects read_effects(const Node& n);
+sim::Table read_table(const Node& n);
+/// A duration given in seconds, within [lo_s, hi_s].
+std::chrono::milliseconds read_seconds(const Node& n, double lo_s, double hi_s);
+Eigen::Vector3d read_vec3(const Node& n);
+/// {R: 3x3 rows, t_mm: [x, y, z]}; R must be a rotation to 1e-3 (printed matrices are rounded) and
+/// is then projected exactly onto SO(3).
+geometry::Pose read_matrix_pose(const Node& n);
 
 }  // namespace parapick::cell::detail

@@ -37,12 +37,45 @@ double value_noise(double x, double y, std::uint32_t seed) {
   return (1 - sy) * ((1 - sx) * a + sx * b) + sy * ((1 - sx) * c + sx * d);
 }
 
-double table_texture(double x_mm, double y_mm, const Table& t) {
+double procedural_texture(double x_mm, double y_mm, const Table& t) {
   const double s = t.texture_scale_mm;
   return 0.55 * value_noise(x_mm / s, y_mm / s, t.texture_seed) +
          0.30 * value_noise(x_mm / (s / 3), y_mm / (s / 3), t.texture_seed + 1) +
          0.15 * value_noise(x_mm / (s / 9), y_mm / (s / 9), t.texture_seed + 2);
 }
+
+double table_texture(double x_mm, double y_mm, const Table& t) {
+  if (t.baked) {
+    const cv::Mat& m = *t.baked;
+    const double fx = x_mm / t.baked_mm_per_texel + (m.cols - 1) / 2.0;
+    const double fy = y_mm / t.baked_mm_per_texel + (m.rows - 1) / 2.0;
+    const int ix = static_cast<int>(std::floor(fx));
+    const int iy = static_cast<int>(std::floor(fy));
+    if (ix >= 0 && iy >= 0 && ix + 1 < m.cols && iy + 1 < m.rows) {
+      const double ax = fx - ix, ay = fy - iy;
+      const float* r0 = m.ptr<float>(iy);
+      const float* r1 = m.ptr<float>(iy + 1);
+      return (1 - ay) * ((1 - ax) * r0[ix] + ax * r0[ix + 1]) + ay * ((1 - ax) * r1[ix] + ax * r1[ix + 1]);
+    }
+  }
+  return procedural_texture(x_mm, y_mm, t);
+}
+
+}  // namespace
+
+void bake_texture(Table& table, double half_extent_mm, double mm_per_texel) {
+  table.baked.reset();
+  const int n = static_cast<int>(std::ceil(2.0 * half_extent_mm / mm_per_texel)) + 1;
+  auto m = std::make_shared<cv::Mat>(n, n, CV_32F);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      m->at<float>(j, i) = static_cast<float>(
+          procedural_texture((i - (n - 1) / 2.0) * mm_per_texel, (j - (n - 1) / 2.0) * mm_per_texel, table));
+  table.baked = std::move(m);
+  table.baked_mm_per_texel = mm_per_texel;
+}
+
+namespace {
 
 // A patch seen from the camera: maps a normalised ray to the patch's label there.
 struct PatchView {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,7 +34,14 @@ struct Table {
   double texture_amplitude = 0.08;  ///< relative brightness variation, 0..1
   double texture_scale_mm = 30.0;   ///< size of the coarsest texture blobs
   std::uint32_t texture_seed = 1;
+  /// The texture sampled onto a grid (bake_texture): the same look, ten times cheaper to render.
+  std::shared_ptr<const cv::Mat> baked;  ///< CV_32F, relative brightness - 1, centred on the origin
+  double baked_mm_per_texel = 0.5;
 };
+
+/// Samples the table's procedural texture onto a grid covering +-half_extent_mm around its origin;
+/// outside it the renderer falls back to the procedural texture.
+void bake_texture(Table& table, double half_extent_mm = 600.0, double mm_per_texel = 0.5);
 
 /// What the sensor and the lens do to the ideal image.
 struct ImageEffects {

@@ -1,0 +1,138 @@
+// parapick run JOB.yaml --cell CELL.yaml --dry-run [--strategy paper|fast] [--seed N]
+//              [--summary-json FILE] [--log-dir DIR]
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "app/commands/commands.hpp"
+#include "app/commands/progress_sink.hpp"
+#include "drivers/camera/image_file.hpp"
+#include "drivers/fake/fake_robot.hpp"
+#include "drivers/fake/sim_camera.hpp"
+#include "drivers/fake/sim_truth.hpp"
+#include "lib/cell/cell_file.hpp"
+#include "lib/cell/config_error.hpp"
+#include "lib/cell/job_file.hpp"
+#include "lib/cell/job_report_json.hpp"
+#include "lib/cell/sequencer.hpp"
+#include "lib/cell/sim_cell.hpp"
+
+namespace parapick::app {
+
+namespace {
+
+struct RunOptions {
+  std::string job;
+  std::string cell;
+  bool dry_run = false;
+  std::string strategy;
+  std::optional<std::uint64_t> seed;
+  std::string summary_json;
+  std::string log_dir;
+};
+
+std::string today() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[16];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d", &tm);
+  return buf;
+}
+
+int run_job(const RunOptions& opt) {
+  try {
+    cell::CellConfig cell = cell::load_cell_file(opt.cell);
+    const cell::JobConfig job = cell::load_job_file(opt.job);
+    if (job.sequence.empty()) {
+      std::cerr << fmt::format("parapick run: {}: sequence: the job has no operations (add sequence: [{{part, target}}])\n", opt.job);
+      return kExitBadInput;
+    }
+    if (!opt.strategy.empty()) cell.alignment.strategy = opt.strategy == "paper" ? control::Strategy::paper : control::Strategy::fast;
+    if (opt.seed) {
+      cell.sim.seed = *opt.seed;
+      cell.sim.effects.noise_seed = *opt.seed;
+    }
+    if (!opt.dry_run) {
+      std::cerr << "parapick run: only --dry-run is available: the HIWIN driver is not built yet (robot.driver: "
+                << cell.robot.driver << " in " << opt.cell << ")\n";
+      return kExitBadInput;
+    }
+    // In the simulation the arm's settling is simulated time too.
+    cell.robot.settle = std::chrono::milliseconds(
+        static_cast<long long>(std::llround(static_cast<double>(cell.robot.settle.count()) * cell.sim.time_scale)));
+    const std::string log_dir = !opt.log_dir.empty() ? opt.log_dir : cell.log_dir;
+    std::unique_ptr<cell::JsonlEventSink> jsonl;
+    if (!log_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(log_dir, ec);
+      if (ec) {
+        std::cerr << fmt::format("parapick run: {}: cannot create the log directory: {}\n", log_dir, ec.message());
+        return kExitBadInput;
+      }
+      jsonl = std::make_unique<cell::JsonlEventSink>((std::filesystem::path(log_dir) / ("events-" + today() + ".jsonl")).string());
+    }
+
+    auto world = cell::make_sim_world(cell, job);
+    drivers::FakeRobot robot(world, cell.sim.time_scale);
+    drivers::SimCamera camera(world);
+    drivers::SimTruth truth(world);
+    ProgressSink progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
+    cell::FanoutSink sinks;
+    sinks.add(progress);
+    if (jsonl) sinks.add(*jsonl);
+    cell::Sequencer sequencer(cell, job, robot, camera, sinks, &truth);
+    const cell::JobReport report = sequencer.run();
+
+    const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);
+    if (!opt.summary_json.empty()) drivers::write_text_file(opt.summary_json, summary.dump(2) + "\n");
+    int ok = 0;
+    for (const auto& r : report.operations) ok += r.outcome == cell::Outcome::ok;
+    std::cout << fmt::format("{} of {} operations succeeded in {:.2f} s (strategy {}, seed {}){}\n", ok, report.operations.size(),
+                             report.duration_s, control::to_string(cell.alignment.strategy), cell.sim.seed,
+                             report.stopped ? "; stopped: " + report.stop_reason : "");
+    for (const auto& r : report.operations) {
+      std::cout << fmt::format("  {:<14} -> {:<14} {:<18}", r.part, r.target, cell::to_string(r.outcome));
+      if (r.pick.done)
+        std::cout << fmt::format(" pick {}+{} moves", r.pick.moves_coarse, r.pick.moves_fine);
+      if (r.place.done) std::cout << fmt::format(", place {}+{} moves", r.place.moves_coarse, r.place.moves_fine);
+      if (r.place.placed_error_mm)
+        std::cout << fmt::format(", placed within {:.2f} mm / {:.2f} deg", *r.place.placed_error_mm, std::abs(*r.place.placed_yaw_deg));
+      std::cout << "\n";
+    }
+    const bool all_ok = ok == static_cast<int>(report.operations.size()) && !report.stopped &&
+                        static_cast<int>(report.operations.size()) == static_cast<int>(job.sequence.size()) * job.cycles;
+    return all_ok ? kExitOk : kExitNotFound;
+  } catch (const cell::ConfigError& e) {
+    std::cerr << "parapick run: " << e.what() << "\n";
+  } catch (const drivers::ImageFileError& e) {
+    std::cerr << "parapick run: " << e.what() << "\n";
+  } catch (const std::runtime_error& e) {
+    std::cerr << "parapick run: " << e.what() << "\n";
+  }
+  return kExitBadInput;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto opt = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Run a pick-and-place job. With --dry-run against the simulated cell of the cell file's sim: section.\n"
+             "Exit status: 0 every operation succeeded, 1 any failed, 2 bad input.\n"
+             "Example: parapick run config/jobs/demo.yaml --cell config/cell.yaml --dry-run --summary-json summary.json");
+  cmd->add_option("job", opt->job, "Job file (YAML): markers, parts, targets, sequence, cycles")->required();
+  cmd->add_option("--cell", opt->cell, "Cell file (YAML)")->required();
+  cmd->add_flag("--dry-run", opt->dry_run, "Run against the simulated cell (fake robot, rendered camera)");
+  cmd->add_option("--strategy", opt->strategy, "Alignment strategy, overriding the cell file")->check(CLI::IsMember({"paper", "fast"}));
+  cmd->add_option("--seed", opt->seed, "Seed of the simulated cell, overriding the cell file");
+  cmd->add_option("--summary-json", opt->summary_json, "Write the run's summary here (JSON; keys in the README)");
+  cmd->add_option("--log-dir", opt->log_dir, "Append the JSON-lines event log to DIR/events-YYYY-MM-DD.jsonl");
+  cmd->callback([opt, &exit_code] { exit_code = run_job(*opt); });
+}
+
+}  // namespace parapick::app

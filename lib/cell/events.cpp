@@ -1,0 +1,74 @@
+#include "lib/cell/events.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace parapick::cell {
+
+using common::Json;
+
+Json to_json(const Event& e) {
+  Json o = Json::object();
+  o.set("schema", kEventSchema);
+  o.set("t_s", e.t_s);
+  o.set("kind", e.kind);
+  if (e.operation >= 0) {
+    o.set("cycle", e.cycle);
+    o.set("operation", e.operation);
+  }
+  if (!e.part.empty()) o.set("part", e.part);
+  if (!e.target.empty()) o.set("target", e.target);
+  if (!e.phase.empty()) o.set("phase", e.phase);
+  if (!e.state.empty()) o.set("state", e.state);
+  if (e.errors) {
+    Json x = Json::object();
+    x.set("e1", e.errors->e1).set("e2", e.errors->e2).set("e3", e.errors->e3).set("e4", e.errors->e4);
+    x.set("e5", e.errors->e5).set("e6", e.errors->e6);
+    o.set("errors", x);
+  }
+  if (e.move) {
+    const Eigen::AngleAxisd aa(e.move->linear());
+    const Eigen::Vector3d r = geometry::rad_to_deg(aa.angle()) * aa.axis();
+    const Eigen::Vector3d& t = e.move->translation();
+    Json m = Json::object();
+    m.set("t_mm", Json::array({t.x(), t.y(), t.z()}));
+    m.set("r_deg", Json::array({r.x(), r.y(), r.z()}));
+    o.set("move", m);
+  }
+  if (e.quality) {
+    Json q = Json::object();
+    q.set("line_rms_px", e.quality->line_rms_px).set("shape_residual", e.quality->shape_residual).set("area_px2", e.quality->area_px2);
+    o.set("quality", q);
+  }
+  if (e.moves >= 0) o.set("moves", e.moves);
+  if (e.compute_ms >= 0) o.set("compute_ms", e.compute_ms);
+  if (!e.outcome.empty()) o.set("outcome", e.outcome);
+  if (!e.message.empty()) o.set("message", e.message);
+  if (e.truth) {
+    Json t = Json::object();
+    t.set("lateral_mm", e.truth->lateral_mm).set("depth_mm", e.truth->depth_mm);
+    t.set("tilt_deg", e.truth->tilt_deg).set("yaw_deg", e.truth->yaw_deg);
+    o.set("truth", t);
+  }
+  return o;
+}
+
+JsonlEventSink::JsonlEventSink(const std::string& path) : path_(path), out_(path, std::ios::app) {
+  if (!out_) throw std::runtime_error(path + ": cannot open the event log for appending");
+}
+
+void JsonlEventSink::emit(const Event& e) noexcept {
+  try {
+    const std::string line = to_json(e).dump() + "\n";
+    std::lock_guard lock(mutex_);
+    out_ << line;
+    out_.flush();
+    if (!out_ && !reported_failure_) {
+      reported_failure_ = true;
+      std::fprintf(stderr, "parapick: %s: writing the event log failed; events are being lost\n", path_.c_str());
+    }
+  } catch (...) {
+  }
+}
+
+}  // namespace parapick::cell

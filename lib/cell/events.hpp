@@ -1,0 +1,81 @@
+// Structured events: every step of a job, for people (console) and for programs (JSON lines).
+//
+// JSON-lines schema "parapick.events/1", one object per line, keys omitted when not applicable:
+//   schema, t_s (since the job started), kind (job_start | operation_start | look | step | aligned |
+//   pick | place | operation_end | job_end), cycle, operation (0-based index in the sequence), part,
+//   target, phase (pick | place), state (the alignment step: coarse, fine_translate, fine_rotate,
+//   fine_pose, aligned), errors {e1..e4 px, e5 rad, e6 mm}, move {t_mm [x,y,z], r_deg [rx,ry,rz]}
+//   (the commanded camera move, rotation vector in degrees), quality {line_rms_px, shape_residual,
+//   area_px2}, moves (alignment moves so far), compute_ms (detection and control time of this
+//   step), outcome, message, truth {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only).
+// New keys may be added within version 1; a key's meaning never changes without a new version.
+#pragma once
+
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lib/common/json.hpp"
+#include "lib/control/alignment.hpp"
+#include "lib/geometry/pose.hpp"
+#include "lib/vision/detector.hpp"
+
+namespace parapick::cell {
+
+inline constexpr const char* kEventSchema = "parapick.events/1";
+
+struct Event {
+  double t_s = 0.0;
+  std::string kind;
+  int cycle = 0;
+  int operation = -1;
+  std::string part, target, phase, state;
+  std::optional<vision::ImageErrors> errors;
+  std::optional<geometry::Pose> move;
+  std::optional<vision::DetectionQuality> quality;
+  std::optional<control::PoseResidual> truth;
+  int moves = -1;
+  double compute_ms = -1.0;
+  std::string outcome;
+  std::string message;
+};
+
+common::Json to_json(const Event& e);
+
+class EventSink {
+ public:
+  virtual ~EventSink() = default;
+  /// Must not throw: a failing sink reports its own trouble and the job goes on.
+  virtual void emit(const Event& e) noexcept = 0;
+};
+
+/// Appends one JSON object per line and flushes it, so nothing is lost if the process dies.
+class JsonlEventSink final : public EventSink {
+ public:
+  /// Throws std::runtime_error naming the file when it cannot be opened.
+  explicit JsonlEventSink(const std::string& path);
+  void emit(const Event& e) noexcept override;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+  std::mutex mutex_;
+  bool reported_failure_ = false;
+};
+
+/// Sends every event to several sinks.
+class FanoutSink final : public EventSink {
+ public:
+  void add(EventSink& s) { sinks_.push_back(&s); }
+  void emit(const Event& e) noexcept override {
+    for (auto* s : sinks_) s->emit(e);
+  }
+
+ private:
+  std::vector<EventSink*> sinks_;
+};
+
+}  // namespace parapick::cell

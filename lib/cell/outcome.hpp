@@ -1,0 +1,56 @@
+// The named ways an operation can end, and what to do about each (the cell file's `recovery`).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string_view>
+
+namespace parapick::cell {
+
+enum class Outcome {
+  ok,
+  marker_not_found,   ///< not seen (or not usable) at the look pose after the configured retries
+  ambiguous,          ///< several equally good markers in view
+  marker_left_image,  ///< lost during alignment (cut by the border, or gone)
+  not_converged,      ///< still not aligned after the configured number of moves
+  step_too_large,     ///< a move larger than the cap: not sent
+  outside_workspace,  ///< a pose outside the workspace box: not sent
+  robot_fault,
+  camera_fault,
+  link_lost,
+  part_not_gripped,   ///< the gripper closed on nothing
+};
+inline constexpr std::size_t kOutcomeCount = 11;
+
+std::string_view to_string(Outcome o);
+std::optional<Outcome> outcome_from_string(std::string_view s);
+
+enum class RecoveryAction { retry, skip, stop };
+std::string_view to_string(RecoveryAction a);
+
+struct Recovery {
+  RecoveryAction action = RecoveryAction::skip;
+  int attempts = 0;  ///< retry: how many more tries before skipping
+};
+
+/// Defaults: retry detection and alignment problems, skip the operation for unsafe moves, stop the
+/// job for hardware faults. A part in the gripper always turns "skip" into "stop".
+struct RecoveryPolicy {
+  std::array<Recovery, kOutcomeCount> by_outcome = {
+      Recovery{RecoveryAction::skip, 0},   // ok (unused)
+      Recovery{RecoveryAction::retry, 2},  // marker_not_found
+      Recovery{RecoveryAction::skip, 0},   // ambiguous
+      Recovery{RecoveryAction::retry, 1},  // marker_left_image
+      Recovery{RecoveryAction::retry, 1},  // not_converged
+      Recovery{RecoveryAction::skip, 0},   // step_too_large
+      Recovery{RecoveryAction::skip, 0},   // outside_workspace
+      Recovery{RecoveryAction::stop, 0},   // robot_fault
+      Recovery{RecoveryAction::stop, 0},   // camera_fault
+      Recovery{RecoveryAction::stop, 0},   // link_lost
+      Recovery{RecoveryAction::stop, 0},   // part_not_gripped
+  };
+  const Recovery& operator[](Outcome o) const { return by_outcome[static_cast<std::size_t>(o)]; }
+  Recovery& operator[](Outcome o) { return by_outcome[static_cast<std::size_t>(o)]; }
+};
+
+}  // namespace parapick::cell

@@ -1,0 +1,347 @@
+#include "lib/cell/sequencer.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+#include <variant>
+
+namespace parapick::cell {
+
+using geometry::Pose;
+using std::chrono::steady_clock;
+
+namespace {
+
+double ms_since(steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
+}
+
+Pose along_tool_z(double mm) { return geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, mm}); }
+
+}  // namespace
+
+Sequencer::Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot, ports::Camera& camera,
+                     EventSink& events, Truth* truth)
+    : cell_(cell), job_(job), robot_(robot), camera_(camera), events_(events), truth_(truth), detector_(cell.camera, cell.detector) {
+  if (job_.sequence.empty()) throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
+}
+
+double Sequencer::elapsed_s() const { return std::chrono::duration<double>(steady_clock::now() - start_).count(); }
+
+void Sequencer::emit(Event e) {
+  e.t_s = elapsed_s();
+  events_.emit(e);
+}
+
+Pose Sequencer::look_pose(const Station& s) const {
+  switch (s.look.kind) {
+    case LookSpec::Kind::tool_pose: return s.look.base_T_tool;
+    case LookSpec::Kind::height: {
+      // Straight above the expected marker, camera axes along the marker's: the upright view.
+      const Pose base_T_cam = s.base_T_marker * along_tool_z(-s.look.height_mm);
+      return base_T_cam * cell_.tool_T_cam.inverse();
+    }
+    case LookSpec::Kind::cam_T_marker: return s.base_T_marker * s.look.cam_T_marker.inverse() * cell_.tool_T_cam.inverse();
+  }
+  return s.base_T_marker;
+}
+
+std::optional<Sequencer::Failure> Sequencer::move_to(const Pose& target, double max_step_mm, double max_step_deg) {
+  const Eigen::Vector3d& p = target.translation();
+  const auto& lim = cell_.limits;
+  for (int i = 0; i < 3; ++i)
+    if (p[i] < lim.workspace_min_mm[i] || p[i] > lim.workspace_max_mm[i])
+      return Failure{Outcome::outside_workspace,
+                     fmt::format("tool position ({:.1f}, {:.1f}, {:.1f}) mm is outside the workspace box [{:.0f}, {:.0f}] x "
+                                 "[{:.0f}, {:.0f}] x [{:.0f}, {:.0f}] mm; not sent",
+                                 p.x(), p.y(), p.z(), lim.workspace_min_mm.x(), lim.workspace_max_mm.x(),
+                                 lim.workspace_min_mm.y(), lim.workspace_max_mm.y(), lim.workspace_min_mm.z(),
+                                 lim.workspace_max_mm.z())};
+  try {
+    const Pose now = robot_.base_T_tool();
+    const double step_mm = (target.translation() - now.translation()).norm();
+    const double step_deg = geometry::rad_to_deg(geometry::rotation_angle_between(now.linear(), target.linear()));
+    if (step_mm > max_step_mm || step_deg > max_step_deg)
+      return Failure{Outcome::step_too_large, fmt::format("move of {:.1f} mm and {:.1f} degrees exceeds the cap of {:.1f} mm "
+                                                          "and {:.1f} degrees; not sent",
+                                                          step_mm, step_deg, max_step_mm, max_step_deg)};
+    robot_.move_ptp(target, cell_.robot.move_timeout);
+  } catch (const ports::RobotError& e) {
+    return Failure{e.kind() == ports::RobotError::Kind::link_lost ? Outcome::link_lost : Outcome::robot_fault, e.what()};
+  }
+  return std::nullopt;
+}
+
+std::optional<Sequencer::Failure> Sequencer::gripper(bool closed) {
+  try {
+    robot_.set_gripper(closed, cell_.robot.gripper_timeout);
+  } catch (const ports::RobotError& e) {
+    return Failure{e.kind() == ports::RobotError::Kind::link_lost ? Outcome::link_lost : Outcome::robot_fault, e.what()};
+  }
+  return std::nullopt;
+}
+
+std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(const vision::MarkerSpec& spec,
+                                                                         const vision::AlignmentGoal& goal,
+                                                                         const vision::MarkerDetection* previous,
+                                                                         bool first_look) {
+  // Frames taken after the arm has settled; averaged over frames_per_look when several are asked for.
+  const auto after = steady_clock::now() + cell_.robot.settle;
+  vision::DetectionHints hints;
+  hints.previous = previous;
+  hints.goal_angle_rad = goal.angle_rad;
+  std::vector<vision::MarkerDetection> seen;
+  vision::DetectionResult last;
+  int attempts = 0;
+  while (static_cast<int>(seen.size()) < cell_.frames_per_look && attempts < cell_.detection_attempts + cell_.frames_per_look - 1) {
+    ++attempts;
+    ports::Frame frame;
+    try {
+      frame = camera_.frame_after(after, cell_.limits.frame_timeout);
+    } catch (const ports::CameraError& e) {
+      return Failure{Outcome::camera_fault, e.what()};
+    }
+    const auto t0 = steady_clock::now();
+    last = detector_.detect(frame.bgr, spec, hints);
+    compute_ms_ += ms_since(t0);
+    if (last.found()) {
+      seen.push_back(last.markers.front());
+      hints.previous = &seen.front();
+    }
+  }
+  if (seen.empty()) {
+    Outcome o = first_look ? Outcome::marker_not_found : Outcome::marker_left_image;
+    if (last.failure == vision::DetectionFailure::ambiguous) o = Outcome::ambiguous;
+    return Failure{o, fmt::format("marker '{}' {}: {} ({})", spec.name, first_look ? "not found at the look pose" : "lost",
+                                  vision::to_string(last.failure), last.detail)};
+  }
+  const auto t0 = steady_clock::now();
+  Observed out;
+  out.detection = seen.front();
+  vision::Corners mean{};
+  for (auto& c : mean) c.setZero();
+  for (const auto& d : seen)
+    for (int i = 0; i < 4; ++i) mean[i] += d.corners_undistorted_px[i] / static_cast<double>(seen.size());
+  out.detection.corners_undistorted_px = mean;
+  for (int i = 0; i < 4; ++i) out.detection.corners_px[i] = cell_.camera.distort(mean[i]);
+  auto& obs = out.obs;
+  obs.corners_undistorted_px = mean;
+  obs.errors = vision::image_errors(mean, spec, cell_.camera, goal);
+  obs.cam_T_marker = vision::estimate_pose(mean, spec, cell_.camera, vision::PoseMethod::ippe);
+  obs.cam_T_marker_paper = vision::estimate_pose(mean, spec, cell_.camera, vision::PoseMethod::paper);
+  compute_ms_ += ms_since(t0);
+  return out;
+}
+
+std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, AlignmentReport& report, Aligned& aligned,
+                                                        Event ev) {
+  const MarkerEntry& marker = *job_.find_marker(station.marker);
+  const auto& lim = cell_.limits;
+  // The look pose is the first move of every attempt; it is a transfer, not an alignment move.
+  if (auto f = move_to(look_pose(station), 1e9, 1e9)) return f;
+  control::Alignment al(cell_.alignment, station.goal, cell_.camera);
+  std::optional<vision::MarkerDetection> previous;
+  bool first = true;
+  while (true) {
+    if (stop_requested_) return Failure{Outcome::robot_fault, "stop requested"};
+    compute_ms_ = 0.0;  // detection, pose and control: the software's share of a step
+    auto seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first);
+    if (auto* f = std::get_if<Failure>(&seen)) return *f;
+    const Observed& o = std::get<Observed>(seen);
+    const auto t_control = steady_clock::now();
+    const control::Decision d = al.next(o.obs);
+    const double compute = compute_ms_ + ms_since(t_control);
+    report.compute_ms.push_back(compute);
+    ev.kind = first ? "look" : "step";
+    ev.state = std::string(control::to_string(d.state));
+    ev.errors = o.obs.errors;
+    ev.quality = o.detection.quality;
+    ev.moves = al.moves();
+    ev.compute_ms = compute;
+    ev.move.reset();
+    ev.truth.reset();
+    first = false;
+    if (d.kind == control::Decision::Kind::failed) {
+      emit(ev);
+      return Failure{Outcome::not_converged, d.reason};
+    }
+    if (d.kind == control::Decision::Kind::aligned) {
+      report.moves_coarse = al.moves_coarse();
+      report.moves_fine = al.moves_fine();
+      const Pose base_T_cam = robot_.base_T_tool() * cell_.tool_T_cam;
+      aligned.base_T_marker = base_T_cam * d.cam_T_marker;
+      if (truth_) {
+        if (const auto t = truth_->cam_T_marker(station.name)) {
+          // The frame the grasp is computed in: the camera moved by the correction the controller
+          // still believes in (none for a perfect alignment).
+          const Pose correction = d.cam_T_marker * al.goal_pose().inverse();
+          report.truth = control::residual(correction.inverse() * *t, al.goal_pose(), marker.spec.symmetry_rad());
+        }
+      }
+      ev.kind = "aligned";
+      ev.truth = report.truth;
+      emit(ev);
+      return std::nullopt;
+    }
+    ev.move = d.cam_T_camnext;
+    emit(ev);
+    const Pose base_T_tool = robot_.base_T_tool();
+    const Pose target = base_T_tool * cell_.tool_T_cam * d.cam_T_camnext * cell_.tool_T_cam.inverse();
+    const bool coarse = d.state == control::AlignState::coarse;
+    if (auto f = move_to(target, coarse ? lim.max_coarse_step_mm : lim.max_fine_step_mm,
+                         coarse ? lim.max_coarse_step_deg : lim.max_fine_step_deg))
+      return f;
+    previous = coarse ? std::nullopt : std::optional(o.detection);
+  }
+}
+
+std::optional<Sequencer::Failure> Sequencer::align(const Station& station, const std::string& phase, AlignmentReport& report,
+                                                   Aligned& aligned, Event ev) {
+  ev.phase = phase;
+  for (int attempt = 0;; ++attempt) {
+    report = AlignmentReport{};
+    report.attempts = attempt + 1;
+    auto f = align_once(station, report, aligned, ev);
+    if (!f) {
+      report.done = true;
+      return std::nullopt;
+    }
+    const Recovery& rec = cell_.recovery[f->outcome];
+    if (rec.action == RecoveryAction::retry && attempt < rec.attempts && !stop_requested_) {
+      Event r = ev;
+      r.kind = "step";
+      r.outcome = std::string(to_string(f->outcome));
+      r.message = fmt::format("{}; retry {} of {} from the look pose", f->detail, attempt + 1, rec.attempts);
+      emit(r);
+      continue;
+    }
+    return f;
+  }
+}
+
+OperationReport Sequencer::run_operation(int cycle, int index, const Operation& op) {
+  const auto t0 = steady_clock::now();
+  OperationReport rep;
+  rep.cycle = cycle;
+  rep.index = index;
+  rep.part = op.part;
+  rep.target = op.target;
+  const PartEntry& part = *job_.find_part(op.part);
+  const TargetEntry& target = *job_.find_target(op.target);
+  Event ev;
+  ev.cycle = cycle;
+  ev.operation = index;
+  ev.part = op.part;
+  ev.target = op.target;
+  {
+    Event s = ev;
+    s.kind = "operation_start";
+    emit(s);
+  }
+  auto finish = [&](Outcome o, std::string detail) {
+    rep.outcome = o;
+    rep.detail = std::move(detail);
+    rep.duration_s = ms_since(t0) / 1000.0;
+    Event e = ev;
+    e.kind = "operation_end";
+    e.outcome = std::string(to_string(o));
+    e.message = rep.detail;
+    emit(e);
+    return rep;
+  };
+
+  // Pick.
+  Aligned at_part;
+  if (auto f = align(part, "pick", rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
+  const Pose grasp = at_part.base_T_marker * part.marker_T_grasp;
+  const Pose above_part = grasp * along_tool_z(-part.approach_mm);
+  const auto& lim = cell_.limits;
+  if (auto f = move_to(above_part, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+  if (auto f = move_to(grasp, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+  if (auto f = gripper(true)) return finish(f->outcome, f->detail);
+  holding_ = true;
+  {
+    Event e = ev;
+    e.kind = "pick";
+    e.phase = "pick";
+    emit(e);
+  }
+  if (auto f = move_to(above_part, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+
+  // Place.
+  Aligned at_target;
+  if (auto f = align(target, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
+  const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
+  const Pose above_target = release * along_tool_z(-target.approach_mm);
+  if (auto f = move_to(above_target, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+  if (auto f = move_to(release, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+  if (auto f = gripper(false)) return finish(f->outcome, f->detail);
+  holding_ = false;
+  {
+    Event e = ev;
+    e.kind = "place";
+    e.phase = "place";
+    emit(e);
+  }
+  if (auto f = move_to(above_target, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+  if (truth_) {
+    const auto placed = truth_->base_T_marker(op.part);
+    const auto tgt = truth_->base_T_marker(op.target);
+    if (placed && tgt) {
+      const Pose want = *tgt * target.marker_T_part_marker;
+      rep.place.placed_error_mm = (placed->translation() - want.translation()).norm();
+      const Eigen::Matrix3d rel = want.linear().transpose() * placed->linear();
+      const auto* pm = job_.find_marker(part.marker);
+      rep.place.placed_yaw_deg =
+          geometry::rad_to_deg(geometry::wrap_angle(std::atan2(rel(1, 0), rel(0, 0)), pm ? pm->spec.symmetry_rad() : 2 * std::numbers::pi));
+    }
+  }
+  return finish(Outcome::ok, "");
+}
+
+JobReport Sequencer::run() {
+  start_ = steady_clock::now();
+  JobReport job;
+  {
+    Event e;
+    e.kind = "job_start";
+    e.message = fmt::format("{} operations x {} cycles, strategy {}", job_.sequence.size(), job_.cycles,
+                            control::to_string(cell_.alignment.strategy));
+    emit(e);
+  }
+  for (int cycle = 0; cycle < job_.cycles && !job.stopped; ++cycle) {
+    for (std::size_t i = 0; i < job_.sequence.size() && !job.stopped; ++i) {
+      if (stop_requested_) {
+        job.stopped = true;
+        job.stop_reason = "stop requested";
+        break;
+      }
+      OperationReport r = run_operation(cycle, static_cast<int>(i), job_.sequence[i]);
+      const bool holding = holding_;  // a failure between close and open leaves the part in the gripper
+      const Recovery& rec = cell_.recovery[r.outcome];
+      if (r.outcome != Outcome::ok && (rec.action == RecoveryAction::stop || holding)) {
+        job.stopped = true;
+        job.stop_reason = holding && rec.action != RecoveryAction::stop
+                              ? fmt::format("{} with part '{}' in the gripper: stopping instead of skipping", to_string(r.outcome), r.part)
+                              : fmt::format("{}: {}", to_string(r.outcome), r.detail);
+      }
+      job.operations.push_back(std::move(r));
+    }
+  }
+  if (!job.stopped) {
+    // Back home at the end of a job, so the next one starts from a known pose.
+    if (auto f = move_to(cell_.robot.base_T_tool_home, 1e9, 1e9)) {
+      job.stopped = true;
+      job.stop_reason = "returning home: " + f->detail;
+    }
+  }
+  job.duration_s = elapsed_s();
+  Event e;
+  e.kind = "job_end";
+  e.outcome = job.stopped ? "stopped" : "done";
+  e.message = job.stop_reason;
+  emit(e);
+  return job;
+}
+
+}  // namespace parapick::cell

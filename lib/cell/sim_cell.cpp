@@ -1,0 +1,52 @@
+#include "lib/cell/sim_cell.hpp"
+
+#include <random>
+
+namespace parapick::cell {
+
+std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job) {
+  sim::SimParams p;
+  p.true_camera = cell.sim.true_camera.value_or(cell.camera);
+  p.tool_T_cam_true = cell.tool_T_cam * cell.sim.hand_eye_error;
+  p.kinematics = cell.sim.kinematics;
+  p.motion = cell.sim.motion;
+  p.effects = cell.sim.effects;
+  p.table = cell.sim.table;
+  p.seed = cell.sim.seed;
+  auto world = std::make_shared<sim::SimWorld>(p, cell.robot.base_T_tool_home);
+  std::mt19937_64 rng(cell.sim.seed ^ 0x5ca77e7ull);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  auto scattered = [&](const geometry::Pose& nominal) {
+    const double r = cell.sim.scatter_mm * std::sqrt(0.5 * (unit(rng) + 1.0));
+    const double a = std::numbers::pi * unit(rng);
+    const double yaw = geometry::deg_to_rad(cell.sim.scatter_deg * unit(rng));
+    // Slide on the table and turn about the vertical (the marker's z points down into the part).
+    geometry::Pose out = nominal;
+    out.translation() += Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
+    out.linear() = geometry::rot_z(yaw) * nominal.linear();
+    return out;
+  };
+  for (const auto& part : job.parts) {
+    sim::SimObject o;
+    o.name = part.name;
+    o.is_part = true;
+    const MarkerEntry* m = job.find_marker(part.marker);
+    o.spec = m->spec;
+    o.colour_bgr = m->colour_bgr;
+    o.height_mm = part.height_mm;
+    o.base_T_marker = scattered(part.base_T_marker);
+    world->add_object(o);
+  }
+  for (const auto& target : job.targets) {
+    sim::SimObject o;
+    o.name = target.name;
+    const MarkerEntry* m = job.find_marker(target.marker);
+    o.spec = m->spec;
+    o.colour_bgr = m->colour_bgr;
+    o.base_T_marker = scattered(target.base_T_marker);
+    world->add_object(o);
+  }
+  return world;
+}
+
+}  // namespace parapick::cell

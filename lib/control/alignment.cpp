@@ -1,0 +1,157 @@
+#include "lib/control/alignment.hpp"
+
+#include <cmath>
+
+namespace parapick::control {
+
+using geometry::deg_to_rad;
+using geometry::Pose;
+
+std::string_view to_string(Strategy s) { return s == Strategy::paper ? "paper" : "fast"; }
+
+std::string_view to_string(AlignState s) {
+  switch (s) {
+    case AlignState::coarse: return "coarse";
+    case AlignState::translate: return "fine_translate";
+    case AlignState::rotate: return "fine_rotate";
+    case AlignState::refine: return "fine_pose";
+    case AlignState::aligned: return "aligned";
+    case AlignState::failed: return "failed";
+  }
+  return "?";
+}
+
+Pose cam_T_goal(const vision::AlignmentGoal& goal) {
+  return geometry::make_pose(geometry::rot_z(goal.angle_rad), {0.0, 0.0, goal.depth_mm});
+}
+
+Pose coarse_move(const Pose& cam_T_marker, const Pose& cam_T_goal) { return cam_T_marker * cam_T_goal.inverse(); }
+
+RotationGains rotation_gains(const vision::Corners& c, const vision::CameraModel& camera, double k) {
+  double s = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double u = c[i].x() - camera.u0;
+    const double v = c[i].y() - camera.v0;
+    s += (i % 2 == 0 ? 1.0 : -1.0) * u * v;
+  }
+  const double sign = s > 0 ? 1.0 : (s < 0 ? -1.0 : 0.0);
+  RotationGains g;
+  g.k3 = -sign * k;
+  g.k4 = -g.k3;
+  return g;
+}
+
+Pose translate_law(const vision::ImageErrors& e, const PaperGains& g) {
+  return geometry::make_pose(Eigen::Matrix3d::Identity(), {g.k1_mm_per_px * e.e1, g.k2_mm_per_px * e.e2, 0.0});
+}
+
+Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g) {
+  return geometry::make_pose(geometry::rot_x(deg_to_rad(g.k3 * e.e3)) * geometry::rot_y(deg_to_rad(g.k4 * e.e4)),
+                             Eigen::Vector3d::Zero());
+}
+
+PoseResidual residual(const Pose& cam_T_marker, const Pose& cam_T_goal, double symmetry_rad) {
+  PoseResidual r;
+  const Eigen::Vector3d d = cam_T_marker.translation() - cam_T_goal.translation();
+  r.lateral_mm = std::hypot(d.x(), d.y());
+  r.depth_mm = d.z();
+  r.tilt_deg = geometry::rad_to_deg(geometry::z_axis_angle_between(cam_T_marker.linear(), cam_T_goal.linear()));
+  const Eigen::Matrix3d rel = cam_T_goal.linear().transpose() * cam_T_marker.linear();
+  r.yaw_deg = geometry::rad_to_deg(geometry::wrap_angle(std::atan2(rel(1, 0), rel(0, 0)), symmetry_rad));
+  return r;
+}
+
+Alignment::Alignment(AlignmentConfig config, vision::AlignmentGoal goal, vision::CameraModel camera)
+    : config_(config), goal_(goal), camera_(std::move(camera)), cam_T_goal_(control::cam_T_goal(goal)) {}
+
+Decision Alignment::move(AlignState from, const Pose& cam_T_camnext) {
+  if (moves() >= config_.max_moves) {
+    state_ = AlignState::failed;
+    Decision d;
+    d.kind = Decision::Kind::failed;
+    d.state = from;
+    d.reason = "not converged in " + std::to_string(config_.max_moves) + " moves";
+    return d;
+  }
+  if (from == AlignState::coarse) ++moves_coarse_;
+  else ++moves_fine_;
+  Decision d;
+  d.kind = Decision::Kind::move;
+  d.state = from;
+  d.cam_T_camnext = cam_T_camnext;
+  return d;
+}
+
+Decision Alignment::next(const Observation& obs) {
+  if (state_ == AlignState::aligned || state_ == AlignState::failed) {
+    Decision d;
+    d.kind = Decision::Kind::failed;
+    d.state = state_;
+    d.reason = "alignment already finished";
+    return d;
+  }
+  return config_.strategy == Strategy::paper ? decide_paper(obs) : decide_fast(obs);
+}
+
+Decision Alignment::paper_step3(const Observation& obs) {
+  // Step 3: the marker is taken to be at the goal but for the remaining turn e5 and depth e6,
+  // which the pick motion corrects relative to the end-effector (e5 in degrees, K5 = 1).
+  state_ = AlignState::aligned;
+  Decision d;
+  d.kind = Decision::Kind::aligned;
+  d.state = AlignState::aligned;
+  const Pose c3 = geometry::make_pose(geometry::rot_z(deg_to_rad(config_.gains.k5 * geometry::rad_to_deg(obs.errors.e5))),
+                                      {0.0, 0.0, config_.gains.k6 * obs.errors.e6});
+  d.cam_T_marker = c3 * cam_T_goal_;
+  return d;
+}
+
+Decision Alignment::decide_paper(const Observation& obs) {
+  const auto& e = obs.errors;
+  const bool off_centre = std::max(std::abs(e.e1), std::abs(e.e2)) > config_.epsilon_px;
+  const bool tilted = std::max(std::abs(e.e3), std::abs(e.e4)) > config_.delta_px;
+  switch (state_) {
+    case AlignState::coarse:
+      state_ = AlignState::translate;
+      return move(AlignState::coarse, coarse_move(obs.cam_T_marker_paper, cam_T_goal_));
+    case AlignState::translate:
+      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains));
+      // The printed Step 2.1 says "else if tilted go to Step 3"; the intended branch goes to 2.2.
+      if (tilted) {
+        state_ = AlignState::rotate;
+        return move(AlignState::rotate, rotate_law(e, rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px)));
+      }
+      return paper_step3(obs);
+    case AlignState::rotate:
+      if (tilted)
+        return move(AlignState::rotate, rotate_law(e, rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px)));
+      state_ = AlignState::translate;
+      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains));
+      return paper_step3(obs);
+    default:
+      break;
+  }
+  return {};
+}
+
+Decision Alignment::decide_fast(const Observation& obs) {
+  if (state_ == AlignState::coarse) {
+    state_ = AlignState::refine;
+    return move(AlignState::coarse, coarse_move(obs.cam_T_marker, cam_T_goal_));
+  }
+  // The marker's symmetry is already folded into the detector's corner order, so the measured
+  // pose is compared with the goal directly.
+  const PoseResidual r = residual(obs.cam_T_marker, cam_T_goal_, 2.0 * std::numbers::pi);
+  if (r.lateral_mm <= config_.lateral_tol_mm && std::abs(r.depth_mm) <= config_.depth_tol_mm &&
+      r.tilt_deg <= config_.angle_tol_deg && std::abs(r.yaw_deg) <= config_.angle_tol_deg) {
+    state_ = AlignState::aligned;
+    Decision d;
+    d.kind = Decision::Kind::aligned;
+    d.state = AlignState::aligned;
+    d.cam_T_marker = obs.cam_T_marker;
+    return d;
+  }
+  return move(AlignState::refine, coarse_move(obs.cam_T_marker, cam_T_goal_));
+}
+
+}  // namespace parapick::control
