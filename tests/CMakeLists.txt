@@ -29,6 +29,12 @@ parapick_unit_test(detector_test unit/detector_test.cpp)
 parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp LABEL long)
 parapick_unit_test(sim_test unit/renderer_test.cpp)
 parapick_unit_test(cell_test unit/config_test.cpp)
+parapick_unit_test(control_test unit/alignment_test.cpp)
+target_link_libraries(control_test PRIVATE parapick_control)
+parapick_unit_test(sequencer_test unit/sequencer_test.cpp)
+target_link_libraries(sequencer_test PRIVATE parapick_fake_driver)
+parapick_unit_test(monte_carlo_long_test unit/monte_carlo_long_test.cpp LABEL long)
+target_link_libraries(monte_carlo_long_test PRIVATE parapick_control)
 target_link_libraries(sim_test PRIVATE opencv_imgproc)
 
 # The CLI as a user runs it: real files in a temporary directory, exit codes and messages.

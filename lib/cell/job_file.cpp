@@ -81,7 +81,7 @@ std::string JobConfig::marker_names() const {
 
 JobConfig load_job_file(const std::string& path) {
   const auto root = Node::load_file(path);
-  root.only_keys({"markers", "parts", "targets", "sequence", "cycles"});
+  root.only_keys({"markers", "parts", "targets", "sequence", "cycles", "simulation"});
   JobConfig job;
   job.source = path;
   const auto list = root.at("markers");
@@ -137,6 +137,10 @@ JobConfig load_job_file(const std::string& path) {
     }
   }
   if (root.has("cycles")) job.cycles = root.at("cycles").int_in(1, 1000000);
+  if (const auto s = root.find("simulation")) {
+    s->only_keys({"scatter"});
+    if (s->has("scatter")) job.sim_exact_positions = !s->at("scatter").as_bool();
+  }
   return job;
 }
 

@@ -63,6 +63,9 @@ struct JobConfig {
   std::vector<TargetEntry> targets;
   std::vector<Operation> sequence;
   int cycles = 1;
+  /// Simulation only: place the parts and targets exactly where the job says (no sim.scatter),
+  /// e.g. to start from the paper's published views.
+  bool sim_exact_positions = false;
 
   /// nullptr when there is none of that name.
   const MarkerEntry* find_marker(const std::string& name) const;

@@ -17,6 +17,7 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
   std::mt19937_64 rng(cell.sim.seed ^ 0x5ca77e7ull);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   auto scattered = [&](const geometry::Pose& nominal) {
+    if (job.sim_exact_positions) return nominal;
     const double r = cell.sim.scatter_mm * std::sqrt(0.5 * (unit(rng) + 1.0));
     const double a = std::numbers::pi * unit(rng);
     const double yaw = geometry::deg_to_rad(cell.sim.scatter_deg * unit(rng));

@@ -129,6 +129,9 @@ Renderer::Renderer(vision::CameraModel camera, int samples_per_axis) : camera_(s
   for (int j = 0; j < h; ++j)
     for (int i = 0; i < w; ++i)
       corner_rays_[static_cast<std::size_t>(j) * w + i] = camera_.undistort_to_normalised(Vector2d(i - 0.5, j - 0.5));
+  noise_.create(camera_.height_px + kNoiseMargin, camera_.width_px + kNoiseMargin, CV_32FC3);
+  cv::RNG rng(0x6e6f697365ull);
+  rng.fill(noise_, cv::RNG::NORMAL, 0.0, 1.0);
 }
 
 Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
@@ -263,10 +266,10 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
   }
   if (fx.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), fx.blur_sigma_px, fx.blur_sigma_px, cv::BORDER_REFLECT);
   if (fx.noise_sigma > 0) {
-    cv::Mat noise(img.size(), CV_32FC3);
     cv::RNG rng(fx.noise_seed);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, fx.noise_sigma);
-    img += noise;
+    const int ox = rng.uniform(0, kNoiseMargin);
+    const int oy = rng.uniform(0, kNoiseMargin);
+    cv::scaleAdd(noise_(cv::Rect(ox, oy, width, height)), fx.noise_sigma, img, img);
   }
   Rendered out;
   img.convertTo(out.bgr, CV_8UC3);  // rounds and saturates

@@ -48,6 +48,10 @@ class Renderer {
   int samples_;
   // Undistorted normalised ray (x, y) through each pixel corner: (width+1) x (height+1).
   std::vector<Eigen::Vector2d> corner_rays_;
+  // Unit Gaussian noise larger than the image; each frame takes a window at a seeded offset, which
+  // is far cheaper than drawing 2.7 million normals per frame.
+  cv::Mat noise_;
+  static constexpr int kNoiseMargin = 256;
 };
 
 }  // namespace parapick::sim

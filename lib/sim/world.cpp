@@ -9,7 +9,7 @@ using Eigen::Vector3d;
 
 SimWorld::SimWorld(SimParams params, const Pose& base_T_tool_start)
     : params_(std::move(params)),
-      renderer_(params_.true_camera),
+      renderer_(params_.renderer ? params_.renderer : std::make_shared<const Renderer>(params_.true_camera)),
       rng_(params_.seed),
       nominal_tool_(base_T_tool_start),
       true_tool_(base_T_tool_start) {
@@ -171,7 +171,7 @@ Rendered SimWorld::render() const {
     // New sensor noise for every frame, reproducible from the seed and the simulated clock.
     fx.noise_seed = params_.effects.noise_seed + static_cast<std::uint64_t>(time_s_ * 1000.0) + frames_++;
   }
-  return renderer_.render(scene, world_T_cam, fx);
+  return renderer_->render(scene, world_T_cam, fx);
 }
 
 }  // namespace parapick::sim

@@ -9,6 +9,7 @@
 // run on different threads.
 #pragma once
 
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <random>
@@ -49,6 +50,9 @@ struct SimParams {
   Table table;
   double grasp_capture_mm = 12.0;  ///< the gripper takes a part whose marker centre is this close
   std::uint64_t seed = 1;
+  /// A renderer for true_camera to share between worlds (its ray table takes a while to build);
+  /// built by the world when empty.
+  std::shared_ptr<const Renderer> renderer;
 };
 
 struct SimObject {
@@ -97,7 +101,7 @@ class SimWorld {
 
   mutable std::mutex mutex_;
   SimParams params_;
-  Renderer renderer_;
+  std::shared_ptr<const Renderer> renderer_;
   std::mt19937_64 rng_;
   geometry::Pose nominal_tool_;
   geometry::Pose true_tool_;

@@ -1,0 +1,88 @@
+// One alignment in the simulated cell, driven directly (no job): the camera starts where asked,
+// the Alignment decides, the simulated arm executes with its errors. For the Monte Carlo test and
+// the alignment benchmark.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "lib/control/alignment.hpp"
+#include "lib/sim/world.hpp"
+#include "lib/vision/detector.hpp"
+
+namespace parapick::testing {
+
+struct LoopResult {
+  bool aligned = false;
+  std::string failure;
+  int moves = 0;
+  /// The true residual after each observation (index 0: at the start), in the frame the grasp
+  /// would be computed in for the last one.
+  std::vector<control::PoseResidual> truth;
+  std::vector<double> step_ms;  ///< detection + pose + control per observation
+};
+
+struct LoopSetup {
+  sim::SimParams sim;
+  geometry::Pose tool_T_cam = geometry::Pose::Identity();  ///< as configured (calibrated)
+  vision::CameraModel camera;                                ///< as configured
+  vision::MarkerSpec spec;
+  geometry::Pose base_T_marker = geometry::Pose::Identity();
+  vision::AlignmentGoal goal;
+  control::AlignmentConfig config;
+};
+
+inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_cam_T_marker, const vision::Detector& detector) {
+  const geometry::Pose start_tool = s.base_T_marker * start_cam_T_marker.inverse() * s.tool_T_cam.inverse();
+  sim::SimWorld world(s.sim, start_tool);
+  sim::SimObject o;
+  o.name = "m";
+  o.is_part = true;
+  o.spec = s.spec;
+  o.height_mm = 20;
+  o.base_T_marker = s.base_T_marker;
+  world.add_object(o);
+  control::Alignment al(s.config, s.goal, s.camera);
+  LoopResult r;
+  std::optional<vision::MarkerDetection> previous;
+  for (int i = 0; i < 40; ++i) {
+    const auto frame = world.render();
+    const auto t0 = std::chrono::steady_clock::now();
+    vision::DetectionHints hints;
+    hints.previous = previous ? &*previous : nullptr;
+    hints.goal_angle_rad = s.goal.angle_rad;
+    const auto det = detector.detect(frame.bgr, s.spec, hints);
+    const geometry::Pose true_cam_T_marker = world.true_base_T_cam().inverse() * world.object("m")->base_T_marker;
+    if (!det.found()) {
+      r.failure = std::string(vision::to_string(det.failure)) + ": " + det.detail;
+      return r;
+    }
+    control::Observation obs;
+    obs.corners_undistorted_px = det.markers[0].corners_undistorted_px;
+    obs.errors = vision::image_errors(obs.corners_undistorted_px, s.spec, s.camera, s.goal);
+    obs.cam_T_marker = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera, vision::PoseMethod::ippe);
+    obs.cam_T_marker_paper = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera, vision::PoseMethod::paper);
+    const control::Decision d = al.next(obs);
+    r.step_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    r.moves = al.moves();
+    if (d.kind == control::Decision::Kind::aligned) {
+      const geometry::Pose correction = d.cam_T_marker * al.goal_pose().inverse();
+      r.truth.push_back(control::residual(correction.inverse() * true_cam_T_marker, al.goal_pose(), s.spec.symmetry_rad()));
+      r.aligned = true;
+      return r;
+    }
+    r.truth.push_back(control::residual(true_cam_T_marker, al.goal_pose(), s.spec.symmetry_rad()));
+    if (d.kind == control::Decision::Kind::failed) {
+      r.failure = d.reason;
+      return r;
+    }
+    previous = d.state == control::AlignState::coarse ? std::nullopt : std::optional(det.markers[0]);
+    world.command_move(world.nominal_base_T_tool() * s.tool_T_cam * d.cam_T_camnext * s.tool_T_cam.inverse());
+  }
+  r.failure = "loop limit";
+  return r;
+}
+
+}  // namespace parapick::testing

@@ -1,0 +1,215 @@
+// The alignment control, without images: the state machine's transitions on chosen errors, and
+// the paper's laws on exactly projected corners.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lib/control/alignment.hpp"
+#include "tests/support/views.hpp"
+
+namespace parapick::control {
+namespace {
+
+using geometry::deg_to_rad;
+using geometry::Pose;
+
+Observation with_errors(double e1, double e2, double e3, double e4, double e5 = 0, double e6 = 0) {
+  Observation o;
+  o.errors = {e1, e2, e3, e4, e5, e6};
+  // A square centred on the principal point: sum u_i v_i alternating > 0, so K3 = -K.
+  const auto cam = testing::paper_camera(false);
+  o.corners_undistorted_px = {Eigen::Vector2d(cam.u0 - 100, cam.v0 - 100), Eigen::Vector2d(cam.u0 + 100, cam.v0 - 100),
+                              Eigen::Vector2d(cam.u0 + 100, cam.v0 + 100), Eigen::Vector2d(cam.u0 - 100, cam.v0 + 100)};
+  o.cam_T_marker = o.cam_T_marker_paper = geometry::make_pose(geometry::rot_z(0.1), {10, -5, 260});
+  return o;
+}
+
+AlignmentConfig paper_config() {
+  AlignmentConfig c;
+  c.strategy = Strategy::paper;
+  return c;
+}
+
+TEST(PaperStateMachine, StartsWithTheCoarseMoveOfEquation7) {
+  Alignment a(paper_config(), {0.0, 200.0}, testing::paper_camera(false));
+  const Observation o = with_errors(50, 40, 10, 10);
+  const Decision d = a.next(o);
+  ASSERT_EQ(d.kind, Decision::Kind::move);
+  EXPECT_EQ(d.state, AlignState::coarse);
+  EXPECT_TRUE(d.cam_T_camnext.isApprox(o.cam_T_marker_paper * cam_T_goal({0.0, 200.0}).inverse(), 1e-12));
+  EXPECT_EQ(a.state(), AlignState::translate);
+  EXPECT_EQ(a.moves_coarse(), 1);
+}
+
+TEST(PaperStateMachine, Step21TranslatesWhileOffCentre) {
+  Alignment a(paper_config(), {0.0, 200.0}, testing::paper_camera(false));
+  a.next(with_errors(50, 40, 10, 10));
+  const Decision d = a.next(with_errors(8, -3, 10, 10));
+  ASSERT_EQ(d.kind, Decision::Kind::move);
+  EXPECT_EQ(d.state, AlignState::translate);
+  EXPECT_TRUE(d.cam_T_camnext.linear().isIdentity(1e-12));
+  EXPECT_NEAR(d.cam_T_camnext.translation().x(), 0.2463 * 8, 1e-12);  // eq. 9, K1 = 0.2463 mm/px
+  EXPECT_NEAR(d.cam_T_camnext.translation().y(), 0.2463 * -3, 1e-12);
+  EXPECT_EQ(d.cam_T_camnext.translation().z(), 0.0);
+}
+
+TEST(PaperStateMachine, Step21GoesToStep22WhenCentredButTilted) {
+  // The printed Step 2.1 would go to Step 3 here; the intended logic rotates (DESIGN.md).
+  Alignment a(paper_config(), {0.0, 200.0}, testing::paper_camera(false));
+  a.next(with_errors(50, 40, 10, 10));
+  const Decision d = a.next(with_errors(1, -2, 5, -3));
+  ASSERT_EQ(d.kind, Decision::Kind::move);
+  EXPECT_EQ(d.state, AlignState::rotate);
+  EXPECT_EQ(a.state(), AlignState::rotate);
+  // K3 = -sgn(S) K with S > 0 for this square: K3 = -0.3175 deg/px, K4 = +0.3175.
+  const Pose expected = geometry::make_pose(geometry::rot_x(deg_to_rad(-0.3175 * 5)) * geometry::rot_y(deg_to_rad(0.3175 * -3)),
+                                            Eigen::Vector3d::Zero());
+  EXPECT_TRUE(d.cam_T_camnext.isApprox(expected, 1e-12));
+}
+
+TEST(PaperStateMachine, Step22RepeatsThenReturnsTo21) {
+  Alignment a(paper_config(), {0.0, 200.0}, testing::paper_camera(false));
+  a.next(with_errors(50, 40, 10, 10));
+  a.next(with_errors(1, 1, 5, 5));                       // -> 2.2
+  EXPECT_EQ(a.next(with_errors(1, 1, 3, 0)).state, AlignState::rotate);  // still tilted: 2.2 again
+  const Decision back = a.next(with_errors(9, 0, 1, 1));  // level but off-centre: back to 2.1
+  EXPECT_EQ(back.state, AlignState::translate);
+  EXPECT_EQ(a.state(), AlignState::translate);
+  EXPECT_EQ(a.moves_fine(), 3);
+}
+
+TEST(PaperStateMachine, Step3WhenCentredAndLevel) {
+  Alignment a(paper_config(), {deg_to_rad(0), 200.0}, testing::paper_camera(false));
+  a.next(with_errors(50, 40, 10, 10));
+  const Decision d = a.next(with_errors(3.9, -3.9, 1.9, -1.9, deg_to_rad(2.0), 1.5));
+  ASSERT_EQ(d.kind, Decision::Kind::aligned);
+  // Step 3's correction: Rz(K5 e5) and dz = K6 e6, applied to the goal.
+  const Pose expected = geometry::make_pose(geometry::rot_z(deg_to_rad(2.0)), {0, 0, 1.5}) * cam_T_goal({0.0, 200.0});
+  EXPECT_TRUE(d.cam_T_marker.isApprox(expected, 1e-12));
+  EXPECT_EQ(a.state(), AlignState::aligned);
+  EXPECT_EQ(a.next(with_errors(0, 0, 0, 0)).kind, Decision::Kind::failed);  // finished is finished
+}
+
+TEST(PaperStateMachine, GivesUpAfterMaxMoves) {
+  AlignmentConfig c = paper_config();
+  c.max_moves = 3;
+  Alignment a(c, {0.0, 200.0}, testing::paper_camera(false));
+  a.next(with_errors(50, 40, 10, 10));
+  a.next(with_errors(9, 0, 0, 0));
+  a.next(with_errors(9, 0, 0, 0));
+  const Decision d = a.next(with_errors(9, 0, 0, 0));
+  EXPECT_EQ(d.kind, Decision::Kind::failed);
+  EXPECT_NE(d.reason.find("not converged in 3 moves"), std::string::npos);
+}
+
+TEST(FastStateMachine, CoarseThenPoseCorrectionsUntilWithinTolerance) {
+  AlignmentConfig c;
+  Alignment a(c, {0.0, 250.0}, testing::paper_camera(false));
+  Observation o = with_errors(0, 0, 0, 0);
+  EXPECT_EQ(a.next(o).state, AlignState::coarse);
+  o.cam_T_marker = geometry::make_pose(geometry::rot_x(deg_to_rad(0.5)), {0.3, 0, 250.2});
+  const Decision d = a.next(o);
+  ASSERT_EQ(d.kind, Decision::Kind::move);
+  EXPECT_EQ(d.state, AlignState::refine);
+  EXPECT_TRUE(d.cam_T_camnext.isApprox(o.cam_T_marker * cam_T_goal({0.0, 250.0}).inverse(), 1e-12));
+  o.cam_T_marker = geometry::make_pose(geometry::rot_x(deg_to_rad(0.05)), {0.03, -0.02, 250.05});
+  const Decision done = a.next(o);
+  ASSERT_EQ(done.kind, Decision::Kind::aligned);
+  EXPECT_TRUE(done.cam_T_marker.isApprox(o.cam_T_marker, 1e-12));
+  EXPECT_EQ(a.moves(), 2);
+}
+
+// --- The paper's laws on exact projections -------------------------------------------------
+
+vision::Corners project(const vision::MarkerSpec& spec, const Pose& cam_T_marker, const vision::CameraModel& cam) {
+  vision::Corners c;
+  for (int i = 0; i < 4; ++i)
+    c[i] = (cam.intrinsic_matrix() * (cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0))).hnormalized();
+  return c;
+}
+
+// Runs Steps 2.1/2.2 on exact corners; returns the final max(|e3|, |e4|) after `steps` moves.
+double run_fine(Pose cam_T_marker, double k_sign, int steps, int* moves_used = nullptr) {
+  const auto cam = testing::paper_camera(false);
+  const auto spec = testing::rectangle_spec();
+  const vision::AlignmentGoal goal{0.0, 250.0};
+  PaperGains g;
+  int used = 0;
+  double tilt = 0;
+  for (int i = 0; i < steps; ++i) {
+    const auto c = project(spec, cam_T_marker, cam);
+    const auto e = vision::image_errors(c, spec, cam, goal);
+    tilt = std::max(std::abs(e.e3), std::abs(e.e4));
+    Pose move;
+    if (std::max(std::abs(e.e1), std::abs(e.e2)) > 4.0) {
+      move = translate_law(e, g);
+    } else if (tilt > 2.0) {
+      RotationGains r = rotation_gains(c, cam, g.k_deg_per_px);
+      r.k3 *= k_sign;
+      r.k4 *= k_sign;
+      move = rotate_law(e, r);
+    } else {
+      break;
+    }
+    ++used;
+    cam_T_marker = move.inverse() * cam_T_marker;  // the camera moved by `move` in its own frame
+  }
+  if (moves_used) *moves_used = used;
+  return tilt;
+}
+
+class K3Rule : public ::testing::TestWithParam<std::tuple<double, double, double>> {};
+
+TEST_P(K3Rule, DrivesE3AndE4ToZeroFromBothSigns) {
+  const auto [yaw_deg, tilt_x_deg, tilt_y_deg] = GetParam();
+  // Centred, at 250 mm, tilted; a yaw of 90 degrees flips the sign of sum(u v) and so of K3.
+  const Pose start = geometry::make_pose(
+      geometry::rot_z(deg_to_rad(yaw_deg)) * geometry::rot_x(deg_to_rad(tilt_x_deg)) * geometry::rot_y(deg_to_rad(tilt_y_deg)),
+      {0, 0, 250});
+  const auto cam = testing::paper_camera(false);
+  const auto c0 = project(testing::rectangle_spec(), start, cam);
+  const double s = rotation_gains(c0, cam, 1.0).k3;
+  EXPECT_NE(s, 0.0);
+  int moves = 0;
+  EXPECT_LE(run_fine(start, +1.0, 60, &moves), 2.0) << "K3 = " << s << " after " << moves << " moves";
+  // With the sign the other way round it does not converge: the rule is what makes it stable.
+  EXPECT_GT(run_fine(start, -1.0, 60), 2.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(SignsAndTilts, K3Rule,
+                         ::testing::Values(std::tuple{0.0, 4.0, 0.0}, std::tuple{0.0, -4.0, 0.0}, std::tuple{0.0, 0.0, 4.0},
+                                           std::tuple{0.0, 0.0, -4.0}, std::tuple{90.0, 4.0, 0.0}, std::tuple{90.0, -4.0, 0.0},
+                                           std::tuple{90.0, 0.0, 4.0}, std::tuple{90.0, 3.0, -3.0}));
+
+TEST(K3Rule, SignFollowsTheAlternatingSum) {
+  const auto cam = testing::paper_camera(false);
+  const auto spec = testing::rectangle_spec();
+  const auto upright = project(spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 250}), cam);
+  const auto turned = project(spec, geometry::make_pose(geometry::rot_z(deg_to_rad(90)), {0, 0, 250}), cam);
+  EXPECT_DOUBLE_EQ(rotation_gains(upright, cam, 0.3175).k3, -0.3175);  // Table 2's sign
+  EXPECT_DOUBLE_EQ(rotation_gains(upright, cam, 0.3175).k4, 0.3175);
+  EXPECT_DOUBLE_EQ(rotation_gains(turned, cam, 0.3175).k3, 0.3175);
+  EXPECT_DOUBLE_EQ(rotation_gains(turned, cam, 0.3175).k4, -0.3175);
+}
+
+TEST(CoarseMove, BringsTheMarkerToTheGoalExactly) {
+  const Pose cam_T_marker = geometry::make_pose(geometry::rot_x(0.3) * geometry::rot_z(-0.7), {40, -60, 470});
+  const Pose goal = cam_T_goal({deg_to_rad(15), 200});
+  const Pose move = coarse_move(cam_T_marker, goal);
+  // After the camera moves by `move`, the marker is seen at the goal.
+  EXPECT_TRUE((move.inverse() * cam_T_marker).isApprox(goal, 1e-12));
+}
+
+TEST(Residual, MeasuresLateralDepthTiltAndYaw) {
+  const Pose goal = cam_T_goal({0.0, 200});
+  const Pose m = geometry::make_pose(geometry::rot_z(deg_to_rad(3)) * geometry::rot_x(deg_to_rad(0.5)), {0.3, -0.4, 201});
+  const PoseResidual r = residual(m, goal, 2 * std::numbers::pi);
+  EXPECT_NEAR(r.lateral_mm, 0.5, 1e-12);
+  EXPECT_NEAR(r.depth_mm, 1.0, 1e-12);
+  EXPECT_NEAR(r.tilt_deg, 0.5, 1e-9);
+  EXPECT_NEAR(r.yaw_deg, 3.0, 1e-3);
+  EXPECT_NEAR(residual(geometry::make_pose(geometry::rot_z(deg_to_rad(93)), {0, 0, 200}), goal, deg_to_rad(90)).yaw_deg, 3.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace parapick::control

@@ -1,0 +1,99 @@
+// The seeded Monte Carlo (label "long"): 200 random starts per strategy, each aligned in the
+// simulated cell with the shipped cell file's errors (hand-eye 1 mm / 0.5 degrees, kinematics
+// 0.5 %, noise 2 grey levels), the success rate asserted.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "lib/cell/cell_file.hpp"
+#include "lib/geometry/hiwin_abc.hpp"
+#include "tests/support/closed_loop.hpp"
+#include "tests/support/views.hpp"
+
+namespace parapick::control {
+namespace {
+
+using geometry::deg_to_rad;
+
+testing::LoopSetup setup(Strategy strategy) {
+  const auto cell = cell::load_cell_file(std::string(PARAPICK_SOURCE_DIR) + "/config/cell.yaml");
+  testing::LoopSetup s;
+  s.camera = cell.camera;
+  s.tool_T_cam = cell.tool_T_cam;
+  s.sim.true_camera = cell.sim.true_camera.value_or(cell.camera);
+  s.sim.tool_T_cam_true = cell.tool_T_cam * cell.sim.hand_eye_error;
+  s.sim.kinematics = cell.sim.kinematics;
+  s.sim.effects = cell.sim.effects;
+  s.sim.table = cell.sim.table;
+  sim::bake_texture(s.sim.table);
+  s.sim.renderer = std::make_shared<const sim::Renderer>(s.sim.true_camera);
+  s.spec = testing::square_spec();
+  s.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
+  s.goal = {0.0, 250.0};
+  s.config = cell.alignment;
+  s.config.strategy = strategy;
+  return s;
+}
+
+// A random first view: 200-450 mm away, tilted up to 35 degrees about any axis, any yaw, the
+// marker's centre anywhere within the middle of the image.
+geometry::Pose random_start(std::mt19937_64& rng, const vision::CameraModel& cam) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double dist = 200 + 250 * u(rng);
+  const double tilt = deg_to_rad(35 * u(rng));
+  const double axis = 2 * std::numbers::pi * u(rng);
+  const double yaw = 2 * std::numbers::pi * u(rng) - std::numbers::pi;
+  const double du = (u(rng) - 0.5) * 240, dv = (u(rng) - 0.5) * 400;
+  const Eigen::Matrix3d r = geometry::rot_z(yaw) * Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(axis), std::sin(axis), 0)).matrix();
+  return geometry::make_pose(r, {du / cam.ku * dist, dv / cam.kv * dist, dist});
+}
+
+struct Tally {
+  int runs = 0, aligned = 0, within = 0, moves = 0;
+};
+
+Tally monte_carlo(Strategy strategy, int runs, double lateral, double depth, double angle) {
+  auto s = setup(strategy);
+  const vision::Detector detector(s.camera);
+  std::mt19937_64 rng(20181806);
+  Tally t;
+  for (int i = 0; i < runs; ++i) {
+    s.sim.seed = 1000 + static_cast<std::uint64_t>(i);
+    s.sim.effects.noise_seed = 5000 + static_cast<std::uint64_t>(i);
+    const auto r = testing::run_alignment(s, random_start(rng, s.camera), detector);
+    ++t.runs;
+    if (!r.aligned) continue;
+    ++t.aligned;
+    t.moves += r.moves;
+    const auto& e = r.truth.back();
+    t.within += e.lateral_mm <= lateral && std::abs(e.depth_mm) <= depth && e.tilt_deg <= angle && std::abs(e.yaw_deg) <= angle;
+  }
+  return t;
+}
+
+TEST(MonteCarlo, FastAlignsFrom200RandomStarts) {
+  const Tally t = monte_carlo(Strategy::fast, 200, 0.1, 0.2, 0.1);
+  RecordProperty("aligned", t.aligned);
+  RecordProperty("within_0.1mm_0.1deg", t.within);
+  RecordProperty("mean_moves", std::to_string(static_cast<double>(t.moves) / std::max(t.aligned, 1)));
+  std::printf("fast: %d of %d aligned, %d within 0.1 mm / 0.2 mm / 0.1 deg, %.2f moves on average\n", t.aligned, t.runs, t.within,
+              static_cast<double>(t.moves) / std::max(t.aligned, 1));
+  EXPECT_GE(t.aligned, 198) << "of " << t.runs;
+  EXPECT_GE(t.within, 190) << "of " << t.aligned << " aligned";
+  EXPECT_LE(static_cast<double>(t.moves) / t.aligned, 3.0);
+}
+
+TEST(MonteCarlo, PaperAlignsFrom200RandomStarts) {
+  // As published: to within its own thresholds, which leave about 1 mm and 1 degree.
+  const Tally t = monte_carlo(Strategy::paper, 200, 1.5, 1.5, 1.0);
+  RecordProperty("aligned", t.aligned);
+  RecordProperty("within_1.5mm_1deg", t.within);
+  std::printf("paper: %d of %d aligned, %d within 1.5 mm / 1.5 mm / 1 deg, %.2f moves on average\n", t.aligned, t.runs, t.within,
+              static_cast<double>(t.moves) / std::max(t.aligned, 1));
+  EXPECT_GE(t.aligned, 190) << "of " << t.runs;
+  EXPECT_GE(t.within, 180) << "of " << t.aligned << " aligned";
+}
+
+}  // namespace
+}  // namespace parapick::control

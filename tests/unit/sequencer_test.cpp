@@ -1,0 +1,195 @@
+// Whole jobs against the simulated cell: convergence from the paper's starts, and every failure
+// outcome provoked with its recovery.
+#include <gtest/gtest.h>
+
+#include "lib/cell/job_report_json.hpp"
+#include "tests/support/sim_run.hpp"
+
+namespace parapick::cell {
+namespace {
+
+using testing::SimRun;
+using testing::source_path;
+
+CellConfig shipped_cell(control::Strategy s) {
+  CellConfig c = load_cell_file(source_path("config/cell.yaml"));
+  c.alignment.strategy = s;
+  return c;
+}
+
+struct Start {
+  const char* scenario;
+  control::Strategy strategy;
+};
+
+class PaperStarts : public ::testing::TestWithParam<Start> {};
+
+TEST_P(PaperStarts, ConvergeAndPlace) {
+  const auto [scenario, strategy] = GetParam();
+  SimRun run(shipped_cell(strategy), load_job_file(source_path(scenario)));
+  const JobReport r = run.run();
+  ASSERT_EQ(r.operations.size(), 1u);
+  const auto& op = r.operations[0];
+  ASSERT_EQ(op.outcome, Outcome::ok) << op.detail;
+  for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&op.pick), static_cast<const AlignmentReport*>(&op.place)}) {
+    ASSERT_TRUE(a->done);
+    ASSERT_TRUE(a->truth);
+    EXPECT_EQ(a->moves_coarse, 1);
+    if (strategy == control::Strategy::fast) {
+      // The targets: at most 3 moves in all to 0.1 mm lateral, 0.2 mm depth, 0.1 degrees.
+      EXPECT_LE(a->moves_coarse + a->moves_fine, 3);
+      EXPECT_LT(a->truth->lateral_mm, 0.1);
+      EXPECT_LT(std::abs(a->truth->depth_mm), 0.2);
+      EXPECT_LT(a->truth->tilt_deg, 0.1);
+      EXPECT_LT(std::abs(a->truth->yaw_deg), 0.1);
+    } else {
+      // As published: within its thresholds (4 px of centring is about 1 mm at 200-300 mm).
+      EXPECT_LT(a->truth->lateral_mm, 1.5);
+      EXPECT_LT(std::abs(a->truth->depth_mm), 1.0);
+      EXPECT_LT(a->truth->tilt_deg, 1.0);
+      EXPECT_LT(std::abs(a->truth->yaw_deg), 1.0);
+    }
+  }
+  ASSERT_TRUE(op.place.placed_error_mm);
+  EXPECT_LT(*op.place.placed_error_mm, 2.0);  // mostly the hand-eye error, which no camera move can see
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, PaperStarts,
+                         ::testing::Values(Start{"config/scenarios/paper-exp1.yaml", control::Strategy::paper},
+                                           Start{"config/scenarios/paper-exp1.yaml", control::Strategy::fast},
+                                           Start{"config/scenarios/paper-exp2.yaml", control::Strategy::paper},
+                                           Start{"config/scenarios/paper-exp2.yaml", control::Strategy::fast}),
+                         [](const auto& param_info) {
+                           const std::string s = param_info.param.scenario;
+                           return std::string(s.find("exp1") != std::string::npos ? "exp1_" : "exp2_") +
+                                  std::string(control::to_string(param_info.param.strategy));
+                         });
+
+TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
+  SimRun run(shipped_cell(control::Strategy::fast), load_job_file(source_path("config/jobs/demo.yaml")));
+  const JobReport r = run.run();
+  ASSERT_EQ(r.operations.size(), 3u);
+  EXPECT_FALSE(r.stopped);
+  for (const auto& op : r.operations) {
+    EXPECT_EQ(op.outcome, Outcome::ok) << op.part << ": " << op.detail;
+    ASSERT_TRUE(op.place.placed_error_mm);
+    EXPECT_LT(*op.place.placed_error_mm, 2.0);
+    // The truth itself: the part is in the world where the target is.
+    const auto part = run.world->object(op.part);
+    const auto target = run.world->object(op.target);
+    ASSERT_TRUE(part && target);
+    EXPECT_LT((part->base_T_marker.translation() - target->base_T_marker.translation()).head<2>().norm(), 2.0);
+    EXPECT_FALSE(part->held);
+  }
+  EXPECT_FALSE(run.world->gripper_closed());
+  // Events: one start and one end per operation, every step with errors.
+  EXPECT_EQ(run.sink.count("operation_start"), 3);
+  EXPECT_EQ(run.sink.count("operation_end", "ok"), 3);
+  EXPECT_EQ(run.sink.count("aligned"), 6);
+  EXPECT_EQ(run.sink.count("job_end", "done"), 1);
+  const auto summary = to_json(r, "fast", 1).dump();
+  EXPECT_NE(summary.find("\"succeeded\":3"), std::string::npos);
+}
+
+// --- Failure outcomes, each with its recovery ----------------------------------------------
+
+JobConfig demo_job() { return load_job_file(source_path("config/jobs/demo.yaml")); }
+
+TEST(Failures, MarkerNotInViewIsRetriedThenSkipped) {
+  JobConfig job = demo_job();
+  // Look at an empty corner of the table: nothing of the marker's colour in view.
+  job.parts[0].look.kind = LookSpec::Kind::tool_pose;
+  job.parts[0].look.base_T_tool = geometry::make_pose(geometry::rot_x(std::numbers::pi), {700, -420, 300});
+  SimRun run(shipped_cell(control::Strategy::fast), job);
+  const JobReport r = run.run();
+  ASSERT_EQ(r.operations.size(), 3u);
+  EXPECT_EQ(r.operations[0].outcome, Outcome::marker_not_found);
+  EXPECT_EQ(r.operations[0].pick.attempts, 3);  // recovery: retry twice, then skip
+  EXPECT_EQ(run.sink.count("step", "marker_not_found"), 2);
+  EXPECT_EQ(r.operations[1].outcome, Outcome::ok);  // the job went on
+  EXPECT_EQ(r.operations[2].outcome, Outcome::ok);
+  EXPECT_FALSE(r.stopped);
+}
+
+TEST(Failures, MarkerRemovedMidAlignmentIsLost) {
+  JobConfig job = demo_job();
+  job.sequence.resize(1);
+  CellConfig cell = shipped_cell(control::Strategy::fast);
+  cell.recovery[Outcome::marker_left_image] = {RecoveryAction::skip, 0};
+  SimRun run(cell, job);
+  // Move 1 is to the look pose, move 2 the coarse move: take the part away after it.
+  run.robot.on_move([&](int n) {
+    if (n == 2) run.world->remove_object("red_block");
+  });
+  const JobReport r = run.run();
+  EXPECT_EQ(r.operations[0].outcome, Outcome::marker_left_image) << r.operations[0].detail;
+  EXPECT_EQ(run.sink.count("operation_end", "marker_left_image"), 1);
+}
+
+TEST(Failures, AStepOverTheCapIsNotSent) {
+  JobConfig job = demo_job();
+  job.sequence.resize(1);
+  CellConfig cell = shipped_cell(control::Strategy::fast);
+  cell.limits.max_coarse_step_mm = 5.0;  // every coarse move here is tens of mm
+  SimRun run(cell, job);
+  const JobReport r = run.run();
+  EXPECT_EQ(r.operations[0].outcome, Outcome::step_too_large);
+  EXPECT_NE(r.operations[0].detail.find("exceeds the cap of 5.0 mm"), std::string::npos);
+  EXPECT_EQ(run.robot.moves(), 2);  // the look pose and the way home; the capped move never went out
+}
+
+TEST(Failures, APoseOutsideTheWorkspaceIsNotSent) {
+  JobConfig job = demo_job();
+  job.sequence.resize(1);
+  CellConfig cell = shipped_cell(control::Strategy::fast);
+  cell.limits.workspace_min_mm.z() = 60;  // the grasp (at z ~ 15 mm) is below the box
+  SimRun run(cell, job);
+  const JobReport r = run.run();
+  EXPECT_EQ(r.operations[0].outcome, Outcome::outside_workspace);
+  EXPECT_TRUE(r.operations[0].pick.done);
+  EXPECT_FALSE(run.world->gripper_closed());
+  const auto part = run.world->object("red_block");
+  EXPECT_FALSE(part->held);
+}
+
+TEST(Failures, NoConvergenceIsRetriedThenSkipped) {
+  JobConfig job = demo_job();
+  job.sequence.resize(1);
+  CellConfig cell = shipped_cell(control::Strategy::fast);
+  cell.alignment.max_moves = 1;  // the coarse move alone never reaches the tolerances
+  SimRun run(cell, job);
+  const JobReport r = run.run();
+  EXPECT_EQ(r.operations[0].outcome, Outcome::not_converged);
+  EXPECT_EQ(r.operations[0].pick.attempts, 2);  // retry once, then skip
+  EXPECT_FALSE(r.stopped);
+}
+
+TEST(Failures, ARobotFaultStopsTheJob) {
+  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  run.robot.on_move([&](int n) {
+    if (n == 3) run.robot.fail_next_move(ports::RobotError::Kind::fault);
+  });
+  const JobReport r = run.run();
+  EXPECT_TRUE(r.stopped);
+  ASSERT_EQ(r.operations.size(), 1u);  // nothing after the fault
+  EXPECT_EQ(r.operations[0].outcome, Outcome::robot_fault);
+  EXPECT_EQ(run.sink.count("job_end", "stopped"), 1);
+}
+
+TEST(Failures, AFailureWithAPartInTheGripperStopsInsteadOfSkipping) {
+  JobConfig job = demo_job();
+  SimRun run(shipped_cell(control::Strategy::fast), job);
+  // The first target vanishes before the place: marker_not_found, whose recovery is skip.
+  run.robot.on_move([&](int n) {
+    if (n == 6) run.world->remove_object("slot_red");
+  });
+  const JobReport r = run.run();
+  EXPECT_TRUE(r.stopped);
+  ASSERT_EQ(r.operations.size(), 1u);
+  EXPECT_EQ(r.operations[0].outcome, Outcome::marker_not_found);
+  EXPECT_NE(r.stop_reason.find("in the gripper"), std::string::npos) << r.stop_reason;
+  EXPECT_TRUE(run.world->object("red_block")->held);  // still holding it: nothing dropped
+}
+
+}  // namespace
+}  // namespace parapick::cell
