@@ -147,5 +147,50 @@ check "render scene with a bad key" run 2 "$PARAPICK" render "$TMP/cfg/scenes/de
 check "bad scene key named" has "$TMP/err" "effects.noise_sigma: -1 is not allowed: 0 to 64 grey levels"
 check "no image after a failed render" test ! -e "$TMP/x.png"
 
+
+# run --dry-run: the demo job against the simulated cell
+check "run demo" run 0 "$PARAPICK" run "$JOB" --cell "$CELL" --dry-run --summary-json "$TMP/summary.json" --log-dir "$TMP/logs"
+check "run prints a result per operation" has "$TMP/out" "3 of 3 operations succeeded"
+check "summary keys" json "$TMP/summary.json" \
+  "len(d['operations']) == 3 and d['totals']['succeeded'] == 3 and all(o['outcome'] == 'ok' and all(k in o for k in ['part','target','duration_s','pick','place']) and all(k in o[p] for p in ['pick','place'] for k in ['moves_coarse','moves_fine','lateral_mm','depth_mm','tilt_deg','yaw_deg']) and 'placed_error_mm' in o['place'] and 'placed_yaw_deg' in o['place'] for o in d['operations'])"
+check "event log written" bash -c "ls '$TMP'/logs/events-*.jsonl >/dev/null"
+check "event log is versioned JSON lines" /usr/bin/python3 -c "
+import json, glob, sys
+lines = [json.loads(l) for f in glob.glob(sys.argv[1] + '/events-*.jsonl') for l in open(f)]
+ok = lines and all(e['schema'] == 'parapick.events/1' for e in lines) and lines[0]['kind'] == 'job_start' and lines[-1]['kind'] == 'job_end'
+ok = ok and sum(e['kind'] == 'aligned' for e in lines) == 6
+sys.exit(0 if ok else 1)" "$TMP/logs"
+check "strategy override" run 0 "$PARAPICK" run "$SRC/config/scenarios/paper-exp1.yaml" --cell "$CELL" --dry-run --strategy paper --seed 7 --summary-json "$TMP/p1.json"
+check "strategy and seed in the summary" json "$TMP/p1.json" "d['totals']['strategy'] == 'paper' and d['totals']['seed'] == 7"
+check "bad strategy is a usage error" run 2 "$PARAPICK" run "$JOB" --cell "$CELL" --dry-run --strategy slow
+check "no --dry-run: refused until the HIWIN driver exists" run 2 "$PARAPICK" run "$JOB" --cell "$CELL"
+check "refusal explains" has "$TMP/err" "only --dry-run is available"
+
+# A failed operation: exit 1, the outcome named in the summary
+sed 's/look: {height_mm: 260}, goal: {depth_mm: 200}, grasp: {xyz_mm: \[0, 0, 5\]}, approach_mm: 60}/look: {tool_pose: {xyz_mm: [700, -420, 300], abc_deg: [180, 0, 0]}}, approach_mm: 60}/' "$JOB" >"$TMP/cfg/jobs/lost.yaml"
+check "job with an unreachable marker" run 1 "$PARAPICK" run "$TMP/cfg/jobs/lost.yaml" --cell "$CELL" --dry-run --summary-json "$TMP/lost.json"
+check "failure named in the summary" json "$TMP/lost.json" "d['totals']['failed'] >= 1 and d['operations'][0]['outcome'] == 'marker_not_found' and d['totals']['failures_by_reason'].get('marker_not_found', 0) >= 1"
+
+# Bad job and cell files: exit 2, nothing run, no summary written
+cat >"$TMP/bad-job.yaml" <<'YAML'
+markers:
+  - {name: m, size_mm: {width: 50, height: 50}, appearance: dark_on_light}
+parts:
+  - {name: p, marker: m, at: {xyz_mm: [400, 0, 20], abc_deg: [180, 0, 0]}}
+targets:
+  - {name: t, marker: m, at: {xyz_mm: [400, 200, 0], abc_deg: [180, 0, 0]}}
+sequence:
+  - {part: p, target: nowhere}
+YAML
+check "unknown target in the sequence" run 2 "$PARAPICK" run "$TMP/bad-job.yaml" --cell "$CELL" --dry-run --summary-json "$TMP/never.json"
+check "unknown target named" has "$TMP/err" "bad-job.yaml:8:23: sequence[0].target: 'nowhere' is not a target of this job: known are t"
+check "no summary after bad input" test ! -e "$TMP/never.json"
+sed 's/  name: fast /  name: quick /' "$CELL" >"$TMP/bad-cell.yaml"
+check "unknown strategy in the cell file" run 2 "$PARAPICK" run "$JOB" --cell "$TMP/bad-cell.yaml" --dry-run
+check "unknown strategy named" has "$TMP/err" "strategy.name: 'quick' is not allowed: paper (as published) or fast (ours)"
+sed 's/  workspace_mm: {min: \[150, -450, -10\], max: \[750, 450, 700\]}/  workspace_mm: {min: [150, -450, 800], max: [750, 450, 700]}/' "$CELL" >"$TMP/bad-box.yaml"
+check "inverted workspace box" run 2 "$PARAPICK" run "$JOB" --cell "$TMP/bad-box.yaml" --dry-run
+check "inverted workspace box named" has "$TMP/err" "limits.workspace_mm: min must be below max"
+
 echo "cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]
