@@ -8,3 +8,8 @@ parapick_target_defaults(parapick_bench)
 add_executable(parapick_accuracy accuracy_table.cpp plain_pipeline.cpp)
 target_link_libraries(parapick_accuracy PRIVATE parapick_test_support parapick_vision opencv_imgproc fmt::fmt)
 parapick_target_defaults(parapick_accuracy)
+
+add_executable(parapick_alignment_bench alignment_bench.cpp)
+target_link_libraries(parapick_alignment_bench PRIVATE parapick_test_support parapick_control parapick_cell fmt::fmt)
+target_compile_definitions(parapick_alignment_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+parapick_target_defaults(parapick_alignment_bench)

@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
-# Runs the demo with an already built parapick (build/bin/parapick, or $PARAPICK).
+# Runs the demo with an already built parapick (build/bin/parapick, or $PARAPICK): a dry run of the
+# demo job against the simulated cell, then one frame of the vision core on its own.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PARAPICK=${PARAPICK:-build/bin/parapick}
 OUT=${OUT:-out/demo}
 mkdir -p "$OUT"
-"$PARAPICK" render config/scenes/demo.yaml --out "$OUT/frame.png" --truth "$OUT/truth.json"
+echo "== parapick run config/jobs/demo.yaml --cell config/cell.yaml --dry-run"
 status=0
-for marker in square rectangle skewed keyed; do
-  echo
-  "$PARAPICK" detect "$OUT/frame.png" --cell config/cell.yaml --job config/jobs/demo.yaml \
-    --marker "$marker" --overlay "$OUT/overlay-$marker.png" || status=$?
-done
+"$PARAPICK" run config/jobs/demo.yaml --cell config/cell.yaml --dry-run \
+  --summary-json "$OUT/summary.json" --log-dir "$OUT/logs" || status=$?
 echo
-echo "frame, ground truth and overlays are in $OUT/"
+echo "== the vision core on one rendered frame"
+"$PARAPICK" render config/scenes/demo.yaml --out "$OUT/frame.png" --truth "$OUT/truth.json"
+"$PARAPICK" detect "$OUT/frame.png" --cell config/cell.yaml --job config/jobs/demo.yaml \
+  --marker square --overlay "$OUT/overlay-square.png" || status=$?
+echo
+echo "summary, event log, frame, ground truth and overlay are in $OUT/"
 exit $status

@@ -69,6 +69,13 @@ geometry::Pose view_pose(const ViewParams& v, const vision::CameraModel& camera)
 
 sim::Scene single_marker_scene(const vision::MarkerSpec& spec, const cv::Vec3d& colour_bgr) {
   sim::Scene scene;
+  // One baked table for every scene: the same look as the procedural texture, much cheaper.
+  static const sim::Table table = [] {
+    sim::Table t;
+    sim::bake_texture(t);
+    return t;
+  }();
+  scene.table = table;
   scene.patches.push_back(sim::marker_patch(spec, geometry::Pose::Identity(), colour_bgr));
   scene.patches.back().key_colour_bgr = scene.table.colour_bgr;
   return scene;
