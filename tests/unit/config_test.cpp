@@ -179,5 +179,89 @@ TEST(SceneFile, DegenerateCameraPose) {
   EXPECT_THAT(error_of([&] { load_scene_file(f); }), AllOf(HasSubstr(":4:14: camera_pose:"), HasSubstr("must differ")));
 }
 
+
+// --- the sections the alignment loop added --------------------------------------------------
+
+TEST(ShippedFiles, ScenariosAndTheFullCellLoad) {
+  const CellConfig cell = load_cell_file(kSource + "/config/cell.yaml");
+  EXPECT_EQ(cell.alignment.strategy, control::Strategy::fast);
+  EXPECT_DOUBLE_EQ(cell.alignment.gains.k_deg_per_px, 0.3175);
+  EXPECT_EQ(cell.recovery[Outcome::robot_fault].action, RecoveryAction::stop);
+  EXPECT_EQ(cell.recovery[Outcome::marker_not_found].attempts, 2);
+  EXPECT_NEAR(cell.sim.kinematics.scale, 0.005, 1e-12);
+  EXPECT_NEAR(cell.tool_T_cam.translation().x(), 100, 1e-12);
+  for (const char* f : {"/config/scenarios/paper-exp1.yaml", "/config/scenarios/paper-exp2.yaml"}) {
+    const JobConfig job = load_job_file(kSource + f);
+    EXPECT_TRUE(job.sim_exact_positions);
+    ASSERT_EQ(job.sequence.size(), 1u);
+  }
+  const JobConfig exp1 = load_job_file(kSource + "/config/scenarios/paper-exp1.yaml");
+  ASSERT_EQ(exp1.parts[0].look.kind, LookSpec::Kind::cam_T_marker);
+  EXPECT_NEAR(exp1.parts[0].look.cam_T_marker.translation().z(), 474.4364, 1e-9);
+  EXPECT_NEAR(exp1.parts[0].goal.depth_mm, 200, 1e-12);
+}
+
+TEST(CellFile, UnknownRecoveryActionAndOutcome) {
+  TempDir d;
+  auto f = d.write("cell.yaml", std::string(kCamera) + "recovery:\n  robot_fault: {action: ignore}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }),
+              AllOf(HasSubstr(":5:25: recovery.robot_fault.action: 'ignore' is not allowed: retry, skip"), HasSubstr("stop")));
+  f = d.write("cell2.yaml", std::string(kCamera) + "recovery:\n  robot_falt: {action: stop}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), AllOf(HasSubstr("recovery.robot_falt: unknown key"), HasSubstr("robot_fault")));
+}
+
+TEST(CellFile, SimSectionRanges) {
+  TempDir d;
+  const auto f = d.write("cell.yaml", std::string(kCamera) + "sim:\n  kinematic_error: {scale: 0.5}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("sim.kinematic_error.scale: 0.5 is not allowed: -0.1 to 0.1"));
+}
+
+std::string job_base() {
+  return "markers:\n  - {name: m, size_mm: {width: 50, height: 50}, appearance: dark_on_light}\n"
+         "parts:\n  - {name: p, marker: m, at: {xyz_mm: [400, 0, 20], abc_deg: [180, 0, 0]}, LOOK}\n"
+         "targets:\n  - {name: t, marker: m, at: {xyz_mm: [400, 200, 0], abc_deg: [180, 0, 0]}}\n"
+         "sequence:\n  - {part: p, target: t}\n";
+}
+
+std::string with_look(const std::string& look) {
+  std::string s = job_base();
+  s.replace(s.find("LOOK"), 4, look);
+  return s;
+}
+
+TEST(JobFile, LookMustBeExactlyOneKind) {
+  TempDir d;
+  const auto f = d.write("job.yaml", with_look("look: {height_mm: 250, tool_pose: {xyz_mm: [0, 0, 0]}}"));
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), AllOf(HasSubstr("parts[0].look:"), HasSubstr("give exactly one of tool_pose")));
+}
+
+TEST(JobFile, CamTMarkerMustBeARotation) {
+  TempDir d;
+  const auto f = d.write("job.yaml", with_look("look: {cam_T_marker: {R: [[1, 0, 0], [0, 1, 0], [0, 0.1, 1]], t_mm: [0, 0, 300]}}"));
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), AllOf(HasSubstr("parts[0].look.cam_T_marker.R:"), HasSubstr("is not a rotation")));
+}
+
+TEST(JobFile, PartWithAnUnknownMarker) {
+  TempDir d;
+  std::string s = with_look("look: {height_mm: 250}");
+  s.replace(s.find("marker: m, at: {xyz_mm: [400, 0"), 9, "marker: q");
+  const auto f = d.write("job.yaml", s);
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("parts[0].marker: 'q' is not a marker of this job: known are m"));
+}
+
+TEST(JobFile, SequenceWithAnUnknownPart) {
+  TempDir d;
+  std::string s = with_look("look: {height_mm: 250}");
+  s.replace(s.find("{part: p,"), 9, "{part: x,");
+  const auto f = d.write("job.yaml", s);
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("sequence[0].part: 'x' is not a part of this job: known are p"));
+}
+
+TEST(JobFile, CyclesMustBePositive) {
+  TempDir d;
+  const auto f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "cycles: 0\n");
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("cycles: 0 is not allowed: a whole number 1 to 1000000"));
+}
+
 }  // namespace
 }  // namespace parapick::cell
