@@ -1,8 +1,16 @@
 # app/: the parapick executable. Thin: parse the command line, load files, wire, run.
 
+# The demo cell and job, embedded so that `parapick run` with no job runs the demo anywhere.
+file(READ ${PROJECT_SOURCE_DIR}/config/cell.yaml PARAPICK_DEMO_CELL)
+file(READ ${PROJECT_SOURCE_DIR}/config/jobs/demo.yaml PARAPICK_DEMO_JOB)
+configure_file(embedded/demo_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/embedded/demo_config.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/config/cell.yaml ${PROJECT_SOURCE_DIR}/config/jobs/demo.yaml)
+
 add_executable(parapick main.cpp commands/render_command.cpp commands/detect_command.cpp commands/run_command.cpp
   commands/progress_sink.cpp)
 target_link_libraries(parapick PRIVATE parapick_cell parapick_camera_driver parapick_fake_driver CLI11::CLI11 spdlog::spdlog fmt::fmt)
 target_compile_definitions(parapick PRIVATE PARAPICK_VERSION="${PROJECT_VERSION}")
+target_include_directories(parapick PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 parapick_target_defaults(parapick)
 install(TARGETS parapick RUNTIME DESTINATION bin)

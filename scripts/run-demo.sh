@@ -6,10 +6,9 @@ cd "$(dirname "$0")/.."
 PARAPICK=${PARAPICK:-build/bin/parapick}
 OUT=${OUT:-out/demo}
 mkdir -p "$OUT"
-echo "== parapick run config/jobs/demo.yaml --cell config/cell.yaml --dry-run"
+echo "== parapick run   (the embedded demo: config/jobs/demo.yaml with config/cell.yaml, dry run)"
 status=0
-"$PARAPICK" run config/jobs/demo.yaml --cell config/cell.yaml --dry-run \
-  --summary-json "$OUT/summary.json" --log-dir "$OUT/logs" || status=$?
+"$PARAPICK" run --summary-json "$OUT/summary.json" --log-dir "$OUT/logs" || status=$?
 echo
 echo "== the vision core on one rendered frame"
 "$PARAPICK" render config/scenes/demo.yaml --out "$OUT/frame.png" --truth "$OUT/truth.json"

@@ -10,6 +10,7 @@
 
 #include "app/commands/commands.hpp"
 #include "app/commands/progress_sink.hpp"
+#include "app/embedded/demo_config.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/fake/fake_robot.hpp"
 #include "drivers/fake/sim_camera.hpp"
@@ -46,8 +47,18 @@ std::string today() {
 
 int run_job(const RunOptions& opt) {
   try {
-    cell::CellConfig cell = cell::load_cell_file(opt.cell);
-    const cell::JobConfig job = cell::load_job_file(opt.job);
+    // No job: the embedded demo, which is always a dry run.
+    const bool demo = opt.job.empty();
+    if (demo && !opt.cell.empty()) {
+      std::cerr << "parapick run: --cell without a job: give JOB.yaml too, or neither for the embedded demo\n";
+      return kExitBadInput;
+    }
+    if (!demo && opt.cell.empty()) {
+      std::cerr << "parapick run: --cell CELL.yaml is required with a job file\n";
+      return kExitBadInput;
+    }
+    cell::CellConfig cell = demo ? cell::load_cell_text(embedded::kDemoCellName, embedded::kDemoCell) : cell::load_cell_file(opt.cell);
+    const cell::JobConfig job = demo ? cell::load_job_text(embedded::kDemoJobName, embedded::kDemoJob) : cell::load_job_file(opt.job);
     if (job.sequence.empty()) {
       std::cerr << fmt::format("parapick run: {}: sequence: the job has no operations (add sequence: [{{part, target}}])\n", opt.job);
       return kExitBadInput;
@@ -57,7 +68,7 @@ int run_job(const RunOptions& opt) {
       cell.sim.seed = *opt.seed;
       cell.sim.effects.noise_seed = *opt.seed;
     }
-    if (!opt.dry_run) {
+    if (!opt.dry_run && !demo) {
       std::cerr << "parapick run: only --dry-run is available: the HIWIN driver is not built yet (robot.driver: "
                 << cell.robot.driver << " in " << opt.cell << ")\n";
       return kExitBadInput;
@@ -124,9 +135,12 @@ void add_run_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "run", "Run a pick-and-place job. With --dry-run against the simulated cell of the cell file's sim: section.\n"
              "Exit status: 0 every operation succeeded, 1 any failed, 2 bad input.\n"
-             "Example: parapick run config/jobs/demo.yaml --cell config/cell.yaml --dry-run --summary-json summary.json");
-  cmd->add_option("job", opt->job, "Job file (YAML): markers, parts, targets, sequence, cycles")->required();
-  cmd->add_option("--cell", opt->cell, "Cell file (YAML)")->required();
+             "Examples: parapick run   (the embedded demo, dry run)\n"
+             "          parapick run config/jobs/demo.yaml --cell config/cell.yaml --dry-run --summary-json summary.json");
+  cmd->add_option("job", opt->job,
+                  "Job file (YAML): markers, parts, targets, sequence, cycles. Without one: a dry run of the embedded "
+                  "demo job and cell (config/jobs/demo.yaml, config/cell.yaml as built)");
+  cmd->add_option("--cell", opt->cell, "Cell file (YAML); required with a job file");
   cmd->add_flag("--dry-run", opt->dry_run, "Run against the simulated cell (fake robot, rendered camera)");
   cmd->add_option("--strategy", opt->strategy, "Alignment strategy, overriding the cell file")->check(CLI::IsMember({"paper", "fast"}));
   cmd->add_option("--seed", opt->seed, "Seed of the simulated cell, overriding the cell file");

@@ -146,8 +146,8 @@ void read_sim(const Node& s, SimConfig& sim) {
 
 }  // namespace
 
-CellConfig load_cell_file(const std::string& path) {
-  const auto root = Node::load_file(path);
+namespace {
+CellConfig read_cell(const Node& root, const std::string& path) {
   root.only_keys({"camera", "detector", "hand_eye", "robot", "strategy", "limits", "recovery", "logging", "sim"});
   CellConfig cfg;
   cfg.source = path;
@@ -167,6 +167,13 @@ CellConfig load_cell_file(const std::string& path) {
   }
   if (const auto s = root.find("sim")) read_sim(*s, cfg.sim);
   return cfg;
+}
+}  // namespace
+
+CellConfig load_cell_file(const std::string& path) { return read_cell(Node::load_file(path), path); }
+
+CellConfig load_cell_text(const std::string& name, const std::string& text) {
+  return read_cell(Node::load_text(name, text), name);
 }
 
 }  // namespace parapick::cell

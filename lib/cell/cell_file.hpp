@@ -64,5 +64,7 @@ struct CellConfig {
 
 /// Reads and validates a cell file. Throws ConfigError naming file, line, column and key.
 CellConfig load_cell_file(const std::string& path);
+/// The same for YAML in memory (the embedded demo); `name` stands for the file in messages.
+CellConfig load_cell_text(const std::string& name, const std::string& text);
 
 }  // namespace parapick::cell

@@ -79,8 +79,8 @@ std::string JobConfig::marker_names() const {
   return s;
 }
 
-JobConfig load_job_file(const std::string& path) {
-  const auto root = Node::load_file(path);
+namespace {
+JobConfig read_job(const Node& root, const std::string& path) {
   root.only_keys({"markers", "parts", "targets", "sequence", "cycles", "simulation"});
   JobConfig job;
   job.source = path;
@@ -143,5 +143,10 @@ JobConfig load_job_file(const std::string& path) {
   }
   return job;
 }
+}  // namespace
+
+JobConfig load_job_file(const std::string& path) { return read_job(Node::load_file(path), path); }
+
+JobConfig load_job_text(const std::string& name, const std::string& text) { return read_job(Node::load_text(name, text), name); }
 
 }  // namespace parapick::cell

@@ -76,5 +76,7 @@ struct JobConfig {
 
 /// Reads and validates a job file. Throws ConfigError naming file, line, column and key.
 JobConfig load_job_file(const std::string& path);
+/// The same for YAML in memory (the embedded demo); `name` stands for the file in messages.
+JobConfig load_job_text(const std::string& name, const std::string& text);
 
 }  // namespace parapick::cell

@@ -26,6 +26,16 @@ Node Node::load_file(const std::string& file) {
   }
 }
 
+Node Node::load_text(const std::string& name, const std::string& text) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsDefined() || root.IsNull()) throw ConfigError(name, 0, 0, "", "the text is empty");
+    return Node(root, name, "");
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
+  }
+}
+
 [[noreturn]] void Node::fail(const std::string& message) const {
   YAML::Mark m = node_.IsDefined() ? node_.Mark() : fallback_;
   if (m.is_null()) m = fallback_;

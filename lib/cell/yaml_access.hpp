@@ -20,6 +20,8 @@ class Node {
 
   /// Parses a whole file; throws ConfigError for a missing, unreadable or malformed file.
   static Node load_file(const std::string& file);
+  /// Parses YAML held in memory; `name` stands for the file in messages.
+  static Node load_text(const std::string& name, const std::string& text);
 
   const std::string& file() const { return file_; }
   const std::string& path() const { return path_; }

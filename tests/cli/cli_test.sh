@@ -166,6 +166,11 @@ check "bad strategy is a usage error" run 2 "$PARAPICK" run "$JOB" --cell "$CELL
 check "no --dry-run: refused until the HIWIN driver exists" run 2 "$PARAPICK" run "$JOB" --cell "$CELL"
 check "refusal explains" has "$TMP/err" "only --dry-run is available"
 
+check "embedded demo: run with no job" run 0 "$PARAPICK" run --summary-json "$TMP/embedded.json"
+check "embedded demo summary" json "$TMP/embedded.json" "d['totals']['succeeded'] == 3"
+check "job without --cell" run 2 "$PARAPICK" run "$JOB" --dry-run
+check "job without --cell explained" has "$TMP/err" "--cell CELL.yaml is required with a job file"
+
 # A failed operation: exit 1, the outcome named in the summary
 sed 's/look: {height_mm: 260}, goal: {depth_mm: 200}, grasp: {xyz_mm: \[0, 0, 5\]}, approach_mm: 60}/look: {tool_pose: {xyz_mm: [700, -420, 300], abc_deg: [180, 0, 0]}}, approach_mm: 60}/' "$JOB" >"$TMP/cfg/jobs/lost.yaml"
 check "job with an unreachable marker" run 1 "$PARAPICK" run "$TMP/cfg/jobs/lost.yaml" --cell "$CELL" --dry-run --summary-json "$TMP/lost.json"

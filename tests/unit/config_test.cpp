@@ -67,6 +67,12 @@ const char* kCamera = R"(camera:
   intrinsics: {ku: 985.03, kv: 984.62, u0: 378.33, v0: 619.76}
 )";
 
+TEST(CellFile, TextInMemoryIsNamedInErrors) {
+  EXPECT_THAT(error_of([] { load_cell_text("embedded:cell.yaml", "camera: {image_size_px: [720, 1280]}\n"); }),
+              HasSubstr("embedded:cell.yaml:1:9: camera.intrinsics: missing"));
+  EXPECT_THAT(error_of([] { load_job_text("embedded:job.yaml", "markers: [\n"); }), HasSubstr("embedded:job.yaml:"));
+}
+
 TEST(CellFile, MissingFileIsNamed) {
   EXPECT_THAT(error_of([] { load_cell_file("/nonexistent/cell.yaml"); }),
               AllOf(HasSubstr("/nonexistent/cell.yaml"), HasSubstr("cannot open")));
