@@ -84,18 +84,8 @@ int main(int argc, char** argv) {
   using namespace parapick;
   const int random_starts = argc > 1 ? std::max(1, std::atoi(argv[1])) : 50;
   const auto cell = cell::load_cell_file(std::string(PARAPICK_SOURCE_DIR) + "/config/cell.yaml");
-  testing::LoopSetup base;
-  base.camera = cell.camera;
-  base.tool_T_cam = cell.tool_T_cam;
-  base.sim.true_camera = cell.sim.true_camera.value_or(cell.camera);
-  base.sim.tool_T_cam_true = cell.tool_T_cam * cell.sim.hand_eye_error;
-  base.sim.kinematics = cell.sim.kinematics;
-  base.sim.effects = cell.sim.effects;
-  base.sim.table = cell.sim.table;
-  sim::bake_texture(base.sim.table);
-  base.sim.renderer = std::make_shared<const sim::Renderer>(base.sim.true_camera);
+  testing::LoopSetup base = testing::setup_from_cell(cell);
   base.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
-  base.config = cell.alignment;
   const vision::Detector detector(cell.camera, cell.detector);
 
   Eigen::Matrix3d r1, r2;

@@ -219,6 +219,20 @@ std::optional<Sequencer::Failure> Sequencer::align(const Station& station, const
   }
 }
 
+std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, double approach_mm, bool close, Event ev) {
+  // Straight down the tool's axis from the approach pose, grip, and back up the same way.
+  const Pose above = base_T_tool * along_tool_z(-approach_mm);
+  const auto& lim = cell_.limits;
+  if (auto f = move_to(above, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return f;
+  if (auto f = move_to(base_T_tool, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return f;
+  if (auto f = gripper(close)) return f;
+  holding_ = close;
+  ev.kind = close ? "pick" : "place";
+  ev.phase = ev.kind;
+  emit(ev);
+  return move_to(above, lim.max_coarse_step_mm, lim.max_coarse_step_deg);
+}
+
 OperationReport Sequencer::run_operation(int cycle, int index, const Operation& op) {
   const auto t0 = steady_clock::now();
   OperationReport rep;
@@ -253,37 +267,13 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
   // Pick.
   Aligned at_part;
   if (auto f = align(part, "pick", rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
-  const Pose grasp = at_part.base_T_marker * part.marker_T_grasp;
-  const Pose above_part = grasp * along_tool_z(-part.approach_mm);
-  const auto& lim = cell_.limits;
-  if (auto f = move_to(above_part, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
-  if (auto f = move_to(grasp, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
-  if (auto f = gripper(true)) return finish(f->outcome, f->detail);
-  holding_ = true;
-  {
-    Event e = ev;
-    e.kind = "pick";
-    e.phase = "pick";
-    emit(e);
-  }
-  if (auto f = move_to(above_part, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+  if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev)) return finish(f->outcome, f->detail);
 
   // Place.
   Aligned at_target;
   if (auto f = align(target, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
   const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
-  const Pose above_target = release * along_tool_z(-target.approach_mm);
-  if (auto f = move_to(above_target, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
-  if (auto f = move_to(release, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
-  if (auto f = gripper(false)) return finish(f->outcome, f->detail);
-  holding_ = false;
-  {
-    Event e = ev;
-    e.kind = "place";
-    e.phase = "place";
-    emit(e);
-  }
-  if (auto f = move_to(above_target, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return finish(f->outcome, f->detail);
+  if (auto f = grip_at(release, target.approach_mm, false, ev)) return finish(f->outcome, f->detail);
   if (truth_) {
     const auto placed = truth_->base_T_marker(op.part);
     const auto tgt = truth_->base_T_marker(op.target);

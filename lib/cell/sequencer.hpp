@@ -106,6 +106,8 @@ class Sequencer {
                                           const vision::MarkerDetection* previous, bool first_look);
   std::optional<Failure> move_to(const geometry::Pose& base_T_tool, double max_step_mm, double max_step_deg);
   std::optional<Failure> gripper(bool closed);
+  /// Approach `base_T_tool` along the tool axis from `approach_mm` away, close or open, retreat.
+  std::optional<Failure> grip_at(const geometry::Pose& base_T_tool, double approach_mm, bool close, Event ev);
   void emit(Event e);
   double elapsed_s() const;
 

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "lib/cell/cell_file.hpp"
 #include "lib/control/alignment.hpp"
 #include "lib/sim/world.hpp"
 #include "lib/vision/detector.hpp"
@@ -33,6 +34,23 @@ struct LoopSetup {
   vision::AlignmentGoal goal;
   control::AlignmentConfig config;
 };
+
+/// The loop as the cell file configures it: the configured camera, hand-eye and strategy, and the
+/// `sim:` section's true camera, hand-eye error, kinematics, image effects and table.
+inline LoopSetup setup_from_cell(const cell::CellConfig& cell) {
+  LoopSetup s;
+  s.camera = cell.camera;
+  s.tool_T_cam = cell.tool_T_cam;
+  s.sim.true_camera = cell.sim.true_camera.value_or(cell.camera);
+  s.sim.tool_T_cam_true = cell.tool_T_cam * cell.sim.hand_eye_error;
+  s.sim.kinematics = cell.sim.kinematics;
+  s.sim.effects = cell.sim.effects;
+  s.sim.table = cell.sim.table;
+  sim::bake_texture(s.sim.table);
+  s.sim.renderer = std::make_shared<const sim::Renderer>(s.sim.true_camera);
+  s.config = cell.alignment;
+  return s;
+}
 
 inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_cam_T_marker, const vision::Detector& detector) {
   const geometry::Pose start_tool = s.base_T_marker * start_cam_T_marker.inverse() * s.tool_T_cam.inverse();

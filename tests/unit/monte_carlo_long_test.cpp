@@ -18,20 +18,10 @@ using geometry::deg_to_rad;
 
 testing::LoopSetup setup(Strategy strategy) {
   const auto cell = cell::load_cell_file(std::string(PARAPICK_SOURCE_DIR) + "/config/cell.yaml");
-  testing::LoopSetup s;
-  s.camera = cell.camera;
-  s.tool_T_cam = cell.tool_T_cam;
-  s.sim.true_camera = cell.sim.true_camera.value_or(cell.camera);
-  s.sim.tool_T_cam_true = cell.tool_T_cam * cell.sim.hand_eye_error;
-  s.sim.kinematics = cell.sim.kinematics;
-  s.sim.effects = cell.sim.effects;
-  s.sim.table = cell.sim.table;
-  sim::bake_texture(s.sim.table);
-  s.sim.renderer = std::make_shared<const sim::Renderer>(s.sim.true_camera);
+  testing::LoopSetup s = testing::setup_from_cell(cell);
   s.spec = testing::square_spec();
   s.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
   s.goal = {0.0, 250.0};
-  s.config = cell.alignment;
   s.config.strategy = strategy;
   return s;
 }
