@@ -143,7 +143,6 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   std::optional<vision::MarkerDetection> previous;
   bool first = true;
   while (true) {
-    if (stop_requested_) return Failure{Outcome::robot_fault, "stop requested"};
     compute_ms_ = 0.0;  // detection, pose and control: the software's share of a step
     auto seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first);
     if (auto* f = std::get_if<Failure>(&seen)) return *f;

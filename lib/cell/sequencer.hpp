@@ -79,7 +79,8 @@ class Sequencer {
             Truth* truth = nullptr);
 
   JobReport run();
-  /// Stops at the next safe point (between moves); the report says so.
+  /// Stops before the next operation; the operation under way finishes (the daemon issue refines
+  /// this to the next safe point within it). The report says so.
   void request_stop() { stop_requested_ = true; }
 
   /// The tool pose from which the camera first looks at a station's marker.
