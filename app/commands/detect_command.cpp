@@ -7,7 +7,6 @@
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/cell/cell_file.hpp"
-#include "lib/cell/config_error.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/vision/overlay.hpp"
 #include "lib/vision/report.hpp"
@@ -74,9 +73,7 @@ int run_detect(const DetectOptions& opt) {
     if (opt.json) std::cout << vision::to_json(report).dump(2) << "\n";
     else print_human(report);
     return report.result.found() ? kExitOk : kExitNotFound;
-  } catch (const cell::ConfigError& e) {
-    std::cerr << "parapick detect: " << e.what() << "\n";
-  } catch (const drivers::ImageFileError& e) {
+  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError: bad input, already explained
     std::cerr << "parapick detect: " << e.what() << "\n";
   }
   return kExitBadInput;

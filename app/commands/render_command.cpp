@@ -7,7 +7,6 @@
 
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
-#include "lib/cell/config_error.hpp"
 #include "lib/cell/scene_file.hpp"
 #include "lib/common/json.hpp"
 #include "lib/sim/renderer.hpp"
@@ -60,9 +59,7 @@ int run_render(const RenderOptions& opt) {
       std::cout << "\n";
     }
     return kExitOk;
-  } catch (const cell::ConfigError& e) {
-    std::cerr << "parapick render: " << e.what() << "\n";
-  } catch (const drivers::ImageFileError& e) {
+  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError: bad input, already explained
     std::cerr << "parapick render: " << e.what() << "\n";
   }
   return kExitBadInput;

@@ -16,7 +16,6 @@
 #include "drivers/fake/sim_camera.hpp"
 #include "drivers/fake/sim_truth.hpp"
 #include "lib/cell/cell_file.hpp"
-#include "lib/cell/config_error.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/job_report_json.hpp"
 #include "lib/cell/sequencer.hpp"
@@ -118,11 +117,7 @@ int run_job(const RunOptions& opt) {
     const bool all_ok = ok == static_cast<int>(report.operations.size()) && !report.stopped &&
                         static_cast<int>(report.operations.size()) == static_cast<int>(job.sequence.size()) * job.cycles;
     return all_ok ? kExitOk : kExitNotFound;
-  } catch (const cell::ConfigError& e) {
-    std::cerr << "parapick run: " << e.what() << "\n";
-  } catch (const drivers::ImageFileError& e) {
-    std::cerr << "parapick run: " << e.what() << "\n";
-  } catch (const std::runtime_error& e) {
+  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError, an unwritable log: explained
     std::cerr << "parapick run: " << e.what() << "\n";
   }
   return kExitBadInput;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <limits>
 #include <stdexcept>
 #include <variant>
 
@@ -15,6 +16,10 @@ namespace {
 double ms_since(steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
 }
+
+// Transfers to configured poses (look, home) are checked against the workspace but not step-capped:
+// the caps bound what the vision loop may ask for.
+constexpr double kUncapped = std::numeric_limits<double>::infinity();
 
 Pose along_tool_z(double mm) { return geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, mm}); }
 
@@ -138,7 +143,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   const MarkerEntry& marker = *job_.find_marker(station.marker);
   const auto& lim = cell_.limits;
   // The look pose is the first move of every attempt; it is a transfer, not an alignment move.
-  if (auto f = move_to(look_pose(station), 1e9, 1e9)) return f;
+  if (auto f = move_to(look_pose(station), kUncapped, kUncapped)) return f;
   control::Alignment al(cell_.alignment, station.goal, cell_.camera);
   std::optional<vision::MarkerDetection> previous;
   bool first = true;
@@ -319,7 +324,7 @@ JobReport Sequencer::run() {
   }
   if (!job.stopped) {
     // Back home at the end of a job, so the next one starts from a known pose.
-    if (auto f = move_to(cell_.robot.base_T_tool_home, 1e9, 1e9)) {
+    if (auto f = move_to(cell_.robot.base_T_tool_home, kUncapped, kUncapped)) {
       job.stopped = true;
       job.stop_reason = "returning home: " + f->detail;
     }

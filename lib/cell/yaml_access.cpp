@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 namespace parapick::cell::detail {
 
@@ -17,19 +18,15 @@ Node::Node(YAML::Node node, std::string file, std::string path, YAML::Mark fallb
 Node Node::load_file(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw ConfigError(file, 0, 0, "", "cannot open the file (missing or unreadable)");
-  try {
-    YAML::Node root = YAML::LoadFile(file);
-    if (!root.IsDefined() || root.IsNull()) throw ConfigError(file, 0, 0, "", "the file is empty");
-    return Node(root, file, "");
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(file, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
-  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return load_text(file, text.str());
 }
 
 Node Node::load_text(const std::string& name, const std::string& text) {
   try {
     YAML::Node root = YAML::Load(text);
-    if (!root.IsDefined() || root.IsNull()) throw ConfigError(name, 0, 0, "", "the text is empty");
+    if (!root.IsDefined() || root.IsNull()) throw ConfigError(name, 0, 0, "", "the file is empty");
     return Node(root, name, "");
   } catch (const YAML::ParserException& e) {
     throw ConfigError(name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);
