@@ -14,3 +14,8 @@ target_compile_definitions(parapick PRIVATE PARAPICK_VERSION="${PROJECT_VERSION}
 target_include_directories(parapick PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 parapick_target_defaults(parapick)
 install(TARGETS parapick RUNTIME DESTINATION bin)
+
+add_executable(parapick-fake-hiwin fake_hiwin/main.cpp)
+target_link_libraries(parapick-fake-hiwin PRIVATE parapick_fake_hiwin parapick_cell CLI11::CLI11 fmt::fmt)
+parapick_target_defaults(parapick-fake-hiwin)
+install(TARGETS parapick-fake-hiwin RUNTIME DESTINATION bin)

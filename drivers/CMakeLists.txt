@@ -5,13 +5,25 @@ target_include_directories(parapick_camera_driver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_camera_driver PUBLIC opencv_core PRIVATE opencv_imgcodecs opencv_imgproc)
 parapick_target_defaults(parapick_camera_driver)
 
-add_library(parapick_fake_driver STATIC fake/fake_robot.cpp fake/sim_camera.cpp)
+add_library(parapick_fake_driver STATIC fake/fake_robot.cpp fake/sim_camera.cpp fake/mirror_robot.cpp)
 target_include_directories(parapick_fake_driver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_fake_driver PUBLIC parapick_sim parapick_cell PRIVATE fmt::fmt)
 parapick_target_defaults(parapick_fake_driver)
 
-# Modbus TCP: the codec (pure, byte-exact); the Asio client comes with the HIWIN driver issue.
-add_library(parapick_modbus STATIC modbus/codec.cpp)
+# Modbus TCP: the codec (pure, byte-exact) and the Asio client.
+add_library(parapick_modbus STATIC modbus/codec.cpp modbus/client.cpp)
 target_include_directories(parapick_modbus PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_modbus PRIVATE fmt::fmt)
+target_link_libraries(parapick_modbus PUBLIC Boost::headers Threads::Threads PRIVATE fmt::fmt)
 parapick_target_defaults(parapick_modbus)
+
+# The HIWIN HRSS controller behind the Robot port.
+add_library(parapick_hiwin_driver STATIC hiwin/register_codec.cpp hiwin/hiwin_robot.cpp)
+target_include_directories(parapick_hiwin_driver PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_hiwin_driver PUBLIC parapick_modbus parapick_geometry PRIVATE spdlog::spdlog fmt::fmt)
+parapick_target_defaults(parapick_hiwin_driver)
+
+# A fake HRSS controller on loopback, for tests, benchmarks and parapick-fake-hiwin.
+add_library(parapick_fake_hiwin STATIC fake/hiwin_controller.cpp)
+target_include_directories(parapick_fake_hiwin PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_fake_hiwin PUBLIC parapick_geometry PRIVATE parapick_hiwin_driver Boost::headers Threads::Threads fmt::fmt)
+parapick_target_defaults(parapick_fake_hiwin)

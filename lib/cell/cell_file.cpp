@@ -148,7 +148,7 @@ void read_sim(const Node& s, SimConfig& sim) {
 
 namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
-  root.only_keys({"camera", "detector", "hand_eye", "robot", "strategy", "limits", "recovery", "logging", "sim"});
+  root.only_keys({"camera", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "sim"});
   CellConfig cfg;
   cfg.source = path;
   cfg.camera = detail::read_camera(root.at("camera"));
@@ -158,6 +158,7 @@ CellConfig read_cell(const Node& root, const std::string& path) {
     cfg.tool_T_cam = detail::read_pose(h->at("tool_T_cam"));
   }
   if (const auto r = root.find("robot")) read_robot(*r, cfg.robot);
+  if (const auto h = root.find("hiwin")) detail::read_hiwin(*h, cfg.hiwin);
   if (const auto s = root.find("strategy")) read_strategy(*s, cfg);
   if (const auto l = root.find("limits")) read_limits(*l, cfg.limits);
   if (const auto r = root.find("recovery")) read_recovery(*r, cfg.recovery);

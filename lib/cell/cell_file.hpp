@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "lib/cell/hiwin_config.hpp"
 #include "lib/cell/outcome.hpp"
 #include "lib/control/alignment.hpp"
 #include "lib/geometry/pose.hpp"
@@ -18,7 +19,7 @@
 namespace parapick::cell {
 
 struct RobotConfig {
-  std::string driver = "fake";  ///< "fake" (the simulated cell); "hiwin" arrives with its driver
+  std::string driver = "fake";  ///< "fake" (the simulated cell) or "hiwin" (the `hiwin:` section)
   std::chrono::milliseconds move_timeout{30000};     ///< longest a single move may take
   std::chrono::milliseconds gripper_timeout{3000};
   std::chrono::milliseconds settle{150};            ///< wait after a move before using a frame
@@ -53,6 +54,7 @@ struct CellConfig {
   vision::DetectorOptions detector;
   geometry::Pose tool_T_cam = geometry::Pose::Identity();  ///< hand-eye calibration
   RobotConfig robot;
+  HiwinConfig hiwin;             ///< used when robot.driver is "hiwin"
   control::AlignmentConfig alignment;
   int frames_per_look = 1;       ///< frames averaged at each stop (fast strategy)
   int detection_attempts = 3;    ///< new frames tried before "not found" at one stop

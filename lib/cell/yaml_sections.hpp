@@ -7,6 +7,7 @@
 
 #include "lib/sim/scene.hpp"
 
+#include "lib/cell/hiwin_config.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/yaml_access.hpp"
 #include "lib/geometry/pose.hpp"
@@ -27,5 +28,7 @@ Eigen::Vector3d read_vec3(const Node& n);
 /// {R: 3x3 rows, t_mm: [x, y, z]}; R must be a rotation to 1e-3 (printed matrices are rounded) and
 /// is then projected exactly onto SO(3).
 geometry::Pose read_matrix_pose(const Node& n);
+/// The cell file's `hiwin:` section over the defaults already in `c`.
+void read_hiwin(const Node& h, HiwinConfig& c);
 
 }  // namespace parapick::cell::detail

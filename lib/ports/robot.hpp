@@ -20,6 +20,7 @@ class RobotError : public std::runtime_error {
     fault,      ///< the controller reports an alarm or refused the command
     timeout,    ///< a deadline passed (the message names it)
     link_lost,  ///< the connection to the controller failed
+    not_supported,  ///< the driver cannot do this (the HIWIN register map has no address for it)
   };
   RobotError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
   Kind kind() const { return kind_; }

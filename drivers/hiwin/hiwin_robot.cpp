@@ -1,0 +1,297 @@
+#include "drivers/hiwin/hiwin_robot.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "drivers/hiwin/register_codec.hpp"
+
+namespace parapick::hiwin {
+
+using ports::RobotError;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+namespace {
+
+modbus::ClientOptions client_options(const cell::HiwinConfig& m) {
+  modbus::ClientOptions o;
+  o.host = m.host;
+  o.port = m.port;
+  o.unit = m.unit_id;
+  o.request_timeout = m.request_timeout;
+  o.connect_timeout = m.connect_timeout;
+  o.backoff_initial = m.backoff_initial;
+  o.backoff_max = m.backoff_max;
+  return o;
+}
+
+std::string describe(const geometry::XyzAbc& p) {
+  return fmt::format("[{:.3f}, {:.3f}, {:.3f} mm; {:.3f}, {:.3f}, {:.3f} deg]", p.x_mm, p.y_mm, p.z_mm, p.a_deg, p.b_deg,
+                     p.c_deg);
+}
+
+/// Position (mm) and rotation angle (degrees) between two controller poses.
+std::pair<double, double> pose_error(const geometry::XyzAbc& a, const geometry::XyzAbc& b) {
+  const geometry::Pose pa = geometry::pose_from_xyzabc(a), pb = geometry::pose_from_xyzabc(b);
+  const double mm = (pa.translation() - pb.translation()).norm();
+  const Eigen::AngleAxisd d(pa.rotation().transpose() * pb.rotation());
+  return {mm, geometry::rad_to_deg(std::abs(d.angle()))};
+}
+
+}  // namespace
+
+std::string motion_state_name(int state, int idle_value) {
+  if (state == idle_value) return "idle";
+  switch (state) {
+    case 2: return "running";
+    case 3: return "hold";
+    case 4: return "delay";
+    default: return "busy";
+  }
+}
+
+HiwinRobot::HiwinRobot(cell::HiwinConfig map) : map_(std::move(map)), client_(client_options(map_)) {
+  client_.on_connect([this](modbus::Client& raw, int connection) {
+    if (connection == 1) return;  // the first connection: connect() checks the state instead
+    // Whether a dropped connection stopped the arm is unknown (shared/HIWIN.md): STOP first.
+    send_stop(raw);
+    const int state = raw.read_input_registers(map_.registers.motion_state, 1).at(0);
+    const auto pose = pose_from_words(raw.read_input_registers(map_.registers.pose, 12), map_);
+    const std::string report =
+        fmt::format("reconnected to {}:{} (connection {}): STOP sent first; motion state {} ({}); pose {}", map_.host,
+                    map_.port, connection, state, motion_state_name(state, map_.motion_idle), describe(pose));
+    spdlog::warn("hiwin: {}", report);
+    std::lock_guard lock(recovery_mutex_);
+    last_recovery_ = report;
+  });
+}
+
+HiwinRobot::~HiwinRobot() {
+  {
+    std::lock_guard lock(recovery_mutex_);
+    quit_ = true;
+  }
+  recovery_cv_.notify_all();
+  if (recovery_thread_.joinable()) recovery_thread_.join();
+}
+
+std::string HiwinRobot::last_recovery() const {
+  std::lock_guard lock(recovery_mutex_);
+  return last_recovery_;
+}
+
+template <typename F>
+auto HiwinRobot::guarded(const std::string& what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const modbus::LinkError& e) {
+    link_fault(what, e);
+  } catch (const modbus::ExceptionResponse& e) {
+    throw RobotError(RobotError::Kind::fault, fmt::format("{}: the controller refused: {}", what, e.what()));
+  }
+}
+
+void HiwinRobot::link_fault(const std::string& what, const modbus::LinkError& e) {
+  const bool had_link = client_.connections() > 0;
+  if (had_link) {
+    std::lock_guard lock(recovery_mutex_);
+    if (!recovering_ && !quit_) {
+      recovering_ = true;
+      if (recovery_thread_.joinable()) recovery_thread_.join();
+      recovery_thread_ = std::thread([this] { recovery_loop(); });
+    }
+  }
+  throw RobotError(RobotError::Kind::link_lost,
+                   fmt::format("{}: link to the controller lost: {}{}", what, e.what(),
+                               had_link ? "; reconnecting, and STOP will be the first request sent" : ""));
+}
+
+void HiwinRobot::recovery_loop() {
+  for (;;) {
+    {
+      std::unique_lock lock(recovery_mutex_);
+      recovery_cv_.wait_for(lock, client_.reconnect_wait(), [this] { return quit_; });
+      if (quit_) break;
+    }
+    try {
+      client_.connect();  // the connect hook sends STOP and re-reads the state
+      break;
+    } catch (const std::exception& e) {
+      spdlog::warn("hiwin: reconnecting: {}", e.what());
+    }
+  }
+  std::lock_guard lock(recovery_mutex_);
+  recovering_ = false;
+}
+
+void HiwinRobot::send_stop(modbus::Client& c) {
+  // The command first, so that whatever the trigger does next runs STOP and never the last move;
+  // then a clean 0 -> 1 edge, then back to 0.
+  c.write_register(map_.registers.command, map_.commands.stop);
+  c.write_register(map_.registers.trigger, 0);
+  c.write_register(map_.registers.trigger, 1);
+  c.write_register(map_.registers.trigger, 0);
+  ++stops_sent_;
+}
+
+void HiwinRobot::stop_quietly() noexcept {
+  try {
+    send_stop(client_);
+  } catch (const std::exception& e) {
+    spdlog::error("hiwin: STOP could not be sent: {}", e.what());
+  }
+}
+
+void HiwinRobot::connect() {
+  guarded("connect", [&] {
+    client_.connect();
+    const int state = client_.read_input_registers(map_.registers.motion_state, 1).at(0);
+    const auto pose = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
+    spdlog::info("hiwin: connected to {}:{}; motion state {}; pose {}", map_.host, map_.port, state, describe(pose));
+    if (state != map_.motion_idle)
+      throw RobotError(RobotError::Kind::fault,
+                       fmt::format("the arm is not idle at connect (motion state {}: {}); parapick starts only from idle: "
+                                   "let it finish or send `parapick robot stop`",
+                                   state, motion_state_name(state, map_.motion_idle)));
+  });
+}
+
+int HiwinRobot::motion_state() {
+  return guarded("read motion state", [&] { return int(client_.read_input_registers(map_.registers.motion_state, 1).at(0)); });
+}
+
+geometry::XyzAbc HiwinRobot::xyzabc() {
+  return guarded("read pose", [&] { return pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_); });
+}
+
+geometry::Pose HiwinRobot::base_T_tool() { return geometry::pose_from_xyzabc(xyzabc()); }
+
+std::array<double, 6> HiwinRobot::joints_deg() {
+  return guarded("read joints", [&] { return joints_from_words(client_.read_input_registers(map_.registers.joints, 12), map_); });
+}
+
+bool HiwinRobot::digital_input(int n) {
+  return guarded(fmt::format("read DI{}", n), [&] {
+    return bool(client_.read_discrete_inputs(static_cast<std::uint16_t>(map_.registers.di_base + n - 1), 1).at(0));
+  });
+}
+
+void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadline) {
+  const geometry::XyzAbc target = geometry::xyzabc_from_pose(base_T_tool);
+  const std::string what = "move to " + describe(target);
+  stop_requested_ = false;
+  bool triggered = false;
+  try {
+    guarded(what, [&] {
+      const auto t0 = Clock::now();
+      const int state = client_.read_input_registers(map_.registers.motion_state, 1).at(0);
+      if (state != map_.motion_idle)
+        throw RobotError(RobotError::Kind::fault, fmt::format("{}: refused: the arm is not idle (motion state {}: {})", what,
+                                                              state, motion_state_name(state, map_.motion_idle)));
+      const auto from = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
+      const auto [mm, deg] = pose_error(from, target);
+      const double expected_s = std::max(mm / map_.expected_speed_mm_s, deg / map_.expected_speed_deg_s);
+      const auto allowed = std::min(deadline, std::chrono::ceil<milliseconds>(std::chrono::duration<double>(expected_s)) +
+                                                  map_.finish_margin);
+      client_.write_register(map_.registers.trigger, 0);
+      client_.write_registers(map_.registers.command, ptp_block(target, map_));
+      triggered = true;
+      client_.write_register(map_.registers.trigger, 1);
+      wait_move(target, t0 + allowed, allowed);
+    });
+  } catch (const RobotError& e) {
+    // A link fault sends STOP on reconnecting; any other failure after the trigger sends it now.
+    if (triggered && e.kind() != RobotError::Kind::link_lost) stop_quietly();
+    throw;
+  }
+}
+
+void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point finish_deadline, milliseconds allowed) {
+  const std::string what = "move to " + describe(target);
+  const auto start_deadline = Clock::now() + map_.start_timeout;
+  auto state = [&] { return int(client_.read_input_registers(map_.registers.motion_state, 1).at(0)); };
+  bool started = false;
+  int s = map_.motion_idle;
+  for (;;) {
+    s = state();
+    if (s != map_.motion_idle) {
+      started = true;
+      break;
+    }
+    if (stop_requested_ || Clock::now() >= start_deadline) break;  // a tiny move may be over already
+    std::this_thread::sleep_for(map_.poll_interval);
+  }
+  while (started && s != map_.motion_idle && !stop_requested_) {
+    if (Clock::now() >= finish_deadline)
+      throw RobotError(RobotError::Kind::timeout,
+                       fmt::format("{}: still moving after {} ms (motion state {}: {}); STOP sent", what, allowed.count(), s,
+                                   motion_state_name(s, map_.motion_idle)));
+    std::this_thread::sleep_for(map_.poll_interval);
+    s = state();
+  }
+  client_.write_register(map_.registers.trigger, 0);
+  if (stop_requested_) throw RobotError(RobotError::Kind::fault, what + ": stopped on request");
+  const auto actual = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
+  const auto [mm, deg] = pose_error(actual, target);
+  if (mm > map_.arrive_tolerance_mm || deg > map_.arrive_tolerance_deg) {
+    if (!started)
+      throw RobotError(RobotError::Kind::fault,
+                       fmt::format("{}: the motion did not start within {} ms (trigger ignored?) and the tool is {:.3f} mm, "
+                                   "{:.3f} deg from the target at {}; STOP sent",
+                                   what, map_.start_timeout.count(), mm, deg, describe(actual)));
+    throw RobotError(RobotError::Kind::fault,
+                     fmt::format("{}: the arm stopped {:.3f} mm, {:.3f} deg from the target (tolerance {} mm, {} deg) at {}; "
+                                 "STOP sent",
+                                 what, mm, deg, map_.arrive_tolerance_mm, map_.arrive_tolerance_deg, describe(actual)));
+  }
+}
+
+void HiwinRobot::set_gripper(bool closed, milliseconds deadline) {
+  const int n = map_.gripper_do;
+  const std::string what = fmt::format("{} the gripper (DO{})", closed ? "close" : "open", n);
+  // Only the coil: writing the trigger here would re-run the last mailbox command (shared/HIWIN.md).
+  guarded(what, [&] {
+    client_.write_coil(static_cast<std::uint16_t>(map_.registers.do_base + n - 1), closed == map_.gripper_closed_when_on);
+  });
+  gripper_closed_ = closed;
+  if (map_.gripper_time > deadline) {
+    std::this_thread::sleep_for(deadline);
+    throw RobotError(RobotError::Kind::timeout, fmt::format("{}: the gripper needs {} ms, more than the deadline of {} ms", what,
+                                                            map_.gripper_time.count(), deadline.count()));
+  }
+  std::this_thread::sleep_for(map_.gripper_time);
+  if (map_.part_present_di) {
+    const bool present = digital_input(*map_.part_present_di);
+    if (!closed && present)
+      throw RobotError(RobotError::Kind::fault,
+                       fmt::format("{}: DI{} still reports a part after opening", what, *map_.part_present_di));
+  }
+}
+
+void HiwinRobot::stop() noexcept {
+  stop_requested_ = true;
+  stop_quietly();
+}
+
+ports::RobotStatus HiwinRobot::status() {
+  ports::RobotStatus st;
+  st.idle = motion_state() == map_.motion_idle;
+  st.gripper_closed = gripper_closed_;
+  return st;
+}
+
+namespace {
+[[noreturn]] void unsupported(const std::string& what) {
+  throw RobotError(RobotError::Kind::not_supported,
+                   what + ": not supported by this register map (no public HRSS address; shared/HIWIN.md). Use the teach "
+                          "pendant.");
+}
+}  // namespace
+
+void HiwinRobot::set_servo(bool on) { unsupported(on ? "servo on" : "servo off"); }
+void HiwinRobot::set_speed_override(int percent) { unsupported(fmt::format("speed override {} %", percent)); }
+std::string HiwinRobot::alarms() { unsupported("reading alarms"); }
+
+}  // namespace parapick::hiwin
