@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "parapick " PARAPICK_VERSION
       " - eye-in-hand pick and place on parallelogram markers (Shih & Lee, Sensors 2018).\n"
-      "Exit status: 0 done, 1 marker not found, 2 bad input (file, key or option)."};
+      "Exit status: 0 done, 1 marker not found or an operation failed, 2 bad input (file, key or option),\n"
+      "3 the robot could not be reached or refused."};
   app.set_version_flag("--version", "parapick " PARAPICK_VERSION);
   app.require_subcommand(1);
   bool verbose = false;
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   parapick::app::add_render_command(app, exit_code);
   parapick::app::add_detect_command(app, exit_code);
   parapick::app::add_run_command(app, exit_code);
+  parapick::app::add_robot_command(app, exit_code);
 
   auto logger = spdlog::stderr_color_mt("parapick");
   spdlog::set_default_logger(logger);

@@ -25,7 +25,7 @@ hand_eye:
   tool_T_cam: {xyz_mm: [100, 0, -110], abc_deg: [0, 0, 0]}
 
 robot:
-  driver: fake              # fake: the simulated cell (--dry-run); hiwin: arrives with its driver
+  driver: fake              # fake: the simulated cell (--dry-run); hiwin: the hiwin: section (config/cell.fake-hiwin.yaml)
   move_timeout_s: 30
   gripper_timeout_s: 3
   settle_s: 0.15            # wait after a move before a frame counts

@@ -46,3 +46,5 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_F
 set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 120)
 parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
+parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp)
+target_link_libraries(hiwin_robot_test PRIVATE parapick_hiwin_driver parapick_fake_hiwin)

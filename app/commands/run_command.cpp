@@ -13,8 +13,10 @@
 #include "app/embedded/demo_config.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/fake/fake_robot.hpp"
+#include "drivers/fake/mirror_robot.hpp"
 #include "drivers/fake/sim_camera.hpp"
 #include "drivers/fake/sim_truth.hpp"
+#include "drivers/hiwin/hiwin_robot.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/job_report_json.hpp"
@@ -34,6 +36,10 @@ struct RunOptions {
   std::string summary_json;
   std::string log_dir;
 };
+
+bool is_loopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
 
 std::string today() {
   const std::time_t t = std::time(nullptr);
@@ -68,8 +74,16 @@ int run_job(const RunOptions& opt) {
       cell.sim.effects.noise_seed = *opt.seed;
     }
     if (!opt.dry_run && !demo) {
-      std::cerr << "parapick run: only --dry-run is available: the HIWIN driver is not built yet (robot.driver: "
+      std::cerr << "parapick run: only --dry-run is available: the camera driver is not built yet (robot.driver: "
                 << cell.robot.driver << " in " << opt.cell << ")\n";
+      return kExitBadInput;
+    }
+    const bool through_hiwin = cell.robot.driver == "hiwin";
+    if (through_hiwin && !is_loopback(cell.hiwin.host)) {
+      std::cerr << fmt::format(
+          "parapick run: {}: hiwin.host is {}: a dry run with robot.driver: hiwin talks only to a fake controller on a "
+          "loopback address (127.0.0.1), never to a real arm\n",
+          opt.cell, cell.hiwin.host);
       return kExitBadInput;
     }
     // In the simulation the arm's settling is simulated time too.
@@ -88,14 +102,31 @@ int run_job(const RunOptions& opt) {
     }
 
     auto world = cell::make_sim_world(cell, job);
-    drivers::FakeRobot robot(world, cell.sim.time_scale);
+    drivers::FakeRobot fake_robot(world, cell.sim.time_scale);
+    ports::Robot* robot = &fake_robot;
+    // robot.driver: hiwin: the real driver against a fake controller; the simulated cell follows
+    // the pose the controller reports.
+    std::unique_ptr<hiwin::HiwinRobot> hiwin_robot;
+    std::unique_ptr<drivers::MirrorRobot> mirror;
+    if (through_hiwin) {
+      hiwin_robot = std::make_unique<hiwin::HiwinRobot>(cell.hiwin);
+      try {
+        hiwin_robot->connect();
+        mirror = std::make_unique<drivers::MirrorRobot>(*hiwin_robot, world);
+        mirror->sync();
+      } catch (const ports::RobotError& e) {
+        std::cerr << "parapick run: " << e.what() << "\n";
+        return kExitRobot;
+      }
+      robot = mirror.get();
+    }
     drivers::SimCamera camera(world);
     drivers::SimTruth truth(world);
     ProgressSink progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
     cell::FanoutSink sinks;
     sinks.add(progress);
     if (jsonl) sinks.add(*jsonl);
-    cell::Sequencer sequencer(cell, job, robot, camera, sinks, &truth);
+    cell::Sequencer sequencer(cell, job, *robot, camera, sinks, &truth);
     const cell::JobReport report = sequencer.run();
 
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);
@@ -129,14 +160,15 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand(
       "run", "Run a pick-and-place job. With --dry-run against the simulated cell of the cell file's sim: section.\n"
-             "Exit status: 0 every operation succeeded, 1 any failed, 2 bad input.\n"
+             "Exit status: 0 every operation succeeded, 1 any failed, 2 bad input, 3 the robot could not be reached or refused.\n"
              "Examples: parapick run   (the embedded demo, dry run)\n"
              "          parapick run config/jobs/demo.yaml --cell config/cell.yaml --dry-run --summary-json summary.json");
   cmd->add_option("job", opt->job,
                   "Job file (YAML): markers, parts, targets, sequence, cycles. Without one: a dry run of the embedded "
                   "demo job and cell (config/jobs/demo.yaml, config/cell.yaml as built)");
   cmd->add_option("--cell", opt->cell, "Cell file (YAML); required with a job file");
-  cmd->add_flag("--dry-run", opt->dry_run, "Run against the simulated cell (fake robot, rendered camera)");
+  cmd->add_flag("--dry-run", opt->dry_run, "Run against the simulated cell: rendered camera; the in-process fake robot, or with robot.driver: hiwin the HIWIN "
+                "driver talking to a fake controller on loopback (parapick-fake-hiwin)");
   cmd->add_option("--strategy", opt->strategy, "Alignment strategy, overriding the cell file")->check(CLI::IsMember({"paper", "fast"}));
   cmd->add_option("--seed", opt->seed, "Seed of the simulated cell, overriding the cell file");
   cmd->add_option("--summary-json", opt->summary_json, "Write the run's summary here (JSON; keys in the README)");

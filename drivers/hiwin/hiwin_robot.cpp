@@ -144,13 +144,13 @@ void HiwinRobot::stop_quietly() noexcept {
   }
 }
 
-void HiwinRobot::connect() {
+void HiwinRobot::connect(bool require_idle) {
   guarded("connect", [&] {
     client_.connect();
     const int state = client_.read_input_registers(map_.registers.motion_state, 1).at(0);
     const auto pose = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
     spdlog::info("hiwin: connected to {}:{}; motion state {}; pose {}", map_.host, map_.port, state, describe(pose));
-    if (state != map_.motion_idle)
+    if (require_idle && state != map_.motion_idle)
       throw RobotError(RobotError::Kind::fault,
                        fmt::format("the arm is not idle at connect (motion state {}: {}); parapick starts only from idle: "
                                    "let it finish or send `parapick robot stop`",
@@ -203,7 +203,7 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
     });
   } catch (const RobotError& e) {
     // A link fault sends STOP on reconnecting; any other failure after the trigger sends it now.
-    if (triggered && e.kind() != RobotError::Kind::link_lost) stop_quietly();
+    if (triggered && e.kind() != RobotError::Kind::link_lost && !stop_requested_) stop_quietly();
     throw;
   }
 }

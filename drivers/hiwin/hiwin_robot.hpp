@@ -42,8 +42,9 @@ class HiwinRobot final : public ports::Robot {
   explicit HiwinRobot(cell::HiwinConfig map);
   ~HiwinRobot() override;
 
-  /// Connects and checks that the arm is idle. Throws RobotError (link_lost, fault when busy).
-  void connect();
+  /// Connects and reads the pose and motion state; unless `require_idle` is false (status, stop),
+  /// refuses a busy arm. Throws RobotError (link_lost; fault when busy).
+  void connect(bool require_idle = true);
 
   geometry::Pose base_T_tool() override;
   void move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) override;

@@ -139,17 +139,21 @@ void Client::connect_locked() {
 
   s.socket.set_option(tcp::no_delay(true), ec);  // a request is one small frame: never wait for Nagle
   s.is_connected = true;
-  s.failures = 0;
-  s.backoff = std::chrono::milliseconds{0};
   ++s.connections;
   if (s.hook) {
+    // A peer that accepts and then drops us is not connected: the hook failing counts as a failed
+    // attempt, with the backoff, so that such a peer is not hammered.
     try {
       s.hook(*this, s.connections);
+    } catch (const LinkError& e) {
+      fail(std::string("the first requests failed: ") + e.what());
     } catch (...) {
       s.close();
       throw;
     }
   }
+  s.failures = 0;
+  s.backoff = std::chrono::milliseconds{0};
 }
 
 Response Client::transact(Request request, std::chrono::milliseconds timeout) {

@@ -1,0 +1,100 @@
+# parapick cell file for trying the HIWIN driver without an arm: config/cell.yaml with
+# robot.driver: hiwin and a hiwin: section pointing at a fake controller on loopback. Start it first:
+#   build/bin/parapick-fake-hiwin --port 15020 &
+#   build/bin/parapick run config/jobs/demo.yaml --cell config/cell.fake-hiwin.yaml --dry-run
+# Units are in every key's name: mm, px, degrees (YAML only), seconds. Poses are
+# {xyz_mm: [x, y, z], abc_deg: [A, B, C]} with HIWIN's R = Rz(C) Ry(B) Rx(A).
+
+camera:
+  # The configured (calibrated) model; the defaults are the paper's Table 1 (720 x 1280 portrait).
+  image_size_px: [720, 1280]          # width, height
+  intrinsics: {ku: 985.03, kv: 984.62, gamma: 0.0, u0: 378.33, v0: 619.76}
+  distortion: [-0.06, 0.09, 0.0, 0.0, 0.0]   # OpenCV order: k1 k2 p1 p2 [k3 [k4 k5 k6]]
+
+detector:
+  decimation: 4             # coarse search on every 4th pixel
+  min_area_px2: 600         # smaller blobs are reported as too_small
+  max_shape_residual: 0.1   # how far the quadrilateral may be from a rigid view of the marker
+  max_line_rms_px: 0.6      # how straight each side must be
+  min_solidity: 0.9         # blob area / convex hull area (lower: partly hidden)
+  min_contrast: 20          # grey levels between marker and background
+  border_margin_px: 2       # corners nearer the border than this: touching_border
+  ambiguity_margin_px: 10   # two candidates this close in distance from the centre: ambiguous
+  edge_half_window_px: 0    # sub-pixel edge profile half-length in px; 0 = measure the blur per side
+
+hand_eye:
+  # The camera in the tool frame, from hand-eye calibration. The paper assumes no rotation.
+  # 100 mm off the tool axis keeps a held part (up to ~80 mm across) out of the view.
+  tool_T_cam: {xyz_mm: [100, 0, -110], abc_deg: [0, 0, 0]}
+
+robot:
+  driver: hiwin             # the HIWIN driver over Modbus TCP (the hiwin: section below)
+  move_timeout_s: 30
+  gripper_timeout_s: 3
+  settle_s: 0.15            # wait after a move before a frame counts
+  home: {xyz_mm: [450, 0, 400], abc_deg: [180, 0, 0]}
+
+# The HRSS controller and its Modbus TCP register map. Every value below is the default
+# (shared/HIWIN.md, community code that has driven real arms); README "The hiwin: section" says how
+# to check each one on a real controller before the first automatic move.
+hiwin:
+  host: 127.0.0.1           # a real controller is 192.168.0.1 by default
+  port: 15020               # a real controller listens on 502
+  unit_id: 255
+  request_timeout_s: 0.5    # also how fast a lost link is reported
+  connect_timeout_s: 1.0
+  reconnect_backoff_s: {initial: 0.05, max: 2.0}
+  registers: {joints_ir: 300, pose_ir: 400, motion_state_ir: 524, trigger_hr: 200, command_hr: 201,
+              do_coil_base: 300, di_base: 300}
+  commands: {ptp: 0, stop: 6, cartesian_target: 1, block_words: 26}
+  motion_idle: 1
+  scale: {mm: 1000, deg: 1000}
+  word_order: low_first
+  abc_convention: rz_ry_rx  # R = Rz(C) Ry(B) Rx(A)
+  ptp: {velocity: 20, acceleration: 20, tool: 0, base: 0}   # percent (unverified)
+  gripper: {do: 1, closed_when_on: true, time_s: 0.3}
+  move: {start_timeout_s: 0.3, poll_interval_s: 0.005, expected_speed_mm_s: 100, expected_speed_deg_s: 30,
+         finish_margin_s: 2.0, arrive_tolerance_mm: 0.05, arrive_tolerance_deg: 0.05}
+
+strategy:
+  name: fast                # paper: exactly as published; fast: ours (see bench/RESULTS.md)
+  # paper
+  epsilon_px: 4             # Step 2.1 threshold on e1, e2
+  delta_px: 2               # Step 2.2 threshold on e3, e4
+  gains: {k1_mm_per_px: 0.2463, k2_mm_per_px: 0.2463, k_deg_per_px: 0.3175, k5: 1, k6: 1}   # Table 2
+  # fast: stop when the measured residual is within these (above the arm's repeatability, below the targets)
+  lateral_tol_mm: 0.08
+  depth_tol_mm: 0.15
+  angle_tol_deg: 0.08
+  frames_per_look: 1        # frames averaged at each stop
+  detection_attempts: 3     # new frames before "not found" at one stop
+  max_moves: 20             # per alignment, coarse included
+
+limits:
+  workspace_mm: {min: [150, -450, -10], max: [750, 450, 700]}   # tool position box, base frame
+  coarse_step: {mm: 500, deg: 90}   # largest coarse move
+  fine_step: {mm: 40, deg: 15}      # largest fine move
+  frame_timeout_s: 2
+
+recovery:                   # retry (the alignment, from the look pose), skip (the operation) or stop (the job)
+  marker_not_found: {action: retry, attempts: 2}
+  ambiguous: {action: skip}
+  marker_left_image: {action: retry, attempts: 1}
+  not_converged: {action: retry, attempts: 1}
+  step_too_large: {action: skip}
+  outside_workspace: {action: skip}
+  robot_fault: {action: stop}
+  camera_fault: {action: stop}
+  link_lost: {action: stop}
+  part_not_gripped: {action: stop}
+
+sim:
+  # The simulated cell behind --dry-run: how the real cell differs from the configuration above.
+  hand_eye_error: {xyz_mm: [0.6, -0.5, 0.6], abc_deg: [0.3, -0.3, 0.25]}   # about 1 mm and 0.5 degrees
+  kinematic_error: {scale: 0.005, rotation_deg_per_m: 0.5, repeat_mm: 0.01, repeat_deg: 0.005}
+  motion: {speed_mm_s: 250, speed_deg_s: 60, settle_s: 0.15}
+  time_scale: 0                # 0: moves take no wall time; 1: as long as on the real arm
+  effects: {blur_sigma_px: 0.7, noise_sigma: 2.0, gradient_u: 0.08, gradient_v: -0.06, vignetting: 0.08, seed: 1}
+  table: {colour_bgr: [168, 172, 170], texture: 0.08, texture_scale_mm: 30, seed: 3}
+  scatter: {xy_mm: 15, yaw_deg: 10}   # parts and targets lie this far from where the job expects them
+  seed: 1
