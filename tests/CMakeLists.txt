@@ -48,3 +48,11 @@ parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
 parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp)
 target_link_libraries(hiwin_robot_test PRIVATE parapick_hiwin_driver parapick_fake_hiwin)
+parapick_unit_test(hiwin_cell_test unit/hiwin_cell_test.cpp)
+target_link_libraries(hiwin_cell_test PRIVATE parapick_fake_driver parapick_hiwin_driver parapick_fake_hiwin)
+# Against Debian's python3-pymodbus (scripts/install-deps.sh installs it).
+parapick_unit_test(pymodbus_peer_test unit/pymodbus_peer_test.cpp)
+target_link_libraries(pymodbus_peer_test PRIVATE parapick_hiwin_driver)
+add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.sh $<TARGET_FILE:parapick>
+  $<TARGET_FILE:parapick-fake-hiwin> ${PROJECT_SOURCE_DIR})
+set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 180)

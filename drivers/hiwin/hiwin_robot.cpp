@@ -220,7 +220,10 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
       started = true;
       break;
     }
-    if (stop_requested_ || Clock::now() >= start_deadline) break;  // a tiny move may be over already
+    if (stop_requested_ || Clock::now() >= start_deadline) break;
+    // A short move may be over before the first poll: the pose at the target says so.
+    const auto [mm, deg] = pose_error(pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_), target);
+    if (mm <= map_.arrive_tolerance_mm && deg <= map_.arrive_tolerance_deg) break;
     std::this_thread::sleep_for(map_.poll_interval);
   }
   while (started && s != map_.motion_idle && !stop_requested_) {

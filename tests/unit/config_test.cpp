@@ -271,3 +271,48 @@ TEST(JobFile, CyclesMustBePositive) {
 
 }  // namespace
 }  // namespace parapick::cell
+
+namespace parapick::cell {
+namespace {
+
+TEST(HiwinSection, TheShippedFakeHiwinCellMatchesTheDefaults) {
+  const CellConfig c = load_cell_file(kSource + "/config/cell.fake-hiwin.yaml");
+  EXPECT_EQ(c.robot.driver, "hiwin");
+  EXPECT_EQ(c.hiwin.host, "127.0.0.1");
+  EXPECT_EQ(c.hiwin.port, 15020);
+  const HiwinConfig d;
+  EXPECT_EQ(c.hiwin.registers.pose, d.registers.pose);
+  EXPECT_EQ(c.hiwin.registers.motion_state, 524);
+  EXPECT_EQ(c.hiwin.commands.stop, 6);
+  EXPECT_EQ(c.hiwin.unit_id, 0xFF);
+  EXPECT_EQ(c.hiwin.request_timeout, std::chrono::milliseconds(500));
+  EXPECT_EQ(c.hiwin.word_order, WordOrder::low_first);
+  EXPECT_EQ(c.hiwin.gripper_time, std::chrono::milliseconds(300));
+  EXPECT_FALSE(c.hiwin.part_present_di.has_value());
+}
+
+TEST(HiwinSection, BadRegisterMapsAreRejectedWithFileAndLine) {
+  TempDir d;
+  auto cell = [&](const std::string& hiwin) { return d.write("hiwin.yaml", std::string(kCamera) + "hiwin:\n" + hiwin); };
+  std::string f = cell("  registers: {pose_ir: 305}\n");
+  EXPECT_EQ(error_of([&] { load_cell_file(f); }),
+            f + ":5:14: hiwin.registers: pose_ir (305..316) overlaps joints_ir (300..311): each register has one meaning");
+  f = cell("  registers: {command_hr: 190}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("trigger_hr (200..200) overlaps command_hr block (190..215)"));
+  f = cell("  port: 70000\n");
+  EXPECT_EQ(error_of([&] { load_cell_file(f); }), f + ":5:9: hiwin.port: 70000 is not allowed: a whole number 1 to 65535");
+  f = cell("  commands: {ptp: 6}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("ptp and stop are both command 6"));
+  f = cell("  abc_convention: zyz\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }),
+              AllOf(HasSubstr(":5:19: hiwin.abc_convention: 'zyz' is not allowed"), HasSubstr("rz_ry_rx")));
+  f = cell("  gripper: {do: 0}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("hiwin.gripper.do: 0 is not allowed: a whole number 1 to 4096"));
+  f = cell("  registers: {coil_base: 300}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), AllOf(HasSubstr("hiwin.registers.coil_base: unknown key"), HasSubstr("do_coil_base")));
+  f = cell("  reconnect_backoff_s: {initial: 2, max: 1}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("max (1000 ms) is below initial (2000 ms)"));
+}
+
+}  // namespace
+}  // namespace parapick::cell
