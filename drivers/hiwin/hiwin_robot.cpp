@@ -182,7 +182,7 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
   const geometry::XyzAbc target = geometry::xyzabc_from_pose(base_T_tool);
   const std::string what = "move to " + describe(target);
   stop_requested_ = false;
-  bool triggered = false;
+  bool writing = false;  // from the first mailbox write on, any failure sends STOP
   try {
     guarded(what, [&] {
       const auto t0 = Clock::now();
@@ -195,15 +195,16 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
       const double expected_s = std::max(mm / map_.expected_speed_mm_s, deg / map_.expected_speed_deg_s);
       const auto allowed = std::min(deadline, std::chrono::ceil<milliseconds>(std::chrono::duration<double>(expected_s)) +
                                                   map_.finish_margin);
+      writing = true;
       client_.write_register(map_.registers.trigger, 0);
       client_.write_registers(map_.registers.command, ptp_block(target, map_));
-      triggered = true;
       client_.write_register(map_.registers.trigger, 1);
       wait_move(target, t0 + allowed, allowed);
     });
   } catch (const RobotError& e) {
-    // A link fault sends STOP on reconnecting; any other failure after the trigger sends it now.
-    if (triggered && e.kind() != RobotError::Kind::link_lost && !stop_requested_) stop_quietly();
+    // A link fault sends STOP on reconnecting; any other failure once the mailbox was touched
+    // sends it now (harmless if the arm never started).
+    if (writing && e.kind() != RobotError::Kind::link_lost && !stop_requested_) stop_quietly();
     throw;
   }
 }

@@ -6,7 +6,7 @@
 //   - A move is the hardened mailbox sequence: trigger := 0, PTP block, trigger := 1, wait for the
 //     motion to start (start_timeout), wait for it to end (length / expected speed + margin, capped
 //     by the caller's deadline), trigger := 0, read the pose back and compare it with the target.
-//     Any failure after the trigger sends STOP before the error is thrown.
+//     Any failure once the mailbox is written sends STOP before the error is thrown.
 //   - The trigger register is written only by a move and by STOP; the gripper writes only its coil.
 //   - On any link fault the call throws RobotError(link_lost) as soon as the fault is seen (within
 //     request_timeout). The driver then reconnects in the background with a capped backoff; on every

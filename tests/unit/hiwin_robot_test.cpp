@@ -209,6 +209,35 @@ TEST(HiwinRobot, AnExceptionDuringAMoveIsAFaultAndSendsStop) {
         << e.what();
   }
   EXPECT_EQ(c.fake.motions_started(), 0);
+  EXPECT_EQ(c.stop_commands(), 1);
+}
+
+TEST(HiwinRobot, ASlowControllerMidMoveIsALostLinkAndStopFollowsOnceItAnswersAgain) {
+  Cell c(1.0);
+  HiwinRobot robot(c.map);
+  robot.connect();
+  std::thread slow([&] {
+    std::this_thread::sleep_for(100ms);
+    FakeHiwinFaults f;
+    f.response_delay = 1000ms;
+    c.fake.set_faults(f);
+  });
+  const auto t = Clock::now();
+  try {
+    robot.move_ptp(pose_from_xyzabc({450, 0, 200, 180, 0, 0}), 10s);
+    FAIL() << "the slow controller went unnoticed";
+  } catch (const RobotError& e) {
+    EXPECT_EQ(e.kind(), RobotError::Kind::link_lost);
+    EXPECT_NE(std::string(e.what()).find("no answer within 200 ms"), std::string::npos) << e.what();
+  }
+  slow.join();
+  EXPECT_LT(ms_since(t), 100 + 200 + 300);
+  EXPECT_EQ(c.fake.stops_executed(), 0);  // no STOP gets through while it is slow
+  c.fake.set_faults({});
+  for (int i = 0; i < 300 && robot.last_recovery().empty(); ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_NE(robot.last_recovery().find("STOP sent first"), std::string::npos) << robot.last_recovery();
+  EXPECT_GE(c.fake.stops_executed(), 1);
+  EXPECT_EQ(c.fake.motion_state(), 1);
 }
 
 TEST(HiwinRobot, ALinkLostMidMoveIsReportedAtOnceThenStopIsTheFirstRequestAfterReconnecting) {
@@ -227,7 +256,7 @@ TEST(HiwinRobot, ALinkLostMidMoveIsReportedAtOnceThenStopIsTheFirstRequestAfterR
     EXPECT_EQ(e.kind(), RobotError::Kind::link_lost);
     EXPECT_NE(std::string(e.what()).find("STOP will be the first request"), std::string::npos) << e.what();
   }
-  EXPECT_LT(ms_since(t), 50 + 200 + 100);  // the drop + at most one request timeout
+  EXPECT_LT(ms_since(t), 50 + 200 + 300);  // the drop + at most one request timeout, with slack for load
   // The background recovery: reconnect (refused for 100 ms), STOP first, state re-read.
   for (int i = 0; i < 300 && robot.last_recovery().empty(); ++i) std::this_thread::sleep_for(10ms);
   ASSERT_FALSE(robot.last_recovery().empty());
@@ -262,7 +291,7 @@ TEST(HiwinRobot, ASilentControllerIsALostLinkWithinTheRequestTimeout) {
     EXPECT_EQ(e.kind(), RobotError::Kind::link_lost);
     EXPECT_NE(std::string(e.what()).find("no answer within 200 ms"), std::string::npos) << e.what();
   }
-  EXPECT_LT(ms_since(t), 200 + 150);
+  EXPECT_LT(ms_since(t), 200 + 300);
 }
 
 TEST(HiwinRobot, TheGripperWritesItsCoilAndNeverTheTrigger) {

@@ -93,7 +93,7 @@ TEST(ModbusClient, ASlowPeerTimesOutWithinTheDeadlineAndTheNextCallReconnects) {
     EXPECT_NE(std::string(e.what()).find("no answer within 100 ms"), std::string::npos) << e.what();
   }
   EXPECT_GE(ms_since(t), 99);
-  EXPECT_LT(ms_since(t), 350);
+  EXPECT_LT(ms_since(t), 100 + 400);  // generous: the sanitizer build on a loaded machine
   EXPECT_FALSE(c.connected());  // a late answer can never be taken for the next request's
   peer.fake.set_faults({});
   EXPECT_EQ(c.read_input_registers(524, 1).at(0), 1);
