@@ -46,3 +46,8 @@ parapick_target_defaults(parapick_cell)
 add_library(parapick_control STATIC control/alignment.cpp)
 target_link_libraries(parapick_control PUBLIC parapick_vision)
 parapick_target_defaults(parapick_control)
+
+# Calibration: camera intrinsics and hand-eye, from chessboard views.
+add_library(parapick_calib STATIC calib/chessboard.cpp calib/calibration.cpp)
+target_link_libraries(parapick_calib PUBLIC parapick_vision opencv_core PRIVATE opencv_calib3d opencv_imgproc fmt::fmt)
+parapick_target_defaults(parapick_calib)

@@ -56,3 +56,5 @@ target_link_libraries(pymodbus_peer_test PRIVATE parapick_hiwin_driver)
 add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.sh $<TARGET_FILE:parapick>
   $<TARGET_FILE:parapick-fake-hiwin> ${PROJECT_SOURCE_DIR})
 set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 180)
+parapick_unit_test(calibration_test unit/calibration_test.cpp)
+target_link_libraries(calibration_test PRIVATE parapick_calib)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "lib/cell/job_file.hpp"
@@ -49,9 +50,20 @@ SceneConfig load_scene_file(const std::string& path) {
   objects.require_sequence();
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const auto o = objects.at(i);
-    o.only_keys({"marker", "distractor", "polygon_mm", "colour_bgr", "key_colour_bgr", "pose"});
+    o.only_keys({"marker", "distractor", "chessboard", "polygon_mm", "colour_bgr", "key_colour_bgr", "pose"});
     const geometry::Pose pose = detail::read_pose(o.at("pose"));
-    if (o.has("marker") == o.has("distractor")) o.fail("give exactly one of marker: NAME or distractor: NAME");
+    if (int(o.has("marker")) + int(o.has("distractor")) + int(o.has("chessboard")) != 1)
+      o.fail("give exactly one of marker: NAME, distractor: NAME or chessboard: {inner_corners: [COLS, ROWS], square_mm: S}");
+    if (const auto cb = o.find("chessboard")) {
+      cb->only_keys({"inner_corners", "square_mm"});
+      const auto n = cb->at("inner_corners").numbers(2);
+      for (double v : n)
+        if (v < 2 || v > 40 || v != std::floor(v)) cb->at("inner_corners").fail("inner corners must be whole numbers 2 to 40");
+      const double square = cb->at("square_mm").number_in(1, 200, "mm");
+      for (auto& p : sim::chessboard_patches(static_cast<int>(n[0]), static_cast<int>(n[1]), square, pose))
+        cfg.scene.patches.push_back(std::move(p));
+      continue;
+    }
     if (o.has("marker")) {
       const std::string name = o.at("marker").as_string();
       const MarkerEntry* entry = markers.find_marker(name);

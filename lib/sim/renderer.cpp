@@ -171,7 +171,9 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
   // Patches, farthest first, so nearer ones cover them.
   std::vector<std::pair<double, const Patch*>> order;
   for (const auto& p : scene.patches) order.emplace_back((cam_T_world * p.world_T_patch).translation().norm(), &p);
-  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+    return a.second->layer != b.second->layer ? a.second->layer < b.second->layer : a.first > b.first;
+  });
 
   std::vector<int> labels;
   for (const auto& [dist, patch] : order) {

@@ -25,6 +25,7 @@ struct Patch {
   cv::Vec3d colour_bgr{40, 40, 200};
   std::optional<vision::OrientationKey> key;  ///< drawn in key_colour_bgr
   cv::Vec3d key_colour_bgr{170, 172, 168};
+  int layer = 0;  ///< drawn after every lower layer; within a layer, farthest first
 };
 
 /// The table: the plane z = 0 of world_T_table, with a smooth random texture.
@@ -58,6 +59,14 @@ struct Scene {
   Table table;
   std::vector<Patch> patches;
 };
+
+/// A chessboard with `cols` x `rows` inner corners `square_mm` apart, as OpenCV counts them: the
+/// board frame has its origin at the first inner corner, x along a row of corners, y along a
+/// column, z into the board. The square diagonally outside the first corner, at
+/// (-square/2, -square/2), is black; a white margin of one square surrounds the squares.
+/// Returns the white board (layer 0) and the black squares on it (layer 1).
+std::vector<Patch> chessboard_patches(int cols, int rows, double square_mm, const geometry::Pose& world_T_board,
+                                      const std::string& name = "chessboard");
 
 /// Makes a marker patch from a spec.
 Patch marker_patch(const vision::MarkerSpec& spec, const geometry::Pose& world_T_marker,

@@ -1,0 +1,166 @@
+// Calibration against rendered truth: intrinsics from 15 chessboard views, tool_T_cam from
+// simulated robot poses with corner noise, the evidence (residuals, warnings), board parsing.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lib/calib/calibration.hpp"
+#include "lib/geometry/hiwin_abc.hpp"
+#include "tests/support/calibration_views.hpp"
+
+namespace parapick::calib {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(Board, ParsesTheCommandLineForm) {
+  const Chessboard b = parse_board("chessboard:9x6:25.4");
+  EXPECT_EQ(b.cols, 9);
+  EXPECT_EQ(b.rows, 6);
+  EXPECT_DOUBLE_EQ(b.square_mm, 25.4);
+  for (const char* bad : {"chess:9x6:20", "chessboard:9x6", "chessboard:1x6:20", "chessboard:9x6:20mm", "chessboard:9*6:20"})
+    EXPECT_THROW(parse_board(bad), std::invalid_argument) << bad;
+  try {
+    parse_board("chessboard:9x6");
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'chessboard:9x6' is not allowed: chessboard:COLSxROWS:SQUARE_MM"));
+  }
+}
+
+TEST(Board, CornersAreFoundInTheBoardFramesOrderWhicheverWayItIsSeen) {
+  const Chessboard b{9, 6, 20};
+  const auto camera = testing::paper_camera();
+  const sim::Renderer renderer(camera, 8);
+  for (double yaw : {90.0, 270.0}) {  // the same board turned by half a turn in the image
+    testing::ViewParams v;
+    v.distance_mm = 350;
+    v.tilt_deg = 10;
+    v.yaw_deg = yaw;
+    const auto world_T_board = testing::centred_board(b);
+    const auto shot = renderer.render(testing::chessboard_scene(b, world_T_board), testing::view_pose(v, camera), testing::effects(2, 0.7));
+    const auto corners = find_chessboard(shot.bgr, b);
+    ASSERT_TRUE(corners.has_value()) << "yaw " << yaw;
+    // The first corner is where the board frame's origin projects.
+    const geometry::Pose cam_T_board = testing::view_pose(v, camera).inverse() * world_T_board;
+    const Eigen::Vector2d origin = camera.project(cam_T_board.translation());
+    EXPECT_LT((Eigen::Vector2d((*corners)[0].x, (*corners)[0].y) - origin).norm(), 0.5) << "yaw " << yaw;
+    const geometry::Pose estimated = board_pose(*corners, b, camera);
+    EXPECT_LT((estimated.translation() - cam_T_board.translation()).norm(), 0.5);
+  }
+}
+
+TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
+  const Chessboard b{9, 6, 20};
+  const auto truth = testing::paper_camera();  // distortion -0.06, 0.09
+  const sim::Renderer renderer(truth, 8);
+  std::vector<View> views;
+  int i = 0;
+  for (const auto& v : testing::calibration_views(15)) {
+    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
+                                      testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
+    const auto corners = find_chessboard(shot.bgr, b);
+    ASSERT_TRUE(corners.has_value()) << "view " << i;
+    views.push_back({"view" + std::to_string(i), *corners});
+  }
+  const IntrinsicsResult r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
+  EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
+  EXPECT_LT(std::abs(r.camera.kv / truth.kv - 1), 0.002) << r.camera.kv;
+  EXPECT_LT(std::abs(r.camera.u0 - truth.u0), 1.0) << r.camera.u0;
+  EXPECT_LT(std::abs(r.camera.v0 - truth.v0), 1.0) << r.camera.v0;
+  EXPECT_NEAR(r.camera.distortion.at(0), -0.06, 0.02);
+  EXPECT_LT(r.rms_px, 0.1);
+  EXPECT_EQ(r.view_rms_px.size(), 15u);
+  EXPECT_GE(r.coverage, 0.75);
+  EXPECT_GE(r.tilt_spread_deg, 20);
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
+TEST(Intrinsics, FewSimilarViewsAreWarnedAbout) {
+  const Chessboard b{9, 6, 20};
+  const auto truth = testing::paper_camera();
+  const sim::Renderer renderer(truth, 4);
+  std::vector<View> views;
+  for (int i = 0; i < 4; ++i) {
+    testing::ViewParams v;
+    v.distance_mm = 400;
+    v.tilt_deg = 3 + i;
+    v.tilt_axis_deg = 90.0 * i;
+    v.yaw_deg = 90;
+    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
+                                      testing::effects(2, 0.7, static_cast<std::uint64_t>(i + 1)));
+    views.push_back({"v", find_chessboard(shot.bgr, b).value()});
+  }
+  const auto r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
+  ASSERT_GE(r.warnings.size(), 3u);
+  EXPECT_THAT(r.warnings[0], HasSubstr("of the image"));
+  EXPECT_THAT(r.warnings[1], HasSubstr("tilt varies by only"));
+  EXPECT_THAT(r.warnings[2], HasSubstr("only 4 views"));
+  EXPECT_THROW(calibrate_intrinsics({views[0], views[1]}, b, 720, 1280), std::invalid_argument);
+}
+
+/// Ten robot poses around a board fixed on the table, the camera on the flange: the corners each
+/// sample sees, projected exactly through the true camera and then given Gaussian noise.
+std::vector<HandEyeSample> hand_eye_samples(const Chessboard& b, const geometry::Pose& base_T_board, const geometry::Pose& tool_T_cam,
+                                            const vision::CameraModel& camera, double noise_px, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_px);
+  std::vector<HandEyeSample> samples;
+  const auto object = b.object_points();
+  for (int i = 0; i < 10; ++i) {
+    // Look at the board centre from ~300 mm, tilting 15-30 degrees about varied axes and turning.
+    testing::ViewParams v;
+    v.distance_mm = 300 + 10 * i;
+    v.tilt_deg = 15 + 15 * (i % 2);
+    v.tilt_axis_deg = 36.0 * i;
+    v.yaw_deg = 90 + 25 * ((i % 3) - 1);
+    const geometry::Pose board_T_cam = testing::centred_board(b).inverse() * testing::view_pose(v, camera);
+    const geometry::Pose base_T_cam = base_T_board * board_T_cam;
+    HandEyeSample s;
+    s.name = "sample" + std::to_string(i);
+    s.base_T_tool = base_T_cam * tool_T_cam.inverse();
+    const geometry::Pose cam_T_board = base_T_cam.inverse() * base_T_board;
+    for (const auto& p : object) {
+      const Eigen::Vector2d px = camera.project(cam_T_board * Eigen::Vector3d(p.x, p.y, p.z));
+      s.corners.emplace_back(static_cast<float>(px.x() + noise(rng)), static_cast<float>(px.y() + noise(rng)));
+    }
+    samples.push_back(s);
+  }
+  return samples;
+}
+
+TEST(HandEye, TenSamplesWithHalfAPixelOfNoiseRecoverToolTCamWithinTheTargets) {
+  const Chessboard b{9, 6, 20};
+  const auto camera = testing::paper_camera();
+  const geometry::Pose base_T_board = geometry::pose_from_xyzabc({480, -30, 0, 180, 0, 20});
+  const geometry::Pose tool_T_cam = geometry::pose_from_xyzabc({98.5, 1.2, -111.0, 0.8, -0.6, 90.4});
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const auto samples = hand_eye_samples(b, base_T_board, tool_T_cam, camera, 0.5, seed);
+    const HandEyeResult r = calibrate_hand_eye(samples, b, camera);
+    const double mm = (r.tool_T_cam.translation() - tool_T_cam.translation()).norm();
+    const double deg = geometry::rad_to_deg(Eigen::AngleAxisd(r.tool_T_cam.rotation().transpose() * tool_T_cam.rotation()).angle());
+    EXPECT_LT(mm, 0.5) << "seed " << seed << " " << r.method;
+    EXPECT_LT(deg, 0.1) << "seed " << seed << " " << r.method;
+    EXPECT_EQ(r.solutions.size(), 5u);
+    EXPECT_EQ(r.residual_mm.size(), 10u);
+    EXPECT_LT(*std::max_element(r.residual_mm.begin(), r.residual_mm.end()), 1.0);
+    EXPECT_LT((r.base_T_board.translation() - base_T_board.translation()).norm(), 0.5);
+  }
+}
+
+TEST(HandEye, ASymmetricBoardAndTooFewSamplesAreRefused) {
+  const auto camera = testing::paper_camera();
+  const Chessboard b{9, 6, 20};
+  const auto samples = hand_eye_samples(b, geometry::pose_from_xyzabc({480, 0, 0, 180, 0, 0}),
+                                        geometry::pose_from_xyzabc({100, 0, -110, 0, 0, 90}), camera, 0.0, 1);
+  EXPECT_THROW(calibrate_hand_eye({samples[0], samples[1]}, b, camera), std::invalid_argument);
+  try {
+    calibrate_hand_eye(samples, Chessboard{8, 6, 20}, camera);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("looks the same turned by 180 degrees"));
+  }
+}
+
+}  // namespace
+}  // namespace parapick::calib
