@@ -8,8 +8,9 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/config/cell.yaml ${PROJECT_SOURCE_DIR}/config/jobs/demo.yaml)
 
 add_executable(parapick main.cpp commands/render_command.cpp commands/detect_command.cpp commands/run_command.cpp
-  commands/progress_sink.cpp commands/robot_command.cpp)
-target_link_libraries(parapick PRIVATE parapick_cell parapick_camera_driver parapick_fake_driver parapick_hiwin_driver CLI11::CLI11 spdlog::spdlog fmt::fmt)
+  commands/progress_sink.cpp commands/robot_command.cpp
+  commands/calibrate_command.cpp)
+target_link_libraries(parapick PRIVATE parapick_cell parapick_camera_driver parapick_fake_driver parapick_hiwin_driver parapick_calib CLI11::CLI11 spdlog::spdlog fmt::fmt)
 target_compile_definitions(parapick PRIVATE PARAPICK_VERSION="${PROJECT_VERSION}")
 target_include_directories(parapick PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 parapick_target_defaults(parapick)

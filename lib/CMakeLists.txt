@@ -32,6 +32,8 @@ add_library(parapick_cell STATIC
   cell/yaml_access.cpp
   cell/yaml_sections.cpp
   cell/cell_file.cpp
+  cell/cell_file_edit.cpp
+  cell/samples_file.cpp
   cell/hiwin_section.cpp
   cell/job_file.cpp
   cell/scene_file.cpp

@@ -134,9 +134,15 @@ double SimWorld::simulated_time_s() const {
   return time_s_;
 }
 
+void SimWorld::add_scenery(std::vector<Patch> patches) {
+  std::lock_guard lock(mutex_);
+  for (auto& p : patches) scenery_.push_back(std::move(p));
+}
+
 Scene SimWorld::scene_locked() const {
   Scene scene;
   scene.table = params_.table;
+  scene.patches = scenery_;
   for (const auto& o : objects_) {
     const Pose base_T_marker = o.held ? held_marker_pose(o) : o.base_T_marker;
     if (o.is_part) {

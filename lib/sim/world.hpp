@@ -71,6 +71,8 @@ class SimWorld {
   SimWorld(SimParams params, const geometry::Pose& base_T_tool_start);
 
   void add_object(SimObject object);
+  /// Fixed patches that are neither parts nor targets (a calibration board on the table).
+  void add_scenery(std::vector<Patch> patches);
   /// Takes an object out of the world (a marker removed mid-alignment). False if unknown.
   bool remove_object(const std::string& name);
 
@@ -106,6 +108,7 @@ class SimWorld {
   geometry::Pose nominal_tool_;
   geometry::Pose true_tool_;
   std::vector<SimObject> objects_;
+  std::vector<Patch> scenery_;
   bool gripper_closed_ = false;
   double time_s_ = 0.0;
   mutable std::uint64_t frames_ = 0;

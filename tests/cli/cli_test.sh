@@ -197,5 +197,31 @@ sed 's/  workspace_mm: {min: \[150, -450, -10\], max: \[750, 450, 700\]}/  works
 check "inverted workspace box" run 2 "$PARAPICK" run "$JOB" --cell "$TMP/bad-box.yaml" --dry-run
 check "inverted workspace box named" has "$TMP/err" "limits.workspace_mm: min must be below max"
 
+# Calibration: hand-eye samples collected in the simulated cell, the camera from the same images,
+# results written into a copy of the cell file with every other line kept.
+check "hand-eye collect (dry run)" run 0 "$PARAPICK" calibrate hand-eye --cell "$CELL" --board chessboard:9x6:20 \
+  --collect "$SRC/config/calibration/hand-eye-poses.yaml" --out "$TMP/he" --dry-run --json
+cp "$TMP/out" "$TMP/he.json"
+check "hand-eye images and samples written" test -s "$TMP/he/011.png" -a -s "$TMP/he/samples.yaml"
+check "hand-eye JSON" json "$TMP/he.json" "len(d['solutions']) == 5 and len(d['samples']) == 12 and 'xyz_mm' in d['tool_T_cam']"
+check "hand-eye within the arm's own error of the truth" json "$TMP/he.json" "d['sim_truth_error_mm'] < 5 and d['sim_truth_error_deg'] < 1"
+cp "$CELL" "$TMP/cal-cell.yaml"
+check "hand-eye from samples, written" run 0 "$PARAPICK" calibrate hand-eye --cell "$TMP/cal-cell.yaml" --board chessboard:9x6:20 \
+  --samples "$TMP/he/samples.yaml" --write
+check "hand-eye written line" grep -q "^  tool_T_cam: {xyz_mm: \[100\.0" "$TMP/cal-cell.yaml"
+check "hand-eye kept the comments" grep -q "^  # The camera in the tool frame, from hand-eye calibration" "$TMP/cal-cell.yaml"
+check "camera calibration" run 0 "$PARAPICK" calibrate camera --board chessboard:9x6:20 "$TMP"/he/0*.png --json --write "$TMP/cal-cell.yaml"
+cp "$TMP/out" "$TMP/cam.json"
+check "camera JSON" json "$TMP/cam.json" "abs(d['ku'] - 985.03) < 5 and abs(d['u0'] - 378.33) < 3 and len(d['distortion']) == 5 and d['rms_px'] < 0.2"
+check "camera coverage warned" json "$TMP/cam.json" "any('of the image' in w for w in d['warnings'])"
+check "camera written" grep -q "^  intrinsics: {ku: 984\." "$TMP/cal-cell.yaml"
+check "the written cell file still loads" run 0 "$PARAPICK" run "$JOB" --cell "$TMP/cal-cell.yaml" --dry-run
+check "camera: bad board" run 2 "$PARAPICK" calibrate camera --board chessboard:9x6 "$TMP"/he/000.png
+check "camera: bad board explained" has "$TMP/err" "'chessboard:9x6' is not allowed: chessboard:COLSxROWS:SQUARE_MM"
+check "camera: board not in the images" run 1 "$PARAPICK" calibrate camera --board chessboard:7x5:20 "$TMP"/he/00[0-3].png
+check "camera: not found explained" has "$TMP/err" "the 7x5 board was found in 0 of 4 images"
+check "hand-eye collect needs --dry-run" run 2 "$PARAPICK" calibrate hand-eye --cell "$CELL" --board chessboard:9x6:20 \
+  --collect "$SRC/config/calibration/hand-eye-poses.yaml" --out "$TMP/he3"
+
 echo "cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -10,6 +10,7 @@
 #include "lib/cell/config_error.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/scene_file.hpp"
+#include "lib/geometry/hiwin_abc.hpp"
 
 namespace parapick::cell {
 namespace {
@@ -312,6 +313,46 @@ TEST(HiwinSection, BadRegisterMapsAreRejectedWithFileAndLine) {
   EXPECT_THAT(error_of([&] { load_cell_file(f); }), AllOf(HasSubstr("hiwin.registers.coil_base: unknown key"), HasSubstr("do_coil_base")));
   f = cell("  reconnect_backoff_s: {initial: 2, max: 1}\n");
   EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("max (1000 ms) is below initial (2000 ms)"));
+}
+
+}  // namespace
+}  // namespace parapick::cell
+
+#include "lib/cell/cell_file_edit.hpp"
+
+namespace parapick::cell {
+namespace {
+
+TEST(CellFileEdit, CalibrationIsWrittenInPlaceAndEverythingElseKept) {
+  std::ifstream in(kSource + "/config/cell.yaml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  vision::CameraModel cam = load_cell_text("cell.yaml", text).camera;
+  cam.ku = 990.125;
+  cam.u0 = 380.5;
+  cam.distortion = {-0.05, 0.08, 0.001, -0.002, 0.01};
+  const std::string edited = with_camera_calibration("cell.yaml", text, cam);
+  const CellConfig back = load_cell_text("cell.yaml", edited);
+  EXPECT_DOUBLE_EQ(back.camera.ku, 990.125);
+  EXPECT_DOUBLE_EQ(back.camera.u0, 380.5);
+  EXPECT_EQ(back.camera.distortion.size(), 5u);
+  EXPECT_NE(edited.find("# OpenCV order: k1 k2 p1 p2 [k3 [k4 k5 k6]]"), std::string::npos);  // the comment stays
+  EXPECT_NE(edited.find("# The configured (calibrated) model"), std::string::npos);
+  // Only the three camera lines changed.
+  auto count_lines = [](const std::string& s) { return std::count(s.begin(), s.end(), '\n'); };
+  EXPECT_EQ(count_lines(edited), count_lines(text));
+
+  const geometry::Pose tc = geometry::pose_from_xyzabc({99.5, 0.25, -110.75, 0.5, -0.25, 0.125});
+  const std::string with_he = with_hand_eye("cell.yaml", edited, tc);
+  EXPECT_TRUE(load_cell_text("cell.yaml", with_he).tool_T_cam.isApprox(tc, 1e-9));
+  EXPECT_EQ(count_lines(with_he), count_lines(text));
+}
+
+TEST(CellFileEdit, AMissingSectionIsAddedAndABrokenFileRefused) {
+  const std::string minimal = std::string(kCamera);
+  const geometry::Pose tc = geometry::pose_from_xyzabc({100, 0, -110, 0, 0, 90});
+  const std::string out = with_hand_eye("m.yaml", minimal, tc);
+  EXPECT_NE(out.find("hand_eye:\n  tool_T_cam: {xyz_mm: [100, 0, -110]"), std::string::npos) << out;
+  EXPECT_THROW(with_hand_eye("bad.yaml", "camera: [\n", tc), ConfigError);
 }
 
 }  // namespace

@@ -1,0 +1,22 @@
+// Writing calibration results into a cell file's text without losing anything else: comments,
+// order and every other key stay as they were; only the calibrated keys' lines are replaced (or
+// added). The result is parsed again and must give back exactly the values written, otherwise
+// nothing is returned. Pure functions on text; the caller writes the file atomically.
+#pragma once
+
+#include <string>
+
+#include "lib/geometry/pose.hpp"
+#include "lib/vision/camera_model.hpp"
+
+namespace parapick::cell {
+
+/// `text` with camera.image_size_px, camera.intrinsics and camera.distortion set to `camera`.
+/// `name` names the file in errors. Throws ConfigError when the text is not a valid cell file
+/// before or after.
+std::string with_camera_calibration(const std::string& name, const std::string& text, const vision::CameraModel& camera);
+
+/// `text` with hand_eye.tool_T_cam set (the hand_eye section is added when missing).
+std::string with_hand_eye(const std::string& name, const std::string& text, const geometry::Pose& tool_T_cam);
+
+}  // namespace parapick::cell
