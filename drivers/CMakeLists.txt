@@ -27,3 +27,9 @@ add_library(parapick_fake_hiwin STATIC fake/hiwin_controller.cpp)
 target_include_directories(parapick_fake_hiwin PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_fake_hiwin PUBLIC parapick_geometry PRIVATE parapick_hiwin_driver Boost::headers Threads::Threads fmt::fmt)
 parapick_target_defaults(parapick_fake_hiwin)
+
+# Record and replay: decorators around the ports, and today's sequencer on a recording.
+add_library(parapick_record STATIC record/recorder.cpp record/replay.cpp)
+target_include_directories(parapick_record PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_record PUBLIC parapick_cell PRIVATE parapick_camera_driver spdlog::spdlog fmt::fmt)
+parapick_target_defaults(parapick_record)

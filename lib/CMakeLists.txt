@@ -34,6 +34,7 @@ add_library(parapick_cell STATIC
   cell/cell_file.cpp
   cell/cell_file_edit.cpp
   cell/samples_file.cpp
+  cell/recording.cpp
   cell/hiwin_section.cpp
   cell/job_file.cpp
   cell/scene_file.cpp

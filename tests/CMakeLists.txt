@@ -58,3 +58,5 @@ add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.s
 set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 180)
 parapick_unit_test(calibration_test unit/calibration_test.cpp)
 target_link_libraries(calibration_test PRIVATE parapick_calib)
+parapick_unit_test(record_replay_test unit/record_replay_test.cpp)
+target_link_libraries(record_replay_test PRIVATE parapick_record parapick_fake_driver)

@@ -5,6 +5,8 @@
 
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <optional>
 
@@ -17,6 +19,8 @@
 #include "drivers/fake/sim_camera.hpp"
 #include "drivers/fake/sim_truth.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
+#include "drivers/record/recorder.hpp"
+#include "lib/cell/cell_file_edit.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/job_report_json.hpp"
@@ -35,7 +39,16 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;
   std::string summary_json;
   std::string log_dir;
+  std::string record;
 };
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open for reading");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 bool is_loopback(const std::string& host) {
   return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
@@ -120,13 +133,32 @@ int run_job(const RunOptions& opt) {
       }
       robot = mirror.get();
     }
-    drivers::SimCamera camera(world);
+    drivers::SimCamera sim_camera(world);
+    ports::Camera* camera = &sim_camera;
+    // --record: every call to the robot and the camera, every frame and every decision.
+    std::unique_ptr<record::Recorder> recorder;
+    std::unique_ptr<record::RecordingRobot> recording_robot;
+    std::unique_ptr<record::RecordingCamera> recording_camera;
+    std::unique_ptr<record::RecordingSink> recording_sink;
+    if (!opt.record.empty()) {
+      const std::string cell_name = demo ? embedded::kDemoCellName : opt.cell;
+      std::string cell_text = demo ? std::string(embedded::kDemoCell) : read_text(opt.cell);
+      if (!opt.strategy.empty()) cell_text = cell::with_strategy(cell_name, cell_text, opt.strategy);
+      recorder = std::make_unique<record::Recorder>(opt.record, cell_text,
+                                                    demo ? std::string(embedded::kDemoJob) : read_text(opt.job));
+      recording_robot = std::make_unique<record::RecordingRobot>(*robot, *recorder);
+      recording_camera = std::make_unique<record::RecordingCamera>(*camera, *recorder);
+      recording_sink = std::make_unique<record::RecordingSink>(*recorder);
+      robot = recording_robot.get();
+      camera = recording_camera.get();
+    }
     drivers::SimTruth truth(world);
     ProgressSink progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
     cell::FanoutSink sinks;
     sinks.add(progress);
     if (jsonl) sinks.add(*jsonl);
-    cell::Sequencer sequencer(cell, job, *robot, camera, sinks, &truth);
+    if (recording_sink) sinks.add(*recording_sink);
+    cell::Sequencer sequencer(cell, job, *robot, *camera, sinks, &truth);
     const cell::JobReport report = sequencer.run();
 
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);
@@ -173,6 +205,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", opt->seed, "Seed of the simulated cell, overriding the cell file");
   cmd->add_option("--summary-json", opt->summary_json, "Write the run's summary here (JSON; keys in the README)");
   cmd->add_option("--log-dir", opt->log_dir, "Append the JSON-lines event log to DIR/events-YYYY-MM-DD.jsonl");
+  cmd->add_option("--record", opt->record,
+                  "Record every frame, robot call and decision into the new directory DIR, for `parapick replay DIR`");
   cmd->callback([opt, &exit_code] { exit_code = run_job(*opt); });
 }
 

@@ -115,4 +115,12 @@ std::string with_hand_eye(const std::string& name, const std::string& text, cons
   return out;
 }
 
+std::string with_strategy(const std::string& name, const std::string& text, const std::string& strategy) {
+  auto lines = lines_of(text);
+  set_key(lines, "strategy", "name", strategy);
+  const std::string out = joined(lines);
+  (void)load_cell_text(name, out);
+  return out;
+}
+
 }  // namespace parapick::cell

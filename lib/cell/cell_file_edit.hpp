@@ -19,4 +19,7 @@ std::string with_camera_calibration(const std::string& name, const std::string& 
 /// `text` with hand_eye.tool_T_cam set (the hand_eye section is added when missing).
 std::string with_hand_eye(const std::string& name, const std::string& text, const geometry::Pose& tool_T_cam);
 
+/// `text` with strategy.name set (as `parapick run --strategy` overrides it).
+std::string with_strategy(const std::string& name, const std::string& text, const std::string& strategy);
+
 }  // namespace parapick::cell

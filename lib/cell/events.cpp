@@ -40,6 +40,11 @@ Json to_json(const Event& e) {
     q.set("line_rms_px", e.quality->line_rms_px).set("shape_residual", e.quality->shape_residual).set("area_px2", e.quality->area_px2);
     o.set("quality", q);
   }
+  if (e.corners_px) {
+    Json c = Json::array();
+    for (const auto& p : *e.corners_px) c.push(Json::array({p.x(), p.y()}));
+    o.set("corners_px", c);
+  }
   if (e.moves >= 0) o.set("moves", e.moves);
   if (e.compute_ms >= 0) o.set("compute_ms", e.compute_ms);
   if (!e.outcome.empty()) o.set("outcome", e.outcome);

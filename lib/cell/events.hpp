@@ -6,7 +6,7 @@
 //   target, phase (pick | place), state (the alignment step: coarse, fine_translate, fine_rotate,
 //   fine_pose, aligned), errors {e1..e4 px, e5 rad, e6 mm}, move {t_mm [x,y,z], r_deg [rx,ry,rz]}
 //   (the commanded camera move, rotation vector in degrees), quality {line_rms_px, shape_residual,
-//   area_px2}, moves (alignment moves so far), compute_ms (detection and control time of this
+//   area_px2}, corners_px [[u, v] x 4] (the detection, raw pixels), moves (alignment moves so far), compute_ms (detection and control time of this
 //   step), outcome, message, truth {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only).
 // New keys may be added within version 1; a key's meaning never changes without a new version.
 #pragma once
@@ -35,6 +35,7 @@ struct Event {
   std::optional<vision::ImageErrors> errors;
   std::optional<geometry::Pose> move;
   std::optional<vision::DetectionQuality> quality;
+  std::optional<vision::Corners> corners_px;
   std::optional<control::PoseResidual> truth;
   int moves = -1;
   double compute_ms = -1.0;

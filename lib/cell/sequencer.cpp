@@ -160,6 +160,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
     ev.state = std::string(control::to_string(d.state));
     ev.errors = o.obs.errors;
     ev.quality = o.detection.quality;
+    ev.corners_px = o.detection.corners_px;
     ev.moves = al.moves();
     ev.compute_ms = compute;
     ev.move.reset();
