@@ -29,6 +29,52 @@ void read_detector(const Node& d, vision::DetectorOptions& o) {
   }
 }
 
+void read_capture(const Node& c, CaptureConfig& cap, const vision::CameraModel& camera) {
+  c.only_keys({"source", "size_px", "rotate_deg", "fps", "pixel_format", "exposure", "gain", "white_balance_k", "focus",
+               "latency_s", "reconnect_backoff_s"});
+  if (c.has("source")) {
+    const auto n = c.at("source");
+    cap.source = n.as_string();
+    if (cap.source.empty() || cap.source == "images:" || cap.source == "video:")
+      n.fail("empty: a V4L2 device such as /dev/video0 or /dev/v4l/by-id/..., images:DIR or video:FILE");
+  }
+  if (c.has("size_px")) {
+    const auto v = c.at("size_px").numbers(2);
+    cap.width_px = static_cast<int>(v[0]);
+    cap.height_px = static_cast<int>(v[1]);
+    if (v[0] < 16 || v[1] < 16 || v[0] > 10000 || v[1] > 10000 || v[0] != cap.width_px || v[1] != cap.height_px)
+      c.at("size_px").fail(c.at("size_px").text() + " is not allowed: whole numbers of pixels, 16 to 10000");
+  }
+  if (c.has("rotate_deg")) {
+    const auto n = c.at("rotate_deg");
+    cap.rotate_deg = n.as_int();
+    if (cap.rotate_deg != 0 && cap.rotate_deg != 90 && cap.rotate_deg != 180 && cap.rotate_deg != 270)
+      n.fail(n.text() + " is not allowed: 0, 90, 180 or 270 (clockwise)");
+  }
+  if (c.has("fps")) cap.fps = c.at("fps").number_in(1, 240, "frames per second");
+  if (c.has("pixel_format")) {
+    const auto n = c.at("pixel_format");
+    cap.pixel_format = n.as_string();
+    if (cap.pixel_format != "MJPG" && cap.pixel_format != "YUYV")
+      n.fail(fmt::format("'{}' is not allowed: MJPG or YUYV", cap.pixel_format));
+  }
+  if (c.has("exposure")) cap.exposure = c.at("exposure").number_in(1, 100000, "(V4L2 exposure_time_absolute, 100 us)");
+  if (c.has("gain")) cap.gain = c.at("gain").number_in(0, 10000);
+  if (c.has("white_balance_k")) cap.white_balance_k = c.at("white_balance_k").number_in(1000, 15000, "K");
+  if (c.has("focus")) cap.focus = c.at("focus").number_in(0, 10000, "(V4L2 focus_absolute)");
+  if (c.has("latency_s")) cap.latency = detail::read_seconds(c.at("latency_s"), 0, 2);
+  if (const auto b = c.find("reconnect_backoff_s")) {
+    b->only_keys({"initial", "max"});
+    if (b->has("initial")) cap.backoff_initial = detail::read_seconds(b->at("initial"), 0.01, 60);
+    if (b->has("max")) cap.backoff_max = detail::read_seconds(b->at("max"), 0.01, 600);
+  }
+  const bool turned = cap.rotate_deg % 180 != 0;
+  const int w = turned ? cap.height_px : cap.width_px, h = turned ? cap.width_px : cap.height_px;
+  if (w != camera.width_px || h != camera.height_px)
+    c.fail(fmt::format("size_px [{}, {}] turned by {} degrees gives {}x{} px, but camera.image_size_px is [{}, {}]",
+                       cap.width_px, cap.height_px, cap.rotate_deg, w, h, camera.width_px, camera.height_px));
+}
+
 void read_robot(const Node& r, RobotConfig& robot) {
   r.only_keys({"driver", "move_timeout_s", "gripper_timeout_s", "settle_s", "home"});
   if (r.has("driver")) {
@@ -148,10 +194,11 @@ void read_sim(const Node& s, SimConfig& sim) {
 
 namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
-  root.only_keys({"camera", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "sim"});
+  root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "sim"});
   CellConfig cfg;
   cfg.source = path;
   cfg.camera = detail::read_camera(root.at("camera"));
+  if (const auto c = root.find("capture")) read_capture(*c, cfg.capture, cfg.camera);
   if (const auto d = root.find("detector")) read_detector(*d, cfg.detector);
   if (const auto h = root.find("hand_eye")) {
     h->only_keys({"tool_T_cam"});

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "lib/cell/capture_config.hpp"
 #include "lib/cell/hiwin_config.hpp"
 #include "lib/cell/outcome.hpp"
 #include "lib/control/alignment.hpp"
@@ -51,6 +52,7 @@ struct SimConfig {
 struct CellConfig {
   std::string source;
   vision::CameraModel camera;
+  CaptureConfig capture;         ///< where frames come from on the real cell
   vision::DetectorOptions detector;
   geometry::Pose tool_T_cam = geometry::Pose::Identity();  ///< hand-eye calibration
   RobotConfig robot;
