@@ -6,6 +6,7 @@
 
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
+#include "drivers/camera/recorded_camera.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/vision/overlay.hpp"
@@ -57,22 +58,56 @@ int run_detect(const DetectOptions& opt) {
                                job.marker_names());
       return kExitBadInput;
     }
-    const cv::Mat frame = drivers::read_frame(opt.frame);
-    if (frame.cols != cell.camera.width_px || frame.rows != cell.camera.height_px) {
-      std::cerr << fmt::format("parapick detect: {}: {}x{} px does not match camera.image_size_px [{}, {}] in {}\n",
-                               opt.frame, frame.cols, frame.rows, cell.camera.width_px, cell.camera.height_px, opt.cell);
-      return kExitBadInput;
-    }
     vision::AlignmentGoal goal = entry->goal;
     if (opt.goal_depth_mm) goal.depth_mm = *opt.goal_depth_mm;
     if (opt.goal_angle_deg) goal.angle_rad = geometry::deg_to_rad(*opt.goal_angle_deg);
     const vision::Detector detector(cell.camera, cell.detector);
-    const vision::FrameReport report = vision::analyse_frame(detector, frame, entry->spec, goal);
-    if (!opt.overlay.empty())
-      drivers::write_image(opt.overlay, vision::draw_overlay(frame, report, cell.camera, entry->spec));
-    if (opt.json) std::cout << vision::to_json(report).dump(2) << "\n";
-    else print_human(report);
-    return report.result.found() ? kExitOk : kExitNotFound;
+    // One image, or every frame of a recorded source (images:DIR, video:FILE).
+    const bool many = opt.frame.rfind("images:", 0) == 0 || opt.frame.rfind("video:", 0) == 0;
+    std::unique_ptr<ports::Camera> source;
+    if (many) {
+      cell::CaptureConfig capture = cell.capture;
+      capture.source = opt.frame;
+      source = drivers::open_camera(capture);
+      if (!opt.overlay.empty()) {
+        std::cerr << "parapick detect: --overlay takes one image, not " << opt.frame << "\n";
+        return kExitBadInput;
+      }
+    }
+    int frames = 0, found = 0;
+    for (;;) {
+      cv::Mat frame;
+      if (!many) frame = drivers::read_frame(opt.frame);
+      else {
+        try {
+          frame = source->frame_after(std::chrono::steady_clock::now(), std::chrono::seconds(5)).bgr;
+        } catch (const ports::CameraError&) {
+          if (frames == 0) throw;
+          break;  // the recorded frames are used up
+        }
+      }
+      const std::string name = many ? fmt::format("{} frame {}", opt.frame, frames + 1) : opt.frame;
+      if (frame.cols != cell.camera.width_px || frame.rows != cell.camera.height_px) {
+        std::cerr << fmt::format("parapick detect: {}: {}x{} px does not match camera.image_size_px [{}, {}] in {}\n", name,
+                                 frame.cols, frame.rows, cell.camera.width_px, cell.camera.height_px, opt.cell);
+        return kExitBadInput;
+      }
+      const vision::FrameReport report = vision::analyse_frame(detector, frame, entry->spec, goal);
+      ++frames;
+      found += report.result.found();
+      if (!opt.overlay.empty()) drivers::write_image(opt.overlay, vision::draw_overlay(frame, report, cell.camera, entry->spec));
+      if (opt.json) {
+        auto j = vision::to_json(report);
+        if (many) j.set("frame", frames);
+        std::cout << j.dump(many ? -1 : 2) << "\n";  // several frames: one JSON object per line
+      } else {
+        if (many) std::cout << fmt::format("frame {}: ", frames);
+        print_human(report);
+      }
+      if (!many) break;
+    }
+    if (many && !opt.json) std::cout << fmt::format("found in {} of {} frames\n", found, frames);
+    return found == frames ? kExitOk : kExitNotFound;
   } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError: bad input, already explained
     std::cerr << "parapick detect: " << e.what() << "\n";
   }
@@ -87,7 +122,10 @@ void add_detect_command(CLI::App& app, int& exit_code) {
       "detect", "Find a marker in an image: corners, pose, depth and the six errors of the paper.\n"
                 "Example: parapick detect frame.png --cell config/cell.yaml --job config/jobs/demo.yaml "
                 "--marker square --overlay overlay.png");
-  cmd->add_option("frame", opt->frame, "Image file (PNG, JPEG, ...) of the camera's size")->required();
+  cmd->add_option("frame", opt->frame,
+                  "Image file (PNG, JPEG, ...) of the camera's size; or images:DIR or video:FILE for every frame of a "
+                  "recording (one line, or one JSON object per line, per frame)")
+      ->required();
   cmd->add_option("--cell", opt->cell, "Cell file (YAML) with the camera section")->required();
   cmd->add_option("--job", opt->job, "Job file (YAML) defining the markers")->required();
   cmd->add_option("--marker", opt->marker, "Name of the marker to find, as in the job file")->required();

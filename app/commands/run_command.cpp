@@ -1,4 +1,4 @@
-// parapick run JOB.yaml --cell CELL.yaml --dry-run [--strategy paper|fast] [--seed N]
+// parapick run [JOB.yaml --cell CELL.yaml [--dry-run | --camera SOURCE]] [--strategy paper|fast] [--seed N]
 //              [--summary-json FILE] [--log-dir DIR]
 #include <fmt/format.h>
 #include <unistd.h>
@@ -14,6 +14,7 @@
 #include "app/commands/progress_sink.hpp"
 #include "app/embedded/demo_config.hpp"
 #include "drivers/camera/image_file.hpp"
+#include "drivers/camera/recorded_camera.hpp"
 #include "drivers/fake/fake_robot.hpp"
 #include "drivers/fake/mirror_robot.hpp"
 #include "drivers/fake/sim_camera.hpp"
@@ -40,6 +41,7 @@ struct RunOptions {
   std::string summary_json;
   std::string log_dir;
   std::string record;
+  std::string camera;
 };
 
 std::string read_text(const std::string& path) {
@@ -86,22 +88,29 @@ int run_job(const RunOptions& opt) {
       cell.sim.seed = *opt.seed;
       cell.sim.effects.noise_seed = *opt.seed;
     }
-    if (!opt.dry_run && !demo) {
-      std::cerr << "parapick run: only --dry-run is available: the camera driver is not built yet (robot.driver: "
-                << cell.robot.driver << " in " << opt.cell << ")\n";
+    const bool dry_run = opt.dry_run || demo;
+    const bool through_hiwin = cell.robot.driver == "hiwin";
+    if (!dry_run && !through_hiwin) {
+      std::cerr << fmt::format("parapick run: {}: robot.driver: fake is the simulated cell: add --dry-run, or set robot.driver: "
+                               "hiwin for the real arm\n",
+                               opt.cell);
       return kExitBadInput;
     }
-    const bool through_hiwin = cell.robot.driver == "hiwin";
-    if (through_hiwin && !is_loopback(cell.hiwin.host)) {
+    if (dry_run && through_hiwin && !is_loopback(cell.hiwin.host)) {
       std::cerr << fmt::format(
           "parapick run: {}: hiwin.host is {}: a dry run with robot.driver: hiwin talks only to a fake controller on a "
           "loopback address (127.0.0.1), never to a real arm\n",
           opt.cell, cell.hiwin.host);
       return kExitBadInput;
     }
+    if (dry_run && !opt.camera.empty()) {
+      std::cerr << "parapick run: --camera is for the real cell; a dry run renders its frames\n";
+      return kExitBadInput;
+    }
     // In the simulation the arm's settling is simulated time too.
-    cell.robot.settle = std::chrono::milliseconds(
-        static_cast<long long>(std::llround(static_cast<double>(cell.robot.settle.count()) * cell.sim.time_scale)));
+    if (dry_run)
+      cell.robot.settle = std::chrono::milliseconds(
+          static_cast<long long>(std::llround(static_cast<double>(cell.robot.settle.count()) * cell.sim.time_scale)));
     const std::string log_dir = !opt.log_dir.empty() ? opt.log_dir : cell.log_dir;
     std::unique_ptr<cell::JsonlEventSink> jsonl;
     if (!log_dir.empty()) {
@@ -125,16 +134,31 @@ int run_job(const RunOptions& opt) {
       hiwin_robot = std::make_unique<hiwin::HiwinRobot>(cell.hiwin);
       try {
         hiwin_robot->connect();
-        mirror = std::make_unique<drivers::MirrorRobot>(*hiwin_robot, world);
-        mirror->sync();
+        if (dry_run) {
+          mirror = std::make_unique<drivers::MirrorRobot>(*hiwin_robot, world);
+          mirror->sync();
+        }
       } catch (const ports::RobotError& e) {
         std::cerr << "parapick run: " << e.what() << "\n";
         return kExitRobot;
       }
-      robot = mirror.get();
+      robot = mirror ? static_cast<ports::Robot*>(mirror.get()) : hiwin_robot.get();
     }
     drivers::SimCamera sim_camera(world);
     ports::Camera* camera = &sim_camera;
+    // The real cell: the webcam of the capture: section (or --camera), opened before anything moves.
+    std::unique_ptr<ports::Camera> real_camera;
+    if (!dry_run) {
+      cell::CaptureConfig capture = cell.capture;
+      if (!opt.camera.empty()) capture.source = opt.camera;
+      try {
+        real_camera = drivers::open_camera(capture);
+      } catch (const ports::CameraError& e) {
+        std::cerr << "parapick run: camera: " << e.what() << "\n";
+        return kExitRobot;
+      }
+      camera = real_camera.get();
+    }
     // --record: every call to the robot and the camera, every frame and every decision.
     std::unique_ptr<record::Recorder> recorder;
     std::unique_ptr<record::RecordingRobot> recording_robot;
@@ -158,7 +182,7 @@ int run_job(const RunOptions& opt) {
     sinks.add(progress);
     if (jsonl) sinks.add(*jsonl);
     if (recording_sink) sinks.add(*recording_sink);
-    cell::Sequencer sequencer(cell, job, *robot, *camera, sinks, &truth);
+    cell::Sequencer sequencer(cell, job, *robot, *camera, sinks, dry_run ? &truth : nullptr);
     const cell::JobReport report = sequencer.run();
 
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);
@@ -192,7 +216,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand(
       "run", "Run a pick-and-place job. With --dry-run against the simulated cell of the cell file's sim: section.\n"
-             "Exit status: 0 every operation succeeded, 1 any failed, 2 bad input, 3 the robot could not be reached or refused.\n"
+             "Without --dry-run: the real cell, robot.driver: hiwin and the capture: section's camera.\n"
+             "Exit status: 0 every operation succeeded, 1 any failed, 2 bad input, 3 the robot or the camera could not be "
+             "reached or refused.\n"
              "Examples: parapick run   (the embedded demo, dry run)\n"
              "          parapick run config/jobs/demo.yaml --cell config/cell.yaml --dry-run --summary-json summary.json");
   cmd->add_option("job", opt->job,
@@ -205,6 +231,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", opt->seed, "Seed of the simulated cell, overriding the cell file");
   cmd->add_option("--summary-json", opt->summary_json, "Write the run's summary here (JSON; keys in the README)");
   cmd->add_option("--log-dir", opt->log_dir, "Append the JSON-lines event log to DIR/events-YYYY-MM-DD.jsonl");
+  cmd->add_option("--camera", opt->camera,
+                  "The real cell's frame source, overriding capture.source: a V4L2 device, images:DIR or video:FILE");
   cmd->add_option("--record", opt->record,
                   "Record every frame, robot call and decision into the new directory DIR, for `parapick replay DIR`");
   cmd->callback([opt, &exit_code] { exit_code = run_job(*opt); });

@@ -163,8 +163,27 @@ sys.exit(0 if ok else 1)" "$TMP/logs"
 check "strategy override" run 0 "$PARAPICK" run "$SRC/config/scenarios/paper-exp1.yaml" --cell "$CELL" --dry-run --strategy paper --seed 7 --summary-json "$TMP/p1.json"
 check "strategy and seed in the summary" json "$TMP/p1.json" "d['totals']['strategy'] == 'paper' and d['totals']['seed'] == 7"
 check "bad strategy is a usage error" run 2 "$PARAPICK" run "$JOB" --cell "$CELL" --dry-run --strategy slow
-check "no --dry-run: refused until the HIWIN driver exists" run 2 "$PARAPICK" run "$JOB" --cell "$CELL"
-check "refusal explains" has "$TMP/err" "only --dry-run is available"
+check "no --dry-run with the fake robot: refused" run 2 "$PARAPICK" run "$JOB" --cell "$CELL"
+check "refusal explains" has "$TMP/err" "robot.driver: fake is the simulated cell: add --dry-run"
+check "a dry run takes no --camera" run 2 "$PARAPICK" run "$JOB" --cell "$CELL" --dry-run --camera /dev/video0
+mkdir -p "$TMP/shots" && cp "$TMP/frame.png" "$TMP/shots/a.png" && cp "$TMP/frame.png" "$TMP/shots/b.png"
+check "detect on every recorded frame" run 0 "$PARAPICK" detect "images:$TMP/shots" --cell "$CELL" --job "$JOB" --marker square --json
+check "one JSON object per frame" test "$(grep -c '"found":true' "$TMP/out")" -eq 2
+check "detect on a missing folder" run 2 "$PARAPICK" detect "images:$TMP/none" --cell "$CELL" --job "$JOB" --marker square
+check "missing folder named" has "$TMP/err" "images:$TMP/none: no such directory"
+
+# Record and replay.
+check "run --record" run 0 "$PARAPICK" run --record "$TMP/rec"
+check "recording has frames" test -s "$TMP/rec/frames/000001.png" -a -s "$TMP/rec/interactions.jsonl" -a -s "$TMP/rec/events.jsonl"
+check "replay: identical" run 0 "$PARAPICK" replay "$TMP/rec" --json
+check "replay JSON" json "$TMP/out" "d['identical'] and d['differences'] == 0 and d['events_same'] == d['events_recorded'] > 20"
+sed 's/^  lateral_tol_mm: 0.08$/  lateral_tol_mm: 0.01/' "$TMP/rec/cell.yaml" >"$TMP/tight.yaml"
+check "replay with other settings: differences" run 1 "$PARAPICK" replay "$TMP/rec" --cell "$TMP/tight.yaml"
+check "replay says where" has "$TMP/out" "recorded: {\"schema\":\"parapick.events/1\",\"t_s\":0,\"kind\":\"aligned\""
+check "replay of a non-recording" run 2 "$PARAPICK" replay "$TMP"
+check "non-recording named" has "$TMP/err" "is this a recording directory"
+check "record never overwrites" run 2 "$PARAPICK" run --record "$TMP/rec"
+check "overwrite refused, explained" has "$TMP/err" "already holds a recording"
 
 check "embedded demo: run with no job" run 0 "$PARAPICK" run --summary-json "$TMP/embedded.json"
 check "embedded demo summary" json "$TMP/embedded.json" "d['totals']['succeeded'] == 3"

@@ -122,6 +122,9 @@ sed "s/  port: 15020 /  port: $FAKE_PORT /" "$CELL" >"$TMP/cell-demo.yaml"
 check "demo through the HIWIN driver" run 0 "$PARAPICK" run "$JOB" --cell "$TMP/cell-demo.yaml" --dry-run --summary-json "$TMP/summary.json"
 check "demo: 3 of 3" has "$TMP/out" "3 of 3 operations succeeded"
 check "demo summary" json "$TMP/summary.json" "d['totals']['succeeded'] == 3"
+check "real run: a missing camera is named before anything moves" run 3 "$PARAPICK" run "$JOB" --cell "$TMP/cell-demo.yaml" \
+  --camera /dev/video-parapick-missing
+check "real run: camera error" has "$TMP/err" "camera: /dev/video-parapick-missing: no such device"
 sed 's/  host: 127.0.0.1 /  host: 192.168.0.1 /' "$CELL" >"$TMP/real-host.yaml"
 check "dry run never talks to a real controller" run 2 "$PARAPICK" run "$JOB" --cell "$TMP/real-host.yaml" --dry-run
 check "dry run real host explained" has "$TMP/err" "only to a fake controller on a loopback address"
