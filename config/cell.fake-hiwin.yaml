@@ -11,6 +11,19 @@ camera:
   intrinsics: {ku: 985.03, kv: 984.62, gamma: 0.0, u0: 378.33, v0: 619.76}
   distortion: [-0.06, 0.09, 0.0, 0.0, 0.0]   # OpenCV order: k1 k2 p1 p2 [k3 [k4 k5 k6]]
 
+capture:
+  # The flange webcam on the real cell (dry runs render their frames). Every setting is read back
+  # from the device; one it ignores is logged by name. images:DIR or video:FILE replay recordings.
+  source: /dev/video0       # better: /dev/v4l/by-id/usb-..., stable when replugged
+  size_px: [1280, 720]      # what the device delivers
+  rotate_deg: 90            # clockwise, to camera.image_size_px (portrait, as in the paper)
+  fps: 30
+  pixel_format: MJPG        # MJPG or YUYV
+  # exposure: 156           # fix these on a real cell: auto exposure, white balance and focus
+  # white_balance_k: 4600   # otherwise change the image between looks
+  # focus: 0
+  latency_s: 0.1            # a frame delivered at t counts as exposed at t - 0.1 s
+
 detector:
   decimation: 4             # coarse search on every 4th pixel
   min_area_px2: 600         # smaller blobs are reported as too_small
@@ -88,6 +101,14 @@ recovery:                   # retry (the alignment, from the look pose), skip (t
   link_lost: {action: stop}
   part_not_gripped: {action: stop}
 
+check:
+  # parapick check: a reference marker fixed in the cell, viewed from a stored tool pose. After
+  # calibrating, `parapick check --cell ... --store` records where the camera sees it; later runs
+  # compare. Tolerances a little above the pose estimate's repeatability.
+  marker: {name: reference, size_mm: {width: 40, height: 40}, appearance: dark_on_light, symmetry_deg: 90}
+  view_pose: {xyz_mm: [650, 0, 140], abc_deg: [180, 0, 0]}   # the camera 250 mm above it
+  tolerance: {mm: 0.3, deg: 0.2}
+
 sim:
   # The simulated cell behind --dry-run: how the real cell differs from the configuration above.
   hand_eye_error: {xyz_mm: [0.6, -0.5, 0.6], abc_deg: [0.3, -0.3, 0.25]}   # about 1 mm and 0.5 degrees
@@ -98,3 +119,4 @@ sim:
   table: {colour_bgr: [168, 172, 170], texture: 0.08, texture_scale_mm: 30, seed: 3}
   scatter: {xy_mm: 15, yaw_deg: 10}   # parts and targets lie this far from where the job expects them
   seed: 1
+  reference_marker_at: {xyz_mm: [750, 0, 0], abc_deg: [180, 0, 0]}   # check.marker on the table

@@ -35,6 +35,7 @@ add_library(parapick_cell STATIC
   cell/cell_file_edit.cpp
   cell/samples_file.cpp
   cell/recording.cpp
+  cell/calibration_check.cpp
   cell/hiwin_section.cpp
   cell/job_file.cpp
   cell/scene_file.cpp

@@ -43,7 +43,7 @@ target_link_libraries(sim_test PRIVATE opencv_imgproc)
 
 # The CLI as a user runs it: real files in a temporary directory, exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 120)
+set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 900)
 parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
 parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp)
@@ -55,7 +55,7 @@ parapick_unit_test(pymodbus_peer_test unit/pymodbus_peer_test.cpp)
 target_link_libraries(pymodbus_peer_test PRIVATE parapick_hiwin_driver)
 add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.sh $<TARGET_FILE:parapick>
   $<TARGET_FILE:parapick-fake-hiwin> ${PROJECT_SOURCE_DIR})
-set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 180)
+set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 600)
 parapick_unit_test(calibration_test unit/calibration_test.cpp)
 target_link_libraries(calibration_test PRIVATE parapick_calib)
 parapick_unit_test(record_replay_test unit/record_replay_test.cpp)

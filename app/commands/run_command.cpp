@@ -10,23 +10,17 @@
 #include <iostream>
 #include <optional>
 
+#include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
 #include "app/commands/progress_sink.hpp"
 #include "app/embedded/demo_config.hpp"
 #include "drivers/camera/image_file.hpp"
-#include "drivers/camera/recorded_camera.hpp"
-#include "drivers/fake/fake_robot.hpp"
-#include "drivers/fake/mirror_robot.hpp"
-#include "drivers/fake/sim_camera.hpp"
-#include "drivers/fake/sim_truth.hpp"
-#include "drivers/hiwin/hiwin_robot.hpp"
 #include "drivers/record/recorder.hpp"
 #include "lib/cell/cell_file_edit.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/job_report_json.hpp"
 #include "lib/cell/sequencer.hpp"
-#include "lib/cell/sim_cell.hpp"
 
 namespace parapick::app {
 
@@ -50,10 +44,6 @@ std::string read_text(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-bool is_loopback(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
 std::string today() {
@@ -89,22 +79,8 @@ int run_job(const RunOptions& opt) {
       cell.sim.effects.noise_seed = *opt.seed;
     }
     const bool dry_run = opt.dry_run || demo;
-    const bool through_hiwin = cell.robot.driver == "hiwin";
-    if (!dry_run && !through_hiwin) {
-      std::cerr << fmt::format("parapick run: {}: robot.driver: fake is the simulated cell: add --dry-run, or set robot.driver: "
-                               "hiwin for the real arm\n",
-                               opt.cell);
-      return kExitBadInput;
-    }
-    if (dry_run && through_hiwin && !is_loopback(cell.hiwin.host)) {
-      std::cerr << fmt::format(
-          "parapick run: {}: hiwin.host is {}: a dry run with robot.driver: hiwin talks only to a fake controller on a "
-          "loopback address (127.0.0.1), never to a real arm\n",
-          opt.cell, cell.hiwin.host);
-      return kExitBadInput;
-    }
-    if (dry_run && !opt.camera.empty()) {
-      std::cerr << "parapick run: --camera is for the real cell; a dry run renders its frames\n";
+    if (const std::string why = wiring_refusal(cell, opt.cell, dry_run, opt.camera); !why.empty()) {
+      std::cerr << "parapick run: " << why << "\n";
       return kExitBadInput;
     }
     // In the simulation the arm's settling is simulated time too.
@@ -123,42 +99,18 @@ int run_job(const RunOptions& opt) {
       jsonl = std::make_unique<cell::JsonlEventSink>((std::filesystem::path(log_dir) / ("events-" + today() + ".jsonl")).string());
     }
 
-    auto world = cell::make_sim_world(cell, job);
-    drivers::FakeRobot fake_robot(world, cell.sim.time_scale);
-    ports::Robot* robot = &fake_robot;
-    // robot.driver: hiwin: the real driver against a fake controller; the simulated cell follows
-    // the pose the controller reports.
-    std::unique_ptr<hiwin::HiwinRobot> hiwin_robot;
-    std::unique_ptr<drivers::MirrorRobot> mirror;
-    if (through_hiwin) {
-      hiwin_robot = std::make_unique<hiwin::HiwinRobot>(cell.hiwin);
-      try {
-        hiwin_robot->connect();
-        if (dry_run) {
-          mirror = std::make_unique<drivers::MirrorRobot>(*hiwin_robot, world);
-          mirror->sync();
-        }
-      } catch (const ports::RobotError& e) {
-        std::cerr << "parapick run: " << e.what() << "\n";
-        return kExitRobot;
-      }
-      robot = mirror ? static_cast<ports::Robot*>(mirror.get()) : hiwin_robot.get();
+    CellWiring wiring;
+    try {
+      wiring = wire_cell(cell, job, dry_run, opt.camera);
+    } catch (const ports::RobotError& e) {
+      std::cerr << "parapick run: " << e.what() << "\n";
+      return kExitRobot;
+    } catch (const ports::CameraError& e) {
+      std::cerr << "parapick run: camera: " << e.what() << "\n";
+      return kExitRobot;
     }
-    drivers::SimCamera sim_camera(world);
-    ports::Camera* camera = &sim_camera;
-    // The real cell: the webcam of the capture: section (or --camera), opened before anything moves.
-    std::unique_ptr<ports::Camera> real_camera;
-    if (!dry_run) {
-      cell::CaptureConfig capture = cell.capture;
-      if (!opt.camera.empty()) capture.source = opt.camera;
-      try {
-        real_camera = drivers::open_camera(capture);
-      } catch (const ports::CameraError& e) {
-        std::cerr << "parapick run: camera: " << e.what() << "\n";
-        return kExitRobot;
-      }
-      camera = real_camera.get();
-    }
+    ports::Robot* robot = wiring.robot;
+    ports::Camera* camera = wiring.camera;
     // --record: every call to the robot and the camera, every frame and every decision.
     std::unique_ptr<record::Recorder> recorder;
     std::unique_ptr<record::RecordingRobot> recording_robot;
@@ -176,13 +128,12 @@ int run_job(const RunOptions& opt) {
       robot = recording_robot.get();
       camera = recording_camera.get();
     }
-    drivers::SimTruth truth(world);
     ProgressSink progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
     cell::FanoutSink sinks;
     sinks.add(progress);
     if (jsonl) sinks.add(*jsonl);
     if (recording_sink) sinks.add(*recording_sink);
-    cell::Sequencer sequencer(cell, job, *robot, *camera, sinks, dry_run ? &truth : nullptr);
+    cell::Sequencer sequencer(cell, job, *robot, *camera, sinks, wiring.truth.get());
     const cell::JobReport report = sequencer.run();
 
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);

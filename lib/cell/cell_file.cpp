@@ -162,7 +162,9 @@ void read_recovery(const Node& r, RecoveryPolicy& policy) {
 }
 
 void read_sim(const Node& s, SimConfig& sim) {
-  s.only_keys({"camera", "hand_eye_error", "kinematic_error", "motion", "time_scale", "effects", "table", "scatter", "seed"});
+  s.only_keys({"camera", "hand_eye_error", "kinematic_error", "motion", "time_scale", "effects", "table", "scatter", "seed",
+               "reference_marker_at"});
+  if (s.has("reference_marker_at")) sim.reference_marker_at = detail::read_pose(s.at("reference_marker_at"));
   if (s.has("camera")) sim.true_camera = detail::read_camera(s.at("camera"));
   if (s.has("hand_eye_error")) sim.hand_eye_error = detail::read_pose(s.at("hand_eye_error"));
   if (const auto k = s.find("kinematic_error")) {
@@ -194,7 +196,7 @@ void read_sim(const Node& s, SimConfig& sim) {
 
 namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
-  root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "sim"});
+  root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "check", "sim"});
   CellConfig cfg;
   cfg.source = path;
   cfg.camera = detail::read_camera(root.at("camera"));
@@ -212,6 +214,19 @@ CellConfig read_cell(const Node& root, const std::string& path) {
   if (const auto l = root.find("logging")) {
     l->only_keys({"dir"});
     if (l->has("dir")) cfg.log_dir = l->at("dir").as_string();
+  }
+  if (const auto c = root.find("check")) {
+    c->only_keys({"marker", "view_pose", "expected_cam_T_marker", "tolerance"});
+    CheckConfig check;
+    check.marker = detail::read_marker(c->at("marker"));
+    check.view_pose = detail::read_pose(c->at("view_pose"));
+    if (c->has("expected_cam_T_marker")) check.expected_cam_T_marker = detail::read_matrix_pose(c->at("expected_cam_T_marker"));
+    if (const auto t = c->find("tolerance")) {
+      t->only_keys({"mm", "deg"});
+      if (t->has("mm")) check.tolerance_mm = t->at("mm").number_in(0.001, 100, "mm");
+      if (t->has("deg")) check.tolerance_deg = t->at("deg").number_in(0.001, 45, "degrees");
+    }
+    cfg.check = check;
   }
   if (const auto s = root.find("sim")) read_sim(*s, cfg.sim);
   return cfg;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "lib/cell/calibration_check.hpp"
 #include "lib/cell/capture_config.hpp"
 #include "lib/cell/hiwin_config.hpp"
 #include "lib/cell/outcome.hpp"
@@ -47,6 +48,7 @@ struct SimConfig {
   double scatter_mm = 0.0;   ///< parts and targets lie up to this far from where the job says
   double scatter_deg = 0.0;  ///< and turned up to this much
   std::uint64_t seed = 1;
+  std::optional<geometry::Pose> reference_marker_at;  ///< base_T_marker of check.marker in dry runs
 };
 
 struct CellConfig {
@@ -63,6 +65,7 @@ struct CellConfig {
   Limits limits;
   RecoveryPolicy recovery;
   std::string log_dir;           ///< JSON-lines events go here when set
+  std::optional<CheckConfig> check;  ///< the calibration check (parapick check)
   SimConfig sim;
 };
 

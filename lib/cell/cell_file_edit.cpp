@@ -123,4 +123,21 @@ std::string with_strategy(const std::string& name, const std::string& text, cons
   return out;
 }
 
+std::string with_check_observation(const std::string& name, const std::string& text, const geometry::Pose& cam_T_marker) {
+  (void)load_cell_text(name, text);
+  auto lines = lines_of(text);
+  const auto& r = cam_T_marker.linear();
+  const auto& t = cam_T_marker.translation();
+  set_key(lines, "check", "expected_cam_T_marker",
+          fmt::format("{{R: [[{}, {}, {}], [{}, {}, {}], [{}, {}, {}]], t_mm: [{}, {}, {}]}}", number(r(0, 0)), number(r(0, 1)),
+                      number(r(0, 2)), number(r(1, 0)), number(r(1, 1)), number(r(1, 2)), number(r(2, 0)), number(r(2, 1)),
+                      number(r(2, 2)), number(t.x()), number(t.y()), number(t.z())));
+  const std::string out = joined(lines);
+  const CellConfig back = load_cell_text(name, out);
+  if (!back.check || !back.check->expected_cam_T_marker ||
+      (back.check->expected_cam_T_marker->translation() - t).norm() > 1e-6)
+    throw ConfigError(name, 0, 0, "check.expected_cam_T_marker", "could not be written in place (an unusual layout): edit it by hand");
+  return out;
+}
+
 }  // namespace parapick::cell

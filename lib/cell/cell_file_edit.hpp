@@ -19,6 +19,9 @@ std::string with_camera_calibration(const std::string& name, const std::string& 
 /// `text` with hand_eye.tool_T_cam set (the hand_eye section is added when missing).
 std::string with_hand_eye(const std::string& name, const std::string& text, const geometry::Pose& tool_T_cam);
 
+/// `text` with check.expected_cam_T_marker set (parapick check --store); the check section must exist.
+std::string with_check_observation(const std::string& name, const std::string& text, const geometry::Pose& cam_T_marker);
+
 /// `text` with strategy.name set (as `parapick run --strategy` overrides it).
 std::string with_strategy(const std::string& name, const std::string& text, const std::string& strategy);
 

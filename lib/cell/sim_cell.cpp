@@ -47,6 +47,15 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
     o.base_T_marker = scattered(target.base_T_marker);
     world->add_object(o);
   }
+  // The calibration check's reference marker, fixed on the table.
+  if (cell.check && cell.sim.reference_marker_at) {
+    sim::SimObject o;
+    o.name = cell.check->marker.spec.name;
+    o.spec = cell.check->marker.spec;
+    o.colour_bgr = cell.check->marker.colour_bgr;
+    o.base_T_marker = *cell.sim.reference_marker_at;
+    world->add_object(o);
+  }
   return world;
 }
 

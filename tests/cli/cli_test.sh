@@ -242,5 +242,22 @@ check "camera: not found explained" has "$TMP/err" "the 7x5 board was found in 0
 check "hand-eye collect needs --dry-run" run 2 "$PARAPICK" calibrate hand-eye --cell "$CELL" --board chessboard:9x6:20 \
   --collect "$SRC/config/calibration/hand-eye-poses.yaml" --out "$TMP/he3"
 
+# parapick check: store the reference observation, check it, then knock the simulated camera.
+cp "$CELL" "$TMP/check.yaml"
+check "check before --store" run 1 "$PARAPICK" check --cell "$TMP/check.yaml" --dry-run
+check "check says to store" has "$TMP/out" "no stored observation yet"
+check "check --store" run 0 "$PARAPICK" check --cell "$TMP/check.yaml" --dry-run --store
+check "stored in the cell file" grep -q "^  expected_cam_T_marker: {R: \[\[" "$TMP/check.yaml"
+check "check holds" run 0 "$PARAPICK" check --cell "$TMP/check.yaml" --dry-run --json
+check "check JSON" json "$TMP/out" "d['within_tolerance'] and d['off_mm'] < 0.3"
+sed -i 's/  hand_eye_error: {xyz_mm: \[0.6, -0.5, 0.6\]/  hand_eye_error: {xyz_mm: [1.6, -0.5, 0.6]/' "$TMP/check.yaml"
+check "a knocked camera is a drift" run 1 "$PARAPICK" check --cell "$TMP/check.yaml" --dry-run
+check "drift explained" has "$TMP/out" "calibration has drifted: the reference marker is 1.0"
+grep -v "^  reference_marker_at" "$TMP/check.yaml" >"$TMP/check-nosim.yaml"
+check "check needs the simulated marker in a dry run" run 2 "$PARAPICK" check --cell "$TMP/check-nosim.yaml" --dry-run
+awk '/^check:/ {skip = 1; next} /^[a-z]/ {skip = 0} !skip' "$CELL" >"$TMP/no-check.yaml"
+check "check without a section" run 2 "$PARAPICK" check --cell "$TMP/no-check.yaml" --dry-run
+check "missing section named" has "$TMP/err" "no check: section"
+
 echo "cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

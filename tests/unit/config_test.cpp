@@ -95,7 +95,7 @@ TEST(CellFile, UnknownKeyIsCaught) {
   TempDir d;
   const auto f = d.write("cell.yaml", std::string(kCamera) + "detectr: {decimation: 4}\n");
   EXPECT_THAT(error_of([&] { load_cell_file(f); }),
-              AllOf(HasSubstr(f + ":4:1: detectr: unknown key"), HasSubstr("camera, detector")));
+              AllOf(HasSubstr(f + ":4:1: detectr: unknown key"), HasSubstr("camera, capture, detector")));
 }
 
 TEST(CellFile, WrongDistortionCount) {

@@ -1,0 +1,56 @@
+#include "app/commands/cell_wiring.hpp"
+
+#include <fmt/format.h>
+
+#include "drivers/camera/recorded_camera.hpp"
+#include "lib/cell/sim_cell.hpp"
+
+namespace parapick::app {
+
+namespace {
+bool is_loopback(const std::string& host) { return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0; }
+}  // namespace
+
+std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera) {
+  const bool hiwin = cell.robot.driver == "hiwin";
+  if (!dry_run && !hiwin)
+    return fmt::format("{}: robot.driver: fake is the simulated cell: add --dry-run, or set robot.driver: hiwin for the real arm",
+                       cell_name);
+  if (dry_run && hiwin && !is_loopback(cell.hiwin.host))
+    return fmt::format("{}: hiwin.host is {}: a dry run with robot.driver: hiwin talks only to a fake controller on a loopback "
+                       "address (127.0.0.1), never to a real arm",
+                       cell_name, cell.hiwin.host);
+  if (dry_run && !camera.empty()) return "--camera is for the real cell; a dry run renders its frames";
+  return "";
+}
+
+CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera) {
+  CellWiring w;
+  if (dry_run) {
+    w.world = cell::make_sim_world(cell, job);
+    w.fake_robot = std::make_unique<drivers::FakeRobot>(w.world, cell.sim.time_scale);
+    w.sim_camera = std::make_unique<drivers::SimCamera>(w.world);
+    w.truth = std::make_unique<drivers::SimTruth>(w.world);
+    w.robot = w.fake_robot.get();
+    w.camera = w.sim_camera.get();
+  }
+  if (cell.robot.driver == "hiwin") {
+    w.hiwin_robot = std::make_unique<hiwin::HiwinRobot>(cell.hiwin);
+    w.hiwin_robot->connect();
+    w.robot = w.hiwin_robot.get();
+    if (dry_run) {  // the simulated cell follows the pose the (fake) controller reports
+      w.mirror = std::make_unique<drivers::MirrorRobot>(*w.hiwin_robot, w.world);
+      w.mirror->sync();
+      w.robot = w.mirror.get();
+    }
+  }
+  if (!dry_run) {
+    cell::CaptureConfig capture = cell.capture;
+    if (!camera.empty()) capture.source = camera;
+    w.real_camera = drivers::open_camera(capture);
+    w.camera = w.real_camera.get();
+  }
+  return w;
+}
+
+}  // namespace parapick::app

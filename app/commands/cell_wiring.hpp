@@ -1,0 +1,39 @@
+// Connecting the robot and the camera a command runs with: the simulated cell for dry runs (the
+// in-process fake robot, or the HIWIN driver against a fake controller on loopback that the
+// simulation follows), or the real cell (the HIWIN driver and the capture: camera).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "drivers/fake/fake_robot.hpp"
+#include "drivers/fake/mirror_robot.hpp"
+#include "drivers/fake/sim_camera.hpp"
+#include "drivers/fake/sim_truth.hpp"
+#include "drivers/hiwin/hiwin_robot.hpp"
+#include "lib/cell/cell_file.hpp"
+#include "lib/cell/job_file.hpp"
+
+namespace parapick::app {
+
+struct CellWiring {
+  std::shared_ptr<sim::SimWorld> world;  ///< dry runs only
+  std::unique_ptr<drivers::FakeRobot> fake_robot;
+  std::unique_ptr<hiwin::HiwinRobot> hiwin_robot;
+  std::unique_ptr<drivers::MirrorRobot> mirror;
+  std::unique_ptr<drivers::SimCamera> sim_camera;
+  std::unique_ptr<ports::Camera> real_camera;
+  std::unique_ptr<drivers::SimTruth> truth;  ///< dry runs only
+  ports::Robot* robot = nullptr;
+  ports::Camera* camera = nullptr;
+};
+
+/// Checks what may run (a dry run never talks to a non-loopback controller; a real run needs
+/// robot.driver: hiwin) and returns the reason it may not, or "" when it may. Pure.
+std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera);
+
+/// Connects everything (robot first: it is checked idle; then the camera), before anything
+/// moves. Throws ports::RobotError or ports::CameraError.
+CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera);
+
+}  // namespace parapick::app
