@@ -18,3 +18,7 @@ add_executable(parapick_modbus_bench modbus_bench.cpp)
 target_link_libraries(parapick_modbus_bench PRIVATE parapick_hiwin_driver parapick_fake_hiwin fmt::fmt)
 target_compile_definitions(parapick_modbus_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 parapick_target_defaults(parapick_modbus_bench)
+
+add_executable(parapick_calibration_bench calibration_bench.cpp)
+target_link_libraries(parapick_calibration_bench PRIVATE parapick_test_support parapick_calib fmt::fmt)
+parapick_target_defaults(parapick_calibration_bench)

@@ -9,16 +9,14 @@
 #include <sstream>
 #include <thread>
 
+#include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
-#include "drivers/fake/fake_robot.hpp"
-#include "drivers/fake/sim_camera.hpp"
 #include "lib/calib/calibration.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/cell_file_edit.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/samples_file.hpp"
-#include "lib/cell/sim_cell.hpp"
 #include "lib/common/json.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 
@@ -125,39 +123,41 @@ int calibrate_camera(const CalibrateOptions& opt) {
   return kExitOk;
 }
 
-/// Drives the (simulated) robot through the poses and stores an image and the controller's pose at
-/// each: DIR/NNN.png and DIR/samples.yaml.
+/// Drives the robot through the poses and stores an image and the controller's pose at each:
+/// DIR/NNN.png and DIR/samples.yaml. In a dry run the simulated cell gets a board on its table.
 std::vector<cell::PoseSample> collect(const cell::CellConfig& cell, const CalibrateOptions& opt, const calib::Chessboard& board,
                                       std::shared_ptr<sim::SimWorld>& world_out) {
   const auto poses = cell::load_poses_file(opt.collect);
-  cell::JobConfig nothing;
-  nothing.source = "(calibration)";
-  auto world = cell::make_sim_world(cell, nothing);
-  const geometry::Pose base_T_board =
-      opt.board_at.empty() ? geometry::pose_from_xyzabc({500, -80, 0, 180, 0, 90})
-                           : geometry::pose_from_xyzabc({opt.board_at[0], opt.board_at[1], opt.board_at[2], opt.board_at[3],
-                                                         opt.board_at[4], opt.board_at[5]});
-  world->add_scenery(sim::chessboard_patches(board.cols, board.rows, board.square_mm, base_T_board));
-  drivers::FakeRobot robot(world, 0.0);
-  drivers::SimCamera camera(world);
-  std::filesystem::create_directories(opt.out);
-  std::vector<cell::PoseSample> samples;
-  for (std::size_t i = 0; i < poses.size(); ++i) {
+  for (std::size_t i = 0; i < poses.size(); ++i) {  // every pose checked before the first move
     const auto& p = poses[i].translation();
     const auto& lo = cell.limits.workspace_min_mm;
     const auto& hi = cell.limits.workspace_max_mm;
     if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any())
       throw std::invalid_argument(fmt::format("{}: poses[{}] at [{:.1f}, {:.1f}, {:.1f}] mm is outside the workspace box of {}",
                                               opt.collect, i, p.x(), p.y(), p.z(), cell.source));
-    robot.move_ptp(poses[i], cell.robot.move_timeout);
-    const auto frame = camera.frame_after(std::chrono::steady_clock::now(), cell.limits.frame_timeout);
-    const std::string name = fmt::format("{:03d}.png", i);
+  }
+  cell::JobConfig nothing;
+  nothing.source = "(calibration)";
+  CellWiring w = wire_cell(cell, nothing, opt.dry_run, "");
+  if (w.world) {
+    const geometry::Pose base_T_board =
+        opt.board_at.empty() ? geometry::pose_from_xyzabc({500, -80, 0, 180, 0, 90})
+                             : geometry::pose_from_xyzabc({opt.board_at[0], opt.board_at[1], opt.board_at[2], opt.board_at[3],
+                                                           opt.board_at[4], opt.board_at[5]});
+    w.world->add_scenery(sim::chessboard_patches(board.cols, board.rows, board.square_mm, base_T_board));
+  }
+  std::filesystem::create_directories(opt.out);
+  std::vector<cell::PoseSample> samples;
+  for (const auto& pose : poses) {
+    w.robot->move_ptp(pose, cell.robot.move_timeout);
+    const auto frame = w.camera->frame_after(std::chrono::steady_clock::now() + cell.robot.settle, cell.limits.frame_timeout);
+    const std::string name = fmt::format("{:03d}.png", samples.size());
     drivers::write_image((std::filesystem::path(opt.out) / name).string(), frame.bgr);
-    samples.push_back({name, robot.base_T_tool()});
+    samples.push_back({name, w.robot->base_T_tool()});  // where the controller says it is
   }
   drivers::write_text_file((std::filesystem::path(opt.out) / "samples.yaml").string(), cell::samples_file_text(samples));
   for (auto& s : samples) s.image = (std::filesystem::path(opt.out) / s.image).string();
-  world_out = world;
+  world_out = w.world;
   return samples;
 }
 
@@ -168,13 +168,19 @@ int calibrate_hand_eye(const CalibrateOptions& opt) {
     std::cerr << "parapick calibrate hand-eye: give --samples SAMPLES.yaml, or --collect POSES.yaml --out DIR\n";
     return kExitBadInput;
   }
-  if (!opt.collect.empty() && (!opt.dry_run || opt.out.empty())) {
-    std::cerr << "parapick calibrate hand-eye: --collect needs --out DIR and, until the webcam driver lands, --dry-run (the "
-                 "simulated cell of the cell file)\n";
+  if (!opt.collect.empty() && opt.out.empty()) {
+    std::cerr << "parapick calibrate hand-eye: --collect needs --out DIR for the images and samples.yaml\n";
     return kExitBadInput;
   }
+  if (!opt.collect.empty())
+    if (const std::string why = wiring_refusal(cell, opt.cell, opt.dry_run, ""); !why.empty()) {
+      std::cerr << "parapick calibrate hand-eye: " << why << "\n";
+      return kExitBadInput;
+    }
   std::shared_ptr<sim::SimWorld> world;
-  const auto samples = opt.collect.empty() ? cell::load_samples_file(opt.samples) : collect(cell, opt, board, world);
+  cell::CellConfig run_cell = cell;
+  if (opt.dry_run) run_cell.robot.settle = std::chrono::milliseconds(0);
+  const auto samples = opt.collect.empty() ? cell::load_samples_file(opt.samples) : collect(run_cell, opt, board, world);
   std::vector<calib::HandEyeSample> found;
   std::vector<std::string> missed;
   for (const auto& s : samples) {
@@ -242,7 +248,13 @@ int guarded(const char* what, F&& f) {
     return f();
   } catch (const std::invalid_argument& e) {
     std::cerr << "parapick calibrate " << what << ": " << e.what() << "\n";
-  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError, RobotError
+  } catch (const ports::RobotError& e) {
+    std::cerr << "parapick calibrate " << what << ": " << e.what() << "\n";
+    return kExitRobot;
+  } catch (const ports::CameraError& e) {
+    std::cerr << "parapick calibrate " << what << ": camera: " << e.what() << "\n";
+    return kExitRobot;
+  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError
     std::cerr << "parapick calibrate " << what << ": " << e.what() << "\n";
   }
   return kExitBadInput;
@@ -275,7 +287,8 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   he->add_option("--samples", opt->samples, "Samples file: {image, base_T_tool} per sample (see README)");
   he->add_option("--collect", opt->collect, "Poses file: drive the robot through these poses and take the samples");
   he->add_option("--out", opt->out, "With --collect: where the images and samples.yaml go");
-  he->add_flag("--dry-run", opt->dry_run, "With --collect: the simulated cell of the cell file, a board on its table");
+  he->add_flag("--dry-run", opt->dry_run,
+               "With --collect: the simulated cell of the cell file, a board on its table (without: the real arm and camera)");
   he->add_option("--board-at", opt->board_at, "With --dry-run: the simulated board's pose X,Y,Z,A,B,C (default 500,-80,0,180,0,90: centred at 550,0 under the camera at home)")
       ->delimiter(',')
       ->expected(6);

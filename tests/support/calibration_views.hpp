@@ -3,8 +3,10 @@
 // positions, through a true camera.
 #pragma once
 
+#include <random>
 #include <vector>
 
+#include "lib/calib/calibration.hpp"
 #include "lib/calib/chessboard.hpp"
 #include "lib/sim/renderer.hpp"
 #include "tests/support/views.hpp"
@@ -43,6 +45,36 @@ inline std::vector<ViewParams> calibration_views(int n = 15) {
     v.push_back(p);
   }
   return v;
+}
+
+/// Ten robot poses around a board fixed on the table, the camera on the flange: the corners each
+/// sample sees, projected exactly through the true camera and then given Gaussian noise.
+inline std::vector<calib::HandEyeSample> hand_eye_samples(const calib::Chessboard& b, const geometry::Pose& base_T_board, const geometry::Pose& tool_T_cam,
+                                            const vision::CameraModel& camera, double noise_px, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_px);
+  std::vector<calib::HandEyeSample> samples;
+  const auto object = b.object_points();
+  for (int i = 0; i < 10; ++i) {
+    // Look at the board centre from ~300 mm, tilting 15-30 degrees about varied axes and turning.
+    ViewParams v;
+    v.distance_mm = 300 + 10 * i;
+    v.tilt_deg = 15 + 15 * (i % 2);
+    v.tilt_axis_deg = 36.0 * i;
+    v.yaw_deg = 90 + 25 * ((i % 3) - 1);
+    const geometry::Pose board_T_cam = centred_board(b).inverse() * view_pose(v, camera);
+    const geometry::Pose base_T_cam = base_T_board * board_T_cam;
+    calib::HandEyeSample s;
+    s.name = "sample" + std::to_string(i);
+    s.base_T_tool = base_T_cam * tool_T_cam.inverse();
+    const geometry::Pose cam_T_board = base_T_cam.inverse() * base_T_board;
+    for (const auto& p : object) {
+      const Eigen::Vector2d px = camera.project(cam_T_board * Eigen::Vector3d(p.x, p.y, p.z));
+      s.corners.emplace_back(static_cast<float>(px.x() + noise(rng)), static_cast<float>(px.y() + noise(rng)));
+    }
+    samples.push_back(s);
+  }
+  return samples;
 }
 
 }  // namespace parapick::testing

@@ -3,7 +3,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <random>
 
 #include "lib/calib/calibration.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
@@ -99,43 +98,13 @@ TEST(Intrinsics, FewSimilarViewsAreWarnedAbout) {
   EXPECT_THROW(calibrate_intrinsics({views[0], views[1]}, b, 720, 1280), std::invalid_argument);
 }
 
-/// Ten robot poses around a board fixed on the table, the camera on the flange: the corners each
-/// sample sees, projected exactly through the true camera and then given Gaussian noise.
-std::vector<HandEyeSample> hand_eye_samples(const Chessboard& b, const geometry::Pose& base_T_board, const geometry::Pose& tool_T_cam,
-                                            const vision::CameraModel& camera, double noise_px, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> noise(0.0, noise_px);
-  std::vector<HandEyeSample> samples;
-  const auto object = b.object_points();
-  for (int i = 0; i < 10; ++i) {
-    // Look at the board centre from ~300 mm, tilting 15-30 degrees about varied axes and turning.
-    testing::ViewParams v;
-    v.distance_mm = 300 + 10 * i;
-    v.tilt_deg = 15 + 15 * (i % 2);
-    v.tilt_axis_deg = 36.0 * i;
-    v.yaw_deg = 90 + 25 * ((i % 3) - 1);
-    const geometry::Pose board_T_cam = testing::centred_board(b).inverse() * testing::view_pose(v, camera);
-    const geometry::Pose base_T_cam = base_T_board * board_T_cam;
-    HandEyeSample s;
-    s.name = "sample" + std::to_string(i);
-    s.base_T_tool = base_T_cam * tool_T_cam.inverse();
-    const geometry::Pose cam_T_board = base_T_cam.inverse() * base_T_board;
-    for (const auto& p : object) {
-      const Eigen::Vector2d px = camera.project(cam_T_board * Eigen::Vector3d(p.x, p.y, p.z));
-      s.corners.emplace_back(static_cast<float>(px.x() + noise(rng)), static_cast<float>(px.y() + noise(rng)));
-    }
-    samples.push_back(s);
-  }
-  return samples;
-}
-
 TEST(HandEye, TenSamplesWithHalfAPixelOfNoiseRecoverToolTCamWithinTheTargets) {
   const Chessboard b{9, 6, 20};
   const auto camera = testing::paper_camera();
   const geometry::Pose base_T_board = geometry::pose_from_xyzabc({480, -30, 0, 180, 0, 20});
   const geometry::Pose tool_T_cam = geometry::pose_from_xyzabc({98.5, 1.2, -111.0, 0.8, -0.6, 90.4});
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const auto samples = hand_eye_samples(b, base_T_board, tool_T_cam, camera, 0.5, seed);
+    const auto samples = testing::hand_eye_samples(b, base_T_board, tool_T_cam, camera, 0.5, seed);
     const HandEyeResult r = calibrate_hand_eye(samples, b, camera);
     const double mm = (r.tool_T_cam.translation() - tool_T_cam.translation()).norm();
     const double deg = geometry::rad_to_deg(Eigen::AngleAxisd(r.tool_T_cam.rotation().transpose() * tool_T_cam.rotation()).angle());
@@ -151,7 +120,7 @@ TEST(HandEye, TenSamplesWithHalfAPixelOfNoiseRecoverToolTCamWithinTheTargets) {
 TEST(HandEye, ASymmetricBoardAndTooFewSamplesAreRefused) {
   const auto camera = testing::paper_camera();
   const Chessboard b{9, 6, 20};
-  const auto samples = hand_eye_samples(b, geometry::pose_from_xyzabc({480, 0, 0, 180, 0, 0}),
+  const auto samples = testing::hand_eye_samples(b, geometry::pose_from_xyzabc({480, 0, 0, 180, 0, 0}),
                                         geometry::pose_from_xyzabc({100, 0, -110, 0, 0, 90}), camera, 0.0, 1);
   EXPECT_THROW(calibrate_hand_eye({samples[0], samples[1]}, b, camera), std::invalid_argument);
   try {

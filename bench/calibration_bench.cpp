@@ -1,0 +1,59 @@
+// Calibration accuracy against the simulation's truth: intrinsics from rendered chessboard views,
+// hand-eye from simulated samples with corner noise (every closed-form solver and our refinement).
+// Prints figures; asserts nothing. Usage: parapick_calibration_bench [HAND_EYE_TRIALS]
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <map>
+
+#include "lib/calib/calibration.hpp"
+#include "lib/geometry/hiwin_abc.hpp"
+#include "tests/support/calibration_views.hpp"
+
+using namespace parapick;
+
+int main(int argc, char** argv) {
+  const int trials = argc > 1 ? std::atoi(argv[1]) : 50;
+  const calib::Chessboard b{9, 6, 20};
+  const auto truth = testing::paper_camera();
+  fmt::print("intrinsics: 9x6 board (20 mm), true camera ku {:.2f} kv {:.2f} u0 {:.2f} v0 {:.2f}, k1 -0.06 k2 0.09\n", truth.ku, truth.kv,
+             truth.u0, truth.v0);
+  fmt::print("  {:>5} {:>5} {:>10} {:>10} {:>9} {:>9} {:>9}\n", "views", "seed", "dku %", "dkv %", "du0 px", "dv0 px", "rms px");
+  const sim::Renderer renderer(truth, 16);
+  for (int n : {10, 15}) {
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      std::vector<calib::View> views;
+      int i = 0;
+      for (const auto& v : testing::calibration_views(n)) {
+        const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
+                                          testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
+        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c});
+      }
+      const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
+      fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}\n", views.size(), seed,
+                 100 * (r.camera.ku / truth.ku - 1), 100 * (r.camera.kv / truth.kv - 1), r.camera.u0 - truth.u0,
+                 r.camera.v0 - truth.v0, r.rms_px);
+    }
+  }
+
+  fmt::print("\nhand-eye: 10 samples, corners with 0.5 px Gaussian noise, exact robot poses, {} trials\n", trials);
+  const geometry::Pose base_T_board = geometry::pose_from_xyzabc({480, -30, 0, 180, 0, 20});
+  const geometry::Pose tool_T_cam = geometry::pose_from_xyzabc({98.5, 1.2, -111.0, 0.8, -0.6, 90.4});
+  std::map<std::string, std::vector<std::pair<double, double>>> errors;
+  for (int t = 0; t < trials; ++t) {
+    const auto samples = testing::hand_eye_samples(b, base_T_board, tool_T_cam, truth, 0.5, static_cast<std::uint64_t>(t + 1));
+    const auto r = calib::calibrate_hand_eye(samples, b, truth);
+    auto err = [&](const geometry::Pose& p) {
+      return std::pair{(p.translation() - tool_T_cam.translation()).norm(),
+                       geometry::rad_to_deg(Eigen::AngleAxisd(p.rotation().transpose() * tool_T_cam.rotation()).angle())};
+    };
+    for (const auto& s : r.solutions) errors[s.method].push_back(err(s.tool_T_cam));
+    errors["refined (ours)"].push_back(err(r.tool_T_cam));
+  }
+  fmt::print("  {:<16} {:>10} {:>10} {:>11} {:>11}\n", "method", "mean mm", "max mm", "mean deg", "max deg");
+  for (const auto& [name, e] : errors) {
+    double smm = 0, mmm = 0, sdeg = 0, mdeg = 0;
+    for (const auto& [mm, deg] : e) smm += mm, sdeg += deg, mmm = std::max(mmm, mm), mdeg = std::max(mdeg, deg);
+    fmt::print("  {:<16} {:>10.3f} {:>10.3f} {:>11.4f} {:>11.4f}\n", name, smm / e.size(), mmm, sdeg / e.size(), mdeg);
+  }
+}
