@@ -1,6 +1,7 @@
 # drivers/: adapters to the outside world behind lib's ports.
 
-add_library(parapick_camera_driver STATIC camera/image_file.cpp camera/v4l2_camera.cpp camera/recorded_camera.cpp)
+add_library(parapick_camera_driver STATIC camera/image_file.cpp camera/v4l2_camera.cpp camera/recorded_camera.cpp
+  camera/frame_grabber.cpp)
 target_include_directories(parapick_camera_driver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_camera_driver PUBLIC opencv_core parapick_cell Threads::Threads
   PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio spdlog::spdlog fmt::fmt)

@@ -12,22 +12,11 @@
 
 namespace parapick::drivers {
 
-using Clock = std::chrono::steady_clock;
-
 struct V4l2Camera::Device {
   cv::VideoCapture cap;
 };
 
 namespace {
-
-void turn(const cv::Mat& in, cv::Mat& out, int rotate_deg) {
-  switch (rotate_deg) {
-    case 90: cv::rotate(in, out, cv::ROTATE_90_CLOCKWISE); break;
-    case 180: cv::rotate(in, out, cv::ROTATE_180); break;
-    case 270: cv::rotate(in, out, cv::ROTATE_90_COUNTERCLOCKWISE); break;
-    default: out = in.clone();
-  }
-}
 
 std::string fourcc_text(double v) {
   const int c = static_cast<int>(v);
@@ -89,72 +78,24 @@ std::string V4l2Camera::check_device_path(const std::string& path) {
 V4l2Camera::V4l2Camera(cell::CaptureConfig config) : config_(std::move(config)), device_(std::make_unique<Device>()) {
   open_device(device_->cap, config_, warnings_);
   for (const auto& w : warnings_) spdlog::warn("camera {}: {}", config_.source, w);
-  grabber_ = std::thread([this] { grab_loop(); });
-}
-
-V4l2Camera::~V4l2Camera() {
-  quit_ = true;
-  fresh_.notify_all();
-  if (grabber_.joinable()) grabber_.join();
-}
-
-void V4l2Camera::grab_loop() {
-  auto backoff = config_.backoff_initial;
-  cv::Mat raw;
-  while (!quit_) {
-    if (!device_->cap.isOpened()) {
-      {
-        std::unique_lock lock(mutex_);
-        fresh_.wait_for(lock, backoff, [this] { return quit_.load(); });
-      }
-      if (quit_) break;
-      try {
+  GrabberOptions g{config_.source, config_.latency, config_.backoff_initial, config_.backoff_max, config_.rotate_deg};
+  grabber_ = std::make_unique<FrameGrabber>(
+      g,
+      [this](cv::Mat& frame) {
+        if (device_->cap.read(frame)) return true;
+        device_->cap.release();
+        return false;
+      },
+      [this] {
         std::vector<std::string> ignored;
         open_device(device_->cap, config_, ignored);
-        std::lock_guard lock(mutex_);
-        lost_ = false;
-        backoff = config_.backoff_initial;
-        spdlog::info("camera {}: reopened", config_.source);
-      } catch (const ports::CameraError& e) {
-        std::lock_guard lock(mutex_);
-        ++reopen_attempts_;
-        backoff = std::min(backoff * 2, config_.backoff_max);
-        spdlog::warn("camera {}: reopening (attempt {}): {}", config_.source, reopen_attempts_, e.what());
-      }
-      continue;
-    }
-    if (!device_->cap.read(raw) || raw.empty()) {
-      device_->cap.release();
-      std::lock_guard lock(mutex_);
-      lost_ = true;
-      have_frame_ = false;
-      spdlog::error("camera {}: lost (read failed); reopening", config_.source);
-      continue;
-    }
-    const auto delivered = Clock::now();
-    ports::Frame f;
-    turn(raw, f.bgr, config_.rotate_deg);
-    f.exposed_at = delivered - config_.latency;
-    {
-      std::lock_guard lock(mutex_);
-      newest_ = std::move(f);
-      have_frame_ = true;
-    }
-    fresh_.notify_all();
-  }
+      });
 }
 
-ports::Frame V4l2Camera::frame_after(Clock::time_point after, std::chrono::milliseconds deadline) {
-  std::unique_lock lock(mutex_);
-  const bool ok = fresh_.wait_until(lock, Clock::now() + deadline, [&] { return have_frame_ && newest_.exposed_at >= after; });
-  if (!ok) {
-    if (lost_)
-      throw ports::CameraError(fmt::format("camera {} lost: reopening (attempt {}); no frame within {} ms", config_.source,
-                                           reopen_attempts_, deadline.count()));
-    throw ports::CameraError(fmt::format("camera {}: no frame exposed after the request within {} ms", config_.source, deadline.count()));
-  }
-  ports::Frame f{newest_.bgr.clone(), newest_.exposed_at};
-  return f;
+V4l2Camera::~V4l2Camera() { grabber_.reset(); }
+
+ports::Frame V4l2Camera::frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) {
+  return grabber_->frame_after(after, deadline);
 }
 
 }  // namespace parapick::drivers

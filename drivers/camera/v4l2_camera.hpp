@@ -4,22 +4,18 @@
 // size and rate are set and every setting of the `capture:` section is read back; one the device
 // ignores is a warning naming it (warnings()). A size other than the configured one is an error:
 // the camera model would not fit the frames.
-// Capture: a grabber thread reads continuously and keeps only the newest frame with its delivery
-// time; a frame counts as exposed at delivery - capture.latency, so frame_after(t) never returns a
-// frame exposed before t (the robot was still moving then).
-// A lost camera (read fails) is reopened by the grabber with a capped backoff; meanwhile
+// Capture: a FrameGrabber (frame_grabber.hpp) keeps only the newest frame; a frame counts as
+// exposed at delivery - capture.latency, so frame_after(t) never returns a frame exposed before t
+// (the robot was still moving then). A lost camera is reopened with a capped backoff; meanwhile
 // frame_after throws CameraError when its deadline passes, naming the device and the attempt.
 // Thread-safety: frame_after() from one thread at a time; the grabber is internal.
 #pragma once
 
-#include <atomic>
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "drivers/camera/frame_grabber.hpp"
 #include "lib/cell/capture_config.hpp"
 #include "lib/ports/camera.hpp"
 
@@ -42,19 +38,11 @@ class V4l2Camera final : public ports::Camera {
 
  private:
   struct Device;
-  void grab_loop();
 
   cell::CaptureConfig config_;
   std::unique_ptr<Device> device_;
   std::vector<std::string> warnings_;
-  std::mutex mutex_;
-  std::condition_variable fresh_;
-  ports::Frame newest_;
-  bool have_frame_ = false;
-  bool lost_ = false;
-  int reopen_attempts_ = 0;
-  std::atomic<bool> quit_{false};
-  std::thread grabber_;
+  std::unique_ptr<FrameGrabber> grabber_;  // last: stopped first
 };
 
 }  // namespace parapick::drivers
