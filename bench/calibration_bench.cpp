@@ -27,10 +27,28 @@ int main(int argc, char** argv) {
       for (const auto& v : testing::calibration_views(n)) {
         const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
                                           testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
-        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c});
+        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c, {}});
       }
       const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
       fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}\n", views.size(), seed,
+                 100 * (r.camera.ku / truth.ku - 1), 100 * (r.camera.kv / truth.kv - 1), r.camera.u0 - truth.u0,
+                 r.camera.v0 - truth.v0, r.rms_px);
+    }
+  }
+
+  if (calib::have_charuco()) {
+    const calib::Charuco cb = calib::parse_charuco("charuco:5x7:30:22:4X4_50");
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      std::vector<calib::View> views;
+      int i = 0;
+      for (auto v : testing::calibration_views(15)) {
+        v.distance_mm += 60;
+        const auto shot = renderer.render(testing::charuco_scene(cb, testing::centred_charuco(cb)), testing::view_pose(v, truth),
+                                          testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
+        if (auto f = calib::find_charuco(shot.bgr, cb)) views.push_back({"v", f->corners, f->object});
+      }
+      const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
+      fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}   ChArUco 5x7 30/22 mm\n", views.size(), seed,
                  100 * (r.camera.ku / truth.ku - 1), 100 * (r.camera.kv / truth.kv - 1), r.camera.u0 - truth.u0,
                  r.camera.v0 - truth.v0, r.rms_px);
     }

@@ -54,4 +54,8 @@ parapick_target_defaults(parapick_control)
 # Calibration: camera intrinsics and hand-eye, from chessboard views.
 add_library(parapick_calib STATIC calib/chessboard.cpp calib/calibration.cpp)
 target_link_libraries(parapick_calib PUBLIC parapick_vision opencv_core PRIVATE opencv_calib3d opencv_imgproc fmt::fmt)
+if(TARGET opencv_aruco)  # OpenCV contrib (Debian: libopencv-contrib-dev): ChArUco boards
+  target_link_libraries(parapick_calib PRIVATE opencv_aruco)
+  target_compile_definitions(parapick_calib PRIVATE PARAPICK_HAVE_ARUCO)
+endif()
 parapick_target_defaults(parapick_calib)

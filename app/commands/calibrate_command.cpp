@@ -62,7 +62,9 @@ std::string pose_text(const geometry::Pose& p) {
 }
 
 int calibrate_camera(const CalibrateOptions& opt) {
-  const calib::Chessboard board = calib::parse_board(opt.board);
+  const bool charuco = opt.board.rfind("charuco:", 0) == 0;
+  const calib::Chessboard board = charuco ? calib::Chessboard{} : calib::parse_board(opt.board);
+  const calib::Charuco charuco_board = charuco ? calib::parse_charuco(opt.board) : calib::Charuco{};
   std::vector<calib::View> views;
   std::vector<std::string> missed;
   int width = 0, height = 0;
@@ -74,12 +76,18 @@ int calibrate_camera(const CalibrateOptions& opt) {
                                path, image.cols, image.rows, width, height);
       return kExitBadInput;
     }
-    if (auto corners = calib::find_chessboard(image, board)) views.push_back({path, *corners});
-    else missed.push_back(path);
+    if (charuco) {
+      if (auto v = calib::find_charuco(image, charuco_board)) views.push_back({path, v->corners, v->object});
+      else missed.push_back(path);
+    } else if (auto corners = calib::find_chessboard(image, board)) {
+      views.push_back({path, *corners, {}});
+    } else {
+      missed.push_back(path);
+    }
   }
   if (views.size() < 3) {
-    std::cerr << fmt::format("parapick calibrate camera: the {}x{} board was found in {} of {} images: at least 3 are needed\n",
-                             board.cols, board.rows, views.size(), opt.images.size());
+    std::cerr << fmt::format("parapick calibrate camera: the board {} was found in {} of {} images: at least 3 are needed\n",
+                             opt.board, views.size(), opt.images.size());
     return kExitNotFound;
   }
   const calib::IntrinsicsResult r = calib::calibrate_intrinsics(views, board, width, height);
@@ -271,7 +279,10 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   CLI::App* cam = cmd->add_subcommand(
       "camera", "Intrinsics and distortion from 10 or more chessboard images; RMS and per-image residuals, coverage warnings.\n"
                 "Example: parapick calibrate camera --board chessboard:9x6:20 shots/*.png --write config/cell.yaml");
-  cam->add_option("--board", opt->board, board_help)->required();
+  cam->add_option("--board", opt->board,
+                  std::string(board_help) + "; or charuco:COLSxROWS:SQUARE_MM:MARKER_MM[:DICT] (squares; OpenCV contrib's aruco" +
+                      (calib::have_charuco() ? ", present" : ", not in this build") + ")")
+      ->required();
   cam->add_option("images", opt->images, "Chessboard images (PNG, JPEG), one camera, one size")->required();
   cam->add_flag("--json", opt->json, "Print JSON: ku, kv, gamma, u0, v0, distortion (OpenCV order), rms_px, views, warnings");
   cam->add_option("--write", opt->write, "Write the result into this cell file's camera section (other lines kept)");

@@ -109,9 +109,12 @@ void refine(const std::vector<HandEyeSample>& samples, const std::vector<cv::Poi
 IntrinsicsResult calibrate_intrinsics(const std::vector<View>& views, const Chessboard& board, int width_px, int height_px) {
   if (views.size() < 3)
     throw std::invalid_argument(fmt::format("{} views with the board found: at least 3 are needed, 10 or more recommended", views.size()));
-  std::vector<std::vector<cv::Point3f>> object(views.size(), board.object_points());
+  std::vector<std::vector<cv::Point3f>> object;
   std::vector<std::vector<cv::Point2f>> image;
-  for (const auto& v : views) image.push_back(v.corners);
+  for (const auto& v : views) {
+    object.push_back(v.object.empty() ? board.object_points() : v.object);
+    image.push_back(v.corners);
+  }
   cv::Mat k, dist;
   std::vector<cv::Mat> rvecs, tvecs;
   const cv::Size size(width_px, height_px);

@@ -15,6 +15,7 @@ namespace parapick::calib {
 struct View {
   std::string name;                  ///< e.g. the image file
   std::vector<cv::Point2f> corners;  ///< raw pixels, as find_chessboard returns them
+  std::vector<cv::Point3f> object;   ///< the corners' board positions; empty: the whole chessboard
 };
 
 struct IntrinsicsResult {
@@ -26,8 +27,8 @@ struct IntrinsicsResult {
   std::vector<std::string> warnings;   ///< coverage, tilt variety, outlier views
 };
 
-/// Calibrates from at least 3 views (10 or more recommended). Throws std::invalid_argument for
-/// fewer views.
+/// Calibrates from at least 3 views (10 or more recommended). `board` gives the object points of
+/// views that carry none. Throws std::invalid_argument for fewer views.
 IntrinsicsResult calibrate_intrinsics(const std::vector<View>& views, const Chessboard& board, int width_px, int height_px);
 
 struct HandEyeSample {

@@ -238,7 +238,9 @@ check "the written cell file still loads" run 0 "$PARAPICK" run "$JOB" --cell "$
 check "camera: bad board" run 2 "$PARAPICK" calibrate camera --board chessboard:9x6 "$TMP"/he/000.png
 check "camera: bad board explained" has "$TMP/err" "'chessboard:9x6' is not allowed: chessboard:COLSxROWS:SQUARE_MM"
 check "camera: board not in the images" run 1 "$PARAPICK" calibrate camera --board chessboard:7x5:20 "$TMP"/he/00[0-3].png
-check "camera: not found explained" has "$TMP/err" "the 7x5 board was found in 0 of 4 images"
+check "camera: not found explained" has "$TMP/err" "the board chessboard:7x5:20 was found in 0 of 4 images"
+check "camera: bad charuco board" run 2 "$PARAPICK" calibrate camera --board charuco:5x7:30:40 "$TMP"/he/000.png
+check "camera: bad charuco explained" has "$TMP/err" "the marker smaller than the square"
 check "hand-eye collect on the fake robot needs --dry-run" run 2 "$PARAPICK" calibrate hand-eye --cell "$CELL" --board chessboard:9x6:20 \
   --collect "$SRC/config/calibration/hand-eye-poses.yaml" --out "$TMP/he3"
 check "hand-eye collect refusal explained" has "$TMP/err" "robot.driver: fake is the simulated cell: add --dry-run"

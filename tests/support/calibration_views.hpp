@@ -28,6 +28,35 @@ inline sim::Scene chessboard_scene(const calib::Chessboard& b, const geometry::P
   return scene;
 }
 
+/// A ChArUco board centred on the world origin, drawn as flat rectangles (lib/calib charuco_drawing).
+inline geometry::Pose centred_charuco(const calib::Charuco& b) {
+  geometry::Pose p = geometry::Pose::Identity();
+  p.translation() = Eigen::Vector3d(-b.cols * b.square_mm / 2, -b.rows * b.square_mm / 2, 0);
+  return p;
+}
+
+inline sim::Scene charuco_scene(const calib::Charuco& b, const geometry::Pose& world_T_board) {
+  sim::Scene scene = single_marker_scene(square_spec());
+  scene.patches.clear();
+  scene.table.colour_bgr = {120, 124, 122};
+  auto patch = [&](double x0, double y0, double x1, double y1, int layer, double grey) {
+    sim::Patch p;
+    p.name = "charuco";
+    p.layer = layer;
+    geometry::Pose board_T_rect = geometry::Pose::Identity();
+    board_T_rect.translation() = Eigen::Vector3d((x0 + x1) / 2, (y0 + y1) / 2, 0);
+    p.world_T_patch = world_T_board * board_T_rect;
+    const double hx = (x1 - x0) / 2, hy = (y1 - y0) / 2;
+    p.polygon_mm = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
+    p.colour_bgr = {grey, grey, grey};
+    scene.patches.push_back(p);
+  };
+  const double m = b.square_mm / 2;  // white margin
+  patch(-m, -m, b.cols * b.square_mm + m, b.rows * b.square_mm + m, 0, 235);
+  for (const auto& r : calib::charuco_drawing(b)) patch(r.x0, r.y0, r.x1, r.y1, r.black ? 1 : 2, r.black ? 25 : 235);
+  return scene;
+}
+
 /// n views (up to 15) covering the image and tilting 15 to 35 degrees in different directions.
 inline std::vector<ViewParams> calibration_views(int n = 15) {
   std::vector<ViewParams> v;

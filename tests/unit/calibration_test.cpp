@@ -60,7 +60,7 @@ TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
     const auto corners = find_chessboard(shot.bgr, b);
     ASSERT_TRUE(corners.has_value()) << "view " << i;
-    views.push_back({"view" + std::to_string(i), *corners});
+    views.push_back({"view" + std::to_string(i), *corners, {}});
   }
   const IntrinsicsResult r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
   EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
@@ -73,6 +73,38 @@ TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
   EXPECT_GE(r.coverage, 0.75);
   EXPECT_GE(r.tilt_spread_deg, 20);
   EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
+TEST(Intrinsics, ACharucoBoardCalibratesWithinTheTargetsToo) {
+  if (!have_charuco()) GTEST_SKIP() << "this build has no OpenCV aruco module";
+  const Charuco b = parse_charuco("charuco:5x7:30:22:4X4_50");
+  const auto truth = testing::paper_camera();
+  const sim::Renderer renderer(truth, 8);
+  std::vector<View> views;
+  int i = 0;
+  for (auto v : testing::calibration_views(15)) {
+    v.distance_mm += 60;
+    const auto shot = renderer.render(testing::charuco_scene(b, testing::centred_charuco(b)), testing::view_pose(v, truth),
+                                      testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
+    const auto found = find_charuco(shot.bgr, b);
+    ASSERT_TRUE(found.has_value()) << "view " << i;
+    views.push_back({"view" + std::to_string(i), found->corners, found->object});
+  }
+  const IntrinsicsResult r = calibrate_intrinsics(views, Chessboard{}, truth.width_px, truth.height_px);
+  EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
+  EXPECT_LT(std::abs(r.camera.kv / truth.kv - 1), 0.002) << r.camera.kv;
+  EXPECT_LT(std::abs(r.camera.u0 - truth.u0), 1.0) << r.camera.u0;
+  EXPECT_LT(std::abs(r.camera.v0 - truth.v0), 1.0) << r.camera.v0;
+  EXPECT_LT(r.rms_px, 0.3);
+}
+
+TEST(Board, CharucoTextIsChecked) {
+  if (!have_charuco()) GTEST_SKIP() << "this build has no OpenCV aruco module";
+  const Charuco b = parse_charuco("charuco:5x7:30:22");
+  EXPECT_EQ(b.dictionary, "4X4_50");
+  EXPECT_EQ(parse_charuco("charuco:8x11:20:15:6X6_250").cols, 8);
+  for (const char* bad : {"charuco:5x7:30", "charuco:5x7:30:31", "charuco:5x7:30:22:7X7_9", "charuco:12x12:20:15:4X4_50"})
+    EXPECT_THROW(parse_charuco(bad), std::invalid_argument) << bad;
 }
 
 TEST(Intrinsics, FewSimilarViewsAreWarnedAbout) {
@@ -88,7 +120,7 @@ TEST(Intrinsics, FewSimilarViewsAreWarnedAbout) {
     v.yaw_deg = 90;
     const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(i + 1)));
-    views.push_back({"v", find_chessboard(shot.bgr, b).value()});
+    views.push_back({"v", find_chessboard(shot.bgr, b).value(), {}});
   }
   const auto r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
   ASSERT_GE(r.warnings.size(), 3u);
