@@ -21,6 +21,12 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# A Debian system's layout by default (binaries in /usr/bin, configuration in /etc/parapick), so the
+# installed unit file and the package agree.
+if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT)
+  set(CMAKE_INSTALL_PREFIX /usr CACHE PATH "Install prefix" FORCE)
+endif()
+include(GNUInstallDirs)
 include(cmake/ParapickTargets.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -42,3 +48,24 @@ endif()
 if(PARAPICK_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Installing: the binaries (app/), the systemd unit and sysusers file, example configuration, docs.
+configure_file(systemd/parapick.service.in ${PROJECT_BINARY_DIR}/systemd/parapick.service @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/systemd/parapick.service DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
+install(FILES systemd/parapick.sysusers.conf DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME parapick.conf)
+install(FILES config/cell.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/parapick)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/parapick/examples)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# A Debian package: cpack -G DEB in the build directory (scripts/package.sh).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME parapick)
+set(CPACK_PACKAGE_CONTACT "parapick maintainers <parapick@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Eye-in-hand parallelogram pick-and-place daemon (HIWIN, webcam)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # the shared libraries' packages, found by dpkg-shlibdeps
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${PROJECT_SOURCE_DIR}/systemd/debian/conffiles;${PROJECT_SOURCE_DIR}/systemd/debian/postinst;${PROJECT_SOURCE_DIR}/systemd/debian/prerm;${PROJECT_SOURCE_DIR}/systemd/debian/postrm")
+include(CPack)

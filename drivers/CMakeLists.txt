@@ -35,3 +35,9 @@ add_library(parapick_record STATIC record/recorder.cpp record/replay.cpp)
 target_include_directories(parapick_record PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_record PUBLIC parapick_cell PRIVATE parapick_camera_driver spdlog::spdlog fmt::fmt)
 parapick_target_defaults(parapick_record)
+
+# Running as a service: systemd's notify protocol.
+add_library(parapick_service STATIC service/systemd_notify.cpp)
+target_include_directories(parapick_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_service PRIVATE spdlog::spdlog)
+parapick_target_defaults(parapick_service)

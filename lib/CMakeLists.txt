@@ -36,6 +36,8 @@ add_library(parapick_cell STATIC
   cell/samples_file.cpp
   cell/recording.cpp
   cell/calibration_check.cpp
+  cell/run_state.cpp
+  cell/control_request.cpp
   cell/hiwin_section.cpp
   cell/job_file.cpp
   cell/scene_file.cpp

@@ -8,6 +8,7 @@ PACKAGES=(
   libopencv-dev libopencv-contrib-dev libeigen3-dev libboost-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-pymodbus   # python3-pymodbus: the independent Modbus peer of the HIWIN driver tests
+  systemd dpkg-dev           # systemd-analyze and systemd-sysusers for the unit tests; dpkg-shlibdeps for the .deb
 )
 
 missing=()

@@ -64,3 +64,9 @@ parapick_unit_test(camera_driver_test unit/camera_driver_test.cpp)
 target_link_libraries(camera_driver_test PRIVATE parapick_camera_driver opencv_imgcodecs opencv_videoio fmt::fmt)
 parapick_unit_test(frame_grabber_test unit/frame_grabber_test.cpp)
 target_link_libraries(frame_grabber_test PRIVATE parapick_camera_driver)
+
+# The daemon under a harness playing systemd and an operator; the unit file and the install layout.
+add_test(NAME serve COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
+set_tests_properties(serve PROPERTIES LABELS cli TIMEOUT 900)
+add_test(NAME systemd_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/unit_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)

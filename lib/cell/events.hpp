@@ -2,7 +2,7 @@
 //
 // JSON-lines schema "parapick.events/1", one object per line, keys omitted when not applicable:
 //   schema, t_s (since the job started), kind (job_start | operation_start | look | step | aligned |
-//   pick | place | operation_end | job_end), cycle, operation (0-based index in the sequence), part,
+//   gripping | pick | place | operation_end | job_end | paused | resumed), cycle, operation (0-based index in the sequence), part,
 //   target, phase (pick | place), state (the alignment step: coarse, fine_translate, fine_rotate,
 //   fine_pose, aligned), errors {e1..e4 px, e5 rad, e6 mm}, move {t_mm [x,y,z], r_deg [rx,ry,rz]}
 //   (the commanded camera move, rotation vector in degrees), quality {line_rms_px, shape_residual,

@@ -230,6 +230,14 @@ std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, do
   const auto& lim = cell_.limits;
   if (auto f = move_to(above, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return f;
   if (auto f = move_to(base_T_tool, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return f;
+  {
+    // Said before the gripper moves: from here on a part may be in the gripper (the daemon's
+    // state file must never claim an empty gripper that is not).
+    Event g = ev;
+    g.kind = "gripping";
+    g.phase = close ? "pick" : "place";
+    emit(g);
+  }
   if (auto f = gripper(close)) return f;
   holding_ = close;
   ev.kind = close ? "pick" : "place";
@@ -294,18 +302,46 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
   return finish(Outcome::ok, "");
 }
 
-JobReport Sequencer::run() {
+JobReport Sequencer::run() { return run_from(0, 0); }
+
+void Sequencer::request_stop() {
+  stop_requested_ = true;
+  pause_cv_.notify_all();
+}
+
+void Sequencer::request_pause() { pause_requested_ = true; }
+
+void Sequencer::resume() {
+  pause_requested_ = false;
+  pause_cv_.notify_all();
+}
+
+JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) {
+  const int total_cycles = cycles > 0 ? cycles : job_.cycles;
   start_ = steady_clock::now();
   JobReport job;
   {
     Event e;
     e.kind = "job_start";
-    e.message = fmt::format("{} operations x {} cycles, strategy {}", job_.sequence.size(), job_.cycles,
+    e.message = fmt::format("{} operations x {} cycles, strategy {}", job_.sequence.size(), total_cycles,
                             control::to_string(cell_.alignment.strategy));
     emit(e);
   }
-  for (int cycle = 0; cycle < job_.cycles && !job.stopped; ++cycle) {
-    for (std::size_t i = 0; i < job_.sequence.size() && !job.stopped; ++i) {
+  for (int cycle = first_cycle; cycle < total_cycles && !job.stopped; ++cycle) {
+    for (std::size_t i = cycle == first_cycle ? static_cast<std::size_t>(first_operation) : 0;
+         i < job_.sequence.size() && !job.stopped; ++i) {
+      if (pause_requested_ && !stop_requested_) {  // between operations: nothing is held
+        paused_ = true;
+        Event p;
+        p.kind = "paused";
+        emit(p);
+        std::unique_lock lock(pause_mutex_);
+        pause_cv_.wait(lock, [this] { return !pause_requested_ || stop_requested_; });
+        paused_ = false;
+        Event r;
+        r.kind = "resumed";
+        emit(r);
+      }
       if (stop_requested_) {
         job.stopped = true;
         job.stop_reason = "stop requested";

@@ -14,6 +14,8 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
+#include <mutex>
 #include <variant>
 #include <optional>
 #include <string>
@@ -79,9 +81,16 @@ class Sequencer {
             Truth* truth = nullptr);
 
   JobReport run();
-  /// Stops before the next operation; the operation under way finishes (the daemon issue refines
-  /// this to the next safe point within it). The report says so.
-  void request_stop() { stop_requested_ = true; }
+  /// Runs from operation `operation` of cycle `cycle` (a resumed job); earlier ones are not run.
+  /// `cycles` (when positive) replaces the job's count.
+  JobReport run_from(int cycle, int operation, int cycles = 0);
+  /// Stops before the next operation; the operation under way finishes, so a part is never left in
+  /// the gripper by a stop. The report says so. Safe from any thread.
+  void request_stop();
+  /// Pauses before the next operation until resume() or request_stop(). Safe from any thread.
+  void request_pause();
+  void resume();
+  bool paused() const { return paused_; }
 
   /// The tool pose from which the camera first looks at a station's marker.
   geometry::Pose look_pose(const Station& s) const;
@@ -121,6 +130,10 @@ class Sequencer {
   vision::Detector detector_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> pause_requested_{false};
+  std::atomic<bool> paused_{false};
+  std::mutex pause_mutex_;
+  std::condition_variable pause_cv_;
   bool holding_ = false;
   double compute_ms_ = 0.0;  ///< software time of the current step  ///< the gripper closed on a part and has not opened since
 };

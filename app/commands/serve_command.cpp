@@ -1,0 +1,145 @@
+// parapick serve --cell CELL.yaml [--job JOB.yaml] [--dry-run] [--socket PATH] [--state-dir DIR] [--log-dir DIR]
+// parapick ctl [--socket PATH] status|load JOB|start [CYCLES]|pause|resume|stop|abort|ack retry|skip
+#include <fmt/format.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <algorithm>
+#include <iostream>
+#include <optional>
+
+#include "app/commands/commands.hpp"
+#include "app/daemon/daemon.hpp"
+#include "lib/common/json.hpp"
+
+namespace parapick::app {
+
+namespace {
+
+struct CtlOptions {
+  std::string socket = "/run/parapick/control.sock";
+  std::vector<std::string> words;
+  int timeout_s = 10;
+};
+
+/// One request, one reply line, within the timeout. Returns the exit status.
+int ctl(const CtlOptions& opt) {
+  const std::string& cmd = opt.words.at(0);
+  common::Json req = common::Json::object();
+  req.set("cmd", cmd);
+  const auto arg = [&]() -> std::optional<std::string> {
+    if (opt.words.size() < 2) return std::nullopt;
+    return opt.words[1];
+  }();
+  if (cmd == "load") {
+    if (!arg) {
+      std::cerr << "parapick ctl load: give the job file: parapick ctl load JOB.yaml\n";
+      return kExitBadInput;
+    }
+    req.set("job", std::filesystem::absolute(*arg).string());  // the daemon's working directory is not ours
+  } else if (cmd == "start" && arg) {
+    try {
+      req.set("cycles", std::stoi(*arg));
+    } catch (const std::exception&) {
+      std::cerr << fmt::format("parapick ctl start: '{}' is not a number of cycles\n", *arg);
+      return kExitBadInput;
+    }
+  } else if (cmd == "ack") {
+    if (!arg) {
+      std::cerr << "parapick ctl ack: give the decision: retry (redo the operation) or skip (go on with the next)\n";
+      return kExitBadInput;
+    }
+    req.set("decision", *arg);
+  }
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (opt.socket.size() >= sizeof addr.sun_path) {
+    std::cerr << "parapick ctl: --socket path too long\n";
+    return kExitBadInput;
+  }
+  std::memcpy(addr.sun_path, opt.socket.c_str(), opt.socket.size());
+  if (fd < 0 || ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    std::cerr << fmt::format("parapick ctl: cannot reach the daemon at {}: {} (is parapick serve running? systemctl status "
+                             "parapick)\n",
+                             opt.socket, std::strerror(errno));
+    if (fd >= 0) ::close(fd);
+    return kExitRobot;
+  }
+  const std::string line = req.dump() + "\n";
+  if (::send(fd, line.data(), line.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(line.size())) {
+    std::cerr << "parapick ctl: sending failed: " << std::strerror(errno) << "\n";
+    ::close(fd);
+    return kExitRobot;
+  }
+  std::string reply;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(opt.timeout_s);
+  while (reply.find('\n') == std::string::npos) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    pollfd p{fd, POLLIN, 0};
+    if (left <= 0 || ::poll(&p, 1, static_cast<int>(left)) <= 0) {
+      std::cerr << fmt::format("parapick ctl: no reply within {} s\n", opt.timeout_s);
+      ::close(fd);
+      return kExitRobot;
+    }
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    reply.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  if (reply.empty()) {
+    std::cerr << "parapick ctl: the daemon closed the connection without a reply\n";
+    return kExitRobot;
+  }
+  reply = reply.substr(0, reply.find('\n'));
+  std::cout << reply << "\n";
+  return reply.find("\"ok\":true") != std::string::npos ? kExitOk : kExitNotFound;
+}
+
+}  // namespace
+
+void add_serve_command(CLI::App& app, int& exit_code) {
+  auto opt = std::make_shared<DaemonOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "serve", "Run as the cell's daemon (systemd service Type=notify): robot and camera connected before READY=1, a\n"
+               "control socket for parapick ctl, progress in STATE_DIR/state.json, resume after a restart without a second\n"
+               "pick. SIGTERM: stop at the next safe point. SIGHUP: reload the files.\n"
+               "Example: parapick serve --cell config/cell.yaml --job config/jobs/demo.yaml --dry-run --socket /tmp/p.sock "
+               "--state-dir /tmp/p --log-dir /tmp/p");
+  cmd->add_option("--cell", opt->cell, "Cell file")->required();
+  cmd->add_option("--job", opt->job, "Job file to load at start (or later: parapick ctl load)");
+  cmd->add_flag("--dry-run", opt->dry_run, "The simulated cell of the cell file");
+  cmd->add_option("--socket", opt->socket, "Control socket (mode 0660, group parapick)")->capture_default_str();
+  cmd->add_option("--state-dir", opt->state_dir, "Where state.json lives")->capture_default_str();
+  cmd->add_option("--log-dir", opt->log_dir, "Where the event log goes")->capture_default_str();
+  cmd->callback([opt, &exit_code] { exit_code = run_daemon(*opt); });
+
+  auto c = std::make_shared<CtlOptions>();
+  CLI::App* ctl_cmd = app.add_subcommand(
+      "ctl", "Talk to a running parapick serve over its control socket; prints the JSON reply.\n"
+             "Commands: status | load JOB.yaml | start [CYCLES] | pause | resume | stop | abort | ack retry|skip\n"
+             "Exit status: 0 done, 1 the daemon refused (reply says why), 2 bad input, 3 no daemon.");
+  ctl_cmd->add_option("--socket", c->socket, "The daemon's control socket")->capture_default_str();
+  ctl_cmd->add_option("--timeout-s", c->timeout_s, "Longest wait for the reply")->capture_default_str()->check(CLI::Range(1, 600));
+  ctl_cmd->add_option("command", c->words, "The command and its argument")
+      ->required()
+      ->check([](const std::string& w) { return w.empty() ? std::string("empty") : std::string(); });
+  ctl_cmd->callback([c, &exit_code] {
+    static const std::vector<std::string> known{"status", "load", "start", "pause", "resume", "stop", "abort", "ack"};
+    if (std::find(known.begin(), known.end(), c->words.front()) == known.end()) {
+      std::cerr << fmt::format("parapick ctl: '{}' is not a command: status, load, start, pause, resume, stop, abort, ack\n",
+                               c->words.front());
+      exit_code = kExitBadInput;
+      return;
+    }
+    exit_code = ctl(*c);
+  });
+}
+
+}  // namespace parapick::app

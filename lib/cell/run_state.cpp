@@ -1,0 +1,149 @@
+#include "lib/cell/run_state.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "lib/cell/config_error.hpp"
+#include "lib/common/json.hpp"
+
+namespace parapick::cell {
+
+namespace {
+
+void write_all_synced(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0640);
+  if (fd < 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int e = errno;
+      ::close(fd);
+      throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(e)));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw std::runtime_error(fmt::format("{}: cannot sync: {}", path, std::strerror(errno)));
+}
+
+std::string now_iso() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+ResumePlan next_after(const RunState& s, std::size_t ops) {
+  ResumePlan p{ResumePlan::Kind::resume, s.cycle, s.operation + 1, ""};
+  if (static_cast<std::size_t>(p.operation) >= ops) {
+    p.operation = 0;
+    ++p.cycle;
+  }
+  if (p.cycle >= s.cycles) p.kind = ResumePlan::Kind::fresh;  // that was the last operation
+  return p;
+}
+
+}  // namespace
+
+std::uint64_t text_digest(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void write_state(const std::string& path, const RunState& s) {
+  common::Json j = common::Json::object();
+  j.set("schema", kStateSchema).set("job", s.job).set("job_digest", fmt::format("{:016x}", s.job_digest));
+  j.set("cycles", s.cycles).set("cycle", s.cycle).set("operation", s.operation).set("part", s.part).set("phase", s.phase);
+  if (!s.note.empty()) j.set("note", s.note);
+  j.set("updated", now_iso());
+  const std::string tmp = path + ".tmp";
+  write_all_synced(tmp, j.dump(2) + "\n");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(fmt::format("{}: cannot replace: {}", path, std::strerror(errno)));
+  // The rename itself must reach the disk too.
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+std::optional<RunState> read_state(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::stringstream text;
+  text << in.rdbuf();
+  RunState s;
+  try {
+    const YAML::Node n = YAML::Load(text.str());
+    if (!n["schema"] || n["schema"].as<std::string>() != kStateSchema)
+      throw ConfigError(path, 0, 0, "schema", fmt::format("not {}: written by another version?", kStateSchema));
+    s.job = n["job"].as<std::string>();
+    s.job_digest = std::stoull(n["job_digest"].as<std::string>(), nullptr, 16);
+    s.cycles = n["cycles"].as<int>();
+    s.cycle = n["cycle"].as<int>();
+    s.operation = n["operation"].as<int>();
+    s.part = n["part"].as<std::string>();
+    s.phase = n["phase"].as<std::string>();
+    if (n["note"]) s.note = n["note"].as<std::string>();
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path, 0, 0, "", std::string("damaged state file: ") + e.what());
+  } catch (const std::logic_error& e) {
+    throw ConfigError(path, 0, 0, "job_digest", std::string("damaged state file: ") + e.what());
+  }
+  return s;
+}
+
+ResumePlan plan_resume(const RunState& s, std::uint64_t job_digest, std::size_t ops) {
+  ResumePlan fresh;
+  if (s.phase == "idle" || s.phase == "done") return fresh;
+  if (s.phase == "holding" || s.phase == "awaiting_operator") {
+    ResumePlan p{ResumePlan::Kind::ask_operator, s.cycle, s.operation,
+                 s.phase == "awaiting_operator" && !s.note.empty()
+                     ? s.note
+                     : fmt::format("the gripper may hold part '{}' (cycle {}, operation {}): the daemon stopped between picking "
+                                   "and placing it. Look, then answer: `parapick ctl ack retry` (gripper empty, part back at "
+                                   "its pick place: redo the operation) or `parapick ctl ack skip` (part taken out by hand: go "
+                                   "on with the next operation)",
+                                   s.part, s.cycle, s.operation)};
+    return p;
+  }
+  if (s.job_digest != job_digest) {
+    return {ResumePlan::Kind::ask_operator, s.cycle, s.operation,
+            fmt::format("the job file changed since the interrupted run (stopped at cycle {}, operation {}, phase {}): answer "
+                        "`parapick ctl ack skip` to start it afresh",
+                        s.cycle, s.operation, s.phase)};
+  }
+  if (s.phase == "started") return {ResumePlan::Kind::resume, s.cycle, s.operation, ""};  // nothing was picked yet
+  if (s.phase == "placed") return next_after(s, ops);
+  return {ResumePlan::Kind::ask_operator, s.cycle, s.operation,
+          fmt::format("unknown phase '{}' in the state file: answer `parapick ctl ack skip` to go on", s.phase)};
+}
+
+std::optional<ResumePlan> plan_after_ack(const RunState& s, const std::string& decision, std::uint64_t job_digest,
+                                         std::size_t ops) {
+  if (s.job_digest != job_digest) return decision == "skip" ? std::optional<ResumePlan>(ResumePlan{}) : std::nullopt;
+  if (decision == "retry") return ResumePlan{ResumePlan::Kind::resume, s.cycle, s.operation, ""};
+  if (decision == "skip") return next_after(s, ops);
+  return std::nullopt;
+}
+
+}  // namespace parapick::cell

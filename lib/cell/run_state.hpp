@@ -1,0 +1,58 @@
+// The daemon's progress on disk (state.json): which job, which operation, and whether a part may
+// be in the gripper, written atomically (temporary file, fsync, rename, fsync of the directory) at
+// every step that matters, so that after a crash or a power cut the daemon resumes at the right
+// operation and never picks a part twice or forgets one in the gripper.
+//
+// Schema "parapick.state/1":
+//   {"schema", "job": path, "job_digest": FNV-1a of the job text, "cycles": total, "cycle",
+//    "operation", "part", "phase", "updated": ISO time}
+// phase: idle (no job running), started (operation begun, gripper open), holding (gripper closed
+// on a part), placed (operation's part released at its target), done (the job ended),
+// awaiting_operator (a decision is needed before anything moves).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace parapick::cell {
+
+inline constexpr const char* kStateSchema = "parapick.state/1";
+
+struct RunState {
+  std::string job;
+  std::uint64_t job_digest = 0;
+  int cycles = 1;
+  int cycle = 0;
+  int operation = 0;
+  std::string part;
+  std::string phase = "idle";
+  std::string note;  ///< for awaiting_operator: what the daemon knows
+};
+
+std::uint64_t text_digest(const std::string& text);
+
+/// Writes atomically; throws std::runtime_error naming the path when it cannot.
+void write_state(const std::string& path, const RunState& state);
+/// std::nullopt when there is no file; throws ConfigError naming the file for a damaged one.
+std::optional<RunState> read_state(const std::string& path);
+
+/// What a restart does with a state it finds.
+struct ResumePlan {
+  enum class Kind { fresh, resume, ask_operator };
+  Kind kind = Kind::fresh;
+  int cycle = 0, operation = 0;
+  std::string reason;  ///< for ask_operator: what is known, and the decisions
+};
+
+/// From the state left behind and the job now loaded (its digest must match to resume).
+ResumePlan plan_resume(const RunState& state, std::uint64_t job_digest, std::size_t operations_per_cycle);
+
+/// The operator's answer to ask_operator: "retry" (the gripper is empty and the part is back at its
+/// pick place: redo the operation) or "skip" (the part was taken out by hand: go on with the next).
+/// When the job changed since (another digest), only "skip" is allowed and starts it afresh.
+/// Returns the plan, or std::nullopt for a decision that does not apply.
+std::optional<ResumePlan> plan_after_ack(const RunState& state, const std::string& decision, std::uint64_t job_digest,
+                                         std::size_t operations_per_cycle);
+
+}  // namespace parapick::cell
