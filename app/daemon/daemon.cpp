@@ -297,7 +297,11 @@ class Daemon {
             auto fresh = std::make_unique<CellWiring>(wire_cell(cell_, *job_, true, ""));
             auto seq = std::make_unique<cell::Sequencer>(cell_, *job_, *fresh->robot, *fresh->camera, *fanout_, fresh->truth.get());
             std::lock_guard lock(wiring_mutex_);
-            if (stop_all_) break;
+            if (stop_all_) {  // asked during the last operation of the cycle before
+              r.stopped = true;
+              r.stop_reason = "stop requested";
+              break;
+            }
             if (pause_wanted_) seq->request_pause();  // a pause asked for at the end of a cycle holds
             sequencer_.swap(seq);
             wiring_.swap(fresh);
@@ -314,6 +318,26 @@ class Daemon {
 
   void on_job_end(bool stopped, const std::string& reason) {
     join_sequencer();
+    // A job that ended with a part possibly in the gripper (a fault or an abort between pick and
+    // place) must not be followed by a start: the operator decides first, as after a crash.
+    std::optional<cell::RunState> left;
+    try {
+      left = cell::read_state(state_path_);
+    } catch (const std::exception& e) {
+      spdlog::error("state: {}", e.what());
+    }
+    if (left && left->phase == "holding" && job_) {
+      const auto plan = cell::plan_resume(*left, job_digest_, job_->sequence.size());
+      previous_ = left;
+      cell::RunState s = *left;
+      s.phase = "awaiting_operator";
+      s.note = plan.reason;
+      write_state(s);
+      set_mode("awaiting_operator", (stopped ? "stopped: " + reason + "; " : "") + plan.reason);
+      spdlog::warn("{}", plan.reason);
+      if (shutting_down_) io_.stop();
+      return;
+    }
     set_mode(job_ ? "ready" : "idle", stopped ? "stopped: " + reason : "job done");
     if (reload_pending_) reload();
     if (shutting_down_) io_.stop();

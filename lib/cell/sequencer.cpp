@@ -359,8 +359,9 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
       job.operations.push_back(std::move(r));
     }
   }
-  if (!job.stopped) {
-    // Back home at the end of a job, so the next one starts from a known pose.
+  if (!job.stopped || (stop_requested_ && !holding_)) {
+    // Back home at the end of a job, and parked there after a requested stop, so the next one
+    // starts from a known pose. Not after a failure: the cause is not known to be gone.
     if (auto f = move_to(cell_.robot.base_T_tool_home, kUncapped, kUncapped)) {
       job.stopped = true;
       job.stop_reason = "returning home: " + f->detail;

@@ -169,6 +169,16 @@ try:
     st = s.wait_status(lambda x: x.get("state") == "ready" and x.get("progress", {}).get("succeeded") == 9)
     check("3 cycles done after resume", st is not None, str(s.status()))
 
+    # stop and abort: the job ends early, nothing is left held.
+    for word in ("stop", "abort"):
+        s.ctl("start", "3")
+        s.wait_status(lambda x: x.get("progress", {}).get("phase") in ("started", "holding"), 300)
+        rc, st, _ = s.ctl(word)
+        check(f"ctl {word}", rc == 0 and st["state"] == "stopping", str(st))
+        st = s.wait_status(lambda x: x.get("state") == "ready", 300)
+        check(f"{word}: ended early", st is not None and "stopped" in st.get("detail", "") and st["progress"]["succeeded"] < 9, str(st))
+        check(f"{word}: nothing held", s.state().get("phase") in ("placed", "started", "done"), str(s.state()))
+
     # 5. load: a bad job is refused and the old one kept; SIGHUP with a broken file keeps the old one.
     bad = os.path.join(d, "bad.yaml")
     open(bad, "w").write("markers: [\n")
@@ -199,17 +209,22 @@ try:
     check("SIGTERM: state consistent, nothing held", st.get("phase") in ("placed", "done"), str(st))
     check("SIGTERM: socket removed", not os.path.exists(s.sock))
 
-    # 7. SIGKILL after a place, restart: resumes at the next operation, no part picked twice.
+    # 7. SIGKILL while an operation looks for its part (the two before it placed), restart:
+    # resumes at that operation, and no part is picked twice.
     d = os.path.join(root, "kill"); os.makedirs(d)
     s = Serve(d)
     s.wait_message("READY=1")
     s.ctl("start", "2")
     end = time.time() + 300
-    while time.time() < end and not (s.state().get("phase") == "placed" and s.state().get("operation") == 1):
+    while time.time() < end:
+        now = s.state()  # one read: the keys of one moment
+        if now.get("phase") == "started" and now.get("operation") == 2:
+            break
+        s.drain()
         time.sleep(0.002)
-    before = s.state()
     s.stop(signal.SIGKILL)
-    check("killed after a place", before.get("phase") == "placed", str(before))
+    before = s.state()
+    check("killed before the third pick", before.get("phase") == "started" and before.get("operation") == 2, str(before))
     s = Serve(d)
     check("restart: READY", s.wait_message("READY=1"))
     st = s.wait_status(lambda x: x.get("state") == "ready" and x.get("detail") == "job done", 300)
@@ -228,8 +243,8 @@ try:
     while time.time() < end and s.state().get("phase") != "holding":
         s.drain()
         time.sleep(0.002)
-    held = s.state()
     s.stop(signal.SIGKILL)
+    held = s.state()  # what the restart will find
     check("killed while holding", held.get("phase") == "holding", str(held))
     s = Serve(d)
     s.wait_message("READY=1")
