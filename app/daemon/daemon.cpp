@@ -539,6 +539,11 @@ class Daemon {
     }
     j.set("dry_run", opt_.dry_run).set("cell", opt_.cell).set("job", job_path_.empty() ? Json() : Json(job_path_));
     if (progress_) j.set("progress", progress_->status());
+    {
+      std::lock_guard lock(wiring_mutex_);
+      // "paused" is the request; this says the sequencer has reached the boundary and holds.
+      if (sequencer_ && worker_.joinable()) j.set("holding_at_boundary", sequencer_->paused());
+    }
     return j;
   }
 

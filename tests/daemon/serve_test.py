@@ -61,7 +61,13 @@ class Serve:
             return r.returncode, None, r.stdout + r.stderr
 
     def status(self):
-        return self.ctl("status")[1] or {}
+        # Straight on the socket: polling through a new ctl process each time would load the
+        # machine (much so under the sanitizers) more than the daemon does.
+        self.drain()
+        try:
+            return json.loads(self.raw(b'{"cmd": "status"}\n'))
+        except (OSError, json.JSONDecodeError):
+            return {}
 
     def wait_status(self, pred, timeout=300):  # generous: the sanitizer build is several times slower
         end = time.time() + timeout
@@ -69,7 +75,7 @@ class Serve:
             s = self.status()
             if pred(s):
                 return s
-            time.sleep(0.05)
+            time.sleep(0.1)
         return None
 
     def state(self):
@@ -160,7 +166,7 @@ try:
     # 4. pause and resume between operations.
     rc, st, _ = s.ctl("start", "3")
     s.ctl("pause")
-    st = s.wait_status(lambda x: x.get("state") == "paused" and x.get("progress", {}).get("phase") in ("placed", "started", "idle"), 300)
+    st = s.wait_status(lambda x: x.get("state") == "paused" and x.get("holding_at_boundary") is True, 300)
     check("paused", st is not None)
     done_at_pause = (st or {}).get("progress", {}).get("succeeded", -1)
     time.sleep(0.5)
