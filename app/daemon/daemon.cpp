@@ -305,9 +305,7 @@ class Daemon {
             if (pause_wanted_) seq->request_pause();  // a pause asked for at the end of a cycle holds
             sequencer_.swap(seq);
             wiring_.swap(fresh);
-            retired_.push_back(std::move(seq));
-            retired_wiring_.push_back(std::move(fresh));
-          }
+          }  // the previous cycle's cell and sequencer go here: nothing else can reach them now
           r = sequencer_->run_from(c, c == cycle ? operation : 0, c + 1);
         }
       }
@@ -345,8 +343,6 @@ class Daemon {
 
   void join_sequencer() {
     if (worker_.joinable()) worker_.join();
-    retired_.clear();
-    retired_wiring_.clear();
     stop_all_ = false;
     pause_wanted_ = false;
   }
@@ -569,8 +565,6 @@ class Daemon {
   std::mutex wiring_mutex_;  // the worker swaps in a fresh simulated cell per cycle
   bool stop_all_ = false;
   bool pause_wanted_ = false;
-  std::vector<std::unique_ptr<cell::Sequencer>> retired_;
-  std::vector<std::unique_ptr<CellWiring>> retired_wiring_;
 
   mutable std::mutex mutex_;
   std::string mode_ = "starting", detail_;
