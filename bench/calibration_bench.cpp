@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     const auto r = calib::calibrate_hand_eye(samples, b, truth);
     auto err = [&](const geometry::Pose& p) {
       return std::pair{(p.translation() - tool_T_cam.translation()).norm(),
-                       geometry::rad_to_deg(Eigen::AngleAxisd(p.rotation().transpose() * tool_T_cam.rotation()).angle())};
+                       geometry::rad_to_deg(geometry::rotation_angle_between(p.rotation(), tool_T_cam.rotation()))};
     };
     for (const auto& s : r.solutions) errors[s.method].push_back(err(s.tool_T_cam));
     errors["refined (ours)"].push_back(err(r.tool_T_cam));

@@ -4,9 +4,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <thread>
 
 #include "app/commands/cell_wiring.hpp"
@@ -39,14 +37,6 @@ struct CalibrateOptions {
   std::vector<double> board_at;
   bool write_cell = false;
 };
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw drivers::ImageFileError(path + ": cannot open for reading");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 Json pose_json(const geometry::Pose& p) {
   const auto x = geometry::xyzabc_from_pose(p);
@@ -95,7 +85,7 @@ int calibrate_camera(const CalibrateOptions& opt) {
   for (const auto& m : missed) warnings.push_back(m + ": the board was not found (whole board in view, in focus?)");
 
   if (!opt.write.empty()) {
-    const std::string text = cell::with_camera_calibration(opt.write, read_text(opt.write), r.camera);
+    const std::string text = cell::with_camera_calibration(opt.write, drivers::read_text_file(opt.write), r.camera);
     drivers::write_text_file(opt.write, text);
   }
   if (opt.json) {
@@ -138,9 +128,7 @@ std::vector<cell::PoseSample> collect(const cell::CellConfig& cell, const Calibr
   const auto poses = cell::load_poses_file(opt.collect);
   for (std::size_t i = 0; i < poses.size(); ++i) {  // every pose checked before the first move
     const auto& p = poses[i].translation();
-    const auto& lo = cell.limits.workspace_min_mm;
-    const auto& hi = cell.limits.workspace_max_mm;
-    if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any())
+    if (!cell.limits.in_workspace(p))
       throw std::invalid_argument(fmt::format("{}: poses[{}] at [{:.1f}, {:.1f}, {:.1f}] mm is outside the workspace box of {}",
                                               opt.collect, i, p.x(), p.y(), p.z(), cell.source));
   }
@@ -209,9 +197,9 @@ int calibrate_hand_eye(const CalibrateOptions& opt) {
   if (world) {
     const geometry::Pose truth = world->params().tool_T_cam_true;
     truth_error = std::make_pair((r.tool_T_cam.translation() - truth.translation()).norm(),
-                                 geometry::rad_to_deg(Eigen::AngleAxisd(r.tool_T_cam.rotation().transpose() * truth.rotation()).angle()));
+                                 geometry::rad_to_deg(geometry::rotation_angle_between(r.tool_T_cam.rotation(), truth.rotation())));
   }
-  if (opt.write_cell) drivers::write_text_file(opt.cell, cell::with_hand_eye(opt.cell, read_text(opt.cell), r.tool_T_cam));
+  if (opt.write_cell) drivers::write_text_file(opt.cell, cell::with_hand_eye(opt.cell, drivers::read_text_file(opt.cell), r.tool_T_cam));
   if (opt.json) {
     Json j = Json::object();
     j.set("tool_T_cam", pose_json(r.tool_T_cam)).set("method", r.method);

@@ -3,9 +3,7 @@
 // its pose with the stored observation: has the calibration drifted?
 #include <fmt/format.h>
 
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
@@ -46,9 +44,7 @@ int run_check_command(const CheckOptions& opt) {
       return kExitBadInput;
     }
     const auto& p = cell.check->view_pose.translation();
-    const auto& lo = cell.limits.workspace_min_mm;
-    const auto& hi = cell.limits.workspace_max_mm;
-    if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) {
+    if (!cell.limits.in_workspace(p)) {
       std::cerr << fmt::format("parapick check: {}: check.view_pose [{:.1f}, {:.1f}, {:.1f}] mm is outside limits.workspace_mm\n",
                                opt.cell, p.x(), p.y(), p.z());
       return kExitBadInput;
@@ -60,10 +56,7 @@ int run_check_command(const CheckOptions& opt) {
     const cell::CheckResult r = cell::run_check(cell, *cell.check, *w.robot, *w.camera);
     const bool seen = r.off_mm.has_value() || r.detail.rfind("no stored", 0) == 0;
     if (opt.store && seen) {
-      std::ifstream in(opt.cell);
-      std::stringstream text;
-      text << in.rdbuf();
-      drivers::write_text_file(opt.cell, cell::with_check_observation(opt.cell, text.str(), r.observed_cam_T_marker));
+      drivers::write_text_file(opt.cell, cell::with_check_observation(opt.cell, drivers::read_text_file(opt.cell), r.observed_cam_T_marker));
     }
     if (opt.json) {
       common::Json j = common::Json::object();

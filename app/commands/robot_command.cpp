@@ -76,9 +76,9 @@ int status(hiwin::HiwinRobot& robot, const RobotOptions& opt) {
 int move(hiwin::HiwinRobot& robot, const cell::CellConfig& cell, const RobotOptions& opt) {
   const geometry::XyzAbc target{opt.to[0], opt.to[1], opt.to[2], opt.to[3], opt.to[4], opt.to[5]};
   const Eigen::Vector3d p(target.x_mm, target.y_mm, target.z_mm);
-  const auto& lo = cell.limits.workspace_min_mm;
-  const auto& hi = cell.limits.workspace_max_mm;
-  if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) {
+  if (!cell.limits.in_workspace(p)) {
+    const auto& lo = cell.limits.workspace_min_mm;
+    const auto& hi = cell.limits.workspace_max_mm;
     std::cerr << fmt::format(
         "parapick robot move: {}, {}, {} mm is outside the workspace box of {} (limits.workspace_mm: min [{}, {}, {}], max "
         "[{}, {}, {}]); not moving\n",

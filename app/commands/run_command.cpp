@@ -3,10 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <ctime>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <iostream>
 #include <optional>
 
@@ -37,23 +34,6 @@ struct RunOptions {
   std::string record;
   std::string camera;
 };
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string today() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[16];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d", &tm);
-  return buf;
-}
 
 int run_job(const RunOptions& opt) {
   try {
@@ -96,7 +76,7 @@ int run_job(const RunOptions& opt) {
         std::cerr << fmt::format("parapick run: {}: cannot create the log directory: {}\n", log_dir, ec.message());
         return kExitBadInput;
       }
-      jsonl = std::make_unique<cell::JsonlEventSink>((std::filesystem::path(log_dir) / ("events-" + today() + ".jsonl")).string());
+      jsonl = std::make_unique<cell::JsonlEventSink>(cell::daily_event_log(log_dir));
     }
 
     CellWiring wiring;
@@ -118,10 +98,10 @@ int run_job(const RunOptions& opt) {
     std::unique_ptr<record::RecordingSink> recording_sink;
     if (!opt.record.empty()) {
       const std::string cell_name = demo ? embedded::kDemoCellName : opt.cell;
-      std::string cell_text = demo ? std::string(embedded::kDemoCell) : read_text(opt.cell);
+      std::string cell_text = demo ? std::string(embedded::kDemoCell) : drivers::read_text_file(opt.cell);
       if (!opt.strategy.empty()) cell_text = cell::with_strategy(cell_name, cell_text, opt.strategy);
       recorder = std::make_unique<record::Recorder>(opt.record, cell_text,
-                                                    demo ? std::string(embedded::kDemoJob) : read_text(opt.job));
+                                                    demo ? std::string(embedded::kDemoJob) : drivers::read_text_file(opt.job));
       recording_robot = std::make_unique<record::RecordingRobot>(*robot, *recorder);
       recording_camera = std::make_unique<record::RecordingCamera>(*camera, *recorder);
       recording_sink = std::make_unique<record::RecordingSink>(*recorder);

@@ -14,17 +14,15 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
-#include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <sstream>
 #include <thread>
 
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
+#include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/config_error.hpp"
@@ -43,23 +41,6 @@ namespace asio = boost::asio;
 using local = asio::local::stream_protocol;
 using common::Json;
 using Clock = std::chrono::steady_clock;
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string today() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[16];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d", &tm);
-  return buf;
-}
 
 /// Keeps state.json in step with the sequencer's events, and the counters for `status`.
 class Progress final : public cell::EventSink {
@@ -144,7 +125,7 @@ class Daemon {
       for (const auto& d : {opt_.state_dir, opt_.log_dir, fs::path(opt_.socket).parent_path().string()})
         if (!d.empty()) fs::create_directories(d, ec);
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
-      events_ = std::make_unique<cell::JsonlEventSink>((fs::path(opt_.log_dir) / ("events-" + today() + ".jsonl")).string());
+      events_ = std::make_unique<cell::JsonlEventSink>(cell::daily_event_log(opt_.log_dir));
       previous_ = cell::read_state(state_path_);
     } catch (const std::runtime_error& e) {  // ConfigError and files
       spdlog::error("{}", e.what());
@@ -183,7 +164,7 @@ class Daemon {
     if (opt_.dry_run) cell_.robot.settle = std::chrono::milliseconds(0);
   }
   void load_job(const std::string& path) {
-    const std::string text = read_text(path);
+    const std::string text = drivers::read_text_file(path);
     cell::JobConfig j = cell::load_job_text(path, text);
     if (j.sequence.empty()) throw cell::ConfigError(path, 0, 0, "sequence", "the job has no operations");
     job_ = std::move(j);

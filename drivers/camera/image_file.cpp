@@ -28,6 +28,12 @@ cv::Mat read_frame(const std::string& path) {
   return img;
 }
 
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ImageFileError(path + ": cannot open for reading");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 namespace {
 fs::path temp_beside(const fs::path& target) {
   return target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));

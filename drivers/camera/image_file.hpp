@@ -21,6 +21,9 @@ cv::Mat read_frame(const std::string& path);
 /// sees half a file. Throws ImageFileError.
 void write_image(const std::string& path, const cv::Mat& image);
 
+/// The whole file as text. Throws ImageFileError naming the file.
+std::string read_text_file(const std::string& path);
+
 /// Writes text the same way. Throws ImageFileError.
 void write_text_file(const std::string& path, const std::string& text);
 

@@ -124,7 +124,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     mv.t0 = now;
     const geometry::Pose a = geometry::pose_from_xyzabc(mv.from), b = geometry::pose_from_xyzabc(mv.to);
     const double mm = (a.translation() - b.translation()).norm();
-    const double deg = geometry::rad_to_deg(Eigen::AngleAxisd(a.rotation().transpose() * b.rotation()).angle());
+    const double deg = geometry::rad_to_deg(geometry::rotation_angle_between(a.rotation(), b.rotation()));
     const double velocity = std::clamp<double>(holding[base + 14], 1, 100) / 100.0;
     mv.duration_s = std::max(mm / options.speed_mm_s, deg / options.speed_deg_s) / velocity * options.time_scale;
     motion = mv;

@@ -36,8 +36,7 @@ std::string describe(const geometry::XyzAbc& p) {
 std::pair<double, double> pose_error(const geometry::XyzAbc& a, const geometry::XyzAbc& b) {
   const geometry::Pose pa = geometry::pose_from_xyzabc(a), pb = geometry::pose_from_xyzabc(b);
   const double mm = (pa.translation() - pb.translation()).norm();
-  const Eigen::AngleAxisd d(pa.rotation().transpose() * pb.rotation());
-  return {mm, geometry::rad_to_deg(std::abs(d.angle()))};
+  return {mm, geometry::rad_to_deg(geometry::rotation_angle_between(pa.rotation(), pb.rotation()))};
 }
 
 }  // namespace

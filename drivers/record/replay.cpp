@@ -64,7 +64,7 @@ class ReplayRobot final : public ports::Robot {
     const Interaction& i = s_.take(Interaction::Call::move);
     ++s_.report.moves;
     const double mm = (i.pose.translation() - target.translation()).norm();
-    const double deg = geometry::rad_to_deg(Eigen::AngleAxisd(i.pose.rotation().transpose() * target.rotation()).angle());
+    const double deg = geometry::rad_to_deg(geometry::rotation_angle_between(i.pose.rotation(), target.rotation()));
     // Bit for bit, give or take the last digits of a rotation round trip.
     if (mm > 1e-9 || deg > 1e-9)
       s_.difference(fmt::format("move {} ({:.4f} mm, {:.5f} deg apart)", s_.report.moves, mm, deg), pose_text(i.pose), pose_text(target));

@@ -10,7 +10,9 @@ namespace parapick::calib {
 
 namespace {
 
-double rotation_deg(const Eigen::Matrix3d& r) { return geometry::rad_to_deg(Eigen::AngleAxisd(r).angle()); }
+double rotation_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return geometry::rad_to_deg(geometry::rotation_angle_between(a, b));
+}
 
 cv::Mat to_cv(const Eigen::Matrix3d& r) {
   cv::Mat m(3, 3, CV_64F);
@@ -222,14 +224,14 @@ HandEyeResult calibrate_hand_eye(const std::vector<HandEyeSample>& samples, cons
   for (const auto& s : result.solutions) {
     result.disagreement_mm = std::max(result.disagreement_mm, (s.tool_T_cam.translation() - result.tool_T_cam.translation()).norm());
     result.disagreement_deg =
-        std::max(result.disagreement_deg, rotation_deg(s.tool_T_cam.rotation().transpose() * result.tool_T_cam.rotation()));
+        std::max(result.disagreement_deg, rotation_deg(s.tool_T_cam.rotation(), result.tool_T_cam.rotation()));
   }
   std::vector<geometry::Pose> boards;
   for (std::size_t i = 0; i < samples.size(); ++i) boards.push_back(samples[i].base_T_tool * result.tool_T_cam * cam_T_board[i]);
   result.base_T_board = mean_pose(boards);
   for (const auto& b : boards) {
     result.residual_mm.push_back((b.translation() - result.base_T_board.translation()).norm());
-    result.residual_deg.push_back(rotation_deg(b.rotation().transpose() * result.base_T_board.rotation()));
+    result.residual_deg.push_back(rotation_deg(b.rotation(), result.base_T_board.rotation()));
   }
   if (samples.size() < 10) result.warnings.push_back(fmt::format("only {} samples: 10 or more are recommended", samples.size()));
   if (result.disagreement_mm > 1.0 || result.disagreement_deg > 0.5)
@@ -240,7 +242,7 @@ HandEyeResult calibrate_hand_eye(const std::vector<HandEyeSample>& samples, cons
   double spread = 0;
   for (std::size_t a = 0; a < samples.size(); ++a)
     for (std::size_t b = a + 1; b < samples.size(); ++b)
-      spread = std::max(spread, rotation_deg(samples[a].base_T_tool.rotation().transpose() * samples[b].base_T_tool.rotation()));
+      spread = std::max(spread, rotation_deg(samples[a].base_T_tool.rotation(), samples[b].base_T_tool.rotation()));
   if (spread < 15)
     result.warnings.push_back(fmt::format("the tool turns by at most {:.1f} degrees between samples: rotate it 15 to 40 degrees "
                                           "about different axes",

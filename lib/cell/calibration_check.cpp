@@ -37,7 +37,7 @@ CheckResult run_check(const CellConfig& cell, const CheckConfig& check, ports::R
   double best_deg = 1e9;
   for (int k = 0; k * sym < 2 * M_PI - 1e-9; ++k) {
     const Eigen::Matrix3d turned = e.rotation() * Eigen::AngleAxisd(k * sym, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    best_deg = std::min(best_deg, geometry::rad_to_deg(Eigen::AngleAxisd(turned.transpose() * r.observed_cam_T_marker.rotation()).angle()));
+    best_deg = std::min(best_deg, geometry::rad_to_deg(geometry::rotation_angle_between(turned, r.observed_cam_T_marker.rotation())));
   }
   r.off_mm = (r.observed_cam_T_marker.translation() - e.translation()).norm();
   r.off_deg = best_deg;

@@ -34,6 +34,10 @@ struct Limits {
   double max_coarse_step_mm = 500, max_coarse_step_deg = 90;  ///< per coarse move
   double max_fine_step_mm = 40, max_fine_step_deg = 15;       ///< per fine move
   std::chrono::milliseconds frame_timeout{2000};
+
+  bool in_workspace(const Eigen::Vector3d& p_mm) const {
+    return (p_mm.array() >= workspace_min_mm.array()).all() && (p_mm.array() <= workspace_max_mm.array()).all();
+  }
 };
 
 /// The simulated cell's truth: how the real cell differs from this configuration.

@@ -1,9 +1,20 @@
 #include "lib/cell/events.hpp"
 
 #include <cstdio>
+#include <ctime>
+#include <filesystem>
 #include <stdexcept>
 
 namespace parapick::cell {
+
+std::string daily_event_log(const std::string& dir) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "events-%Y-%m-%d.jsonl", &tm);
+  return (std::filesystem::path(dir) / buf).string();
+}
 
 using common::Json;
 

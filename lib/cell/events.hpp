@@ -67,6 +67,9 @@ class JsonlEventSink final : public EventSink {
   bool reported_failure_ = false;
 };
 
+/// DIR/events-YYYY-MM-DD.jsonl for today (local time): where run and serve append their events.
+std::string daily_event_log(const std::string& dir);
+
 /// Sends every event to several sinks.
 class FanoutSink final : public EventSink {
  public:

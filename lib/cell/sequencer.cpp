@@ -54,9 +54,8 @@ Pose Sequencer::look_pose(const Station& s) const {
 std::optional<Sequencer::Failure> Sequencer::move_to(const Pose& target, double max_step_mm, double max_step_deg) {
   const Eigen::Vector3d& p = target.translation();
   const auto& lim = cell_.limits;
-  for (int i = 0; i < 3; ++i)
-    if (p[i] < lim.workspace_min_mm[i] || p[i] > lim.workspace_max_mm[i])
-      return Failure{Outcome::outside_workspace,
+  if (!lim.in_workspace(p))
+    return Failure{Outcome::outside_workspace,
                      fmt::format("tool position ({:.1f}, {:.1f}, {:.1f}) mm is outside the workspace box [{:.0f}, {:.0f}] x "
                                  "[{:.0f}, {:.0f}] x [{:.0f}, {:.0f}] mm; not sent",
                                  p.x(), p.y(), p.z(), lim.workspace_min_mm.x(), lim.workspace_max_mm.x(),
