@@ -37,6 +37,7 @@ add_library(parapick_cell STATIC
   cell/recording.cpp
   cell/calibration_check.cpp
   cell/run_state.cpp
+  cell/health.cpp
   cell/control_request.cpp
   cell/hiwin_section.cpp
   cell/job_file.cpp

@@ -24,10 +24,11 @@ std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell
   return "";
 }
 
-CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera) {
+CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera,
+                     const sim::SimWorld* same_sim_as) {
   CellWiring w;
   if (dry_run) {
-    w.world = cell::make_sim_world(cell, job);
+    w.world = cell::make_sim_world(cell, job, same_sim_as);
     w.fake_robot = std::make_unique<drivers::FakeRobot>(w.world, cell.sim.time_scale);
     w.sim_camera = std::make_unique<drivers::SimCamera>(w.world);
     w.truth = std::make_unique<drivers::SimTruth>(w.world);

@@ -33,7 +33,9 @@ struct CellWiring {
 std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera);
 
 /// Connects everything (robot first: it is checked idle; then the camera), before anything
-/// moves. Throws ports::RobotError or ports::CameraError.
-CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera);
+/// moves. Throws ports::RobotError or ports::CameraError. `same_sim_as`: a dry run's world of
+/// this same cell whose renderer to share (see make_sim_world).
+CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera,
+                     const sim::SimWorld* same_sim_as = nullptr);
 
 }  // namespace parapick::app

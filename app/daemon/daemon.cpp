@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <grp.h>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -14,7 +15,9 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
+#include <atomic>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -28,6 +31,7 @@
 #include "lib/cell/config_error.hpp"
 #include "lib/cell/control_request.hpp"
 #include "lib/cell/events.hpp"
+#include "lib/cell/health.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/run_state.hpp"
 #include "lib/cell/sequencer.hpp"
@@ -96,6 +100,13 @@ class Progress final : public cell::EventSink {
     if (!last_outcome_.empty()) j.set("last_outcome", last_outcome_);
     return j;
   }
+  /// A reload at a cycle boundary: the cycles to come run this job.
+  void job_changed(std::string job, std::uint64_t digest, std::size_t operations) {
+    std::lock_guard lock(mutex_);
+    state_.job = std::move(job);
+    state_.job_digest = digest;
+    operations_ = static_cast<int>(operations);
+  }
   Clock::duration since_last_event() const {
     std::lock_guard lock(mutex_);
     return Clock::now() - last_event_;
@@ -162,6 +173,7 @@ class Daemon {
   void load_cell(const std::string& path) {
     cell_ = cell::load_cell_file(path);
     if (opt_.dry_run) cell_.robot.settle = std::chrono::milliseconds(0);
+    sim_assets_.reset();  // the camera or the table may have changed
   }
   void load_job(const std::string& path) {
     const std::string text = drivers::read_text_file(path);
@@ -176,7 +188,10 @@ class Daemon {
       throw ports::RobotError(ports::RobotError::Kind::fault, why);
     cell::JobConfig none;
     none.source = "(none)";
-    wiring_ = std::make_unique<CellWiring>(wire_cell(cell_, job_ ? *job_ : none, opt_.dry_run, ""));
+    auto fresh = std::make_unique<CellWiring>(wire_cell(cell_, job_ ? *job_ : none, opt_.dry_run, "", sim_assets_.get()));
+    std::lock_guard lock(wiring_mutex_);
+    wiring_.swap(fresh);
+    if (!sim_assets_) sim_assets_ = wiring_->world;
   }
   bool listen() {
     ::unlink(opt_.socket.c_str());  // a socket left by a crash
@@ -268,31 +283,59 @@ class Daemon {
     set_mode("running", fmt::format("{} from cycle {}, operation {}", job_path_, cycle, operation));
     worker_ = std::thread([this, cycle, operation, total = base.cycles] {
       cell::JobReport r;
-      if (!opt_.dry_run) {
-        r = sequencer_->run_from(cycle, operation, total);
-      } else {
-        // The simulated cell has one set of parts: each cycle gets a freshly stocked cell, as a
-        // real cell gets a new tray.
-        for (int c = cycle; c < total && !r.stopped; ++c) {
-          if (c != cycle) {
-            auto fresh = std::make_unique<CellWiring>(wire_cell(cell_, *job_, true, ""));
-            auto seq = std::make_unique<cell::Sequencer>(cell_, *job_, *fresh->robot, *fresh->camera, *fanout_, fresh->truth.get());
-            std::lock_guard lock(wiring_mutex_);
-            if (stop_all_) {  // asked during the last operation of the cycle before
+      // One sequencer run per cycle, so that the boundary between cycles is a place to act: a
+      // reload asked for by SIGHUP applies there, and a dry run gets a freshly stocked simulated
+      // cell there, as a real cell gets a new tray.
+      for (int c = cycle; c < total && !r.stopped; ++c) {
+        if (c != cycle) {
+          // The real cell keeps its robot link and camera across a reload: the connection settings
+          // (hiwin:, capture:) take effect when the service restarts; the rest with the next cycle.
+          reload_at_boundary();
+          std::unique_ptr<CellWiring> fresh;
+          if (opt_.dry_run) {
+            try {
+              fresh = std::make_unique<CellWiring>(wire_cell(cell_, *job_, opt_.dry_run, "", sim_assets_.get()));
+            } catch (const std::exception& e) {
               r.stopped = true;
-              r.stop_reason = "stop requested";
+              r.stop_reason = std::string("cannot connect the cell for the next cycle: ") + e.what();
+              spdlog::error("{}", r.stop_reason);
               break;
             }
-            if (pause_wanted_) seq->request_pause();  // a pause asked for at the end of a cycle holds
-            sequencer_.swap(seq);
-            wiring_.swap(fresh);
-          }  // the previous cycle's cell and sequencer go here: nothing else can reach them now
-          r = sequencer_->run_from(c, c == cycle ? operation : 0, c + 1);
-        }
+          }
+          CellWiring& w = fresh ? *fresh : *wiring_;
+          auto seq = std::make_unique<cell::Sequencer>(cell_, *job_, *w.robot, *w.camera, *fanout_, w.truth.get());
+          std::lock_guard lock(wiring_mutex_);
+          if (stop_all_) {  // asked during the last operation of the cycle before
+            r.stopped = true;
+            r.stop_reason = "stop requested";
+            break;
+          }
+          if (pause_wanted_) seq->request_pause();  // a pause asked for at the end of a cycle holds
+          sequencer_.swap(seq);
+          if (fresh) wiring_.swap(fresh);
+          if (!sim_assets_ && wiring_->world) sim_assets_ = wiring_->world;
+        }  // the previous cycle's sequencer (and cell) go here: nothing else can reach them now
+        r = sequencer_->run_from(c, c == cycle ? operation : 0, c + 1);
       }
       asio::post(io_, [this, stopped = r.stopped, reason = r.stop_reason] { on_job_end(stopped, reason); });
     });
     return "";
+  }
+
+  /// On the sequencer thread between two cycles: a pending reload runs on the io thread (which owns
+  /// the files) while this thread waits; nothing moves meanwhile. True when new files were taken.
+  bool reload_at_boundary() {
+    if (!reload_pending_.exchange(false)) return false;
+    auto done = std::make_shared<std::promise<bool>>();
+    auto taken = done->get_future();
+    asio::post(io_, [this, done] { done->set_value(reload()); });
+    if (taken.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+      spdlog::error("reload at the cycle boundary did not run: keeping the files loaded before");
+      return false;
+    }
+    if (!taken.get()) return false;
+    progress_->job_changed(job_path_, job_digest_, job_->sequence.size());
+    return true;
   }
 
   void on_job_end(bool stopped, const std::string& reason) {
@@ -335,7 +378,7 @@ class Daemon {
       const std::string m = mode();
       if (m == "running" || m == "paused") {
         reload_pending_ = true;
-        spdlog::info("SIGHUP: reloading when the running job ends");
+        spdlog::info("SIGHUP: reloading at the next cycle boundary (or when the job ends)");
       } else {
         reload();
       }
@@ -355,7 +398,7 @@ class Daemon {
     }
   }
 
-  void reload() {
+  bool reload() {
     reload_pending_ = false;
     try {
       cell::CellConfig old_cell = cell_;
@@ -366,11 +409,14 @@ class Daemon {
         cell_ = old_cell;
         throw;
       }
-      spdlog::info("reloaded {}{}", opt_.cell, job_path_.empty() ? "" : " and " + job_path_);
+      spdlog::info("reloaded {}{}{}", opt_.cell, job_path_.empty() ? "" : " and " + job_path_,
+                   opt_.dry_run ? "" : " (robot and camera connection settings apply when the service restarts)");
       notifier_.notify("STATUS=reloaded");
+      return true;
     } catch (const std::runtime_error& e) {
       spdlog::error("reload refused, keeping the files loaded before: {}", e.what());
       notifier_.notify(std::string("STATUS=reload refused: ") + e.what());
+      return false;
     }
   }
 
@@ -386,23 +432,22 @@ class Daemon {
     });
   }
   std::string health() {
+    cell::HealthInputs in;
     const std::string m = mode();
-    if ((m == "running" || m == "stopping") && progress_) {
-      const auto quiet = progress_->since_last_event();
-      const auto limit = cell_.robot.move_timeout * 2 + std::chrono::seconds(10);
-      if (quiet > limit)
-        return fmt::format("the sequencer has said nothing for {} s",
-                           std::chrono::duration_cast<std::chrono::seconds>(quiet).count());
-    }
+    in.job_running = (m == "running" || m == "stopping") && progress_;
+    if (in.job_running) in.sequencer_quiet = progress_->since_last_event();
+    in.sequencer_limit = cell_.robot.move_timeout * 2 + std::chrono::seconds(10);
+    in.camera_limit = cell::stale_frame_limit(cell_.capture);
     std::lock_guard lock(wiring_mutex_);
+    if (wiring_ && wiring_->camera) in.camera_frame_age = wiring_->camera->newest_frame_age();
     if (wiring_ && wiring_->hiwin_robot && m != "running") {
       try {
         (void)wiring_->hiwin_robot->motion_state();  // the link answers
       } catch (const ports::RobotError& e) {
-        return std::string("robot link: ") + e.what();
+        in.robot_link_error = e.what();
       }
     }
-    return "";
+    return cell::health_verdict(in);
   }
 
   // --- the control socket
@@ -539,6 +584,7 @@ class Daemon {
   std::optional<cell::RunState> previous_;
   std::unique_ptr<cell::JsonlEventSink> events_;
   std::unique_ptr<CellWiring> wiring_;
+  std::shared_ptr<const sim::SimWorld> sim_assets_;  // dry runs: whose renderer the next cells share
   std::unique_ptr<Progress> progress_;
   std::unique_ptr<cell::FanoutSink> fanout_;
   std::unique_ptr<cell::Sequencer> sequencer_;
@@ -549,13 +595,17 @@ class Daemon {
 
   mutable std::mutex mutex_;
   std::string mode_ = "starting", detail_;
-  bool reload_pending_ = false;
+  std::atomic<bool> reload_pending_{false};
   bool shutting_down_ = false;
 };
 
 }  // namespace
 
 int run_daemon(const DaemonOptions& options) {
+  // A process that runs for weeks and handles a few MB per frame: a fixed mmap threshold sends
+  // every buffer over 256 KiB straight back to the system when freed. glibc's default threshold
+  // rises with the first large free, after which frames are carved from (and kept by) the heap.
+  ::mallopt(M_MMAP_THRESHOLD, 256 * 1024);
   Daemon d(options);
   return d.run();
 }

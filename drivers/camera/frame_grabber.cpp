@@ -30,6 +30,11 @@ bool FrameGrabber::lost() const {
   return lost_;
 }
 
+Clock::duration FrameGrabber::newest_frame_age() const {
+  std::lock_guard lock(mutex_);
+  return Clock::now() - last_delivery_;
+}
+
 void FrameGrabber::loop() {
   auto backoff = options_.backoff_initial;
   cv::Mat raw;
@@ -79,6 +84,7 @@ void FrameGrabber::loop() {
       std::lock_guard lock(mutex_);
       newest_ = std::move(f);
       have_frame_ = true;
+      last_delivery_ = delivered;
     }
     fresh_.notify_all();
   }

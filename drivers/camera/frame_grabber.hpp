@@ -37,6 +37,8 @@ class FrameGrabber {
   ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline);
   int reopen_attempts() const;
   bool lost() const;
+  /// Time since the source last delivered a frame (since construction before the first). Any thread.
+  std::chrono::steady_clock::duration newest_frame_age() const;
 
  private:
   void loop();
@@ -48,6 +50,7 @@ class FrameGrabber {
   std::condition_variable fresh_;
   ports::Frame newest_;
   bool have_frame_ = false;
+  std::chrono::steady_clock::time_point last_delivery_ = std::chrono::steady_clock::now();
   bool lost_ = false;
   int reopen_attempts_ = 0;
   std::atomic<bool> quit_{false};

@@ -4,7 +4,7 @@
 
 namespace parapick::cell {
 
-std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job) {
+std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job, const sim::SimWorld* same_cell_as) {
   sim::SimParams p;
   p.true_camera = cell.sim.true_camera.value_or(cell.camera);
   p.tool_T_cam_true = cell.tool_T_cam * cell.sim.hand_eye_error;
@@ -13,6 +13,11 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
   p.effects = cell.sim.effects;
   p.table = cell.sim.table;
   p.seed = cell.sim.seed;
+  if (same_cell_as) {
+    p.renderer = same_cell_as->renderer();
+    p.table.baked = same_cell_as->params().table.baked;
+    p.table.baked_mm_per_texel = same_cell_as->params().table.baked_mm_per_texel;
+  }
   auto world = std::make_shared<sim::SimWorld>(p, cell.robot.base_T_tool_home);
   std::mt19937_64 rng(cell.sim.seed ^ 0x5ca77e7ull);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);

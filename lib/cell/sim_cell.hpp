@@ -11,6 +11,10 @@
 
 namespace parapick::cell {
 
-std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job);
+/// `same_cell_as`, when given, is a world built earlier from this same cell: the new world shares
+/// its renderer and baked table texture (tens of MB, and most of the set-up time) instead of
+/// building its own. The caller guarantees the cell's camera, sim and table are unchanged.
+std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job,
+                                              const sim::SimWorld* same_cell_as = nullptr);
 
 }  // namespace parapick::cell

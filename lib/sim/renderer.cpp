@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -53,9 +54,10 @@ double table_texture(double x_mm, double y_mm, const Table& t) {
     const int iy = static_cast<int>(std::floor(fy));
     if (ix >= 0 && iy >= 0 && ix + 1 < m.cols && iy + 1 < m.rows) {
       const double ax = fx - ix, ay = fy - iy;
-      const float* r0 = m.ptr<float>(iy);
-      const float* r1 = m.ptr<float>(iy + 1);
-      return (1 - ay) * ((1 - ax) * r0[ix] + ax * r0[ix + 1]) + ay * ((1 - ax) * r1[ix] + ax * r1[ix + 1]);
+      const std::int16_t* r0 = m.ptr<std::int16_t>(iy);
+      const std::int16_t* r1 = m.ptr<std::int16_t>(iy + 1);
+      return ((1 - ay) * ((1 - ax) * r0[ix] + ax * r0[ix + 1]) + ay * ((1 - ax) * r1[ix] + ax * r1[ix + 1])) /
+             kBakedTextureScale;
     }
   }
   return procedural_texture(x_mm, y_mm, t);
@@ -66,11 +68,11 @@ double table_texture(double x_mm, double y_mm, const Table& t) {
 void bake_texture(Table& table, double half_extent_mm, double mm_per_texel) {
   table.baked.reset();
   const int n = static_cast<int>(std::ceil(2.0 * half_extent_mm / mm_per_texel)) + 1;
-  auto m = std::make_shared<cv::Mat>(n, n, CV_32F);
+  auto m = std::make_shared<cv::Mat>(n, n, CV_16S);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
-      m->at<float>(j, i) = static_cast<float>(
-          procedural_texture((i - (n - 1) / 2.0) * mm_per_texel, (j - (n - 1) / 2.0) * mm_per_texel, table));
+      m->at<std::int16_t>(j, i) = static_cast<std::int16_t>(std::lround(
+          kBakedTextureScale * procedural_texture((i - (n - 1) / 2.0) * mm_per_texel, (j - (n - 1) / 2.0) * mm_per_texel, table)));
   table.baked = std::move(m);
   table.baked_mm_per_texel = mm_per_texel;
 }
@@ -128,10 +130,12 @@ Renderer::Renderer(vision::CameraModel camera, int samples_per_axis) : camera_(s
   corner_rays_.resize(static_cast<std::size_t>(w) * h);
   for (int j = 0; j < h; ++j)
     for (int i = 0; i < w; ++i)
-      corner_rays_[static_cast<std::size_t>(j) * w + i] = camera_.undistort_to_normalised(Vector2d(i - 0.5, j - 0.5));
-  noise_.create(camera_.height_px + kNoiseMargin, camera_.width_px + kNoiseMargin, CV_32FC3);
+      corner_rays_[static_cast<std::size_t>(j) * w + i] =
+          camera_.undistort_to_normalised(Vector2d(i - 0.5, j - 0.5)).cast<float>();
+  cv::Mat unit(camera_.height_px + kNoiseMargin, camera_.width_px + kNoiseMargin, CV_32FC3);
   cv::RNG rng(0x6e6f697365ull);
-  rng.fill(noise_, cv::RNG::NORMAL, 0.0, 1.0);
+  rng.fill(unit, cv::RNG::NORMAL, 0.0, 1.0);
+  unit.convertTo(noise_, CV_16SC3, kNoiseSteps);  // saturates at +-32767: the normal clipped at 8 sigma
 }
 
 Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
@@ -139,7 +143,7 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
   const int height = camera_.height_px;
   const int gw = width + 1;
   const Pose cam_T_world = world_T_cam.inverse();
-  auto ray = [&](int ci, int cj) -> const Vector2d& { return corner_rays_[static_cast<std::size_t>(cj) * gw + ci]; };
+  auto ray = [&](int ci, int cj) -> Vector2d { return corner_rays_[static_cast<std::size_t>(cj) * gw + ci].cast<double>(); };
 
   cv::Mat img(height, width, CV_32FC3);
   // The table, sampled at pixel centres: its texture is smooth, so no anti-aliasing is needed.
@@ -211,7 +215,7 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     labels.assign(static_cast<std::size_t>(bw) * bh, 0);
     for (int j = 0; j < bh; ++j)
       for (int i = 0; i < bw; ++i) {
-        const Vector2d& r = ray(x0 + i, y0 + j);
+        const Vector2d r = ray(x0 + i, y0 + j);
         labels[static_cast<std::size_t>(j) * bw + i] = view.label(r.x(), r.y());
       }
     auto has_vertex = [&](int i, int j) {
@@ -233,10 +237,10 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
           if (l00 == 0) continue;
           cover[l00] = 1.0f;
         } else {
-          const Vector2d& r00 = ray(i, j);
-          const Vector2d& r10 = ray(i + 1, j);
-          const Vector2d& r01 = ray(i, j + 1);
-          const Vector2d& r11 = ray(i + 1, j + 1);
+          const Vector2d r00 = ray(i, j);
+          const Vector2d r10 = ray(i + 1, j);
+          const Vector2d r01 = ray(i, j + 1);
+          const Vector2d r11 = ray(i + 1, j + 1);
           int counts[3] = {0, 0, 0};
           for (int b = 0; b < n; ++b)
             for (int a = 0; a < n; ++a) {
@@ -271,7 +275,13 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     cv::RNG rng(fx.noise_seed);
     const int ox = rng.uniform(0, kNoiseMargin);
     const int oy = rng.uniform(0, kNoiseMargin);
-    cv::scaleAdd(noise_(cv::Rect(ox, oy, width, height)), fx.noise_sigma, img, img);
+    const auto k = static_cast<float>(fx.noise_sigma / kNoiseSteps);
+    for (int j = 0; j < height; ++j) {
+      auto* row = img.ptr<cv::Vec3f>(j);
+      float* out = &row[0][0];
+      const std::int16_t* q = noise_.ptr<std::int16_t>(oy + j) + 3 * ox;
+      for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i];
+    }
   }
   Rendered out;
   img.convertTo(out.bgr, CV_8UC3);  // rounds and saturates

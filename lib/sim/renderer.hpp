@@ -46,12 +46,16 @@ class Renderer {
  private:
   vision::CameraModel camera_;
   int samples_;
-  // Undistorted normalised ray (x, y) through each pixel corner: (width+1) x (height+1).
-  std::vector<Eigen::Vector2d> corner_rays_;
+  // Undistorted normalised ray (x, y) through each pixel corner: (width+1) x (height+1). Floats:
+  // 1e-7 of a normalised coordinate is 1e-4 px, and the table is half the size of doubles'.
+  std::vector<Eigen::Vector2f> corner_rays_;
   // Unit Gaussian noise larger than the image; each frame takes a window at a seeded offset, which
-  // is far cheaper than drawing 2.7 million normals per frame.
+  // is far cheaper than drawing 2.7 million normals per frame. Stored as int16 in steps of
+  // 1/kNoiseSteps sigma: half the memory of floats, and the same noise to 1e-3 grey levels (int8
+  // was tried: its coarser noise moved the calibration tests' estimates by a quarter pixel).
   cv::Mat noise_;
   static constexpr int kNoiseMargin = 256;
+  static constexpr double kNoiseSteps = 4096.0;
 };
 
 }  // namespace parapick::sim

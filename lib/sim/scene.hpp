@@ -36,13 +36,17 @@ struct Table {
   double texture_scale_mm = 30.0;   ///< size of the coarsest texture blobs
   std::uint32_t texture_seed = 1;
   /// The texture sampled onto a grid (bake_texture): the same look, ten times cheaper to render.
-  std::shared_ptr<const cv::Mat> baked;  ///< CV_32F, relative brightness - 1, centred on the origin
-  double baked_mm_per_texel = 0.5;
+  /// CV_16S, the texture value (-1..1) times kBakedTextureScale, centred on the origin: 16 bits
+  /// resolve 1e-4 of a grey level at the default amplitude, at half the memory of floats.
+  std::shared_ptr<const cv::Mat> baked;
+  double baked_mm_per_texel = 1.0;  ///< the finest texture detail is 3 mm across (texture_scale_mm / 9)
 };
+
+inline constexpr double kBakedTextureScale = 16384.0;
 
 /// Samples the table's procedural texture onto a grid covering +-half_extent_mm around its origin;
 /// outside it the renderer falls back to the procedural texture.
-void bake_texture(Table& table, double half_extent_mm = 600.0, double mm_per_texel = 0.5);
+void bake_texture(Table& table, double half_extent_mm = 600.0, double mm_per_texel = 1.0);
 
 /// What the sensor and the lens do to the ideal image.
 struct ImageEffects {

@@ -95,6 +95,9 @@ class SimWorld {
   std::optional<SimObject> object(const std::string& name) const;
   double simulated_time_s() const;
   const SimParams& params() const { return params_; }
+  /// The renderer (immutable, shareable): pass it in SimParams::renderer to build another world
+  /// of the same camera without building the ray table again.
+  std::shared_ptr<const Renderer> renderer() const { return renderer_; }
 
  private:
   geometry::Pose executed(const geometry::Pose& commanded);

@@ -115,15 +115,22 @@ class Serve:
             self.notify.close()
 
 
-def picks_per_operation(d):
-    counts = {}
-    for name in os.listdir(d):
+def event_lines(d):
+    lines = []
+    for name in sorted(os.listdir(d)):
         if name.startswith("events-") and name.endswith(".jsonl"):
-            for line in open(os.path.join(d, name)):
-                e = json.loads(line)
-                if e.get("kind") == "pick":
-                    key = (e["cycle"], e["operation"])
-                    counts[key] = counts.get(key, 0) + 1
+            lines += open(os.path.join(d, name)).read().splitlines()
+    return lines
+
+
+def picks_per_operation(d, skip=0):
+    """(cycle, operation) -> picks, over the event log's lines after the first `skip`."""
+    counts = {}
+    for line in event_lines(d)[skip:]:
+        e = json.loads(line)
+        if e.get("kind") == "pick":
+            key = (e["cycle"], e["operation"])
+            counts[key] = counts.get(key, 0) + 1
     return counts
 
 
@@ -204,6 +211,26 @@ try:
     shutil.copy(JOB, mine)
     s.p.send_signal(signal.SIGHUP)
     check("SIGHUP with a good file: reloaded", s.wait_message("STATUS=reloaded"))
+
+    # 5b. SIGHUP during a job applies at the next cycle boundary: the cycles after it run the new job.
+    two = open(JOB).read().replace("  - {part: green_block, target: slot_green}\n", "")
+    check("the two-operation job differs", two != open(JOB).read())
+    logged = len(event_lines(d))
+    s.messages.clear()
+    s.ctl("start", "3")
+    s.wait_status(lambda x: x.get("progress", {}).get("phase") == "holding", 300)
+    open(mine, "w").write(two)
+    s.p.send_signal(signal.SIGHUP)
+    st = s.wait_status(lambda x: x.get("state") == "ready", 600)
+    check("SIGHUP mid-job: reloaded during the job", st is not None and any("STATUS=reloaded" in m for m in s.messages)
+          and st.get("detail") == "job done", str(st))
+    picks = picks_per_operation(d, logged)
+    check("SIGHUP mid-job: cycle 0 ran the old job, cycles 1 and 2 the new one",
+          st is not None and st["progress"]["succeeded"] == 3 + 2 + 2 and (0, 2) in picks and (1, 2) not in picks
+          and (2, 1) in picks, f"{st} {sorted(picks)}")
+    shutil.copy(JOB, mine)
+    s.p.send_signal(signal.SIGHUP)
+    check("reloaded back", s.wait_message("STATUS=reloaded"))
 
     # 6. SIGTERM in the middle of a job: the operation under way finishes, exit 0, nothing held.
     s.ctl("start", "5")

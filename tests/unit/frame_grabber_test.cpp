@@ -106,5 +106,19 @@ TEST(FrameGrabber, NoFrameInTimeIsAnErrorNotAHang) {
   }
 }
 
+TEST(FrameGrabber, TheNewestFrameAgeGrowsWhileTheSourceIsSilentAndResetsWhenItDelivers) {
+  Source s;
+  s.reopen_works = false;
+  FrameGrabber g(options(), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
+  g.frame_after(Clock::now(), 1s);
+  EXPECT_LT(g.newest_frame_age(), 100ms);  // 200 Hz: a frame every 5 ms
+  s.failing = true;
+  std::this_thread::sleep_for(120ms);
+  EXPECT_GE(g.newest_frame_age(), 100ms);  // what the daemon's watchdog looks at
+  s.reopen_works = true;
+  g.frame_after(Clock::now(), 1s);
+  EXPECT_LT(g.newest_frame_age(), 100ms);
+}
+
 }  // namespace
 }  // namespace parapick::drivers

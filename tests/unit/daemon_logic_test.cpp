@@ -1,0 +1,145 @@
+// The daemon's decisions, without the daemon: what a restart does with the state it finds, what an
+// operator's answer does, which control lines are requests, and when the watchdog is withheld.
+// tests/daemon/serve_test.py drives the same paths through a real `parapick serve`.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "lib/cell/config_error.hpp"
+#include "lib/cell/control_request.hpp"
+#include "lib/cell/health.hpp"
+#include "lib/cell/run_state.hpp"
+
+namespace parapick::cell {
+namespace {
+
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+
+RunState at(int cycle, int operation, const std::string& phase, int cycles = 2) {
+  RunState s;
+  s.job = "demo.yaml";
+  s.job_digest = 42;
+  s.cycles = cycles;
+  s.cycle = cycle;
+  s.operation = operation;
+  s.part = "red_block";
+  s.phase = phase;
+  return s;
+}
+
+TEST(ResumePlan, StartedResumesTheSameOperationPlacedTheNextHoldingAsks) {
+  auto p = plan_resume(at(1, 2, "started"), 42, 3);
+  EXPECT_EQ(p.kind, ResumePlan::Kind::resume);
+  EXPECT_EQ(p.cycle, 1);
+  EXPECT_EQ(p.operation, 2);
+  p = plan_resume(at(0, 2, "placed"), 42, 3);  // the cycle's last operation: the next cycle
+  EXPECT_EQ(p.kind, ResumePlan::Kind::resume);
+  EXPECT_EQ(p.cycle, 1);
+  EXPECT_EQ(p.operation, 0);
+  EXPECT_EQ(plan_resume(at(1, 2, "placed"), 42, 3).kind, ResumePlan::Kind::fresh);  // that was the job's last
+  p = plan_resume(at(0, 1, "holding"), 42, 3);
+  EXPECT_EQ(p.kind, ResumePlan::Kind::ask_operator);
+  EXPECT_THAT(p.reason, HasSubstr("may hold part 'red_block'"));
+  EXPECT_THAT(p.reason, HasSubstr("ack retry"));
+  EXPECT_EQ(plan_resume(at(0, 0, "done"), 42, 3).kind, ResumePlan::Kind::fresh);
+  EXPECT_EQ(plan_resume(at(0, 0, "idle"), 42, 3).kind, ResumePlan::Kind::fresh);
+}
+
+TEST(ResumePlan, AChangedJobIsNeverResumedAndAHeldPartIsAskedAboutEvenThen) {
+  auto p = plan_resume(at(0, 1, "started"), 7, 3);
+  EXPECT_EQ(p.kind, ResumePlan::Kind::ask_operator);
+  EXPECT_THAT(p.reason, HasSubstr("job file changed"));
+  EXPECT_EQ(plan_resume(at(0, 1, "holding"), 7, 3).kind, ResumePlan::Kind::ask_operator);
+  EXPECT_EQ(plan_resume(at(0, 1, "sideways"), 42, 3).kind, ResumePlan::Kind::ask_operator);
+}
+
+TEST(OperatorDecision, RetryRedoesSkipGoesOnAndAChangedJobOnlySkips) {
+  const RunState held = at(0, 2, "awaiting_operator");
+  auto p = plan_after_ack(held, "retry", 42, 3);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->operation, 2);
+  p = plan_after_ack(held, "skip", 42, 3);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->cycle, 1);
+  EXPECT_EQ(p->operation, 0);
+  EXPECT_FALSE(plan_after_ack(held, "retry", 7, 3));
+  p = plan_after_ack(held, "skip", 7, 3);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->kind, ResumePlan::Kind::fresh);
+  EXPECT_FALSE(plan_after_ack(held, "maybe", 42, 3));
+}
+
+TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
+  const auto dir = std::filesystem::temp_directory_path() / ("parapick-state-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "state.json").string();
+  EXPECT_FALSE(read_state(path));
+  RunState s = at(1, 2, "holding");
+  s.job_digest = 0xfeedfacecafebeefull;
+  write_state(path, s);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  const auto back = read_state(path);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->job_digest, s.job_digest);
+  EXPECT_EQ(back->cycle, 1);
+  EXPECT_EQ(back->phase, "holding");
+  std::ofstream(path) << "{\"schema\": \"parapick.state/1\", \"job\": ";
+  try {
+    read_state(path);
+    FAIL() << "a truncated state file was read";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(path));
+    EXPECT_THAT(e.what(), HasSubstr("damaged state file"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ControlRequest, EveryCommandParsesAndGarbageIsASentence) {
+  auto r = parse_control_request(R"({"cmd": "start", "cycles": 3})");
+  ASSERT_TRUE(std::holds_alternative<ControlRequest>(r));
+  EXPECT_EQ(std::get<ControlRequest>(r).cycles, 3);
+  r = parse_control_request(R"({"cmd": "load", "job": "/etc/parapick/jobs/a.yaml"})");
+  ASSERT_TRUE(std::holds_alternative<ControlRequest>(r));
+  EXPECT_EQ(std::get<ControlRequest>(r).job, "/etc/parapick/jobs/a.yaml");
+  for (const char* ok : {R"({"cmd":"status"})", R"({"cmd":"pause"})", R"({"cmd":"resume"})", R"({"cmd":"stop"})",
+                         R"({"cmd":"abort"})", R"({"cmd":"ack","decision":"skip"})"})
+    EXPECT_TRUE(std::holds_alternative<ControlRequest>(parse_control_request(ok))) << ok;
+  for (const char* bad : {"", "hello", "[1,2]", R"({"cmd": "dance"})", R"({"cmd": "load"})", R"({"cmd": "ack", "decision": "maybe"})",
+                          R"({"cmd": "start", "cycles": -1})", R"({"cmd": 5})", "{\"cmd\": \"status\""})
+    EXPECT_TRUE(std::holds_alternative<std::string>(parse_control_request(bad))) << bad;
+}
+
+TEST(Health, EachFaultWithholdsTheWatchdogAndSaysWhich) {
+  HealthInputs in;
+  in.job_running = true;
+  in.sequencer_quiet = 2s;
+  in.sequencer_limit = 30s;
+  in.camera_frame_age = 40ms;
+  in.camera_limit = 1s;
+  EXPECT_EQ(health_verdict(in), "");
+  in.sequencer_quiet = 31s;
+  EXPECT_THAT(health_verdict(in), HasSubstr("sequencer has said nothing for 31 s"));
+  in.job_running = false;  // idle: silence is expected
+  EXPECT_EQ(health_verdict(in), "");
+  in.camera_frame_age = 1500ms;
+  EXPECT_THAT(health_verdict(in), HasSubstr("newest frame is 1500 ms old"));
+  in.camera_frame_age.reset();  // a source that renders on request cannot be stale
+  EXPECT_EQ(health_verdict(in), "");
+  in.robot_link_error = "no answer within 500 ms";
+  EXPECT_THAT(health_verdict(in), HasSubstr("robot link: no answer"));
+}
+
+TEST(Health, AStaleFrameIsTenFramePeriodsAndTheLatencyButNeverUnderASecond) {
+  CaptureConfig c;
+  c.fps = 30;
+  c.latency = 100ms;
+  EXPECT_EQ(stale_frame_limit(c), std::chrono::steady_clock::duration(1s));
+  c.fps = 5;
+  EXPECT_EQ(std::chrono::duration_cast<std::chrono::milliseconds>(stale_frame_limit(c)).count(), 2100);
+}
+
+}  // namespace
+}  // namespace parapick::cell
