@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   parapick::app::add_replay_command(app, exit_code);
   parapick::app::add_check_command(app, exit_code);
   parapick::app::add_serve_command(app, exit_code);
+  parapick::app::add_review_command(app, exit_code);
 
   auto logger = spdlog::stderr_color_mt("parapick");
   spdlog::set_default_logger(logger);

@@ -22,3 +22,7 @@ parapick_target_defaults(parapick_modbus_bench)
 add_executable(parapick_calibration_bench calibration_bench.cpp)
 target_link_libraries(parapick_calibration_bench PRIVATE parapick_test_support parapick_calib fmt::fmt)
 parapick_target_defaults(parapick_calibration_bench)
+
+add_executable(parapick_review_bench review_bench.cpp)
+target_link_libraries(parapick_review_bench PRIVATE parapick_review parapick_cell fmt::fmt)
+parapick_target_defaults(parapick_review_bench)

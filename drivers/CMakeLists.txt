@@ -31,9 +31,9 @@ target_link_libraries(parapick_fake_hiwin PUBLIC parapick_geometry PRIVATE parap
 parapick_target_defaults(parapick_fake_hiwin)
 
 # Record and replay: decorators around the ports, and today's sequencer on a recording.
-add_library(parapick_record STATIC record/recorder.cpp record/replay.cpp)
+add_library(parapick_record STATIC record/recorder.cpp record/replay.cpp record/snapshot.cpp)
 target_include_directories(parapick_record PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_record PUBLIC parapick_cell PRIVATE parapick_camera_driver spdlog::spdlog fmt::fmt)
+target_link_libraries(parapick_record PUBLIC parapick_cell PRIVATE parapick_camera_driver opencv_imgproc opencv_imgcodecs spdlog::spdlog fmt::fmt)
 parapick_target_defaults(parapick_record)
 
 # Running as a service: systemd's notify protocol.

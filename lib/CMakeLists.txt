@@ -1,7 +1,7 @@
 # lib/: the hardware-free core. One target per part; dependencies point one way
 # (cell -> sim -> vision -> geometry, common).
 
-add_library(parapick_common STATIC common/json.cpp)
+add_library(parapick_common STATIC common/json.cpp common/json_read.cpp)
 target_include_directories(parapick_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_common PUBLIC fmt::fmt)
 parapick_target_defaults(parapick_common)
@@ -44,6 +44,7 @@ add_library(parapick_cell STATIC
   cell/scene_file.cpp
   cell/outcome.cpp
   cell/events.cpp
+  cell/event_log.cpp
   cell/sequencer.cpp
   cell/sim_cell.cpp
   cell/job_report_json.cpp)
@@ -62,3 +63,9 @@ if(TARGET opencv_aruco)  # OpenCV contrib (Debian: libopencv-contrib-dev): ChArU
   target_compile_definitions(parapick_calib PRIVATE PARAPICK_HAVE_ARUCO)
 endif()
 parapick_target_defaults(parapick_calib)
+
+# The shift review: event logs in, summary, JSON and an HTML report out.
+add_library(parapick_review STATIC review/review.cpp review/html.cpp)
+target_include_directories(parapick_review PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_review PUBLIC parapick_common PRIVATE fmt::fmt)
+parapick_target_defaults(parapick_review)

@@ -10,6 +10,10 @@ PACKAGES=(
   python3 python3-pymodbus   # python3-pymodbus: the independent Modbus peer of the HIWIN driver tests
   systemd dpkg-dev           # systemd-analyze and systemd-sysusers for the unit tests; dpkg-shlibdeps for the .deb
 )
+# --test: what only the test suite needs, kept out of the demo's install.
+if [[ ${1:-} == --test ]]; then
+  PACKAGES+=(chromium)       # headless: the review's HTML report is rendered and screenshotted
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -4,7 +4,7 @@
 # UndefinedBehaviorSanitizer and runs them again. Extra arguments go to the first ctest run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh
+scripts/install-deps.sh --test
 
 echo "== build (RelWithDebInfo, -Werror)"
 BUILD_DIR=build scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON -DPARAPICK_BUILD_BENCH=ON

@@ -71,3 +71,10 @@ add_test(NAME serve COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/
 set_tests_properties(serve PROPERTIES LABELS cli TIMEOUT 900)
 add_test(NAME systemd_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/unit_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)
+
+# The shift review: the library on known and damaged logs; then the whole path from a dry run with
+# injected failures to the HTML report in headless Chromium.
+parapick_unit_test(review_test unit/review_test.cpp)
+target_link_libraries(review_test PRIVATE parapick_review fmt::fmt)
+add_test(NAME review COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/review/review_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
+set_tests_properties(review PROPERTIES LABELS cli TIMEOUT 900)

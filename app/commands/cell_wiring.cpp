@@ -1,5 +1,7 @@
 #include "app/commands/cell_wiring.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "drivers/camera/recorded_camera.hpp"
@@ -25,11 +27,19 @@ std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell
 }
 
 CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera,
-                     const sim::SimWorld* same_sim_as) {
+                     const sim::SimWorld* same_sim_as, std::shared_ptr<record::LastFrame> last_frame) {
   CellWiring w;
   if (dry_run) {
     w.world = cell::make_sim_world(cell, job, same_sim_as);
     w.fake_robot = std::make_unique<drivers::FakeRobot>(w.world, cell.sim.time_scale);
+    if (!job.sim_robot_fault_moves.empty()) {  // a rehearsed fault: the listed moves fail
+      auto* robot = w.fake_robot.get();
+      const auto& at = job.sim_robot_fault_moves;
+      if (std::find(at.begin(), at.end(), 1) != at.end()) robot->fail_next_move(ports::RobotError::Kind::fault);
+      robot->on_move([robot, at](int done) {
+        if (std::find(at.begin(), at.end(), done + 1) != at.end()) robot->fail_next_move(ports::RobotError::Kind::fault);
+      });
+    }
     w.sim_camera = std::make_unique<drivers::SimCamera>(w.world);
     w.truth = std::make_unique<drivers::SimTruth>(w.world);
     w.robot = w.fake_robot.get();
@@ -50,6 +60,10 @@ CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, b
     if (!camera.empty()) capture.source = camera;
     w.real_camera = drivers::open_camera(capture);
     w.camera = w.real_camera.get();
+  }
+  if (last_frame) {
+    w.tap = std::make_unique<record::SnapshotCamera>(*w.camera, std::move(last_frame));
+    w.camera = w.tap.get();
   }
   return w;
 }

@@ -11,6 +11,7 @@
 #include "drivers/fake/sim_camera.hpp"
 #include "drivers/fake/sim_truth.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
+#include "drivers/record/snapshot.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/job_file.hpp"
 
@@ -24,6 +25,7 @@ struct CellWiring {
   std::unique_ptr<drivers::SimCamera> sim_camera;
   std::unique_ptr<ports::Camera> real_camera;
   std::unique_ptr<drivers::SimTruth> truth;  ///< dry runs only
+  std::unique_ptr<record::SnapshotCamera> tap;  ///< keeps the newest frame for failure snapshots
   ports::Robot* robot = nullptr;
   ports::Camera* camera = nullptr;
 };
@@ -34,8 +36,9 @@ std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell
 
 /// Connects everything (robot first: it is checked idle; then the camera), before anything
 /// moves. Throws ports::RobotError or ports::CameraError. `same_sim_as`: a dry run's world of
-/// this same cell whose renderer to share (see make_sim_world).
+/// this same cell whose renderer to share (see make_sim_world). `last_frame`: where the camera
+/// leaves each frame it delivers, for failure snapshots.
 CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera,
-                     const sim::SimWorld* same_sim_as = nullptr);
+                     const sim::SimWorld* same_sim_as = nullptr, std::shared_ptr<record::LastFrame> last_frame = nullptr);
 
 }  // namespace parapick::app

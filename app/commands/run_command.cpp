@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "app/commands/cell_wiring.hpp"
+#include "app/commands/event_logging.hpp"
 #include "app/commands/commands.hpp"
 #include "app/commands/progress_sink.hpp"
 #include "app/embedded/demo_config.hpp"
@@ -67,21 +68,11 @@ int run_job(const RunOptions& opt) {
     if (dry_run)
       cell.robot.settle = std::chrono::milliseconds(
           static_cast<long long>(std::llround(static_cast<double>(cell.robot.settle.count()) * cell.sim.time_scale)));
-    const std::string log_dir = !opt.log_dir.empty() ? opt.log_dir : cell.log_dir;
-    std::unique_ptr<cell::JsonlEventSink> jsonl;
-    if (!log_dir.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(log_dir, ec);
-      if (ec) {
-        std::cerr << fmt::format("parapick run: {}: cannot create the log directory: {}\n", log_dir, ec.message());
-        return kExitBadInput;
-      }
-      jsonl = std::make_unique<cell::JsonlEventSink>(cell::daily_event_log(log_dir));
-    }
+    EventLogging logging = open_event_logging(cell.logging, opt.log_dir);
 
     CellWiring wiring;
     try {
-      wiring = wire_cell(cell, job, dry_run, opt.camera);
+      wiring = wire_cell(cell, job, dry_run, opt.camera, nullptr, logging.last_frame);
     } catch (const ports::RobotError& e) {
       std::cerr << "parapick run: " << e.what() << "\n";
       return kExitRobot;
@@ -111,7 +102,8 @@ int run_job(const RunOptions& opt) {
     ProgressSink progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
     cell::FanoutSink sinks;
     sinks.add(progress);
-    if (jsonl) sinks.add(*jsonl);
+    if (logging.log) sinks.add(*logging.log);
+    if (logging.snapshots) sinks.add(*logging.snapshots);
     if (recording_sink) sinks.add(*recording_sink);
     cell::Sequencer sequencer(cell, job, *robot, *camera, sinks, wiring.truth.get());
     const cell::JobReport report = sequencer.run();
@@ -161,7 +153,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--strategy", opt->strategy, "Alignment strategy, overriding the cell file")->check(CLI::IsMember({"paper", "fast"}));
   cmd->add_option("--seed", opt->seed, "Seed of the simulated cell, overriding the cell file");
   cmd->add_option("--summary-json", opt->summary_json, "Write the run's summary here (JSON; keys in the README)");
-  cmd->add_option("--log-dir", opt->log_dir, "Append the JSON-lines event log to DIR/events-YYYY-MM-DD.jsonl");
+  cmd->add_option("--log-dir", opt->log_dir, "Append the JSON-lines event log to DIR/events-YYYY-MM-DD.jsonl (per day or shift: the cell's logging: section) and failure snapshots to DIR/snapshots");
   cmd->add_option("--camera", opt->camera,
                   "The real cell's frame source, overriding capture.source: a V4L2 device, images:DIR or video:FILE");
   cmd->add_option("--record", opt->record,

@@ -25,6 +25,7 @@
 
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
+#include "app/commands/event_logging.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
 #include "lib/cell/cell_file.hpp"
@@ -136,7 +137,7 @@ class Daemon {
       for (const auto& d : {opt_.state_dir, opt_.log_dir, fs::path(opt_.socket).parent_path().string()})
         if (!d.empty()) fs::create_directories(d, ec);
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
-      events_ = std::make_unique<cell::JsonlEventSink>(cell::daily_event_log(opt_.log_dir));
+      logging_ = open_event_logging(cell_.logging, opt_.log_dir);
       previous_ = cell::read_state(state_path_);
     } catch (const std::runtime_error& e) {  // ConfigError and files
       spdlog::error("{}", e.what());
@@ -188,7 +189,7 @@ class Daemon {
       throw ports::RobotError(ports::RobotError::Kind::fault, why);
     cell::JobConfig none;
     none.source = "(none)";
-    auto fresh = std::make_unique<CellWiring>(wire_cell(cell_, job_ ? *job_ : none, opt_.dry_run, "", sim_assets_.get()));
+    auto fresh = std::make_unique<CellWiring>(wire_cell(cell_, job_ ? *job_ : none, opt_.dry_run, "", sim_assets_.get(), logging_.last_frame));
     std::lock_guard lock(wiring_mutex_);
     wiring_.swap(fresh);
     if (!sim_assets_) sim_assets_ = wiring_->world;
@@ -277,7 +278,8 @@ class Daemon {
     base.operation = operation;
     progress_ = std::make_unique<Progress>(state_path_, base, job_->sequence.size());
     fanout_ = std::make_unique<cell::FanoutSink>();
-    fanout_->add(*events_);    // the log first: what happened is on disk before the state moves on
+    fanout_->add(*logging_.log);  // the log first: what happened is on disk before the state moves on
+    fanout_->add(*logging_.snapshots);
     fanout_->add(*progress_);
     sequencer_ = std::make_unique<cell::Sequencer>(cell_, *job_, *wiring_->robot, *wiring_->camera, *fanout_, wiring_->truth.get());
     set_mode("running", fmt::format("{} from cycle {}, operation {}", job_path_, cycle, operation));
@@ -294,7 +296,7 @@ class Daemon {
           std::unique_ptr<CellWiring> fresh;
           if (opt_.dry_run) {
             try {
-              fresh = std::make_unique<CellWiring>(wire_cell(cell_, *job_, opt_.dry_run, "", sim_assets_.get()));
+              fresh = std::make_unique<CellWiring>(wire_cell(cell_, *job_, opt_.dry_run, "", sim_assets_.get(), logging_.last_frame));
             } catch (const std::exception& e) {
               r.stopped = true;
               r.stop_reason = std::string("cannot connect the cell for the next cycle: ") + e.what();
@@ -582,7 +584,7 @@ class Daemon {
   std::uint64_t job_digest_ = 0;
   std::string state_path_;
   std::optional<cell::RunState> previous_;
-  std::unique_ptr<cell::JsonlEventSink> events_;
+  EventLogging logging_;
   std::unique_ptr<CellWiring> wiring_;
   std::shared_ptr<const sim::SimWorld> sim_assets_;  // dry runs: whose renderer the next cells share
   std::unique_ptr<Progress> progress_;

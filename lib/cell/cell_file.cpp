@@ -1,5 +1,7 @@
 #include "lib/cell/cell_file.hpp"
 
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "lib/cell/yaml_sections.hpp"
@@ -119,6 +121,43 @@ void read_strategy(const Node& s, CellConfig& cfg) {
   }
 }
 
+int time_of_day_min(const Node& n) {
+  const std::string t = n.as_string();
+  int h = -1, m = -1;
+  char rest = 0;
+  if (std::sscanf(t.c_str(), "%d:%d%c", &h, &m, &rest) != 2 || h < 0 || h > 23 || m < 0 || m > 59 || t.size() != 5)
+    n.fail("a time of day HH:MM is allowed, e.g. \"06:00\"");
+  return h * 60 + m;
+}
+
+void read_logging(const Node& l, LogPolicy& p) {
+  l.only_keys({"dir", "per", "shift_starts", "max_total_mb", "snapshots"});
+  if (l.has("dir")) p.dir = l.at("dir").as_string();
+  if (const auto per = l.find("per")) {
+    const std::string v = per->as_string();
+    if (v != "day" && v != "shift") per->fail("day or shift is allowed");
+    p.per_shift = v == "shift";
+  }
+  if (const auto s = l.find("shift_starts")) {
+    s->require_sequence();
+    if (s->size() == 0) s->fail("at least one shift start is needed");
+    p.shift_starts_min.clear();
+    for (std::size_t i = 0; i < s->size(); ++i) {
+      const int m = time_of_day_min(s->at(i));
+      if (!p.shift_starts_min.empty() && m <= p.shift_starts_min.back()) s->at(i).fail("shift starts must be in ascending order");
+      p.shift_starts_min.push_back(m);
+    }
+  }
+  if (l.has("max_total_mb")) p.max_total_bytes = static_cast<std::uint64_t>(l.at("max_total_mb").number_in(1, 1e6) * (1 << 20));
+  if (const auto s = l.find("snapshots")) {
+    s->only_keys({"max_files", "max_total_mb", "last_events"});
+    if (s->has("max_files")) p.snapshots.max_files = s->at("max_files").int_in(0, 100000);
+    if (s->has("max_total_mb"))
+      p.snapshots.max_total_bytes = static_cast<std::uint64_t>(s->at("max_total_mb").number_in(1, 1e6) * (1 << 20));
+    if (s->has("last_events")) p.snapshots.last_events = s->at("last_events").int_in(1, 10000);
+  }
+}
+
 void read_limits(const Node& l, Limits& lim) {
   l.only_keys({"workspace_mm", "coarse_step", "fine_step", "frame_timeout_s"});
   if (const auto w = l.find("workspace_mm")) {
@@ -212,8 +251,7 @@ CellConfig read_cell(const Node& root, const std::string& path) {
   if (const auto l = root.find("limits")) read_limits(*l, cfg.limits);
   if (const auto r = root.find("recovery")) read_recovery(*r, cfg.recovery);
   if (const auto l = root.find("logging")) {
-    l->only_keys({"dir"});
-    if (l->has("dir")) cfg.log_dir = l->at("dir").as_string();
+    read_logging(*l, cfg.logging);
   }
   if (const auto c = root.find("check")) {
     c->only_keys({"marker", "view_pose", "expected_cam_T_marker", "tolerance"});

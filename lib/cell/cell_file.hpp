@@ -10,6 +10,7 @@
 
 #include "lib/cell/calibration_check.hpp"
 #include "lib/cell/capture_config.hpp"
+#include "lib/cell/event_log.hpp"
 #include "lib/cell/hiwin_config.hpp"
 #include "lib/cell/outcome.hpp"
 #include "lib/control/alignment.hpp"
@@ -68,7 +69,7 @@ struct CellConfig {
   int detection_attempts = 3;    ///< new frames tried before "not found" at one stop
   Limits limits;
   RecoveryPolicy recovery;
-  std::string log_dir;           ///< JSON-lines events go here when set
+  LogPolicy logging;             ///< the event log and failure snapshots (event_log.hpp)
   std::optional<CheckConfig> check;  ///< the calibration check (parapick check)
   SimConfig sim;
 };

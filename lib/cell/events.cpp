@@ -7,20 +7,23 @@
 
 namespace parapick::cell {
 
-std::string daily_event_log(const std::string& dir) {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "events-%Y-%m-%d.jsonl", &tm);
-  return (std::filesystem::path(dir) / buf).string();
-}
-
 using common::Json;
+
+std::string iso_utc_ms(std::chrono::system_clock::time_point t) {
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
+  const std::time_t secs = static_cast<std::time_t>(ms / 1000 - (ms % 1000 < 0 ? 1 : 0));
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[40];
+  const std::size_t n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  std::snprintf(buf + n, sizeof buf - n, ".%03dZ", static_cast<int>(((ms % 1000) + 1000) % 1000));
+  return buf;
+}
 
 Json to_json(const Event& e) {
   Json o = Json::object();
   o.set("schema", kEventSchema);
+  if (e.time.time_since_epoch().count() != 0) o.set("time", iso_utc_ms(e.time));
   o.set("t_s", e.t_s);
   o.set("kind", e.kind);
   if (e.operation >= 0) {
@@ -58,6 +61,7 @@ Json to_json(const Event& e) {
   }
   if (e.moves >= 0) o.set("moves", e.moves);
   if (e.compute_ms >= 0) o.set("compute_ms", e.compute_ms);
+  if (e.duration_s >= 0) o.set("duration_s", e.duration_s);
   if (!e.outcome.empty()) o.set("outcome", e.outcome);
   if (!e.message.empty()) o.set("message", e.message);
   if (e.truth) {
@@ -67,24 +71,6 @@ Json to_json(const Event& e) {
     o.set("truth", t);
   }
   return o;
-}
-
-JsonlEventSink::JsonlEventSink(const std::string& path) : path_(path), out_(path, std::ios::app) {
-  if (!out_) throw std::runtime_error(path + ": cannot open the event log for appending");
-}
-
-void JsonlEventSink::emit(const Event& e) noexcept {
-  try {
-    const std::string line = to_json(e).dump() + "\n";
-    std::lock_guard lock(mutex_);
-    out_ << line;
-    out_.flush();
-    if (!out_ && !reported_failure_) {
-      reported_failure_ = true;
-      std::fprintf(stderr, "parapick: %s: writing the event log failed; events are being lost\n", path_.c_str());
-    }
-  } catch (...) {
-  }
 }
 
 }  // namespace parapick::cell

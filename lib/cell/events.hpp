@@ -1,18 +1,18 @@
 // Structured events: every step of a job, for people (console) and for programs (JSON lines).
 //
 // JSON-lines schema "parapick.events/1", one object per line, keys omitted when not applicable:
-//   schema, t_s (since the job started), kind (job_start | operation_start | look | step | aligned |
+//   schema, time (UTC wall clock, ISO 8601 with milliseconds: what `parapick review --since` reads),
+//   t_s (since the job started), kind (job_start | operation_start | look | step | aligned |
 //   gripping | pick | place | operation_end | job_end | paused | resumed), cycle, operation (0-based index in the sequence), part,
 //   target, phase (pick | place), state (the alignment step: coarse, fine_translate, fine_rotate,
 //   fine_pose, aligned), errors {e1..e4 px, e5 rad, e6 mm}, move {t_mm [x,y,z], r_deg [rx,ry,rz]}
 //   (the commanded camera move, rotation vector in degrees), quality {line_rms_px, shape_residual,
 //   area_px2}, corners_px [[u, v] x 4] (the detection, raw pixels), moves (alignment moves so far), compute_ms (detection and control time of this
-//   step), outcome, message, truth {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only).
+//   step), duration_s (operation_end: the operation's cycle time), outcome, message, truth {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only).
 // New keys may be added within version 1; a key's meaning never changes without a new version.
 #pragma once
 
-#include <fstream>
-#include <mutex>
+#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +27,7 @@ namespace parapick::cell {
 inline constexpr const char* kEventSchema = "parapick.events/1";
 
 struct Event {
+  std::chrono::system_clock::time_point time{};  ///< set by whoever emits; the epoch = not set
   double t_s = 0.0;
   std::string kind;
   int cycle = 0;
@@ -39,11 +40,15 @@ struct Event {
   std::optional<control::PoseResidual> truth;
   int moves = -1;
   double compute_ms = -1.0;
+  double duration_s = -1.0;
   std::string outcome;
   std::string message;
 };
 
 common::Json to_json(const Event& e);
+
+/// "2026-12-12T13:04:05.123Z".
+std::string iso_utc_ms(std::chrono::system_clock::time_point t);
 
 class EventSink {
  public:
@@ -52,23 +57,7 @@ class EventSink {
   virtual void emit(const Event& e) noexcept = 0;
 };
 
-/// Appends one JSON object per line and flushes it, so nothing is lost if the process dies.
-class JsonlEventSink final : public EventSink {
- public:
-  /// Throws std::runtime_error naming the file when it cannot be opened.
-  explicit JsonlEventSink(const std::string& path);
-  void emit(const Event& e) noexcept override;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-  std::ofstream out_;
-  std::mutex mutex_;
-  bool reported_failure_ = false;
-};
-
-/// DIR/events-YYYY-MM-DD.jsonl for today (local time): where run and serve append their events.
-std::string daily_event_log(const std::string& dir);
+// The event log on disk (rotation, caps): event_log.hpp.
 
 /// Sends every event to several sinks.
 class FanoutSink final : public EventSink {

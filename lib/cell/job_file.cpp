@@ -138,8 +138,21 @@ JobConfig read_job(const Node& root, const std::string& path) {
   }
   if (root.has("cycles")) job.cycles = root.at("cycles").int_in(1, 1000000);
   if (const auto s = root.find("simulation")) {
-    s->only_keys({"scatter"});
+    s->only_keys({"scatter", "missing", "robot_fault_at_moves"});
     if (s->has("scatter")) job.sim_exact_positions = !s->at("scatter").as_bool();
+    if (const auto m = s->find("missing")) {
+      m->require_sequence();
+      for (std::size_t i = 0; i < m->size(); ++i) {
+        const Node n = m->at(i);
+        const std::string name = n.as_string();
+        if (!job.find_part(name) && !job.find_target(name)) n.fail("no part or target of this name");
+        job.sim_missing.push_back(name);
+      }
+    }
+    if (const auto f = s->find("robot_fault_at_moves")) {
+      f->require_sequence();
+      for (std::size_t i = 0; i < f->size(); ++i) job.sim_robot_fault_moves.push_back(f->at(i).int_in(1, 1000000));
+    }
   }
   return job;
 }

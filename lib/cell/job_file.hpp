@@ -66,6 +66,11 @@ struct JobConfig {
   /// Simulation only: place the parts and targets exactly where the job says (no sim.scatter),
   /// e.g. to start from the paper's published views.
   bool sim_exact_positions = false;
+  /// Simulation only, to rehearse failures: parts or targets whose markers are not in the
+  /// simulated cell (a removed marker), and moves (1-based, counted per simulated cell) at which the
+  /// fake robot reports a fault instead of moving.
+  std::vector<std::string> sim_missing;
+  std::vector<int> sim_robot_fault_moves;
 
   /// nullptr when there is none of that name.
   const MarkerEntry* find_marker(const std::string& name) const;

@@ -65,6 +65,8 @@ std::string to_line(const Interaction& i) {
 std::string canonical_event_line(const Event& e) {
   Event c = e;
   c.t_s = 0;
+  c.time = {};  // when, and how long, differ between any two runs
+  c.duration_s = -1;
   c.compute_ms = -1;
   c.truth.reset();
   c.message.clear();

@@ -35,6 +35,7 @@ double Sequencer::elapsed_s() const { return std::chrono::duration<double>(stead
 
 void Sequencer::emit(Event e) {
   e.t_s = elapsed_s();
+  e.time = std::chrono::system_clock::now();
   events_.emit(e);
 }
 
@@ -270,6 +271,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     rep.duration_s = ms_since(t0) / 1000.0;
     Event e = ev;
     e.kind = "operation_end";
+    e.duration_s = rep.duration_s;
     e.outcome = std::string(to_string(o));
     e.message = rep.detail;
     emit(e);

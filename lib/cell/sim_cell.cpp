@@ -1,5 +1,6 @@
 #include "lib/cell/sim_cell.hpp"
 
+#include <algorithm>
 #include <random>
 
 namespace parapick::cell {
@@ -32,7 +33,11 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
     out.linear() = geometry::rot_z(yaw) * nominal.linear();
     return out;
   };
+  auto missing = [&](const std::string& name) {
+    return std::find(job.sim_missing.begin(), job.sim_missing.end(), name) != job.sim_missing.end();
+  };
   for (const auto& part : job.parts) {
+    if (missing(part.name)) continue;
     sim::SimObject o;
     o.name = part.name;
     o.is_part = true;
@@ -44,6 +49,7 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
     world->add_object(o);
   }
   for (const auto& target : job.targets) {
+    if (missing(target.name)) continue;
     sim::SimObject o;
     o.name = target.name;
     const MarkerEntry* m = job.find_marker(target.marker);

@@ -270,6 +270,38 @@ TEST(JobFile, CyclesMustBePositive) {
   EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("cycles: 0 is not allowed: a whole number 1 to 1000000"));
 }
 
+TEST(JobFile, RehearsedFailuresNameRealPartsAndMoves) {
+  TempDir d;
+  auto f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "simulation: {missing: [p], robot_fault_at_moves: [3, 9]}\n");
+  const JobConfig job = load_job_file(f);
+  EXPECT_EQ(job.sim_missing, std::vector<std::string>{"p"});
+  EXPECT_EQ(job.sim_robot_fault_moves, (std::vector<int>{3, 9}));
+  f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "simulation: {missing: [nobody]}\n");
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("simulation.missing[0]"));
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("no part or target of this name"));
+  f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "simulation: {robot_fault_at_moves: [0]}\n");
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("robot_fault_at_moves[0]: 0 is not allowed"));
+}
+
+TEST(CellFile, LoggingPerShiftWithItsCapsAndBadTimesNamed) {
+  TempDir d;
+  const std::string base = "camera:\n  image_size_px: [720, 1280]\n  intrinsics: {ku: 985, kv: 984.62, u0: 378, v0: 619}\n";
+  auto f = d.write("cell.yaml", base + "logging: {dir: /tmp/x, per: shift, shift_starts: [\"05:30\", \"17:30\"], max_total_mb: 50,\n"
+                                       "          snapshots: {max_files: 10, max_total_mb: 5, last_events: 20}}\n");
+  const CellConfig c = load_cell_file(f);
+  EXPECT_TRUE(c.logging.per_shift);
+  EXPECT_EQ(c.logging.shift_starts_min, (std::vector<int>{330, 1050}));
+  EXPECT_EQ(c.logging.max_total_bytes, 50ull << 20);
+  EXPECT_EQ(c.logging.snapshots.max_files, 10);
+  EXPECT_EQ(c.logging.snapshots.last_events, 20);
+  f = d.write("cell.yaml", base + "logging: {shift_starts: [\"14:00\", \"06:00\"]}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("ascending"));
+  f = d.write("cell.yaml", base + "logging: {shift_starts: [\"6am\"]}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("logging.shift_starts[0]"));
+  f = d.write("cell.yaml", base + "logging: {per: week}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("day or shift is allowed"));
+}
+
 }  // namespace
 }  // namespace parapick::cell
 

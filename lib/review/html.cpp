@@ -1,0 +1,271 @@
+// The review as one self-contained HTML page: inline CSS, plots drawn as inline SVG, snapshots as
+// data: URIs. No scripts, no fonts, nothing fetched: it opens the same on a cell PC without a
+// network and in a mail attachment.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "lib/review/review.hpp"
+
+namespace parapick::review {
+
+namespace {
+
+constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"};
+
+std::string esc(const std::string& s) {
+  std::string o;
+  o.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string base64(const std::string& in) {
+  static constexpr char t[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  o.reserve((in.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
+                       static_cast<unsigned char>(in[i + 2]);
+    o += t[v >> 18], o += t[(v >> 12) & 63], o += t[(v >> 6) & 63], o += t[v & 63];
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = static_cast<unsigned char>(in[i]) << 16;
+    o += t[v >> 18], o += t[(v >> 12) & 63], o += "==";
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8);
+    o += t[v >> 18], o += t[(v >> 12) & 63], o += t[(v >> 6) & 63], o += '=';
+  }
+  return o;
+}
+
+std::string fmt_tick(double v) {
+  const double a = std::abs(v);
+  if (a != 0 && (a < 0.01 || a >= 10000)) return fmt::format("{:.1e}", v);
+  if (a < 1) return fmt::format("{:.3g}", v);
+  return fmt::format("{:.4g}", v);
+}
+
+/// A plot area with axes, ticks and labels; maps data to pixels.
+struct Chart {
+  Chart(double ax0, double ax1, double ay0, double ay1) : x0(ax0), x1(ax1), y0(ay0), y1(ay1) {}
+  double x0, x1, y0, y1;
+  int w = 460, h = 260;
+  int l = 58, r = 12, t = 28, b = 42;
+  std::string title, xlabel, ylabel;
+  std::ostringstream body;
+
+  double px(double x) const { return l + (x - x0) / (x1 - x0) * (w - l - r); }
+  double py(double y) const { return h - b - (y - y0) / (y1 - y0) * (h - t - b); }
+  std::string svg() const {
+    std::ostringstream o;
+    o << fmt::format(R"(<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" role="img">)", w, h,
+                     w, h);
+    o << fmt::format(R"(<text x="{}" y="18" class="title">{}</text>)", l, esc(title));
+    o << fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" class="frame"/>)", l, t, w - l - r, h - t - b);
+    for (int k = 0; k <= 4; ++k) {
+      const double xv = x0 + (x1 - x0) * k / 4.0, yv = y0 + (y1 - y0) * k / 4.0;
+      o << fmt::format(R"(<line x1="{0:.1f}" y1="{1}" x2="{0:.1f}" y2="{2}" class="tick"/><text x="{0:.1f}" y="{3}" class="tl" text-anchor="middle">{4}</text>)",
+                       px(xv), h - b, h - b + 4, h - b + 16, fmt_tick(xv));
+      o << fmt::format(R"(<line x1="{0}" y1="{1:.1f}" x2="{2}" y2="{1:.1f}" class="grid"/><text x="{3}" y="{4:.1f}" class="tl" text-anchor="end">{5}</text>)",
+                       l, py(yv), w - r, l - 5, py(yv) + 4, fmt_tick(yv));
+    }
+    o << fmt::format(R"(<text x="{}" y="{}" class="al" text-anchor="middle">{}</text>)", (l + w - r) / 2, h - 6, esc(xlabel));
+    o << fmt::format(R"svg(<text x="14" y="{}" class="al" text-anchor="middle" transform="rotate(-90 14 {})">{}</text>)svg", (t + h - b) / 2,
+                     (t + h - b) / 2, esc(ylabel));
+    o << body.str() << "</svg>";
+    return o.str();
+  }
+};
+
+std::pair<double, double> nice_range(double lo, double hi) {
+  if (!(hi > lo)) return {lo - 1, hi + 1};
+  const double pad = 0.05 * (hi - lo);
+  return {lo - pad, hi + pad};
+}
+
+std::string histogram(const std::vector<double>& v, const std::string& title, const std::string& xlabel, int bins) {
+  Chart c{0, 1, 0, 1};
+  c.title = title, c.xlabel = xlabel, c.ylabel = "operations";
+  if (v.empty()) return c.svg();
+  const double lo = *std::min_element(v.begin(), v.end()), hi = *std::max_element(v.begin(), v.end());
+  const double a = hi > lo ? lo : lo - 0.5, z = hi > lo ? hi : hi + 0.5;
+  std::vector<int> n(static_cast<std::size_t>(bins), 0);
+  for (double x : v) ++n[std::min<std::size_t>(static_cast<std::size_t>((x - a) / (z - a) * bins), static_cast<std::size_t>(bins - 1))];
+  c.x0 = a, c.x1 = z, c.y0 = 0, c.y1 = *std::max_element(n.begin(), n.end()) * 1.1;
+  for (int k = 0; k < bins; ++k) {
+    const double xa = a + (z - a) * k / bins, xb = a + (z - a) * (k + 1) / bins;
+    c.body << fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{}..{}: {}</title></rect>)", c.px(xa) + 0.5,
+                          c.py(n[k]), std::max(0.5, c.px(xb) - c.px(xa) - 1), c.py(0) - c.py(n[k]), kColours[0], fmt_tick(xa),
+                          fmt_tick(xb), n[k]);
+  }
+  return c.svg();
+}
+
+std::string moves_chart(const std::vector<Alignment>& al) {
+  std::map<int, int> n;
+  for (const auto& a : al) ++n[a.moves];
+  Chart c{-0.5, 1.5, 0, 1};
+  c.title = "Robot moves per alignment", c.xlabel = "moves", c.ylabel = "alignments";
+  if (n.empty()) return c.svg();
+  c.x0 = n.begin()->first - 0.5, c.x1 = n.rbegin()->first + 0.5;
+  int most = 0;
+  for (const auto& [k, v] : n) most = std::max(most, v);
+  c.y1 = most * 1.1;
+  for (const auto& [k, v] : n)
+    c.body << fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{} moves: {}</title></rect>)",
+                          c.px(k - 0.4), c.py(v), c.px(k + 0.4) - c.px(k - 0.4), c.py(0) - c.py(v), kColours[2], k, v);
+  return c.svg();
+}
+
+std::string error_scatter(const std::vector<Alignment>& al) {
+  Chart c{-1, 1, -1, 1};
+  c.title = "Final image error of each alignment (e1, e2)", c.xlabel = "e1 (px)", c.ylabel = "e2 (px)";
+  double m = 1e-3;
+  for (const auto& a : al) m = std::max({m, std::abs(a.final_errors[0]), std::abs(a.final_errors[1])});
+  c.x0 = c.y0 = -1.1 * m, c.x1 = c.y1 = 1.1 * m;
+  const std::size_t step = std::max<std::size_t>(1, al.size() / 3000);  // a readable, bounded page
+  for (std::size_t i = 0; i < al.size(); i += step)
+    c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)", c.px(al[i].final_errors[0]),
+                          c.py(al[i].final_errors[1]), kColours[1]);
+  return c.svg();
+}
+
+std::string coarse_chart(const Review& r, const Summary& s) {
+  Chart c{0, 1, 0, 1};
+  c.title = "Coarse correction over the shift" + std::string(s.drift_warning.empty() ? "" : " (DRIFT)");
+  c.xlabel = "hours since the first event", c.ylabel = "coarse move (mm)";
+  std::vector<std::pair<double, double>> pts;
+  for (const auto& a : r.alignments)
+    if (a.coarse_mm) pts.emplace_back((a.end_ms - r.first_ms) / 3.6e6, *a.coarse_mm);
+  if (pts.empty()) return c.svg();
+  double tmax = 1e-3, ymax = 1e-3;
+  for (const auto& [t, y] : pts) tmax = std::max(tmax, t), ymax = std::max(ymax, y);
+  c.x1 = tmax * 1.02, c.y1 = ymax * 1.1;
+  const std::size_t step = std::max<std::size_t>(1, pts.size() / 3000);
+  for (std::size_t i = 0; i < pts.size(); i += step)
+    c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)", c.px(pts[i].first), c.py(pts[i].second),
+                          kColours[3]);
+  double mt = 0, my = 0;
+  for (const auto& [t, y] : pts) mt += t, my += y;
+  mt /= static_cast<double>(pts.size()), my /= static_cast<double>(pts.size());
+  const double y_at = [&](double t) { return my + s.coarse_slope_mm_per_h * (t - mt); }(0);
+  const double y_end = my + s.coarse_slope_mm_per_h * (tmax - mt);
+  c.body << fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#222" stroke-width="2" stroke-dasharray="6 3"/>)", c.px(0),
+                        c.py(std::clamp(y_at, 0.0, c.y1)), c.px(tmax), c.py(std::clamp(y_end, 0.0, c.y1)));
+  return c.svg();
+}
+
+std::string convergence(const std::vector<Trace>& traces) {
+  static constexpr const char* names[] = {"e1 (px)", "e2 (px)", "e3 (px)", "e4 (px)", "e5 (deg)", "e6 (mm)"};
+  std::string o;
+  for (int k = 0; k < 6; ++k) {
+    Chart c{0, 1, 0, 1};
+    c.w = 300, c.h = 200, c.l = 52;
+    c.title = std::string("Convergence of ") + names[k], c.xlabel = "step", c.ylabel = names[k];
+    double lo = 0, hi = 0;
+    std::size_t steps = 1;
+    auto val = [k](const std::array<double, 6>& e) { return k == 4 ? e[k] * 180.0 / std::numbers::pi : e[k]; };
+    for (const auto& t : traces) {
+      steps = std::max(steps, t.steps.size());
+      for (const auto& e : t.steps) lo = std::min(lo, val(e)), hi = std::max(hi, val(e));
+    }
+    std::tie(c.y0, c.y1) = nice_range(lo, hi);
+    c.x1 = std::max<double>(1, static_cast<double>(steps - 1));
+    for (std::size_t i = 0; i < traces.size(); ++i) {
+      std::string pts;
+      for (std::size_t s = 0; s < traces[i].steps.size(); ++s) pts += fmt::format("{:.1f},{:.1f} ", c.px(static_cast<double>(s)), c.py(val(traces[i].steps[s])));
+      c.body << fmt::format(R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="2"><title>{}</title></polyline>)", pts,
+                            kColours[i % 6], esc(traces[i].label));
+    }
+    o += c.svg();
+  }
+  return o;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+std::string to_html(const Review& r, const Summary& s) {
+  std::ostringstream o;
+  o << R"(<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>parapick shift review</title><style>
+body{font:14px/1.4 system-ui,sans-serif;margin:24px;color:#222;max-width:1400px}
+h1{font-size:22px;margin:0 0 4px}h2{font-size:17px;margin:24px 0 8px;border-bottom:1px solid #ccc}
+table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #eee;text-align:left}
+.warn{background:#fff3cd;border:1px solid #e0b000;padding:8px 12px;margin:12px 0}
+.plots{display:flex;flex-wrap:wrap;gap:12px}.plot{background:#fafafa;border:1px solid #ddd}
+.plot .title{font-weight:600;font-size:13px}.plot .frame{fill:none;stroke:#888}.plot .grid{stroke:#e4e4e4}
+.plot .tick{stroke:#888}.plot .tl{font-size:10px;fill:#555}.plot .al{font-size:11px;fill:#333}
+.gallery{display:flex;flex-wrap:wrap;gap:12px}.snap{width:300px;border:1px solid #ddd;padding:6px;background:#fafafa}
+.snap img{width:100%}.snap .missing{height:160px;display:flex;align-items:center;justify-content:center;background:#eee;color:#900}
+small{color:#666}</style></head><body>)";
+  o << "<h1>parapick shift review</h1>";
+  o << fmt::format("<p><small>{} file(s), {} lines, {} job(s)</small></p>", r.files.size(), r.lines, r.jobs);
+  if (!s.drift_warning.empty()) o << "<div class=\"warn\"><b>Drift:</b> " << esc(s.drift_warning) << "</div>";
+  o << "<h2>Summary</h2><table>";
+  auto row = [&](const std::string& k, const std::string& v) { o << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>"; };
+  row("operations", fmt::format("{} ({} succeeded, {} failed, {:.1f} %)", s.operations, s.succeeded, s.failed,
+                                s.operations ? 100.0 * s.succeeded / s.operations : 0.0));
+  for (const auto& [k, v] : s.failures_by_reason) row("  failed: " + k, std::to_string(v));
+  row("cycle time", fmt::format("p50 {:.2f} s, p95 {:.2f} s, max {:.2f} s", s.cycle_time_s.p50, s.cycle_time_s.p95, s.cycle_time_s.max));
+  row("moves per alignment", fmt::format("mean {:.2f}, p95 {:.0f}, max {:.0f}", s.moves_per_alignment.mean, s.moves_per_alignment.p95,
+                                         s.moves_per_alignment.max));
+  const auto& e = s.final_abs_errors;
+  row("final |e1..e4| mean / p95 (px)", fmt::format("{:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}", e[0].mean, e[0].p95,
+                                                    e[1].mean, e[1].p95, e[2].mean, e[2].p95, e[3].mean, e[3].p95));
+  row("final |e5| mean / p95 (deg)", fmt::format("{:.3f} / {:.3f}", e[4].mean, e[4].p95));
+  row("final |e6| mean / p95 (mm)", fmt::format("{:.3f} / {:.3f}", e[5].mean, e[5].p95));
+  if (s.coarse_mm.n < kTrendMinimum)
+    row("coarse correction", fmt::format("mean {:.1f} mm (too few alignments for a trend)", s.coarse_mm.mean));
+  else
+    row("coarse correction", fmt::format("first quarter {:.1f} mm, last quarter {:.1f} mm, trend {:+.2f} mm/h", s.coarse_first_quarter_mm,
+                                         s.coarse_last_quarter_mm, s.coarse_slope_mm_per_h));
+  const auto& p = r.problems;
+  if (p.bad_lines || p.unknown_schema || p.missing_snapshot_files || p.unreadable_files)
+    row("skipped", fmt::format("{} bad line(s), {} unknown schema, {} missing snapshot file(s), {} unreadable file(s)", p.bad_lines,
+                               p.unknown_schema, p.missing_snapshot_files, p.unreadable_files));
+  o << "</table>";
+  std::vector<double> cycle;
+  for (const auto& x : r.operations) cycle.push_back(x.duration_s);
+  o << "<h2>Plots</h2><div class=\"plots\">" << histogram(cycle, "Cycle time", "seconds per operation", 24) << moves_chart(r.alignments)
+    << error_scatter(r.alignments) << coarse_chart(r, s) << "</div>";
+  o << "<h2>Convergence of the alignments that took the most moves</h2><div class=\"plots\">" << convergence(r.traces) << "</div><p><small>";
+  for (std::size_t i = 0; i < r.traces.size(); ++i)
+    o << fmt::format("<span style=\"color:{}\">&#9632;</span> {} ({} moves) ", kColours[i % 6], esc(r.traces[i].label), r.traces[i].moves);
+  o << "</small></p>";
+  o << fmt::format("<h2>Failure snapshots ({})</h2><div class=\"gallery\">", r.snapshots.size());
+  // The latest first, a bounded number: a bad week must not make a page no browser opens.
+  const std::size_t shown = std::min<std::size_t>(r.snapshots.size(), 48);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const Snapshot& x = r.snapshots[r.snapshots.size() - 1 - i];
+    o << "<div class=\"snap\">";
+    const std::string bytes = x.image_file.empty() ? std::string() : read_bytes(x.image_file);
+    if (!bytes.empty()) o << "<img alt=\"failure snapshot\" src=\"data:image/jpeg;base64," << base64(bytes) << "\">";
+    else o << "<div class=\"missing\">image missing</div>";
+    o << fmt::format("<div><b>{}</b> {} &rarr; {}<br><small>{}</small><br>{}</div></div>", esc(x.outcome), esc(x.part), esc(x.target),
+                     esc(x.time), esc(x.message));
+  }
+  o << "</div></body></html>\n";
+  return o.str();
+}
+
+}  // namespace parapick::review

@@ -1,0 +1,217 @@
+// The shift review on hand-written logs whose figures are known, and on logs that are damaged in
+// every way a disk, a crash or another version can damage them; the event log's file names,
+// rotation and size cap; the JSON line reader underneath.
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "lib/cell/event_log.hpp"
+#include "lib/common/json_read.hpp"
+#include "lib/review/review.hpp"
+
+namespace parapick::review {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("parapick-review-" + std::to_string(::getpid()) + "-" +
+                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  std::string file(const std::string& name, const std::string& text) const {
+    const auto p = path / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p) << text;
+    return p.string();
+  }
+};
+
+std::string ev(const std::string& time, const std::string& rest) {
+  return R"({"schema":"parapick.events/1","time":")" + time + R"(",)" + rest + "}\n";
+}
+
+// One operation: pick aligned in `moves` moves after a coarse move of `coarse_mm`, then the end.
+std::string operation(const std::string& time, int op, const std::string& outcome, double duration, int moves, double coarse_mm) {
+  std::string s = ev(time, R"("t_s":0,"kind":"operation_start","cycle":0,"operation":)" + std::to_string(op) + R"(,"part":"p")");
+  if (moves > 0) {
+    s += ev(time, R"("kind":"look","cycle":0,"operation":)" + std::to_string(op) +
+                      R"(,"part":"p","phase":"pick","state":"coarse","errors":{"e1":10,"e2":-8,"e3":2,"e4":1,"e5":0.1,"e6":30},"move":{"t_mm":[)" +
+                      std::to_string(coarse_mm) + R"(,0,0],"r_deg":[0,0,1]},"moves":0)");
+    s += ev(time, R"("kind":"aligned","cycle":0,"operation":)" + std::to_string(op) +
+                      R"(,"part":"p","phase":"pick","state":"aligned","errors":{"e1":0.1,"e2":-0.2,"e3":0.01,"e4":0.02,"e5":0.001,"e6":0.05},"moves":)" +
+                      std::to_string(moves));
+  }
+  s += ev(time, R"("kind":"operation_end","cycle":0,"operation":)" + std::to_string(op) + R"(,"part":"p","target":"t","duration_s":)" +
+                    std::to_string(duration) + R"(,"outcome":")" + outcome + R"(")");
+  return s;
+}
+
+TEST(JsonReader, ReadsNestedValuesAndRejectsWhatIsNotOneValue) {
+  common::JsonReader j;
+  ASSERT_TRUE(j.parse(R"({"a": [1, -2.5e1, true, null], "b": {"c": "x\"y\u00e9"}, "d": false})"));
+  const auto* a = j.find(j.root(), "a");
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->count, 4u);
+  EXPECT_DOUBLE_EQ(j.at(*a, 1)->number, -25.0);
+  EXPECT_EQ(j.at(*a, 3)->type, common::JsonReader::Type::null);
+  const auto* c = j.find(*j.find(j.root(), "b"), "c");
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->text, "x\"y\xc3\xa9");
+  EXPECT_FALSE(j.find(j.root(), "zz"));
+  for (const char* bad : {"", "{", R"({"a":1)", R"({"a":1}})", R"({"a" 1})", "[1,]", "nan", "+1", R"({"a":"\q"})", "{\"a\":\"x",
+                          R"({"a":01x})", "tru"})
+    EXPECT_FALSE(j.parse(bad)) << bad;
+  EXPECT_FALSE(j.parse(std::string(100, '[') + std::string(100, ']')));  // nesting is bounded
+  EXPECT_THAT(j.error(), HasSubstr("nesting"));
+}
+
+TEST(Times, UtcLocalDatesAndShifts) {
+  EXPECT_EQ(parse_time_ms("1970-01-01T00:00:01.500Z"), 1500);
+  EXPECT_EQ(parse_time_ms("2026-12-12T00:00:00Z"), 1797033600000LL);  // date -d 2026-12-12Z +%s
+  EXPECT_TRUE(parse_time_ms("2026-12-12"));
+  EXPECT_TRUE(parse_time_ms("2026-12-12T06:00"));
+  EXPECT_FALSE(parse_time_ms("yesterday"));
+  EXPECT_FALSE(parse_time_ms("2026-13-01"));
+  EXPECT_EQ(parse_shift("06:00-14:00"), std::make_pair(360, 840));
+  EXPECT_EQ(parse_shift("22:00-06:00"), std::make_pair(1320, 360));
+  EXPECT_FALSE(parse_shift("6-14"));
+  EXPECT_FALSE(parse_shift("06:00-06:00"));
+}
+
+TEST(Review, CountsTimesAndErrorsOfAKnownLog) {
+  TempDir d;
+  std::string log = ev("2026-12-12T06:00:00.000Z", R"("t_s":0,"kind":"job_start")");
+  log += operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
+  log += operation("2026-12-12T06:02:00.000Z", 1, "ok", 20.0, 4, 40);
+  log += operation("2026-12-12T06:03:00.000Z", 2, "marker_not_found", 30.0, 0, 0);
+  log += operation("2026-12-12T06:04:00.000Z", 3, "robot_fault", 40.0, 3, 40);
+  d.file("events-2026-12-12.jsonl", log);
+  const Review r = read_logs({d.path.string()}, {});
+  const Summary s = summarize(r);
+  EXPECT_EQ(r.jobs, 1);
+  EXPECT_EQ(s.operations, 4);
+  EXPECT_EQ(s.succeeded, 2);
+  EXPECT_EQ(s.failed, 2);
+  EXPECT_EQ(s.failures_by_reason.at("marker_not_found"), 1);
+  EXPECT_EQ(s.failures_by_reason.at("robot_fault"), 1);
+  EXPECT_DOUBLE_EQ(s.cycle_time_s.p50, 25.0);
+  EXPECT_DOUBLE_EQ(s.cycle_time_s.max, 40.0);
+  EXPECT_NEAR(s.cycle_time_s.p95, 38.5, 1e-9);
+  EXPECT_EQ(s.moves_per_alignment.n, 3);
+  EXPECT_DOUBLE_EQ(s.moves_per_alignment.mean, 3.0);
+  EXPECT_NEAR(s.final_abs_errors[1].mean, 0.2, 1e-12);
+  EXPECT_NEAR(s.final_abs_errors[4].mean, 0.001 * 180 / M_PI, 1e-9);  // e5 reported in degrees
+  EXPECT_DOUBLE_EQ(s.coarse_mm.mean, 40.0);
+  EXPECT_EQ(r.problems.bad_lines + r.problems.unknown_schema, 0);
+  ASSERT_FALSE(r.traces.empty());
+  EXPECT_EQ(r.traces.front().steps.size(), 2u);  // the look and the aligned errors
+  const auto j = to_json(r, s).dump();
+  EXPECT_THAT(j, HasSubstr(R"("operations":4)"));
+  EXPECT_THAT(j, HasSubstr(R"("failures_by_reason":{"marker_not_found":1,"robot_fault":1})"));
+  EXPECT_THAT(to_text(r, s), HasSubstr("4: 2 succeeded, 2 failed"));
+}
+
+TEST(Review, SinceUntilAndShiftSelectByTime) {
+  TempDir d;
+  std::string log;
+  for (int h = 0; h < 24; ++h) log += operation(fmt::format("2026-12-12T{:02d}:30:00.000Z", h), h, "ok", 1.0 + h, 1, 10);
+  d.file("events-2026-12-12.jsonl", log);
+  Filter f;
+  f.since_ms = parse_time_ms("2026-12-12T06:00:00Z");
+  f.until_ms = parse_time_ms("2026-12-12T14:00:00Z");
+  EXPECT_EQ(summarize(read_logs({d.path.string()}, f)).operations, 8);
+  Filter shift;
+  shift.shift_min = parse_shift("22:00-06:00");  // local time: 8 of the 24 hours whatever the zone
+  EXPECT_EQ(summarize(read_logs({d.path.string()}, shift)).operations, 8);
+}
+
+TEST(Review, AGrowingCoarseCorrectionRaisesTheDriftWarningAndASteadyOneDoesNot) {
+  TempDir d;
+  std::string steady, drifting;
+  for (int i = 0; i < 40; ++i) {
+    const std::string t = fmt::format("2026-12-12T{:02d}:{:02d}:00.000Z", 6 + i / 6, (i % 6) * 10);
+    steady += operation(t, i, "ok", 5, 2, 30 + (i % 3));
+    drifting += operation(t, i, "ok", 5, 2, 30 + 0.8 * i);
+  }
+  d.file("a/events-2026-12-12.jsonl", steady);
+  d.file("b/events-2026-12-12.jsonl", drifting);
+  const Summary a = summarize(read_logs({(d.path / "a").string()}, {}));
+  EXPECT_EQ(a.drift_warning, "");
+  const Summary b = summarize(read_logs({(d.path / "b").string()}, {}));
+  EXPECT_THAT(b.drift_warning, HasSubstr("coarse correction grew"));
+  EXPECT_GT(b.coarse_slope_mm_per_h, 4.0);
+}
+
+TEST(Review, GarbledLinesUnknownSchemasAndMissingSnapshotsAreCountedAndTheRestReviewed) {
+  TempDir d;
+  std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
+  log += "{\"schema\":\"parapick.events/1\",\"kind\":\"operation_end\",\"outc\n";  // truncated by a power cut
+  log += std::string("\x00\x01\xff garbage\n", 12);
+  log += R"({"schema":"parapick.events/9","kind":"operation_end","outcome":"ok"})" "\n";
+  log += R"({"schema":"parapick.events/1"})" "\n";  // no kind
+  log += "[1,2,3]\n";
+  log += operation("2026-12-12T06:02:00.000Z", 1, "not_converged", 12.0, 5, 40);
+  d.file("events-2026-12-12.jsonl", log);
+  d.file("snapshots/snap-20261212T060200.000Z-c0-o1-not_converged.jsonl",
+         ev("2026-12-12T06:02:00.000Z", R"("kind":"operation_end","part":"p","target":"t","outcome":"not_converged","message":"m")"));
+  const Review r = read_logs({d.path.string(), (d.path / "nonexistent.jsonl").string()}, {});
+  const Summary s = summarize(r);
+  EXPECT_EQ(s.operations, 2);
+  EXPECT_EQ(s.failures_by_reason.at("not_converged"), 1);
+  EXPECT_EQ(r.problems.bad_lines, 4);
+  EXPECT_EQ(r.problems.unknown_schema, 1);
+  EXPECT_EQ(r.problems.missing_snapshot_files, 1);
+  EXPECT_EQ(r.problems.unreadable_files, 1);
+  ASSERT_EQ(r.snapshots.size(), 1u);
+  EXPECT_EQ(r.snapshots[0].outcome, "not_converged");
+  EXPECT_THAT(r.problems.examples.front(), HasSubstr("events-2026-12-12.jsonl:"));
+  const std::string html = to_html(r, s);
+  EXPECT_THAT(html, HasSubstr("image missing"));
+  EXPECT_THAT(html, ::testing::Not(HasSubstr("<script")));
+  EXPECT_THAT(to_text(r, s), HasSubstr("4 bad line(s), 1 of an unknown schema, 1 missing snapshot file(s)"));
+}
+
+TEST(EventLog, NamesPerDayAndPerShiftWithTheNightShiftBelongingToItsFirstDay) {
+  cell::LogPolicy p;
+  std::tm tm{};
+  tm.tm_year = 126, tm.tm_mon = 11, tm.tm_mday = 12, tm.tm_hour = 3, tm.tm_min = 5, tm.tm_isdst = -1;
+  EXPECT_EQ(cell::event_log_name(p, tm), "events-2026-12-12.jsonl");
+  p.per_shift = true;  // 06:00, 14:00, 22:00
+  EXPECT_EQ(cell::event_log_name(p, tm), "events-2026-12-11-2200.jsonl");
+  tm.tm_hour = 14;
+  EXPECT_EQ(cell::event_log_name(p, tm), "events-2026-12-12-1400.jsonl");
+  tm.tm_mday = 1, tm.tm_mon = 0, tm.tm_hour = 1;  // across a year boundary
+  EXPECT_EQ(cell::event_log_name(p, tm), "events-2025-12-31-2200.jsonl");
+}
+
+TEST(EventLog, TheOldestFilesGoFirstAndTheCurrentOneNever) {
+  TempDir d;
+  for (const char* n : {"events-2026-12-01.jsonl", "events-2026-12-02.jsonl", "events-2026-12-03.jsonl"})
+    d.file(n, std::string(1000, 'x'));
+  d.file("other.txt", std::string(5000, 'x'));
+  EXPECT_EQ(cell::enforce_cap(d.path.string(), "events-", 2000, 0, "events-2026-12-01.jsonl"), 1);
+  EXPECT_TRUE(fs::exists(d.path / "events-2026-12-01.jsonl"));  // kept: it is being written
+  EXPECT_FALSE(fs::exists(d.path / "events-2026-12-02.jsonl"));
+  EXPECT_TRUE(fs::exists(d.path / "other.txt"));
+  cell::LogPolicy p;
+  p.dir = (d.path / "logs").string();
+  cell::RotatingEventLog log(p);
+  cell::Event e;
+  e.kind = "job_start";
+  e.time = std::chrono::system_clock::now();
+  log.emit(e);
+  std::ifstream in(log.path());
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_THAT(line, HasSubstr(R"("time":")"));
+  EXPECT_THAT(line, HasSubstr(R"("kind":"job_start")"));
+}
+
+}  // namespace
+}  // namespace parapick::review
