@@ -76,6 +76,13 @@ recovery:                   # retry (the alignment, from the look pose), skip (t
   link_lost: {action: stop}
   part_not_gripped: {action: stop}
 
+logging:                    # the event log and failure snapshots (README, "Event log"); written where
+  # `--log-dir` says (serve: /var/log/parapick), or to dir: when set here.
+  per: day                  # day: events-YYYY-MM-DD.jsonl; shift: events-YYYY-MM-DD-HHMM.jsonl
+  shift_starts: ["06:00", "14:00", "22:00"]
+  max_total_mb: 1000        # all event logs together; the oldest go first
+  snapshots: {max_files: 200, max_total_mb: 200, last_events: 50}
+
 check:
   # parapick check: a reference marker fixed in the cell, viewed from a stored tool pose. After
   # calibrating, `parapick check --cell ... --store` records where the camera sees it; later runs

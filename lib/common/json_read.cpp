@@ -159,29 +159,51 @@ std::uint32_t JsonReader::value(std::size_t depth) {
     v().text = text;
     return index;
   }
-  if (s_.compare(p_, 4, "true") == 0) {
+  if (c == 't' && s_.compare(p_, 4, "true") == 0) {
     p_ += 4;
     v().type = Type::boolean;
     v().boolean = true;
     return index;
   }
-  if (s_.compare(p_, 5, "false") == 0) {
+  if (c == 'f' && s_.compare(p_, 5, "false") == 0) {
     p_ += 5;
     v().type = Type::boolean;
     return index;
   }
-  if (s_.compare(p_, 4, "null") == 0) {
+  if (c == 'n' && s_.compare(p_, 4, "null") == 0) {
     p_ += 4;
     return index;
   }
-  if (c != '-' && (c < '0' || c > '9')) return fail("a value"), index;
-  double d = 0;
-  const auto r = std::from_chars(s_.data() + p_, s_.data() + s_.size(), d);
-  if (r.ec != std::errc() || r.ptr == s_.data() + p_) return fail("a value"), index;
-  p_ = static_cast<std::size_t>(r.ptr - s_.data());
+  // JSON's number grammar, checked here; the conversion waits until a caller asks (number()):
+  // most numbers of a log line are never read.
+  const std::size_t start = p_;
+  auto digits = [&] {
+    const std::size_t from = p_;
+    while (p_ < s_.size() && s_[p_] >= '0' && s_[p_] <= '9') ++p_;
+    return p_ > from;
+  };
+  if (p_ < s_.size() && s_[p_] == '-') ++p_;
+  if (p_ < s_.size() && s_[p_] == '0') ++p_;
+  else if (!digits()) return fail("a value"), index;
+  if (p_ < s_.size() && s_[p_] == '.') {
+    ++p_;
+    if (!digits()) return fail("digits after '.'"), index;
+  }
+  if (p_ < s_.size() && (s_[p_] == 'e' || s_[p_] == 'E')) {
+    ++p_;
+    if (p_ < s_.size() && (s_[p_] == '+' || s_[p_] == '-')) ++p_;
+    if (!digits()) return fail("an exponent"), index;
+  }
   v().type = Type::number;
-  v().number = d;
+  v().text = s_.substr(start, p_ - start);
   return index;
+}
+
+double JsonReader::number(const Value& v) {
+  if (v.type != Type::number) return 0.0;
+  double d = 0.0;
+  std::from_chars(v.text.data(), v.text.data() + v.text.size(), d);  // the grammar was checked when parsed
+  return d;
 }
 
 const JsonReader::Value* JsonReader::find(const Value& object, std::string_view key) const {

@@ -18,8 +18,7 @@ class JsonReader {
   struct Value {
     Type type = Type::null;
     bool boolean = false;
-    double number = 0.0;
-    std::string_view text;        ///< string value
+    std::string_view text;        ///< string value; a number's digits (number() converts)
     std::string_view key;         ///< object members: the key
     std::uint32_t first = 0;      ///< arrays and objects: index of the first child in the pool
     std::uint32_t count = 0;      ///< children
@@ -36,6 +35,8 @@ class JsonReader {
   const Value* find(const Value& object, std::string_view key) const;
   /// Array element i, or nullptr.
   const Value* at(const Value& array, std::uint32_t i) const;
+  /// A number's value (0 for anything else).
+  static double number(const Value& v);
 
  private:
   std::uint32_t value(std::size_t depth);

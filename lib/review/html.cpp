@@ -162,8 +162,9 @@ std::string coarse_chart(const Review& r, const Summary& s) {
   double mt = 0, my = 0;
   for (const auto& [t, y] : pts) mt += t, my += y;
   mt /= static_cast<double>(pts.size()), my /= static_cast<double>(pts.size());
-  const double y_at = [&](double t) { return my + s.coarse_slope_mm_per_h * (t - mt); }(0);
-  const double y_end = my + s.coarse_slope_mm_per_h * (tmax - mt);
+  if (!s.coarse_slope_mm_per_h) return c.svg();
+  const double y_at = my + *s.coarse_slope_mm_per_h * (0 - mt);
+  const double y_end = my + *s.coarse_slope_mm_per_h * (tmax - mt);
   c.body << fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#222" stroke-width="2" stroke-dasharray="6 3"/>)", c.px(0),
                         c.py(std::clamp(y_at, 0.0, c.y1)), c.px(tmax), c.py(std::clamp(y_end, 0.0, c.y1)));
   return c.svg();
@@ -237,8 +238,9 @@ small{color:#666}</style></head><body>)";
   if (s.coarse_mm.n < kTrendMinimum)
     row("coarse correction", fmt::format("mean {:.1f} mm (too few alignments for a trend)", s.coarse_mm.mean));
   else
-    row("coarse correction", fmt::format("first quarter {:.1f} mm, last quarter {:.1f} mm, trend {:+.2f} mm/h", s.coarse_first_quarter_mm,
-                                         s.coarse_last_quarter_mm, s.coarse_slope_mm_per_h));
+    row("coarse correction", fmt::format("first quarter {:.1f} mm, last quarter {:.1f} mm, trend {}", s.coarse_first_quarter_mm,
+                                         s.coarse_last_quarter_mm,
+                                         s.coarse_slope_mm_per_h ? fmt::format("{:+.2f} mm/h", *s.coarse_slope_mm_per_h) : "n/a (under half an hour)"));
   const auto& p = r.problems;
   if (p.bad_lines || p.unknown_schema || p.missing_snapshot_files || p.unreadable_files)
     row("skipped", fmt::format("{} bad line(s), {} unknown schema, {} missing snapshot file(s), {} unreadable file(s)", p.bad_lines,

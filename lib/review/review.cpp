@@ -3,9 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <iterator>
+#include <thread>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 
@@ -86,6 +90,17 @@ std::string short_local(std::int64_t ms) {
   return buf;
 }
 
+// Keeps the `kept` alignments that took the most moves; among equals the latest.
+void keep_trace(std::vector<Trace>& traces, std::size_t kept, Trace t) {
+  if (t.steps.empty() || kept == 0) return;
+  if (traces.size() == kept) {
+    auto least = std::min_element(traces.begin(), traces.end(), [](const Trace& a, const Trace& b) { return a.moves < b.moves; });
+    if (least->moves > t.moves) return;
+    traces.erase(least);
+  }
+  traces.push_back(std::move(t));
+}
+
 struct OpenAlignment {
   std::optional<double> coarse_mm;
   std::vector<std::array<double, 6>> steps;
@@ -96,23 +111,41 @@ class Reader {
   Reader(const Filter& f, std::size_t traces_kept) : filter_(f), traces_kept_(traces_kept) {}
 
   void file(const std::string& path, Review& r) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    std::FILE* in = std::fopen(path.c_str(), "rb");
+    if (!in || fs::is_directory(path)) {
+      if (in) std::fclose(in);
       ++r.problems.unreadable_files;
       example(r, fmt::format("{}: cannot be read", path));
       return;
     }
     r.files.push_back(path);
     open_ = {};
-    std::string line;
+    // Big reads, lines as views into the buffer: a week of logs is half a gigabyte.
+    std::string buf;
+    std::size_t have = 0;
     long number = 0;
-    while (std::getline(in, line)) {
-      ++number;
-      ++r.lines;
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      if (line.empty()) continue;
-      this->line(line, path, number, r);
+    constexpr std::size_t kChunk = 1 << 20;
+    while (true) {
+      buf.resize(have + kChunk);
+      const std::size_t got = std::fread(buf.data() + have, 1, kChunk, in);
+      const bool eof = got == 0;
+      have += got;
+      std::size_t start = 0;
+      for (std::size_t nl; (nl = std::string_view(buf.data(), have).find('\n', start)) != std::string_view::npos || (eof && start < have);) {
+        const std::size_t end = nl == std::string_view::npos ? have : nl;
+        std::string_view l(buf.data() + start, end - start);
+        start = end + 1;
+        ++number;
+        ++r.lines;
+        if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+        if (!l.empty()) line(l, path, number, r);
+        if (nl == std::string_view::npos) break;
+      }
+      if (eof) break;
+      buf.erase(0, std::min(start, have));  // the partial line left goes to the front
+      have -= std::min(start, have);
     }
+    std::fclose(in);
   }
 
  private:
@@ -125,7 +158,7 @@ class Reader {
   }
   static std::optional<double> num(const JsonReader& j, const JsonReader::Value& o, std::string_view key) {
     const auto* v = j.find(o, key);
-    return v && v->type == Type::number ? std::optional(v->number) : std::nullopt;
+    return v && v->type == Type::number ? std::optional(JsonReader::number(*v)) : std::nullopt;
   }
   std::optional<std::array<double, 6>> errors(const JsonReader::Value& o) const {
     const auto* e = j_.find(o, "errors");
@@ -140,7 +173,7 @@ class Reader {
     return out;
   }
 
-  void line(const std::string& text, const std::string& path, long number, Review& r) {
+  void line(std::string_view text, const std::string& path, long number, Review& r) {
     if (!j_.parse(text) || j_.root().type != Type::object) {
       ++r.problems.bad_lines;
       example(r, fmt::format("{}:{}: not a JSON object ({})", path, number, j_.error().empty() ? "another value" : j_.error()));
@@ -186,7 +219,7 @@ class Reader {
           if (t && t->type == Type::array && t->count == 3) {
             double s2 = 0;
             for (std::uint32_t k = 0; k < 3; ++k)
-              if (const auto* x = j_.at(*t, k); x && x->type == Type::number) s2 += x->number * x->number;
+              if (const auto* x = j_.at(*t, k); x && x->type == Type::number) s2 += JsonReader::number(*x) * JsonReader::number(*x);
             a.coarse_mm = std::sqrt(s2);
           }
         }
@@ -241,14 +274,7 @@ class Reader {
   }
 
   void keep_trace(Review& r, std::string label, int moves, std::vector<std::array<double, 6>> steps) {
-    if (steps.empty() || traces_kept_ == 0) return;
-    // The most moves are the most telling; among equals the latest.
-    if (r.traces.size() == traces_kept_) {
-      auto least = std::min_element(r.traces.begin(), r.traces.end(), [](const Trace& a, const Trace& b) { return a.moves < b.moves; });
-      if (least->moves > moves) return;
-      r.traces.erase(least);
-    }
-    r.traces.push_back(Trace{std::move(label), moves, std::move(steps)});
+    review::keep_trace(r.traces, traces_kept_, Trace{std::move(label), moves, std::move(steps)});
   }
 
   const Filter& filter_;
@@ -334,8 +360,8 @@ std::optional<std::pair<int, int>> parse_shift(const std::string& t) {
 }
 
 Review read_logs(const std::vector<std::string>& paths, const Filter& filter, std::size_t traces_kept) {
-  Review r;
-  Reader reader(filter, traces_kept);
+  std::vector<std::string> files;
+  std::vector<fs::path> snapshot_dirs;
   for (const auto& p : paths) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
@@ -345,12 +371,42 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter, st
         if (name.rfind("events-", 0) == 0 && e.path().extension() == ".jsonl") logs.push_back(e.path().string());
       }
       std::sort(logs.begin(), logs.end());
-      for (const auto& l : logs) reader.file(l, r);
-      read_snapshots(fs::path(p) / "snapshots", filter, r);
+      files.insert(files.end(), logs.begin(), logs.end());
+      snapshot_dirs.push_back(fs::path(p) / "snapshots");
     } else {
-      reader.file(p, r);
+      files.push_back(p);
     }
   }
+  // One file per thread at a time (a week is seven daily files), merged in file order: the
+  // result is the same as reading them one after the other.
+  std::vector<Review> parts(files.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    Reader reader(filter, traces_kept);
+    for (std::size_t i; (i = next++) < files.size();) reader.file(files[i], parts[i]);
+  };
+  const std::size_t n = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), files.size());
+  std::vector<std::thread> threads;
+  for (std::size_t t = 1; t < n; ++t) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  Review r;
+  for (auto& x : parts) {
+    r.files.insert(r.files.end(), x.files.begin(), x.files.end());
+    r.lines += x.lines;
+    r.jobs += x.jobs;
+    if (x.first_ms && (!r.first_ms || x.first_ms < r.first_ms)) r.first_ms = x.first_ms;
+    r.last_ms = std::max(r.last_ms, x.last_ms);
+    std::move(x.operations.begin(), x.operations.end(), std::back_inserter(r.operations));
+    r.alignments.insert(r.alignments.end(), x.alignments.begin(), x.alignments.end());
+    for (auto& t : x.traces) keep_trace(r.traces, traces_kept, std::move(t));
+    r.problems.bad_lines += x.problems.bad_lines;
+    r.problems.unknown_schema += x.problems.unknown_schema;
+    r.problems.unreadable_files += x.problems.unreadable_files;
+    for (auto& e : x.problems.examples)
+      if (r.problems.examples.size() < kExamples) r.problems.examples.push_back(std::move(e));
+  }
+  for (const auto& d : snapshot_dirs) read_snapshots(d, filter, r);
   return r;
 }
 
@@ -412,7 +468,9 @@ Summary summarize(const Review& r) {
     my /= static_cast<double>(coarse_t.size());
     double sxy = 0, sxx = 0;
     for (const auto& [t, y] : coarse_t) sxy += (t - mt) * (y - my), sxx += (t - mt) * (t - mt);
-    s.coarse_slope_mm_per_h = sxx > 0 ? sxy / sxx : 0.0;
+    // A rate per hour from a few minutes of log would be noise scaled up: only over half an hour.
+    const double span_h = coarse_t.back().first - coarse_t.front().first;
+    if (span_h >= 0.5 && sxx > 0) s.coarse_slope_mm_per_h = sxy / sxx;
     // Parts are scattered, so the coarse move varies; a drift is the last quarter's mean clearly
     // above the first's, by half again and by at least 2 mm.
     if (s.coarse_last_quarter_mm > 1.5 * s.coarse_first_quarter_mm && s.coarse_last_quarter_mm - s.coarse_first_quarter_mm > 2.0)
@@ -461,7 +519,7 @@ common::Json to_json(const Review& r, const Summary& s) {
   j.set("final_abs_errors", fe);
   Json c = pjson(s.coarse_mm);
   c.set("first_quarter_mean", s.coarse_first_quarter_mm).set("last_quarter_mean", s.coarse_last_quarter_mm);
-  c.set("slope_mm_per_h", s.coarse_slope_mm_per_h);
+  c.set("slope_mm_per_h", s.coarse_slope_mm_per_h ? common::Json(*s.coarse_slope_mm_per_h) : common::Json());
   j.set("coarse_correction_mm", c);
   j.set("drift_warning", s.drift_warning.empty() ? Json() : Json(s.drift_warning));
   Json snaps = Json::array();
@@ -495,8 +553,9 @@ std::string to_text(const Review& r, const Summary& s) {
                    e[0].mean, e[0].p95, e[1].mean, e[1].p95, e[2].mean, e[2].p95, e[3].mean, e[3].p95, e[4].mean, e[4].p95, e[5].mean,
                    e[5].p95);
   if (s.coarse_mm.n >= kTrendMinimum)
-    o += fmt::format("coarse correction  mean {:.1f} mm; first quarter {:.1f} mm, last quarter {:.1f} mm, trend {:+.2f} mm/h\n",
-                     s.coarse_mm.mean, s.coarse_first_quarter_mm, s.coarse_last_quarter_mm, s.coarse_slope_mm_per_h);
+    o += fmt::format("coarse correction  mean {:.1f} mm; first quarter {:.1f} mm, last quarter {:.1f} mm, trend {}\n", s.coarse_mm.mean,
+                     s.coarse_first_quarter_mm, s.coarse_last_quarter_mm,
+                     s.coarse_slope_mm_per_h ? fmt::format("{:+.2f} mm/h", *s.coarse_slope_mm_per_h) : "n/a (under half an hour)");
   else if (s.coarse_mm.n)
     o += fmt::format("coarse correction  mean {:.1f} mm (too few alignments for a trend)\n", s.coarse_mm.mean);
   if (!s.drift_warning.empty()) o += "WARNING: " + s.drift_warning + "\n";

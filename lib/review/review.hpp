@@ -4,11 +4,12 @@
 // per alignment, final errors, and how the coarse correction trended (a growing coarse correction
 // is the usual sign of a camera that moved or a calibration gone bad).
 //
-// Streaming: a week of logs (100,000 operations, two million lines) is read line by line and
-// only compact per-operation and per-alignment records are kept, plus the convergence traces of
-// a few chosen alignments. Robust: truncated or garbled lines, unknown schema versions and
+// Streaming: a week of logs (100,000 operations, 1.4 million lines) is read line by line, a file
+// per core at a time, and only compact per-operation and per-alignment records are kept, plus the
+// convergence traces of a few chosen alignments. Robust: truncated or garbled lines, unknown schema versions and
 // snapshot files that are gone are counted, reported with examples, and skipped; the rest is
-// still reviewed. Pure apart from reading the files it is given.
+// still reviewed. Pure apart from reading the files it is given; read_logs uses a thread per core
+// internally, everything else is single-threaded and thread-compatible.
 #pragma once
 
 #include <array>
@@ -99,7 +100,8 @@ struct Summary {
   Percentiles cycle_time_s, moves_per_alignment;
   std::array<Percentiles, 6> final_abs_errors;  ///< of |e1|..|e6| (e5 in degrees here)
   Percentiles coarse_mm;
-  double coarse_first_quarter_mm = 0, coarse_last_quarter_mm = 0, coarse_slope_mm_per_h = 0;
+  double coarse_first_quarter_mm = 0, coarse_last_quarter_mm = 0;
+  std::optional<double> coarse_slope_mm_per_h;  ///< least squares; only over half an hour of log or more
   std::string drift_warning;  ///< empty when the coarse correction did not grow
 };
 Summary summarize(const Review& r);

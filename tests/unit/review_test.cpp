@@ -58,14 +58,14 @@ TEST(JsonReader, ReadsNestedValuesAndRejectsWhatIsNotOneValue) {
   const auto* a = j.find(j.root(), "a");
   ASSERT_TRUE(a);
   EXPECT_EQ(a->count, 4u);
-  EXPECT_DOUBLE_EQ(j.at(*a, 1)->number, -25.0);
+  EXPECT_DOUBLE_EQ(common::JsonReader::number(*j.at(*a, 1)), -25.0);
   EXPECT_EQ(j.at(*a, 3)->type, common::JsonReader::Type::null);
   const auto* c = j.find(*j.find(j.root(), "b"), "c");
   ASSERT_TRUE(c);
   EXPECT_EQ(c->text, "x\"y\xc3\xa9");
   EXPECT_FALSE(j.find(j.root(), "zz"));
   for (const char* bad : {"", "{", R"({"a":1)", R"({"a":1}})", R"({"a" 1})", "[1,]", "nan", "+1", R"({"a":"\q"})", "{\"a\":\"x",
-                          R"({"a":01x})", "tru"})
+                          R"({"a":01x})", "tru", "1.", "-", "1e", ".5", "--1"})
     EXPECT_FALSE(j.parse(bad)) << bad;
   EXPECT_FALSE(j.parse(std::string(100, '[') + std::string(100, ']')));  // nesting is bounded
   EXPECT_THAT(j.error(), HasSubstr("nesting"));
@@ -145,7 +145,8 @@ TEST(Review, AGrowingCoarseCorrectionRaisesTheDriftWarningAndASteadyOneDoesNot) 
   EXPECT_EQ(a.drift_warning, "");
   const Summary b = summarize(read_logs({(d.path / "b").string()}, {}));
   EXPECT_THAT(b.drift_warning, HasSubstr("coarse correction grew"));
-  EXPECT_GT(b.coarse_slope_mm_per_h, 4.0);
+  ASSERT_TRUE(b.coarse_slope_mm_per_h);  // 40 operations over 6.5 hours
+  EXPECT_GT(*b.coarse_slope_mm_per_h, 4.0);
 }
 
 TEST(Review, GarbledLinesUnknownSchemasAndMissingSnapshotsAreCountedAndTheRestReviewed) {
