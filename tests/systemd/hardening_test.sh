@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Does parapick serve still run under the unit's sandbox? Without systemd as PID 1 (as in CI) the
+# parts of the hardening that are mounts, users and privileges are rebuilt by hand from
+# util-linux: a private mount namespace where everything is read-only except the state, log and
+# runtime directories (ProtectSystem=strict), empty /tmp and /var/tmp (PrivateTmp), no /root or
+# /home (ProtectHome), an unprivileged user with no capabilities (User=, CapabilityBoundingSet=),
+# no new privileges (NoNewPrivileges=), UMask=0007. The seccomp parts (SystemCallFilter,
+# RestrictAddressFamilies) are not rebuilt here: `systemd-analyze verify` checks their syntax only.
+# Then a dry-run job runs through the control socket, and SIGTERM stops it with exit 0.
+# Usage: hardening_test.sh PARAPICK SOURCE_DIR. Needs root (mount namespaces); every wait is bounded.
+set -uo pipefail
+PARAPICK=$1 SRC=$2
+pass=0 fail=0
+check() { if eval "$2"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $1"; fi; }
+
+if [[ $(id -u) -ne 0 ]] || ! unshare --mount true 2>/dev/null; then
+  echo "hardening: needs root and mount namespaces"; exit 1
+fi
+root=$(mktemp -d /run/parapick-hardening.XXXXXX)
+trap 'kill -9 $pid 2>/dev/null; [[ -n ${KEEP:-} ]] || rm -rf "$root"' EXIT
+chmod 755 "$root"
+mkdir -p "$root"/{bin,etc,state,log,run}
+cp "$PARAPICK" "$root/bin/parapick"
+cp "$SRC/config/cell.yaml" "$SRC/config/jobs/demo.yaml" "$root/etc/"
+chown nobody:nogroup "$root"/{state,log,run}
+
+unshare --mount --propagation private -- bash -c '
+  root=$1
+  for d in state log run; do mount --bind "$root/$d" "$root/$d"; done
+  mount -t tmpfs -o mode=1777 tmpfs /tmp
+  mount -t tmpfs -o mode=1777 tmpfs /var/tmp
+  mount -t tmpfs -o ro,mode=0 tmpfs /root
+  [[ -d /home ]] && mount -t tmpfs -o ro,mode=0 tmpfs /home
+  awk "{print \$2}" /proc/self/mounts | while read -r m; do
+    case $m in /proc*|/sys*|/dev*|/tmp|/var/tmp|"$root"/state|"$root"/log|"$root"/run) ;; *) mount -o remount,bind,ro "$m" 2>/dev/null ;; esac
+  done
+  drop=(setpriv --no-new-privs --reuid nobody --regid nogroup --clear-groups --inh-caps=-all --bounding-set=-all)
+  # The sandbox holds: these must fail for the daemon user.
+  "${drop[@]}" touch "$root/etc/probe" 2>/dev/null && echo "LEAK: wrote the configuration directory" >&2
+  "${drop[@]}" touch /usr/probe 2>/dev/null && echo "LEAK: wrote /usr" >&2
+  "${drop[@]}" ls /root/ >/dev/null 2>&1 && [[ -n $(ls -A /root) ]] && echo "LEAK: /root visible" >&2
+  umask 0007
+  exec "${drop[@]}" "$root/bin/parapick" serve --cell "$root/etc/cell.yaml" --job "$root/etc/demo.yaml" --dry-run \
+    --socket "$root/run/control.sock" --state-dir "$root/state" --log-dir "$root/log"
+' bash "$root" 2>"$root/serve.err" &
+pid=$!
+
+ctl() { timeout 20 "$PARAPICK" ctl --socket "$root/run/control.sock" "$@" 2>/dev/null; }
+for _ in $(seq 600); do [[ -S $root/run/control.sock ]] && ctl status | grep -q '"ok":true' && break; sleep 0.1; done
+check "serve starts in the sandbox" 'ctl status | grep -q "\"state\":\"ready\""'
+check "runs as the unprivileged user, no capabilities, no new privileges" \
+  '[[ $(awk "/^Uid:/{print \$2}" /proc/$pid/status) == 65534 ]] && grep -q "^CapEff:.0000000000000000" /proc/$pid/status && grep -q "^NoNewPrivs:.1" /proc/$pid/status'
+check "the sandbox holds (no write to the configuration or /usr, no /root)" '! grep -q LEAK "$root/serve.err"'
+ctl start 1 >/dev/null
+for _ in $(seq 1200); do ctl status | grep -q '"detail":"job done"' && break; sleep 0.1; done
+check "a dry-run job runs to the end" 'ctl status | grep -q "\"succeeded\":3"'
+check "state written in the state directory, nothing for others (UMask 0007)" \
+  'grep -q "\"phase\": \"done\"" "$root/state/state.json" && [[ $(stat -c %a "$root/state/state.json") == 6?0 ]]'
+check "events written in the log directory" 'ls "$root"/log/events-*.jsonl >/dev/null 2>&1 && grep -q operation_end "$root"/log/events-*.jsonl'
+kill -TERM $pid
+for _ in $(seq 600); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+wait $pid; rc=$?
+check "SIGTERM: exit 0" '[[ $rc == 0 ]]'
+[[ $fail -eq 0 ]] || sed -n 1,40p "$root/serve.err"
+echo "hardening: $pass passed, $fail failed"
+exit $((fail > 0))
