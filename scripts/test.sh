@@ -13,8 +13,10 @@ ctest --test-dir build --output-on-failure -j 2 --timeout 900 "$@"
 
 if [[ ${PARAPICK_SKIP_SANITIZERS:-0} != 1 ]]; then
   echo "== build (address,undefined sanitizers)"
-  BUILD_DIR=build-sanitize scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON -DPARAPICK_BUILD_BENCH=OFF \
-    -DPARAPICK_SANITIZE=address,undefined
+  # -O1 -g1 (line tables only): the sanitizers' own advice, and under half the compile time of
+  # -O2 -g with ASan and UBSan (69 s against 28 s for the detector), which was most of the CI time.
+  BUILD_TYPE=Debug BUILD_DIR=build-sanitize scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON \
+    -DPARAPICK_BUILD_BENCH=OFF -DPARAPICK_SANITIZE=address,undefined "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1"
   echo "== tests under sanitizers (unit and cli; the long grids ran above)"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli"
