@@ -31,7 +31,7 @@ int SnapshotSink::written() const {
 void SnapshotSink::emit(const cell::Event& e) noexcept {
   try {
     std::lock_guard lock(mutex_);
-    recent_.push_back(cell::to_json(e).dump());
+    recent_.push_back(e);
     while (recent_.size() > static_cast<std::size_t>(policy_.last_events)) recent_.pop_front();
     if (e.kind == "operation_start") last_corners_.reset();
     if (e.corners_px) last_corners_ = e.corners_px;
@@ -73,7 +73,7 @@ void SnapshotSink::write(const cell::Event& end) {
     drivers::write_text_file((fs::path(dir_) / (base + ".jpg")).string(), std::string(jpeg.begin(), jpeg.end()));
   }
   std::string lines;
-  for (const auto& l : recent_) lines += l + "\n";
+  for (const auto& e : recent_) lines += cell::to_json(e).dump() + "\n";
   drivers::write_text_file((fs::path(dir_) / (base + ".jsonl")).string(), lines);
   ++written_;
   // Pairs of files: twice the count.

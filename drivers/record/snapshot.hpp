@@ -65,7 +65,9 @@ class SnapshotSink final : public cell::EventSink {
   cell::SnapshotPolicy policy_;
   std::shared_ptr<const LastFrame> frames_;
   mutable std::mutex mutex_;
-  std::deque<std::string> recent_;  // the last events, as their JSON lines
+  // The last events, kept as events: they are serialised only when a snapshot is written, not a
+  // second time for every event (the event log already does that once).
+  std::deque<cell::Event> recent_;
   std::optional<vision::Corners> last_corners_;
   int written_ = 0;
 };

@@ -81,14 +81,18 @@ bool in_filter(const Filter& f, std::int64_t ms) {
   return true;
 }
 
-std::string short_local(std::int64_t ms) {
+// ms since the epoch through strftime, in local time or UTC.
+std::string format_ms(std::int64_t ms, const char* format, bool local) {
   const std::time_t t = static_cast<std::time_t>(ms / 1000);
   std::tm tm{};
-  localtime_r(&t, &tm);
+  if (local) localtime_r(&t, &tm);
+  else gmtime_r(&t, &tm);
   char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M", &tm);
+  std::strftime(buf, sizeof buf, format, &tm);
   return buf;
 }
+
+std::string short_local(std::int64_t ms) { return format_ms(ms, "%Y-%m-%d %H:%M", true); }
 
 // Keeps the `kept` alignments that took the most moves; among equals the latest.
 void keep_trace(std::vector<Trace>& traces, std::size_t kept, Trace t) {
@@ -486,15 +490,7 @@ namespace {
 common::Json pjson(const Percentiles& p) {
   return common::Json::object().set("p50", p.p50).set("p95", p.p95).set("max", p.max).set("mean", p.mean).set("n", p.n);
 }
-std::string iso(std::int64_t ms) {
-  if (ms == 0) return "";
-  const std::time_t t = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+std::string iso(std::int64_t ms) { return ms == 0 ? "" : format_ms(ms, "%Y-%m-%dT%H:%M:%SZ", false); }
 }  // namespace
 
 common::Json to_json(const Review& r, const Summary& s) {
