@@ -180,7 +180,10 @@ bool HiwinRobot::digital_input(int n) {
 void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadline) {
   const geometry::XyzAbc target = geometry::xyzabc_from_pose(base_T_tool);
   const std::string what = "move to " + describe(target);
-  stop_requested_ = false;
+  if (!base_T_tool.matrix().allFinite() ||
+      !std::isfinite(target.x_mm + target.y_mm + target.z_mm + target.a_deg + target.b_deg + target.c_deg))
+    throw RobotError(RobotError::Kind::fault, what + ": refused: the target is not a finite pose; nothing sent");
+  if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
   bool writing = false;  // from the first mailbox write on, any failure sends STOP
   try {
     guarded(what, [&] {
@@ -198,12 +201,16 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
       client_.write_register(map_.registers.trigger, 0);
       client_.write_registers(map_.registers.command, ptp_block(target, map_));
       client_.write_register(map_.registers.trigger, 1);
+      // A stop() that came while the mailbox was being written sent its STOP before our trigger:
+      // the catch below sends it again, after the trigger.
+      if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": stopped on request");
       wait_move(target, t0 + allowed, allowed);
     });
   } catch (const RobotError& e) {
     // A link fault sends STOP on reconnecting; any other failure once the mailbox was touched
-    // sends it now (harmless if the arm never started).
-    if (writing && e.kind() != RobotError::Kind::link_lost && !stop_requested_) stop_quietly();
+    // sends it now (harmless if the arm never started), a requested stop included: its own STOP
+    // may have gone out before our trigger.
+    if (writing && e.kind() != RobotError::Kind::link_lost) stop_quietly();
     throw;
   }
 }
@@ -235,7 +242,7 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
     s = state();
   }
   client_.write_register(map_.registers.trigger, 0);
-  if (stop_requested_) throw RobotError(RobotError::Kind::fault, what + ": stopped on request");
+  if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": stopped on request");
   const auto actual = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
   const auto [mm, deg] = pose_error(actual, target);
   if (mm > map_.arrive_tolerance_mm || deg > map_.arrive_tolerance_deg) {
@@ -244,7 +251,9 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
                        fmt::format("{}: the motion did not start within {} ms (trigger ignored?) and the tool is {:.3f} mm, "
                                    "{:.3f} deg from the target at {}; STOP sent",
                                    what, map_.start_timeout.count(), mm, deg, describe(actual)));
-    throw RobotError(RobotError::Kind::fault,
+    // Halted short of the target without our STOP: the pendant, an emergency stop or another
+    // program (parapick robot stop). Treated as a stop, never as something to retry.
+    throw RobotError(RobotError::Kind::stopped,
                      fmt::format("{}: the arm stopped {:.3f} mm, {:.3f} deg from the target (tolerance {} mm, {} deg) at {}; "
                                  "STOP sent",
                                  what, mm, deg, map_.arrive_tolerance_mm, map_.arrive_tolerance_deg, describe(actual)));
@@ -254,6 +263,7 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
 void HiwinRobot::set_gripper(bool closed, milliseconds deadline) {
   const int n = map_.gripper_do;
   const std::string what = fmt::format("{} the gripper (DO{})", closed ? "close" : "open", n);
+  if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
   // Only the coil: writing the trigger here would re-run the last mailbox command (shared/HIWIN.md).
   guarded(what, [&] {
     client_.write_coil(static_cast<std::uint16_t>(map_.registers.do_base + n - 1), closed == map_.gripper_closed_when_on);
@@ -274,9 +284,11 @@ void HiwinRobot::set_gripper(bool closed, milliseconds deadline) {
 }
 
 void HiwinRobot::stop() noexcept {
-  stop_requested_ = true;
+  stop_requested_ = true;  // first: a move starting now refuses, or re-sends STOP after its trigger
   stop_quietly();
 }
+
+void HiwinRobot::release() noexcept { stop_requested_ = false; }
 
 ports::RobotStatus HiwinRobot::status() {
   ports::RobotStatus st;

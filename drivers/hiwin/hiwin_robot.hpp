@@ -8,6 +8,11 @@
 //     by the caller's deadline), trigger := 0, read the pose back and compare it with the target.
 //     Any failure once the mailbox is written sends STOP before the error is thrown.
 //   - The trigger register is written only by a move and by STOP; the gripper writes only its coil.
+//   - stop() is sticky (the port's contract): a move or gripper command after it is refused before
+//     any write until release(); a move whose trigger raced the STOP sends STOP again. A target that
+//     is not finite is refused before any register is written. An arm that halts short of its
+//     target without our STOP (pendant, emergency stop, `parapick robot stop`) throws
+//     RobotError(stopped).
 //   - On any link fault the call throws RobotError(link_lost) as soon as the fault is seen (within
 //     request_timeout). The driver then reconnects in the background with a capped backoff; on every
 //     reconnection STOP is the first request sent, then the motion state is re-read and reported
@@ -50,6 +55,7 @@ class HiwinRobot final : public ports::Robot {
   void move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) override;
   void set_gripper(bool closed, std::chrono::milliseconds deadline) override;
   void stop() noexcept override;
+  void release() noexcept override;
   ports::RobotStatus status() override;
 
   /// The pose as the controller spells it (mm, degrees).

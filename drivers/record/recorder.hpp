@@ -42,6 +42,7 @@ class RecordingRobot final : public ports::Robot {
   void move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) override;
   void set_gripper(bool closed, std::chrono::milliseconds deadline) override;
   void stop() noexcept override { inner_.stop(); }
+  void release() noexcept override { inner_.release(); }
   ports::RobotStatus status() override { return inner_.status(); }
 
  private:

@@ -13,9 +13,13 @@ namespace {
 
 using cell::Interaction;
 
-/// Today's code asked for something the recording does not have next.
-struct Diverged : std::runtime_error {
-  using std::runtime_error::runtime_error;
+/// Today's code asked for something the recording does not have next. Deliberately not a
+/// std::exception: the sequencer turns every std::exception into a halt (an unexpected error), and
+/// this one must end the replay instead, past everything.
+struct Diverged {
+  explicit Diverged(std::string w) : text(std::move(w)) {}
+  const char* what() const noexcept { return text.c_str(); }
+  std::string text;
 };
 
 const char* name(Interaction::Call c) {
@@ -76,6 +80,7 @@ class ReplayRobot final : public ports::Robot {
     rethrow(i);
   }
   void stop() noexcept override {}
+  void release() noexcept override {}
   ports::RobotStatus status() override { return {}; }
 
  private:

@@ -3,7 +3,10 @@
 // Poses are the tool (flange/TCP) frame in the robot base frame, mm and radians, as the controller
 // believes them (its forward kinematics); the real arm may differ by its calibration error.
 // Every call that waits has a deadline; an implementation throws RobotError when it passes.
-// Thread-safety: one caller at a time (the sequencer); stop() may be called from another thread.
+// stop() is sticky: from the moment it is called every motion command (move, gripper) fails with
+// RobotError(stopped) until release(), so a STOP that races the start of a command is never lost
+// (ISO 14118: no unexpected start-up). Who may release is the caller's policy (cell::MotionGuard).
+// Thread-safety: one caller at a time (the sequencer); stop() and release() from any thread.
 #pragma once
 
 #include <chrono>
@@ -21,6 +24,7 @@ class RobotError : public std::runtime_error {
     timeout,    ///< a deadline passed (the message names it)
     link_lost,  ///< the connection to the controller failed
     not_supported,  ///< the driver cannot do this (the HIWIN register map has no address for it)
+    stopped,    ///< refused or halted by a STOP: ours (stop()) or the arm's own (pendant, e-stop)
   };
   RobotError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
   Kind kind() const { return kind_; }
@@ -50,8 +54,10 @@ class Robot {
   /// Closes or opens the gripper and waits for it. Throws RobotError.
   virtual void set_gripper(bool closed, std::chrono::milliseconds deadline) = 0;
 
-  /// Stops any motion now. Never throws.
+  /// Stops any motion now, and refuses every motion command until release(). Never throws.
   virtual void stop() noexcept = 0;
+  /// Lets motion commands through again after stop(). Sends nothing to the arm. Never throws.
+  virtual void release() noexcept = 0;
 
   virtual RobotStatus status() = 0;
 };

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <thread>
 
 #include "drivers/fake/hiwin_controller.hpp"
@@ -334,8 +335,61 @@ TEST(HiwinRobot, StopFromAnotherThreadHaltsAMove) {
     EXPECT_NE(std::string(e.what()).find("stopped on request"), std::string::npos) << e.what();
   }
   stopper.join();
-  EXPECT_EQ(c.fake.stops_executed(), 1);
+  EXPECT_GE(c.fake.stops_executed(), 1);
   EXPECT_GT(c.fake.pose().z_mm, 300);
+}
+
+TEST(HiwinRobot, StopIsStickyUntilReleaseAndARefusedMoveWritesNothing) {
+  Cell c;
+  HiwinRobot robot(c.map);
+  robot.connect();
+  robot.stop();
+  c.fake.clear_log();
+  const int motions = c.fake.motions_started();
+  try {
+    robot.move_ptp(pose_from_xyzabc({450, 0, 300, 180, 0, 0}), 5s);
+    FAIL() << "a move after stop() went through";
+  } catch (const RobotError& e) {
+    EXPECT_EQ(e.kind(), RobotError::Kind::stopped) << e.what();
+  }
+  EXPECT_THROW(robot.set_gripper(true, 1s), RobotError);
+  EXPECT_EQ(c.trigger_writes(), 0);
+  EXPECT_FALSE(c.fake.coil(302));
+  EXPECT_EQ(c.fake.motions_started(), motions);
+  robot.release();
+  robot.move_ptp(pose_from_xyzabc({450, 0, 300, 180, 0, 0}), 5s);
+  EXPECT_EQ(c.fake.motions_started(), motions + 1);
+}
+
+TEST(HiwinRobot, ANonFiniteTargetWritesNothing) {
+  Cell c;
+  HiwinRobot robot(c.map);
+  robot.connect();
+  c.fake.clear_log();
+  geometry::Pose bad = pose_from_xyzabc({450, 0, 300, 180, 0, 0});
+  bad.translation().z() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(robot.move_ptp(bad, 5s), RobotError);
+  EXPECT_EQ(c.trigger_writes(), 0);
+  EXPECT_EQ(c.fake.log().size(), 0u);
+}
+
+TEST(HiwinRobot, AnArmHaltedFromOutsideIsAStopNotAFault) {
+  Cell c(1.0);
+  HiwinRobot robot(c.map);
+  robot.connect();
+  HiwinRobot other(c.map);  // `parapick robot stop` from another process
+  other.connect(false);
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(100ms);
+    other.stop();
+  });
+  try {
+    robot.move_ptp(pose_from_xyzabc({450, 0, 200, 180, 0, 0}), 10s);
+    FAIL() << "the move was not halted";
+  } catch (const RobotError& e) {
+    EXPECT_EQ(e.kind(), RobotError::Kind::stopped) << e.what();
+  }
+  stopper.join();
 }
 
 TEST(HiwinRobot, WhatTheMapCannotDoIsSaidSo) {
