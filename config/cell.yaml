@@ -62,7 +62,12 @@ limits:
   workspace_mm: {min: [150, -450, -10], max: [750, 450, 700]}   # tool position box, base frame
   coarse_step: {mm: 500, deg: 90}   # largest coarse move
   fine_step: {mm: 40, deg: 15}      # largest fine move
+  transfer_step: {mm: 1200, deg: 180}   # largest move to a configured pose (look pose, home)
   frame_timeout_s: 2
+
+service:                    # what parapick serve may do by itself
+  resume_after_crash: operator   # operator: after any restart nothing moves until `parapick ctl start`;
+                                 # automatic: resume after a crash while running (healthy, nothing held)
 
 recovery:                   # retry (the alignment, from the look pose), skip (the operation) or stop (the job)
   marker_not_found: {action: retry, attempts: 2}

@@ -45,6 +45,7 @@ add_library(parapick_cell STATIC
   cell/outcome.cpp
   cell/events.cpp
   cell/event_log.cpp
+  cell/motion_guard.cpp
   cell/sequencer.cpp
   cell/sim_cell.cpp
   cell/job_report_json.cpp)

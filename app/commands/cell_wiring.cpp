@@ -1,7 +1,5 @@
 #include "app/commands/cell_wiring.hpp"
 
-#include <algorithm>
-
 #include <fmt/format.h>
 
 #include "drivers/camera/recorded_camera.hpp"
@@ -32,14 +30,6 @@ CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, b
   if (dry_run) {
     w.world = cell::make_sim_world(cell, job, same_sim_as);
     w.fake_robot = std::make_unique<drivers::FakeRobot>(w.world, cell.sim.time_scale);
-    if (!job.sim_robot_fault_moves.empty()) {  // a rehearsed fault: the listed moves fail
-      auto* robot = w.fake_robot.get();
-      const auto& at = job.sim_robot_fault_moves;
-      if (std::find(at.begin(), at.end(), 1) != at.end()) robot->fail_next_move(ports::RobotError::Kind::fault);
-      robot->on_move([robot, at](int done) {
-        if (std::find(at.begin(), at.end(), done + 1) != at.end()) robot->fail_next_move(ports::RobotError::Kind::fault);
-      });
-    }
     w.sim_camera = std::make_unique<drivers::SimCamera>(w.world);
     w.truth = std::make_unique<drivers::SimTruth>(w.world);
     w.robot = w.fake_robot.get();
@@ -54,6 +44,10 @@ CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, b
       w.mirror->sync();
       w.robot = w.mirror.get();
     }
+  }
+  if (dry_run && (!job.sim_robot_fault_moves.empty() || !job.sim_robot_error_moves.empty())) {
+    w.rehearsal = std::make_unique<drivers::RehearsalRobot>(*w.robot, job.sim_robot_fault_moves, job.sim_robot_error_moves);
+    w.robot = w.rehearsal.get();
   }
   if (!dry_run) {
     cell::CaptureConfig capture = cell.capture;

@@ -8,6 +8,7 @@
 
 #include "drivers/fake/fake_robot.hpp"
 #include "drivers/fake/mirror_robot.hpp"
+#include "drivers/fake/rehearsal_robot.hpp"
 #include "drivers/fake/sim_camera.hpp"
 #include "drivers/fake/sim_truth.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
@@ -22,6 +23,7 @@ struct CellWiring {
   std::unique_ptr<drivers::FakeRobot> fake_robot;
   std::unique_ptr<hiwin::HiwinRobot> hiwin_robot;
   std::unique_ptr<drivers::MirrorRobot> mirror;
+  std::unique_ptr<drivers::RehearsalRobot> rehearsal;  ///< dry runs with rehearsed robot failures
   std::unique_ptr<drivers::SimCamera> sim_camera;
   std::unique_ptr<ports::Camera> real_camera;
   std::unique_ptr<drivers::SimTruth> truth;  ///< dry runs only

@@ -159,7 +159,7 @@ void read_logging(const Node& l, LogPolicy& p) {
 }
 
 void read_limits(const Node& l, Limits& lim) {
-  l.only_keys({"workspace_mm", "coarse_step", "fine_step", "frame_timeout_s"});
+  l.only_keys({"workspace_mm", "coarse_step", "fine_step", "transfer_step", "frame_timeout_s"});
   if (const auto w = l.find("workspace_mm")) {
     w->only_keys({"min", "max"});
     lim.workspace_min_mm = detail::read_vec3(w->at("min"));
@@ -175,13 +175,14 @@ void read_limits(const Node& l, Limits& lim) {
   };
   if (const auto c = l.find("coarse_step")) step(*c, lim.max_coarse_step_mm, lim.max_coarse_step_deg);
   if (const auto f = l.find("fine_step")) step(*f, lim.max_fine_step_mm, lim.max_fine_step_deg);
+  if (const auto t = l.find("transfer_step")) step(*t, lim.max_transfer_step_mm, lim.max_transfer_step_deg);
   if (l.has("frame_timeout_s")) lim.frame_timeout = detail::read_seconds(l.at("frame_timeout_s"), 0.01, 60);
 }
 
 void read_recovery(const Node& r, RecoveryPolicy& policy) {
   r.only_keys({"marker_not_found", "ambiguous", "marker_left_image", "not_converged", "step_too_large", "outside_workspace",
                "robot_fault", "camera_fault", "link_lost", "part_not_gripped"});
-  for (std::size_t i = 1; i < kOutcomeCount; ++i) {
+  for (std::size_t i = 1; i < kConfigurableOutcomes; ++i) {
     const auto o = static_cast<Outcome>(i);
     const std::string key(to_string(o));
     const auto n = r.find(key);
@@ -235,7 +236,8 @@ void read_sim(const Node& s, SimConfig& sim) {
 
 namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
-  root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "check", "sim"});
+  root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "check", "sim",
+                  "service"});
   CellConfig cfg;
   cfg.source = path;
   cfg.camera = detail::read_camera(root.at("camera"));
@@ -267,6 +269,18 @@ CellConfig read_cell(const Node& root, const std::string& path) {
     cfg.check = check;
   }
   if (const auto s = root.find("sim")) read_sim(*s, cfg.sim);
+  if (const auto s = root.find("service")) {
+    s->only_keys({"resume_after_crash"});
+    if (s->has("resume_after_crash")) {
+      const auto n = s->at("resume_after_crash");
+      const std::string v = n.as_string();
+      if (v == "automatic") cfg.service.resume_after_crash_automatic = true;
+      else if (v != "operator")
+        n.fail(fmt::format("'{}' is not allowed: operator (nothing moves after a restart until parapick ctl start) or "
+                           "automatic (resume after a crash while running, when healthy and nothing is held)",
+                           v));
+    }
+  }
   return cfg;
 }
 }  // namespace

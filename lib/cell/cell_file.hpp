@@ -34,6 +34,9 @@ struct Limits {
   Eigen::Vector3d workspace_max_mm{750, 450, 700};
   double max_coarse_step_mm = 500, max_coarse_step_deg = 90;  ///< per coarse move
   double max_fine_step_mm = 40, max_fine_step_deg = 15;       ///< per fine move
+  /// per transfer to a configured pose (a station's look pose, home): what a job may ask of the arm
+  /// without vision. Large, but never unbounded: a wrong home or look pose fails the check.
+  double max_transfer_step_mm = 1200, max_transfer_step_deg = 180;
   std::chrono::milliseconds frame_timeout{2000};
 
   bool in_workspace(const Eigen::Vector3d& p_mm) const {
@@ -56,6 +59,14 @@ struct SimConfig {
   std::optional<geometry::Pose> reference_marker_at;  ///< base_T_marker of check.marker in dry runs
 };
 
+/// What `parapick serve` may do by itself (the `service:` section).
+struct ServiceConfig {
+  /// After a crash while running (not after a stop, an abort or a fault), resume without an
+  /// operator's `start`: only when the robot link and the camera are healthy and no part may be
+  /// held. Default false ("operator"): nothing moves after a restart until `parapick ctl start`.
+  bool resume_after_crash_automatic = false;
+};
+
 struct CellConfig {
   std::string source;
   vision::CameraModel camera;
@@ -71,6 +82,7 @@ struct CellConfig {
   RecoveryPolicy recovery;
   LogPolicy logging;             ///< the event log and failure snapshots (event_log.hpp)
   std::optional<CheckConfig> check;  ///< the calibration check (parapick check)
+  ServiceConfig service;
   SimConfig sim;
 };
 

@@ -19,9 +19,9 @@ std::variant<ControlRequest, std::string> parse_control_request(const std::strin
   if (!n.IsMap() || !n["cmd"] || !n["cmd"].IsScalar()) return std::string("not a request: expected {\"cmd\": \"...\"}");
   ControlRequest r;
   r.cmd = n["cmd"].as<std::string>();
-  static const std::set<std::string> known{"status", "load", "start", "pause", "resume", "stop", "abort", "ack"};
+  static const std::set<std::string> known{"status", "load", "start", "pause", "resume", "stop", "abort", "reset", "ack"};
   if (!known.count(r.cmd))
-    return fmt::format("unknown cmd '{}': status, load, start, pause, resume, stop, abort or ack", r.cmd.substr(0, 40));
+    return fmt::format("unknown cmd '{}': status, load, start, pause, resume, stop, abort, reset or ack", r.cmd.substr(0, 40));
   try {
     if (r.cmd == "load") {
       if (!n["job"] || !n["job"].IsScalar()) return std::string("load needs \"job\": the job file's path");

@@ -1,6 +1,7 @@
 // The control socket's requests: one JSON object per line, e.g.
 //   {"cmd": "status"}  {"cmd": "load", "job": "/etc/parapick/jobs/a.yaml"}  {"cmd": "start", "cycles": 3}
-//   {"cmd": "pause"}  {"cmd": "resume"}  {"cmd": "stop"}  {"cmd": "abort"}  {"cmd": "ack", "decision": "retry"}
+//   {"cmd": "pause"}  {"cmd": "resume"}  {"cmd": "stop"}  {"cmd": "abort"}  {"cmd": "reset"}
+//   {"cmd": "ack", "decision": "retry"}
 // Replies are one JSON object per line with "ok" and either the result or "error". Pure.
 #pragma once
 
@@ -13,7 +14,7 @@ namespace parapick::cell {
 inline constexpr std::size_t kMaxControlRequestBytes = 4096;
 
 struct ControlRequest {
-  std::string cmd;       ///< status, load, start, pause, resume, stop, abort, ack
+  std::string cmd;       ///< status, load, start, pause, resume, stop, abort, reset, ack
   std::string job;       ///< load
   int cycles = 0;        ///< start: 0 = the job's own count
   std::string decision;  ///< ack: retry or skip

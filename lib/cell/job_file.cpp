@@ -138,7 +138,7 @@ JobConfig read_job(const Node& root, const std::string& path) {
   }
   if (root.has("cycles")) job.cycles = root.at("cycles").int_in(1, 1000000);
   if (const auto s = root.find("simulation")) {
-    s->only_keys({"scatter", "missing", "robot_fault_at_moves"});
+    s->only_keys({"scatter", "missing", "robot_fault_at_moves", "robot_error_at_moves", "state_write_fails_at"});
     if (s->has("scatter")) job.sim_exact_positions = !s->at("scatter").as_bool();
     if (const auto m = s->find("missing")) {
       m->require_sequence();
@@ -152,6 +152,16 @@ JobConfig read_job(const Node& root, const std::string& path) {
     if (const auto f = s->find("robot_fault_at_moves")) {
       f->require_sequence();
       for (std::size_t i = 0; i < f->size(); ++i) job.sim_robot_fault_moves.push_back(f->at(i).int_in(1, 1000000));
+    }
+    if (const auto f = s->find("robot_error_at_moves")) {
+      f->require_sequence();
+      for (std::size_t i = 0; i < f->size(); ++i) job.sim_robot_error_moves.push_back(f->at(i).int_in(1, 1000000));
+    }
+    if (const auto w = s->find("state_write_fails_at")) {
+      job.sim_state_write_fails_at = w->as_string();
+      if (job.sim_state_write_fails_at != "operation_start" && job.sim_state_write_fails_at != "gripping")
+        w->fail(fmt::format("'{}' is not allowed: operation_start or gripping (the steps the state file must record first)",
+                            job.sim_state_write_fails_at));
     }
   }
   return job;

@@ -71,6 +71,11 @@ struct JobConfig {
   /// fake robot reports a fault instead of moving.
   std::vector<std::string> sim_missing;
   std::vector<int> sim_robot_fault_moves;
+  /// Moves at which the fake robot throws an error that is not a RobotError (a bug's stand-in).
+  std::vector<int> sim_robot_error_moves;
+  /// `parapick serve --dry-run` only: the first state-file write of this step kind fails
+  /// ("operation_start" or "gripping"), as a full disk or exhausted descriptors would.
+  std::string sim_state_write_fails_at;
 
   /// nullptr when there is none of that name.
   const MarkerEntry* find_marker(const std::string& name) const;

@@ -19,8 +19,13 @@ enum class Outcome {
   camera_fault,
   link_lost,
   part_not_gripped,   ///< the gripper closed on nothing
+  // Not in the cell file's recovery: these always stop the job.
+  aborted,            ///< halted by a STOP (ctl abort, a signal, the pendant) or an unexpected error; motion latched
+  state_not_saved,    ///< the state file could not record a step a restart depends on: nothing more was commanded
 };
-inline constexpr std::size_t kOutcomeCount = 11;
+inline constexpr std::size_t kOutcomeCount = 13;
+/// The outcomes the cell file's recovery may configure (1 .. this - 1).
+inline constexpr std::size_t kConfigurableOutcomes = 11;
 
 std::string_view to_string(Outcome o);
 std::optional<Outcome> outcome_from_string(std::string_view s);
@@ -48,6 +53,8 @@ struct RecoveryPolicy {
       Recovery{RecoveryAction::stop, 0},   // camera_fault
       Recovery{RecoveryAction::stop, 0},   // link_lost
       Recovery{RecoveryAction::stop, 0},   // part_not_gripped
+      Recovery{RecoveryAction::stop, 0},   // aborted
+      Recovery{RecoveryAction::stop, 0},   // state_not_saved
   };
   const Recovery& operator[](Outcome o) const { return by_outcome[static_cast<std::size_t>(o)]; }
   Recovery& operator[](Outcome o) { return by_outcome[static_cast<std::size_t>(o)]; }

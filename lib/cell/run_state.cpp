@@ -34,7 +34,10 @@ void write_all_synced(const std::string& path, const std::string& text) {
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw std::runtime_error(fmt::format("{}: cannot sync: {}", path, std::strerror(errno)));
+  // The descriptor is closed whatever fsync says: a daemon that leaks one per failed write runs out.
+  const int synced = ::fsync(fd) == 0 ? 0 : errno;
+  const int closed = ::close(fd) == 0 ? 0 : errno;
+  if (synced || closed) throw std::runtime_error(fmt::format("{}: cannot sync: {}", path, std::strerror(synced ? synced : closed)));
 }
 
 std::string now_iso() {
@@ -80,10 +83,10 @@ void write_state(const std::string& path, const RunState& s) {
   // The rename itself must reach the disk too.
   const std::string dir = std::filesystem::path(path).parent_path().string();
   const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  if (dfd < 0) throw std::runtime_error(fmt::format("{}: cannot open its directory to sync the rename: {}", path, std::strerror(errno)));
+  const int synced = ::fsync(dfd) == 0 ? 0 : errno;
+  ::close(dfd);
+  if (synced) throw std::runtime_error(fmt::format("{}: cannot sync its directory: {}", path, std::strerror(synced)));
 }
 
 std::optional<RunState> read_state(const std::string& path) {
@@ -112,9 +115,18 @@ std::optional<RunState> read_state(const std::string& path) {
   return s;
 }
 
+bool is_terminal_phase(const std::string& phase) {
+  return phase == "idle" || phase == "done" || phase == "stopped" || phase == "aborted" || phase == "failed";
+}
+
 ResumePlan plan_resume(const RunState& s, std::uint64_t job_digest, std::size_t ops) {
   ResumePlan fresh;
   if (s.phase == "idle" || s.phase == "done") return fresh;
+  if (is_terminal_phase(s.phase)) {
+    // Ended, not crashed: nothing is held; where to go on is written down. Another job starts afresh.
+    if (s.job_digest != job_digest || s.cycle >= s.cycles || static_cast<std::size_t>(s.operation) >= ops) return fresh;
+    return {ResumePlan::Kind::resume, s.cycle, s.operation, "", false};
+  }
   if (s.phase == "holding" || s.phase == "awaiting_operator") {
     ResumePlan p{ResumePlan::Kind::ask_operator, s.cycle, s.operation,
                  s.phase == "awaiting_operator" && !s.note.empty()
@@ -132,8 +144,12 @@ ResumePlan plan_resume(const RunState& s, std::uint64_t job_digest, std::size_t 
                         "`parapick ctl ack skip` to start it afresh",
                         s.cycle, s.operation, s.phase)};
   }
-  if (s.phase == "started") return {ResumePlan::Kind::resume, s.cycle, s.operation, ""};  // nothing was picked yet
-  if (s.phase == "placed") return next_after(s, ops);
+  if (s.phase == "started") return {ResumePlan::Kind::resume, s.cycle, s.operation, "", true};  // nothing was picked yet
+  if (s.phase == "placed") {
+    ResumePlan p = next_after(s, ops);
+    p.after_crash = p.kind == ResumePlan::Kind::resume;
+    return p;
+  }
   return {ResumePlan::Kind::ask_operator, s.cycle, s.operation,
           fmt::format("unknown phase '{}' in the state file: answer `parapick ctl ack skip` to go on", s.phase)};
 }

@@ -6,9 +6,16 @@
 // Schema "parapick.state/1":
 //   {"schema", "job": path, "job_digest": FNV-1a of the job text, "cycles": total, "cycle",
 //    "operation", "part", "phase", "updated": ISO time}
-// phase: idle (no job running), started (operation begun, gripper open), holding (gripper closed
-// on a part), placed (operation's part released at its target), done (the job ended),
-// awaiting_operator (a decision is needed before anything moves).
+// phase, while a job runs (a restart finding one of these found a crash):
+//   started (operation begun, gripper open), holding (the gripper was told to close: a part may be
+//   held), placed (the operation's part released at its target);
+// and when it has ended (terminal: a restart never takes these for a crash):
+//   idle (no job yet), done (completed), stopped | aborted | failed (ended by ctl stop, by an abort
+//   or a signal, by a fault whose recovery is stop; cycle and operation say where `ctl start`
+//   resumes), awaiting_operator (a part may be held, or the state could not be recorded: a
+//   decision is needed before anything moves).
+// A write that a resume depends on (operation_start, gripping) is a precondition of the step: it
+// must succeed before the step is commanded (lib/cell/sequencer.hpp, Checkpoint).
 #pragma once
 
 #include <cstdint>
@@ -43,7 +50,13 @@ struct ResumePlan {
   Kind kind = Kind::fresh;
   int cycle = 0, operation = 0;
   std::string reason;  ///< for ask_operator: what is known, and the decisions
+  /// resume: the state was left by a crash while running (not by an ending the daemon wrote). Only
+  /// then may `service.resume_after_crash: automatic` resume without an operator.
+  bool after_crash = false;
 };
+
+/// True for the phases written when a job ends (done, stopped, aborted, failed, idle).
+bool is_terminal_phase(const std::string& phase);
 
 /// From the state left behind and the job now loaded (its digest must match to resume).
 ResumePlan plan_resume(const RunState& state, std::uint64_t job_digest, std::size_t operations_per_cycle);

@@ -17,18 +17,60 @@ double ms_since(steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
 }
 
-// Transfers to configured poses (look, home) are checked against the workspace but not step-capped:
-// the caps bound what the vision loop may ask for.
-constexpr double kUncapped = std::numeric_limits<double>::infinity();
 
 Pose along_tool_z(double mm) { return geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, mm}); }
 
+Outcome outcome_of(const ports::RobotError& e) {
+  switch (e.kind()) {
+    case ports::RobotError::Kind::link_lost: return Outcome::link_lost;
+    case ports::RobotError::Kind::stopped: return Outcome::aborted;
+    default: return Outcome::robot_fault;
+  }
+}
+
 }  // namespace
+
+std::string_view to_string(JobEnd e) {
+  switch (e) {
+    case JobEnd::completed: return "completed";
+    case JobEnd::stopped: return "stopped";
+    case JobEnd::aborted: return "aborted";
+    case JobEnd::failed: return "failed";
+  }
+  return "?";
+}
 
 Sequencer::Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot, ports::Camera& camera,
                      EventSink& events, Truth* truth)
     : cell_(cell), job_(job), robot_(robot), camera_(camera), events_(events), truth_(truth), detector_(cell.camera, cell.detector) {
   if (job_.sequence.empty()) throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
+}
+
+Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<const JobConfig> job, ports::Robot& robot,
+                     ports::Camera& camera, EventSink& events, Truth* truth)
+    : cell_owner_(std::move(cell)),
+      job_owner_(std::move(job)),
+      cell_(*cell_owner_),
+      job_(*job_owner_),
+      robot_(robot),
+      camera_(camera),
+      events_(events),
+      truth_(truth),
+      detector_(cell_.camera, cell_.detector) {
+  if (job_.sequence.empty()) throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
+}
+
+std::optional<Sequencer::Failure> Sequencer::commit(const Event& e) {
+  if (!checkpoint_) return std::nullopt;
+  try {
+    checkpoint_->commit(e);
+  } catch (const std::exception& ex) {
+    // What a restart would read is not what is about to happen: command nothing more.
+    robot_.stop();
+    return Failure{Outcome::state_not_saved,
+                   fmt::format("the state file could not record '{}' ({}); nothing more was commanded, STOP sent", e.kind, ex.what())};
+  }
+  return std::nullopt;
 }
 
 double Sequencer::elapsed_s() const { return std::chrono::duration<double>(steady_clock::now() - start_).count(); }
@@ -72,7 +114,7 @@ std::optional<Sequencer::Failure> Sequencer::move_to(const Pose& target, double 
                                                           step_mm, step_deg, max_step_mm, max_step_deg)};
     robot_.move_ptp(target, cell_.robot.move_timeout);
   } catch (const ports::RobotError& e) {
-    return Failure{e.kind() == ports::RobotError::Kind::link_lost ? Outcome::link_lost : Outcome::robot_fault, e.what()};
+    return Failure{outcome_of(e), e.what()};
   }
   return std::nullopt;
 }
@@ -81,7 +123,7 @@ std::optional<Sequencer::Failure> Sequencer::gripper(bool closed) {
   try {
     robot_.set_gripper(closed, cell_.robot.gripper_timeout);
   } catch (const ports::RobotError& e) {
-    return Failure{e.kind() == ports::RobotError::Kind::link_lost ? Outcome::link_lost : Outcome::robot_fault, e.what()};
+    return Failure{outcome_of(e), e.what()};
   }
   return std::nullopt;
 }
@@ -143,7 +185,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   const MarkerEntry& marker = *job_.find_marker(station.marker);
   const auto& lim = cell_.limits;
   // The look pose is the first move of every attempt; it is a transfer, not an alignment move.
-  if (auto f = move_to(look_pose(station), kUncapped, kUncapped)) return f;
+  if (auto f = move_to(look_pose(station), lim.max_transfer_step_mm, lim.max_transfer_step_deg)) return f;
   control::Alignment al(cell_.alignment, station.goal, cell_.camera);
   std::optional<vision::MarkerDetection> previous;
   bool first = true;
@@ -212,7 +254,7 @@ std::optional<Sequencer::Failure> Sequencer::align(const Station& station, const
       return std::nullopt;
     }
     const Recovery& rec = cell_.recovery[f->outcome];
-    if (rec.action == RecoveryAction::retry && attempt < rec.attempts && !stop_requested_) {
+    if (rec.action == RecoveryAction::retry && attempt < rec.attempts && !stop_requested_ && !abort_requested_) {
       Event r = ev;
       r.kind = "step";
       r.outcome = std::string(to_string(f->outcome));
@@ -231,13 +273,15 @@ std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, do
   if (auto f = move_to(above, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return f;
   if (auto f = move_to(base_T_tool, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return f;
   {
-    // Said before the gripper moves: from here on a part may be in the gripper (the daemon's
-    // state file must never claim an empty gripper that is not).
+    // Said, and recorded, before the gripper moves: from here on a part may be in the gripper (the
+    // daemon's state file must never claim an empty gripper that is not).
     Event g = ev;
     g.kind = "gripping";
     g.phase = close ? "pick" : "place";
     emit(g);
+    if (auto f = commit(g)) return f;
   }
+  if (close) holding_ = true;  // whether or not the close succeeds: it may have closed on the part
   if (auto f = gripper(close)) return f;
   holding_ = close;
   ev.kind = close ? "pick" : "place";
@@ -260,11 +304,9 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
   ev.operation = index;
   ev.part = op.part;
   ev.target = op.target;
-  {
-    Event s = ev;
-    s.kind = "operation_start";
-    emit(s);
-  }
+  Event start_event = ev;
+  start_event.kind = "operation_start";
+  emit(start_event);
   auto finish = [&](Outcome o, std::string detail) {
     rep.outcome = o;
     rep.detail = std::move(detail);
@@ -277,6 +319,8 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     emit(e);
     return rep;
   };
+
+  if (auto f = commit(start_event)) return finish(f->outcome, f->detail);
 
   // Pick.
   Aligned at_part;
@@ -306,6 +350,12 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
 JobReport Sequencer::run() { return run_from(0, 0); }
 
 void Sequencer::request_stop() {
+  stop_requested_ = true;
+  pause_cv_.notify_all();
+}
+
+void Sequencer::request_abort() {
+  abort_requested_ = true;
   stop_requested_ = true;
   pause_cv_.notify_all();
 }
@@ -345,14 +395,37 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
       }
       if (stop_requested_) {
         job.stopped = true;
-        job.stop_reason = "stop requested";
+        job.end = abort_requested_ ? JobEnd::aborted : JobEnd::stopped;
+        job.stop_reason = abort_requested_ ? "aborted" : "stop requested";
         break;
       }
-      OperationReport r = run_operation(cycle, static_cast<int>(i), job_.sequence[i]);
+      OperationReport r;
+      try {
+        r = run_operation(cycle, static_cast<int>(i), job_.sequence[i]);
+      } catch (const std::exception& e) {
+        // Nothing planned for this (a bug, memory, OpenCV): halt as for an abort, keep the record.
+        robot_.stop();
+        r.cycle = cycle;
+        r.index = static_cast<int>(i);
+        r.part = job_.sequence[i].part;
+        r.target = job_.sequence[i].target;
+        r.outcome = Outcome::aborted;
+        r.detail = fmt::format("unexpected error: {}; STOP sent, motion latched", e.what());
+        Event end;
+        end.kind = "operation_end";
+        end.cycle = cycle;
+        end.operation = r.index;
+        end.part = r.part;
+        end.target = r.target;
+        end.outcome = std::string(to_string(r.outcome));
+        end.message = r.detail;
+        emit(end);
+      }
       const bool holding = holding_;  // a failure between close and open leaves the part in the gripper
       const Recovery& rec = cell_.recovery[r.outcome];
       if (r.outcome != Outcome::ok && (rec.action == RecoveryAction::stop || holding)) {
         job.stopped = true;
+        job.end = r.outcome == Outcome::aborted || abort_requested_ ? JobEnd::aborted : JobEnd::failed;
         job.stop_reason = holding && rec.action != RecoveryAction::stop
                               ? fmt::format("{} with part '{}' in the gripper: stopping instead of skipping", to_string(r.outcome), r.part)
                               : fmt::format("{}: {}", to_string(r.outcome), r.detail);
@@ -360,14 +433,18 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
       job.operations.push_back(std::move(r));
     }
   }
-  if (!job.stopped || (stop_requested_ && !holding_)) {
+  if (job.end == JobEnd::completed || (job.end == JobEnd::stopped && !holding_)) {
     // Back home at the end of a job, and parked there after a requested stop, so the next one
-    // starts from a known pose. Not after a failure: the cause is not known to be gone.
-    if (auto f = move_to(cell_.robot.base_T_tool_home, kUncapped, kUncapped)) {
+    // starts from a known pose. Not after a failure (the cause is not known to be gone), never
+    // after an abort, and never with a part maybe held.
+    const auto& lim = cell_.limits;
+    if (auto f = move_to(cell_.robot.base_T_tool_home, lim.max_transfer_step_mm, lim.max_transfer_step_deg)) {
       job.stopped = true;
+      job.end = f->outcome == Outcome::aborted ? JobEnd::aborted : JobEnd::failed;
       job.stop_reason = "returning home: " + f->detail;
     }
   }
+  job.part_maybe_held = holding_;
   job.duration_s = elapsed_s();
   Event e;
   e.kind = "job_end";

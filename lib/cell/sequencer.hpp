@@ -9,16 +9,35 @@
 // checked against the workspace box and the step cap before it is sent; a failed check sends
 // nothing.
 //
+// Ending (what the daemon's stop categories rest on):
+//   - request_stop(): the operation under way finishes at its next safe boundary, then the arm
+//     parks at home (a transfer, checked against the workspace and the transfer cap like every
+//     move), unless a part may be held. JobEnd::stopped.
+//   - request_abort(): nothing more is commanded, home included; the STOP itself is the motion
+//     guard's (cell::MotionGuard), which the robot given here normally is. JobEnd::aborted. A
+//     RobotError(stopped) from the robot (the guard's latch, or the arm halted by itself) and any
+//     exception that is not a RobotError end the job the same way: Outcome::aborted, robot.stop().
+//   - A failure whose recovery is "stop", or any failure while a part may be held: JobEnd::failed,
+//     no home move (the cause is not known to be gone).
+// A part "may be held" from the moment the gripper is told to close until it has opened again;
+// the report says so (part_maybe_held) so that nobody needs to re-read a file to know.
+// A Checkpoint, when given (the daemon's state file), must record operation_start and every
+// `gripping` before the sequencer goes on; when it cannot, nothing more is commanded: STOP, and
+// the operation ends state_not_saved.
+//
 // A Truth, when given (the simulated cell), lets reports carry the real errors; the sequencer
-// never uses it to decide anything. Thread-safety: run() on one thread; request_stop() from any.
+// never uses it to decide anything. Thread-safety: run() on one thread; request_stop(),
+// request_abort(), request_pause() and resume() from any.
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <variant>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lib/cell/cell_file.hpp"
@@ -67,11 +86,29 @@ struct OperationReport {
   PlaceReport place;
 };
 
+enum class JobEnd {
+  completed,  ///< every operation ran (some may have been skipped by their recovery)
+  stopped,    ///< request_stop(): ended at a safe boundary
+  aborted,    ///< request_abort(), a STOP from outside, or an unexpected error
+  failed,     ///< a failure whose recovery is "stop", or one with a part maybe held
+};
+std::string_view to_string(JobEnd e);
+
 struct JobReport {
   std::vector<OperationReport> operations;
-  bool stopped = false;  ///< the job ended early (recovery "stop" or request_stop())
+  bool stopped = false;  ///< the job ended early (any end but completed)
+  JobEnd end = JobEnd::completed;
   std::string stop_reason;
+  bool part_maybe_held = false;  ///< the gripper was told to close and has not opened since
   double duration_s = 0.0;
+};
+
+/// Where progress must be durable before the sequencer acts on it (the daemon's state file).
+class Checkpoint {
+ public:
+  virtual ~Checkpoint() = default;
+  /// Records the step; throws std::exception when it could not be made durable.
+  virtual void commit(const Event& e) = 0;
 };
 
 class Sequencer {
@@ -79,6 +116,12 @@ class Sequencer {
   /// Throws std::invalid_argument for a job without a sequence.
   Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot, ports::Camera& camera, EventSink& events,
             Truth* truth = nullptr);
+  /// The same on copies of its own: a reload of the files elsewhere never changes a running job.
+  Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<const JobConfig> job, ports::Robot& robot,
+            ports::Camera& camera, EventSink& events, Truth* truth = nullptr);
+
+  /// Set before run(); nullptr (the default) records nothing.
+  void set_checkpoint(Checkpoint* checkpoint) { checkpoint_ = checkpoint; }
 
   JobReport run();
   /// Runs from operation `operation` of cycle `cycle` (a resumed job); earlier ones are not run.
@@ -87,6 +130,11 @@ class Sequencer {
   /// Stops before the next operation; the operation under way finishes, so a part is never left in
   /// the gripper by a stop. The report says so. Safe from any thread.
   void request_stop();
+  /// Ends the job without one more command, home included (the caller has sent STOP through the
+  /// guard). Safe from any thread.
+  void request_abort();
+  /// The sequencer's own knowledge: the gripper was told to close and has not opened since.
+  bool part_maybe_held() const { return holding_; }
   /// Pauses before the next operation until resume() or request_stop(). Safe from any thread.
   void request_pause();
   void resume();
@@ -121,8 +169,13 @@ class Sequencer {
   void emit(Event e);
   double elapsed_s() const;
 
+  std::optional<Failure> commit(const Event& e);
+
+  std::shared_ptr<const CellConfig> cell_owner_;  // empty when the caller owns them
+  std::shared_ptr<const JobConfig> job_owner_;
   const CellConfig& cell_;
   const JobConfig& job_;
+  Checkpoint* checkpoint_ = nullptr;
   ports::Robot& robot_;
   ports::Camera& camera_;
   EventSink& events_;
@@ -130,12 +183,13 @@ class Sequencer {
   vision::Detector detector_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> abort_requested_{false};
   std::atomic<bool> pause_requested_{false};
   std::atomic<bool> paused_{false};
   std::mutex pause_mutex_;
   std::condition_variable pause_cv_;
-  bool holding_ = false;
-  double compute_ms_ = 0.0;  ///< software time of the current step  ///< the gripper closed on a part and has not opened since
+  std::atomic<bool> holding_{false};  ///< the gripper was told to close and has not opened since
+  double compute_ms_ = 0.0;           ///< software time of the current step
 };
 
 }  // namespace parapick::cell

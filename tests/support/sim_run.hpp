@@ -1,6 +1,7 @@
 // Running a job against the simulated cell, for tests and benchmarks.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "drivers/fake/sim_truth.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/job_file.hpp"
+#include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/cell/sim_cell.hpp"
 
@@ -27,20 +29,27 @@ class CollectingSink final : public cell::EventSink {
   }
 };
 
-/// A simulated cell wired to a sequencer.
+/// A simulated cell wired to a sequencer, through the motion guard as in the daemon.
 struct SimRun {
   SimRun(const cell::CellConfig& c, const cell::JobConfig& j)
-      : cell(c), job(j), world(cell::make_sim_world(cell, job)), robot(world, 0.0), camera(world), truth(world) {
+      : cell(c), job(j), world(cell::make_sim_world(cell, job)), robot(world, 0.0), guard(&robot), camera(world), truth(world) {
     cell.robot.settle = std::chrono::milliseconds(0);
   }
-  cell::JobReport run() {
-    cell::Sequencer s(cell, job, robot, camera, sink, &truth);
-    return s.run();
+  /// `setup` sees the sequencer before it runs (a checkpoint, a hook that stops it).
+  cell::JobReport run(const std::function<void(cell::Sequencer&)>& setup = nullptr) {
+    cell::Sequencer s(cell, job, guard, camera, sink, &truth);
+    sequencer = &s;
+    if (setup) setup(s);
+    cell::JobReport r = s.run();
+    sequencer = nullptr;
+    return r;
   }
   cell::CellConfig cell;
   cell::JobConfig job;
   std::shared_ptr<sim::SimWorld> world;
   drivers::FakeRobot robot;
+  cell::MotionGuard guard;
+  cell::Sequencer* sequencer = nullptr;  ///< while run() runs
   drivers::SimCamera camera;
   drivers::SimTruth truth;
   CollectingSink sink;

@@ -283,6 +283,38 @@ TEST(JobFile, RehearsedFailuresNameRealPartsAndMoves) {
   EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("robot_fault_at_moves[0]: 0 is not allowed"));
 }
 
+TEST(CellFile, ServiceResumeAfterCrashIsOperatorUnlessSaidOtherwise) {
+  TempDir d;
+  EXPECT_FALSE(load_cell_file(d.write("a.yaml", kCamera)).service.resume_after_crash_automatic);
+  auto f = d.write("b.yaml", std::string(kCamera) + "service: {resume_after_crash: automatic}\n");
+  EXPECT_TRUE(load_cell_file(f).service.resume_after_crash_automatic);
+  f = d.write("c.yaml", std::string(kCamera) + "service: {resume_after_crash: always}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }),
+              AllOf(HasSubstr("service.resume_after_crash: 'always' is not allowed: operator"), HasSubstr("automatic")));
+}
+
+TEST(CellFile, TransfersHaveACapToo) {
+  TempDir d;
+  auto f = d.write("a.yaml", std::string(kCamera) + "limits: {transfer_step: {mm: 800, deg: 120}}\n");
+  const CellConfig c = load_cell_file(f);
+  EXPECT_EQ(c.limits.max_transfer_step_mm, 800);
+  EXPECT_EQ(c.limits.max_transfer_step_deg, 120);
+  f = d.write("b.yaml", std::string(kCamera) + "limits: {transfer_step: {mm: 0}}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("limits.transfer_step.mm: 0 is not allowed"));
+}
+
+TEST(JobFile, RehearsedErrorsAndStateWriteFailures) {
+  TempDir d;
+  auto f = d.write("job.yaml", with_look("look: {height_mm: 250}") +
+                                   "simulation: {robot_error_at_moves: [2], state_write_fails_at: gripping}\n");
+  const JobConfig job = load_job_file(f);
+  EXPECT_EQ(job.sim_robot_error_moves, std::vector<int>{2});
+  EXPECT_EQ(job.sim_state_write_fails_at, "gripping");
+  f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "simulation: {state_write_fails_at: place}\n");
+  EXPECT_THAT(error_of([&] { load_job_file(f); }),
+              AllOf(HasSubstr("simulation.state_write_fails_at: 'place' is not allowed"), HasSubstr("gripping")));
+}
+
 TEST(CellFile, LoggingPerShiftWithItsCapsAndBadTimesNamed) {
   TempDir d;
   const std::string base = "camera:\n  image_size_px: [720, 1280]\n  intrinsics: {ku: 985, kv: 984.62, u0: 378, v0: 619}\n";

@@ -48,6 +48,35 @@ TEST(ResumePlan, StartedResumesTheSameOperationPlacedTheNextHoldingAsks) {
   EXPECT_EQ(plan_resume(at(0, 0, "idle"), 42, 3).kind, ResumePlan::Kind::fresh);
 }
 
+TEST(ResumePlan, AnEndedJobIsNeverTakenForACrash) {
+  // A crash while running: the only plan that an automatic resume may ever follow.
+  EXPECT_TRUE(plan_resume(at(1, 2, "started"), 42, 3).after_crash);
+  EXPECT_TRUE(plan_resume(at(0, 1, "placed"), 42, 3).after_crash);
+  // Stopped, aborted, failed: resume where the daemon wrote, by an operator's start only.
+  for (const char* phase : {"stopped", "aborted", "failed"}) {
+    const auto p = plan_resume(at(1, 2, phase), 42, 3);
+    EXPECT_EQ(p.kind, ResumePlan::Kind::resume) << phase;
+    EXPECT_EQ(p.cycle, 1) << phase;
+    EXPECT_EQ(p.operation, 2) << phase;
+    EXPECT_FALSE(p.after_crash) << phase;
+    EXPECT_TRUE(is_terminal_phase(phase));
+    EXPECT_EQ(plan_resume(at(1, 2, phase), 7, 3).kind, ResumePlan::Kind::fresh) << phase;  // another job: afresh
+    EXPECT_EQ(plan_resume(at(2, 0, phase), 42, 3).kind, ResumePlan::Kind::fresh) << phase;  // nothing left
+  }
+  EXPECT_FALSE(is_terminal_phase("started"));
+  EXPECT_FALSE(is_terminal_phase("holding"));
+}
+
+TEST(StateFile, AWriteThatCannotBeMadeThrowsNamingThePath) {
+  const std::string path = ::testing::TempDir() + "/parapick-state-missing-dir/nope/state.json";
+  try {
+    write_state(path, at(0, 0, "started"));
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(path));
+  }
+}
+
 TEST(ResumePlan, AChangedJobIsNeverResumedAndAHeldPartIsAskedAboutEvenThen) {
   auto p = plan_resume(at(0, 1, "started"), 7, 3);
   EXPECT_EQ(p.kind, ResumePlan::Kind::ask_operator);

@@ -191,5 +191,122 @@ TEST(Failures, AFailureWithAPartInTheGripperStopsInsteadOfSkipping) {
   EXPECT_TRUE(run.world->object("red_block")->held);  // still holding it: nothing dropped
 }
 
+// --- Stopping: stop parks, abort commands nothing more, the state is a precondition -------
+
+geometry::Pose tool_pose(const SimRun& run) { return run.world->nominal_base_T_tool(); }
+
+TEST(Stopping, AnAbortDuringAMoveCommandsNothingMoreNotEvenHome) {
+  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  run.robot.on_move([&](int n) {
+    if (n == 2) {  // the coarse move of the first pick, as `ctl abort` would from another thread
+      run.guard.abort("test abort");
+      run.sequencer->request_abort();
+    }
+  });
+  const JobReport r = run.run();
+  EXPECT_EQ(run.robot.moves(), 2);  // the move under way, then nothing: no next step, no home
+  EXPECT_EQ(r.end, JobEnd::aborted);
+  ASSERT_EQ(r.operations.size(), 1u);
+  EXPECT_EQ(r.operations[0].outcome, Outcome::aborted);
+  EXPECT_FALSE(r.part_maybe_held);
+  EXPECT_TRUE(run.guard.latched());
+  EXPECT_FALSE(run.world->gripper_closed());
+}
+
+TEST(Stopping, AStopFinishesTheOperationThenParksAtHome) {
+  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  run.robot.on_move([&](int n) {
+    if (n == 4) run.sequencer->request_stop();
+  });
+  const JobReport r = run.run();
+  EXPECT_EQ(r.end, JobEnd::stopped);
+  ASSERT_EQ(r.operations.size(), 1u);
+  EXPECT_EQ(r.operations[0].outcome, Outcome::ok);  // finished, part placed
+  EXPECT_FALSE(run.guard.latched());
+  const geometry::Pose home = run.cell.robot.base_T_tool_home;
+  EXPECT_LT((tool_pose(run).translation() - home.translation()).norm(), 1e-6);
+}
+
+TEST(Stopping, TheHomeMoveIsCappedLikeEveryTransfer) {
+  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  int moves_at_last_place = 0;
+  run.robot.on_move([&](int n) {
+    // Once the last part is placed and the tool has retreated, no transfer may exceed 1 mm.
+    if (run.sink.count("place") == 3 && !moves_at_last_place) {
+      moves_at_last_place = n;
+      run.cell.limits.max_transfer_step_mm = 1.0;
+    }
+  });
+  const JobReport r = run.run();
+  EXPECT_EQ(run.robot.moves(), moves_at_last_place);  // the home move was not sent
+  EXPECT_NE(r.stop_reason.find("returning home"), std::string::npos) << r.stop_reason;
+  EXPECT_NE(r.stop_reason.find("exceeds the cap"), std::string::npos) << r.stop_reason;
+  EXPECT_EQ(r.end, JobEnd::failed);
+}
+
+struct FailingCheckpoint final : Checkpoint {
+  std::string fail_at;
+  std::vector<std::string> committed;
+  void commit(const Event& e) override {
+    if (e.kind == fail_at) throw std::runtime_error("state.json: cannot write: No space left on device");
+    committed.push_back(e.kind);
+  }
+};
+
+TEST(Stopping, AStateThatCannotBeRecordedBeforeGrippingCommandsNoGripper) {
+  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  FailingCheckpoint cp;
+  cp.fail_at = "gripping";
+  const JobReport r = run.run([&](Sequencer& s) { s.set_checkpoint(&cp); });
+  ASSERT_EQ(r.operations.size(), 1u);
+  EXPECT_EQ(r.operations[0].outcome, Outcome::state_not_saved);
+  EXPECT_NE(r.operations[0].detail.find("No space left"), std::string::npos) << r.operations[0].detail;
+  EXPECT_FALSE(run.world->gripper_closed());  // never told to close
+  EXPECT_FALSE(run.world->object("red_block")->held);
+  EXPECT_FALSE(r.part_maybe_held);
+  EXPECT_TRUE(run.guard.latched());  // STOP went out, and nothing moved after it (no home)
+  EXPECT_EQ(r.end, JobEnd::failed);
+  EXPECT_EQ(cp.committed, std::vector<std::string>{"operation_start"});
+}
+
+TEST(Stopping, AStateThatCannotBeRecordedAtTheStartMovesNothing) {
+  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  FailingCheckpoint cp;
+  cp.fail_at = "operation_start";
+  const JobReport r = run.run([&](Sequencer& s) { s.set_checkpoint(&cp); });
+  EXPECT_EQ(run.robot.moves(), 0);
+  EXPECT_EQ(r.operations.at(0).outcome, Outcome::state_not_saved);
+}
+
+TEST(Stopping, AnUnexpectedErrorInAMoveHaltsAndLatches) {
+  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  run.robot.on_move([&](int n) {
+    if (n == 2) run.robot.throw_next_move();
+  });
+  const JobReport r = run.run();
+  EXPECT_EQ(run.robot.moves(), 2);
+  EXPECT_EQ(r.end, JobEnd::aborted);
+  EXPECT_EQ(r.operations.at(0).outcome, Outcome::aborted);
+  EXPECT_NE(r.operations[0].detail.find("unexpected error"), std::string::npos) << r.operations[0].detail;
+  EXPECT_TRUE(run.guard.latched());
+}
+
+TEST(Stopping, APartIsMaybeHeldFromTheCloseCommandOn) {
+  JobConfig job = demo_job();
+  SimRun run(shipped_cell(control::Strategy::fast), job);
+  bool fired = false;
+  run.robot.on_move([&](int) {
+    if (run.world->gripper_closed() && !fired) {  // the first move with the part: abort
+      fired = true;
+      run.guard.abort("test abort");
+      run.sequencer->request_abort();
+    }
+  });
+  const JobReport r = run.run();
+  EXPECT_EQ(r.end, JobEnd::aborted);
+  EXPECT_TRUE(r.part_maybe_held);
+  EXPECT_TRUE(run.world->object("red_block")->held);
+}
+
 }  // namespace
 }  // namespace parapick::cell
