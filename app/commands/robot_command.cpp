@@ -6,6 +6,7 @@
 #include <iostream>
 #include <numeric>
 
+#include "app/commands/abort_on_signal.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
 #include "lib/cell/cell_file.hpp"
@@ -91,9 +92,13 @@ int move(hiwin::HiwinRobot& robot, const cell::CellConfig& cell, const RobotOpti
                              pose_text(target), robot.map().ptp_velocity);
     return kExitBadInput;
   }
+  // Ctrl-C (or SIGTERM) during the move: STOP, the move fails "stopped on request", exit 3.
+  AbortOnSignal signals;
   robot.connect(true);
+  signals.on_signal([&robot](int) { robot.stop(); });
   robot.move_ptp(geometry::pose_from_xyzabc(target),
                  std::chrono::milliseconds(static_cast<long long>(opt.timeout_s * 1000)));
+  signals.on_signal(nullptr);
   const auto reached = robot.xyzabc();
   if (opt.json) {
     auto j = common::Json::object();

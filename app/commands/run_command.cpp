@@ -7,6 +7,7 @@
 #include <iostream>
 #include <optional>
 
+#include "app/commands/abort_on_signal.hpp"
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/event_logging.hpp"
 #include "app/commands/commands.hpp"
@@ -18,6 +19,7 @@
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/job_report_json.hpp"
+#include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
 
 namespace parapick::app {
@@ -70,6 +72,8 @@ int run_job(const RunOptions& opt) {
           static_cast<long long>(std::llround(static_cast<double>(cell.robot.settle.count()) * cell.sim.time_scale)));
     EventLogging logging = open_event_logging(cell.logging, opt.log_dir);
 
+    // Before the wiring starts any thread: a signal during the job halts the move under way.
+    AbortOnSignal signals;
     CellWiring wiring;
     try {
       wiring = wire_cell(cell, job, dry_run, opt.camera, nullptr, logging.last_frame);
@@ -105,8 +109,16 @@ int run_job(const RunOptions& opt) {
     if (logging.log) sinks.add(*logging.log);
     if (logging.snapshots) sinks.add(*logging.snapshots);
     if (recording_sink) sinks.add(*recording_sink);
-    cell::Sequencer sequencer(cell, job, *robot, *camera, sinks, wiring.truth.get());
+    // Every motion command passes the guard: an abort (a signal) latches it, so nothing moves after.
+    cell::MotionGuard guard(robot);
+    cell::Sequencer sequencer(cell, job, guard, *camera, sinks, wiring.truth.get());
+    signals.on_signal([&](int sig) {
+      std::cerr << fmt::format("parapick run: signal {}: STOP, nothing more moves (again to end at once)\n", sig);
+      guard.abort(fmt::format("signal {}", sig));
+      sequencer.request_abort();
+    });
     const cell::JobReport report = sequencer.run();
+    signals.on_signal(nullptr);
 
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);
     if (!opt.summary_json.empty()) drivers::write_text_file(opt.summary_json, summary.dump(2) + "\n");

@@ -1,5 +1,5 @@
 // parapick serve --cell CELL.yaml [--job JOB.yaml] [--dry-run] [--socket PATH] [--state-dir DIR] [--log-dir DIR]
-// parapick ctl [--socket PATH] status|load JOB|start [CYCLES]|pause|resume|stop|abort|ack retry|skip
+// parapick ctl [--socket PATH] status|load JOB|start [CYCLES]|pause|resume|stop|abort|reset|ack retry|skip
 #include <fmt/format.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -109,7 +109,8 @@ void add_serve_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "serve", "Run as the cell's daemon (systemd service Type=notify): robot and camera connected before READY=1, a\n"
                "control socket for parapick ctl, progress in STATE_DIR/state.json, resume after a restart without a second\n"
-               "pick. SIGTERM: stop at the next safe point. SIGHUP: reload the files.\n"
+               "pick. SIGTERM/SIGINT during a job: STOP now and latch (as ctl abort), then exit. SIGHUP: reload the files.\n"
+               "A restart never moves the arm by itself: ctl start (or ack) does.\n"
                "Example: parapick serve --cell config/cell.yaml --job config/jobs/demo.yaml --dry-run --socket /tmp/p.sock "
                "--state-dir /tmp/p --log-dir /tmp/p");
   cmd->add_option("--cell", opt->cell, "Cell file")->required();
@@ -123,7 +124,16 @@ void add_serve_command(CLI::App& app, int& exit_code) {
   auto c = std::make_shared<CtlOptions>();
   CLI::App* ctl_cmd = app.add_subcommand(
       "ctl", "Talk to a running parapick serve over its control socket; prints the JSON reply.\n"
-             "Commands: status | load JOB.yaml | start [CYCLES] | pause | resume | stop | abort | ack retry|skip\n"
+             "Commands:\n"
+             "  status            mode, progress, \"latched\", \"resume_plan\"\n"
+             "  load JOB.yaml     load a job (starts afresh)\n"
+             "  start [CYCLES]    run the job: from the resume plan if there is one, else from its start;\n"
+             "                    CYCLES: that many cycles from the start\n"
+             "  pause | resume    hold before the next operation, go on\n"
+             "  stop              finish the operation under way, park at home, idle\n"
+             "  abort             STOP now, and latch: nothing moves until reset\n"
+             "  reset             clear the abort latch (reply: what is known of the arm)\n"
+             "  ack retry|skip    the operator's decision when a part may be held\n"
              "Exit status: 0 done, 1 the daemon refused (reply says why), 2 bad input, 3 no daemon.");
   ctl_cmd->add_option("--socket", c->socket, "The daemon's control socket")->capture_default_str();
   ctl_cmd->add_option("--timeout-s", c->timeout_s, "Longest wait for the reply")->capture_default_str()->check(CLI::Range(1, 600));
@@ -131,9 +141,9 @@ void add_serve_command(CLI::App& app, int& exit_code) {
       ->required()
       ->check([](const std::string& w) { return w.empty() ? std::string("empty") : std::string(); });
   ctl_cmd->callback([c, &exit_code] {
-    static const std::vector<std::string> known{"status", "load", "start", "pause", "resume", "stop", "abort", "ack"};
+    static const std::vector<std::string> known{"status", "load", "start", "pause", "resume", "stop", "abort", "reset", "ack"};
     if (std::find(known.begin(), known.end(), c->words.front()) == known.end()) {
-      std::cerr << fmt::format("parapick ctl: '{}' is not a command: status, load, start, pause, resume, stop, abort, ack\n",
+      std::cerr << fmt::format("parapick ctl: '{}' is not a command: status, load, start, pause, resume, stop, abort, reset, ack\n",
                                c->words.front());
       exit_code = kExitBadInput;
       return;

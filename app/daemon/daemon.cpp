@@ -1,21 +1,14 @@
 #include "app/daemon/daemon.hpp"
 
 #include <fmt/format.h>
-#include <grp.h>
 #include <malloc.h>
 #include <spdlog/spdlog.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
+#include <atomic>
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/local/stream_protocol.hpp>
 #include <boost/asio/post.hpp>
-#include <boost/asio/read_until.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <boost/asio/streambuf.hpp>
-#include <boost/asio/write.hpp>
-#include <atomic>
 #include <filesystem>
 #include <future>
 #include <memory>
@@ -26,6 +19,9 @@
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
 #include "app/commands/event_logging.hpp"
+#include "app/daemon/control_server.hpp"
+#include "app/daemon/mode.hpp"
+#include "app/daemon/progress.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
 #include "lib/cell/cell_file.hpp"
@@ -34,6 +30,7 @@
 #include "lib/cell/events.hpp"
 #include "lib/cell/health.hpp"
 #include "lib/cell/job_file.hpp"
+#include "lib/cell/motion_guard.hpp"
 #include "lib/cell/run_state.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/common/json.hpp"
@@ -43,90 +40,50 @@ namespace parapick::app {
 namespace {
 
 namespace asio = boost::asio;
-using local = asio::local::stream_protocol;
 using common::Json;
-using Clock = std::chrono::steady_clock;
 
-/// Keeps state.json in step with the sequencer's events, and the counters for `status`.
-class Progress final : public cell::EventSink {
- public:
-  Progress(std::string path, cell::RunState base, std::size_t operations)
-      : path_(std::move(path)), state_(std::move(base)), operations_(static_cast<int>(operations)) {}
-
-  void emit(const cell::Event& e) noexcept override {
-    // The file is written outside the status lock: an fsync must never hold up `status`.
-    std::lock_guard write_lock(write_mutex_);
-    std::unique_lock lock(mutex_);
-    last_event_ = Clock::now();
-    last_kind_ = e.kind;
-    bool write = true;
-    if (e.kind == "operation_start") {
-      state_.cycle = e.cycle;
-      state_.operation = e.operation;
-      state_.part = e.part;
-      state_.phase = "started";
-    } else if (e.kind == "gripping" && e.phase == "pick") {
-      state_.phase = "holding";  // the gripper is about to close: from now on a part may be held
-    } else if (e.kind == "pick") {
-      state_.phase = "holding";
-      ++picks_;
-    } else if (e.kind == "place") {
-      state_.phase = "placed";
-    } else if (e.kind == "operation_end") {
-      ++(e.outcome == "ok" ? succeeded_ : failed_);
-      last_outcome_ = e.outcome;
-      write = false;  // the phase already says what matters
-    } else if (e.kind == "job_end") {
-      // One run per cycle in dry runs: only the last operation of the last cycle ends the job.
-      const bool last = state_.cycle + 1 >= state_.cycles && state_.operation + 1 >= operations_;
-      if (e.outcome == "done" && last) state_.phase = "done";
-      else write = false;  // stopped, or more cycles to come: the phase left says where to resume
-    } else {
-      write = false;
-    }
-    if (!write) return;
-    const cell::RunState snapshot = state_;
-    lock.unlock();
-    try {
-      cell::write_state(path_, snapshot);
-    } catch (const std::exception& ex) {
-      spdlog::error("state: {}", ex.what());
-    }
-  }
-  Json status() const {
-    std::lock_guard lock(mutex_);
-    Json j = Json::object();
-    j.set("cycle", state_.cycle).set("operation", state_.operation).set("part", state_.part).set("phase", state_.phase);
-    j.set("succeeded", succeeded_).set("failed", failed_).set("picks", picks_);
-    if (!last_outcome_.empty()) j.set("last_outcome", last_outcome_);
-    return j;
-  }
-  /// A reload at a cycle boundary: the cycles to come run this job.
-  void job_changed(std::string job, std::uint64_t digest, std::size_t operations) {
-    std::lock_guard lock(mutex_);
-    state_.job = std::move(job);
-    state_.job_digest = digest;
-    operations_ = static_cast<int>(operations);
-  }
-  Clock::duration since_last_event() const {
-    std::lock_guard lock(mutex_);
-    return Clock::now() - last_event_;
-  }
-
- private:
-  std::string path_;
-  std::mutex write_mutex_;  // keeps the writes in event order
-  mutable std::mutex mutex_;
-  cell::RunState state_;
-  int operations_ = 0;
-  int succeeded_ = 0, failed_ = 0, picks_ = 0;
-  std::string last_outcome_, last_kind_;
-  Clock::time_point last_event_ = Clock::now();
+/// The files a job runs with: the worker's own copy. A reload replaces the daemon's, and reaches
+/// the worker only at a cycle boundary, handed over through a promise.
+struct JobFiles {
+  std::shared_ptr<const cell::CellConfig> cell;
+  std::shared_ptr<const cell::JobConfig> job;
+  std::string job_path;
+  std::uint64_t job_digest = 0;
+  std::shared_ptr<const sim::SimWorld>
+      sim_assets;  ///< dry runs: whose renderer the next cells share
 };
+
+/// What the worker hands back to the io thread when a job ends.
+struct JobEnding {
+  cell::JobEnd end = cell::JobEnd::completed;
+  std::string reason;
+  bool part_maybe_held = false;
+  bool state_not_saved = false;  ///< the last operation could not record a step
+};
+
+// clang-format off
+std::string held_note(const cell::RunState& at, const std::string& why) {
+  return fmt::format("the gripper may hold part '{}' (cycle {}, operation {}): the job ended with {}. Look, then answer: "
+                     "`parapick ctl ack retry` (gripper empty, part back at its pick place: redo the operation) or "
+                     "`parapick ctl ack skip` (part taken out by hand: go on with the next operation)",
+                     at.part, at.cycle, at.operation, why);
+}
+
+std::string unsaved_note(const cell::RunState& at, const std::string& why) {
+  return fmt::format("the state file could not be written ({}): nothing more was commanded. Free the disk or fix the "
+                     "directory, look at the cell, then `parapick ctl reset` and `parapick ctl ack retry` (redo "
+                     "operation {} of cycle {}) or `parapick ctl ack skip`",
+                     why, at.operation, at.cycle);
+}
+// clang-format on
 
 class Daemon {
  public:
-  explicit Daemon(DaemonOptions o) : opt_(std::move(o)), signals_(io_, SIGTERM, SIGINT, SIGHUP), acceptor_(io_), watchdog_(io_) {}
+  explicit Daemon(DaemonOptions o)
+      : opt_(std::move(o)),
+        signals_(io_, SIGTERM, SIGINT, SIGHUP),
+        control_(io_, opt_.socket, [this](const std::string& line) { return handle(line); }),
+        watchdog_(io_) {}
 
   int run() {
     namespace fs = std::filesystem;
@@ -134,10 +91,11 @@ class Daemon {
       load_cell(opt_.cell);
       if (!opt_.job.empty()) load_job(opt_.job);
       std::error_code ec;
-      for (const auto& d : {opt_.state_dir, opt_.log_dir, fs::path(opt_.socket).parent_path().string()})
+      for (const auto& d :
+           {opt_.state_dir, opt_.log_dir, fs::path(opt_.socket).parent_path().string()})
         if (!d.empty()) fs::create_directories(d, ec);
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
-      logging_ = open_event_logging(cell_.logging, opt_.log_dir);
+      logging_ = open_event_logging(cell_->logging, opt_.log_dir);
       previous_ = cell::read_state(state_path_);
     } catch (const std::runtime_error& e) {  // ConfigError and files
       spdlog::error("{}", e.what());
@@ -155,98 +113,75 @@ class Daemon {
       notifier_.notify(fmt::format("STATUS=camera unreachable: {}", e.what()));
       return kExitRobot;
     }
-    if (!listen()) return kExitBadInput;
-    signals_.async_wait([this](const boost::system::error_code& ec, int sig) { on_signal(ec, sig); });
+    if (!control_.listen()) return kExitBadInput;
+    signals_.async_wait(
+        [this](const boost::system::error_code& ec, int sig) { on_signal(ec, sig); });
     notifier_.notify("READY=1\nSTATUS=ready");
     spdlog::info("serving on {} ({})", opt_.socket, opt_.dry_run ? "dry run" : "real cell");
     plan_startup();
     if (const auto w = notifier_.watchdog()) ping_watchdog(*w / 2);
-    io_.run();
-    join_sequencer();
-    boost::system::error_code ignored;
-    acceptor_.close(ignored);
-    ::unlink(opt_.socket.c_str());
+    // A handler that throws must not end the process with the arm running: halt, latch, go on.
+    for (;;) {
+      try {
+        io_.run();
+        break;
+      } catch (const std::exception& e) {
+        unexpected(std::string("control loop: ") + e.what());
+      } catch (...) {
+        unexpected("control loop: an error of unknown type");
+      }
+    }
+    join_worker();
+    control_.close();
     return kExitOk;
   }
 
  private:
   // --- files and wiring (io thread only)
   void load_cell(const std::string& path) {
-    cell_ = cell::load_cell_file(path);
-    if (opt_.dry_run) cell_.robot.settle = std::chrono::milliseconds(0);
+    auto c = std::make_shared<cell::CellConfig>(cell::load_cell_file(path));
+    if (opt_.dry_run) c->robot.settle = std::chrono::milliseconds(0);
+    cell_ = std::move(c);
     sim_assets_.reset();  // the camera or the table may have changed
   }
   void load_job(const std::string& path) {
     const std::string text = drivers::read_text_file(path);
     cell::JobConfig j = cell::load_job_text(path, text);
-    if (j.sequence.empty()) throw cell::ConfigError(path, 0, 0, "sequence", "the job has no operations");
-    job_ = std::move(j);
+    if (j.sequence.empty())
+      throw cell::ConfigError(path, 0, 0, "sequence", "the job has no operations");
+    job_ = std::make_shared<const cell::JobConfig>(std::move(j));
     job_path_ = path;
     job_digest_ = cell::text_digest(text);
   }
-  void connect() {
-    if (const std::string why = wiring_refusal(cell_, opt_.cell, opt_.dry_run, ""); !why.empty())
-      throw ports::RobotError(ports::RobotError::Kind::fault, why);
+  JobFiles files() const { return {cell_, job_, job_path_, job_digest_, sim_assets_}; }
+  std::unique_ptr<CellWiring> make_wiring(const JobFiles& f) const {
     cell::JobConfig none;
     none.source = "(none)";
-    auto fresh = std::make_unique<CellWiring>(wire_cell(cell_, job_ ? *job_ : none, opt_.dry_run, "", sim_assets_.get(), logging_.last_frame));
+    return std::make_unique<CellWiring>(wire_cell(*f.cell, f.job ? *f.job : none, opt_.dry_run, "",
+                                                  f.sim_assets.get(), logging_.last_frame));
+  }
+  void connect() {
+    if (const std::string why = wiring_refusal(*cell_, opt_.cell, opt_.dry_run, ""); !why.empty())
+      throw ports::RobotError(ports::RobotError::Kind::fault, why);
+    auto fresh = make_wiring(files());
     std::lock_guard lock(wiring_mutex_);
+    guard_.attach(fresh->robot);  // before the old wiring goes
     wiring_.swap(fresh);
     if (!sim_assets_) sim_assets_ = wiring_->world;
   }
-  bool listen() {
-    ::unlink(opt_.socket.c_str());  // a socket left by a crash
-    boost::system::error_code ec;
-    acceptor_.open(local(), ec);
-    if (!ec) acceptor_.bind(local::endpoint(opt_.socket), ec);
-    if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
-    if (ec) {
-      spdlog::error("control socket {}: {}", opt_.socket, ec.message());
-      return false;
-    }
-    ::chmod(opt_.socket.c_str(), 0660);
-    if (const group* g = ::getgrnam("parapick")) {
-      if (::chown(opt_.socket.c_str(), static_cast<uid_t>(-1), g->gr_gid) != 0) spdlog::warn("control socket: cannot chown to group parapick");
-    }
-    accept();
-    return true;
-  }
 
-  // --- the job (io thread starts it; the sequencer thread runs it)
-  std::string mode() const {
+  // --- mode
+  Mode mode() const {
     std::lock_guard lock(mutex_);
     return mode_;
   }
-  void set_mode(const std::string& m, const std::string& detail = "") {
+  void set_mode(Mode m, const std::string& detail = "") {
     {
       std::lock_guard lock(mutex_);
       mode_ = m;
       detail_ = detail;
     }
-    notifier_.notify("STATUS=" + m + (detail.empty() ? "" : ": " + detail));
-  }
-
-  void plan_startup() {
-    if (!previous_ || !job_) {
-      set_mode(job_ ? "ready" : "idle");
-      return;
-    }
-    const auto plan = cell::plan_resume(*previous_, job_digest_, job_->sequence.size());
-    if (plan.kind == cell::ResumePlan::Kind::ask_operator) {
-      cell::RunState s = *previous_;
-      s.phase = "awaiting_operator";
-      s.note = plan.reason;
-      write_state(s);
-      set_mode("awaiting_operator", plan.reason);
-      spdlog::warn("{}", plan.reason);
-      return;
-    }
-    if (plan.kind == cell::ResumePlan::Kind::resume) {
-      spdlog::info("resuming {} at cycle {}, operation {}", job_path_, plan.cycle, plan.operation);
-      start(plan.cycle, plan.operation, previous_->cycles);
-      return;
-    }
-    set_mode("ready");
+    notifier_.notify(fmt::format("STATUS={}{}", to_string(m), detail.empty() ? "" : ": " + detail));
   }
 
   void write_state(const cell::RunState& s) {
@@ -257,12 +192,74 @@ class Daemon {
     }
   }
 
-  std::string start(int cycle, int operation, int cycles) {
+  std::string plan_text(const cell::ResumePlan& p) const {
+    return fmt::format("resume {} at cycle {}, operation {}: parapick ctl start", job_path_,
+                       p.cycle, p.operation);
+  }
+
+  /// After a restart: never a motion unless the cell opted in and it is a crash with nothing held.
+  void plan_startup() {
+    if (!previous_ || !job_) {
+      set_mode(job_ ? Mode::ready : Mode::idle);
+      return;
+    }
+    const auto plan = cell::plan_resume(*previous_, job_digest_, job_->sequence.size());
+    if (plan.kind == cell::ResumePlan::Kind::ask_operator) {
+      cell::RunState s = *previous_;
+      s.phase = "awaiting_operator";
+      s.note = plan.reason;
+      write_state(s);
+      set_mode(Mode::awaiting_operator, plan.reason);
+      spdlog::warn("{}", plan.reason);
+      return;
+    }
+    if (plan.kind != cell::ResumePlan::Kind::resume) {
+      set_mode(Mode::ready);
+      return;
+    }
+    plan_ = plan;
+    plan_digest_ = job_digest_;
+    plan_cycles_ = previous_->cycles;
+    if (plan.after_crash && cell_->service.resume_after_crash_automatic) {
+      if (const std::string why = health(); why.empty()) {
+        spdlog::warn(
+            "resuming {} at cycle {}, operation {} after a crash (service.resume_after_crash: "
+            "automatic)",
+            job_path_, plan.cycle, plan.operation);
+        if (const std::string refused = start(0); refused.empty()) return;
+      } else {
+        spdlog::warn("not resuming by itself: {}", why);
+      }
+    }
+    spdlog::info("{}", plan_text(plan));
+    set_mode(Mode::ready, plan_text(plan));
+  }
+
+  // --- the job (io thread starts it; the worker thread runs it)
+
+  /// `cycles` 0: the resume plan if there is one, else the job from its start; > 0: that many
+  /// cycles from the start. "" when started, else why not.
+  std::string start(int cycles) {
     if (!job_) return "no job loaded: send load first";
-    const std::string m = mode();
-    if (m == "running" || m == "paused" || m == "stopping") return "a job is already running";
-    if (m == "awaiting_operator") return "an operator decision is needed first: ack retry or ack skip";
-    join_sequencer();
+    const Mode m = mode();
+    if (job_active(m)) return "a job is already running";
+    if (m == Mode::awaiting_operator)
+      return "an operator decision is needed first: ack retry or ack skip";
+    if (guard_.latched())
+      return fmt::format(
+          "motion is latched after an abort ({}): look at the cell, then parapick ctl reset",
+          guard_.latch_reason());
+    join_worker();
+    int cycle = 0, operation = 0, total = cycles > 0 ? cycles : job_->cycles;
+    if (plan_ && cycles == 0 && plan_digest_ == job_digest_) {
+      cycle = plan_->cycle;
+      operation = plan_->operation;
+      total = plan_cycles_;
+    } else if (plan_) {
+      spdlog::info("the resume plan (cycle {}, operation {}) is dropped: {}", plan_->cycle,
+                   plan_->operation,
+                   cycles > 0 ? "a number of cycles was given" : "the job changed");
+    }
     if (opt_.dry_run) {
       try {
         connect();  // a fresh simulated cell for the job
@@ -270,115 +267,215 @@ class Daemon {
         return std::string("cannot set up the simulated cell: ") + e.what();
       }
     }
+    plan_.reset();
     cell::RunState base;
     base.job = job_path_;
     base.job_digest = job_digest_;
-    base.cycles = cycles > 0 ? cycles : job_->cycles;
+    base.cycles = total;
     base.cycle = cycle;
     base.operation = operation;
-    progress_ = std::make_unique<Progress>(state_path_, base, job_->sequence.size());
+    progress_ = std::make_unique<Progress>(state_path_, base,
+                                           opt_.dry_run ? job_->sim_state_write_fails_at : "");
     fanout_ = std::make_unique<cell::FanoutSink>();
-    fanout_->add(*logging_.log);  // the log first: what happened is on disk before the state moves on
+    fanout_->add(
+        *logging_.log);  // the log first: what happened is on disk before the state moves on
     fanout_->add(*logging_.snapshots);
     fanout_->add(*progress_);
-    sequencer_ = std::make_unique<cell::Sequencer>(cell_, *job_, *wiring_->robot, *wiring_->camera, *fanout_, wiring_->truth.get());
-    set_mode("running", fmt::format("{} from cycle {}, operation {}", job_path_, cycle, operation));
-    worker_ = std::thread([this, cycle, operation, total = base.cycles] {
-      cell::JobReport r;
-      // One sequencer run per cycle, so that the boundary between cycles is a place to act: a
-      // reload asked for by SIGHUP applies there, and a dry run gets a freshly stocked simulated
-      // cell there, as a real cell gets a new tray.
-      for (int c = cycle; c < total && !r.stopped; ++c) {
-        if (c != cycle) {
-          // The real cell keeps its robot link and camera across a reload: the connection settings
-          // (hiwin:, capture:) take effect when the service restarts; the rest with the next cycle.
-          reload_at_boundary();
-          std::unique_ptr<CellWiring> fresh;
-          if (opt_.dry_run) {
-            try {
-              fresh = std::make_unique<CellWiring>(wire_cell(cell_, *job_, opt_.dry_run, "", sim_assets_.get(), logging_.last_frame));
-            } catch (const std::exception& e) {
-              r.stopped = true;
-              r.stop_reason = std::string("cannot connect the cell for the next cycle: ") + e.what();
-              spdlog::error("{}", r.stop_reason);
-              break;
-            }
-          }
-          CellWiring& w = fresh ? *fresh : *wiring_;
-          auto seq = std::make_unique<cell::Sequencer>(cell_, *job_, *w.robot, *w.camera, *fanout_, w.truth.get());
-          std::lock_guard lock(wiring_mutex_);
-          if (stop_all_) {  // asked during the last operation of the cycle before
-            r.stopped = true;
-            r.stop_reason = "stop requested";
-            break;
-          }
-          if (pause_wanted_) seq->request_pause();  // a pause asked for at the end of a cycle holds
-          sequencer_.swap(seq);
-          if (fresh) wiring_.swap(fresh);
-          if (!sim_assets_ && wiring_->world) sim_assets_ = wiring_->world;
-        }  // the previous cycle's sequencer (and cell) go here: nothing else can reach them now
-        r = sequencer_->run_from(c, c == cycle ? operation : 0, c + 1);
-      }
-      asio::post(io_, [this, stopped = r.stopped, reason = r.stop_reason] { on_job_end(stopped, reason); });
+    JobFiles f = files();
+    auto seq = make_sequencer(f, *wiring_);
+    {
+      std::lock_guard lock(wiring_mutex_);
+      sequencer_.swap(seq);
+    }
+    set_mode(Mode::running,
+             fmt::format("{} from cycle {}, operation {}", job_path_, cycle, operation));
+    worker_ = std::thread([this, f = std::move(f), cycle, operation, total]() mutable {
+      work(std::move(f), cycle, operation, total);
     });
     return "";
   }
 
-  /// On the sequencer thread between two cycles: a pending reload runs on the io thread (which owns
-  /// the files) while this thread waits; nothing moves meanwhile. True when new files were taken.
-  bool reload_at_boundary() {
-    if (!reload_pending_.exchange(false)) return false;
-    auto done = std::make_shared<std::promise<bool>>();
-    auto taken = done->get_future();
-    asio::post(io_, [this, done] { done->set_value(reload()); });
-    if (taken.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
-      spdlog::error("reload at the cycle boundary did not run: keeping the files loaded before");
-      return false;
-    }
-    if (!taken.get()) return false;
-    progress_->job_changed(job_path_, job_digest_, job_->sequence.size());
-    return true;
+  std::unique_ptr<cell::Sequencer> make_sequencer(const JobFiles& f, CellWiring& w) {
+    // Its own copies: a reload replaces cell_ and job_, never what a running sequencer reads.
+    auto seq = std::make_unique<cell::Sequencer>(f.cell, f.job, guard_, *w.camera, *fanout_,
+                                                 w.truth.get());
+    seq->set_checkpoint(progress_.get());
+    return seq;
   }
 
-  void on_job_end(bool stopped, const std::string& reason) {
-    join_sequencer();
-    // A job that ended with a part possibly in the gripper (a fault or an abort between pick and
-    // place) must not be followed by a start: the operator decides first, as after a crash.
-    std::optional<cell::RunState> left;
+  /// The worker thread. One sequencer run per cycle, so that the boundary between cycles is a
+  /// place to act: a reload asked for by SIGHUP applies there, and a dry run gets a freshly
+  /// stocked simulated cell there, as a real cell gets a new tray.
+  void work(JobFiles files, int cycle, int operation, int total) {
+    JobEnding ending;
     try {
-      left = cell::read_state(state_path_);
+      cell::JobReport r;
+      for (int c = cycle; c < total && !r.stopped; ++c) {
+        if (c != cycle && !next_cycle(files, r)) break;
+        r = sequencer_->run_from(c, c == cycle ? operation : 0, c + 1);
+      }
+      ending.end = r.end;
+      ending.reason = r.stop_reason;
+      ending.part_maybe_held = r.part_maybe_held;
+      ending.state_not_saved =
+          !r.operations.empty() && r.operations.back().outcome == cell::Outcome::state_not_saved;
     } catch (const std::exception& e) {
-      spdlog::error("state: {}", e.what());
+      ending = unexpected_in_worker(e.what());
+    } catch (...) {
+      ending = unexpected_in_worker("an error of unknown type");
     }
-    if (left && left->phase == "holding" && job_) {
-      const auto plan = cell::plan_resume(*left, job_digest_, job_->sequence.size());
-      previous_ = left;
-      cell::RunState s = *left;
+    asio::post(io_, [this, ending] { on_job_end(ending); });
+  }
+
+  JobEnding unexpected_in_worker(const std::string& what) {
+    const std::string why = "unexpected error in the job: " + what;
+    spdlog::critical("{}; STOP sent, motion latched", why);
+    guard_.abort(why);
+    JobEnding e;
+    e.end = cell::JobEnd::aborted;
+    e.reason = why;
+    std::lock_guard lock(wiring_mutex_);
+    e.part_maybe_held = !sequencer_ || sequencer_->part_maybe_held();
+    return e;
+  }
+
+  /// Between two cycles, on the worker: reload, fresh simulated cell. False when the job ends here
+  /// (`r` says why).
+  bool next_cycle(JobFiles& files, cell::JobReport& r) {
+    // The real cell keeps its robot link and camera across a reload: the connection settings
+    // (hiwin:, capture:) take effect when the service restarts; the rest with the next cycle.
+    if (auto reloaded = reload_at_boundary()) files = std::move(*reloaded);
+    std::unique_ptr<CellWiring> fresh;
+    if (opt_.dry_run) {
+      try {
+        fresh = make_wiring(files);
+      } catch (const std::exception& e) {
+        r.stopped = true;
+        r.end = cell::JobEnd::failed;
+        r.stop_reason = std::string("cannot connect the cell for the next cycle: ") + e.what();
+        spdlog::error("{}", r.stop_reason);
+        return false;
+      }
+    }
+    std::unique_ptr<cell::Sequencer> seq = make_sequencer(files, fresh ? *fresh : *wiring_);
+    std::lock_guard lock(wiring_mutex_);
+    if (stop_all_) {  // asked during the last operation of the cycle before
+      r.stopped = true;
+      r.end = abort_all_ ? cell::JobEnd::aborted : cell::JobEnd::stopped;
+      r.stop_reason = abort_all_ ? "aborted" : "stop requested";
+      return false;
+    }
+    if (pause_wanted_) seq->request_pause();  // a pause asked for at the end of a cycle holds
+    sequencer_.swap(seq);
+    if (fresh) {
+      guard_.attach(fresh->robot);
+      wiring_.swap(fresh);
+    }
+    if (!files.sim_assets && wiring_->world) files.sim_assets = wiring_->world;
+    return true;
+  }  // the previous cycle's sequencer, then its cell, go here: nothing else can reach them now
+
+  /// On the worker between two cycles: a pending reload runs on the io thread (which owns the
+  /// files) while this thread waits; nothing moves meanwhile. The new files, when taken.
+  std::optional<JobFiles> reload_at_boundary() {
+    if (!reload_pending_.exchange(false)) return std::nullopt;
+    auto done = std::make_shared<std::promise<std::optional<JobFiles>>>();
+    auto taken = done->get_future();
+    asio::post(io_,
+               [this, done] { done->set_value(reload() ? std::optional(files()) : std::nullopt); });
+    if (taken.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+      spdlog::error("reload at the cycle boundary did not run: keeping the files loaded before");
+      return std::nullopt;
+    }
+    auto f = taken.get();
+    if (f) progress_->job_changed(f->job_path, f->job_digest);
+    return f;
+  }
+
+  /// On the io thread when the worker has ended: what the job's end leaves on disk, and the mode.
+  void on_job_end(const JobEnding& ending) {
+    join_worker();
+    const cell::RunState at = progress_ ? progress_->snapshot() : cell::RunState{};
+    const std::string why = ending.end == cell::JobEnd::completed
+                                ? ""
+                                : fmt::format("{}: {}", to_string(ending.end), ending.reason);
+    if (ending.part_maybe_held || ending.state_not_saved) {
+      // The sequencer's own knowledge, not the file's: a part may be in the gripper, or the file
+      // could not follow. Nothing moves before the operator has looked.
+      cell::RunState s = at;
       s.phase = "awaiting_operator";
-      s.note = plan.reason;
+      s.note = ending.part_maybe_held ? held_note(at, why) : unsaved_note(at, why);
+      previous_ = s;
       write_state(s);
-      set_mode("awaiting_operator", (stopped ? "stopped: " + reason + "; " : "") + plan.reason);
-      spdlog::warn("{}", plan.reason);
-      if (shutting_down_) io_.stop();
-      return;
+      spdlog::warn("{}", s.note);
+      set_mode(Mode::awaiting_operator, s.note);
+    } else if (ending.end == cell::JobEnd::completed) {
+      cell::RunState s = at;
+      s.phase = "done";
+      write_state(s);
+      set_mode(Mode::ready, "job done");
+    } else {
+      // Ended, not crashed: the phase says so, and cycle/operation say where `start` goes on.
+      cell::RunState s = at;
+      s.phase = ending.end == cell::JobEnd::stopped   ? "stopped"
+                : ending.end == cell::JobEnd::aborted ? "aborted"
+                                                      : "failed";
+      if (at.phase == "placed") {  // that operation is done: go on with the next one
+        s.operation = at.operation + 1;
+        if (static_cast<std::size_t>(s.operation) >= job_->sequence.size()) {
+          s.operation = 0;
+          ++s.cycle;
+        }
+      }
+      write_state(s);
+      const auto plan = cell::plan_resume(s, job_digest_, job_->sequence.size());
+      if (plan.kind == cell::ResumePlan::Kind::resume) {
+        plan_ = plan;
+        plan_digest_ = job_digest_;
+        plan_cycles_ = s.cycles;
+      } else {
+        s.phase = "done";  // the stop came with the last operation: nothing is left to resume
+        write_state(s);
+      }
+      set_mode(job_ ? Mode::ready : Mode::idle,
+               why + (plan_ ? "; " + plan_text(*plan_) : "") +
+                   (guard_.latched() ? "; motion latched: parapick ctl reset" : ""));
     }
-    set_mode(job_ ? "ready" : "idle", stopped ? "stopped: " + reason : "job done");
     if (reload_pending_) reload();
     if (shutting_down_) io_.stop();
   }
 
-  void join_sequencer() {
+  void join_worker() {
     if (worker_.joinable()) worker_.join();
+    std::lock_guard lock(wiring_mutex_);
     stop_all_ = false;
+    abort_all_ = false;
     pause_wanted_ = false;
+  }
+
+  /// Halt now and latch: ctl abort, SIGTERM/SIGINT, an unexpected error.
+  void abort_now(const std::string& why) {
+    guard_.abort(why);
+    std::lock_guard lock(wiring_mutex_);
+    if (sequencer_ && worker_.joinable()) {
+      stop_all_ = true;
+      abort_all_ = true;
+      sequencer_->request_abort();
+    }
+  }
+
+  void unexpected(const std::string& what) {
+    spdlog::critical("unexpected error ({}): STOP sent, motion latched; the daemon goes on", what);
+    abort_now("unexpected error: " + what);
   }
 
   // --- signals
   void on_signal(const boost::system::error_code& ec, int sig) {
     if (ec) return;
     if (sig == SIGHUP) {
-      const std::string m = mode();
-      if (m == "running" || m == "paused") {
+      // Whatever the mode: a worker still running holds its own copies, but the reload must not
+      // change what it will read at the next cycle boundary underneath it either.
+      if (worker_.joinable()) {
         reload_pending_ = true;
         spdlog::info("SIGHUP: reloading at the next cycle boundary (or when the job ends)");
       } else {
@@ -387,15 +484,17 @@ class Daemon {
       signals_.async_wait([this](const boost::system::error_code& e, int s) { on_signal(e, s); });
       return;
     }
-    spdlog::info("signal {}: stopping at the next safe point", sig);
     shutting_down_ = true;
     notifier_.notify("STOPPING=1");
-    if (sequencer_ && worker_.joinable()) {
-      set_mode("stopping", "finishing the operation under way");
-      std::lock_guard lock(wiring_mutex_);
-      stop_all_ = true;
-      sequencer_->request_stop();
+    if (worker_.joinable()) {
+      spdlog::warn(
+          "signal {}: STOP now (the move under way halts), motion latched; exiting when the job "
+          "has ended",
+          sig);
+      abort_now(fmt::format("signal {}", sig));
+      set_mode(Mode::stopping, fmt::format("signal {}: aborted", sig));
     } else {
+      spdlog::info("signal {}: exiting", sig);
       io_.stop();
     }
   }
@@ -403,7 +502,7 @@ class Daemon {
   bool reload() {
     reload_pending_ = false;
     try {
-      cell::CellConfig old_cell = cell_;
+      auto old_cell = cell_;
       load_cell(opt_.cell);
       try {
         if (!job_path_.empty()) load_job(job_path_);
@@ -412,7 +511,9 @@ class Daemon {
         throw;
       }
       spdlog::info("reloaded {}{}{}", opt_.cell, job_path_.empty() ? "" : " and " + job_path_,
-                   opt_.dry_run ? "" : " (robot and camera connection settings apply when the service restarts)");
+                   opt_.dry_run
+                       ? ""
+                       : " (robot and camera connection settings apply when the service restarts)");
       notifier_.notify("STATUS=reloaded");
       return true;
     } catch (const std::runtime_error& e) {
@@ -428,21 +529,23 @@ class Daemon {
     watchdog_.async_wait([this, every](const boost::system::error_code& ec) {
       if (ec) return;
       const std::string why = health();
-      if (why.empty()) notifier_.notify("WATCHDOG=1");
-      else spdlog::error("watchdog withheld: {}", why);
+      if (why.empty())
+        notifier_.notify("WATCHDOG=1");
+      else
+        spdlog::error("watchdog withheld: {}", why);
       ping_watchdog(every);
     });
   }
   std::string health() {
     cell::HealthInputs in;
-    const std::string m = mode();
-    in.job_running = (m == "running" || m == "stopping") && progress_;
+    const Mode m = mode();
+    in.job_running = (m == Mode::running || m == Mode::stopping) && progress_;
     if (in.job_running) in.sequencer_quiet = progress_->since_last_event();
-    in.sequencer_limit = cell_.robot.move_timeout * 2 + std::chrono::seconds(10);
-    in.camera_limit = cell::stale_frame_limit(cell_.capture);
+    in.sequencer_limit = cell_->robot.move_timeout * 2 + std::chrono::seconds(10);
+    in.camera_limit = cell::stale_frame_limit(cell_->capture);
     std::lock_guard lock(wiring_mutex_);
     if (wiring_ && wiring_->camera) in.camera_frame_age = wiring_->camera->newest_frame_age();
-    if (wiring_ && wiring_->hiwin_robot && m != "running") {
+    if (wiring_ && wiring_->hiwin_robot && m != Mode::running) {
       try {
         (void)wiring_->hiwin_robot->motion_state();  // the link answers
       } catch (const ports::RobotError& e) {
@@ -452,45 +555,7 @@ class Daemon {
     return cell::health_verdict(in);
   }
 
-  // --- the control socket
-  struct Session : std::enable_shared_from_this<Session> {
-    Session(Daemon& d, local::socket s) : daemon(d), socket(std::move(s)), buffer(cell::kMaxControlRequestBytes + 1) {}
-    void read() {
-      asio::async_read_until(socket, buffer, '\n', [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
-        if (ec == asio::error::not_found) {  // more than the limit without a newline
-          self->reply(Json::object().set("ok", false).set("error", fmt::format("request too long (limit {} bytes)",
-                                                                                 cell::kMaxControlRequestBytes)),
-                      false);
-          return;
-        }
-        if (ec) return;
-        std::string line(asio::buffers_begin(self->buffer.data()), asio::buffers_begin(self->buffer.data()) + static_cast<std::ptrdiff_t>(n));
-        self->buffer.consume(n);
-        while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
-        if (line.empty()) return self->read();
-        self->reply(self->daemon.handle(line), true);
-      });
-    }
-    void reply(Json j, bool keep) {
-      out = j.dump() + "\n";
-      asio::async_write(socket, asio::buffer(out), [self = shared_from_this(), keep](const boost::system::error_code& ec, std::size_t) {
-        if (!ec && keep) self->read();
-      });
-    }
-    Daemon& daemon;
-    local::socket socket;
-    asio::streambuf buffer;
-    std::string out;
-  };
-
-  void accept() {
-    acceptor_.async_accept([this](const boost::system::error_code& ec, local::socket s) {
-      if (ec) return;
-      std::make_shared<Session>(*this, std::move(s))->read();
-      accept();
-    });
-  }
-
+  // --- requests (io thread)
   Json error(const std::string& why) { return Json::object().set("ok", false).set("error", why); }
 
   Json handle(const std::string& line) {
@@ -499,26 +564,36 @@ class Daemon {
     const auto& r = std::get<cell::ControlRequest>(parsed);
     if (r.cmd == "status") return status();
     if (r.cmd == "load") {
-      const std::string m = mode();
-      if (m == "running" || m == "paused" || m == "stopping") return error("a job is running: stop it first");
+      const Mode m = mode();
+      if (job_active(m)) return error("a job is running: stop it first");
       try {
         load_job(r.job);
         if (opt_.dry_run) connect();
       } catch (const std::exception& e) {
         return error(e.what());
       }
-      if (m != "awaiting_operator") set_mode("ready", "loaded " + r.job);
+      plan_.reset();  // a job loaded starts afresh
+      if (m != Mode::awaiting_operator) set_mode(Mode::ready, "loaded " + r.job);
       return status();
     }
     if (r.cmd == "start") {
-      if (const std::string why = start(0, 0, r.cycles); !why.empty()) return error(why);
+      if (const std::string why = start(r.cycles); !why.empty()) return error(why);
       return status();
     }
-    if (r.cmd == "pause" || r.cmd == "resume" || r.cmd == "stop" || r.cmd == "abort") {
-      const std::string m = mode();
-      if (!sequencer_ || !(m == "running" || m == "paused")) return error("no job is running");
+    if (r.cmd == "abort") {
+      // Any time, job or not: STOP, and nothing moves until reset.
+      spdlog::warn("ctl abort: STOP now, motion latched");
+      abort_now("parapick ctl abort");
+      if (job_active(mode())) set_mode(Mode::stopping, "aborted");
+      return status();
+    }
+    if (r.cmd == "reset") return reset();
+    if (r.cmd == "pause" || r.cmd == "resume" || r.cmd == "stop") {
+      const Mode m = mode();
       {
         std::lock_guard lock(wiring_mutex_);
+        if (!sequencer_ || !worker_.joinable() || !(m == Mode::running || m == Mode::paused))
+          return error("no job is running");
         if (r.cmd == "pause") {
           pause_wanted_ = true;
           sequencer_->request_pause();
@@ -527,28 +602,69 @@ class Daemon {
           sequencer_->resume();
         } else {
           stop_all_ = true;
-          if (r.cmd == "abort") wiring_->robot->stop();  // the move under way too
           sequencer_->request_stop();
         }
       }
-      if (r.cmd == "pause") set_mode("paused", "after the operation under way");
-      else if (r.cmd == "resume") set_mode("running");
-      else set_mode("stopping", r.cmd == "abort" ? "aborted" : "after the operation under way");
+      if (r.cmd == "pause")
+        set_mode(Mode::paused, "after the operation under way");
+      else if (r.cmd == "resume")
+        set_mode(Mode::running);
+      else
+        set_mode(Mode::stopping, "after the operation under way, then home");
       return status();
     }
-    // ack
-    if (mode() != "awaiting_operator" || !previous_) return error("no decision is awaited");
-    const auto plan = cell::plan_after_ack(*previous_, r.decision, job_ ? job_digest_ : 0, job_ ? job_->sequence.size() : 0);
-    if (!plan) return error(fmt::format("'{}' does not apply here: the job changed, only skip (start afresh) does", r.decision));
-    spdlog::warn("operator decision: {} (cycle {}, operation {})", r.decision, previous_->cycle, previous_->operation);
+    return ack(r.decision);
+  }
+
+  Json reset() {
+    if (worker_.joinable())
+      return error(
+          "the job is still ending: wait until the state is no longer stopping, then reset");
+    const std::string reason = guard_.latch_reason();
+    if (!guard_.reset()) return error("nothing is latched");
+    spdlog::warn("ctl reset: the abort latch ({}) is cleared by the operator", reason);
+    Json j = status();
+    Json known = Json::object();
+    known.set("cleared", reason);
+    // What is known about the arm, for the operator who decides what comes next.
+    const bool maybe_held = mode() == Mode::awaiting_operator;
+    known.set("part_maybe_held", maybe_held);
+    try {
+      const geometry::Pose p = guard_.base_T_tool();
+      const auto& t = p.translation();
+      known.set("tool_xyz_mm", Json::array({t.x(), t.y(), t.z()}));
+    } catch (const std::exception& e) {
+      known.set("pose_error", e.what());
+    }
+    j.set("reset", known);
+    return j;
+  }
+
+  Json ack(const std::string& decision) {
+    if (mode() != Mode::awaiting_operator || !previous_) return error("no decision is awaited");
+    if (guard_.latched())
+      return error(fmt::format("motion is latched after an abort ({}): parapick ctl reset first",
+                               guard_.latch_reason()));
+    const auto plan = cell::plan_after_ack(*previous_, decision, job_ ? job_digest_ : 0,
+                                           job_ ? job_->sequence.size() : 0);
+    if (!plan)
+      return error(fmt::format(
+          "'{}' does not apply here: the job changed, only skip (start afresh) does", decision));
+    spdlog::warn("operator decision: {} (cycle {}, operation {})", decision, previous_->cycle,
+                 previous_->operation);
+    const int cycles = previous_->cycles;
     previous_.reset();
     cell::RunState s;
     s.job = job_path_;
     s.job_digest = job_digest_;
     write_state(s);  // the decision is taken: nothing is awaited any more
-    set_mode("ready", "operator decision: " + r.decision);
+    set_mode(Mode::ready, "operator decision: " + decision);
+    plan_.reset();
     if (plan->kind == cell::ResumePlan::Kind::resume) {
-      if (const std::string why = start(plan->cycle, plan->operation, 0); !why.empty()) return error(why);
+      plan_ = *plan;
+      plan_digest_ = job_digest_;
+      plan_cycles_ = cycles;
+      if (const std::string why = start(0); !why.empty()) return error(why);
     }
     return status();
   }
@@ -556,12 +672,29 @@ class Daemon {
   Json status() {
     Json j = Json::object();
     j.set("ok", true);
+    Mode m;
     {
       std::lock_guard lock(mutex_);
-      j.set("state", mode_);
+      m = mode_;
+      j.set("state", std::string(to_string(mode_)));
       if (!detail_.empty()) j.set("detail", detail_);
     }
-    j.set("dry_run", opt_.dry_run).set("cell", opt_.cell).set("job", job_path_.empty() ? Json() : Json(job_path_));
+    j.set("dry_run", opt_.dry_run)
+        .set("cell", opt_.cell)
+        .set("job", job_path_.empty() ? Json() : Json(job_path_));
+    j.set("latched", guard_.latched());
+    if (guard_.latched()) j.set("latch_reason", guard_.latch_reason());
+    if (m == Mode::awaiting_operator && previous_) {
+      j.set("resume_plan", Json::object()
+                               .set("cycle", previous_->cycle)
+                               .set("operation", previous_->operation)
+                               .set("action", "ack"));
+    } else if (plan_ && !job_active(m)) {
+      j.set("resume_plan", Json::object()
+                               .set("cycle", plan_->cycle)
+                               .set("operation", plan_->operation)
+                               .set("action", "start"));
+    }
     if (progress_) j.set("progress", progress_->status());
     {
       std::lock_guard lock(wiring_mutex_);
@@ -574,29 +707,38 @@ class Daemon {
   DaemonOptions opt_;
   asio::io_context io_;
   asio::signal_set signals_;
-  local::acceptor acceptor_;
+  ControlServer control_;
   asio::steady_timer watchdog_;
   service::SystemdNotifier notifier_;
 
-  cell::CellConfig cell_;
-  std::optional<cell::JobConfig> job_;
+  // Files: replaced whole by a reload; a running sequencer keeps the ones it started with.
+  std::shared_ptr<const cell::CellConfig> cell_;
+  std::shared_ptr<const cell::JobConfig> job_;
   std::string job_path_;
   std::uint64_t job_digest_ = 0;
   std::string state_path_;
-  std::optional<cell::RunState> previous_;
+  std::optional<cell::RunState> previous_;  ///< awaiting_operator: what the decision is about
+  std::optional<cell::ResumePlan> plan_;    ///< ready: where `start` goes on
+  std::uint64_t plan_digest_ = 0;
+  int plan_cycles_ = 1;
   EventLogging logging_;
+
+  cell::MotionGuard guard_;  ///< the abort latch: every motion command of the process passes here
   std::unique_ptr<CellWiring> wiring_;
-  std::shared_ptr<const sim::SimWorld> sim_assets_;  // dry runs: whose renderer the next cells share
+  std::shared_ptr<const sim::SimWorld>
+      sim_assets_;  // dry runs: whose renderer the next cells share
   std::unique_ptr<Progress> progress_;
   std::unique_ptr<cell::FanoutSink> fanout_;
   std::unique_ptr<cell::Sequencer> sequencer_;
   std::thread worker_;
-  std::mutex wiring_mutex_;  // the worker swaps in a fresh simulated cell per cycle
+  std::mutex wiring_mutex_;  // wiring_, sequencer_ and the three flags: the worker swaps per cycle
   bool stop_all_ = false;
+  bool abort_all_ = false;
   bool pause_wanted_ = false;
 
-  mutable std::mutex mutex_;
-  std::string mode_ = "starting", detail_;
+  mutable std::mutex mutex_;  // mode_, detail_
+  Mode mode_ = Mode::starting;
+  std::string detail_;
   std::atomic<bool> reload_pending_{false};
   bool shutting_down_ = false;
 };

@@ -1,13 +1,20 @@
 // parapick serve: one process that runs jobs for weeks. A Boost.Asio event loop owns the signals,
-// the control socket and the watchdog; the sequencer runs on a thread of its own, so image
-// processing never stalls either. Progress goes to state.json at every step that matters
-// (lib/cell/run_state.hpp), events to the log directory.
+// the control socket (control_server.hpp) and the watchdog; the sequencer runs on a worker thread
+// of its own, so image processing never stalls either. Progress goes to state.json at every step
+// that matters (progress.hpp, lib/cell/run_state.hpp), events to the log directory. The modes and
+// their transitions: mode.hpp.
 //
-// Lifecycle: load the cell (and job) files, connect the robot and the camera, then READY=1. A job
-// found in progress in state.json resumes at the right operation, or waits for an operator decision
-// (ctl ack) when a part may be in the gripper. SIGTERM/SIGINT: STOPPING=1, the operation under way
-// finishes (nothing held is released early), exit 0. SIGHUP: reload the files when no job runs
-// (at once, or when the running job ends); a bad file is logged and the old one kept.
+// Stop categories (README, "Stop, abort, restart"):
+//   - ctl stop: the operation under way finishes at its next safe boundary, the arm parks at home
+//     (a checked transfer) unless a part may be held, then ready. Nothing more until ctl start.
+//   - ctl abort, SIGTERM/SIGINT during a job, an arm halted from outside, an unexpected error:
+//     STOP now (the move under way halts) and the abort latch (lib/cell/motion_guard.hpp): no
+//     motion command of any kind leaves the process until ctl reset. A signal then exits 0.
+//   - A restart never moves by itself: ready with a resume plan (ctl start), or awaiting_operator
+//     when a part may be held; only service.resume_after_crash: automatic resumes after a crash
+//     while running, when healthy and with nothing held.
+// SIGHUP: reload the files when no worker runs (at once, else at the next cycle boundary or when
+// the job ends); a bad file is logged and the old one kept.
 #pragma once
 
 #include <string>

@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--speed-deg-s", options.speed_deg_s, "Angular speed at velocity 100 %")->capture_default_str()->check(CLI::Range(1.0, 3000.0));
   app.add_option("--start", start, "Start pose X,Y,Z,A,B,C (mm, degrees); default 450,0,400,180,0,0")->delimiter(',')->expected(6);
   app.add_flag("--busy", busy, "Report motion state 2 (running) until a STOP");
+  app.add_option("--command-log", options.command_log,
+                 "Append every command that reaches the arm (PTP and STOP triggers, coil writes) to this file as JSON lines");
   auto* f = app.add_option_group("Faults");
   f->add_option("--delay-ms", delay_ms, "Answer every request this late")->check(CLI::Range(0, 600000));
   f->add_flag("--fragment", faults.fragment, "Send every answer one byte at a time");
