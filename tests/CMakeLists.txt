@@ -30,6 +30,7 @@ parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp LABEL lon
 parapick_unit_test(sim_test unit/renderer_test.cpp)
 parapick_unit_test(cell_test unit/config_test.cpp)
 parapick_unit_test(daemon_logic_test unit/daemon_logic_test.cpp)
+parapick_unit_test(motion_guard_test unit/motion_guard_test.cpp)
 parapick_unit_test(control_test unit/alignment_test.cpp)
 target_link_libraries(control_test PRIVATE parapick_control)
 parapick_unit_test(sequencer_test unit/sequencer_test.cpp)
@@ -69,6 +70,10 @@ target_link_libraries(frame_grabber_test PRIVATE parapick_camera_driver)
 # The daemon under a harness playing systemd and an operator; the unit file and the install layout.
 add_test(NAME serve COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(serve PROPERTIES LABELS cli TIMEOUT 900)
+# Stop, abort and restart as fault injection: the daemon, the HIWIN driver and a fake controller
+# process whose command log is what reached the wire.
+add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_safety PROPERTIES LABELS "cli;safety" TIMEOUT 900)
 add_test(NAME systemd_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/unit_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)
 

@@ -10,6 +10,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/write.hpp>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <list>
 #include <mutex>
@@ -65,6 +66,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   int motions = 0, stops = 0, accepted = 0;
   Clock::time_point refuse_until{};
   std::deque<LoggedRequest> request_log;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> command_log{nullptr, &std::fclose};
   std::list<std::weak_ptr<Session>> sessions;
   std::vector<std::shared_ptr<asio::steady_timer>> timers;
   bool stopped = false;
@@ -143,10 +145,25 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
       });
     }
   }
+  void log_command(const std::string& json_fields) {
+    if (options.command_log.empty()) return;
+    if (!command_log) command_log.reset(std::fopen(options.command_log.c_str(), "a"));
+    if (!command_log) return;
+    // Wall-clock seconds, as a test in another process reads its own clock (Python time.time()).
+    const double t = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    std::fprintf(command_log.get(), "{\"t\": %.6f, %s}\n", t, json_fields.c_str());
+    std::fflush(command_log.get());
+  }
   void write_holding(std::uint16_t address, std::uint16_t value, Clock::time_point now) {
     const std::uint16_t old = holding[address];
     holding[address] = value;
-    if (address == map.registers.trigger && old == 0 && value == 1 && !faults.ignore_trigger) execute(holding[map.registers.command], now);
+    if (address == map.registers.trigger && old == 0 && value == 1) {
+      const std::uint16_t command = holding[map.registers.command];
+      const char* name = command == map.commands.ptp ? "ptp" : command == map.commands.stop ? "stop" : "other";
+      log_command(fmt::format("\"event\": \"{}\", \"command\": {}, \"executed\": {}", name, command,
+                              faults.ignore_trigger ? "false" : "true"));
+      if (!faults.ignore_trigger) execute(command, now);
+    }
   }
 
   // --- the protocol (m held). Returns the answer frame, or nothing for a silent fault.
@@ -202,6 +219,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
         case 0x05:
           if (qty != 0xFF00 && qty != 0x0000) { exception(3); break; }
           coils[address] = qty == 0xFF00;
+          log_command(fmt::format("\"event\": \"coil\", \"address\": {}, \"on\": {}", address, qty == 0xFF00 ? "true" : "false"));
           pdu.assign(frame.begin() + 7, frame.begin() + 12);
           break;
         case 0x06:

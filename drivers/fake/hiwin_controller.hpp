@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "lib/cell/hiwin_config.hpp"
@@ -55,6 +56,10 @@ struct FakeHiwinOptions {
   double speed_deg_s = 300.0;
   geometry::XyzAbc start{450, 0, 400, 180, 0, 0};
   int motion_state_at_start = 1;
+  /// When set: every command that reaches the arm — each trigger 0 -> 1 edge with the mailbox's
+  /// command (ptp, stop, other) and each coil write (the gripper) — is appended to this file as a
+  /// JSON line at once, so that a test in another process counts what reached the wire.
+  std::string command_log;
 };
 
 struct LoggedRequest {

@@ -4,134 +4,13 @@ an operator's (parapick ctl, and raw bytes on the control socket). Every wait is
 Usage: serve_test.py PARAPICK SOURCE_DIR"""
 import json, os, shutil, signal, socket, subprocess, sys, tempfile, time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import harness
+from harness import check, Serve, event_lines, picks_per_operation
+
 PARAPICK, SRC = sys.argv[1], sys.argv[2]
-CELL, JOB = f"{SRC}/config/cell.yaml", f"{SRC}/config/jobs/demo.yaml"
-passed = failed = 0
-
-
-def check(name, ok, detail=""):
-    global passed, failed
-    if ok:
-        passed += 1
-    else:
-        failed += 1
-        print(f"FAILED: {name} {detail}")
-
-
-class Serve:
-    """One daemon with its own notify socket, control socket, state and log directory."""
-
-    def __init__(self, d, job=JOB, watchdog_usec=300000):
-        self.d = d
-        self.sock = os.path.join(d, "ctl.sock")
-        self.notify_path = os.path.join(d, f"notify-{time.monotonic_ns()}.sock")
-        self.notify = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
-        self.notify.bind(self.notify_path)
-        self.notify.setblocking(False)
-        self.messages = []
-        env = dict(os.environ, NOTIFY_SOCKET=self.notify_path, WATCHDOG_USEC=str(watchdog_usec))
-        args = [PARAPICK, "serve", "--cell", CELL, "--dry-run", "--socket", self.sock, "--state-dir", d, "--log-dir", d]
-        if job:
-            args += ["--job", job]
-        self.err = open(os.path.join(d, "serve.err"), "a")
-        self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL)
-
-    def drain(self):
-        while True:
-            try:
-                self.messages.append(self.notify.recv(4096).decode())
-            except BlockingIOError:
-                return
-
-    def wait_message(self, text, timeout=60):
-        end = time.time() + timeout
-        while time.time() < end:
-            self.drain()
-            if any(text in m for m in self.messages):
-                return True
-            time.sleep(0.02)
-        return False
-
-    def ctl(self, *words, timeout=20):
-        self.drain()  # as systemd does: read every notification promptly
-        r = subprocess.run([PARAPICK, "ctl", "--socket", self.sock, *words], capture_output=True, text=True, timeout=timeout)
-        try:
-            return r.returncode, json.loads(r.stdout) if r.stdout.strip() else None, r.stderr
-        except json.JSONDecodeError:
-            return r.returncode, None, r.stdout + r.stderr
-
-    def status(self):
-        # Straight on the socket: polling through a new ctl process each time would load the
-        # machine (much so under the sanitizers) more than the daemon does.
-        self.drain()
-        try:
-            return json.loads(self.raw(b'{"cmd": "status"}\n'))
-        except (OSError, json.JSONDecodeError):
-            return {}
-
-    def wait_status(self, pred, timeout=300):  # generous: the sanitizer build is several times slower
-        end = time.time() + timeout
-        while time.time() < end:
-            s = self.status()
-            if pred(s):
-                return s
-            time.sleep(0.1)
-        return None
-
-    def state(self):
-        try:
-            with open(os.path.join(self.d, "state.json")) as f:
-                return json.load(f)
-        except (OSError, json.JSONDecodeError):
-            return {}
-
-    def raw(self, data, timeout=5):
-        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        s.settimeout(timeout)
-        s.connect(self.sock)
-        s.sendall(data)
-        reply = b""
-        try:
-            while not reply.endswith(b"\n"):
-                chunk = s.recv(4096)
-                if not chunk:
-                    break
-                reply += chunk
-        except socket.timeout:
-            pass
-        s.close()
-        return reply.decode(errors="replace")
-
-    def stop(self, sig=signal.SIGTERM, timeout=180):
-        if self.p.poll() is None:
-            self.p.send_signal(sig)
-        try:
-            return self.p.wait(timeout)
-        except subprocess.TimeoutExpired:
-            self.p.kill()
-            return self.p.wait()
-        finally:
-            self.drain()
-            self.notify.close()
-
-
-def event_lines(d):
-    lines = []
-    for name in sorted(os.listdir(d)):
-        if name.startswith("events-") and name.endswith(".jsonl"):
-            lines += open(os.path.join(d, name)).read().splitlines()
-    return lines
-
-
-def picks_per_operation(d, skip=0):
-    """(cycle, operation) -> picks, over the event log's lines after the first `skip`."""
-    counts = {}
-    for line in event_lines(d)[skip:]:
-        e = json.loads(line)
-        if e.get("kind") == "pick":
-            key = (e["cycle"], e["operation"])
-            counts[key] = counts.get(key, 0) + 1
-    return counts
+harness.setup(PARAPICK, SRC)
+CELL, JOB = harness.CELL, harness.JOB
 
 
 root = tempfile.mkdtemp(prefix="parapick-serve-test-")
@@ -182,15 +61,25 @@ try:
     st = s.wait_status(lambda x: x.get("state") == "ready" and x.get("progress", {}).get("succeeded") == 9)
     check("3 cycles done after resume", st is not None, str(s.status()))
 
-    # stop and abort: the job ends early, nothing is left held.
-    for word in ("stop", "abort"):
-        s.ctl("start", "3")
-        s.wait_status(lambda x: x.get("progress", {}).get("phase") in ("started", "holding"), 300)
-        rc, st, _ = s.ctl(word)
-        check(f"ctl {word}", rc == 0 and st["state"] == "stopping", str(st))
-        st = s.wait_status(lambda x: x.get("state") == "ready", 300)
-        check(f"{word}: ended early", st is not None and "stopped" in st.get("detail", "") and st["progress"]["succeeded"] < 9, str(st))
-        check(f"{word}: nothing held", s.state().get("phase") in ("placed", "started", "done"), str(s.state()))
+    # stop: the operation under way finishes, nothing is left held, a plan for `start`.
+    s.ctl("start", "3")
+    s.wait_status(lambda x: x.get("progress", {}).get("phase") in ("started", "holding"), 300)
+    rc, st, _ = s.ctl("stop")
+    check("ctl stop", rc == 0 and st["state"] == "stopping", str(st))
+    st = s.wait_status(lambda x: x.get("state") == "ready", 300)
+    check("stop: ended early", st is not None and "stopped" in st.get("detail", "") and st["progress"]["succeeded"] < 9, str(st))
+    check("stop: nothing held", s.state().get("phase") in ("stopped", "done"), str(s.state()))
+    # abort: STOP now and the latch; reset clears it (the fault tests: safety_test.py).
+    s.ctl("start", "3")
+    s.wait_status(lambda x: x.get("progress", {}).get("phase") in ("started", "holding"), 300)
+    rc, st, _ = s.ctl("abort")
+    check("ctl abort", rc == 0 and st["latched"] is True, str(st))
+    st = s.wait_status(lambda x: x.get("state") in ("ready", "awaiting_operator"), 300)
+    check("abort: ended, latched", st is not None and st["latched"] is True, str(st))
+    check("abort: reset", s.ctl("reset")[0] == 0 and s.status().get("latched") is False)
+    if st and st["state"] == "awaiting_operator":  # aborted with a part in the gripper
+        s.ctl("ack", "skip")
+        s.wait_status(lambda x: x.get("state") == "ready", 300)
 
     # 5. load: a bad job is refused and the old one kept; SIGHUP with a broken file keeps the old one.
     bad = os.path.join(d, "bad.yaml")
@@ -232,14 +121,15 @@ try:
     s.p.send_signal(signal.SIGHUP)
     check("reloaded back", s.wait_message("STATUS=reloaded"))
 
-    # 6. SIGTERM in the middle of a job: the operation under way finishes, exit 0, nothing held.
+    # 6. SIGTERM in the middle of a job: the abort path (STOP now, see safety_test.py), exit 0.
     s.ctl("start", "5")
     s.wait_status(lambda x: x.get("progress", {}).get("phase") == "holding", 300)
     rc = s.stop(signal.SIGTERM)
     check("SIGTERM: exit 0", rc == 0, str(rc))
     check("STOPPING=1", any("STOPPING=1" in m for m in s.messages))
     st = s.state()
-    check("SIGTERM: state consistent, nothing held", st.get("phase") in ("placed", "done"), str(st))
+    check("SIGTERM: the job ended as aborted (or waits for the operator)", st.get("phase") in ("aborted", "awaiting_operator"),
+          str(st))
     check("SIGTERM: socket removed", not os.path.exists(s.sock))
 
     # 7. SIGKILL while an operation looks for its part (the two before it placed), restart:
@@ -260,6 +150,11 @@ try:
     check("killed before the third pick", before.get("phase") == "started" and before.get("operation") == 2, str(before))
     s = Serve(d)
     check("restart: READY", s.wait_message("READY=1"))
+    st = s.wait_status(lambda x: x.get("state") == "ready", 60)
+    check("restart: ready with a resume plan, not running", st is not None and
+          st.get("resume_plan") == {"cycle": 0, "operation": 2, "action": "start"}, str(st))
+    rc, st, _ = s.ctl("start")
+    check("restart: ctl start resumes", rc == 0 and "from cycle 0, operation 2" in st.get("detail", ""), str(st))
     st = s.wait_status(lambda x: x.get("state") == "ready" and x.get("detail") == "job done", 300)
     check("restart: the job resumed and finished", st is not None, str(s.status()))
     picks = picks_per_operation(d)
@@ -300,5 +195,4 @@ try:
 finally:
     shutil.rmtree(root, ignore_errors=True)
 
-print(f"serve: {passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+sys.exit(harness.finish("serve"))

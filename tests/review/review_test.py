@@ -6,17 +6,11 @@ console message, and its screenshot must show the plots; damaged logs are still 
 Every wait is bounded. Usage: review_test.py PARAPICK SOURCE_DIR"""
 import json, os, re, shutil, struct, subprocess, sys, tempfile, zlib
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import checks
+from checks import check
+
 PARAPICK, SRC = sys.argv[1], sys.argv[2]
-passed = failed = 0
-
-
-def check(name, ok, detail=""):
-    global passed, failed
-    if ok:
-        passed += 1
-    else:
-        failed += 1
-        print(f"FAILED: {name} {detail}")
 
 
 def run(*args, timeout=300):
@@ -169,5 +163,4 @@ try:
 finally:
     shutil.rmtree(root, ignore_errors=True)
 
-print(f"review: {passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+sys.exit(checks.finish("review"))

@@ -1,0 +1,198 @@
+"""The harness of the daemon tests: plays systemd's side (a NOTIFY_SOCKET datagram socket) and an
+operator's (parapick ctl, and raw bytes on the control socket) around one `parapick serve`
+process, and a fake HIWIN controller process whose command log says what reached the wire.
+Every wait is bounded."""
+import json, os, signal, socket, subprocess, sys, time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import check, finish  # noqa: F401 (the tests take them from here)
+
+PARAPICK = None  # set by the test: the parapick binary
+CELL = JOB = None
+
+
+def setup(parapick, src):
+    global PARAPICK, CELL, JOB
+    PARAPICK, CELL, JOB = parapick, f"{src}/config/cell.yaml", f"{src}/config/jobs/demo.yaml"
+
+
+class Serve:
+    """One daemon with its own notify socket, control socket, state and log directory."""
+
+    def __init__(self, d, job="default", watchdog_usec=300000, cell=None):
+        job = JOB if job == "default" else job
+        cell = cell or CELL
+        self.d = d
+        self.sock = os.path.join(d, "ctl.sock")
+        self.notify_path = os.path.join(d, f"notify-{time.monotonic_ns()}.sock")
+        self.notify = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        self.notify.bind(self.notify_path)
+        self.notify.setblocking(False)
+        self.messages = []
+        env = dict(os.environ, NOTIFY_SOCKET=self.notify_path, WATCHDOG_USEC=str(watchdog_usec))
+        args = [PARAPICK, "serve", "--cell", cell, "--dry-run", "--socket", self.sock, "--state-dir", d, "--log-dir", d]
+        if job:
+            args += ["--job", job]
+        self.err = open(os.path.join(d, "serve.err"), "a")
+        self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL)
+
+    def drain(self):
+        while True:
+            try:
+                self.messages.append(self.notify.recv(4096).decode())
+            except BlockingIOError:
+                return
+
+    def wait_message(self, text, timeout=60):
+        end = time.time() + timeout
+        while time.time() < end:
+            self.drain()
+            if any(text in m for m in self.messages):
+                return True
+            time.sleep(0.02)
+        return False
+
+    def ctl(self, *words, timeout=20):
+        self.drain()  # as systemd does: read every notification promptly
+        r = subprocess.run([PARAPICK, "ctl", "--socket", self.sock, *words], capture_output=True, text=True, timeout=timeout)
+        try:
+            return r.returncode, json.loads(r.stdout) if r.stdout.strip() else None, r.stderr
+        except json.JSONDecodeError:
+            return r.returncode, None, r.stdout + r.stderr
+
+    def status(self):
+        # Straight on the socket: polling through a new ctl process each time would load the
+        # machine (much so under the sanitizers) more than the daemon does.
+        self.drain()
+        try:
+            return json.loads(self.raw(b'{"cmd": "status"}\n'))
+        except (OSError, json.JSONDecodeError):
+            return {}
+
+    def wait_status(self, pred, timeout=300):  # generous: the sanitizer build is several times slower
+        end = time.time() + timeout
+        while time.time() < end:
+            s = self.status()
+            if pred(s):
+                return s
+            time.sleep(0.1)
+        return None
+
+    def state(self):
+        try:
+            with open(os.path.join(self.d, "state.json")) as f:
+                return json.load(f)
+        except (OSError, json.JSONDecodeError):
+            return {}
+
+    def raw(self, data, timeout=5):
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        s.settimeout(timeout)
+        s.connect(self.sock)
+        s.sendall(data)
+        reply = b""
+        try:
+            while not reply.endswith(b"\n"):
+                chunk = s.recv(4096)
+                if not chunk:
+                    break
+                reply += chunk
+        except socket.timeout:
+            pass
+        s.close()
+        return reply.decode(errors="replace")
+
+    def stop(self, sig=signal.SIGTERM, timeout=180):
+        if self.p.poll() is None:
+            self.p.send_signal(sig)
+        try:
+            return self.p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            return self.p.wait()
+        finally:
+            self.drain()
+            self.notify.close()
+
+
+def event_lines(d):
+    lines = []
+    for name in sorted(os.listdir(d)):
+        if name.startswith("events-") and name.endswith(".jsonl"):
+            lines += open(os.path.join(d, name)).read().splitlines()
+    return lines
+
+
+def picks_per_operation(d, skip=0):
+    """(cycle, operation) -> picks, over the event log's lines after the first `skip`."""
+    counts = {}
+    for line in event_lines(d)[skip:]:
+        e = json.loads(line)
+        if e.get("kind") == "pick":
+            key = (e["cycle"], e["operation"])
+            counts[key] = counts.get(key, 0) + 1
+    return counts
+
+
+
+
+class FakeHiwin:
+    """parapick-fake-hiwin on a free loopback port, logging every command that reaches the arm."""
+
+    def __init__(self, d, *extra, speed_mm_s=2000):
+        self.log_path = os.path.join(d, f"wire-{time.monotonic_ns()}.jsonl")
+        # PARAPICK_FAKE_HIWIN: another build's fake, e.g. to run these tests against an older daemon.
+        binary = os.environ.get("PARAPICK_FAKE_HIWIN") or os.path.join(os.path.dirname(PARAPICK), "parapick-fake-hiwin")
+        self.p = subprocess.Popen([binary, "--port", "0", "--time-scale", "1", "--speed-mm-s", str(speed_mm_s),
+                                   "--command-log", self.log_path, *extra],
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        line = self.p.stdout.readline()  # "parapick-fake-hiwin: serving on 127.0.0.1:PORT"
+        if "serving on 127.0.0.1:" not in line:
+            raise RuntimeError(f"parapick-fake-hiwin did not start: {line!r}")
+        self.port = int(line.strip().rsplit(":", 1)[1])
+
+    def cell(self, d, replace=()):
+        """config/cell.fake-hiwin.yaml pointed at this controller, with each (old, new) of `replace` done."""
+        src = os.path.join(os.path.dirname(CELL), "cell.fake-hiwin.yaml")
+        text = open(src).read()
+        for old, new in (("port: 15020 ", f"port: {self.port} "), *replace):
+            if old not in text:
+                raise RuntimeError(f"{src} has no '{old}' to replace")
+            text = text.replace(old, new, 1)
+        path = os.path.join(d, f"cell-{self.port}-{time.monotonic_ns()}.yaml")
+        open(path, "w").write(text)
+        return path
+
+    def commands(self):
+        try:
+            lines = [json.loads(l) for l in open(self.log_path).read().splitlines() if l.strip()]
+        except OSError:
+            return []
+        # The comparisons with time.time() would pass on any other clock, vacuously: refuse one.
+        if lines and abs(lines[0]["t"] - time.time()) > 3600:
+            raise RuntimeError(f"the command log's times are not wall-clock seconds: {lines[0]}")
+        return lines
+
+    def motion_after(self, t):
+        """The motion commands (PTP triggers and coil writes) that reached the arm after time t."""
+        return [c for c in self.commands() if c["t"] > t and (c["event"] == "ptp" or c["event"] == "coil")]
+
+    def stops_after(self, t):
+        return [c for c in self.commands() if c["t"] > t and c["event"] == "stop"]
+
+    def wait_ptps(self, n, timeout=120):
+        end = time.time() + timeout
+        while time.time() < end:
+            if sum(c["event"] == "ptp" for c in self.commands()) >= n:
+                return True
+            time.sleep(0.005)
+        return False
+
+    def close(self):
+        if self.p.poll() is None:
+            self.p.send_signal(signal.SIGTERM)
+        try:
+            self.p.wait(10)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            self.p.wait()
