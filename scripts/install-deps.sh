@@ -7,7 +7,9 @@ PACKAGES=(
   build-essential cmake pkg-config ccache git
   libopencv-dev libopencv-contrib-dev libeigen3-dev libboost-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-pymodbus   # python3-pymodbus: the independent Modbus peer of the HIWIN driver tests
+  # python3-pymodbus: the independent Modbus peer of the HIWIN driver tests; pymodbus.server imports
+  # serial_asyncio, which --no-install-recommends leaves out (the peer tests would not start)
+  python3 python3-pymodbus python3-serial-asyncio
   systemd dpkg-dev           # systemd-analyze and systemd-sysusers for the unit tests; dpkg-shlibdeps for the .deb
 )
 # --test: what only the test suite needs, kept out of the demo's install.

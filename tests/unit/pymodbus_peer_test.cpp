@@ -2,7 +2,9 @@
 // python3-pymodbus serving the HIWIN register map (tests/peers/pymodbus_hiwin.py).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <memory>
+#include <string>
 
 #include "drivers/hiwin/hiwin_robot.hpp"
 #include "drivers/hiwin/register_codec.hpp"
@@ -19,10 +21,22 @@ class PyModbus : public ::testing::Test {
  protected:
   // One server for the suite: python starts in about a second.
   static void SetUpTestSuite() {
-    peer_ = std::make_unique<PeerProcess>(
-        std::vector<std::string>{"/usr/bin/python3", "-u", std::string(PARAPICK_SOURCE_DIR) + "/tests/peers/pymodbus_hiwin.py"});
+    try {
+      peer_ = std::make_unique<PeerProcess>(
+          std::vector<std::string>{"/usr/bin/python3", "-u", std::string(PARAPICK_SOURCE_DIR) + "/tests/peers/pymodbus_hiwin.py"});
+    } catch (const std::exception& e) {
+      why_not_ = e.what();
+    }
   }
   static void TearDownTestSuite() { peer_.reset(); }
+  // The independent peer is the driver's strongest evidence: under CI it must run, never skip.
+  void SetUp() override {
+    if (peer_) return;
+    const char* ci = std::getenv("CI");
+    if (ci && std::string(ci) == "true") FAIL() << "the pymodbus peer did not start (CI=true): " << why_not_;
+    GTEST_SKIP() << "the pymodbus peer did not start (outside CI, skipped): " << why_not_;
+  }
+  static inline std::string why_not_;
   static modbus::ClientOptions options() {
     modbus::ClientOptions o;
     o.port = peer_->port();
