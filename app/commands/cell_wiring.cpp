@@ -3,22 +3,19 @@
 #include <fmt/format.h>
 
 #include "drivers/camera/recorded_camera.hpp"
+#include "lib/common/address.hpp"
 #include "lib/cell/sim_cell.hpp"
 
 namespace parapick::app {
-
-namespace {
-bool is_loopback(const std::string& host) { return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0; }
-}  // namespace
 
 std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera) {
   const bool hiwin = cell.robot.driver == "hiwin";
   if (!dry_run && !hiwin)
     return fmt::format("{}: robot.driver: fake is the simulated cell: add --dry-run, or set robot.driver: hiwin for the real arm",
                        cell_name);
-  if (dry_run && hiwin && !is_loopback(cell.hiwin.host))
+  if (dry_run && hiwin && !common::is_loopback_address(cell.hiwin.host))
     return fmt::format("{}: hiwin.host is {}: a dry run with robot.driver: hiwin talks only to a fake controller on a loopback "
-                       "address (127.0.0.1), never to a real arm",
+                       "address (127.0.0.0/8, ::1 or localhost), never to a real arm",
                        cell_name, cell.hiwin.host);
   if (dry_run && !camera.empty()) return "--camera is for the real cell; a dry run renders its frames";
   return "";

@@ -32,8 +32,9 @@ struct CellWiring {
   ports::Camera* camera = nullptr;
 };
 
-/// Checks what may run (a dry run never talks to a non-loopback controller; a real run needs
-/// robot.driver: hiwin) and returns the reason it may not, or "" when it may. Pure.
+/// Checks what may run (a dry run talks only to a controller whose hiwin.host is a loopback address,
+/// common::is_loopback_address; a real run needs robot.driver: hiwin) and returns the reason it may
+/// not, or "" when it may. Pure.
 std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera);
 
 /// Connects everything (robot first: it is checked idle; then the camera), before anything

@@ -128,6 +128,12 @@ check "real run: camera error" has "$TMP/err" "camera: /dev/video-parapick-missi
 sed 's/  host: 127.0.0.1 /  host: 192.168.0.1 /' "$CELL" >"$TMP/real-host.yaml"
 check "dry run never talks to a real controller" run 2 "$PARAPICK" run "$JOB" --cell "$TMP/real-host.yaml" --dry-run
 check "dry run real host explained" has "$TMP/err" "only to a fake controller on a loopback address"
+# Loopback by address, before any name is resolved: names that only start like one are refused.
+for host in 127.example.invalid 127.0.0.1.example.com localhost.example ::2 0x7f000001; do
+  sed "s/  host: 127.0.0.1 /  host: \"$host\" /" "$CELL" >"$TMP/host.yaml"
+  check "dry run refuses host $host" run 2 "$PARAPICK" run "$JOB" --cell "$TMP/host.yaml" --dry-run
+  check "dry run host $host explained" has "$TMP/err" "only to a fake controller on a loopback address"
+done
 
 echo "robot cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]
