@@ -62,7 +62,9 @@ HiwinRobot::HiwinRobot(cell::HiwinConfig map) : map_(std::move(map)), client_(cl
         fmt::format("reconnected to {}:{} (connection {}): STOP sent first; motion state {} ({}); pose {}", map_.host,
                     map_.port, connection, state, motion_state_name(state, map_.motion_idle), describe(pose));
     spdlog::warn("hiwin: {}", report);
-    std::lock_guard lock(recovery_mutex_);
+    // Its own mutex: this runs under the client's lock, and nothing may take the client's lock
+    // while holding this one.
+    std::lock_guard lock(report_mutex_);
     last_recovery_ = report;
   });
 }
@@ -77,7 +79,7 @@ HiwinRobot::~HiwinRobot() {
 }
 
 std::string HiwinRobot::last_recovery() const {
-  std::lock_guard lock(recovery_mutex_);
+  std::lock_guard lock(report_mutex_);
   return last_recovery_;
 }
 
@@ -108,17 +110,32 @@ void HiwinRobot::link_fault(const std::string& what, const modbus::LinkError& e)
 }
 
 void HiwinRobot::recovery_loop() {
+  // A controller that stays away is one condition, not one warning per attempt: the first, then a
+  // count every kWarnEvery.
+  constexpr auto kWarnEvery = std::chrono::seconds(10);
+  int quiet_failures = 0;
+  Clock::time_point last_warning{};
   for (;;) {
+    const auto wait = client_.reconnect_wait();  // the client's lock, never under recovery_mutex_
     {
       std::unique_lock lock(recovery_mutex_);
-      recovery_cv_.wait_for(lock, client_.reconnect_wait(), [this] { return quit_; });
+      recovery_cv_.wait_for(lock, wait, [this] { return quit_; });
       if (quit_) break;
     }
     try {
       client_.connect();  // the connect hook sends STOP and re-reads the state
+      if (quiet_failures > 0) spdlog::warn("hiwin: reconnected after {} more failed attempts", quiet_failures);
       break;
     } catch (const std::exception& e) {
-      spdlog::warn("hiwin: reconnecting: {}", e.what());
+      const auto now = Clock::now();
+      if (last_warning == Clock::time_point{} || now - last_warning >= kWarnEvery) {
+        if (quiet_failures > 0) spdlog::warn("hiwin: reconnecting: {} more failed attempts; the last: {}", quiet_failures, e.what());
+        else spdlog::warn("hiwin: reconnecting: {}", e.what());
+        quiet_failures = 0;
+        last_warning = now;
+      } else {
+        ++quiet_failures;
+      }
     }
   }
   std::lock_guard lock(recovery_mutex_);

@@ -94,10 +94,13 @@ class HiwinRobot final : public ports::Robot {
   std::atomic<bool> stop_requested_{false};
   bool gripper_closed_ = false;
 
-  mutable std::mutex recovery_mutex_;
+  // Lock order: the client's mutex may be held when report_mutex_ is taken (the connect hook);
+  // recovery_mutex_ is never held while the client's is taken.
+  mutable std::mutex recovery_mutex_;  // recovering_, quit_, recovery_thread_
   std::condition_variable recovery_cv_;
   bool recovering_ = false;
   bool quit_ = false;
+  mutable std::mutex report_mutex_;
   std::string last_recovery_;
   std::thread recovery_thread_;
 };

@@ -5,10 +5,14 @@
 #include <array>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/address.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
+#include <future>
+#include <memory>
 #include <thread>
+#include <vector>
 
 namespace parapick::modbus {
 
@@ -113,21 +117,36 @@ void Client::connect_locked() {
                                 s.failures, s.backoff.count()));
   };
 
-  tcp::resolver resolver(s.io);
   bool done = false;
   boost::system::error_code ec;
-  tcp::resolver::results_type endpoints;
-  resolver.async_resolve(options_.host, std::to_string(options_.port),
-                         [&](const boost::system::error_code& e, tcp::resolver::results_type r) {
-                           ec = e;
-                           endpoints = std::move(r);
-                           done = true;
-                         });
-  if (!s.run_until(deadline, done)) {
-    resolver.cancel();
-    fail("name resolution timed out");
+  std::vector<tcp::endpoint> endpoints;
+  // An address (what a cell file should hold) needs no resolver: nothing can outlast the deadline.
+  if (const auto address = asio::ip::make_address(options_.host, ec); !ec) {
+    endpoints.emplace_back(address, options_.port);
+  } else {
+    // A name: getaddrinfo cannot be interrupted, so it runs on a thread of its own and this waits
+    // for it no longer than the connect deadline; a late answer is dropped with its thread.
+    auto result = std::make_shared<std::promise<std::vector<tcp::endpoint>>>();
+    auto answer = result->get_future();
+    std::thread([result, host = options_.host, port = options_.port] {
+      try {
+        asio::io_context io;
+        tcp::resolver resolver(io);
+        std::vector<tcp::endpoint> found;
+        for (const auto& r : resolver.resolve(host, std::to_string(port))) found.push_back(r.endpoint());
+        result->set_value(std::move(found));
+      } catch (...) {
+        result->set_exception(std::current_exception());
+      }
+    }).detach();
+    if (answer.wait_until(deadline) != std::future_status::ready)
+      fail(fmt::format("name resolution of '{}' took longer than {} ms", options_.host, options_.connect_timeout.count()));
+    try {
+      endpoints = answer.get();
+    } catch (const std::exception& e) {
+      fail(e.what());
+    }
   }
-  if (ec) fail(ec.message());
 
   done = false;
   asio::async_connect(s.socket, endpoints, [&](const boost::system::error_code& e, const tcp::endpoint&) {
@@ -143,13 +162,11 @@ void Client::connect_locked() {
   if (s.hook) {
     // A peer that accepts and then drops us is not connected: the hook failing counts as a failed
     // attempt, with the backoff, so that such a peer is not hammered.
+    // Any failure, an exception answer to the first STOP included, is a failed attempt.
     try {
       s.hook(*this, s.connections);
-    } catch (const LinkError& e) {
+    } catch (const std::exception& e) {
       fail(std::string("the first requests failed: ") + e.what());
-    } catch (...) {
-      s.close();
-      throw;
     }
   }
   s.failures = 0;

@@ -277,6 +277,37 @@ TEST(HiwinRobot, ALinkLostMidMoveIsReportedAtOnceThenStopIsTheFirstRequestAfterR
   EXPECT_EQ(c.fake.motions_started(), 1);
 }
 
+TEST(HiwinRobot, AStopRefusedAfterEveryReconnectStillBacksOff) {
+  Cell c;
+  c.map.backoff_initial = 50ms;
+  c.map.backoff_max = 2000ms;
+  HiwinRobot robot(c.map);
+  robot.connect();
+  // From now on the controller answers the STOP command with an exception (illegal data value).
+  FakeHiwinFaults f;
+  f.exception = FakeHiwinFaults::Exception{0x06, 201, 3, -1};
+  c.fake.set_faults(f);
+  c.fake.drop_connections();
+  EXPECT_THROW((void)robot.motion_state(), RobotError);  // the drop seen: recovery starts
+  const int before = c.fake.connections_accepted();
+  std::this_thread::sleep_for(1500ms);
+  // 50, 100, 200, 400, 800 ms apart: about 5 attempts in 1.5 s (before the fix: hundreds).
+  const int attempts = c.fake.connections_accepted() - before;
+  EXPECT_GE(attempts, 2);
+  EXPECT_LE(attempts, 8);
+}
+
+TEST(ModbusClient, AnAddressNeedsNoResolverAndANameIsBoundedByTheConnectDeadline) {
+  modbus::ClientOptions o;
+  o.host = "parapick-unresolvable.invalid";  // may fail at once or hang; both within the deadline
+  o.port = 1;
+  o.connect_timeout = 300ms;
+  modbus::Client c(o);
+  const auto t = Clock::now();
+  EXPECT_THROW(c.connect(), modbus::LinkError);
+  EXPECT_LT(ms_since(t), 300 + 700);  // slack for a loaded machine; unbounded before
+}
+
 TEST(HiwinRobot, ASilentControllerIsALostLinkWithinTheRequestTimeout) {
   Cell c;
   HiwinRobot robot(c.map);
