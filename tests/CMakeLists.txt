@@ -20,7 +20,7 @@ function(parapick_unit_test name)
 endfunction()
 
 parapick_unit_test(geometry_test unit/geometry_test.cpp)
-parapick_unit_test(common_test unit/json_test.cpp)
+parapick_unit_test(common_test unit/json_test.cpp unit/address_test.cpp)
 parapick_unit_test(vision_test
   unit/camera_model_test.cpp
   unit/marker_spec_test.cpp
@@ -74,6 +74,9 @@ set_tests_properties(serve PROPERTIES LABELS cli TIMEOUT 900)
 # process whose command log is what reached the wire.
 add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(daemon_safety PROPERTIES LABELS "cli;safety" TIMEOUT 900)
+# The control socket under a flood and exhausted descriptors, the strict protocol, one daemon per state directory.
+add_test(NAME daemon_control COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/control_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_control PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME systemd_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/unit_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)
 

@@ -16,6 +16,7 @@
 #include "app/commands/commands.hpp"
 #include "app/daemon/daemon.hpp"
 #include "lib/common/json.hpp"
+#include "lib/common/json_read.hpp"
 
 namespace parapick::app {
 
@@ -99,7 +100,14 @@ int ctl(const CtlOptions& opt) {
   }
   reply = reply.substr(0, reply.find('\n'));
   std::cout << reply << "\n";
-  return reply.find("\"ok\":true") != std::string::npos ? kExitOk : kExitNotFound;
+  // The reply's own "ok", read as JSON: never a substring that could stand anywhere in it.
+  common::JsonReader json;
+  const common::JsonReader::Value* ok = json.parse(reply) ? json.find(json.root(), "ok") : nullptr;
+  if (!ok || ok->type != common::JsonReader::Type::boolean) {
+    std::cerr << "parapick ctl: the reply is not a JSON object with \"ok\"" << (json.error().empty() ? "" : ": " + json.error()) << "\n";
+    return kExitRobot;
+  }
+  return ok->boolean ? kExitOk : kExitNotFound;
 }
 
 }  // namespace
@@ -119,6 +127,10 @@ void add_serve_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--socket", opt->socket, "Control socket (mode 0660, group parapick)")->capture_default_str();
   cmd->add_option("--state-dir", opt->state_dir, "Where state.json lives")->capture_default_str();
   cmd->add_option("--log-dir", opt->log_dir, "Where the event log goes")->capture_default_str();
+  cmd->add_option_function<double>(
+         "--session-idle-s", [opt](double s) { opt->session_idle = std::chrono::milliseconds(static_cast<long long>(s * 1000)); },
+         "Close a control session that sends nothing for this long (default 60)")
+      ->check(CLI::Range(0.1, 86400.0));
   cmd->callback([opt, &exit_code] { exit_code = run_daemon(*opt); });
 
   auto c = std::make_shared<CtlOptions>();

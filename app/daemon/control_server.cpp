@@ -9,7 +9,7 @@
 #include <boost/asio/read_until.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
-#include <memory>
+#include <cerrno>
 
 #include "lib/cell/control_request.hpp"
 
@@ -20,12 +20,24 @@ using local = asio::local::stream_protocol;
 using common::Json;
 
 struct ControlServer::Session : std::enable_shared_from_this<Session> {
-  Session(const Handler& h, local::socket s)
-      : handler(h), socket(std::move(s)), buffer(cell::kMaxControlRequestBytes + 1) {}
+  Session(const Handler& h, local::socket s, std::shared_ptr<int> open,
+          std::chrono::milliseconds idle)
+      : handler(h),
+        socket(std::move(s)),
+        idle_timer(socket.get_executor()),
+        buffer(cell::kMaxControlRequestBytes + 1),
+        open_count(std::move(open)),
+        idle_timeout(idle) {
+    ++*open_count;
+  }
+  ~Session() { --*open_count; }
+
   void read() {
+    arm_idle_timer();
     asio::async_read_until(
         socket, buffer, '\n',
         [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+          self->idle_timer.cancel();
           if (ec == asio::error::not_found) {  // more than the limit without a newline
             self->reply(Json::object()
                             .set("ok", false)
@@ -52,17 +64,37 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
           if (!ec && keep) self->read();
         });
   }
+  void arm_idle_timer() {
+    // Weak: the timer must not keep a session alive that nothing else needs.
+    idle_timer.expires_after(idle_timeout);
+    idle_timer.async_wait([weak = weak_from_this()](const boost::system::error_code& ec) {
+      if (ec) return;
+      if (auto self = weak.lock()) {
+        boost::system::error_code ignored;
+        self->socket.close(ignored);  // the pending read ends with an error and the session goes
+      }
+    });
+  }
+
   const Handler& handler;
   local::socket socket;
+  asio::steady_timer idle_timer;
   asio::streambuf buffer;
   std::string out;
+  std::shared_ptr<int> open_count;
+  std::chrono::milliseconds idle_timeout;
 };
 
-ControlServer::ControlServer(asio::io_context& io, std::string path, Handler handler)
-    : acceptor_(io), path_(std::move(path)), handler_(std::move(handler)) {}
+ControlServer::ControlServer(asio::io_context& io, std::string path, Handler handler,
+                             std::chrono::milliseconds idle_timeout)
+    : acceptor_(io),
+      retry_(io),
+      path_(std::move(path)),
+      handler_(std::move(handler)),
+      idle_timeout_(idle_timeout) {}
 
 bool ControlServer::listen() {
-  ::unlink(path_.c_str());  // a socket left by a crash
+  ::unlink(path_.c_str());  // a socket left by a crash (the daemon's lock file says it is ours)
   boost::system::error_code ec;
   acceptor_.open(local(), ec);
   if (!ec) acceptor_.bind(local::endpoint(path_), ec);
@@ -81,15 +113,44 @@ bool ControlServer::listen() {
 }
 
 void ControlServer::close() {
+  closed_ = true;
   boost::system::error_code ignored;
+  retry_.cancel();
   acceptor_.close(ignored);
   ::unlink(path_.c_str());
 }
 
 void ControlServer::accept() {
   acceptor_.async_accept([this](const boost::system::error_code& ec, local::socket s) {
-    if (ec) return;
-    std::make_shared<Session>(handler_, std::move(s))->read();
+    if (closed_ || ec == asio::error::operation_aborted) return;
+    if (ec) {
+      // Out of descriptors (EMFILE, ENFILE) or anything else: never stop accepting. A pause lets
+      // sessions close and descriptors return instead of spinning on the same error; one warning
+      // for the condition, and a count when it is over.
+      const bool out_of_fds = ec.value() == EMFILE || ec.value() == ENFILE;
+      if (accept_errors_++ == 0)
+        spdlog::warn("control socket: accept: {}; retrying until it works", ec.message());
+      retry_.expires_after(std::chrono::milliseconds(out_of_fds ? 100 : 10));
+      retry_.async_wait([this](const boost::system::error_code& e) {
+        if (!e && !closed_) accept();
+      });
+      return;
+    }
+    if (accept_errors_ > 0)
+      spdlog::warn("control socket: accepting again after {} failed accepts", accept_errors_);
+    accept_errors_ = 0;
+    auto session = std::make_shared<Session>(handler_, std::move(s), open_, idle_timeout_);
+    if (*open_ > kMaxSessions) {
+      session->reply(
+          Json::object()
+              .set("ok", false)
+              .set("error",
+                   fmt::format("too many control sessions (at most {}): close one and retry",
+                               kMaxSessions)),
+          false);
+    } else {
+      session->read();
+    }
     accept();
   });
 }

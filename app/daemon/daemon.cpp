@@ -20,6 +20,7 @@
 #include "app/commands/commands.hpp"
 #include "app/commands/event_logging.hpp"
 #include "app/daemon/control_server.hpp"
+#include "app/daemon/instance_lock.hpp"
 #include "app/daemon/mode.hpp"
 #include "app/daemon/progress.hpp"
 #include "drivers/camera/image_file.hpp"
@@ -82,7 +83,7 @@ class Daemon {
   explicit Daemon(DaemonOptions o)
       : opt_(std::move(o)),
         signals_(io_, SIGTERM, SIGINT, SIGHUP),
-        control_(io_, opt_.socket, [this](const std::string& line) { return handle(line); }),
+        control_(io_, opt_.socket, [this](const std::string& line) { return handle(line); }, opt_.session_idle),
         watchdog_(io_) {}
 
   int run() {
@@ -94,6 +95,10 @@ class Daemon {
       for (const auto& d :
            {opt_.state_dir, opt_.log_dir, fs::path(opt_.socket).parent_path().string()})
         if (!d.empty()) fs::create_directories(d, ec);
+      // One daemon per state directory and per socket: a second one would share state.json and
+      // unlink the first one's socket.
+      state_lock_.emplace((fs::path(opt_.state_dir) / "parapick.lock").string());
+      socket_lock_.emplace(opt_.socket + ".lock");
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
       logging_ = open_event_logging(cell_->logging, opt_.log_dir);
       previous_ = cell::read_state(state_path_);
@@ -705,6 +710,7 @@ class Daemon {
   }
 
   DaemonOptions opt_;
+  std::optional<InstanceLock> state_lock_, socket_lock_;
   asio::io_context io_;
   asio::signal_set signals_;
   ControlServer control_;

@@ -17,6 +17,7 @@
 // the job ends); a bad file is logged and the old one kept.
 #pragma once
 
+#include <chrono>
 #include <string>
 
 namespace parapick::app {
@@ -28,6 +29,7 @@ struct DaemonOptions {
   std::string socket = "/run/parapick/control.sock";
   std::string state_dir = "/var/lib/parapick";
   std::string log_dir = "/var/log/parapick";
+  std::chrono::milliseconds session_idle{60000};  ///< a control session silent this long is closed
 };
 
 /// Runs until a signal stops it; returns the process exit status (0 after a clean stop, 2 for bad

@@ -1,45 +1,100 @@
 #include "lib/cell/control_request.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
+#include <map>
 #include <set>
+
+#include "lib/common/json_read.hpp"
 
 namespace parapick::cell {
 
+namespace {
+
+using common::JsonReader;
+
+/// The keys each command takes besides "cmd".
+const std::map<std::string, std::set<std::string>, std::less<>>& commands() {
+  static const std::map<std::string, std::set<std::string>, std::less<>> c{
+      {"status", {}}, {"load", {"job"}}, {"start", {"cycles"}},
+      {"pause", {}},  {"resume", {}},    {"stop", {}},
+      {"abort", {}},  {"reset", {}},     {"ack", {"decision"}},
+  };
+  return c;
+}
+
+std::string clip(std::string_view s) {
+  return std::string(s.substr(0, 40));
+}
+
+}  // namespace
+
 std::variant<ControlRequest, std::string> parse_control_request(const std::string& line) {
   if (line.size() > kMaxControlRequestBytes)
-    return fmt::format("request too long ({} bytes; the limit is {})", line.size(), kMaxControlRequestBytes);
-  YAML::Node n;
-  try {
-    n = YAML::Load(line);
-  } catch (const YAML::Exception&) {
-    return std::string("not JSON: send one object per line, e.g. {\"cmd\": \"status\"}");
-  }
-  if (!n.IsMap() || !n["cmd"] || !n["cmd"].IsScalar()) return std::string("not a request: expected {\"cmd\": \"...\"}");
+    return fmt::format("request too long ({} bytes; the limit is {})", line.size(),
+                       kMaxControlRequestBytes);
+  // Strict JSON: one object, no YAML ("cmd: status"), no hex numbers, no repeated or unknown keys.
+  JsonReader json;
+  if (!json.parse(line))
+    return fmt::format("not JSON ({}): send one object per line, e.g. {{\"cmd\": \"status\"}}",
+                       json.error());
+  const JsonReader::Value& root = json.root();
+  const JsonReader::Value* cmd = json.find(root, "cmd");
+  if (root.type != JsonReader::Type::object || !cmd)
+    return std::string("not a request: expected {\"cmd\": \"...\"}");
+  if (cmd->type != JsonReader::Type::string)
+    return std::string("\"cmd\" must be a string, e.g. {\"cmd\": \"status\"}");
   ControlRequest r;
-  r.cmd = n["cmd"].as<std::string>();
-  static const std::set<std::string> known{"status", "load", "start", "pause", "resume", "stop", "abort", "reset", "ack"};
-  if (!known.count(r.cmd))
-    return fmt::format("unknown cmd '{}': status, load, start, pause, resume, stop, abort, reset or ack", r.cmd.substr(0, 40));
-  try {
-    if (r.cmd == "load") {
-      if (!n["job"] || !n["job"].IsScalar()) return std::string("load needs \"job\": the job file's path");
-      r.job = n["job"].as<std::string>();
+  r.cmd = std::string(cmd->text);
+  const auto known = commands().find(r.cmd);
+  if (known == commands().end())
+    return fmt::format(
+        "unknown cmd '{}': status, load, start, pause, resume, stop, abort, reset or ack",
+        clip(r.cmd));
+  std::set<std::string_view> seen;
+  for (std::uint32_t i = 0; i < root.count; ++i) {
+    const JsonReader::Value& m = *json.member(root, i);
+    if (!seen.insert(m.key).second) return fmt::format("key \"{}\" is given twice", clip(m.key));
+    if (m.key != "cmd" && !known->second.count(std::string(m.key))) {
+      std::string allowed;
+      for (const auto& k : known->second) allowed += (allowed.empty() ? "" : ", ") + k;
+      return fmt::format("{} takes no key \"{}\"{}", r.cmd, clip(m.key),
+                         allowed.empty() ? "" : " (it takes: " + allowed + ")");
     }
-    if (r.cmd == "start" && n["cycles"]) {
-      r.cycles = n["cycles"].as<int>();
-      if (r.cycles < 1 || r.cycles > 1000000) return fmt::format("cycles {} is not allowed: 1 to 1000000", r.cycles);
+  }
+  const auto string_of = [&](const char* key) -> const JsonReader::Value* {
+    const JsonReader::Value* v = json.find(root, key);
+    return v && v->type == JsonReader::Type::string ? v : nullptr;
+  };
+  if (r.cmd == "load") {
+    const auto* job = string_of("job");
+    if (!job) return std::string("load needs \"job\": the job file's path, a string");
+    r.job = std::string(job->text);
+  }
+  if (r.cmd == "start") {
+    if (const JsonReader::Value* c = json.find(root, "cycles")) {
+      if (c->type != JsonReader::Type::number)
+        return std::string(
+            "cycles must be a whole number, e.g. {\"cmd\": \"start\", \"cycles\": 3}");
+      // A whole number as JSON writes it: digits only (no sign, fraction or exponent).
+      const bool whole = c->type == JsonReader::Type::number && !c->text.empty() &&
+                         c->text.find_first_not_of("0123456789") == std::string_view::npos &&
+                         c->text.size() <= 7;
+      const double n = whole ? JsonReader::number(*c) : 0;
+      if (!whole || n < 1 || n > 1000000)
+        return fmt::format("cycles {} is not allowed: a whole number, 1 to 1000000",
+                           clip(c->text.empty() ? "?" : c->text));
+      r.cycles = static_cast<int>(n);
     }
-    if (r.cmd == "ack") {
-      if (!n["decision"] || !n["decision"].IsScalar()) return std::string("ack needs \"decision\": retry or skip");
-      r.decision = n["decision"].as<std::string>();
-      if (r.decision != "retry" && r.decision != "skip")
-        return fmt::format("decision '{}' is not allowed: retry (redo the operation) or skip (go on with the next)",
-                           r.decision.substr(0, 40));
-    }
-  } catch (const YAML::Exception&) {
-    return std::string("a value has the wrong type (cycles is a whole number, job and decision are strings)");
+  }
+  if (r.cmd == "ack") {
+    const auto* d = string_of("decision");
+    if (!d) return std::string("ack needs \"decision\": retry or skip");
+    r.decision = std::string(d->text);
+    if (r.decision != "retry" && r.decision != "skip")
+      return fmt::format(
+          "decision '{}' is not allowed: retry (redo the operation) or skip (go on with the next)",
+          clip(r.decision));
   }
   return r;
 }

@@ -220,4 +220,11 @@ const JsonReader::Value* JsonReader::at(const Value& array, std::uint32_t k) con
   return &pool_[i];
 }
 
+const JsonReader::Value* JsonReader::member(const Value& object, std::uint32_t k) const {
+  if (object.type != Type::object || k >= object.count) return nullptr;
+  std::uint32_t i = object.first;
+  for (std::uint32_t n = 0; n < k; ++n) i = pool_[i].next;
+  return &pool_[i];
+}
+
 }  // namespace parapick::common

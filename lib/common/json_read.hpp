@@ -35,6 +35,8 @@ class JsonReader {
   const Value* find(const Value& object, std::string_view key) const;
   /// Array element i, or nullptr.
   const Value* at(const Value& array, std::uint32_t i) const;
+  /// Object member i in the order written (duplicates kept), or nullptr.
+  const Value* member(const Value& object, std::uint32_t i) const;
   /// A number's value (0 for anything else).
   static double number(const Value& v);
 

@@ -19,11 +19,11 @@ def setup(parapick, src):
 class Serve:
     """One daemon with its own notify socket, control socket, state and log directory."""
 
-    def __init__(self, d, job="default", watchdog_usec=300000, cell=None):
+    def __init__(self, d, job="default", watchdog_usec=300000, cell=None, extra=(), nofile=None, socket_path=None):
         job = JOB if job == "default" else job
         cell = cell or CELL
         self.d = d
-        self.sock = os.path.join(d, "ctl.sock")
+        self.sock = socket_path or os.path.join(d, "ctl.sock")
         self.notify_path = os.path.join(d, f"notify-{time.monotonic_ns()}.sock")
         self.notify = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
         self.notify.bind(self.notify_path)
@@ -33,8 +33,15 @@ class Serve:
         args = [PARAPICK, "serve", "--cell", cell, "--dry-run", "--socket", self.sock, "--state-dir", d, "--log-dir", d]
         if job:
             args += ["--job", job]
+        args += list(extra)
         self.err = open(os.path.join(d, "serve.err"), "a")
-        self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL)
+
+        def limits():  # in the child: a descriptor limit, as `ulimit -n` would set
+            if nofile:
+                import resource
+                resource.setrlimit(resource.RLIMIT_NOFILE, (nofile, nofile))
+
+        self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL, preexec_fn=limits)
 
     def drain(self):
         while True:
@@ -85,22 +92,19 @@ class Serve:
         except (OSError, json.JSONDecodeError):
             return {}
 
-    def raw(self, data, timeout=5):
+    def connect(self, timeout=5):
+        """A new session on the control socket."""
         s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         s.settimeout(timeout)
         s.connect(self.sock)
+        return s
+
+    def raw(self, data, timeout=5):
+        s = self.connect(timeout)
         s.sendall(data)
-        reply = b""
-        try:
-            while not reply.endswith(b"\n"):
-                chunk = s.recv(4096)
-                if not chunk:
-                    break
-                reply += chunk
-        except socket.timeout:
-            pass
+        reply = read_line(s)
         s.close()
-        return reply.decode(errors="replace")
+        return reply
 
     def stop(self, sig=signal.SIGTERM, timeout=180):
         if self.p.poll() is None:
@@ -113,6 +117,20 @@ class Serve:
         finally:
             self.drain()
             self.notify.close()
+
+
+def read_line(s):
+    """One reply line from a session (what came before a timeout or the close, if less)."""
+    reply = b""
+    try:
+        while not reply.endswith(b"\n"):
+            chunk = s.recv(4096)
+            if not chunk:
+                break
+            reply += chunk
+    except socket.timeout:
+        pass
+    return reply.decode(errors="replace")
 
 
 def event_lines(d):

@@ -141,6 +141,30 @@ TEST(ControlRequest, EveryCommandParsesAndGarbageIsASentence) {
     EXPECT_TRUE(std::holds_alternative<std::string>(parse_control_request(bad))) << bad;
 }
 
+TEST(ControlRequest, OnlyStrictJsonWithTheKeysOfItsCommand) {
+  EXPECT_EQ(std::get<ControlRequest>(parse_control_request(R"({"cmd":"reset"})")).cmd, "reset");
+  const std::pair<const char*, const char*> corpus[] = {
+      {"cmd: status", "not JSON"},                                  // YAML was accepted
+      {R"({"cmd": "start", "cycles": 0x10})", "not JSON"},          // and so were hex numbers (16 cycles)
+      {R"({"cmd":"status","cmd":"abort"})", "given twice"},         // the first one won
+      {R"({"cmd":"status","force":true})", "takes no key \"force\""},
+      {R"({"cmd":"load","job":"a.yaml","cycles":3})", "load takes no key \"cycles\" (it takes: job)"},
+      {R"({"cmd":"start","cycles":2.5})", "not allowed"},
+      {R"({"cmd":"start","cycles":1e3})", "not allowed"},
+      {R"({"cmd":"start","cycles":"3"})", "whole number"},
+      {R"({"cmd":"start","cycles":1000001})", "not allowed"},
+      {R"({"cmd":"load","job":5})", "a string"},
+      {R"({"cmd":["status"]})", "must be a string"},
+      {R"({"cmd":"status"} {"cmd":"abort"})", "not JSON"},
+      {"{'cmd':'status'}", "not JSON"},
+  };
+  for (const auto& [line, why] : corpus) {
+    const auto r = parse_control_request(line);
+    ASSERT_TRUE(std::holds_alternative<std::string>(r)) << line;
+    EXPECT_THAT(std::get<std::string>(r), HasSubstr(why)) << line;
+  }
+}
+
 TEST(Health, EachFaultWithholdsTheWatchdogAndSaysWhich) {
   HealthInputs in;
   in.job_running = true;
