@@ -125,6 +125,7 @@ JobConfig read_job(const Node& root, const std::string& path) {
   }
   if (const auto seq = root.find("sequence")) {
     seq->require_sequence();
+    if (seq->size() == 0) seq->fail("the list is empty: give the operations as {part: NAME, target: NAME}, one per line");
     for (std::size_t i = 0; i < seq->size(); ++i) {
       const auto n = seq->at(i);
       n.only_keys({"part", "target"});

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace parapick::cell::detail {
@@ -23,10 +24,36 @@ Node Node::load_file(const std::string& file) {
   return load_text(file, text.str());
 }
 
+namespace {
+
+/// yaml-cpp keeps a repeated key and answers lookups with the first one: a second `limits:` would
+/// be ignored without a word. Every mapping of the file is walked once, at load.
+void refuse_repeated_keys(const YAML::Node& n, const std::string& name, const std::string& path) {
+  if (n.IsMap()) {
+    std::map<std::string, YAML::Mark> seen;
+    for (const auto& kv : n) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("(a non-scalar key)");
+      const std::string here = join_path(path, key);
+      const auto [first, fresh] = seen.emplace(key, kv.first.Mark());
+      if (!fresh) {
+        const YAML::Mark m = kv.first.Mark();
+        throw ConfigError(name, m.line + 1, m.column + 1, here,
+                          fmt::format("given twice: the first is at line {}; remove one", first->second.line + 1));
+      }
+      refuse_repeated_keys(kv.second, name, here);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) refuse_repeated_keys(n[i], name, fmt::format("{}[{}]", path, i));
+  }
+}
+
+}  // namespace
+
 Node Node::load_text(const std::string& name, const std::string& text) {
   try {
     YAML::Node root = YAML::Load(text);
     if (!root.IsDefined() || root.IsNull()) throw ConfigError(name, 0, 0, "", "the file is empty");
+    refuse_repeated_keys(root, name, "");
     return Node(root, name, "");
   } catch (const YAML::ParserException& e) {
     throw ConfigError(name, e.mark.line + 1, e.mark.column + 1, "", "not valid YAML: " + e.msg);

@@ -315,6 +315,28 @@ TEST(JobFile, RehearsedErrorsAndStateWriteFailures) {
               AllOf(HasSubstr("simulation.state_write_fails_at: 'place' is not allowed"), HasSubstr("gripping")));
 }
 
+TEST(CellFile, ARepeatedKeyIsAnErrorNamingBothLines) {
+  TempDir d;
+  // The second limits: (a 1 mm box) used to be ignored, the first one winning.
+  auto f = d.write("cell.yaml", std::string(kCamera) + "limits:\n  frame_timeout_s: 2\nlimits:\n  workspace_mm: {min: [0, 0, 0], max: [1, 1, 1]}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), AllOf(HasSubstr("cell.yaml:6:1: limits: given twice"), HasSubstr("line 4")));
+  f = d.write("cell2.yaml", std::string(kCamera) + "limits: {coarse_step: {mm: 5, mm: 500}}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("limits.coarse_step.mm: given twice"));
+  f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "cycles: 2\ncycles: 3\n");
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("cycles: given twice"));
+  f = d.write("job2.yaml", with_look("look: {height_mm: 250, height_mm: 300}"));
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("parts[0].look.height_mm: given twice"));
+}
+
+TEST(JobFile, AnEmptySequenceNamesItsLine) {
+  TempDir d;
+  std::string text = with_look("look: {height_mm: 250}");
+  text.replace(text.find("sequence:\n  - {part: p, target: t}\n"), std::string("sequence:\n  - {part: p, target: t}\n").size(),
+               "sequence: []\n");
+  const auto f = d.write("job.yaml", text);
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), AllOf(HasSubstr("job.yaml:7:"), HasSubstr("sequence: the list is empty")));
+}
+
 TEST(CellFile, LoggingPerShiftWithItsCapsAndBadTimesNamed) {
   TempDir d;
   const std::string base = "camera:\n  image_size_px: [720, 1280]\n  intrinsics: {ku: 985, kv: 984.62, u0: 378, v0: 619}\n";
