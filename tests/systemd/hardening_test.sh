@@ -4,7 +4,7 @@
 # util-linux: a private mount namespace where everything is read-only except the state, log and
 # runtime directories (ProtectSystem=strict), empty /tmp and /var/tmp (PrivateTmp), no /root or
 # /home (ProtectHome), an unprivileged user with no capabilities (User=, CapabilityBoundingSet=),
-# no new privileges (NoNewPrivileges=), UMask=0007. The seccomp parts (SystemCallFilter,
+# no new privileges (NoNewPrivileges=), UMask=0027. The seccomp parts (SystemCallFilter,
 # RestrictAddressFamilies) are not rebuilt here: `systemd-analyze verify` checks their syntax only.
 # Then a dry-run job runs through the control socket, and SIGTERM stops it with exit 0.
 # Usage: hardening_test.sh PARAPICK SOURCE_DIR. Needs root (mount namespaces); every wait is bounded.
@@ -39,7 +39,7 @@ unshare --mount --propagation private -- bash -c '
   "${drop[@]}" touch "$root/etc/probe" 2>/dev/null && echo "LEAK: wrote the configuration directory" >&2
   "${drop[@]}" touch /usr/probe 2>/dev/null && echo "LEAK: wrote /usr" >&2
   "${drop[@]}" ls /root/ >/dev/null 2>&1 && [[ -n $(ls -A /root) ]] && echo "LEAK: /root visible" >&2
-  umask 0007
+  umask 0027
   exec "${drop[@]}" "$root/bin/parapick" serve --cell "$root/etc/cell.yaml" --job "$root/etc/demo.yaml" --dry-run \
     --socket "$root/run/control.sock" --state-dir "$root/state" --log-dir "$root/log"
 ' bash "$root" 2>"$root/serve.err" &
@@ -54,9 +54,9 @@ check "the sandbox holds (no write to the configuration or /usr, no /root)" '! g
 ctl start 1 >/dev/null
 for _ in $(seq 1200); do ctl status | grep -q '"detail":"job done"' && break; sleep 0.1; done
 check "a dry-run job runs to the end" 'ctl status | grep -q "\"succeeded\":3"'
-check "state written in the state directory, nothing for others (UMask 0007)" \
-  'grep -q "\"phase\": \"done\"" "$root/state/state.json" && [[ $(stat -c %a "$root/state/state.json") == 6?0 ]]'
-check "events written in the log directory" 'ls "$root"/log/events-*.jsonl >/dev/null 2>&1 && grep -q operation_end "$root"/log/events-*.jsonl'
+check "state written in the state directory, nothing for others, the group only reads (UMask 0027)" \
+  'grep -q "\"phase\": \"done\"" "$root/state/state.json" && [[ $(stat -c %a "$root/state/state.json") == 6[04]0 ]]'
+check "events written in the log directory, not writable by the group" 'ls "$root"/log/events-*.jsonl >/dev/null 2>&1 && grep -q operation_end "$root"/log/events-*.jsonl && [[ $(stat -c %a "$(ls "$root"/log/events-*.jsonl | head -1)") == 6[04]0 ]]'
 kill -TERM $pid
 for _ in $(seq 600); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
 wait $pid; rc=$?

@@ -21,7 +21,8 @@ check "Type=notify" grep -q "^Type=notify$" "$TMP/parapick.service"
 check "watchdog" grep -q "^WatchdogSec=" "$TMP/parapick.service"
 for key in Restart=on-failure User=parapick SupplementaryGroups=video StateDirectory=parapick LogsDirectory=parapick \
   RuntimeDirectory=parapick ConfigurationDirectory=parapick NoNewPrivileges=yes ProtectSystem=strict ProtectHome=yes \
-  PrivateTmp=yes "RestrictAddressFamilies=AF_UNIX AF_INET AF_INET6"; do
+  PrivateTmp=yes "RestrictAddressFamilies=AF_UNIX AF_INET AF_INET6" RestartPreventExitStatus=2 UMask=0027 \
+  LimitNOFILE=1024 StartLimitBurst=5; do
   check "unit has $key" grep -qx -- "$key" "$TMP/parapick.service"
 done
 check "sysusers dry run" systemd-sysusers --dry-run "$SRC/systemd/parapick.sysusers.conf"
