@@ -45,7 +45,8 @@ target_link_libraries(sim_test PRIVATE opencv_imgproc)
 
 # The CLI as a user runs it: real files in a temporary directory, exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 900)
+# COST: the longest first, so that two runners finish together (a fresh clone has no timings yet).
+set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 900 COST 200)
 parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
 parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp)
@@ -69,11 +70,11 @@ target_link_libraries(frame_grabber_test PRIVATE parapick_camera_driver)
 
 # The daemon under a harness playing systemd and an operator; the unit file and the install layout.
 add_test(NAME serve COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(serve PROPERTIES LABELS cli TIMEOUT 900)
+set_tests_properties(serve PROPERTIES LABELS cli TIMEOUT 900 COST 200)
 # Stop, abort and restart as fault injection: the daemon, the HIWIN driver and a fake controller
 # process whose command log is what reached the wire.
 add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(daemon_safety PROPERTIES LABELS "cli;safety" TIMEOUT 900)
+set_tests_properties(daemon_safety PROPERTIES LABELS "cli;safety" TIMEOUT 900 COST 300)
 # The control socket under a flood and exhausted descriptors, the strict protocol, one daemon per state directory.
 add_test(NAME daemon_control COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/control_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(daemon_control PROPERTIES LABELS cli TIMEOUT 300)
