@@ -24,6 +24,8 @@ AbortOnSignal::~AbortOnSignal() {
 void AbortOnSignal::on_signal(std::function<void(int)> action) {
   std::lock_guard lock(mutex_);
   action_ = std::move(action);
+  // A signal that came before there was anything to stop (while connecting) still counts.
+  if (action_ && received_ != 0) action_(received_);
 }
 
 void AbortOnSignal::watch() {

@@ -23,7 +23,8 @@ class AbortOnSignal {
   AbortOnSignal(const AbortOnSignal&) = delete;
   AbortOnSignal& operator=(const AbortOnSignal&) = delete;
 
-  /// What a signal does from now on (replaces the previous action). Thread-safe.
+  /// What a signal does from now on (replaces the previous action); run at once when a signal came
+  /// already. Thread-safe.
   void on_signal(std::function<void(int)> action);
   /// The signal taken, or 0.
   int received() const { return received_; }

@@ -95,7 +95,7 @@ int move(hiwin::HiwinRobot& robot, const cell::CellConfig& cell, const RobotOpti
   // Ctrl-C (or SIGTERM) during the move: STOP, the move fails "stopped on request", exit 3.
   AbortOnSignal signals;
   robot.connect(true);
-  signals.on_signal([&robot](int) { robot.stop(); });
+  signals.on_signal([&robot](int) { robot.stop(); });  // sticky: a signal before this refuses the move
   robot.move_ptp(geometry::pose_from_xyzabc(target),
                  std::chrono::milliseconds(static_cast<long long>(opt.timeout_s * 1000)));
   signals.on_signal(nullptr);

@@ -117,7 +117,13 @@ int run_job(const RunOptions& opt) {
       guard.abort(fmt::format("signal {}", sig));
       sequencer.request_abort();
     });
-    const cell::JobReport report = sequencer.run();
+    cell::JobReport report;
+    try {
+      report = sequencer.run();
+    } catch (...) {
+      signals.on_signal(nullptr);  // its action refers to the guard and the sequencer
+      throw;
+    }
     signals.on_signal(nullptr);
 
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);

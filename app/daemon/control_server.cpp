@@ -10,6 +10,7 @@
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
 #include <cerrno>
+#include <variant>
 
 #include "lib/cell/control_request.hpp"
 
@@ -53,6 +54,18 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
           self->buffer.consume(n);
           while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
           if (line.empty()) return self->read();
+          if (self->over_limit) {
+            // Over the cap, one request is still read: an operator's abort or stop must get through.
+            const auto parsed = cell::parse_control_request(line);
+            const auto* r = std::get_if<cell::ControlRequest>(&parsed);
+            if (r && (r->cmd == "abort" || r->cmd == "stop")) return self->reply(self->handler(line), false);
+            return self->reply(
+                Json::object().set("ok", false).set(
+                    "error", fmt::format("too many control sessions (at most {}): only abort and stop are taken now; "
+                                         "close a session and retry",
+                                         kMaxSessions)),
+                false);
+          }
           self->reply(self->handler(line), true);
         });
   }
@@ -83,6 +96,7 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
   std::string out;
   std::shared_ptr<int> open_count;
   std::chrono::milliseconds idle_timeout;
+  bool over_limit = false;  ///< opened past kMaxSessions: one abort or stop, then closed
 };
 
 ControlServer::ControlServer(asio::io_context& io, std::string path, Handler handler,
@@ -139,18 +153,11 @@ void ControlServer::accept() {
     if (accept_errors_ > 0)
       spdlog::warn("control socket: accepting again after {} failed accepts", accept_errors_);
     accept_errors_ = 0;
-    auto session = std::make_shared<Session>(handler_, std::move(s), open_, idle_timeout_);
-    if (*open_ > kMaxSessions) {
-      session->reply(
-          Json::object()
-              .set("ok", false)
-              .set("error",
-                   fmt::format("too many control sessions (at most {}): close one and retry",
-                               kMaxSessions)),
-          false);
-    } else {
-      session->read();
-    }
+    const bool over = *open_ >= kMaxSessions;
+    auto session = std::make_shared<Session>(handler_, std::move(s), open_,
+                                             over ? std::chrono::milliseconds(2000) : idle_timeout_);
+    session->over_limit = over;
+    session->read();
     accept();
   });
 }

@@ -5,7 +5,8 @@
 //
 // It must never go deaf, or `stop` and `abort` become unreachable: accept is re-armed after every
 // error (after a short pause when descriptors run out), at most kMaxSessions are open at once (one
-// more is told so and closed), and a session idle for the idle timeout is closed.
+// more may still send one abort or stop within 2 s; anything else is refused and it is closed),
+// and a session idle for the idle timeout is closed.
 // Thread-safety: everything on the io_context's thread.
 #pragma once
 

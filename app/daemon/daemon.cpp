@@ -204,6 +204,18 @@ class Daemon {
 
   /// After a restart: never a motion unless the cell opted in and it is a crash with nothing held.
   void plan_startup() {
+    if (previous_ && !job_ && (previous_->phase == "holding" || previous_->phase == "awaiting_operator")) {
+      // No job given, but the gripper may hold a part: nothing starts before the operator's ack.
+      const auto plan = cell::plan_resume(*previous_, 0, 0);
+      cell::RunState s = *previous_;
+      s.phase = "awaiting_operator";
+      s.note = plan.reason;
+      write_state(s);
+      previous_ = s;
+      set_mode(Mode::awaiting_operator, plan.reason);
+      spdlog::warn("{}", plan.reason);
+      return;
+    }
     if (!previous_ || !job_) {
       set_mode(job_ ? Mode::ready : Mode::idle);
       return;
@@ -225,19 +237,21 @@ class Daemon {
     plan_ = plan;
     plan_digest_ = job_digest_;
     plan_cycles_ = previous_->cycles;
-    if (plan.after_crash && cell_->service.resume_after_crash_automatic) {
-      if (const std::string why = health(); why.empty()) {
-        spdlog::warn(
-            "resuming {} at cycle {}, operation {} after a crash (service.resume_after_crash: "
-            "automatic)",
-            job_path_, plan.cycle, plan.operation);
-        if (const std::string refused = start(0); refused.empty()) return;
-      } else {
-        spdlog::warn("not resuming by itself: {}", why);
-      }
-    }
     spdlog::info("{}", plan_text(plan));
     set_mode(Mode::ready, plan_text(plan));
+    if (plan.after_crash && cell_->service.resume_after_crash_automatic) {
+      // Posted: a SIGTERM already queued (systemd stopping us) is handled first, and wins.
+      asio::post(io_, [this] {
+        if (shutting_down_ || !plan_ || guard_.latched() || mode() != Mode::ready) return;
+        if (const std::string why = health(); !why.empty()) {
+          spdlog::warn("not resuming by itself: {}", why);
+          return;
+        }
+        spdlog::warn("resuming {} at cycle {}, operation {} after a crash (service.resume_after_crash: automatic)",
+                     job_path_, plan_->cycle, plan_->operation);
+        if (const std::string refused = start(0); !refused.empty()) spdlog::warn("not resuming: {}", refused);
+      });
+    }
   }
 
   // --- the job (io thread starts it; the worker thread runs it)
@@ -461,12 +475,18 @@ class Daemon {
   /// Halt now and latch: ctl abort, SIGTERM/SIGINT, an unexpected error.
   void abort_now(const std::string& why) {
     guard_.abort(why);
-    std::lock_guard lock(wiring_mutex_);
-    if (sequencer_ && worker_.joinable()) {
-      stop_all_ = true;
-      abort_all_ = true;
-      sequencer_->request_abort();
+    bool running = false;
+    {
+      std::lock_guard lock(wiring_mutex_);
+      if (sequencer_ && worker_.joinable()) {
+        running = true;
+        stop_all_ = true;
+        abort_all_ = true;
+        sequencer_->request_abort();
+      }
     }
+    // After the STOP: the disk may be slow. A restart must not take this job for a crashed one.
+    if (running && progress_) progress_->set_ending("abort");
   }
 
   void unexpected(const std::string& what) {
@@ -498,6 +518,7 @@ class Daemon {
           sig);
       abort_now(fmt::format("signal {}", sig));
       set_mode(Mode::stopping, fmt::format("signal {}: aborted", sig));
+      signals_.async_wait([this](const boost::system::error_code& e, int s) { on_signal(e, s); });
     } else {
       spdlog::info("signal {}: exiting", sig);
       io_.stop();
@@ -510,6 +531,9 @@ class Daemon {
       auto old_cell = cell_;
       load_cell(opt_.cell);
       try {
+        // A dry run rewires its simulated cell every cycle from these files: never to a real arm.
+        if (const std::string why = wiring_refusal(*cell_, opt_.cell, opt_.dry_run, ""); !why.empty())
+          throw std::runtime_error(why);
         if (!job_path_.empty()) load_job(job_path_);
       } catch (...) {
         cell_ = old_cell;
@@ -610,6 +634,8 @@ class Daemon {
           sequencer_->request_stop();
         }
       }
+      // On disk at once: a restart during a pause or a stop never resumes by itself.
+      if (progress_) progress_->set_ending(r.cmd == "resume" ? "" : r.cmd);
       if (r.cmd == "pause")
         set_mode(Mode::paused, "after the operation under way");
       else if (r.cmd == "resume")

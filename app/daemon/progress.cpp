@@ -76,6 +76,21 @@ cell::RunState Progress::snapshot() const {
   return state_;
 }
 
+void Progress::set_ending(const std::string& ending) {
+  std::lock_guard write_lock(write_mutex_);
+  cell::RunState snap;
+  {
+    std::lock_guard lock(mutex_);
+    state_.ending = ending;
+    snap = state_;
+  }
+  try {
+    cell::write_state(path_, snap);
+  } catch (const std::exception& ex) {
+    spdlog::error("state: {}", ex.what());
+  }
+}
+
 void Progress::job_changed(std::string job, std::uint64_t digest) {
   std::lock_guard lock(mutex_);
   state_.job = std::move(job);

@@ -29,6 +29,9 @@ class Progress final : public cell::EventSink, public cell::Checkpoint {
   common::Json status() const;
   /// Where the job is, as the last event left it (the sequencer's view, not the file's).
   cell::RunState snapshot() const;
+  /// The operator asked for an ending ("stop", "abort", "pause"; "" after resume): written at once
+  /// and carried by every later write (RunState::ending). Best effort: a failure is logged.
+  void set_ending(const std::string& ending);
   /// A reload at a cycle boundary: the cycles to come run this job.
   void job_changed(std::string job, std::uint64_t digest);
   Clock::duration since_last_event() const;

@@ -214,13 +214,16 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
       const double expected_s = std::max(mm / map_.expected_speed_mm_s, deg / map_.expected_speed_deg_s);
       const auto allowed = std::min(deadline, std::chrono::ceil<milliseconds>(std::chrono::duration<double>(expected_s)) +
                                                   map_.finish_margin);
-      writing = true;
-      client_.write_register(map_.registers.trigger, 0);
-      client_.write_registers(map_.registers.command, ptp_block(target, map_));
-      client_.write_register(map_.registers.trigger, 1);
-      // A stop() that came while the mailbox was being written sent its STOP before our trigger:
-      // the catch below sends it again, after the trigger.
-      if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": stopped on request");
+      {
+        // The check and the three mailbox writes as one step against stop(): its STOP can neither
+        // be overwritten by our block nor have its trigger edge start our PTP.
+        std::lock_guard command(command_mutex_);
+        if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
+        writing = true;
+        client_.write_register(map_.registers.trigger, 0);
+        client_.write_registers(map_.registers.command, ptp_block(target, map_));
+        client_.write_register(map_.registers.trigger, 1);
+      }
       wait_move(target, t0 + allowed, allowed);
     });
   } catch (const RobotError& e) {
@@ -283,6 +286,8 @@ void HiwinRobot::set_gripper(bool closed, milliseconds deadline) {
   if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
   // Only the coil: writing the trigger here would re-run the last mailbox command (shared/HIWIN.md).
   guarded(what, [&] {
+    std::lock_guard command(command_mutex_);  // never after a STOP that came first
+    if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
     client_.write_coil(static_cast<std::uint16_t>(map_.registers.do_base + n - 1), closed == map_.gripper_closed_when_on);
   });
   gripper_closed_ = closed;
@@ -301,7 +306,9 @@ void HiwinRobot::set_gripper(bool closed, milliseconds deadline) {
 }
 
 void HiwinRobot::stop() noexcept {
-  stop_requested_ = true;  // first: a move starting now refuses, or re-sends STOP after its trigger
+  stop_requested_ = true;  // first: a command not yet in its mailbox step refuses
+  // Then STOP, after a mailbox step under way (at most three writes): it halts what that started.
+  std::lock_guard command(command_mutex_);
   stop_quietly();
 }
 

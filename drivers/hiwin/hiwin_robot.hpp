@@ -9,7 +9,7 @@
 //     Any failure once the mailbox is written sends STOP before the error is thrown.
 //   - The trigger register is written only by a move and by STOP; the gripper writes only its coil.
 //   - stop() is sticky (the port's contract): a move or gripper command after it is refused before
-//     any write until release(); a move whose trigger raced the STOP sends STOP again. A target that
+//     any write until release(); a command's check and writes and stop()'s STOP never interleave. A target that
 //     is not finite is refused before any register is written. An arm that halts short of its
 //     target without our STOP (pendant, emergency stop, `parapick robot stop`) throws
 //     RobotError(stopped).
@@ -92,7 +92,10 @@ class HiwinRobot final : public ports::Robot {
   modbus::Client client_;
   std::atomic<int> stops_sent_{0};
   std::atomic<bool> stop_requested_{false};
-  bool gripper_closed_ = false;
+  // Held for a command's check-and-write (the PTP mailbox, the gripper coil) and by stop() for its
+  // STOP. Lock order: command_mutex_ before the client's; the connect hook takes only the client's.
+  std::mutex command_mutex_;
+  std::atomic<bool> gripper_closed_{false};
 
   // Lock order: the client's mutex may be held when report_mutex_ is taken (the connect hook);
   // recovery_mutex_ is never held while the client's is taken.

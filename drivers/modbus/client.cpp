@@ -128,7 +128,9 @@ void Client::connect_locked() {
     // for it no longer than the connect deadline; a late answer is dropped with its thread.
     auto result = std::make_shared<std::promise<std::vector<tcp::endpoint>>>();
     auto answer = result->get_future();
-    std::thread([result, host = options_.host, port = options_.port] {
+    std::thread resolving;
+    try {
+      resolving = std::thread([result, host = options_.host, port = options_.port] {
       try {
         asio::io_context io;
         tcp::resolver resolver(io);
@@ -138,7 +140,11 @@ void Client::connect_locked() {
       } catch (...) {
         result->set_exception(std::current_exception());
       }
-    }).detach();
+      });
+    } catch (const std::system_error& e) {  // no thread to be had: a failed attempt, not a crash
+      fail(std::string("cannot start name resolution: ") + e.what());
+    }
+    resolving.detach();
     if (answer.wait_until(deadline) != std::future_status::ready)
       fail(fmt::format("name resolution of '{}' took longer than {} ms", options_.host, options_.connect_timeout.count()));
     try {

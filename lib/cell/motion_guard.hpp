@@ -15,8 +15,9 @@
 //   - Pose and status reads pass while latched: they never move anything.
 // The robot behind the guard may be swapped between commands (attach): a dry run's fresh simulated
 // cell per cycle; the latch stays. Thread-safety: the commands from one thread (the port's rule);
-// abort(), reset(), latched() and attach() from any. attach() the next robot before the one in
-// use is destroyed.
+// abort(), reset() and latched() from any; attach() only while no command is in flight (from the
+// commanding thread between commands, or when it is idle), and before the old robot is destroyed:
+// a command keeps the robot it was admitted to until it returns.
 #pragma once
 
 #include <atomic>

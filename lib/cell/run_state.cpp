@@ -75,6 +75,7 @@ void write_state(const std::string& path, const RunState& s) {
   j.set("schema", kStateSchema).set("job", s.job).set("job_digest", fmt::format("{:016x}", s.job_digest));
   j.set("cycles", s.cycles).set("cycle", s.cycle).set("operation", s.operation).set("part", s.part).set("phase", s.phase);
   if (!s.note.empty()) j.set("note", s.note);
+  if (!s.ending.empty()) j.set("ending", s.ending);
   j.set("updated", now_iso());
   const std::string tmp = path + ".tmp";
   write_all_synced(tmp, j.dump(2) + "\n");
@@ -107,6 +108,7 @@ std::optional<RunState> read_state(const std::string& path) {
     s.part = n["part"].as<std::string>();
     s.phase = n["phase"].as<std::string>();
     if (n["note"]) s.note = n["note"].as<std::string>();
+    if (n["ending"]) s.ending = n["ending"].as<std::string>();
   } catch (const YAML::Exception& e) {
     throw ConfigError(path, 0, 0, "", std::string("damaged state file: ") + e.what());
   } catch (const std::logic_error& e) {
@@ -144,10 +146,11 @@ ResumePlan plan_resume(const RunState& s, std::uint64_t job_digest, std::size_t 
                         "`parapick ctl ack skip` to start it afresh",
                         s.cycle, s.operation, s.phase)};
   }
-  if (s.phase == "started") return {ResumePlan::Kind::resume, s.cycle, s.operation, "", true};  // nothing was picked yet
+  const bool crashed = s.ending.empty();  // not while an operator's stop, abort or pause was under way
+  if (s.phase == "started") return {ResumePlan::Kind::resume, s.cycle, s.operation, "", crashed};  // nothing was picked yet
   if (s.phase == "placed") {
     ResumePlan p = next_after(s, ops);
-    p.after_crash = p.kind == ResumePlan::Kind::resume;
+    p.after_crash = crashed && p.kind == ResumePlan::Kind::resume;
     return p;
   }
   return {ResumePlan::Kind::ask_operator, s.cycle, s.operation,

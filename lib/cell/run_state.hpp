@@ -35,6 +35,10 @@ struct RunState {
   std::string part;
   std::string phase = "idle";
   std::string note;  ///< for awaiting_operator: what the daemon knows
+  /// An ending the operator asked for while the job ran (stop, abort, pause), written when asked:
+  /// a restart that finds it knows the job did not crash, even if the job's own end never reached
+  /// the disk. "" when none.
+  std::string ending;
 };
 
 std::uint64_t text_digest(const std::string& text);
@@ -50,8 +54,9 @@ struct ResumePlan {
   Kind kind = Kind::fresh;
   int cycle = 0, operation = 0;
   std::string reason;  ///< for ask_operator: what is known, and the decisions
-  /// resume: the state was left by a crash while running (not by an ending the daemon wrote). Only
-  /// then may `service.resume_after_crash: automatic` resume without an operator.
+  /// resume: the state was left by a crash while running (not by an ending the daemon wrote, nor
+  /// during an ending the operator had asked for). Only then may `service.resume_after_crash:
+  /// automatic` resume without an operator.
   bool after_crash = false;
 };
 

@@ -349,21 +349,32 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
 
 JobReport Sequencer::run() { return run_from(0, 0); }
 
+// The flags change under pause_mutex_: a waiter between its predicate check and its sleep would
+// otherwise miss the wake-up and stay paused through a stop or an abort.
 void Sequencer::request_stop() {
-  stop_requested_ = true;
+  {
+    std::lock_guard lock(pause_mutex_);
+    stop_requested_ = true;
+  }
   pause_cv_.notify_all();
 }
 
 void Sequencer::request_abort() {
-  abort_requested_ = true;
-  stop_requested_ = true;
+  {
+    std::lock_guard lock(pause_mutex_);
+    abort_requested_ = true;
+    stop_requested_ = true;
+  }
   pause_cv_.notify_all();
 }
 
 void Sequencer::request_pause() { pause_requested_ = true; }
 
 void Sequencer::resume() {
-  pause_requested_ = false;
+  {
+    std::lock_guard lock(pause_mutex_);
+    pause_requested_ = false;
+  }
   pause_cv_.notify_all();
 }
 

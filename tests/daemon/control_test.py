@@ -24,10 +24,17 @@ try:
     held = [s.connect() for _ in range(16)]
     time.sleep(0.3)
     extra = s.connect()
+    extra.sendall(b'{"cmd":"status"}\n')
     reply = read_line(extra)
     check("the 17th session is refused with a reason", '"ok":false' in reply and "too many control sessions" in reply, reply)
     extra.close()
-    held[0].sendall(b'{"cmd":"status"}\n')
+    # ... but an operator's abort still gets through, over the cap.
+    extra = s.connect()
+    extra.sendall(b'{"cmd":"abort"}\n')
+    reply = read_line(extra)
+    check("an abort over the cap is taken", '"ok":true' in reply and '"latched":true' in reply, reply)
+    extra.close()
+    held[0].sendall(b'{"cmd":"reset"}\n')
     check("a session under the cap still answers", '"ok":true' in read_line(held[0]))
     for c in held:
         c.close()

@@ -199,6 +199,14 @@ try:
         check(f"{name}: the job finished", st is not None, str(s.status()))
         picks = picks_per_operation(d)
         check(f"{name}: every operation picked once", picks == {(0, 0): 1, (0, 1): 1, (0, 2): 1}, str(picks))
+        if automatic:
+            # Killed while paused (or stopping): an ending the operator asked for is not a crash.
+            s.ctl("start")
+            s.ctl("pause")
+            check("automatic: paused", s.wait_status(lambda x: x.get("holding_at_boundary") is True, 300) is not None)
+            s.stop(signal.SIGKILL)
+            check("automatic: the pause is on disk", s.state().get("ending") == "pause", str(s.state()))
+            s, st = quiet_restart(d, fake, cell, "automatic, after SIGKILL while paused"); serves.append(s)
         s.stop()
 
     # 8. The state file cannot record `gripping`: the gripper is not commanded, STOP, the operator decides.
@@ -244,6 +252,14 @@ try:
     reloaded = next((i for i, x in enumerate(m) if x.startswith("STATUS=reloaded")), None)
     check("SIGHUP during stopping: reloaded only after the job ended", ready is not None and reloaded is not None and
           reloaded > ready, str(m))
+    # A dry run rewires its simulated cell from the reloaded files: a real controller is refused.
+    text = open(cell).read()
+    open(cell, "w").write(text.replace("host: 127.0.0.1 ", "host: 192.168.0.1 ", 1))
+    s.messages.clear()
+    s.p.send_signal(signal.SIGHUP)
+    check("SIGHUP to a non-loopback controller in a dry run: refused", s.wait_message("STATUS=reload refused", 30) and
+          any("loopback" in x for x in s.messages), str(s.messages))
+    open(cell, "w").write(text)
     s.stop()
 
     # 11. `parapick robot stop` from outside while the daemon moves: the daemon takes the abort path.

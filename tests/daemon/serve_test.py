@@ -174,6 +174,16 @@ try:
     s.stop(signal.SIGKILL)
     held = s.state()  # what the restart will find
     check("killed while holding", held.get("phase") == "holding", str(held))
+    # A restart without a job still refuses to move: load, then start, are not enough.
+    s = Serve(d, job=None)
+    s.wait_message("READY=1")
+    st = s.wait_status(lambda x: x.get("state") == "awaiting_operator", 120)
+    check("restart without a job: awaits the operator", st is not None and held.get("part", "?") in st.get("detail", ""),
+          str(s.status()))
+    s.ctl("load", JOB)
+    rc, st, _ = s.ctl("start")
+    check("restart without a job: load then start is refused", rc == 1 and "operator decision" in st.get("error", ""), str(st))
+    s.stop()
     s = Serve(d)
     s.wait_message("READY=1")
     st = s.wait_status(lambda x: x.get("state") == "awaiting_operator", 120)
