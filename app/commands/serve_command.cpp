@@ -15,6 +15,7 @@
 
 #include "app/commands/commands.hpp"
 #include "app/daemon/daemon.hpp"
+#include "lib/cell/control_request.hpp"
 #include "lib/common/json.hpp"
 #include "lib/common/json_read.hpp"
 
@@ -153,10 +154,9 @@ void add_serve_command(CLI::App& app, int& exit_code) {
       ->required()
       ->check([](const std::string& w) { return w.empty() ? std::string("empty") : std::string(); });
   ctl_cmd->callback([c, &exit_code] {
-    static const std::vector<std::string> known{"status", "load", "start", "pause", "resume", "stop", "abort", "reset", "ack"};
+    const auto& known = cell::kControlCommands;
     if (std::find(known.begin(), known.end(), c->words.front()) == known.end()) {
-      std::cerr << fmt::format("parapick ctl: '{}' is not a command: status, load, start, pause, resume, stop, abort, reset, ack\n",
-                               c->words.front());
+      std::cerr << fmt::format("parapick ctl: '{}' is not a command: {}\n", c->words.front(), cell::control_command_list());
       exit_code = kExitBadInput;
       return;
     }

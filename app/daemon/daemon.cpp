@@ -197,6 +197,13 @@ class Daemon {
     }
   }
 
+  /// Where `start` goes on, for the job loaded now (its digest) and that many cycles in all.
+  void set_plan(const cell::ResumePlan& plan, int cycles) {
+    plan_ = plan;
+    plan_digest_ = job_digest_;
+    plan_cycles_ = cycles;
+  }
+
   std::string plan_text(const cell::ResumePlan& p) const {
     return fmt::format("resume {} at cycle {}, operation {}: parapick ctl start", job_path_,
                        p.cycle, p.operation);
@@ -234,9 +241,7 @@ class Daemon {
       set_mode(Mode::ready);
       return;
     }
-    plan_ = plan;
-    plan_digest_ = job_digest_;
-    plan_cycles_ = previous_->cycles;
+    set_plan(plan, previous_->cycles);
     spdlog::info("{}", plan_text(plan));
     set_mode(Mode::ready, plan_text(plan));
     if (plan.after_crash && cell_->service.resume_after_crash_automatic) {
@@ -436,26 +441,18 @@ class Daemon {
     } else {
       // Ended, not crashed: the phase says so, and cycle/operation say where `start` goes on.
       cell::RunState s = at;
+      if (at.phase == "placed") {  // that operation is done: go on with the next one
+        const auto next = cell::next_after(at, job_->sequence.size());
+        s.cycle = next.cycle;
+        s.operation = next.operation;
+      }
       s.phase = ending.end == cell::JobEnd::stopped   ? "stopped"
                 : ending.end == cell::JobEnd::aborted ? "aborted"
                                                       : "failed";
-      if (at.phase == "placed") {  // that operation is done: go on with the next one
-        s.operation = at.operation + 1;
-        if (static_cast<std::size_t>(s.operation) >= job_->sequence.size()) {
-          s.operation = 0;
-          ++s.cycle;
-        }
-      }
-      write_state(s);
       const auto plan = cell::plan_resume(s, job_digest_, job_->sequence.size());
-      if (plan.kind == cell::ResumePlan::Kind::resume) {
-        plan_ = plan;
-        plan_digest_ = job_digest_;
-        plan_cycles_ = s.cycles;
-      } else {
-        s.phase = "done";  // the stop came with the last operation: nothing is left to resume
-        write_state(s);
-      }
+      if (plan.kind == cell::ResumePlan::Kind::resume) set_plan(plan, s.cycles);
+      else s.phase = "done";  // the stop came with the last operation: nothing is left to resume
+      write_state(s);
       set_mode(job_ ? Mode::ready : Mode::idle,
                why + (plan_ ? "; " + plan_text(*plan_) : "") +
                    (guard_.latched() ? "; motion latched: parapick ctl reset" : ""));
@@ -692,9 +689,7 @@ class Daemon {
     set_mode(Mode::ready, "operator decision: " + decision);
     plan_.reset();
     if (plan->kind == cell::ResumePlan::Kind::resume) {
-      plan_ = *plan;
-      plan_digest_ = job_digest_;
-      plan_cycles_ = cycles;
+      set_plan(*plan, cycles);
       if (const std::string why = start(0); !why.empty()) return error(why);
     }
     return status();

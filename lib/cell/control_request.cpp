@@ -29,6 +29,12 @@ std::string clip(std::string_view s) {
 
 }  // namespace
 
+std::string control_command_list() {
+  std::string list;
+  for (const auto c : kControlCommands) list += (list.empty() ? "" : ", ") + std::string(c);
+  return list;
+}
+
 std::variant<ControlRequest, std::string> parse_control_request(const std::string& line) {
   if (line.size() > kMaxControlRequestBytes)
     return fmt::format("request too long ({} bytes; the limit is {})", line.size(),
@@ -48,9 +54,7 @@ std::variant<ControlRequest, std::string> parse_control_request(const std::strin
   r.cmd = std::string(cmd->text);
   const auto known = commands().find(r.cmd);
   if (known == commands().end())
-    return fmt::format(
-        "unknown cmd '{}': status, load, start, pause, resume, stop, abort, reset or ack",
-        clip(r.cmd));
+    return fmt::format("unknown cmd '{}': {}", clip(r.cmd), control_command_list());
   std::set<std::string_view> seen;
   for (std::uint32_t i = 0; i < root.count; ++i) {
     const JsonReader::Value& m = *json.member(root, i);

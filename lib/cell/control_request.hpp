@@ -5,13 +5,21 @@
 // Replies are one JSON object per line with "ok" and either the result or "error". Pure.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
 
 namespace parapick::cell {
 
 inline constexpr std::size_t kMaxControlRequestBytes = 4096;
+
+/// Every command, in the order they are explained to people.
+inline constexpr std::array<std::string_view, 9> kControlCommands = {"status", "load",  "start", "pause", "resume",
+                                                                    "stop",   "abort", "reset", "ack"};
+/// "status, load, ..., ack", for messages.
+std::string control_command_list();
 
 struct ControlRequest {
   std::string cmd;       ///< status, load, start, pause, resume, stop, abort, reset, ack

@@ -49,6 +49,9 @@ std::string now_iso() {
   return buf;
 }
 
+
+}  // namespace
+
 ResumePlan next_after(const RunState& s, std::size_t ops) {
   ResumePlan p{ResumePlan::Kind::resume, s.cycle, s.operation + 1, ""};
   if (static_cast<std::size_t>(p.operation) >= ops) {
@@ -58,8 +61,6 @@ ResumePlan next_after(const RunState& s, std::size_t ops) {
   if (p.cycle >= s.cycles) p.kind = ResumePlan::Kind::fresh;  // that was the last operation
   return p;
 }
-
-}  // namespace
 
 std::uint64_t text_digest(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;

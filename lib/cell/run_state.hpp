@@ -63,6 +63,10 @@ struct ResumePlan {
 /// True for the phases written when a job ends (done, stopped, aborted, failed, idle).
 bool is_terminal_phase(const std::string& phase);
 
+/// The operation after the state's one (the next cycle's first after a cycle's last); Kind::fresh
+/// when that was the job's last.
+ResumePlan next_after(const RunState& state, std::size_t operations_per_cycle);
+
 /// From the state left behind and the job now loaded (its digest must match to resume).
 ResumePlan plan_resume(const RunState& state, std::uint64_t job_digest, std::size_t operations_per_cycle);
 

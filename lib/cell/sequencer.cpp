@@ -40,11 +40,11 @@ std::string_view to_string(JobEnd e) {
   return "?";
 }
 
+// Borrowed, not owned: shared_ptrs with no owner (the aliasing constructor) that never delete.
 Sequencer::Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot, ports::Camera& camera,
                      EventSink& events, Truth* truth)
-    : cell_(cell), job_(job), robot_(robot), camera_(camera), events_(events), truth_(truth), detector_(cell.camera, cell.detector) {
-  if (job_.sequence.empty()) throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
-}
+    : Sequencer(std::shared_ptr<const CellConfig>(std::shared_ptr<void>(), &cell),
+                std::shared_ptr<const JobConfig>(std::shared_ptr<void>(), &job), robot, camera, events, truth) {}
 
 Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<const JobConfig> job, ports::Robot& robot,
                      ports::Camera& camera, EventSink& events, Truth* truth)
@@ -320,31 +320,37 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     return rep;
   };
 
-  if (auto f = commit(start_event)) return finish(f->outcome, f->detail);
+  try {
+    if (auto f = commit(start_event)) return finish(f->outcome, f->detail);
 
-  // Pick.
-  Aligned at_part;
-  if (auto f = align(part, "pick", rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
-  if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev)) return finish(f->outcome, f->detail);
+    // Pick.
+    Aligned at_part;
+    if (auto f = align(part, "pick", rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
+    if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev)) return finish(f->outcome, f->detail);
 
-  // Place.
-  Aligned at_target;
-  if (auto f = align(target, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
-  const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
-  if (auto f = grip_at(release, target.approach_mm, false, ev)) return finish(f->outcome, f->detail);
-  if (truth_) {
-    const auto placed = truth_->base_T_marker(op.part);
-    const auto tgt = truth_->base_T_marker(op.target);
-    if (placed && tgt) {
-      const Pose want = *tgt * target.marker_T_part_marker;
-      rep.place.placed_error_mm = (placed->translation() - want.translation()).norm();
-      const Eigen::Matrix3d rel = want.linear().transpose() * placed->linear();
-      const auto* pm = job_.find_marker(part.marker);
-      rep.place.placed_yaw_deg =
-          geometry::rad_to_deg(geometry::wrap_angle(std::atan2(rel(1, 0), rel(0, 0)), pm ? pm->spec.symmetry_rad() : 2 * std::numbers::pi));
+    // Place.
+    Aligned at_target;
+    if (auto f = align(target, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
+    const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
+    if (auto f = grip_at(release, target.approach_mm, false, ev)) return finish(f->outcome, f->detail);
+    if (truth_) {
+      const auto placed = truth_->base_T_marker(op.part);
+      const auto tgt = truth_->base_T_marker(op.target);
+      if (placed && tgt) {
+        const Pose want = *tgt * target.marker_T_part_marker;
+        rep.place.placed_error_mm = (placed->translation() - want.translation()).norm();
+        const Eigen::Matrix3d rel = want.linear().transpose() * placed->linear();
+        const auto* pm = job_.find_marker(part.marker);
+        rep.place.placed_yaw_deg =
+            geometry::rad_to_deg(geometry::wrap_angle(std::atan2(rel(1, 0), rel(0, 0)), pm ? pm->spec.symmetry_rad() : 2 * std::numbers::pi));
+      }
     }
+    return finish(Outcome::ok, "");
+  } catch (const std::exception& e) {
+    // Nothing planned for this (a bug, memory, OpenCV): halt as for an abort, keep the record.
+    robot_.stop();
+    return finish(Outcome::aborted, fmt::format("unexpected error: {}; STOP sent, motion latched", e.what()));
   }
-  return finish(Outcome::ok, "");
 }
 
 JobReport Sequencer::run() { return run_from(0, 0); }
@@ -410,28 +416,7 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
         job.stop_reason = abort_requested_ ? "aborted" : "stop requested";
         break;
       }
-      OperationReport r;
-      try {
-        r = run_operation(cycle, static_cast<int>(i), job_.sequence[i]);
-      } catch (const std::exception& e) {
-        // Nothing planned for this (a bug, memory, OpenCV): halt as for an abort, keep the record.
-        robot_.stop();
-        r.cycle = cycle;
-        r.index = static_cast<int>(i);
-        r.part = job_.sequence[i].part;
-        r.target = job_.sequence[i].target;
-        r.outcome = Outcome::aborted;
-        r.detail = fmt::format("unexpected error: {}; STOP sent, motion latched", e.what());
-        Event end;
-        end.kind = "operation_end";
-        end.cycle = cycle;
-        end.operation = r.index;
-        end.part = r.part;
-        end.target = r.target;
-        end.outcome = std::string(to_string(r.outcome));
-        end.message = r.detail;
-        emit(end);
-      }
+      OperationReport r = run_operation(cycle, static_cast<int>(i), job_.sequence[i]);
       const bool holding = holding_;  // a failure between close and open leaves the part in the gripper
       const Recovery& rec = cell_.recovery[r.outcome];
       if (r.outcome != Outcome::ok && (rec.action == RecoveryAction::stop || holding)) {

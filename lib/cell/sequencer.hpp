@@ -171,7 +171,7 @@ class Sequencer {
 
   std::optional<Failure> commit(const Event& e);
 
-  std::shared_ptr<const CellConfig> cell_owner_;  // empty when the caller owns them
+  std::shared_ptr<const CellConfig> cell_owner_;  // owns nothing when the caller owns them
   std::shared_ptr<const JobConfig> job_owner_;
   const CellConfig& cell_;
   const JobConfig& job_;
