@@ -7,6 +7,7 @@
 #include <iostream>
 #include <thread>
 
+#include "lib/common/file_io.hpp"
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
@@ -85,8 +86,8 @@ int calibrate_camera(const CalibrateOptions& opt) {
   for (const auto& m : missed) warnings.push_back(m + ": the board was not found (whole board in view, in focus?)");
 
   if (!opt.write.empty()) {
-    const std::string text = cell::with_camera_calibration(opt.write, drivers::read_text_file(opt.write), r.camera);
-    drivers::write_text_file(opt.write, text);
+    const std::string text = cell::with_camera_calibration(opt.write, common::read_file(opt.write), r.camera);
+    common::write_file_atomically(opt.write, text);
   }
   if (opt.json) {
     Json j = Json::object();
@@ -151,7 +152,7 @@ std::vector<cell::PoseSample> collect(const cell::CellConfig& cell, const Calibr
     drivers::write_image((std::filesystem::path(opt.out) / name).string(), frame.bgr);
     samples.push_back({name, w.robot->base_T_tool()});  // where the controller says it is
   }
-  drivers::write_text_file((std::filesystem::path(opt.out) / "samples.yaml").string(), cell::samples_file_text(samples));
+  common::write_file_atomically((std::filesystem::path(opt.out) / "samples.yaml").string(), cell::samples_file_text(samples));
   for (auto& s : samples) s.image = (std::filesystem::path(opt.out) / s.image).string();
   world_out = w.world;
   return samples;
@@ -199,7 +200,7 @@ int calibrate_hand_eye(const CalibrateOptions& opt) {
     truth_error = std::make_pair((r.tool_T_cam.translation() - truth.translation()).norm(),
                                  geometry::rad_to_deg(geometry::rotation_angle_between(r.tool_T_cam.rotation(), truth.rotation())));
   }
-  if (opt.write_cell) drivers::write_text_file(opt.cell, cell::with_hand_eye(opt.cell, drivers::read_text_file(opt.cell), r.tool_T_cam));
+  if (opt.write_cell) common::write_file_atomically(opt.cell, cell::with_hand_eye(opt.cell, common::read_file(opt.cell), r.tool_T_cam));
   if (opt.json) {
     Json j = Json::object();
     j.set("tool_T_cam", pose_json(r.tool_T_cam)).set("method", r.method);

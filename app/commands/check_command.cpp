@@ -5,6 +5,7 @@
 
 #include <iostream>
 
+#include "lib/common/file_io.hpp"
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
@@ -56,7 +57,7 @@ int run_check_command(const CheckOptions& opt) {
     const cell::CheckResult r = cell::run_check(cell, *cell.check, *w.robot, *w.camera);
     const bool seen = r.off_mm.has_value() || r.detail.rfind("no stored", 0) == 0;
     if (opt.store && seen) {
-      drivers::write_text_file(opt.cell, cell::with_check_observation(opt.cell, drivers::read_text_file(opt.cell), r.observed_cam_T_marker));
+      common::write_file_atomically(opt.cell, cell::with_check_observation(opt.cell, common::read_file(opt.cell), r.observed_cam_T_marker));
     }
     if (opt.json) {
       common::Json j = common::Json::object();

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <iostream>
 
+#include "lib/common/file_io.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/cell/scene_file.hpp"
@@ -49,7 +50,7 @@ int run_render(const RenderOptions& opt) {
     const sim::Renderer renderer(cfg.camera, cfg.samples_per_axis);
     const sim::Rendered r = renderer.render(cfg.scene, cfg.world_T_cam, cfg.effects);
     drivers::write_image(opt.out, r.bgr);
-    if (!opt.truth.empty()) drivers::write_text_file(opt.truth, truth_json(cfg, r, opt.out).dump(2) + "\n");
+    if (!opt.truth.empty()) common::write_file_atomically(opt.truth, truth_json(cfg, r, opt.out).dump(2) + "\n");
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::cout << fmt::format("rendered {} ({}x{} px, {} markers) in {:.0f} ms\n", opt.out, cfg.camera.width_px,
                              cfg.camera.height_px, r.markers.size(), ms);

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "lib/common/file_io.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/review/review.hpp"
@@ -51,7 +52,7 @@ int run_review_command(const ReviewOptions& opt) {
   }
   const review::Summary s = review::summarize(r);
   try {
-    if (!opt.html.empty()) drivers::write_text_file(opt.html, review::to_html(r, s));
+    if (!opt.html.empty()) common::write_file_atomically(opt.html, review::to_html(r, s));
   } catch (const std::runtime_error& e) {
     std::cerr << "parapick review: " << e.what() << "\n";
     return kExitBadInput;

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <optional>
 
+#include "lib/common/file_io.hpp"
 #include "app/commands/abort_on_signal.hpp"
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/event_logging.hpp"
@@ -93,10 +94,10 @@ int run_job(const RunOptions& opt) {
     std::unique_ptr<record::RecordingSink> recording_sink;
     if (!opt.record.empty()) {
       const std::string cell_name = demo ? embedded::kDemoCellName : opt.cell;
-      std::string cell_text = demo ? std::string(embedded::kDemoCell) : drivers::read_text_file(opt.cell);
+      std::string cell_text = demo ? std::string(embedded::kDemoCell) : common::read_file(opt.cell);
       if (!opt.strategy.empty()) cell_text = cell::with_strategy(cell_name, cell_text, opt.strategy);
       recorder = std::make_unique<record::Recorder>(opt.record, cell_text,
-                                                    demo ? std::string(embedded::kDemoJob) : drivers::read_text_file(opt.job));
+                                                    demo ? std::string(embedded::kDemoJob) : common::read_file(opt.job));
       recording_robot = std::make_unique<record::RecordingRobot>(*robot, *recorder);
       recording_camera = std::make_unique<record::RecordingCamera>(*camera, *recorder);
       recording_sink = std::make_unique<record::RecordingSink>(*recorder);
@@ -127,7 +128,7 @@ int run_job(const RunOptions& opt) {
     signals.on_signal(nullptr);
 
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);
-    if (!opt.summary_json.empty()) drivers::write_text_file(opt.summary_json, summary.dump(2) + "\n");
+    if (!opt.summary_json.empty()) common::write_file_atomically(opt.summary_json, summary.dump(2) + "\n");
     int ok = 0;
     for (const auto& r : report.operations) ok += r.outcome == cell::Outcome::ok;
     std::cout << fmt::format("{} of {} operations succeeded in {:.2f} s (strategy {}, seed {}){}\n", ok, report.operations.size(),

@@ -25,6 +25,7 @@
 #include "app/daemon/progress.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
+#include "lib/common/file_io.hpp"
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/config_error.hpp"
 #include "lib/cell/control_request.hpp"
@@ -150,7 +151,7 @@ class Daemon {
     sim_assets_.reset();  // the camera or the table may have changed
   }
   void load_job(const std::string& path) {
-    const std::string text = drivers::read_text_file(path);
+    const std::string text = common::read_file(path);
     cell::JobConfig j = cell::load_job_text(path, text);
     if (j.sequence.empty())
       throw cell::ConfigError(path, 0, 0, "sequence", "the job has no operations");

@@ -6,7 +6,9 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <unistd.h>
+#include <vector>
+
+#include "lib/common/file_io.hpp"
 
 namespace parapick::drivers {
 
@@ -28,52 +30,19 @@ cv::Mat read_frame(const std::string& path) {
   return img;
 }
 
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ImageFileError(path + ": cannot open for reading");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-namespace {
-fs::path temp_beside(const fs::path& target) {
-  return target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
-}
-}  // namespace
-
 void write_image(const std::string& path, const cv::Mat& image) {
-  const fs::path target(path);
-  // Keep the extension on the temporary name: OpenCV picks the format from it.
-  const fs::path tmp = target.parent_path() / ("." + target.stem().string() + ".tmp" + target.extension().string());
+  std::vector<unsigned char> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(tmp.string(), image);
+    ok = cv::imencode(fs::path(path).extension().string(), image, bytes);
   } catch (const cv::Exception& e) {
-    throw ImageFileError(path + ": cannot write: " + e.what());
+    throw ImageFileError(path + ": cannot encode: " + e.what());
   }
-  if (!ok) throw ImageFileError(path + ": cannot write (is the directory there and writable, the extension an image type?)");
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw ImageFileError(path + ": cannot write: " + ec.message());
-  }
-}
-
-void write_text_file(const std::string& path, const std::string& text) {
-  const fs::path target(path);
-  const fs::path tmp = temp_beside(target);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw ImageFileError(path + ": cannot write: " + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) throw ImageFileError(path + ": cannot write: " + std::strerror(errno));
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw ImageFileError(path + ": cannot write: " + ec.message());
+  if (!ok) throw ImageFileError(path + ": cannot encode (is the extension an image type: .png, .jpg, .bmp, .tif?)");
+  try {
+    common::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  } catch (const common::FileError& e) {
+    throw ImageFileError(e.what());
   }
 }
 

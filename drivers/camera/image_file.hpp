@@ -17,14 +17,8 @@ class ImageFileError : public std::runtime_error {
 /// naming the file and what is wrong.
 cv::Mat read_frame(const std::string& path);
 
-/// Writes an image (format from the extension) via a temporary file and a rename, so a reader never
-/// sees half a file. Throws ImageFileError.
+/// Writes an image (format from the extension) with common::write_file_atomically: a reader never
+/// sees half a file, an existing file keeps its mode and owner. Throws ImageFileError.
 void write_image(const std::string& path, const cv::Mat& image);
-
-/// The whole file as text. Throws ImageFileError naming the file.
-std::string read_text_file(const std::string& path);
-
-/// Writes text the same way. Throws ImageFileError.
-void write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace parapick::drivers

@@ -160,6 +160,10 @@ void Client::connect_locked() {
     done = true;
   });
   if (!s.run_until(deadline, done)) fail(fmt::format("no answer within {} ms", options_.connect_timeout.count()));
+  // EPERM on connect is no network error: a firewall or the unit's IPAddressDeny refused it here.
+  if (ec == boost::system::errc::operation_not_permitted)
+    fail(ec.message() + " (refused on this host: parapick.service allows loopback only until a drop-in adds "
+                        "IPAddressAllow= for the controller, README \"Running as a service\")");
   if (ec) fail(ec.message());
 
   s.socket.set_option(tcp::no_delay(true), ec);  // a request is one small frame: never wait for Nagle

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "lib/common/file_io.hpp"
 #include "drivers/camera/image_file.hpp"
 
 namespace parapick::record {
@@ -17,8 +18,8 @@ Recorder::Recorder(const std::string& dir, const std::string& cell_text, const s
     throw std::runtime_error(fmt::format("{}: already holds a recording; give a new directory", dir));
   fs::create_directories(fs::path(dir) / "frames", ec);
   if (ec) throw std::runtime_error(fmt::format("{}: cannot create the recording directory: {}", dir, ec.message()));
-  drivers::write_text_file((fs::path(dir) / "cell.yaml").string(), cell_text);
-  drivers::write_text_file((fs::path(dir) / "job.yaml").string(), job_text);
+  common::write_file_atomically((fs::path(dir) / "cell.yaml").string(), cell_text);
+  common::write_file_atomically((fs::path(dir) / "job.yaml").string(), job_text);
   interactions_.open(fs::path(dir) / "interactions.jsonl");
   events_.open(fs::path(dir) / "events.jsonl");
   if (!interactions_ || !events_) throw std::runtime_error(fmt::format("{}: cannot write the recording", dir));

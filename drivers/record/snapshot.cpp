@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "lib/common/file_io.hpp"
 #include "drivers/camera/image_file.hpp"
 
 namespace parapick::record {
@@ -70,11 +71,11 @@ void SnapshotSink::write(const cell::Event& end) {
     cv::resize(shown, half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
     std::vector<uchar> jpeg;
     cv::imencode(".jpg", half, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
-    drivers::write_text_file((fs::path(dir_) / (base + ".jpg")).string(), std::string(jpeg.begin(), jpeg.end()));
+    common::write_file_atomically((fs::path(dir_) / (base + ".jpg")).string(), std::string(jpeg.begin(), jpeg.end()));
   }
   std::string lines;
   for (const auto& e : recent_) lines += cell::to_json(e).dump() + "\n";
-  drivers::write_text_file((fs::path(dir_) / (base + ".jsonl")).string(), lines);
+  common::write_file_atomically((fs::path(dir_) / (base + ".jsonl")).string(), lines);
   ++written_;
   // Pairs of files: twice the count.
   cell::enforce_cap(dir_, "snap-", policy_.max_total_bytes, 2 * policy_.max_files, base + ".jsonl");

@@ -1,9 +1,14 @@
 #include "lib/cell/event_log.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -60,6 +65,22 @@ int enforce_cap(const std::string& dir, const std::string& prefix, std::uint64_t
   return deleted;
 }
 
+namespace {
+
+std::uint64_t total_size(const std::string& dir, const std::string& prefix, const std::string& except) {
+  std::error_code ec;
+  std::uint64_t total = 0;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || name == except || !entry.is_regular_file(ec)) continue;
+    const auto size = entry.file_size(ec);
+    if (!ec) total += size;
+  }
+  return total;
+}
+
+}  // namespace
+
 RotatingEventLog::RotatingEventLog(LogPolicy policy) : policy_(std::move(policy)) {
   std::error_code ec;
   fs::create_directories(policy_.dir, ec);
@@ -67,8 +88,13 @@ RotatingEventLog::RotatingEventLog(LogPolicy policy) : policy_(std::move(policy)
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
   localtime_r(&t, &tm);
+  std::lock_guard lock(mutex_);
   open_for(event_log_name(policy_, tm));
-  if (!out_) throw std::runtime_error(path() + ": cannot open the event log for appending");
+  if (fd_ < 0) throw std::runtime_error((fs::path(policy_.dir) / name_).string() + ": cannot open the event log for appending: " + std::strerror(errno));
+}
+
+RotatingEventLog::~RotatingEventLog() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 std::string RotatingEventLog::path() const {
@@ -76,13 +102,62 @@ std::string RotatingEventLog::path() const {
   return (fs::path(policy_.dir) / name_).string();
 }
 
+std::uint64_t RotatingEventLog::lost() const {
+  std::lock_guard lock(mutex_);
+  return lost_;
+}
+
+namespace {
+
+bool write_all(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return true;
+}
+
+}  // namespace
+
 void RotatingEventLog::open_for(const std::string& name) {
-  out_.close();
-  out_.clear();
+  if (fd_ >= 0) ::close(fd_);
   name_ = name;
-  out_.open(fs::path(policy_.dir) / name_, std::ios::app);
+  const std::string file = (fs::path(policy_.dir) / name_).string();
+  // Read-write only to look at the last byte; O_APPEND puts every write at the end.
+  fd_ = ::open(file.c_str(), O_RDWR | O_APPEND | O_CREAT | O_CLOEXEC, 0666);  // the umask decides (the unit's: 0640)
+  current_bytes_ = 0;
+  if (fd_ >= 0) {
+    struct stat st{};
+    if (::fstat(fd_, &st) == 0) current_bytes_ = static_cast<std::uint64_t>(st.st_size);
+    // A line cut short by a full disk would glue itself to the next one: start on a fresh line.
+    char last = '\n';
+    if (current_bytes_ > 0 && ::pread(fd_, &last, 1, static_cast<off_t>(current_bytes_ - 1)) == 1 && last != '\n') {
+      if (write_all(fd_, "\n")) ++current_bytes_;
+      else {
+        ::close(fd_);
+        fd_ = -1;
+      }
+    }
+  }
   enforce_cap(policy_.dir, "events-", policy_.max_total_bytes, 0, name_);
-  writes_since_cap_ = 0;
+  other_bytes_ = total_size(policy_.dir, "events-", name_);
+}
+
+bool RotatingEventLog::make_room(std::uint64_t more) {
+  if (other_bytes_ + current_bytes_ + more <= policy_.max_total_bytes) return true;
+  if (current_bytes_ + more > policy_.max_total_bytes) return false;
+  // enforce_cap counts the current file (never deleted) in the total.
+  enforce_cap(policy_.dir, "events-", policy_.max_total_bytes - more, 0, name_);
+  other_bytes_ = total_size(policy_.dir, "events-", name_);
+  return other_bytes_ + current_bytes_ + more <= policy_.max_total_bytes;
+}
+
+void RotatingEventLog::note_loss(const char* why) {
+  ++lost_;
+  if (lost_in_episode_++ == 0)
+    std::fprintf(stderr, "parapick: %s/%s: %s; events are being lost\n", policy_.dir.c_str(), name_.c_str(), why);
 }
 
 void RotatingEventLog::emit(const Event& e) noexcept {
@@ -92,19 +167,32 @@ void RotatingEventLog::emit(const Event& e) noexcept {
     std::tm tm{};
     localtime_r(&t, &tm);
     const std::string name = event_log_name(policy_, tm);
+    const auto now = std::chrono::steady_clock::now();
     std::lock_guard lock(mutex_);
-    if (name != name_) open_for(name);
-    out_ << line;
-    out_.flush();
-    // The cap is checked every so often, not at every line: a directory listing per event would
-    // cost more than the event.
-    if (++writes_since_cap_ >= 1000) {
-      writes_since_cap_ = 0;
-      enforce_cap(policy_.dir, "events-", policy_.max_total_bytes, 0, name_);
+    if (name != name_ || (failing_ && now >= retry_at_)) {
+      open_for(name);
+      failing_ = fd_ < 0;
+      if (failing_) retry_at_ = now + std::chrono::seconds(1);
     }
-    if (!out_ && !reported_failure_) {
-      reported_failure_ = true;
-      std::fprintf(stderr, "parapick: %s/%s: writing the event log failed; events are being lost\n", policy_.dir.c_str(), name_.c_str());
+    if (failing_) {
+      note_loss("the event log cannot be written");
+      return;
+    }
+    if (!make_room(line.size())) {
+      note_loss("the file being written alone has reached logging.max_total_mb");
+      return;
+    }
+    if (!write_all(fd_, line)) {
+      failing_ = true;
+      retry_at_ = now + std::chrono::seconds(1);
+      note_loss("writing the event log failed");
+      return;
+    }
+    current_bytes_ += line.size();
+    if (lost_in_episode_ > 0) {
+      std::fprintf(stderr, "parapick: %s/%s: writing the event log again; %llu events were lost\n", policy_.dir.c_str(), name_.c_str(),
+                   static_cast<unsigned long long>(lost_in_episode_));
+      lost_in_episode_ = 0;
     }
   } catch (...) {
   }

@@ -5,13 +5,18 @@
 //   DIR/events-2026-12-12.jsonl        per: day
 //   DIR/events-2026-12-12-0600.jsonl   per: shift, the shift that started at 06:00 local time
 //
+// The cap holds for the file being written too: the bytes of every file are counted before each
+// line, older files go first, and when the current file alone would exceed the cap, lines are
+// dropped (counted, reported once) until the next day or shift opens a new one.
+//
 // Thread-safety: emit() may be called from any thread. A failing disk is reported once on stderr
-// and the job goes on (events are lost, not the run).
+// and the job goes on (events are lost, not the run); the file is opened again at most once a
+// second until writing works, and the recovery is reported with the number of events lost.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <ctime>
-#include <fstream>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -48,19 +53,32 @@ class RotatingEventLog final : public EventSink {
  public:
   /// Creates the directory if needed; throws std::runtime_error naming it when it cannot.
   explicit RotatingEventLog(LogPolicy policy);
+  ~RotatingEventLog() override;
+  RotatingEventLog(const RotatingEventLog&) = delete;
+  RotatingEventLog& operator=(const RotatingEventLog&) = delete;
   void emit(const Event& e) noexcept override;
   /// The file being written now.
   std::string path() const;
+  /// Events lost since the log was created: failed writes and lines over the cap.
+  std::uint64_t lost() const;
 
  private:
   void open_for(const std::string& name);
+  void note_loss(const char* why);
+  // Under mutex_: deletes old files until `more` bytes fit; false when the current file alone
+  // leaves no room.
+  bool make_room(std::uint64_t more);
 
   LogPolicy policy_;
   mutable std::mutex mutex_;
   std::string name_;
-  std::ofstream out_;
-  int writes_since_cap_ = 0;
-  bool reported_failure_ = false;
+  int fd_ = -1;  ///< O_APPEND, one write per line: nothing buffered that a failure could leave half-sent
+  std::uint64_t current_bytes_ = 0;  ///< the current file's size, as written
+  std::uint64_t other_bytes_ = 0;    ///< the other events-* files, at the last listing
+  std::uint64_t lost_ = 0;
+  std::uint64_t lost_in_episode_ = 0;
+  bool failing_ = false;
+  std::chrono::steady_clock::time_point retry_at_{};
 };
 
 }  // namespace parapick::cell

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "lib/cell/config_error.hpp"
+#include "lib/common/file_io.hpp"
 
 namespace parapick::cell {
 
@@ -115,6 +116,10 @@ Recording load_recording(const std::string& dir) {
       } else if (call == "frame") {
         i.call = Interaction::Call::frame;
         i.file = n["file"].as<std::string>();
+        // A recording names its frames relative to itself; a path that climbs out of it would make
+        // replay read whatever file the line names.
+        if (!common::stays_inside(i.file))
+          fail(fmt::format("file '{}' is not inside the recording directory (a relative path without '..' is)", i.file));
       } else {
         fail(fmt::format("call '{}' is not allowed: pose, move, gripper or frame", call));
       }

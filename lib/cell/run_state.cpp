@@ -14,31 +14,12 @@
 #include <stdexcept>
 
 #include "lib/cell/config_error.hpp"
+#include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
 
 namespace parapick::cell {
 
 namespace {
-
-void write_all_synced(const std::string& path, const std::string& text) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0640);
-  if (fd < 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int e = errno;
-      ::close(fd);
-      throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(e)));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  // The descriptor is closed whatever fsync says: a daemon that leaks one per failed write runs out.
-  const int synced = ::fsync(fd) == 0 ? 0 : errno;
-  const int closed = ::close(fd) == 0 ? 0 : errno;
-  if (synced || closed) throw std::runtime_error(fmt::format("{}: cannot sync: {}", path, std::strerror(synced ? synced : closed)));
-}
 
 std::string now_iso() {
   const std::time_t t = std::time(nullptr);
@@ -78,17 +59,8 @@ void write_state(const std::string& path, const RunState& s) {
   if (!s.note.empty()) j.set("note", s.note);
   if (!s.ending.empty()) j.set("ending", s.ending);
   j.set("updated", now_iso());
-  const std::string tmp = path + ".tmp";
-  write_all_synced(tmp, j.dump(2) + "\n");
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(fmt::format("{}: cannot replace: {}", path, std::strerror(errno)));
-  // The rename itself must reach the disk too.
-  const std::string dir = std::filesystem::path(path).parent_path().string();
-  const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) throw std::runtime_error(fmt::format("{}: cannot open its directory to sync the rename: {}", path, std::strerror(errno)));
-  const int synced = ::fsync(dfd) == 0 ? 0 : errno;
-  ::close(dfd);
-  if (synced) throw std::runtime_error(fmt::format("{}: cannot sync its directory: {}", path, std::strerror(synced)));
+  // 0640: the service group may read where a job stands; nobody else.
+  common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640});
 }
 
 std::optional<RunState> read_state(const std::string& path) {

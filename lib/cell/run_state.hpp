@@ -43,7 +43,8 @@ struct RunState {
 
 std::uint64_t text_digest(const std::string& text);
 
-/// Writes atomically; throws std::runtime_error naming the path when it cannot.
+/// Writes atomically and durably (common::write_file_atomically, mode 0640 when new); throws
+/// common::FileError naming the path when it cannot.
 void write_state(const std::string& path, const RunState& state);
 /// std::nullopt when there is no file; throws ConfigError naming the file for a damaged one.
 std::optional<RunState> read_state(const std::string& path);

@@ -242,9 +242,9 @@ small{color:#666}</style></head><body>)";
                                          s.coarse_last_quarter_mm,
                                          s.coarse_slope_mm_per_h ? fmt::format("{:+.2f} mm/h", *s.coarse_slope_mm_per_h) : "n/a (under half an hour)"));
   const auto& p = r.problems;
-  if (p.bad_lines || p.unknown_schema || p.missing_snapshot_files || p.unreadable_files)
-    row("skipped", fmt::format("{} bad line(s), {} unknown schema, {} missing snapshot file(s), {} unreadable file(s)", p.bad_lines,
-                               p.unknown_schema, p.missing_snapshot_files, p.unreadable_files));
+  if (p.any())
+    row("skipped", fmt::format("{} bad line(s), {} over 1 MiB, {} unknown schema, {} missing snapshot file(s), {} unreadable file(s)",
+                               p.bad_lines, p.long_lines, p.unknown_schema, p.missing_snapshot_files, p.unreadable_files));
   o << "</table>";
   std::vector<double> cycle;
   for (const auto& x : r.operations) cycle.push_back(x.duration_s);

@@ -25,6 +25,8 @@ namespace {
 
 constexpr std::string_view kSchema = "parapick.events/1";
 constexpr std::size_t kExamples = 8;
+// No line the sequencer writes comes near this; a longer one is damage, skipped and reported.
+constexpr std::size_t kMaxLine = std::size_t{1} << 20;
 
 // Days since 1970-01-01 of a civil date (Howard Hinnant's algorithm).
 std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
@@ -34,6 +36,16 @@ std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
   const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
   const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
   return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
+}
+
+// A date and time that exist: month 1-12, a day the month has (29 February in leap years only),
+// 00:00:00 to 23:59:60 (a leap second).
+bool valid_time(int y, int mo, int d, int h, int mi, int s) {
+  static constexpr int days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  if (y < 1970 || y > 9999 || mo < 1 || mo > 12 || d < 1) return false;
+  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+  if (d > days[mo - 1] + (mo == 2 && leap ? 1 : 0)) return false;
+  return h >= 0 && h <= 23 && mi >= 0 && mi <= 59 && s >= 0 && s <= 60;
 }
 
 // The fixed layout the sequencer writes; anything else goes through parse_time_ms.
@@ -49,8 +61,7 @@ std::optional<std::int64_t> fast_utc_ms(std::string_view t) {
   if (t.size() != 24 || t[4] != '-' || t[10] != 'T' || t[19] != '.' || t[23] != 'Z') return std::nullopt;
   const int y = digits(0, 4), mo = digits(5, 2), d = digits(8, 2), h = digits(11, 2), mi = digits(14, 2), s = digits(17, 2),
             ms = digits(20, 3);
-  if (y < 0 || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 || mi > 59 || s < 0 || s > 60 || ms < 0)
-    return std::nullopt;
+  if (ms < 0 || !valid_time(y, mo, d, h, mi, s)) return std::nullopt;
   return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) * 60 + mi) * 60000LL + s * 1000LL + ms;
 }
 
@@ -124,35 +135,57 @@ class Reader {
     }
     r.files.push_back(path);
     open_ = {};
-    // Big reads, lines as views into the buffer: a week of logs is half a gigabyte.
-    std::string buf;
-    std::size_t have = 0;
-    long number = 0;
+    // Big reads, lines as views into the buffer: a week of logs is half a gigabyte. Each byte is
+    // searched for a newline once, and a line longer than kMaxLine is dropped as it streams past,
+    // so memory stays within kMaxLine + kChunk whatever the file holds.
     constexpr std::size_t kChunk = 1 << 20;
+    std::string buf;
+    std::size_t have = 0;     // bytes in buf
+    std::size_t scanned = 0;  // bytes of buf already searched for a newline
+    bool skipping = false;    // inside an over-long line, already counted: dropped up to its end
+    long number = 0;
+    auto take = [&](std::string_view l) {
+      ++number;
+      ++r.lines;
+      if (l.size() > kMaxLine) return too_long(r, path, number);
+      if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+      if (!l.empty()) line(l, path, number, r);
+    };
     while (true) {
       buf.resize(have + kChunk);
       const std::size_t got = std::fread(buf.data() + have, 1, kChunk, in);
       const bool eof = got == 0;
       have += got;
       std::size_t start = 0;
-      for (std::size_t nl; (nl = std::string_view(buf.data(), have).find('\n', start)) != std::string_view::npos || (eof && start < have);) {
-        const std::size_t end = nl == std::string_view::npos ? have : nl;
-        std::string_view l(buf.data() + start, end - start);
-        start = end + 1;
+      for (std::size_t nl; (nl = std::string_view(buf.data(), have).find('\n', scanned)) != std::string_view::npos;) {
+        if (skipping) skipping = false;
+        else take(std::string_view(buf.data() + start, nl - start));
+        start = scanned = nl + 1;
+      }
+      scanned = have;
+      if (eof) {
+        if (!skipping && start < have) take(std::string_view(buf.data() + start, have - start));
+        break;
+      }
+      if (!skipping && have - start > kMaxLine) {
         ++number;
         ++r.lines;
-        if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
-        if (!l.empty()) line(l, path, number, r);
-        if (nl == std::string_view::npos) break;
+        too_long(r, path, number);
+        skipping = true;
       }
-      if (eof) break;
-      buf.erase(0, std::min(start, have));  // the partial line left goes to the front
-      have -= std::min(start, have);
+      if (skipping) start = have;
+      buf.erase(0, start);  // the partial line left goes to the front
+      have -= start;
+      scanned -= start;
     }
     std::fclose(in);
   }
 
  private:
+  void too_long(Review& r, const std::string& path, long number) {
+    ++r.problems.long_lines;
+    example(r, fmt::format("{}:{}: longer than {} MiB, skipped", path, number, kMaxLine >> 20));
+  }
   void example(Review& r, std::string what) {
     if (r.problems.examples.size() < kExamples) r.problems.examples.push_back(std::move(what));
   }
@@ -296,6 +329,12 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
   std::sort(files.begin(), files.end());
   JsonReader j;
   for (const auto& f : files) {
+    // Fifty events make a few kilobytes: anything near the line cap is damage, not a snapshot.
+    if (fs::file_size(f, ec) > kMaxLine || ec) {
+      ++r.problems.long_lines;
+      if (r.problems.examples.size() < kExamples) r.problems.examples.push_back(fmt::format("{}: over 1 MiB, skipped", f.string()));
+      continue;
+    }
     std::ifstream in(f);
     std::string line, last_end;
     while (std::getline(in, line))
@@ -336,11 +375,13 @@ std::optional<std::int64_t> parse_time_ms(const std::string& t) {
   int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0;
   char z = 0;
   std::tm tm{};
-  if (std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &z) == 7 && z == 'Z' && t.size() == 20)
+  if (std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &z) == 7 && z == 'Z' && t.size() == 20) {
+    if (!valid_time(y, mo, d, h, mi, s)) return std::nullopt;
     return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) * 60 + mi) * 60000LL + s * 1000LL;
+  }
   const int n = std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d", &y, &mo, &d, &h, &mi);
   if ((n == 3 && t.size() == 10) || (n == 5 && t.size() == 16)) {  // local time
-    if (mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 || mi > 59) return std::nullopt;
+    if (!valid_time(y, mo, d, n == 5 ? h : 0, n == 5 ? mi : 0, 0)) return std::nullopt;
     tm.tm_year = y - 1900;
     tm.tm_mon = mo - 1;
     tm.tm_mday = d;
@@ -407,6 +448,7 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter, st
     r.problems.bad_lines += x.problems.bad_lines;
     r.problems.unknown_schema += x.problems.unknown_schema;
     r.problems.unreadable_files += x.problems.unreadable_files;
+    r.problems.long_lines += x.problems.long_lines;
     for (auto& e : x.problems.examples)
       if (r.problems.examples.size() < kExamples) r.problems.examples.push_back(std::move(e));
   }
@@ -526,6 +568,7 @@ common::Json to_json(const Review& r, const Summary& s) {
   Json p = Json::object();
   p.set("bad_lines", r.problems.bad_lines).set("unknown_schema", r.problems.unknown_schema);
   p.set("missing_snapshot_files", r.problems.missing_snapshot_files).set("unreadable_files", r.problems.unreadable_files);
+  p.set("long_lines", r.problems.long_lines);
   Json ex = Json::array();
   for (const auto& e : r.problems.examples) ex.push(e);
   p.set("examples", ex);
@@ -557,9 +600,9 @@ std::string to_text(const Review& r, const Summary& s) {
   if (!s.drift_warning.empty()) o += "WARNING: " + s.drift_warning + "\n";
   if (!r.snapshots.empty()) o += fmt::format("failure snapshots  {}\n", r.snapshots.size());
   const auto& p = r.problems;
-  if (p.bad_lines || p.unknown_schema || p.missing_snapshot_files || p.unreadable_files) {
-    o += fmt::format("skipped  {} bad line(s), {} of an unknown schema, {} missing snapshot file(s), {} unreadable file(s)\n",
-                     p.bad_lines, p.unknown_schema, p.missing_snapshot_files, p.unreadable_files);
+  if (p.any()) {
+    o += fmt::format("skipped  {} bad line(s), {} over 1 MiB, {} of an unknown schema, {} missing snapshot file(s), {} unreadable file(s)\n",
+                     p.bad_lines, p.long_lines, p.unknown_schema, p.missing_snapshot_files, p.unreadable_files);
     for (const auto& x : p.examples) o += "  " + x + "\n";
   }
   return o;

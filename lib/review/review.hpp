@@ -67,7 +67,9 @@ struct Problems {
   int unknown_schema = 0;      ///< another parapick.events version, or not ours
   int missing_snapshot_files = 0;
   int unreadable_files = 0;
+  int long_lines = 0;          ///< over 1 MiB: damage, skipped without being parsed
   std::vector<std::string> examples;  ///< the first few, "file:line: why"
+  bool any() const { return bad_lines || unknown_schema || missing_snapshot_files || unreadable_files || long_lines; }
 };
 
 struct Review {

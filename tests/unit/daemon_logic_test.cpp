@@ -109,7 +109,7 @@ TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
   RunState s = at(1, 2, "holding");
   s.job_digest = 0xfeedfacecafebeefull;
   write_state(path, s);
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);  // no temporary
   const auto back = read_state(path);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->job_digest, s.job_digest);

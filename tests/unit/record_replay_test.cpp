@@ -106,5 +106,23 @@ TEST(Replay, ADamagedRecordingIsNamedWithFileAndLine) {
   EXPECT_THROW(record::Recorder(r.dir, "", ""), std::runtime_error);  // never over an old recording
 }
 
+TEST(Replay, AFramePathThatLeavesTheRecordingIsRefused) {
+  Recorded r("escape");
+  const fs::path lines = fs::path(r.dir) / "interactions.jsonl";
+  const std::string recorded = text_of(lines.string());
+  for (const char* bad : {"../outside.png", "frames/../../outside.png", "/etc/passwd", "", "."}) {
+    std::ofstream(lines) << recorded << "{\"call\":\"frame\",\"file\":\"" << bad << "\"}\n";
+    try {
+      cell::load_recording(r.dir);
+      ADD_FAILURE() << bad;
+    } catch (const cell::ConfigError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("interactions.jsonl:"));
+      EXPECT_THAT(e.what(), HasSubstr("is not inside the recording directory")) << bad;
+    }
+  }
+  std::ofstream(lines) << recorded << "{\"call\":\"frame\",\"file\":\"frames/./a/../b.png\"}\n";
+  EXPECT_NO_THROW(cell::load_recording(r.dir));
+}
+
 }  // namespace
 }  // namespace parapick::testing

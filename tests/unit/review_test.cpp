@@ -4,7 +4,11 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <thread>
 
 #include <filesystem>
 #include <fstream>
@@ -12,6 +16,7 @@
 #include "lib/cell/event_log.hpp"
 #include "lib/common/json_read.hpp"
 #include "lib/review/review.hpp"
+#include "tests/support/file_size_limit.hpp"
 
 namespace parapick::review {
 namespace {
@@ -78,6 +83,13 @@ TEST(Times, UtcLocalDatesAndShifts) {
   EXPECT_TRUE(parse_time_ms("2026-12-12T06:00"));
   EXPECT_FALSE(parse_time_ms("yesterday"));
   EXPECT_FALSE(parse_time_ms("2026-13-01"));
+  // Dates that do not exist, in each of the three layouts.
+  for (const char* no : {"2026-13-01T00:00:00.000Z", "2026-12-45T00:00:00.000Z", "2026-02-29T00:00:00.000Z", "2026-04-31T00:00:00Z",
+                         "2026-13-01T00:00:00Z", "2026-00-10T00:00:00Z", "2026-12-12T24:00:00Z", "2026-12-12T23:60:00Z",
+                         "2026-02-30", "2026-12-45T06:00", "2026-12-12T25:00"})
+    EXPECT_FALSE(parse_time_ms(no)) << no;
+  EXPECT_TRUE(parse_time_ms("2024-02-29T00:00:00.000Z"));  // a leap year
+  EXPECT_TRUE(parse_time_ms("2026-12-31T23:59:60Z"));      // a leap second
   EXPECT_EQ(parse_shift("06:00-14:00"), std::make_pair(360, 840));
   EXPECT_EQ(parse_shift("22:00-06:00"), std::make_pair(1320, 360));
   EXPECT_FALSE(parse_shift("6-14"));
@@ -175,7 +187,27 @@ TEST(Review, GarbledLinesUnknownSchemasAndMissingSnapshotsAreCountedAndTheRestRe
   const std::string html = to_html(r, s);
   EXPECT_THAT(html, HasSubstr("image missing"));
   EXPECT_THAT(html, ::testing::Not(HasSubstr("<script")));
-  EXPECT_THAT(to_text(r, s), HasSubstr("4 bad line(s), 1 of an unknown schema, 1 missing snapshot file(s)"));
+  EXPECT_THAT(to_text(r, s), HasSubstr("4 bad line(s), 0 over 1 MiB, 1 of an unknown schema, 1 missing snapshot file(s)"));
+}
+
+TEST(Review, ALineOverOneMebibyteIsSkippedAndReportedWithoutEndingTheFile) {
+  TempDir d;
+  std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
+  const int first_lines = 4;
+  log += std::string(3u << 20, 'x') + "\n";                         // longer than a read: streams past
+  log += "{\"a\":\"" + std::string((1u << 20) + 10, 'y') + "\"}\n";  // just over, whole in one read
+  log += std::string(1000, 'z') + "\n";                            // short garbage: a bad line as before
+  log += operation("2026-12-12T06:02:00.000Z", 1, "ok", 12.0, 3, 40);
+  log += std::string(2u << 20, 'w');                                // unfinished at the end of the file
+  d.file("events-2026-12-12.jsonl", log);
+  const Review r = read_logs({d.path.string()}, {});
+  EXPECT_EQ(r.problems.long_lines, 3);
+  EXPECT_EQ(r.problems.bad_lines, 1);
+  EXPECT_EQ(summarize(r).operations, 2);
+  EXPECT_EQ(r.lines, first_lines + 3 + 4 + 1);
+  ASSERT_FALSE(r.problems.examples.empty());
+  EXPECT_THAT(r.problems.examples[0], HasSubstr(fmt::format("events-2026-12-12.jsonl:{}: longer than 1 MiB, skipped", first_lines + 1)));
+  EXPECT_THAT(r.problems.examples[1], HasSubstr(fmt::format(":{}: longer than 1 MiB", first_lines + 2)));
 }
 
 TEST(EventLog, NamesPerDayAndPerShiftWithTheNightShiftBelongingToItsFirstDay) {
@@ -212,6 +244,66 @@ TEST(EventLog, TheOldestFilesGoFirstAndTheCurrentOneNever) {
   ASSERT_TRUE(std::getline(in, line));
   EXPECT_THAT(line, HasSubstr(R"("time":")"));
   EXPECT_THAT(line, HasSubstr(R"("kind":"job_start")"));
+}
+
+using testing::FileSizeLimit;
+
+cell::Event event(const std::string& kind) {
+  cell::Event e;
+  e.kind = kind;
+  e.time = std::chrono::system_clock::now();
+  e.message = std::string(100, 'm');
+  return e;
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+TEST(EventLog, WritingResumesWhenTheDiskHasRoomAgainAndStartsOnAFreshLine) {
+  TempDir d;
+  cell::LogPolicy p;
+  p.dir = (d.path / "logs").string();
+  cell::RotatingEventLog log(p);
+  log.emit(event("job_start"));
+  const auto before = fs::file_size(log.path());
+  {
+    FileSizeLimit full(before + 40);  // the next line is cut after 40 bytes, then nothing fits
+    for (int k = 0; k < 5; ++k) log.emit(event("look"));
+  }
+  EXPECT_EQ(log.lost(), 5u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // a failed log is opened again after a second
+  log.emit(event("operation_end"));
+  EXPECT_EQ(log.lost(), 5u);
+  const auto lines = lines_of(log.path());
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_THAT(lines[0], HasSubstr(R"("kind":"job_start")"));
+  EXPECT_EQ(lines[1].size(), 40u);  // the line the full disk cut, ended so that it is one bad line
+  EXPECT_THAT(lines[2], ::testing::StartsWith("{"));
+  EXPECT_THAT(lines[2], HasSubstr(R"("kind":"operation_end")"));
+}
+
+TEST(EventLog, TheFileBeingWrittenCountsAgainstTheCapAndNeverGrowsPastIt) {
+  TempDir d;
+  cell::LogPolicy p;
+  p.dir = (d.path / "logs").string();
+  p.max_total_bytes = 6000;
+  d.file("logs/events-2020-01-01.jsonl", std::string(2500, 'x') + "\n");
+  d.file("logs/events-2020-01-02.jsonl", std::string(2500, 'x') + "\n");
+  cell::RotatingEventLog log(p);
+  for (int k = 0; k < 100; ++k) log.emit(event("look"));
+  std::uint64_t total = 0;
+  for (const auto& e : fs::directory_iterator(p.dir)) total += e.file_size();
+  EXPECT_LE(total, p.max_total_bytes);
+  EXPECT_LE(fs::file_size(log.path()), p.max_total_bytes);
+  EXPECT_FALSE(fs::exists(fs::path(p.dir) / "events-2020-01-01.jsonl"));  // the oldest went first
+  EXPECT_FALSE(fs::exists(fs::path(p.dir) / "events-2020-01-02.jsonl"));
+  EXPECT_GT(log.lost(), 0u);
+  EXPECT_GT(fs::file_size(log.path()), p.max_total_bytes - 300);  // filled up to the cap, not stopped early
+  for (const auto& l : lines_of(log.path())) EXPECT_THAT(l, HasSubstr(R"("kind":"look")"));  // whole lines only
 }
 
 }  // namespace

@@ -1,0 +1,162 @@
+#include "lib/common/file_io.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+
+namespace parapick::common {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, std::string_view doing, int err) {
+  throw FileError(fmt::format("{}: {}: {}", path, doing, std::strerror(err)));
+}
+
+// Closes on every path out, so that a daemon that fails a thousand writes keeps its descriptors.
+class Fd {
+ public:
+  explicit Fd(int fd) : fd_(fd) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int get() const { return fd_; }
+  /// Closes now and returns errno of a failed close (0 if it closed).
+  int close() {
+    const int r = ::close(fd_);
+    fd_ = -1;
+    return r == 0 ? 0 : errno;
+  }
+
+ private:
+  int fd_;
+};
+
+// Removes the temporary file unless the rename took it.
+class TempFile {
+ public:
+  explicit TempFile(std::string path) : path_(std::move(path)) {}
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() {
+    if (!path_.empty()) ::unlink(path_.c_str());
+  }
+  const std::string& path() const { return path_; }
+  void committed() { path_.clear(); }
+
+ private:
+  std::string path_;
+};
+
+std::string temp_name(const fs::path& target) {
+  static std::atomic<unsigned> counter{0};
+  return (target.parent_path() / fmt::format(".{}.tmp-{}-{}", target.filename().string(), ::getpid(), counter.fetch_add(1)))
+      .string();
+}
+
+}  // namespace
+
+std::string read_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail(path, "cannot open for reading", errno);
+  Fd in(fd);
+  struct stat st{};
+  if (::fstat(in.get(), &st) == 0 && S_ISDIR(st.st_mode)) throw FileError(path + ": is a directory, expected a file");
+  std::string text;
+  char buf[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(in.get(), buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail(path, "cannot read", errno);
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  return text;
+}
+
+std::string resolve_symlinks(const std::string& path) {
+  fs::path p(path);
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(p, ec))) return p.string();
+    const fs::path to = fs::read_symlink(p, ec);
+    if (ec) throw FileError(fmt::format("{}: cannot read the symlink: {}", p.string(), ec.message()));
+    p = to.is_absolute() ? to : p.parent_path() / to;
+  }
+  throw FileError(path + ": too many levels of symbolic links (a loop?)");
+}
+
+bool stays_inside(std::string_view relative) {
+  const fs::path p{std::string(relative)};
+  if (relative.empty() || p.is_absolute() || p.has_root_name() || p.has_root_directory()) return false;
+  int depth = 0;
+  for (const auto& part : p) {
+    if (part == "..") {
+      if (--depth < 0) return false;
+    } else if (part != "." && !part.empty()) {
+      ++depth;
+    }
+  }
+  return depth > 0;
+}
+
+void write_file_atomically(const std::string& path, std::string_view bytes, const WriteOptions& options) {
+  const fs::path target(resolve_symlinks(path));
+  struct stat old{};
+  std::optional<struct stat> existing;
+  if (::stat(target.c_str(), &old) == 0) {
+    if (S_ISDIR(old.st_mode)) throw FileError(path + ": is a directory, cannot be replaced by a file");
+    existing = old;
+  } else if (errno != ENOENT) {
+    fail(path, "cannot write", errno);
+  }
+
+  // 0600 until the old mode and owner are copied: nobody reads the new content before it is whole.
+  TempFile tmp(temp_name(target));
+  const int fd = ::open(tmp.path().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, existing ? 0600 : options.new_file_mode);
+  if (fd < 0) {
+    const int e = errno;
+    tmp.committed();  // nothing was created
+    fail(path, fmt::format("cannot create a file in {}", target.parent_path().empty() ? "." : target.parent_path().string()), e);
+  }
+  Fd out(fd);
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(out.get(), bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail(path, "cannot write", errno);
+    done += static_cast<std::size_t>(n);
+  }
+  if (existing) {
+    struct stat now{};
+    if (::fstat(out.get(), &now) != 0) fail(path, "cannot write", errno);
+    // Owner first: chown clears set-id bits, the chmod after it puts the mode back whole.
+    if ((now.st_uid != existing->st_uid || now.st_gid != existing->st_gid) &&
+        ::fchown(out.get(), existing->st_uid, existing->st_gid) != 0)
+      throw FileError(fmt::format("{}: cannot keep its owner {}:{} (this process is {}:{}; write it as its owner or as root): {}", path,
+                                  existing->st_uid, existing->st_gid, ::geteuid(), ::getegid(), std::strerror(errno)));
+    if (::fchmod(out.get(), existing->st_mode & 07777) != 0) fail(path, "cannot keep its mode", errno);
+  }
+  if (::fsync(out.get()) != 0) fail(path, "cannot write (fsync)", errno);
+  if (const int e = out.close()) fail(path, "cannot write (close)", e);
+  if (::rename(tmp.path().c_str(), target.c_str()) != 0) fail(path, "cannot replace", errno);
+  tmp.committed();
+
+  const std::string dir = target.parent_path().empty() ? std::string(".") : target.parent_path().string();
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) fail(path, "written, but its directory cannot be opened to make the rename durable", errno);
+  Fd d(dfd);
+  if (::fsync(d.get()) != 0) fail(path, "written, but its directory cannot be synced (the rename may not survive a power cut)", errno);
+}
+
+}  // namespace parapick::common
