@@ -15,6 +15,7 @@ PACKAGES=(
 # --test: what only the test suite needs, kept out of the demo's install.
 if [[ ${1:-} == --test ]]; then
   PACKAGES+=(chromium)       # headless: the review's HTML report is rendered and screenshotted
+  PACKAGES+=(python3-seccomp)  # tests/systemd/confine.py: the unit's system call filter, rebuilt
 fi
 
 missing=()

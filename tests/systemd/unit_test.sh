@@ -22,9 +22,15 @@ check "watchdog" grep -q "^WatchdogSec=" "$TMP/parapick.service"
 for key in Restart=on-failure User=parapick SupplementaryGroups=video StateDirectory=parapick LogsDirectory=parapick \
   RuntimeDirectory=parapick ConfigurationDirectory=parapick NoNewPrivileges=yes ProtectSystem=strict ProtectHome=yes \
   PrivateTmp=yes "RestrictAddressFamilies=AF_UNIX AF_INET AF_INET6" RestartPreventExitStatus=2 UMask=0027 \
-  LimitNOFILE=1024 StartLimitBurst=5; do
+  LimitNOFILE=1024 StartLimitBurst=5 MemoryDenyWriteExecute=yes ProtectProc=invisible ProcSubset=pid PrivateIPC=yes \
+  RemoveIPC=yes PrivateMounts=yes "SystemCallFilter=~@privileged @resources" IPAddressDeny=any IPAddressAllow=localhost; do
   check "unit has $key" grep -qx -- "$key" "$TMP/parapick.service"
 done
+# The exposure score systemd computes for the unit (0 is a fully confined service, 10 none at all).
+score() {
+  systemd-analyze security --offline=yes "$TMP/parapick.service" 2>&1 | sed -n 's/.*Overall exposure level for parapick.service: \([0-9.]*\).*/\1/p'
+}
+check "systemd-analyze security: exposure at most 1.5 (it is $(score))" awk -v s="$(score)" 'BEGIN { exit !(s != "" && s <= 1.5) }'
 check "sysusers dry run" systemd-sysusers --dry-run "$SRC/systemd/parapick.sysusers.conf"
 
 # cmake --install puts everything where a Debian system expects it.
