@@ -12,7 +12,28 @@ function(parapick_target_defaults target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(PARAPICK_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=${PARAPICK_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_compile_options(${target} PRIVATE -fsanitize=${PARAPICK_SANITIZE} -fno-omit-frame-pointer)
+    if("undefined" IN_LIST _parapick_sanitizers)
+      target_compile_options(${target} PRIVATE -fno-sanitize-recover=undefined)
+    endif()
+    if("thread" IN_LIST _parapick_sanitizers)
+      # TSan does not model std::atomic_thread_fence (GCC's -Wtsan). Asio puts one around each
+      # handler; its mutexes, which TSan does see, already order what the handlers share.
+      target_compile_definitions(${target} PRIVATE BOOST_ASIO_DISABLE_FENCED_BLOCK)
+    endif()
     target_link_options(${target} PUBLIC -fsanitize=${PARAPICK_SANITIZE})
+  endif()
+endfunction()
+
+# Precompiled headers: the third-party headers nearly every file of a target parses (Eigen, OpenCV,
+# CLI11, GoogleTest). Parsing them was a third to half of each compile; a cold build of the whole
+# tree is where that counts (bench/RESULTS.md, "The test command"). PARAPICK_PCH=OFF checks that
+# every file still includes what it uses.
+option(PARAPICK_PCH "Precompile the heavy third-party headers" ON)
+set(PARAPICK_PCH_COMMON <string> <vector> <map> <memory> <optional> <functional> <filesystem> <chrono> <mutex>
+  <fmt/format.h> <Eigen/Geometry> <opencv2/core.hpp>)
+function(parapick_precompile target)
+  if(PARAPICK_PCH)
+    target_precompile_headers(${target} PRIVATE ${PARAPICK_PCH_COMMON} ${ARGN})
   endif()
 endfunction()

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, builds with warnings as errors, runs every test
-# (the "long" grids included), then rebuilds the fast suites under AddressSanitizer and
-# UndefinedBehaviorSanitizer and runs them again. Extra arguments go to the first ctest run.
+# (the "long" grids included); then builds what the fast suites need under AddressSanitizer and
+# UndefinedBehaviorSanitizer and runs them again, and the multi-threaded parts (the daemon, the
+# HIWIN driver and its Modbus client, the frame grabber, the review's readers) under
+# ThreadSanitizer. Extra arguments go to the first ctest run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh --test
@@ -11,13 +13,42 @@ BUILD_DIR=build scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON 
 echo "== tests"
 ctest --test-dir build --output-on-failure -j 2 --timeout 900 "$@"
 
-if [[ ${PARAPICK_SKIP_SANITIZERS:-0} != 1 ]]; then
-  echo "== build (address,undefined sanitizers)"
-  # -O1 -g1 (line tables only): the sanitizers' own advice, and under half the compile time of
-  # -O2 -g with ASan and UBSan (69 s against 28 s for the detector), which was most of the CI time.
-  BUILD_TYPE=Debug BUILD_DIR=build-sanitize scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON \
-    -DPARAPICK_BUILD_BENCH=OFF -DPARAPICK_SANITIZE=address,undefined "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1"
-  echo "== tests under sanitizers (unit and cli; the long grids ran above)"
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-    ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli"
-fi
+if [[ ${PARAPICK_SKIP_SANITIZERS:-0} == 1 ]]; then exit 0; fi
+
+# A sanitizer report in a process a test started (a daemon under the Python harness, say) may not
+# fail that test by itself: every report also goes to a file, and any file fails the run.
+reports_fail() {  # DIR
+  if compgen -G "$1/*" >/dev/null; then
+    echo "== sanitizer reports in $1:"
+    head -c 20000 "$1"/*
+    return 1
+  fi
+}
+# The test executables (from tests/CMakeLists.txt) and the programs the CLI and daemon tests run.
+unit_targets() { sed -n 's/^parapick_unit_test(\([a-z_]*\) .*/\1/p' tests/CMakeLists.txt | grep -v _long_test; }
+
+# -O1 -g1 (line tables only): the sanitizers' own advice, and under half the compile time of
+# -O2 -g with ASan and UBSan (69 s against 28 s for the detector).
+sanitized() {  # BUILD_DIR SANITIZERS TARGETS...
+  local dir=$1 sanitizers=$2
+  shift 2
+  TARGETS="$*" BUILD_TYPE=Debug BUILD_DIR=$dir scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON \
+    -DPARAPICK_BUILD_BENCH=OFF "-DPARAPICK_SANITIZE=$sanitizers" "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1"
+  rm -rf "$dir/reports" && mkdir -p "$dir/reports"
+}
+
+echo "== build (address,undefined sanitizers)"
+sanitized build-sanitize address,undefined $(unit_targets) parapick parapick-fake-hiwin
+echo "== tests under ASan and UBSan (unit and cli; the long grids ran above, the daemon's under TSan below)"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$PWD/build-sanitize/reports/asan \
+UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$PWD/build-sanitize/reports/ubsan \
+  ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli" -LE "daemon"
+reports_fail build-sanitize/reports
+
+echo "== build (thread sanitizer: the multi-threaded parts)"
+sanitized build-tsan thread $(sed -n 's/^parapick_unit_test(\([a-z_]*\) .*LABEL unit-threads.*/\1/p' tests/CMakeLists.txt) \
+  parapick parapick-fake-hiwin
+echo "== tests under TSan"
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp:log_path=$PWD/build-tsan/reports/tsan \
+  ctest --test-dir build-tsan --output-on-failure -j 2 --timeout 900 -L threads
+reports_fail build-tsan/reports

@@ -5,8 +5,18 @@ add_library(parapick_test_support STATIC support/views.cpp)
 target_link_libraries(parapick_test_support PUBLIC parapick_sim)
 parapick_target_defaults(parapick_test_support)
 
+# One precompiled header for every test executable (they share their flags): GoogleTest and gmock,
+# Eigen, OpenCV's core, parsed once instead of in each of the 30 files.
+add_executable(parapick_test_pch support/pch_main.cpp)
+target_link_libraries(parapick_test_pch PRIVATE parapick_test_support parapick_cell GTest::gtest_main GTest::gmock)
+target_compile_definitions(parapick_test_pch PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+parapick_target_defaults(parapick_test_pch)
+parapick_precompile(parapick_test_pch <gtest/gtest.h> <gmock/gmock.h>)
+
 # One executable per part of lib/, named after it. Tests labelled "long" are the exhaustive grids:
-# still run by CI (scripts/test.sh), skipped with `ctest -LE long` while iterating.
+# still run by CI (scripts/test.sh), skipped with `ctest -LE long` while iterating. "unit-threads"
+# marks the multi-threaded parts: scripts/test.sh runs them under ThreadSanitizer (-L threads), and
+# `-L unit` still selects them (labels are matched as regular expressions).
 function(parapick_unit_test name)
   cmake_parse_arguments(T "" "LABEL" "" ${ARGN})
   if(NOT T_LABEL)
@@ -16,11 +26,14 @@ function(parapick_unit_test name)
   target_link_libraries(${name} PRIVATE parapick_test_support parapick_cell GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   parapick_target_defaults(${name})
+  if(PARAPICK_PCH)
+    target_precompile_headers(${name} REUSE_FROM parapick_test_pch)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
 endfunction()
 
 parapick_unit_test(geometry_test unit/geometry_test.cpp)
-parapick_unit_test(common_test unit/json_test.cpp unit/address_test.cpp)
+parapick_unit_test(common_test unit/json_test.cpp unit/address_test.cpp unit/file_io_test.cpp)
 parapick_unit_test(vision_test
   unit/camera_model_test.cpp
   unit/marker_spec_test.cpp
@@ -47,11 +60,11 @@ target_link_libraries(sim_test PRIVATE opencv_imgproc)
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 # COST: the longest first, so that two runners finish together (a fresh clone has no timings yet).
 set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 900 COST 200)
-parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp)
+parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp LABEL unit-threads)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
-parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp)
+parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp LABEL unit-threads)
 target_link_libraries(hiwin_robot_test PRIVATE parapick_hiwin_driver parapick_fake_hiwin)
-parapick_unit_test(hiwin_cell_test unit/hiwin_cell_test.cpp)
+parapick_unit_test(hiwin_cell_test unit/hiwin_cell_test.cpp LABEL unit-threads)
 target_link_libraries(hiwin_cell_test PRIVATE parapick_fake_driver parapick_hiwin_driver parapick_fake_hiwin)
 # Against Debian's python3-pymodbus (scripts/install-deps.sh installs it).
 parapick_unit_test(pymodbus_peer_test unit/pymodbus_peer_test.cpp)
@@ -65,25 +78,27 @@ parapick_unit_test(record_replay_test unit/record_replay_test.cpp)
 target_link_libraries(record_replay_test PRIVATE parapick_record parapick_fake_driver)
 parapick_unit_test(camera_driver_test unit/camera_driver_test.cpp)
 target_link_libraries(camera_driver_test PRIVATE parapick_camera_driver opencv_imgcodecs opencv_videoio fmt::fmt)
-parapick_unit_test(frame_grabber_test unit/frame_grabber_test.cpp)
+parapick_unit_test(frame_grabber_test unit/frame_grabber_test.cpp LABEL unit-threads)
 target_link_libraries(frame_grabber_test PRIVATE parapick_camera_driver)
 
 # The daemon under a harness playing systemd and an operator; the unit file and the install layout.
+# Label "daemon": scripts/test.sh runs these under ThreadSanitizer rather than ASan (the daemon is
+# where the threads are: the io loop, the job's worker, the frame grabber, the link's recovery).
 add_test(NAME serve COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(serve PROPERTIES LABELS cli TIMEOUT 900 COST 200)
+set_tests_properties(serve PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 900 COST 200)
 # Stop, abort and restart as fault injection: the daemon, the HIWIN driver and a fake controller
 # process whose command log is what reached the wire.
 add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(daemon_safety PROPERTIES LABELS "cli;safety" TIMEOUT 900 COST 300)
+set_tests_properties(daemon_safety PROPERTIES LABELS "cli;safety;daemon;threads" TIMEOUT 900 COST 300)
 # The control socket under a flood and exhausted descriptors, the strict protocol, one daemon per state directory.
 add_test(NAME daemon_control COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/control_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(daemon_control PROPERTIES LABELS cli TIMEOUT 300)
+set_tests_properties(daemon_control PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 300)
 add_test(NAME systemd_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/unit_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)
 
 # The shift review: the library on known and damaged logs; then the whole path from a dry run with
 # injected failures to the HTML report in headless Chromium.
-parapick_unit_test(review_test unit/review_test.cpp)
+parapick_unit_test(review_test unit/review_test.cpp LABEL unit-threads)
 target_link_libraries(review_test PRIVATE parapick_review fmt::fmt)
 add_test(NAME review COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/review/review_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(review PROPERTIES LABELS cli TIMEOUT 900)

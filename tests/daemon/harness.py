@@ -41,7 +41,8 @@ class Serve:
                 import resource
                 resource.setrlimit(resource.RLIMIT_NOFILE, (nofile, nofile))
 
-        self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL, preexec_fn=limits)
+        # preexec_fn only when asked: it is not safe beside other threads (safety_test.py runs several).
+        self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL, preexec_fn=limits if nofile else None)
 
     def drain(self):
         while True:

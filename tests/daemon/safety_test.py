@@ -3,7 +3,7 @@
 driving the HIWIN driver against a real Modbus TCP server on loopback (parapick-fake-hiwin), whose
 command log is what reached the wire. Nothing may move that the operator did not start.
 Usage: safety_test.py PARAPICK SOURCE_DIR"""
-import json, os, shutil, signal, subprocess, sys, tempfile, time
+import concurrent.futures, json, os, shutil, signal, subprocess, sys, tempfile, time, traceback
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness
@@ -53,7 +53,7 @@ def quiet_restart(d, fake, cell, name, job="default"):
     return s, st
 
 
-try:
+def scenario_1():
     # 1. ctl abort during a move: STOP now, then nothing; the latch holds until reset; then the job
     #    goes on from its plan and finishes with every part picked once.
     d, fake, cell, s = cell_and_daemon("abort-move")
@@ -87,7 +87,10 @@ try:
     picks = picks_per_operation(d)
     check("every operation picked exactly once", picks == {(0, 0): 1, (0, 1): 1, (0, 2): 1}, str(picks))
 
+
+def scenario_2():  # and 3 and 4, on the same daemon
     # 2. Between moves (held at the boundary by pause): an abort commands nothing more, home included.
+    d, fake, cell, s = cell_and_daemon("abort-boundary")
     s.ctl("start", "2")
     s.ctl("pause")
     st = s.wait_status(lambda x: x.get("holding_at_boundary") is True, 300)
@@ -126,6 +129,9 @@ try:
           st.get("latched") is False and "resume_plan" in st, str(st))
     s.stop()
 
+
+
+def scenario_5():
     # 5. Restart after a completed job, and after ctl stop.
     d, fake, cell, s = cell_and_daemon("restart")
     s.ctl("start")
@@ -156,6 +162,9 @@ try:
           and set(picks.values()) == {1}, str(sorted(picks.items())))
     s.stop()
 
+
+
+def scenario_6():
     # 6. Restart after a fault whose recovery is stop (a trigger the controller ignores).
     d, fake, cell, s = cell_and_daemon("fault", "--ignore-trigger")
     s.ctl("start")
@@ -166,6 +175,9 @@ try:
     s, st = quiet_restart(d, fake, cell, "after a fault"); serves.append(s)
     s.stop()
 
+
+
+def scenario_7():
     # 7. SIGKILL while running: the default waits for start; the opt-in resumes by itself.
     for automatic in (False, True):
         name = "automatic" if automatic else "operator"
@@ -209,6 +221,9 @@ try:
             s, st = quiet_restart(d, fake, cell, "automatic, after SIGKILL while paused"); serves.append(s)
         s.stop()
 
+
+
+def scenario_8():
     # 8. The state file cannot record `gripping`: the gripper is not commanded, STOP, the operator decides.
     d, fake, cell, s = cell_and_daemon("state-write", job_extra="simulation: {state_write_fails_at: gripping}")
     s.ctl("start")
@@ -224,6 +239,9 @@ try:
     check("state write failed: the operation ended state_not_saved", outcomes == ["state_not_saved"], str(outcomes))
     s.stop()
 
+
+
+def scenario_9():
     # 9. An exception that is not a RobotError mid-job: STOP, latch, the daemon stays up.
     d, fake, cell, s = cell_and_daemon("unexpected", job_extra="simulation: {robot_error_at_moves: [3]}")
     s.ctl("start")
@@ -238,6 +256,9 @@ try:
     check("unexpected error: the operation ended aborted", outcomes == ["aborted"], str(outcomes))
     s.stop()
 
+
+
+def scenario_10():
     # 10. SIGHUP while stopping: the reload waits until the worker has ended.
     d, fake, cell, s = cell_and_daemon("hup", speed_mm_s=1000)
     s.ctl("start")
@@ -262,6 +283,9 @@ try:
     open(cell, "w").write(text)
     s.stop()
 
+
+
+def scenario_11():
     # 11. `parapick robot stop` from outside while the daemon moves: the daemon takes the abort path.
     d, fake, cell, s = cell_and_daemon("outside-stop", speed_mm_s=1000)
     s.ctl("start")
@@ -275,6 +299,25 @@ try:
     moved = fake.motion_after(t)
     check("outside STOP: 0 motion commands after it", moved == [], str(moved[:5]))
     s.stop()
+
+
+
+SCENARIOS = [scenario_1, scenario_2, scenario_5, scenario_6, scenario_7, scenario_8, scenario_9,
+             scenario_10, scenario_11]
+
+
+def run(scenario):
+    try:
+        scenario()
+    except Exception:  # a scenario that breaks is a failure with its traceback, the others go on
+        check(f"{scenario.__name__} ran to its end", False, traceback.format_exc())
+
+
+# The scenarios share nothing (each has its own directory, controller and daemon) and mostly wait
+# for motion and for quiet: run side by side, the whole takes about its longest scenario.
+try:
+    with concurrent.futures.ThreadPoolExecutor(max_workers=int(os.environ.get("PARAPICK_SAFETY_JOBS", "5"))) as pool:
+        list(pool.map(run, SCENARIOS))
 finally:
     for s in serves:
         if s.p.poll() is None:

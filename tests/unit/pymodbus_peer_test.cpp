@@ -23,7 +23,7 @@ class PyModbus : public ::testing::Test {
   static void SetUpTestSuite() {
     try {
       peer_ = std::make_unique<PeerProcess>(
-          std::vector<std::string>{"/usr/bin/python3", "-u", std::string(PARAPICK_SOURCE_DIR) + "/tests/peers/pymodbus_hiwin.py"});
+          std::vector<std::string>{"/usr/bin/python3", "-u", PARAPICK_SOURCE_DIR "/tests/peers/pymodbus_hiwin.py"});
     } catch (const std::exception& e) {
       why_not_ = e.what();
     }
