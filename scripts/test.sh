@@ -25,7 +25,8 @@ reports_fail() {  # DIR
   fi
 }
 # The test executables (from tests/CMakeLists.txt) and the programs the CLI and daemon tests run.
-unit_targets() { sed -n 's/^parapick_unit_test(\([a-z_]*\) .*/\1/p' tests/CMakeLists.txt | grep -v _long_test; }
+# A call may end after the name (its files on the next lines): the name alone is matched.
+unit_targets() { sed -n 's/^parapick_unit_test(\([a-z_]*\)\([ )].*\)\{0,1\}$/\1/p' tests/CMakeLists.txt | grep -v _long_test; }
 
 # -O1 -g1 (line tables only): the sanitizers' own advice, and under half the compile time of
 # -O2 -g with ASan and UBSan (69 s against 28 s for the detector).
@@ -39,16 +40,22 @@ sanitized() {  # BUILD_DIR SANITIZERS TARGETS...
 
 echo "== build (address,undefined sanitizers)"
 sanitized build-sanitize address,undefined $(unit_targets) parapick parapick-fake-hiwin
-echo "== tests under ASan and UBSan (unit and cli; the long grids ran above, the daemon's under TSan below)"
+echo "== tests under ASan and UBSan (unit and cli; the long grids ran above, the daemon's under TSan below,"
+echo "   the sandbox's with the release build only: LeakSanitizer needs ptrace, which the unit's filter refuses)"
+# The reports go to files, not to the test's output: they are printed whether the tests pass or not.
+rc=0
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$PWD/build-sanitize/reports/asan \
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$PWD/build-sanitize/reports/ubsan \
-  ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli" -LE "daemon"
-reports_fail build-sanitize/reports
+  ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli" -LE "daemon|sandbox" || rc=$?
+reports_fail build-sanitize/reports || rc=1
+((rc == 0)) || exit "$rc"
 
-echo "== build (thread sanitizer: the multi-threaded parts)"
-sanitized build-tsan thread $(sed -n 's/^parapick_unit_test(\([a-z_]*\) .*LABEL unit-threads.*/\1/p' tests/CMakeLists.txt) \
+echo "== build (thread and undefined sanitizers: the multi-threaded parts, the daemon among them)"
+sanitized build-tsan thread,undefined $(sed -n 's/^parapick_unit_test(\([a-z_]*\) .*LABEL unit-threads.*/\1/p' tests/CMakeLists.txt) \
   parapick parapick-fake-hiwin
-echo "== tests under TSan"
+echo "== tests under TSan and UBSan"
+UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$PWD/build-tsan/reports/ubsan \
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp:log_path=$PWD/build-tsan/reports/tsan \
-  ctest --test-dir build-tsan --output-on-failure -j 2 --timeout 900 -L threads
-reports_fail build-tsan/reports
+  ctest --test-dir build-tsan --output-on-failure -j 2 --timeout 900 -L threads || rc=$?
+reports_fail build-tsan/reports || rc=1
+exit "$rc"

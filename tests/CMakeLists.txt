@@ -104,4 +104,4 @@ add_test(NAME review COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/review
 set_tests_properties(review PROPERTIES LABELS cli TIMEOUT 900)
 # The unit's sandbox rebuilt by hand (no systemd as PID 1 in CI): the daemon must still run in it.
 add_test(NAME systemd_hardening COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/hardening_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(systemd_hardening PROPERTIES LABELS cli TIMEOUT 300)
+set_tests_properties(systemd_hardening PROPERTIES LABELS "cli;sandbox" TIMEOUT 300)

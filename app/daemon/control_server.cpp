@@ -118,7 +118,10 @@ bool ControlServer::listen() {
     return false;
   }
   ::chmod(path_.c_str(), 0660);
-  if (const group* g = ::getgrnam("parapick")) {
+  // Only when the group differs: under the unit it is already the daemon's own, and the unit's
+  // system call filter refuses chown (EPERM) even for a no-op.
+  struct stat st{};
+  if (const group* g = ::getgrnam("parapick"); g && ::stat(path_.c_str(), &st) == 0 && st.st_gid != g->gr_gid) {
     if (::chown(path_.c_str(), static_cast<uid_t>(-1), g->gr_gid) != 0)
       spdlog::warn("control socket: cannot chown to group parapick");
   }

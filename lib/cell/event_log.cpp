@@ -90,7 +90,7 @@ RotatingEventLog::RotatingEventLog(LogPolicy policy) : policy_(std::move(policy)
   localtime_r(&t, &tm);
   std::lock_guard lock(mutex_);
   open_for(event_log_name(policy_, tm));
-  if (fd_ < 0) throw std::runtime_error((fs::path(policy_.dir) / name_).string() + ": cannot open the event log for appending: " + std::strerror(errno));
+  if (fd_ < 0) throw std::runtime_error((fs::path(policy_.dir) / name_).string() + ": cannot open the event log for appending: " + std::strerror(open_errno_));
 }
 
 RotatingEventLog::~RotatingEventLog() {
@@ -127,6 +127,7 @@ void RotatingEventLog::open_for(const std::string& name) {
   const std::string file = (fs::path(policy_.dir) / name_).string();
   // Read-write only to look at the last byte; O_APPEND puts every write at the end.
   fd_ = ::open(file.c_str(), O_RDWR | O_APPEND | O_CREAT | O_CLOEXEC, 0666);  // the umask decides (the unit's: 0640)
+  open_errno_ = fd_ < 0 ? errno : 0;
   current_bytes_ = 0;
   if (fd_ >= 0) {
     struct stat st{};

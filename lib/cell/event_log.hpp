@@ -72,6 +72,7 @@ class RotatingEventLog final : public EventSink {
   LogPolicy policy_;
   mutable std::mutex mutex_;
   std::string name_;
+  int open_errno_ = 0;  ///< why the last open failed
   int fd_ = -1;  ///< O_APPEND, one write per line: nothing buffered that a failure could leave half-sent
   std::uint64_t current_bytes_ = 0;  ///< the current file's size, as written
   std::uint64_t other_bytes_ = 0;    ///< the other events-* files, at the last listing

@@ -59,8 +59,9 @@ void write_state(const std::string& path, const RunState& s) {
   if (!s.note.empty()) j.set("note", s.note);
   if (!s.ending.empty()) j.set("ending", s.ending);
   j.set("updated", now_iso());
-  // 0640: the service group may read where a job stands; nobody else.
-  common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640});
+  // 0640: the service group may read where a job stands; nobody else. The daemon owns its state
+  // file: one left by a run as root is taken over, not a reason to stop the job.
+  common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640, .owner_required = false});
 }
 
 std::optional<RunState> read_state(const std::string& path) {

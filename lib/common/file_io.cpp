@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -60,8 +61,28 @@ class TempFile {
 
 std::string temp_name(const fs::path& target) {
   static std::atomic<unsigned> counter{0};
-  return (target.parent_path() / fmt::format(".{}.tmp-{}-{}", target.filename().string(), ::getpid(), counter.fetch_add(1)))
+  const auto salt = std::chrono::steady_clock::now().time_since_epoch().count() & 0xffffff;
+  return (target.parent_path() /
+          fmt::format(".{}.tmp-{}-{}-{:06x}", target.filename().string(), ::getpid(), counter.fetch_add(1), salt))
       .string();
+}
+
+void write_all(int fd, std::string_view bytes, const std::string& path) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail(path, "cannot write", errno);
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+
+// A device or a pipe: written through, as a shell's `>` would.
+void write_in_place(const std::string& path, std::string_view bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+  if (fd < 0) fail(path, "cannot write", errno);
+  Fd out(fd);
+  write_all(out.get(), bytes, path);
+  if (const int e = out.close()) fail(path, "cannot write (close)", e);
 }
 
 }  // namespace
@@ -111,46 +132,53 @@ bool stays_inside(std::string_view relative) {
 }
 
 void write_file_atomically(const std::string& path, std::string_view bytes, const WriteOptions& options) {
-  const fs::path target(resolve_symlinks(path));
+  // What the path finally names decides: a device or a pipe cannot be replaced, only written.
   struct stat old{};
+  if (::stat(path.c_str(), &old) == 0 && !S_ISREG(old.st_mode)) {
+    if (S_ISDIR(old.st_mode)) throw FileError(path + ": is a directory, cannot be replaced by a file");
+    return write_in_place(path, bytes);
+  }
+  const fs::path target(resolve_symlinks(path));
   std::optional<struct stat> existing;
   if (::stat(target.c_str(), &old) == 0) {
-    if (S_ISDIR(old.st_mode)) throw FileError(path + ": is a directory, cannot be replaced by a file");
     existing = old;
+    // A rename would get past a read-only file whose directory is writable: honour the mode.
+    if (::access(target.c_str(), W_OK) != 0)
+      throw FileError(fmt::format("{}: is read-only (mode {:04o}); make it writable to let parapick change it", path,
+                                  old.st_mode & 07777));
   } else if (errno != ENOENT) {
     fail(path, "cannot write", errno);
   }
 
   // 0600 until the old mode and owner are copied: nobody reads the new content before it is whole.
-  TempFile tmp(temp_name(target));
-  const int fd = ::open(tmp.path().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, existing ? 0600 : options.new_file_mode);
-  if (fd < 0) {
-    const int e = errno;
-    tmp.committed();  // nothing was created
-    fail(path, fmt::format("cannot create a file in {}", target.parent_path().empty() ? "." : target.parent_path().string()), e);
+  // A name left by a crash is skipped, not an error.
+  std::optional<TempFile> tmp;
+  int fd = -1;
+  for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
+    std::string name = temp_name(target);
+    fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, existing ? 0600 : options.new_file_mode);
+    if (fd >= 0) tmp.emplace(std::move(name));
+    else if (errno != EEXIST) break;
   }
+  if (fd < 0)
+    fail(path, fmt::format("cannot create a file in {}", target.parent_path().empty() ? "." : target.parent_path().string()), errno);
   Fd out(fd);
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(out.get(), bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) fail(path, "cannot write", errno);
-    done += static_cast<std::size_t>(n);
-  }
+  write_all(out.get(), bytes, path);
   if (existing) {
     struct stat now{};
     if (::fstat(out.get(), &now) != 0) fail(path, "cannot write", errno);
     // Owner first: chown clears set-id bits, the chmod after it puts the mode back whole.
     if ((now.st_uid != existing->st_uid || now.st_gid != existing->st_gid) &&
-        ::fchown(out.get(), existing->st_uid, existing->st_gid) != 0)
-      throw FileError(fmt::format("{}: cannot keep its owner {}:{} (this process is {}:{}; write it as its owner or as root): {}", path,
-                                  existing->st_uid, existing->st_gid, ::geteuid(), ::getegid(), std::strerror(errno)));
+        ::fchown(out.get(), existing->st_uid, existing->st_gid) != 0 && options.owner_required)
+      throw FileError(fmt::format("{}: cannot keep its owner {}:{} (this process is {}:{}; write it as its owner or as root; "
+                                  "under parapick.service, chown is not allowed at all): {}",
+                                  path, existing->st_uid, existing->st_gid, ::geteuid(), ::getegid(), std::strerror(errno)));
     if (::fchmod(out.get(), existing->st_mode & 07777) != 0) fail(path, "cannot keep its mode", errno);
   }
   if (::fsync(out.get()) != 0) fail(path, "cannot write (fsync)", errno);
   if (const int e = out.close()) fail(path, "cannot write (close)", e);
-  if (::rename(tmp.path().c_str(), target.c_str()) != 0) fail(path, "cannot replace", errno);
-  tmp.committed();
+  if (::rename(tmp->path().c_str(), target.c_str()) != 0) fail(path, "cannot replace", errno);
+  tmp->committed();
 
   const std::string dir = target.parent_path().empty() ? std::string(".") : target.parent_path().string();
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

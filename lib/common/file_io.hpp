@@ -27,16 +27,23 @@ struct WriteOptions {
   /// Permissions of a file that does not exist yet (the process umask applies). An existing
   /// file keeps its own mode, owner and group.
   mode_t new_file_mode = 0644;
+  /// An existing file owned by someone else: true refuses the write (an operator's file must not
+  /// change hands); false lets this process take it over (its own state file, say, left behind by
+  /// a run as root).
+  bool owner_required = true;
 };
 
-/// Replaces the file at `path` with `bytes`:
+/// Replaces the file at `path` with `bytes`. Something that is not a regular file (a device such
+/// as /dev/null, a pipe such as /dev/stdout) is written in place instead, since it cannot be
+/// replaced. A regular file:
 ///   1. a symlink is followed to its final target, which is what gets replaced (the link stays);
 ///   2. a temporary file is created beside that target (same directory, so the rename is atomic),
 ///      written in full and fsync'ed; an existing target's mode, owner and group are copied to it;
 ///   3. it is renamed over the target, and the directory is fsync'ed so the rename is durable.
 /// On any failure before the rename, the temporary file is removed and the target is untouched.
-/// Throws FileError: the directory is missing or not writable, the disk is full, the owner cannot
-/// be kept (only root may give a file away), a symlink loop. A failure of the final directory
+/// Throws FileError: the directory is missing or not writable, the file is read-only (its mode
+/// has no write bit for this process), the disk is full, the owner cannot be kept (only root may
+/// give a file away; see owner_required), a symlink loop. A failure of the final directory
 /// sync is reported too: the new content is in place, its durability is not certain.
 void write_file_atomically(const std::string& path, std::string_view bytes, const WriteOptions& options = {});
 

@@ -26,12 +26,14 @@ root=$(mktemp -d /run/parapick-hardening.XXXXXX)
 trap 'kill -9 $pid 2>/dev/null; [[ -n ${KEEP:-} ]] || rm -rf "$root"' EXIT
 chmod 755 "$root"
 mkdir -p "$root"/{bin,etc,state,log,run}
+# Copies, not the originals: the sandbox's empty /tmp would hide a build or a clone under /tmp.
 cp "$PARAPICK" "$root/bin/parapick"
+cp "$SRC/tests/systemd/confine.py" "$root/bin/confine.py"
 cp "$SRC/config/cell.yaml" "$SRC/config/jobs/demo.yaml" "$root/etc/"
 chown nobody:nogroup "$root"/{state,log,run}
 
 unshare --mount --ipc --propagation private -- bash -c '
-  root=$1 src=$2
+  root=$1
   for d in state log run; do mount --bind "$root/$d" "$root/$d"; done
   mount -t tmpfs -o mode=1777 tmpfs /tmp
   mount -t tmpfs -o mode=1777 tmpfs /var/tmp
@@ -48,16 +50,30 @@ unshare --mount --ipc --propagation private -- bash -c '
   "${drop[@]}" ls /root/ >/dev/null 2>&1 && [[ -n $(ls -A /root) ]] && echo "LEAK: /root visible" >&2
   "${drop[@]}" test -e /proc/1 && echo "LEAK: another user'"'"'s process visible in /proc" >&2
   "${drop[@]}" test -e /proc/cpuinfo && echo "LEAK: /proc/cpuinfo visible (ProcSubset=pid)" >&2
-  "${drop[@]}" /usr/bin/python3 "$src/tests/systemd/confine.py" /usr/bin/python3 -c "import mmap; mmap.mmap(-1, 4096, prot=7)" 2>/dev/null &&
-    echo "LEAK: writable and executable memory allowed" >&2
+  # Each filter refuses what it must, with the errno systemd gives: W+X memory (EPERM), a call of
+  # @resources that the user could make otherwise (raising its own niceness: EPERM), a socket family
+  # outside the list that needs no privilege (netlink: EAFNOSUPPORT).
+  probe="
+import errno, mmap, os, socket
+def refused(f, code):
+    try:
+        f()
+    except OSError as e:
+        return e.errno == code
+    return False
+print(refused(lambda: mmap.mmap(-1, 4096, prot=7), errno.EPERM), refused(lambda: os.nice(1), errno.EPERM),
+      refused(lambda: socket.socket(socket.AF_NETLINK, socket.SOCK_RAW), errno.EAFNOSUPPORT))"
+  seen=$("${drop[@]}" /usr/bin/python3 "$root/bin/confine.py" /usr/bin/python3 -c "$probe" 2>&1)
+  [[ $seen == "True True True" ]] || echo "LEAK: the filters let through (W+X, nice, netlink refused?): $seen" >&2
   umask 0027
-  exec "${drop[@]}" /usr/bin/python3 "$src/tests/systemd/confine.py" "$root/bin/parapick" serve --cell "$root/etc/cell.yaml" --job "$root/etc/demo.yaml" --dry-run \
+  exec "${drop[@]}" /usr/bin/python3 "$root/bin/confine.py" "$root/bin/parapick" serve --cell "$root/etc/cell.yaml" --job "$root/etc/demo.yaml" --dry-run \
     --socket "$root/run/control.sock" --state-dir "$root/state" --log-dir "$root/log"
-' bash "$root" "$SRC" 2>"$root/serve.err" &
+' bash "$root" 2>"$root/serve.err" &
 pid=$!
 
 ctl() { timeout 20 "$PARAPICK" ctl --socket "$root/run/control.sock" "$@" 2>/dev/null; }
-for _ in $(seq 600); do [[ -S $root/run/control.sock ]] && ctl status | grep -q '"ok":true' && break; sleep 0.1; done
+# Every wait also ends when the daemon has died: its stderr is shown below.
+for _ in $(seq 600); do [[ -S $root/run/control.sock ]] && ctl status | grep -q '"ok":true' && break; kill -0 $pid 2>/dev/null || break; sleep 0.1; done
 check "serve starts in the sandbox" 'ctl status | grep -q "\"state\":\"ready\""'
 check "runs as the unprivileged user, no capabilities, no new privileges" \
   '[[ $(awk "/^Uid:/{print \$2}" /proc/$pid/status) == 65534 ]] && grep -q "^CapEff:.0000000000000000" /proc/$pid/status && grep -q "^NoNewPrivs:.1" /proc/$pid/status'
@@ -65,7 +81,7 @@ check "the daemon runs under the system call filter, MemoryDenyWriteExecute and 
   'grep -q "^Seccomp:.2" /proc/$pid/status && [[ $(awk "/^Seccomp_filters:/{print \$2}" /proc/$pid/status) -ge 3 ]]'
 check "the sandbox holds (no write to the configuration or /usr, no /root, no other process, no W+X memory)" '! grep -q LEAK "$root/serve.err"'
 ctl start 1 >/dev/null
-for _ in $(seq 1200); do ctl status | grep -q '"detail":"job done"' && break; sleep 0.1; done
+for _ in $(seq 1200); do ctl status | grep -q '"detail":"job done"' && break; kill -0 $pid 2>/dev/null || break; sleep 0.1; done
 check "a dry-run job runs to the end" 'ctl status | grep -q "\"succeeded\":3"'
 check "state written in the state directory, nothing for others, the group only reads (UMask 0027)" \
   'grep -q "\"phase\": \"done\"" "$root/state/state.json" && [[ $(stat -c %a "$root/state/state.json") == 6[04]0 ]]'

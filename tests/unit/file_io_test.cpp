@@ -137,6 +137,33 @@ TEST(AtomicWrite, WhereItCannotWriteItSaysWhereAndWhy) {
   EXPECT_EQ(d.names(), std::vector<std::string>{"a-directory"});
 }
 
+TEST(AtomicWrite, ADeviceOrALinkToOneIsWrittenThroughNotReplaced) {
+  TempDir d;
+  write_file_atomically("/dev/null", "report\n");
+  fs::create_symlink("/dev/null", d.path / "out.html");
+  write_file_atomically(d.at("out.html"), "report\n");
+  struct stat st{};
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/null was replaced by a regular file";
+  EXPECT_TRUE(fs::is_symlink(d.path / "out.html"));
+}
+
+TEST(AtomicWrite, AReadOnlyFileIsRefusedUnlessThisProcessMayWriteIt) {
+  TempDir d;
+  write_file_atomically(d.at("cell.yaml"), "old");
+  ::chmod(d.at("cell.yaml").c_str(), 0444);
+  if (::geteuid() == 0) {  // root may write any file: so may parapick run as root
+    write_file_atomically(d.at("cell.yaml"), "new");
+    EXPECT_EQ(read_file(d.at("cell.yaml")), "new");
+    EXPECT_EQ(mode_of(d.at("cell.yaml")), 0444u);
+  } else {
+    EXPECT_THAT([&] { write_file_atomically(d.at("cell.yaml"), "new"); },
+                ::testing::ThrowsMessage<FileError>(HasSubstr("is read-only (mode 0444)")));
+    EXPECT_EQ(read_file(d.at("cell.yaml")), "old");
+  }
+  EXPECT_EQ(d.names(), std::vector<std::string>{"cell.yaml"});
+}
+
 TEST(StaysInside, RelativePathsThatNeverClimbOut) {
   for (const char* yes : {"frame-0001.png", "frames/0001.png", "./a.png", "a/../b.png", "a/./b/../c.png"})
     EXPECT_TRUE(stays_inside(yes)) << yes;
