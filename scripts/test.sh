@@ -6,11 +6,13 @@
 # ThreadSanitizer. Extra arguments go to the first ctest run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+start=$SECONDS
+stage() { printf '== %s  (%d min %02d s in)\n' "$1" $(((SECONDS - start) / 60)) $(((SECONDS - start) % 60)); }
 scripts/install-deps.sh --test
 
-echo "== build (RelWithDebInfo, -Werror)"
+stage "build (RelWithDebInfo, -Werror)"
 BUILD_DIR=build scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON -DPARAPICK_BUILD_BENCH=ON
-echo "== tests"
+stage "tests"
 ctest --test-dir build --output-on-failure -j 2 --timeout 900 "$@"
 
 if [[ ${PARAPICK_SKIP_SANITIZERS:-0} == 1 ]]; then exit 0; fi
@@ -19,7 +21,7 @@ if [[ ${PARAPICK_SKIP_SANITIZERS:-0} == 1 ]]; then exit 0; fi
 # fail that test by itself: every report also goes to a file, and any file fails the run.
 reports_fail() {  # DIR
   if compgen -G "$1/*" >/dev/null; then
-    echo "== sanitizer reports in $1:"
+    stage "sanitizer reports in $1:"
     head -c 20000 "$1"/*
     return 1
   fi
@@ -38,9 +40,9 @@ sanitized() {  # BUILD_DIR SANITIZERS TARGETS...
   rm -rf "$dir/reports" && mkdir -p "$dir/reports"
 }
 
-echo "== build (address,undefined sanitizers)"
+stage "build (address,undefined sanitizers)"
 sanitized build-sanitize address,undefined $(unit_targets) parapick parapick-fake-hiwin
-echo "== tests under ASan and UBSan (unit and cli; the long grids ran above, the daemon's under TSan below,"
+stage "tests under ASan and UBSan (unit and cli; the long grids ran above, the daemon's under TSan below,"
 echo "   the sandbox's with the release build only: LeakSanitizer needs ptrace, which the unit's filter refuses)"
 # The reports go to files, not to the test's output: they are printed whether the tests pass or not.
 rc=0
@@ -50,12 +52,14 @@ UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$PWD/build-sanitize/re
 reports_fail build-sanitize/reports || rc=1
 ((rc == 0)) || exit "$rc"
 
-echo "== build (thread and undefined sanitizers: the multi-threaded parts, the daemon among them)"
-sanitized build-tsan thread,undefined $(sed -n 's/^parapick_unit_test(\([a-z_]*\) .*LABEL unit-threads.*/\1/p' tests/CMakeLists.txt) \
+# Not thread,undefined: with GCC 12 the pair reported races inside Asio's accept with "failed to
+# restore the stack" on every daemon and Modbus client test, which TSan alone does not.
+stage "build (thread sanitizer: the multi-threaded parts, the daemon among them)"
+sanitized build-tsan thread $(sed -n 's/^parapick_unit_test(\([a-z_]*\) .*LABEL unit-threads.*/\1/p' tests/CMakeLists.txt) \
   parapick parapick-fake-hiwin
-echo "== tests under TSan and UBSan"
-UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$PWD/build-tsan/reports/ubsan \
+stage "tests under TSan"
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp:log_path=$PWD/build-tsan/reports/tsan \
   ctest --test-dir build-tsan --output-on-failure -j 2 --timeout 900 -L threads || rc=$?
 reports_fail build-tsan/reports || rc=1
+stage "done"
 exit "$rc"
