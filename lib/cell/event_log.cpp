@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "lib/common/file_io.hpp"
+
 namespace parapick::cell {
 
 namespace fs = std::filesystem;
@@ -107,20 +109,6 @@ std::uint64_t RotatingEventLog::lost() const {
   return lost_;
 }
 
-namespace {
-
-bool write_all(int fd, std::string_view bytes) {
-  while (!bytes.empty()) {
-    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    bytes.remove_prefix(static_cast<std::size_t>(n));
-  }
-  return true;
-}
-
-}  // namespace
-
 void RotatingEventLog::open_for(const std::string& name) {
   if (fd_ >= 0) ::close(fd_);
   name_ = name;
@@ -135,7 +123,7 @@ void RotatingEventLog::open_for(const std::string& name) {
     // A line cut short by a full disk would glue itself to the next one: start on a fresh line.
     char last = '\n';
     if (current_bytes_ > 0 && ::pread(fd_, &last, 1, static_cast<off_t>(current_bytes_ - 1)) == 1 && last != '\n') {
-      if (write_all(fd_, "\n")) ++current_bytes_;
+      if (common::write_fully(fd_, "\n")) ++current_bytes_;
       else {
         ::close(fd_);
         fd_ = -1;
@@ -183,7 +171,7 @@ void RotatingEventLog::emit(const Event& e) noexcept {
       note_loss("the file being written alone has reached logging.max_total_mb");
       return;
     }
-    if (!write_all(fd_, line)) {
+    if (!common::write_fully(fd_, line)) {
       failing_ = true;
       retry_at_ = now + std::chrono::seconds(1);
       note_loss("writing the event log failed");

@@ -68,12 +68,7 @@ std::string temp_name(const fs::path& target) {
 }
 
 void write_all(int fd, std::string_view bytes, const std::string& path) {
-  while (!bytes.empty()) {
-    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) fail(path, "cannot write", errno);
-    bytes.remove_prefix(static_cast<std::size_t>(n));
-  }
+  if (!write_fully(fd, bytes)) fail(path, "cannot write", errno);
 }
 
 // A device or a pipe: written through, as a shell's `>` would.
@@ -86,6 +81,20 @@ void write_in_place(const std::string& path, std::string_view bytes) {
 }
 
 }  // namespace
+
+bool write_fully(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return false;
+    if (n == 0) {  // no progress and no error: never loop on it
+      errno = EIO;
+      return false;
+    }
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return true;
+}
 
 std::string read_file(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);

@@ -47,6 +47,10 @@ struct WriteOptions {
 /// sync is reported too: the new content is in place, its durability is not certain.
 void write_file_atomically(const std::string& path, std::string_view bytes, const WriteOptions& options = {});
 
+/// Writes all of `bytes` to `fd`, through partial writes and EINTR. False on failure, with errno
+/// set (a full disk: ENOSPC or EFBIG); what was written before the failure stays written.
+bool write_fully(int fd, std::string_view bytes);
+
 /// Where a write of `path` lands: its symlinks followed (relative links against their own
 /// directory, at most 40 hops). A path that is no link is returned unchanged. Throws FileError on
 /// a loop.
