@@ -83,7 +83,7 @@ void print(const std::string& label, const Row& r) {
 int main(int argc, char** argv) {
   using namespace parapick;
   const int random_starts = argc > 1 ? std::max(1, std::atoi(argv[1])) : 50;
-  const auto cell = cell::load_cell_file(std::string(PARAPICK_SOURCE_DIR) + "/config/cell.yaml");
+  const auto cell = cell::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
   testing::LoopSetup base = testing::setup_from_cell(cell);
   base.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
   const vision::Detector detector(cell.camera, cell.detector);

@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
     requests("fake HRSS controller (C++, Asio)", fake.port(), n);
   }
   try {
-    testing::PeerProcess py({"/usr/bin/python3", "-u", std::string(PARAPICK_SOURCE_DIR) + "/tests/peers/pymodbus_hiwin.py"});
+    testing::PeerProcess py({"/usr/bin/python3", "-u", PARAPICK_SOURCE_DIR "/tests/peers/pymodbus_hiwin.py"});
     requests("pymodbus 3.0 (python3-pymodbus)", py.port(), std::max(1000, n / 10));
   } catch (const std::exception& e) {
     fmt::print("pymodbus: not measured: {}\n", e.what());

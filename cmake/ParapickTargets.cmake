@@ -10,6 +10,15 @@ function(parapick_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
   if(PARAPICK_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+    # GCC 12's flow-based warnings misjudge std::string's small buffer after inlining, and whether
+    # they fire depends on things outside the code: with precompiled headers, `std::string(DIR) +
+    # "/"` was reported out of bounds once the checkout's path had 15 characters or more (CI failed
+    # in a folder whose name was longer than ours). They stay warnings, printed; they do not fail
+    # the build. AddressSanitizer, in the test command, catches the real out-of-bounds accesses.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      target_compile_options(${target} PRIVATE -Wno-error=array-bounds -Wno-error=stringop-overflow
+        -Wno-error=stringop-overread -Wno-error=restrict)
+    endif()
   endif()
   if(PARAPICK_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${PARAPICK_SANITIZE} -fno-omit-frame-pointer)

@@ -55,6 +55,13 @@ struct SimRun {
   CollectingSink sink;
 };
 
-inline std::string source_path(const std::string& relative) { return std::string(PARAPICK_SOURCE_DIR) + "/" + relative; }
+// Appended piece by piece: with precompiled headers, GCC 12 reports `std::string(DIR) + "/"` as
+// out of bounds (-Warray-bounds) once the source path is 15 characters or more, which broke CI.
+inline std::string source_path(const std::string& relative) {
+  std::string path = PARAPICK_SOURCE_DIR;
+  path += '/';
+  path += relative;
+  return path;
+}
 
 }  // namespace parapick::testing
