@@ -5,8 +5,16 @@ if(PARAPICK_SANITIZE)
   string(REPLACE "," ";" _parapick_sanitizers "${PARAPICK_SANITIZE}")
 endif()
 
+# Unity builds: the files of a target compiled in batches of 8, so the inline code of the heavy
+# headers (Asio, CLI11, spdlog, fmt, Eigen) is parsed and generated once per batch, not once per
+# file. A cold build of the tree took 1111 s of compiler time, 690 s so (bench/RESULTS.md, "The
+# test command"). OFF for quick rebuilds of one file while iterating, and to check that every file
+# includes what it uses.
+option(PARAPICK_UNITY "Compile each target's files in batches (unity build)" ON)
+
 function(parapick_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_20)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ${PARAPICK_UNITY})
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
   if(PARAPICK_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
@@ -34,11 +42,12 @@ function(parapick_target_defaults target)
   endif()
 endfunction()
 
-# Precompiled headers: the third-party headers nearly every file of a target parses (Eigen, OpenCV,
-# CLI11, GoogleTest). Parsing them was a third to half of each compile; a cold build of the whole
-# tree is where that counts (bench/RESULTS.md, "The test command"). PARAPICK_PCH=OFF checks that
-# every file still includes what it uses.
-option(PARAPICK_PCH "Precompile the heavy third-party headers" ON)
+# Precompiled headers: only for the test executables (tests/CMakeLists.txt), which share their
+# flags and all parse GoogleTest, gmock, Eigen and OpenCV's core: a batch of sequencer tests took
+# 11.5 s with it, 15.4 s without. The app's header (CLI11, Asio, spdlog) made its batches slower
+# (17.2 s against 12.3 s): GCC generated code for what the header defined in every one of them.
+# PARAPICK_PCH=OFF checks that every file still includes what it uses.
+option(PARAPICK_PCH "Precompile the heavy third-party headers of the tests" ON)
 set(PARAPICK_PCH_COMMON <string> <vector> <map> <memory> <optional> <functional> <filesystem> <chrono> <mutex>
   <fmt/format.h> <Eigen/Geometry> <opencv2/core.hpp>)
 function(parapick_precompile target)

@@ -38,16 +38,15 @@ std::uint16_t get16(const std::vector<std::uint8_t>& b, std::size_t at) {
   return static_cast<std::uint16_t>((b[at] << 8) | b[at + 1]);
 }
 
-struct Motion {
-  geometry::XyzAbc from, to;
-  Clock::time_point t0;
-  double duration_s = 0;
-};
-
 }  // namespace
 
 struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   struct Session;
+  struct Motion {
+    geometry::XyzAbc from, to;
+    Clock::time_point t0;
+    double duration_s = 0;
+  };
 
   cell::HiwinConfig map;
   FakeHiwinOptions options;
