@@ -21,20 +21,24 @@ def ended(s, timeout=300):
     return s.wait_status(lambda x: x.get("state") in ("ready", "idle", "awaiting_operator"), timeout)
 
 
-def job_with(d, extra):
+def job_with(d, extra, cycles=None):
     path = os.path.join(d, f"job-{time.monotonic_ns()}.yaml")
-    open(path, "w").write(open(harness.JOB).read() + "\n" + extra + "\n")
+    text = open(harness.JOB).read()
+    if cycles is not None:
+        assert "\ncycles: 1\n" in text, "the demo job's cycles line moved"
+        text = text.replace("\ncycles: 1\n", f"\ncycles: {cycles}\n")
+    open(path, "w").write(text + "\n" + extra + "\n")
     return path
 
 
-def cell_and_daemon(name, *fake_args, speed_mm_s=2000, job_extra="", replace=()):
+def cell_and_daemon(name, *fake_args, speed_mm_s=2000, job_extra="", cycles=None, replace=()):
     """A directory, a fake controller, a cell file pointing at it, and a daemon that is READY."""
     d = os.path.join(root, name)
     os.makedirs(d)
     fake = FakeHiwin(d, *fake_args, speed_mm_s=speed_mm_s)
     fakes.append(fake)
     cell = fake.cell(d, replace)
-    s = Serve(d, cell=cell, job=job_with(d, job_extra) if job_extra else "default")
+    s = Serve(d, cell=cell, job=job_with(d, job_extra, cycles) if job_extra or cycles else "default")
     serves.append(s)
     check(f"{name}: READY", s.wait_message("READY=1"), open(os.path.join(d, "serve.err")).read()[-2000:])
     return d, fake, cell, s
@@ -287,16 +291,20 @@ def scenario_10():
 
 def scenario_11():
     # 11. `parapick robot stop` from outside while the daemon moves: the daemon takes the abort path.
-    d, fake, cell, s = cell_and_daemon("outside-stop", speed_mm_s=1000)
+    # Twenty cycles: the job still runs however long `robot stop` takes to start (seconds under
+    # ThreadSanitizer, five scenarios side by side); with one, the job once ended before the STOP.
+    d, fake, cell, s = cell_and_daemon("outside-stop", speed_mm_s=1000, cycles=20)
     s.ctl("start")
     fake.wait_ptps(1)
     t = time.time()
-    r = subprocess.run([PARAPICK, "robot", "stop", "--cell", cell], capture_output=True, text=True, timeout=30)
+    r = subprocess.run([PARAPICK, "robot", "stop", "--cell", cell], capture_output=True, text=True, timeout=60)
     check("parapick robot stop", r.returncode == 0, r.stdout + r.stderr)
     st = ended(s)
     time.sleep(0.5)
     check("outside STOP: the daemon latched", st and st.get("latched") is True, str(st))
-    moved = fake.motion_after(t)
+    stops = fake.stops_after(t)
+    check("outside STOP: it reached the controller", stops != [], str(fake.commands()[-5:]))
+    moved = fake.motion_after(stops[0]["t"] if stops else t)
     check("outside STOP: 0 motion commands after it", moved == [], str(moved[:5]))
     s.stop()
 
