@@ -7,6 +7,7 @@ camera:
   image_size_px: [720, 1280]          # width, height
   intrinsics: {ku: 985.03, kv: 984.62, gamma: 0.0, u0: 378.33, v0: 619.76}
   distortion: [-0.06, 0.09, 0.0, 0.0, 0.0]   # OpenCV order: k1 k2 p1 p2 [k3 [k4 k5 k6]]
+  response: srgb                      # tone curve of the frames: linear, srgb or {gamma: G}
 
 capture:
   # The flange webcam on the real cell (dry runs render their frames). Every setting is read back
@@ -102,7 +103,12 @@ sim:
   kinematic_error: {scale: 0.005, rotation_deg_per_m: 0.5, repeat_mm: 0.01, repeat_deg: 0.005}
   motion: {speed_mm_s: 250, speed_deg_s: 60, settle_s: 0.15}
   time_scale: 0                # 0: moves take no wall time; 1: as long as on the real arm
-  effects: {blur_sigma_px: 0.7, noise_sigma: 2.0, gradient_u: 0.08, gradient_v: -0.06, vignetting: 0.08, seed: 1}
+  # Frames like the webcam's: light blurred and noisy (read and shot noise), drifting exposure, then
+  # the camera's response (camera.response). Not yet on by default, measured in bench/RESULTS.md
+  # ("Camera response"): MJPG (jpeg_quality: 85) biases depth by about 0.14 mm, and a lens focused
+  # at 250 mm (focus_mm: 250) costs `fast` extra moves at the paper's second start.
+  effects: {blur_sigma_px: 0.7, noise_sigma: 2.0, shot_noise: 0.05, exposure_drift: 0.03, focus_mm: 0, f_number: 2.0,
+            jpeg_quality: 0, gradient_u: 0.08, gradient_v: -0.06, vignetting: 0.08, seed: 1}
   table: {colour_bgr: [168, 172, 170], texture: 0.08, texture_scale_mm: 30, seed: 3}
   scatter: {xy_mm: 15, yaw_deg: 10}   # parts and targets lie this far from where the job expects them
   seed: 1

@@ -13,6 +13,7 @@ parapick_target_defaults(parapick_geometry)
 
 add_library(parapick_vision STATIC
   vision/camera_model.cpp
+  vision/response.cpp
   vision/marker_spec.cpp
   vision/marker_pose.cpp
   vision/detector.cpp
@@ -24,7 +25,7 @@ target_link_libraries(parapick_vision
 parapick_target_defaults(parapick_vision)
 
 add_library(parapick_sim STATIC sim/scene.cpp sim/renderer.cpp sim/world.cpp)
-target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc)
+target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc opencv_imgcodecs)
 parapick_target_defaults(parapick_sim)
 
 add_library(parapick_cell STATIC

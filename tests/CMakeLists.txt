@@ -37,7 +37,8 @@ parapick_unit_test(common_test unit/json_test.cpp unit/address_test.cpp unit/fil
 parapick_unit_test(vision_test
   unit/camera_model_test.cpp
   unit/marker_spec_test.cpp
-  unit/marker_pose_test.cpp)
+  unit/marker_pose_test.cpp
+  unit/response_test.cpp)
 parapick_unit_test(detector_test unit/detector_test.cpp)
 parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp LABEL long)
 parapick_unit_test(sim_test unit/renderer_test.cpp)

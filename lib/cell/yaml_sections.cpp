@@ -10,8 +10,21 @@
 
 namespace parapick::cell::detail {
 
+vision::Response read_response(const Node& n) {
+  constexpr const char* kAllowed = "allowed: linear, srgb or {gamma: G} with 1.0 <= G <= 3.0";
+  if (n.is_map()) {
+    n.only_keys({"gamma"});
+    return vision::Response::power(n.at("gamma").number_in(1.0, 3.0));
+  }
+  if (!n.is_scalar()) n.fail(fmt::format("a camera response is a name or a map; {}", kAllowed));
+  const std::string v = n.as_string();
+  if (v == "linear") return vision::Response::linear();
+  if (v == "srgb") return vision::Response::srgb();
+  n.fail(fmt::format("'{}' is not a camera response; {}", v, kAllowed));
+}
+
 vision::CameraModel read_camera(const Node& n) {
-  n.only_keys({"image_size_px", "intrinsics", "distortion"});
+  n.only_keys({"image_size_px", "intrinsics", "distortion", "response"});
   vision::CameraModel cam;
   const auto size = n.at("image_size_px");
   const auto wh = size.numbers(2);
@@ -29,6 +42,7 @@ vision::CameraModel read_camera(const Node& n) {
     cam.distortion = d->numbers_any_of({0, 4, 5, 8});
     for (std::size_t i = 0; i < cam.distortion.size(); ++i) d->at(i).number_in(-100, 100);
   }
+  if (const auto r = n.find("response")) cam.response = read_response(*r);
   const auto problems = cam.problems();
   if (!problems.empty()) n.fail(problems.front());
   return cam;
@@ -142,10 +156,19 @@ MarkerEntry read_marker(const Node& n) {
 }
 
 sim::ImageEffects read_effects(const Node& e) {
-  e.only_keys({"blur_sigma_px", "noise_sigma", "gain", "gradient_u", "gradient_v", "vignetting", "seed"});
+  e.only_keys({"blur_sigma_px", "noise_sigma", "shot_noise", "exposure_drift", "jpeg_quality", "focus_mm", "f_number",
+               "focal_length_mm", "gain", "gradient_u", "gradient_v", "vignetting", "seed"});
   sim::ImageEffects fx;
   if (e.has("blur_sigma_px")) fx.blur_sigma_px = e.at("blur_sigma_px").number_in(0, 20, "px");
   if (e.has("noise_sigma")) fx.noise_sigma = e.at("noise_sigma").number_in(0, 64, "grey levels");
+  if (e.has("shot_noise")) fx.shot_noise = e.at("shot_noise").number_in(0, 10, "grey levels (variance per level of light)");
+  if (e.has("exposure_drift")) fx.exposure_drift = e.at("exposure_drift").number_in(0, 0.5, "(relative sigma per frame)");
+  if (e.has("jpeg_quality")) fx.jpeg_quality = e.at("jpeg_quality").int_in(0, 100);
+  if (e.has("focal_length_mm")) fx.focal_length_mm = e.at("focal_length_mm").number_in(0.5, 100, "mm");
+  if (e.has("focus_mm")) fx.focus_mm = e.at("focus_mm").number_in(0, 1e5, "mm (0: no defocus)");
+  if (fx.focus_mm > 0 && fx.focus_mm <= fx.focal_length_mm)
+    e.at("focus_mm").fail(fmt::format("{} mm is not beyond the focal length {} mm", fx.focus_mm, fx.focal_length_mm));
+  if (e.has("f_number")) fx.f_number = e.at("f_number").number_in(0.7, 32);
   if (e.has("gain")) fx.gain = e.at("gain").number_in(0.05, 5);
   if (e.has("gradient_u")) fx.gradient_u = e.at("gradient_u").number_in(-1, 1);
   if (e.has("gradient_v")) fx.gradient_v = e.at("gradient_v").number_in(-1, 1);

@@ -15,6 +15,8 @@
 
 namespace parapick::cell::detail {
 
+/// `camera.response`: linear, srgb or {gamma: G}, 1.0 <= G <= 3.0.
+vision::Response read_response(const Node& n);
 vision::CameraModel read_camera(const Node& n);
 /// {xyz_mm: [x, y, z], abc_deg: [A, B, C]} (HIWIN convention, R = Rz(C) Ry(B) Rx(A)).
 geometry::Pose read_pose(const Node& n);

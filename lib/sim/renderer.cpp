@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -136,9 +137,28 @@ Renderer::Renderer(vision::CameraModel camera, int samples_per_axis) : camera_(s
   cv::RNG rng(0x6e6f697365ull);
   rng.fill(unit, cv::RNG::NORMAL, 0.0, 1.0);
   unit.convertTo(noise_, CV_16SC3, kNoiseSteps);  // saturates at +-32767: the normal clipped at 8 sigma
+  if (camera_.response.kind != vision::Response::Kind::linear) {
+    encode_table_.resize(kEncodeSteps + 2);
+    for (int t = 0; t <= kEncodeSteps + 1; ++t)
+      encode_table_[static_cast<std::size_t>(t)] = static_cast<float>(camera_.response.to_encoded(t * 255.0 / kEncodeSteps));
+  }
+}
+
+double defocus_sigma_px(const ImageEffects& fx, double ku_px, double depth_mm) {
+  if (fx.focus_mm <= 0 || depth_mm <= 0 || fx.focus_mm <= fx.focal_length_mm) return 0.0;
+  const double aperture_mm = fx.focal_length_mm / fx.f_number;
+  const double diameter_px =
+      ku_px * aperture_mm * std::abs(depth_mm - fx.focus_mm) / (depth_mm * (fx.focus_mm - fx.focal_length_mm));
+  return diameter_px / 4.0;
 }
 
 Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
+  // The scene's colours are what the true camera would report for them: light is their decoded value.
+  const vision::Response& response = camera_.response;
+  auto light = [&](const cv::Vec3d& c) {
+    return cv::Vec3f(static_cast<float>(response.to_linear(c[0])), static_cast<float>(response.to_linear(c[1])),
+                     static_cast<float>(response.to_linear(c[2])));
+  };
   const int width = camera_.width_px;
   const int height = camera_.height_px;
   const int gw = width + 1;
@@ -153,7 +173,8 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     const Vector3d c = cam_T_table.translation();
     const Eigen::Matrix3d table_R_cam = cam_T_table.linear().transpose();
     const double ndc = n.dot(c);
-    const auto& tc = scene.table.colour_bgr;
+    const cv::Vec3f tc = light(scene.table.colour_bgr);
+    const cv::Vec3f beyond = light(cv::Vec3d(25, 25, 25));
     for (int j = 0; j < height; ++j) {
       auto* row = img.ptr<cv::Vec3f>(j);
       for (int i = 0; i < width; ++i) {
@@ -162,12 +183,12 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
         const double nd = n.dot(d);
         const double t = std::abs(nd) > 1e-12 ? ndc / nd : -1.0;
         if (t <= 0) {
-          row[i] = cv::Vec3f(25, 25, 25);
+          row[i] = beyond;
           continue;
         }
         const Vector3d q = table_R_cam * (t * d - c);
         const double f = 1.0 + scene.table.texture_amplitude * table_texture(q.x(), q.y(), scene.table);
-        row[i] = cv::Vec3f(static_cast<float>(tc[0] * f), static_cast<float>(tc[1] * f), static_cast<float>(tc[2] * f));
+        row[i] = tc * static_cast<float>(f);
       }
     }
   }
@@ -223,8 +244,8 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
         if (v.x == i && v.y == j) return true;
       return false;
     };
-    const cv::Vec3f pc(patch->colour_bgr);
-    const cv::Vec3f kc(patch->key_colour_bgr);
+    const cv::Vec3f pc = light(patch->colour_bgr);
+    const cv::Vec3f kc = light(patch->key_colour_bgr);
     const int n = samples_;
     const double inv_n = 1.0 / n;
     for (int j = y0; j <= y1; ++j) {
@@ -258,19 +279,34 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     }
   }
 
-  // Lighting, then the optics' blur, then the sensor's noise.
+  // Lighting, then the optics' blur, then the sensor's noise, all in linear light.
+  double gain = fx.gain;
+  if (fx.exposure_drift > 0) {
+    cv::RNG drift(fx.noise_seed ^ 0x6472696674ull);
+    gain *= std::max(0.05, 1.0 + fx.exposure_drift * drift.gaussian(1.0));
+  }
   const double half_diag2 = 0.25 * (static_cast<double>(width) * width + static_cast<double>(height) * height);
   for (int j = 0; j < height; ++j) {
     auto* row = img.ptr<cv::Vec3f>(j);
     for (int i = 0; i < width; ++i) {
       const double du = i - width / 2.0, dv = j - height / 2.0;
-      const double l = fx.gain * (1.0 + fx.gradient_u * (i / static_cast<double>(width) - 0.5) +
+      const double l = gain * (1.0 + fx.gradient_u * (i / static_cast<double>(width) - 0.5) +
                                   fx.gradient_v * (j / static_cast<double>(height) - 0.5)) *
                        (1.0 - fx.vignetting * (du * du + dv * dv) / half_diag2);
       row[i] *= static_cast<float>(l);
     }
   }
-  if (fx.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), fx.blur_sigma_px, fx.blur_sigma_px, cv::BORDER_REFLECT);
+  double blur = fx.blur_sigma_px;
+  if (fx.focus_mm > 0) {
+    // The table's depth along the optical axis at the image centre: most of a frame is table.
+    const Pose cam_T_table = cam_T_world * scene.table.world_T_table;
+    const Vector3d n = cam_T_table.linear().col(2);
+    const double nd = n.z();
+    const double depth = std::abs(nd) > 1e-9 ? n.dot(cam_T_table.translation()) / nd : 0.0;
+    const double d = defocus_sigma_px(fx, camera_.ku, depth);
+    blur = std::sqrt(blur * blur + d * d);
+  }
+  if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur, blur, cv::BORDER_REFLECT);
   if (fx.noise_sigma > 0) {
     cv::RNG rng(fx.noise_seed);
     const int ox = rng.uniform(0, kNoiseMargin);
@@ -283,8 +319,39 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
       for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i];
     }
   }
+  if (fx.shot_noise > 0) {
+    // A second window of the same unit noise, far from the first: independent of the read noise.
+    cv::RNG rng(fx.noise_seed ^ 0x73686f74ull);
+    const int ox = rng.uniform(0, kNoiseMargin);
+    const int oy = rng.uniform(0, kNoiseMargin);
+    const auto k = static_cast<float>(1.0 / kNoiseSteps);
+    const auto shot = static_cast<float>(fx.shot_noise);
+    for (int j = 0; j < height; ++j) {
+      float* out = &img.ptr<cv::Vec3f>(j)[0][0];
+      const std::int16_t* q = noise_.ptr<std::int16_t>(camera_.height_px + kNoiseMargin - 1 - oy - j) + 3 * ox;
+      for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i] * std::sqrt(shot * std::max(out[i], 0.0f));
+    }
+  }
+  if (response.kind != vision::Response::Kind::linear) {
+    const std::vector<float>& table = encode_table_;
+    constexpr float kScale = kEncodeSteps / 255.0f;
+    for (int j = 0; j < height; ++j) {
+      float* v = &img.ptr<cv::Vec3f>(j)[0][0];
+      for (int i = 0; i < 3 * width; ++i) {
+        const float x = std::clamp(v[i], 0.0f, 255.0f) * kScale;
+        const int t = static_cast<int>(x);
+        const float f = x - static_cast<float>(t);
+        v[i] = table[static_cast<std::size_t>(t)] + f * (table[static_cast<std::size_t>(t) + 1] - table[static_cast<std::size_t>(t)]);
+      }
+    }
+  }
   Rendered out;
   img.convertTo(out.bgr, CV_8UC3);  // rounds and saturates
+  if (fx.jpeg_quality > 0) {
+    std::vector<std::uint8_t> jpeg;
+    cv::imencode(".jpg", out.bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, std::clamp(fx.jpeg_quality, 1, 100)});
+    out.bgr = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+  }
 
   for (const auto& p : scene.patches) {
     if (!p.is_marker) continue;

@@ -33,6 +33,11 @@ struct Rendered {
   std::vector<MarkerTruth> markers;
 };
 
+/// The defocus blur (Gaussian sigma, px) of a thin lens focused at `fx.focus_mm` for a surface
+/// `depth_mm` away: a circle of confusion of diameter ku * (f / N) * |Z - Zf| / (Z (Zf - f)),
+/// taken as sigma = diameter / 4. 0 when fx.focus_mm is 0.
+double defocus_sigma_px(const ImageEffects& fx, double ku_px, double depth_mm);
+
 class Renderer {
  public:
   /// `camera` is the true camera (it may differ from the one the detector is configured with).
@@ -55,6 +60,10 @@ class Renderer {
   // was tried: its coarser noise moved the calibration tests' estimates by a quarter pixel).
   cv::Mat noise_;
   static constexpr int kNoiseMargin = 256;
+  // The true camera's tone curve over 0..255 of light in steps of 1/64, interpolated: sRGB's toe
+  // (slope 12.92) stays within 0.2 encoded levels before rounding. Empty for a linear response.
+  static constexpr int kEncodeSteps = 64 * 255;
+  std::vector<float> encode_table_;
   static constexpr double kNoiseSteps = 4096.0;
 };
 

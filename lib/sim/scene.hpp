@@ -49,9 +49,22 @@ inline constexpr double kBakedTextureScale = 16384.0;
 void bake_texture(Table& table, double half_extent_mm = 600.0, double mm_per_texel = 1.0);
 
 /// What the sensor and the lens do to the ideal image.
+/// What the optics and the sensor do to the light, in this order: lighting (gain, gradients,
+/// vignetting) and blur in linear light, then the sensor's noise (read noise and shot noise, still
+/// linear), then the true camera's response (its tone curve, Renderer's camera), 8-bit rounding
+/// and, when jpeg_quality > 0, JPEG compression as an MJPG webcam's. "Grey levels" of light are on
+/// the linear 0..255 scale of vision::Response.
 struct ImageEffects {
   double blur_sigma_px = 0.0;      ///< Gaussian blur, px
-  double noise_sigma = 0.0;        ///< additive Gaussian sensor noise, grey levels
+  double noise_sigma = 0.0;        ///< read noise: Gaussian, grey levels of light
+  double shot_noise = 0.0;         ///< shot noise: variance per grey level of light (sigma = sqrt(k * level))
+  double exposure_drift = 0.0;     ///< relative sigma of the gain from one frame to the next (seeded by noise_seed)
+  int jpeg_quality = 0;            ///< 0: none; 1..100: JPEG-compressed at this quality
+  /// Defocus (thin lens): sharp at focus_mm (0: everywhere), blurred by the circle of confusion
+  /// elsewhere, for the table's depth at the image centre; added to blur_sigma_px in quadrature.
+  double focus_mm = 0.0;
+  double f_number = 2.0;
+  double focal_length_mm = 4.0;    ///< with the camera's ku, sets the pixel pitch
   double gain = 1.0;               ///< overall brightness factor
   double gradient_u = 0.0;         ///< brightness change from left to right edge, relative
   double gradient_v = 0.0;         ///< brightness change from top to bottom edge, relative

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "lib/vision/response.hpp"
+
 namespace parapick::vision {
 
 struct CameraModel {
@@ -26,6 +28,7 @@ struct CameraModel {
   double u0 = 378.33;   ///< principal point u, px
   double v0 = 619.76;   ///< principal point v, px
   std::vector<double> distortion;  ///< OpenCV order; empty means none
+  Response response;    ///< the tone curve of the frames it delivers (default sRGB)
 
   /// The intrinsic matrix A of the paper (eq. 2).
   Eigen::Matrix3d intrinsic_matrix() const;

@@ -29,11 +29,18 @@ namespace {
 
 // A scalar view of the frame in which the marker is bright and the background dark:
 // s = w . bgr, with w the unit vector from the background's mean colour to the marker's.
+// One grey level per pixel in linear light: the colour channels decoded through the camera's
+// response (`linear`, 256 entries), then weighted along the marker's colour difference.
 struct ContrastChannel {
-  float wb = 0, wg = 0, wr = 0;
+  // Per channel, the weight times the decoded level of each 8-bit value: three lookups a pixel.
+  std::array<float, 256> blue{}, green{}, red{};
+  ContrastChannel(const cv::Vec3f& weights, const std::array<float, 256>& linear) {
+    for (std::size_t i = 0; i < 256; ++i)
+      blue[i] = weights[0] * linear[i], green[i] = weights[1] * linear[i], red[i] = weights[2] * linear[i];
+  }
   float at(const cv::Mat& img, int x, int y) const {
     const cv::Vec3b& p = img.ptr<cv::Vec3b>(y)[x];
-    return wb * p[0] + wg * p[1] + wr * p[2];
+    return blue[p[0]] + green[p[1]] + red[p[2]];
   }
   // Bilinear, for the few samples that are not on the pixel grid (key check, colour means).
   float sample(const cv::Mat& img, double x, double y) const {
@@ -47,12 +54,13 @@ struct ContrastChannel {
   }
 };
 
-cv::Vec3f bgr_at(const cv::Mat& img, const Vector2d& p) {
+const cv::Vec3b& bgr_at(const cv::Mat& img, const Vector2d& p) {
   const int x = std::clamp(static_cast<int>(std::lround(p.x())), 0, img.cols - 1);
   const int y = std::clamp(static_cast<int>(std::lround(p.y())), 0, img.rows - 1);
-  const cv::Vec3b& v = img.ptr<cv::Vec3b>(y)[x];
-  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+  return img.ptr<cv::Vec3b>(y)[x];
 }
+cv::Vec3f encoded(const cv::Vec3b& v) { return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])}; }
+cv::Vec3f decoded(const cv::Vec3b& v, const float* linear) { return {linear[v[0]], linear[v[1]], linear[v[2]]}; }
 
 struct Line {  // n . p = c, |n| = 1, in undistorted pixels
   Vector2d n{0, 1};
@@ -212,7 +220,7 @@ double signed_area(const std::vector<cv::Point2f>& q) {
 }  // namespace
 
 Detector::Detector(CameraModel camera, DetectorOptions options)
-    : camera_(std::move(camera)), options_(options) {
+    : camera_(std::move(camera)), options_(options), linear_(camera_.response.linear_table()) {
   const auto problems = camera_.problems();
   if (!problems.empty()) throw std::invalid_argument("camera: " + problems.front());
   if (options_.decimation < 1 || options_.decimation > 8)
@@ -377,7 +385,7 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
   const Eigen::Matrix3d intrinsic = camera_.intrinsic_matrix();
   for (const auto& cand : candidates) {
     // The contrast channel from colours just inside and just outside each side's middle half.
-    cv::Vec3f in_sum(0, 0, 0), out_sum(0, 0, 0);
+    cv::Vec3f in_sum(0, 0, 0), out_sum(0, 0, 0), in_lin(0, 0, 0), out_lin(0, 0, 0);
     int samples = 0;
     const Vector2d centre = (cand.coarse[0] + cand.coarse[1] + cand.coarse[2] + cand.coarse[3]) / 4.0;
     const double probe = 2.0 * dec + 3.0;
@@ -389,8 +397,10 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
       if (nrm.dot(centre - a) < 0) nrm = -nrm;
       for (int k = 1; k <= 7; ++k) {
         const Vector2d p = a + (b - a) * (0.25 + 0.5 * k / 8.0);
-        in_sum += bgr_at(bgr, p + probe * nrm);
-        out_sum += bgr_at(bgr, p - probe * nrm);
+        const cv::Vec3b& in = bgr_at(bgr, p + probe * nrm);
+        const cv::Vec3b& out = bgr_at(bgr, p - probe * nrm);
+        in_sum += encoded(in), out_sum += encoded(out);
+        in_lin += decoded(in, linear_.data()), out_lin += decoded(out, linear_.data());
         ++samples;
       }
     }
@@ -402,10 +412,12 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
              cand.centre);
       continue;
     }
-    ContrastChannel ch;
-    ch.wb = static_cast<float>(diff[0] / contrast);
-    ch.wg = static_cast<float>(diff[1] / contrast);
-    ch.wr = static_cast<float>(diff[2] / contrast);
+    // The threshold above is on encoded levels (as the job's colours are); the edges are measured
+    // in linear light, along the colour difference there.
+    const cv::Vec3f lin_diff = (in_lin - out_lin) / static_cast<float>(samples);
+    const double lin_contrast = std::max(cv::norm(lin_diff), 1e-6);
+    const ContrastChannel ch(lin_diff / static_cast<float>(lin_contrast), linear_);
+    const double edge_contrast = lin_contrast;
 
     Corners raw = cand.coarse;
     Corners und_corners;
@@ -440,7 +452,7 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
           for (int k = 0; k <= 16; ++k) curve.push_back(camera_.distort(und_corners[s] + (und_corners[e] - und_corners[s]) * (k / 16.0)));
         }
         const int half = pass == 0 ? coarse_half : fine_half[s];
-        SideSamples ss = sample_side(bgr, ch, curve, centre, half, skip[s], skip[e], 0.5 * contrast);
+        SideSamples ss = sample_side(bgr, ch, curve, centre, half, skip[s], skip[e], 0.5 * edge_contrast);
         if (pass == 0 && options_.edge_half_window_px == 0)
           fine_half[s] = std::clamp(static_cast<int>(std::ceil(3.0 * ss.sigma_px() + 2.0)), 3, coarse_half);
         std::vector<Vector2d> und;
@@ -537,7 +549,7 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
           }
         // Against the level at the marker's centre: ~1 where the key is, ~0 on plain marker.
         const Vector2d mc = camera_.distort((h * Eigen::Vector3d(0, 0, 1)).hnormalized());
-        scores.emplace_back((ch.sample(bgr, mc.x(), mc.y()) - sum / n) / contrast, o.shift);
+        scores.emplace_back((ch.sample(bgr, mc.x(), mc.y()) - sum / n) / edge_contrast, o.shift);
       }
       std::sort(scores.rbegin(), scores.rend());
       const double best = scores[0].first;

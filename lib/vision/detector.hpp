@@ -17,6 +17,7 @@
 // Thread-safety: a Detector is immutable after construction; detect() may run concurrently.
 #pragma once
 
+#include <array>
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -116,6 +117,7 @@ class Detector {
 
   CameraModel camera_;
   DetectorOptions options_;
+  std::array<float, 256> linear_;  ///< camera_.response decoded, per 8-bit level
 };
 
 }  // namespace parapick::vision

@@ -233,7 +233,7 @@ check "camera calibration" run 0 "$PARAPICK" calibrate camera --board chessboard
 cp "$TMP/out" "$TMP/cam.json"
 check "camera JSON" json "$TMP/cam.json" "abs(d['ku'] - 985.03) < 5 and abs(d['u0'] - 378.33) < 3 and len(d['distortion']) == 5 and d['rms_px'] < 0.2"
 check "camera coverage warned" json "$TMP/cam.json" "any('of the image' in w for w in d['warnings'])"
-check "camera written" grep -q "^  intrinsics: {ku: 984\." "$TMP/cal-cell.yaml"
+check "camera written" grep -q "^  intrinsics: {ku: 98[45]\." "$TMP/cal-cell.yaml"
 check "the written cell file still loads" run 0 "$PARAPICK" run "$JOB" --cell "$TMP/cal-cell.yaml" --dry-run
 check "camera: bad board" run 2 "$PARAPICK" calibrate camera --board chessboard:9x6 "$TMP"/he/000.png
 check "camera: bad board explained" has "$TMP/err" "'chessboard:9x6' is not allowed: chessboard:COLSxROWS:SQUARE_MM"
@@ -255,7 +255,7 @@ check "check holds" run 0 "$PARAPICK" check --cell "$TMP/check.yaml" --dry-run -
 check "check JSON" json "$TMP/out" "d['within_tolerance'] and d['off_mm'] < 0.3"
 sed -i 's/  hand_eye_error: {xyz_mm: \[0.6, -0.5, 0.6\]/  hand_eye_error: {xyz_mm: [1.6, -0.5, 0.6]/' "$TMP/check.yaml"
 check "a knocked camera is a drift" run 1 "$PARAPICK" check --cell "$TMP/check.yaml" --dry-run
-check "drift explained" has "$TMP/out" "calibration has drifted: the reference marker is 1.0"
+check "drift explained" grep -qE "calibration has drifted: the reference marker is (0\.9[5-9]|1\.0[0-5])[0-9]* mm" "$TMP/out"
 grep -v "^  reference_marker_at" "$TMP/check.yaml" >"$TMP/check-nosim.yaml"
 check "check needs the simulated marker in a dry run" run 2 "$PARAPICK" check --cell "$TMP/check-nosim.yaml" --dry-run
 awk '/^check:/ {skip = 1; next} /^[a-z]/ {skip = 0} !skip' "$CELL" >"$TMP/no-check.yaml"

@@ -443,3 +443,41 @@ TEST(CellFileEdit, AMissingSectionIsAddedAndABrokenFileRefused) {
 
 }  // namespace
 }  // namespace parapick::cell
+
+namespace parapick::cell {
+namespace {
+
+std::string camera_with_response(const std::string& response) {
+  return "camera:\n  image_size_px: [720, 1280]\n  intrinsics: {ku: 985, kv: 985, u0: 378, v0: 619}\n  response: " + response + "\n";
+}
+
+TEST(CellFile, CameraResponseIsSrgbUnlessSaid) {
+  TempDir d;
+  EXPECT_EQ(load_cell_file(d.write("a.yaml", std::string(kCamera))).camera.response, vision::Response::srgb());
+  EXPECT_EQ(load_cell_file(d.write("b.yaml", camera_with_response("linear"))).camera.response, vision::Response::linear());
+  EXPECT_EQ(load_cell_file(d.write("c.yaml", camera_with_response("srgb"))).camera.response, vision::Response::srgb());
+  EXPECT_EQ(load_cell_file(d.write("d.yaml", camera_with_response("{gamma: 2.4}"))).camera.response,
+            vision::Response::power(2.4));
+  // The simulated cell's true camera has its own, which may differ (like the hand-eye error).
+  const auto cell = load_cell_file(d.write("e.yaml", std::string(kCamera) + "sim:\n  camera:\n    image_size_px: [720, 1280]\n"
+                                                                              "    intrinsics: {ku: 985, kv: 985, u0: 378, v0: 619}\n"
+                                                                              "    response: {gamma: 2.0}\n"));
+  EXPECT_EQ(cell.sim.true_camera->response, vision::Response::power(2.0));
+}
+
+TEST(CellFile, ABadCameraResponseNamesLineValueAndWhatIsAllowed) {
+  TempDir d;
+  const auto f = d.write("cell.yaml", camera_with_response("sRGB2"));
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }),
+              AllOf(HasSubstr(f + ":4:13: camera.response: 'sRGB2' is not a camera response"),
+                    HasSubstr("linear, srgb or {gamma: G} with 1.0 <= G <= 3.0")));
+  const auto g = d.write("g.yaml", camera_with_response("{gamma: 0.5}"));
+  EXPECT_THAT(error_of([&] { load_cell_file(g); }), HasSubstr(g + ":4:21: camera.response.gamma: 0.5 is not allowed: 1 to 3"));
+  const auto h = d.write("h.yaml", camera_with_response("{gama: 2}"));
+  EXPECT_THAT(error_of([&] { load_cell_file(h); }), HasSubstr("camera.response.gama: unknown key"));
+  const auto s = d.write("s.yaml", camera_with_response("[2.2]"));
+  EXPECT_THAT(error_of([&] { load_cell_file(s); }), HasSubstr("camera.response: a camera response is a name or a map"));
+}
+
+}  // namespace
+}  // namespace parapick::cell

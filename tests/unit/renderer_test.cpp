@@ -1,6 +1,7 @@
 // The synthetic camera: its truth and its anti-aliasing are what every accuracy figure rests on.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "lib/sim/renderer.hpp"
@@ -37,7 +38,11 @@ TEST(Renderer, TruthIsTheProjectionOfTheMarkersCorners) {
 TEST(Renderer, EdgesAreAntiAliasedWithoutBias) {
   // A black square on a white table, no lens, blur or noise: every pixel is the covered area, so
   // the sum across an edge gives its sub-pixel position.
+  // In light: through the camera's response, decoded, the grey levels are the covered area again.
+  for (const auto response : {vision::Response::linear(), vision::Response::srgb()}) {
+  SCOPED_TRACE(response.describe());
   auto cam = testing::paper_camera(false);
+  cam.response = response;
   const Renderer r(cam, 16);
   Scene scene;
   scene.table.colour_bgr = {250, 250, 250};
@@ -61,13 +66,16 @@ TEST(Renderer, EdgesAreAntiAliasedWithoutBias) {
     for (int row = 560; row < 680; row += 7) {
       const int c0 = static_cast<int>(left_edge) - 6;
       double dark = 0;  // covered area from column c0 - 0.5 to c0 + 12.5
-      for (int c = c0; c <= c0 + 12; ++c) dark += (250.0 - grey.at<uchar>(row, c)) / 250.0;
+      const double white = response.to_linear(250.0);
+      for (int c = c0; c <= c0 + 12; ++c) dark += (white - response.to_linear(grey.at<uchar>(row, c))) / white;
       const double edge = (c0 + 12.5) - dark;
       mean_err += edge - left_edge;
       ++rows;
     }
-    // 8-bit rounding limits each pixel to 1/500 of its area; the mean over rows is unbiased.
+    // 8-bit rounding limits each pixel to 1/500 of its area (sRGB: 1/250 near white); the mean
+    // over rows is unbiased.
     EXPECT_NEAR(mean_err / rows, 0.0, 0.01) << "shift " << shift_px;
+  }
   }
 }
 
@@ -91,7 +99,8 @@ TEST(Renderer, NearerPatchesCoverFartherOnes) {
 }
 
 TEST(Renderer, NoiseHasTheAskedSigmaAndIsSeeded) {
-  const auto cam = testing::paper_camera(false);
+  auto cam = testing::paper_camera(false);
+  cam.response = vision::Response::linear();
   const Renderer r(cam, 1);
   Scene scene;
   scene.table.texture_amplitude = 0;
@@ -110,6 +119,52 @@ TEST(Renderer, NoiseHasTheAskedSigmaAndIsSeeded) {
   cv::meanStdDev(a.bgr, mean, sd);
   EXPECT_NEAR(mean[0], 128, 0.2);
   EXPECT_NEAR(sd[0], 4.0, 0.2);
+}
+
+// The sensor's noise is in light; the tone curve then scales it by its slope: at mid grey sRGB
+// encodes 1 level of light as 1.075 levels, and keeps the level itself where it was.
+TEST(Renderer, NoiseIsAddedInLightThenEncoded) {
+  auto cam = testing::paper_camera(false);
+  cam.response = vision::Response::srgb();
+  const Renderer r(cam, 1);
+  Scene scene;
+  scene.table.texture_amplitude = 0;
+  scene.table.colour_bgr = {128, 128, 128};
+  ImageEffects fx;
+  fx.noise_sigma = 4.0;
+  const Rendered a = r.render(scene, make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(a.bgr, mean, sd);
+  EXPECT_NEAR(mean[0], 128, 0.3);
+  EXPECT_NEAR(sd[0], 4.0 * 1.075, 0.25);
+  // Shot noise grows with the light: brighter is noisier in light (before the curve).
+  fx.noise_sigma = 0;
+  fx.shot_noise = 0.2;
+  cam.response = vision::Response::linear();
+  const Renderer lin(cam, 1);
+  double sds[2];
+  for (int k = 0; k < 2; ++k) {
+    scene.table.colour_bgr = k == 0 ? cv::Vec3d(50, 50, 50) : cv::Vec3d(200, 200, 200);
+    cv::meanStdDev(lin.render(scene, make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx).bgr, mean, sd);
+    sds[k] = sd[0];
+  }
+  EXPECT_NEAR(sds[0], std::sqrt(0.2 * 50), 0.25);
+  EXPECT_NEAR(sds[1], std::sqrt(0.2 * 200), 0.4);
+}
+
+// A thin lens focused at 250 mm: sharp there, and not equally blurred at 200 and 300 mm.
+TEST(Renderer, DefocusGrowsAwayFromTheFocusDistance) {
+  ImageEffects fx;
+  EXPECT_EQ(defocus_sigma_px(fx, 985, 200), 0.0);  // no focus distance: no defocus
+  fx.focus_mm = 250, fx.f_number = 2.0, fx.focal_length_mm = 4.0;
+  EXPECT_NEAR(defocus_sigma_px(fx, 985, 250), 0.0, 1e-12);
+  const double near = defocus_sigma_px(fx, 985, 200), far = defocus_sigma_px(fx, 985, 300);
+  // ku * (f / N) * |Z - Zf| / (Z (Zf - f)) / 4
+  EXPECT_NEAR(near, 985 * 2.0 * 50 / (200 * 246.0) / 4, 1e-9);
+  EXPECT_NEAR(far, 985 * 2.0 * 50 / (300 * 246.0) / 4, 1e-9);
+  EXPECT_GT(near, far);
+  fx.f_number = 4.0;
+  EXPECT_NEAR(defocus_sigma_px(fx, 985, 200), near / 2, 1e-12);
 }
 
 TEST(Renderer, LensBendsStraightEdges) {

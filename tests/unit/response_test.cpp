@@ -1,0 +1,122 @@
+// The camera's tone response: the curves themselves, and the detector on frames encoded with one.
+// A blurred edge is a linear mix of its two sides only in light; frames encoded with a tone curve
+// and measured as if linear put every edge off by a fraction of the blur, so the marker looks
+// bigger or smaller and its depth is biased.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lib/vision/detector.hpp"
+#include "lib/vision/marker_pose.hpp"
+#include "lib/vision/response.hpp"
+#include "tests/support/corner_match.hpp"
+#include "tests/support/views.hpp"
+
+namespace parapick::vision {
+namespace {
+
+TEST(Response, SrgbFollowsTheStandard) {
+  const Response r = Response::srgb();
+  // IEC 61966-2-1: 50 % encoded is 21.4 % of the light; the toe is linear below 0.04045 encoded.
+  EXPECT_NEAR(r.to_linear(127.5) / 255.0, 0.2140, 2e-4);
+  EXPECT_NEAR(r.to_linear(0.04045 * 255.0) / 255.0, 0.04045 / 12.92, 1e-7);
+  EXPECT_DOUBLE_EQ(r.to_linear(0), 0.0);
+  EXPECT_NEAR(r.to_linear(255), 255.0, 1e-9);
+}
+
+TEST(Response, EveryCurveRoundTripsAndIsMonotonic) {
+  for (const Response r : {Response::linear(), Response::srgb(), Response::power(1.0), Response::power(2.2), Response::power(3.0)}) {
+    SCOPED_TRACE(r.describe());
+    double last = -1;
+    for (int v = 0; v <= 255; ++v) {
+      const double l = r.to_linear(v);
+      EXPECT_GT(l, last);
+      last = l;
+      EXPECT_NEAR(r.to_encoded(l), v, 1e-9);
+    }
+    const auto table = r.linear_table();
+    for (int v = 0; v <= 255; ++v) EXPECT_FLOAT_EQ(table[static_cast<std::size_t>(v)], static_cast<float>(r.to_linear(v)));
+  }
+  EXPECT_EQ(Response::power(2.2).describe(), "gamma 2.20");
+  EXPECT_NEAR(Response::power(2.0).to_linear(127.5), 255.0 * 0.25, 1e-9);
+}
+
+struct Accuracy {
+  double corner_rms_px = 0;  // over all corners of all views
+  double depth_bias_mm = 0;  // mean signed error of the marker's distance
+  int found = 0;
+};
+
+// 12 views of the 60 mm square at 200-300 mm, tilts to 20 degrees, noise 2 and blur 0.8 px, rendered
+// through a camera whose true response is `truth`, measured by a detector configured with `configured`.
+Accuracy measure(const Response& truth, const Response& configured, int jpeg_quality) {
+  CameraModel true_camera = testing::paper_camera();
+  true_camera.response = truth;
+  CameraModel model = testing::paper_camera();
+  model.response = configured;
+  const sim::Renderer renderer(true_camera, 8);
+  const Detector detector(model);
+  const MarkerSpec spec = testing::square_spec();
+  const auto scene = testing::single_marker_scene(spec);
+  Accuracy a;
+  double sq = 0, depth = 0;
+  constexpr int kViews = 12;
+  for (int k = 0; k < kViews; ++k) {
+    testing::ViewParams v;
+    v.distance_mm = 200.0 + 100.0 * k / (kViews - 1);
+    v.tilt_deg = 20.0 * ((k * 7) % kViews) / kViews;
+    v.tilt_axis_deg = 40.0 * k;
+    v.yaw_deg = -150.0 + 29.0 * k;
+    v.offset_u_px = 50.0 * std::sin(k);
+    v.offset_v_px = 70.0 * std::cos(k);
+    sim::ImageEffects fx = testing::effects(2.0, 0.8, 300 + static_cast<std::uint64_t>(k));
+    fx.jpeg_quality = jpeg_quality;
+    const auto image = renderer.render(scene, testing::view_pose(v, true_camera), fx);
+    const auto r = detector.detect(image.bgr, spec);
+    if (!r.found()) continue;
+    ++a.found;
+    sq += std::pow(testing::corner_rms(r.markers[0].corners_px, image.markers[0].corners_px, spec.symmetry_deg), 2);
+    const auto pose = estimate_pose(r.markers[0].corners_undistorted_px, spec, model, PoseMethod::ippe);
+    depth += pose.translation().z() - image.markers[0].cam_T_marker.translation().z();
+  }
+  if (a.found > 0) {
+    a.corner_rms_px = std::sqrt(sq / a.found);
+    a.depth_bias_mm = depth / a.found;
+  }
+  return a;
+}
+
+TEST(ResponseInTheDetector, SrgbFramesMeasuredAsSrgbAreAsAccurateAsLinearOnes) {
+  const Accuracy a = measure(Response::srgb(), Response::srgb(), 0);
+  EXPECT_EQ(a.found, 12);
+  EXPECT_LE(a.corner_rms_px, 0.05);
+  EXPECT_LE(std::abs(a.depth_bias_mm), 0.05);
+}
+
+TEST(ResponseInTheDetector, AGammaCurveStatedInTheCellFileIsUndone) {
+  const Accuracy a = measure(Response::power(1.8), Response::power(1.8), 0);
+  EXPECT_EQ(a.found, 12);
+  EXPECT_LE(a.corner_rms_px, 0.05);
+  EXPECT_LE(std::abs(a.depth_bias_mm), 0.05);
+}
+
+// What the detector did before it knew the response: a bias that noise does not explain.
+TEST(ResponseInTheDetector, SrgbFramesMeasuredAsLinearAreBiased) {
+  const Accuracy a = measure(Response::srgb(), Response::linear(), 0);
+  EXPECT_EQ(a.found, 12);
+  EXPECT_GT(a.corner_rms_px, 0.1);
+  EXPECT_GT(std::abs(a.depth_bias_mm), 0.15);
+}
+
+// JPEG at quality 90 with OpenCV's 4:2:0 chroma subsampling: 0.098 px and a 0.14 mm depth bias on
+// these views, short of the 0.08 px aimed at (bench/RESULTS.md, "Camera response"). This pins
+// where it stands, so that a change for the worse shows.
+TEST(ResponseInTheDetector, MjpgAtQuality90IsFoundAndHoldsItsMeasuredAccuracy) {
+  const Accuracy a = measure(Response::srgb(), Response::srgb(), 90);
+  EXPECT_EQ(a.found, 12);
+  EXPECT_LE(a.corner_rms_px, 0.12);
+  EXPECT_LE(std::abs(a.depth_bias_mm), 0.2);
+}
+
+}  // namespace
+}  // namespace parapick::vision
