@@ -10,6 +10,7 @@ camera:
   image_size_px: [720, 1280]          # width, height
   intrinsics: {ku: 985.03, kv: 984.62, gamma: 0.0, u0: 378.33, v0: 619.76}
   distortion: [-0.06, 0.09, 0.0, 0.0, 0.0]   # OpenCV order: k1 k2 p1 p2 [k3 [k4 k5 k6]]
+  response: srgb                      # tone curve of the frames: linear, srgb or {gamma: G}
 
 capture:
   # The flange webcam on the real cell (dry runs render their frames). Every setting is read back

@@ -201,11 +201,11 @@ void read_recovery(const Node& r, RecoveryPolicy& policy) {
   }
 }
 
-void read_sim(const Node& s, SimConfig& sim) {
+void read_sim(const Node& s, SimConfig& sim, const vision::CameraModel& configured) {
   s.only_keys({"camera", "hand_eye_error", "kinematic_error", "motion", "time_scale", "effects", "table", "scatter", "seed",
                "reference_marker_at"});
   if (s.has("reference_marker_at")) sim.reference_marker_at = detail::read_pose(s.at("reference_marker_at"));
-  if (s.has("camera")) sim.true_camera = detail::read_camera(s.at("camera"));
+  if (s.has("camera")) sim.true_camera = detail::read_camera(s.at("camera"), configured.response);
   if (s.has("hand_eye_error")) sim.hand_eye_error = detail::read_pose(s.at("hand_eye_error"));
   if (const auto k = s.find("kinematic_error")) {
     k->only_keys({"scale", "rotation_deg_per_m", "repeat_mm", "repeat_deg"});
@@ -268,7 +268,7 @@ CellConfig read_cell(const Node& root, const std::string& path) {
     }
     cfg.check = check;
   }
-  if (const auto s = root.find("sim")) read_sim(*s, cfg.sim);
+  if (const auto s = root.find("sim")) read_sim(*s, cfg.sim, cfg.camera);
   if (const auto s = root.find("service")) {
     s->only_keys({"resume_after_crash"});
     if (s->has("resume_after_crash")) {

@@ -11,21 +11,22 @@
 namespace parapick::cell::detail {
 
 vision::Response read_response(const Node& n) {
-  constexpr const char* kAllowed = "allowed: linear, srgb or {gamma: G} with 1.0 <= G <= 3.0";
+  constexpr const char* kAllowed = "linear, srgb or {gamma: G} with 1.0 <= G <= 3.0";
   if (n.is_map()) {
     n.only_keys({"gamma"});
     return vision::Response::power(n.at("gamma").number_in(1.0, 3.0));
   }
-  if (!n.is_scalar()) n.fail(fmt::format("a camera response is a name or a map; {}", kAllowed));
+  if (!n.is_scalar()) n.fail(fmt::format("'{}' is not allowed: {}", n.text(), kAllowed));
   const std::string v = n.as_string();
   if (v == "linear") return vision::Response::linear();
   if (v == "srgb") return vision::Response::srgb();
-  n.fail(fmt::format("'{}' is not a camera response; {}", v, kAllowed));
+  n.fail(fmt::format("'{}' is not allowed: {}", v, kAllowed));
 }
 
-vision::CameraModel read_camera(const Node& n) {
+vision::CameraModel read_camera(const Node& n, const vision::Response& response) {
   n.only_keys({"image_size_px", "intrinsics", "distortion", "response"});
   vision::CameraModel cam;
+  cam.response = response;
   const auto size = n.at("image_size_px");
   const auto wh = size.numbers(2);
   cam.width_px = size.at(std::size_t{0}).int_in(16, 20000);
@@ -167,7 +168,8 @@ sim::ImageEffects read_effects(const Node& e) {
   if (e.has("focal_length_mm")) fx.focal_length_mm = e.at("focal_length_mm").number_in(0.5, 100, "mm");
   if (e.has("focus_mm")) fx.focus_mm = e.at("focus_mm").number_in(0, 1e5, "mm (0: no defocus)");
   if (fx.focus_mm > 0 && fx.focus_mm <= fx.focal_length_mm)
-    e.at("focus_mm").fail(fmt::format("{} mm is not beyond the focal length {} mm", fx.focus_mm, fx.focal_length_mm));
+    e.at("focus_mm").fail(fmt::format("{} is not allowed: 0 (no defocus) or more than focal_length_mm ({} mm)", fx.focus_mm,
+                                      fx.focal_length_mm));
   if (e.has("f_number")) fx.f_number = e.at("f_number").number_in(0.7, 32);
   if (e.has("gain")) fx.gain = e.at("gain").number_in(0.05, 5);
   if (e.has("gradient_u")) fx.gradient_u = e.at("gradient_u").number_in(-1, 1);

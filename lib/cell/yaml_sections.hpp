@@ -17,7 +17,9 @@ namespace parapick::cell::detail {
 
 /// `camera.response`: linear, srgb or {gamma: G}, 1.0 <= G <= 3.0.
 vision::Response read_response(const Node& n);
-vision::CameraModel read_camera(const Node& n);
+/// A `camera` section; `response` when the section gives none (the simulated cell's true camera
+/// takes the configured camera's).
+vision::CameraModel read_camera(const Node& n, const vision::Response& response = vision::Response::srgb());
 /// {xyz_mm: [x, y, z], abc_deg: [A, B, C]} (HIWIN convention, R = Rz(C) Ry(B) Rx(A)).
 geometry::Pose read_pose(const Node& n);
 cv::Vec3d read_colour_bgr(const Node& n);

@@ -145,11 +145,13 @@ Renderer::Renderer(vision::CameraModel camera, int samples_per_axis) : camera_(s
 }
 
 double defocus_sigma_px(const ImageEffects& fx, double ku_px, double depth_mm) {
-  if (fx.focus_mm <= 0 || depth_mm <= 0 || fx.focus_mm <= fx.focal_length_mm) return 0.0;
+  // Nothing is imaged nearer than the focal length; far beyond the lens's reach the blur is capped
+  // (30 px: more than any marker survives) so a degenerate view cannot ask for a huge kernel.
+  if (fx.focus_mm <= 0 || depth_mm <= fx.focal_length_mm || fx.focus_mm <= fx.focal_length_mm) return 0.0;
   const double aperture_mm = fx.focal_length_mm / fx.f_number;
   const double diameter_px =
       ku_px * aperture_mm * std::abs(depth_mm - fx.focus_mm) / (depth_mm * (fx.focus_mm - fx.focal_length_mm));
-  return diameter_px / 4.0;
+  return std::min(diameter_px / 4.0, 30.0);
 }
 
 Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
@@ -307,6 +309,20 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     blur = std::sqrt(blur * blur + d * d);
   }
   if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur, blur, cv::BORDER_REFLECT);
+  if (fx.shot_noise > 0) {
+    // Before the read noise, so it scales with the light itself. A second window of the same unit
+    // noise, its rows in reverse and offset: practically independent of the read noise's.
+    cv::RNG rng(fx.noise_seed ^ 0x73686f74ull);
+    const int ox = rng.uniform(0, kNoiseMargin);
+    const int oy = rng.uniform(0, kNoiseMargin);
+    const auto k = static_cast<float>(1.0 / kNoiseSteps);
+    const auto shot = static_cast<float>(fx.shot_noise);
+    for (int j = 0; j < height; ++j) {
+      float* out = &img.ptr<cv::Vec3f>(j)[0][0];
+      const std::int16_t* q = noise_.ptr<std::int16_t>(camera_.height_px + kNoiseMargin - 1 - oy - j) + 3 * ox;
+      for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i] * std::sqrt(shot * std::max(out[i], 0.0f));
+    }
+  }
   if (fx.noise_sigma > 0) {
     cv::RNG rng(fx.noise_seed);
     const int ox = rng.uniform(0, kNoiseMargin);
@@ -319,26 +335,14 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
       for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i];
     }
   }
-  if (fx.shot_noise > 0) {
-    // A second window of the same unit noise, far from the first: independent of the read noise.
-    cv::RNG rng(fx.noise_seed ^ 0x73686f74ull);
-    const int ox = rng.uniform(0, kNoiseMargin);
-    const int oy = rng.uniform(0, kNoiseMargin);
-    const auto k = static_cast<float>(1.0 / kNoiseSteps);
-    const auto shot = static_cast<float>(fx.shot_noise);
-    for (int j = 0; j < height; ++j) {
-      float* out = &img.ptr<cv::Vec3f>(j)[0][0];
-      const std::int16_t* q = noise_.ptr<std::int16_t>(camera_.height_px + kNoiseMargin - 1 - oy - j) + 3 * ox;
-      for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i] * std::sqrt(shot * std::max(out[i], 0.0f));
-    }
-  }
   if (response.kind != vision::Response::Kind::linear) {
     const std::vector<float>& table = encode_table_;
     constexpr float kScale = kEncodeSteps / 255.0f;
     for (int j = 0; j < height; ++j) {
       float* v = &img.ptr<cv::Vec3f>(j)[0][0];
       for (int i = 0; i < 3 * width; ++i) {
-        const float x = std::clamp(v[i], 0.0f, 255.0f) * kScale;
+        // NaN-safe: a NaN (from a degenerate pose) becomes black, as convertTo makes it on the linear path.
+        const float x = (v[i] > 0.0f ? std::min(v[i], 255.0f) : 0.0f) * kScale;
         const int t = static_cast<int>(x);
         const float f = x - static_cast<float>(t);
         v[i] = table[static_cast<std::size_t>(t)] + f * (table[static_cast<std::size_t>(t) + 1] - table[static_cast<std::size_t>(t)]);

@@ -35,7 +35,8 @@ struct Rendered {
 
 /// The defocus blur (Gaussian sigma, px) of a thin lens focused at `fx.focus_mm` for a surface
 /// `depth_mm` away: a circle of confusion of diameter ku * (f / N) * |Z - Zf| / (Z (Zf - f)),
-/// taken as sigma = diameter / 4. 0 when fx.focus_mm is 0.
+/// taken as sigma = diameter / 4, at most 30 px. 0 when fx.focus_mm is 0 or the surface is no
+/// farther than the focal length.
 double defocus_sigma_px(const ImageEffects& fx, double ku_px, double depth_mm);
 
 class Renderer {

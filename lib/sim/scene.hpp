@@ -48,7 +48,6 @@ inline constexpr double kBakedTextureScale = 16384.0;
 /// outside it the renderer falls back to the procedural texture.
 void bake_texture(Table& table, double half_extent_mm = 600.0, double mm_per_texel = 1.0);
 
-/// What the sensor and the lens do to the ideal image.
 /// What the optics and the sensor do to the light, in this order: lighting (gain, gradients,
 /// vignetting) and blur in linear light, then the sensor's noise (read noise and shot noise, still
 /// linear), then the true camera's response (its tone curve, Renderer's camera), 8-bit rounding

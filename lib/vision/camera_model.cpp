@@ -41,6 +41,8 @@ std::vector<std::string> CameraModel::problems() const {
       add("distortion: coefficient " + num(d) + " is not allowed: finite, |k| <= 100");
       break;
     }
+  if (response.kind == Response::Kind::gamma && !(response.gamma >= 1.0 && response.gamma <= 3.0))
+    add("response.gamma: " + num(response.gamma) + " is not allowed: 1.0 to 3.0");
   return out;
 }
 

@@ -463,20 +463,27 @@ TEST(CellFile, CameraResponseIsSrgbUnlessSaid) {
                                                                               "    intrinsics: {ku: 985, kv: 985, u0: 378, v0: 619}\n"
                                                                               "    response: {gamma: 2.0}\n"));
   EXPECT_EQ(cell.sim.true_camera->response, vision::Response::power(2.0));
+  // Without one, the configured camera's: a sim.camera that models an intrinsics error only must
+  // not change the tone curve behind the detector's back.
+  const auto same = load_cell_file(d.write("f.yaml", camera_with_response("linear") + "sim:\n  camera:\n    image_size_px: [720, 1280]\n"
+                                                                                        "    intrinsics: {ku: 990, kv: 985, u0: 378, v0: 619}\n"));
+  EXPECT_EQ(same.sim.true_camera->response, vision::Response::linear());
 }
 
 TEST(CellFile, ABadCameraResponseNamesLineValueAndWhatIsAllowed) {
   TempDir d;
   const auto f = d.write("cell.yaml", camera_with_response("sRGB2"));
   EXPECT_THAT(error_of([&] { load_cell_file(f); }),
-              AllOf(HasSubstr(f + ":4:13: camera.response: 'sRGB2' is not a camera response"),
+              AllOf(HasSubstr(f + ":4:13: camera.response: 'sRGB2' is not allowed:"),
                     HasSubstr("linear, srgb or {gamma: G} with 1.0 <= G <= 3.0")));
   const auto g = d.write("g.yaml", camera_with_response("{gamma: 0.5}"));
   EXPECT_THAT(error_of([&] { load_cell_file(g); }), HasSubstr(g + ":4:21: camera.response.gamma: 0.5 is not allowed: 1 to 3"));
   const auto h = d.write("h.yaml", camera_with_response("{gama: 2}"));
   EXPECT_THAT(error_of([&] { load_cell_file(h); }), HasSubstr("camera.response.gama: unknown key"));
   const auto s = d.write("s.yaml", camera_with_response("[2.2]"));
-  EXPECT_THAT(error_of([&] { load_cell_file(s); }), HasSubstr("camera.response: a camera response is a name or a map"));
+  EXPECT_THAT(error_of([&] { load_cell_file(s); }),
+              AllOf(HasSubstr("camera.response: '"), HasSubstr("2.2"),
+                    HasSubstr("is not allowed: linear, srgb or {gamma: G} with 1.0 <= G <= 3.0")));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "lib/sim/renderer.hpp"
@@ -165,6 +166,21 @@ TEST(Renderer, DefocusGrowsAwayFromTheFocusDistance) {
   EXPECT_GT(near, far);
   fx.f_number = 4.0;
   EXPECT_NEAR(defocus_sigma_px(fx, 985, 200), near / 2, 1e-12);
+  // No surface nearer than the lens is imaged, and the blur of a degenerate view stays bounded.
+  EXPECT_EQ(defocus_sigma_px(fx, 985, 3.0), 0.0);
+  EXPECT_LE(defocus_sigma_px(fx, 985, 4.001), 30.0);
+}
+
+// A degenerate pose fills the frame with NaN light: it must come out black, not read past the
+// tone curve's table.
+TEST(Renderer, ANanViewEncodesAsBlack) {
+  auto cam = testing::paper_camera(false);
+  cam.response = vision::Response::srgb();
+  const Renderer r(cam, 1);
+  Scene scene;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Rendered out = r.render(scene, make_pose(Eigen::Matrix3d::Identity(), {nan, 0, -300}), ImageEffects{});
+  EXPECT_EQ(cv::countNonZero(out.bgr.reshape(1)), 0);
 }
 
 TEST(Renderer, LensBendsStraightEdges) {

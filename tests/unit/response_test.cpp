@@ -41,6 +41,16 @@ TEST(Response, EveryCurveRoundTripsAndIsMonotonic) {
   EXPECT_NEAR(Response::power(2.0).to_linear(127.5), 255.0 * 0.25, 1e-9);
 }
 
+TEST(Response, AGammaOutsideOneToThreeMakesTheCameraUnusable) {
+  CameraModel cam = testing::paper_camera();
+  cam.response = Response::power(0.0);
+  ASSERT_FALSE(cam.problems().empty());
+  EXPECT_EQ(cam.problems().front(), "response.gamma: 0 is not allowed: 1.0 to 3.0");
+  EXPECT_THROW(Detector{cam}, std::invalid_argument);
+  cam.response = Response::power(2.4);
+  EXPECT_TRUE(cam.problems().empty());
+}
+
 struct Accuracy {
   double corner_rms_px = 0;  // over all corners of all views
   double depth_bias_mm = 0;  // mean signed error of the marker's distance
