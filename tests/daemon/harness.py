@@ -2,7 +2,7 @@
 operator's (parapick ctl, and raw bytes on the control socket) around one `parapick serve`
 process, and a fake HIWIN controller process whose command log says what reached the wire.
 Every wait is bounded."""
-import json, os, signal, socket, subprocess, sys, time
+import json, os, signal, socket, subprocess, sys, threading, time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from checks import check, finish  # noqa: F401 (the tests take them from here)
@@ -27,8 +27,13 @@ class Serve:
         self.notify_path = os.path.join(d, f"notify-{time.monotonic_ns()}.sock")
         self.notify = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
         self.notify.bind(self.notify_path)
-        self.notify.setblocking(False)
+        self.notify.settimeout(0.2)
         self.messages = []
+        # The daemon pings the watchdog every 150 ms; undrained, the socket's queue fills within a
+        # minute or two (sooner under ThreadSanitizer, where a run is slower) and the daemon's later
+        # datagrams, STATUS lines among them, are dropped. A reader keeps it empty.
+        self.reader = threading.Thread(target=self._read_notify, daemon=True)
+        self.reader.start()
         env = dict(os.environ, NOTIFY_SOCKET=self.notify_path, WATCHDOG_USEC=str(watchdog_usec))
         args = [PARAPICK, "serve", "--cell", cell, "--dry-run", "--socket", self.sock, "--state-dir", d, "--log-dir", d]
         if job:
@@ -44,11 +49,23 @@ class Serve:
         # preexec_fn only when asked: it is not safe beside other threads (safety_test.py runs several).
         self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL, preexec_fn=limits if nofile else None)
 
-    def drain(self):
+    def _read_notify(self):
         while True:
             try:
                 self.messages.append(self.notify.recv(4096).decode())
-            except BlockingIOError:
+            except socket.timeout:
+                continue
+            except OSError:  # closed
+                return
+
+    def drain(self):
+        """Takes what is queued now (the reader takes the rest as it comes)."""
+        while True:
+            try:
+                self.messages.append(self.notify.recv(4096, socket.MSG_DONTWAIT).decode())
+            except (BlockingIOError, socket.timeout):
+                return
+            except OSError:
                 return
 
     def wait_message(self, text, timeout=60):

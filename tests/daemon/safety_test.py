@@ -291,9 +291,12 @@ def scenario_10():
 
 def scenario_11():
     # 11. `parapick robot stop` from outside while the daemon moves: the daemon takes the abort path.
-    # Twenty cycles: the job still runs however long `robot stop` takes to start (seconds under
-    # ThreadSanitizer, five scenarios side by side); with one, the job once ended before the STOP.
-    d, fake, cell, s = cell_and_daemon("outside-stop", speed_mm_s=1000, cycles=20)
+    # The STOP must land while the arm moves, however long `robot stop` takes to start (seconds
+    # under ThreadSanitizer, five scenarios side by side): a slow arm (50 mm/s at the fake, its
+    # first look move tens of seconds) and a driver that expects it (no finish timeout first).
+    # A STOP between two moves is not seen by the daemon: the controller is idle either way.
+    d, fake, cell, s = cell_and_daemon("outside-stop", speed_mm_s=50,
+                                       replace=[("expected_speed_mm_s: 100", "expected_speed_mm_s: 1")])
     s.ctl("start")
     fake.wait_ptps(1)
     t = time.time()
