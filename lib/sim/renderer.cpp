@@ -168,13 +168,15 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
   auto ray = [&](int ci, int cj) -> Vector2d { return corner_rays_[static_cast<std::size_t>(cj) * gw + ci].cast<double>(); };
 
   cv::Mat img(height, width, CV_32FC3);
+  // The table's plane in the camera frame, n . p = n . c: a ray (x, y, 1) meets it at depth
+  // (n . c) / (n . (x, y, 1)).
+  const Pose cam_T_table = cam_T_world * scene.table.world_T_table;
+  const Vector3d table_n = cam_T_table.linear().col(2);
+  const Vector3d table_c = cam_T_table.translation();
+  const double table_ndc = table_n.dot(table_c);
   // The table, sampled at pixel centres: its texture is smooth, so no anti-aliasing is needed.
   {
-    const Pose cam_T_table = cam_T_world * scene.table.world_T_table;
-    const Vector3d n = cam_T_table.linear().col(2);
-    const Vector3d c = cam_T_table.translation();
     const Eigen::Matrix3d table_R_cam = cam_T_table.linear().transpose();
-    const double ndc = n.dot(c);
     const cv::Vec3f tc = light(scene.table.colour_bgr);
     const cv::Vec3f beyond = light(cv::Vec3d(25, 25, 25));
     for (int j = 0; j < height; ++j) {
@@ -182,13 +184,13 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
       for (int i = 0; i < width; ++i) {
         const Vector2d r = 0.25 * (ray(i, j) + ray(i + 1, j) + ray(i, j + 1) + ray(i + 1, j + 1));
         const Vector3d d(r.x(), r.y(), 1.0);
-        const double nd = n.dot(d);
-        const double t = std::abs(nd) > 1e-12 ? ndc / nd : -1.0;
+        const double nd = table_n.dot(d);
+        const double t = std::abs(nd) > 1e-12 ? table_ndc / nd : -1.0;
         if (t <= 0) {
           row[i] = beyond;
           continue;
         }
-        const Vector3d q = table_R_cam * (t * d - c);
+        const Vector3d q = table_R_cam * (t * d - table_c);
         const double f = 1.0 + scene.table.texture_amplitude * table_texture(q.x(), q.y(), scene.table);
         row[i] = tc * static_cast<float>(f);
       }
@@ -301,10 +303,7 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
   double blur = fx.blur_sigma_px;
   if (fx.focus_mm > 0) {
     // The table's depth along the optical axis at the image centre: most of a frame is table.
-    const Pose cam_T_table = cam_T_world * scene.table.world_T_table;
-    const Vector3d n = cam_T_table.linear().col(2);
-    const double nd = n.z();
-    const double depth = std::abs(nd) > 1e-9 ? n.dot(cam_T_table.translation()) / nd : 0.0;
+    const double depth = std::abs(table_n.z()) > 1e-9 ? table_ndc / table_n.z() : 0.0;
     const double d = defocus_sigma_px(fx, camera_.ku, depth);
     blur = std::sqrt(blur * blur + d * d);
   }
@@ -335,7 +334,7 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
       for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i];
     }
   }
-  if (response.kind != vision::Response::Kind::linear) {
+  if (!encode_table_.empty()) {  // built for every response but linear
     const std::vector<float>& table = encode_table_;
     constexpr float kScale = kEncodeSteps / 255.0f;
     for (int j = 0; j < height; ++j) {

@@ -13,6 +13,14 @@ namespace {
 
 using geometry::make_pose;
 
+// An even grey table filling the view: no texture, no patches.
+Scene plain_table(double level) {
+  Scene scene;
+  scene.table.texture_amplitude = 0;
+  scene.table.colour_bgr = {level, level, level};
+  return scene;
+}
+
 TEST(Renderer, TruthIsTheProjectionOfTheMarkersCorners) {
   const auto cam = testing::paper_camera();
   const Renderer r(cam, 4);
@@ -103,9 +111,7 @@ TEST(Renderer, NoiseHasTheAskedSigmaAndIsSeeded) {
   auto cam = testing::paper_camera(false);
   cam.response = vision::Response::linear();
   const Renderer r(cam, 1);
-  Scene scene;
-  scene.table.texture_amplitude = 0;
-  scene.table.colour_bgr = {128, 128, 128};
+  const Scene scene = plain_table(128);
   const auto pose = make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300});
   ImageEffects fx;
   fx.noise_sigma = 4.0;
@@ -128,12 +134,9 @@ TEST(Renderer, NoiseIsAddedInLightThenEncoded) {
   auto cam = testing::paper_camera(false);
   cam.response = vision::Response::srgb();
   const Renderer r(cam, 1);
-  Scene scene;
-  scene.table.texture_amplitude = 0;
-  scene.table.colour_bgr = {128, 128, 128};
   ImageEffects fx;
   fx.noise_sigma = 4.0;
-  const Rendered a = r.render(scene, make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx);
+  const Rendered a = r.render(plain_table(128), make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx);
   cv::Scalar mean, sd;
   cv::meanStdDev(a.bgr, mean, sd);
   EXPECT_NEAR(mean[0], 128, 0.3);
@@ -145,8 +148,7 @@ TEST(Renderer, NoiseIsAddedInLightThenEncoded) {
   const Renderer lin(cam, 1);
   double sds[2];
   for (int k = 0; k < 2; ++k) {
-    scene.table.colour_bgr = k == 0 ? cv::Vec3d(50, 50, 50) : cv::Vec3d(200, 200, 200);
-    cv::meanStdDev(lin.render(scene, make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx).bgr, mean, sd);
+    cv::meanStdDev(lin.render(plain_table(k == 0 ? 50 : 200), make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx).bgr, mean, sd);
     sds[k] = sd[0];
   }
   EXPECT_NEAR(sds[0], std::sqrt(0.2 * 50), 0.25);

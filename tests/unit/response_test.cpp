@@ -96,18 +96,19 @@ Accuracy measure(const Response& truth, const Response& configured, int jpeg_qua
   return a;
 }
 
-TEST(ResponseInTheDetector, SrgbFramesMeasuredAsSrgbAreAsAccurateAsLinearOnes) {
-  const Accuracy a = measure(Response::srgb(), Response::srgb(), 0);
+// Every view found, corners and depth bias within the bounds.
+void expect_within(const Accuracy& a, double corner_rms_px, double depth_bias_mm) {
   EXPECT_EQ(a.found, 12);
-  EXPECT_LE(a.corner_rms_px, 0.05);
-  EXPECT_LE(std::abs(a.depth_bias_mm), 0.05);
+  EXPECT_LE(a.corner_rms_px, corner_rms_px);
+  EXPECT_LE(std::abs(a.depth_bias_mm), depth_bias_mm);
+}
+
+TEST(ResponseInTheDetector, SrgbFramesMeasuredAsSrgbAreAsAccurateAsLinearOnes) {
+  expect_within(measure(Response::srgb(), Response::srgb(), 0), 0.05, 0.05);
 }
 
 TEST(ResponseInTheDetector, AGammaCurveStatedInTheCellFileIsUndone) {
-  const Accuracy a = measure(Response::power(1.8), Response::power(1.8), 0);
-  EXPECT_EQ(a.found, 12);
-  EXPECT_LE(a.corner_rms_px, 0.05);
-  EXPECT_LE(std::abs(a.depth_bias_mm), 0.05);
+  expect_within(measure(Response::power(1.8), Response::power(1.8), 0), 0.05, 0.05);
 }
 
 // What the detector did before it knew the response: a bias that noise does not explain.
@@ -122,10 +123,7 @@ TEST(ResponseInTheDetector, SrgbFramesMeasuredAsLinearAreBiased) {
 // these views, short of the 0.08 px aimed at (bench/RESULTS.md, "Camera response"). This pins
 // where it stands, so that a change for the worse shows.
 TEST(ResponseInTheDetector, MjpgAtQuality90IsFoundAndHoldsItsMeasuredAccuracy) {
-  const Accuracy a = measure(Response::srgb(), Response::srgb(), 90);
-  EXPECT_EQ(a.found, 12);
-  EXPECT_LE(a.corner_rms_px, 0.12);
-  EXPECT_LE(std::abs(a.depth_bias_mm), 0.2);
+  expect_within(measure(Response::srgb(), Response::srgb(), 90), 0.12, 0.2);
 }
 
 }  // namespace
