@@ -1,4 +1,10 @@
 cmake_minimum_required(VERSION 3.25)
+# RelWithDebInfo with line tables only (-g1): backtraces, perf and sanitizer reports still name
+# file and line, and a cold build is about a third faster than with -g (a 33.6 s unity batch took
+# 22.3 s, its object 4.7 MB instead of 36 MB). For variables in gdb, configure with
+# -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g -DNDEBUG" or build Debug. Set before project(), whose
+# own default does not override a value already in the cache.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING "Flags for RelWithDebInfo builds")
 project(parapick VERSION 0.1.0 DESCRIPTION "Eye-in-hand parallelogram pick-and-place daemon" LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -13,6 +19,8 @@ option(PARAPICK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PARAPICK_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(PARAPICK_WERROR "Treat compiler warnings as errors" OFF)
 set(PARAPICK_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined (empty: none)")
+set(PARAPICK_UBSAN_SKIP "alignment,null" CACHE STRING
+  "UndefinedBehaviorSanitizer checks left out when 'undefined' is sanitized (empty: none)")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

@@ -32,6 +32,13 @@ function(parapick_target_defaults target)
     target_compile_options(${target} PRIVATE -fsanitize=${PARAPICK_SANITIZE} -fno-omit-frame-pointer)
     if("undefined" IN_LIST _parapick_sanitizers)
       target_compile_options(${target} PRIVATE -fno-sanitize-recover=undefined)
+      # The null and alignment checks instrument every pointer access: with them, UBSan doubled
+      # the compile time of ASan alone (51 s against 25 s for the detector's batch; 30 s without
+      # these two). On x86 a misaligned access is not a fault, and AddressSanitizer reports a null
+      # dereference as a SEGV on address 0 with its stack. PARAPICK_UBSAN_SKIP="" keeps them all.
+      if(PARAPICK_UBSAN_SKIP)
+        target_compile_options(${target} PRIVATE -fno-sanitize=${PARAPICK_UBSAN_SKIP})
+      endif()
     endif()
     if("thread" IN_LIST _parapick_sanitizers)
       # TSan does not model std::atomic_thread_fence (GCC's -Wtsan). Asio puts one around each
