@@ -166,14 +166,20 @@ try:
     d = os.path.join(root, "holding"); os.makedirs(d)
     s = Serve(d)
     s.wait_message("READY=1")
-    s.ctl("start")
+    # Three cycles, and a kill while holding in any but the last operation: skipping the last one
+    # ends the job without "job done" (CI once polled past the first two holds of a one-cycle job).
+    s.ctl("start", "3")
+
+    def holding_not_last(st):
+        return st.get("phase") == "holding" and (st.get("cycle"), st.get("operation")) != (2, 2)
+
     end = time.time() + 300
-    while time.time() < end and s.state().get("phase") != "holding":
+    while time.time() < end and not holding_not_last(s.state()):
         s.drain()
         time.sleep(0.002)
     s.stop(signal.SIGKILL)
     held = s.state()  # what the restart will find
-    check("killed while holding", held.get("phase") == "holding", str(held))
+    check("killed while holding, before the last operation", holding_not_last(held), str(held))
     # A restart without a job still refuses to move: load, then start, are not enough.
     s = Serve(d, job=None)
     s.wait_message("READY=1")
