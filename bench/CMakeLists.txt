@@ -5,7 +5,7 @@ add_executable(parapick_bench detection_bench.cpp)
 target_link_libraries(parapick_bench PRIVATE parapick_test_support parapick_vision benchmark::benchmark)
 parapick_target_defaults(parapick_bench)
 
-add_executable(parapick_accuracy accuracy_table.cpp plain_pipeline.cpp)
+add_executable(parapick_accuracy accuracy_table.cpp)
 target_link_libraries(parapick_accuracy PRIVATE parapick_test_support parapick_vision opencv_imgproc fmt::fmt)
 parapick_target_defaults(parapick_accuracy)
 
@@ -26,3 +26,8 @@ parapick_target_defaults(parapick_calibration_bench)
 add_executable(parapick_review_bench review_bench.cpp)
 target_link_libraries(parapick_review_bench PRIVATE parapick_review parapick_cell fmt::fmt)
 parapick_target_defaults(parapick_review_bench)
+
+add_executable(parapick_section4_bench section4_bench.cpp)
+target_link_libraries(parapick_section4_bench PRIVATE parapick_test_support parapick_control parapick_cell fmt::fmt)
+target_compile_definitions(parapick_section4_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+parapick_target_defaults(parapick_section4_bench)

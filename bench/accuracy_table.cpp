@@ -10,7 +10,6 @@
 #include <random>
 #include <vector>
 
-#include "bench/plain_pipeline.hpp"
 #include "lib/vision/detector.hpp"
 #include "lib/vision/marker_pose.hpp"
 #include "tests/support/views.hpp"
@@ -168,6 +167,9 @@ int main(int argc, char** argv) {
   const auto camera = testing::paper_camera();
   const sim::Renderer renderer(camera);
   const vision::Detector detector(camera);
+  vision::DetectorOptions paper_options;
+  paper_options.method = vision::DetectionMethod::paper;
+  const vision::Detector paper_detector(camera, paper_options);  // the paper's contour vertices
   const auto spec = testing::square_spec();
   const auto scene = testing::single_marker_scene(spec);
 
@@ -185,7 +187,7 @@ int main(int argc, char** argv) {
   fmt::print("{} frames per row; tilt uniform in [0, max], tilt axis and yaw uniform, centre within +-150 px (u) "
              "and +-250 px (v) of the principal point unless centred.\n\n",
              frames);
-  fmt::print("| condition | found / in view | corner RMS px | corner p95 px | plain pipeline RMS px | IPPE tilt mean / p95 deg | "
+  fmt::print("| condition | found / in view | corner RMS px | corner p95 px | paper pipeline (detector.method: paper) RMS px | IPPE tilt mean / p95 deg | "
              "IPPE depth mean / p95 mm | paper tilt mean / p95 deg | paper depth mean / p95 mm | SVD tilt mean deg | "
              "eq. 3 depth mean mm |\n");
   fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -202,7 +204,8 @@ int main(int argc, char** argv) {
       for (const auto& p : truth.corners_px) clear_of_border = clear_of_border && camera.contains(p, 8.0);
       if (!clear_of_border) continue;  // partly outside the image: rightly not found, not counted
       ++in_view;
-      if (const auto p = bench::plain_pipeline_corners(out.bgr, spec)) plain.add(std::sqrt(corner_error_sq(*p, truth.corners_px) / 4));
+      if (const auto p = paper_detector.detect(out.bgr, spec); p.found())
+        plain.add(std::sqrt(corner_error_sq(p.markers[0].corners_px, truth.corners_px) / 4));
       const auto r = detector.detect(out.bgr, spec);
       if (!r.found()) continue;
       ++found;

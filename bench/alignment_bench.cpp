@@ -12,6 +12,7 @@
 #include "lib/cell/cell_file.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 #include "tests/support/closed_loop.hpp"
+#include "tests/support/paper_starts.hpp"
 #include "tests/support/views.hpp"
 
 namespace parapick {
@@ -88,19 +89,7 @@ int main(int argc, char** argv) {
   base.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
   const vision::Detector detector(cell.camera, cell.detector);
 
-  Eigen::Matrix3d r1, r2;
-  r1 << 0.926577, 0.327094, -0.185648, -0.209547, 0.858864, 0.467378, 0.312323, -0.394159, 0.864346;
-  r2 << 0.987708, -0.001122, -0.156303, -0.108232, 0.716561, -0.689076, 0.112774, 0.697523, 0.707632;
-  struct PaperStart {
-    const char* label;
-    geometry::Pose cam_T_marker;
-    double goal_mm;
-    double side_mm;
-  };
-  const PaperStart starts[] = {
-      {"paper exp. 1 (cTw of Sec. 4, h_g 200 mm, 50 mm square)", geometry::make_pose(geometry::nearest_rotation(r1), {61.5127, -121.6251, 474.4364}), 200, 50},
-      {"paper exp. 2 (cTw of Sec. 4, h_g 300 mm, 60 mm square)", geometry::make_pose(geometry::nearest_rotation(r2), {122.4860, -153.3283, 564.0036}), 300, 60},
-  };
+  const auto starts = testing::paper_starts();
 
   fmt::print("Sim: {}, hand-eye error 1 mm / 0.5 deg, kinematic error {:.1f} %, noise sigma {:.0f}, blur {:.1f} px.\n\n",
              cell.source, cell.sim.kinematics.scale * 100, cell.sim.effects.noise_sigma, cell.sim.effects.blur_sigma_px);

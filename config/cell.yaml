@@ -23,6 +23,7 @@ capture:
   latency_s: 0.1            # a frame delivered at t counts as exposed at t - 0.1 s
 
 detector:
+  method: subpixel          # paper: the paper's contour vertices (to reproduce it; about a pixel of error)
   decimation: 4             # coarse search on every 4th pixel
   min_area_px2: 600         # smaller blobs are reported as too_small
   max_shape_residual: 0.1   # how far the quadrilateral may be from a rigid view of the marker
@@ -50,7 +51,9 @@ strategy:
   # paper
   epsilon_px: 4             # Step 2.1 threshold on e1, e2
   delta_px: 2               # Step 2.2 threshold on e3, e4
-  gains: {k1_mm_per_px: 0.2463, k2_mm_per_px: 0.2463, k_deg_per_px: 0.3175, k5: 1, k6: 1}   # Table 2
+  # Table 2. units: mm_per_px (K1 e1 mm) or depth_normalised (K1 a fraction: K1 e1 Z/ku mm, Z from
+  # eq. 3); the paper gives no units for K1-K4, so both are readings of it (bench/RESULTS.md, Section 4)
+  gains: {units: mm_per_px, k1_mm_per_px: 0.2463, k2_mm_per_px: 0.2463, k_deg_per_px: 0.3175, k5: 1, k6: 1}
   # fast: stop when the measured residual is within these (above the arm's repeatability, below the targets)
   lateral_tol_mm: 0.08
   depth_tol_mm: 0.15

@@ -54,7 +54,7 @@ target_link_libraries(parapick_cell PUBLIC parapick_vision parapick_sim parapick
 parapick_target_defaults(parapick_cell)
 
 add_library(parapick_control STATIC control/alignment.cpp)
-target_link_libraries(parapick_control PUBLIC parapick_vision)
+target_link_libraries(parapick_control PUBLIC parapick_vision PRIVATE fmt::fmt)
 parapick_target_defaults(parapick_control)
 
 # Calibration: camera intrinsics and hand-eye, from chessboard views.

@@ -13,8 +13,14 @@ namespace {
 using detail::Node;
 
 void read_detector(const Node& d, vision::DetectorOptions& o) {
-  d.only_keys({"decimation", "min_area_px2", "max_shape_residual", "max_line_rms_px", "min_solidity", "min_contrast",
+  d.only_keys({"method", "decimation", "min_area_px2", "max_shape_residual", "max_line_rms_px", "min_solidity", "min_contrast",
                "border_margin_px", "ambiguity_margin_px", "edge_half_window_px"});
+  if (const auto m = d.find("method")) {
+    const std::string v = m->as_string();
+    if (v == "subpixel") o.method = vision::DetectionMethod::subpixel;
+    else if (v == "paper") o.method = vision::DetectionMethod::paper;
+    else m->fail(fmt::format("'{}' is not allowed: subpixel (ours) or paper (the paper's contour vertices)", v));
+  }
   if (d.has("decimation")) o.decimation = d.at("decimation").int_in(1, 8);
   if (d.has("min_area_px2")) o.min_area_px2 = d.at("min_area_px2").number_in(16, 1e8, "px^2");
   if (d.has("max_shape_residual")) o.max_shape_residual = d.at("max_shape_residual").number_in(0.001, 1.0);
@@ -111,8 +117,17 @@ void read_strategy(const Node& s, CellConfig& cfg) {
   if (s.has("frames_per_look")) cfg.frames_per_look = s.at("frames_per_look").int_in(1, 30);
   if (s.has("detection_attempts")) cfg.detection_attempts = s.at("detection_attempts").int_in(1, 100);
   if (const auto g = s.find("gains")) {
-    g->only_keys({"k1_mm_per_px", "k2_mm_per_px", "k_deg_per_px", "k5", "k6"});
+    g->only_keys({"units", "k1_mm_per_px", "k2_mm_per_px", "k_deg_per_px", "k5", "k6"});
     auto& k = a.gains;
+    if (const auto u = g->find("units")) {
+      const std::string v = u->as_string();
+      if (v == "mm_per_px") k.units = control::GainUnits::mm_per_px;
+      else if (v == "depth_normalised") k.units = control::GainUnits::depth_normalised;
+      else
+        u->fail(fmt::format("'{}' is not allowed: mm_per_px (K1, K2 in mm per px of error) or depth_normalised "
+                            "(K1, K2 fractions of the error, turned into mm at the eq. 3 depth)",
+                            v));
+    }
     if (g->has("k1_mm_per_px")) k.k1_mm_per_px = g->at("k1_mm_per_px").number_in(0.001, 10, "mm/px");
     if (g->has("k2_mm_per_px")) k.k2_mm_per_px = g->at("k2_mm_per_px").number_in(0.001, 10, "mm/px");
     if (g->has("k_deg_per_px")) k.k_deg_per_px = g->at("k_deg_per_px").number_in(0.001, 10, "degrees/px");

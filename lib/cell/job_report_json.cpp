@@ -13,6 +13,8 @@ Json alignment_json(const AlignmentReport& a) {
   o.set("done", a.done);
   o.set("moves_coarse", a.moves_coarse);
   o.set("moves_fine", a.moves_fine);
+  o.set("moves_translate", a.moves_translate);
+  o.set("moves_rotate", a.moves_rotate);
   o.set("attempts", a.attempts);
   if (a.truth) {
     o.set("lateral_mm", a.truth->lateral_mm);

@@ -1,6 +1,6 @@
 // The run summary (`parapick run --summary-json`), whose keys scripts rely on:
 //   {"operations": [{cycle, part, target, outcome ("ok" or the failure's name), detail, duration_s,
-//                    pick: {moves_coarse, moves_fine, attempts, lateral_mm, depth_mm, tilt_deg, yaw_deg},
+//                    pick: {moves_coarse, moves_fine, moves_translate, moves_rotate, attempts, lateral_mm, depth_mm, tilt_deg, yaw_deg},
 //                    place: {... the same, placed_error_mm, placed_yaw_deg}}],
 //    "totals": {operations, succeeded, failed, failures_by_reason {name: n}, moves_per_alignment_mean,
 //               duration_s, stopped, stop_reason, strategy, seed}}

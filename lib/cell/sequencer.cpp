@@ -215,6 +215,8 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
     if (d.kind == control::Decision::Kind::aligned) {
       report.moves_coarse = al.moves_coarse();
       report.moves_fine = al.moves_fine();
+      report.moves_translate = al.moves_translate();
+      report.moves_rotate = al.moves_rotate();
       const Pose base_T_cam = robot_.base_T_tool() * cell_.tool_T_cam;
       aligned.base_T_marker = base_T_cam * d.cam_T_marker;
       if (truth_) {

@@ -64,6 +64,8 @@ struct AlignmentReport {
   bool done = false;
   int moves_coarse = 0;
   int moves_fine = 0;
+  int moves_translate = 0;  ///< of the fine moves: the paper's Step 2.1 and 2.2 (fast: 0)
+  int moves_rotate = 0;
   int attempts = 0;
   std::vector<double> compute_ms;  ///< detection + control time of every step
   /// The marker's true error in the frame the grasp (or release) is computed in.

@@ -2,12 +2,16 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 namespace parapick::control {
 
 using geometry::deg_to_rad;
 using geometry::Pose;
 
 std::string_view to_string(Strategy s) { return s == Strategy::paper ? "paper" : "fast"; }
+
+std::string_view to_string(GainUnits u) { return u == GainUnits::depth_normalised ? "depth_normalised" : "mm_per_px"; }
 
 std::string_view to_string(AlignState s) {
   switch (s) {
@@ -27,27 +31,43 @@ Pose cam_T_goal(const vision::AlignmentGoal& goal) {
 
 Pose coarse_move(const Pose& cam_T_marker, const Pose& cam_T_goal) { return cam_T_marker * cam_T_goal.inverse(); }
 
-RotationGains rotation_gains(const vision::Corners& c, const vision::CameraModel& camera, double k) {
-  double s = 0;
+RotationGains rotation_gains(const vision::Corners& c, const vision::CameraModel& camera, double k, double goal_angle_rad,
+                             double margin_px) {
+  const double cs = std::cos(goal_angle_rad), sn = std::sin(goal_angle_rad);
+  RotationGains g;
   for (int i = 0; i < 4; ++i) {
     const double u = c[i].x() - camera.u0;
     const double v = c[i].y() - camera.v0;
-    s += (i % 2 == 0 ? 1.0 : -1.0) * u * v;
+    const double ut = cs * u + sn * v;  // the point in image axes turned by the goal angle
+    const double vt = -sn * u + cs * v;
+    g.sum_px2 += (i % 2 == 0 ? 1.0 : -1.0) * ut * vt;
+    // d(sum)/d(ut) = +-vt and d(sum)/d(vt) = +-ut: the most `margin_px` per coordinate can change.
+    g.margin_px2 += margin_px * (std::abs(ut) + std::abs(vt));
   }
-  const double sign = s > 0 ? 1.0 : (s < 0 ? -1.0 : 0.0);
-  RotationGains g;
+  if (std::abs(g.sum_px2) <= g.margin_px2) return g;
+  const double sign = g.sum_px2 > 0 ? 1.0 : -1.0;
   g.k3 = -sign * k;
   g.k4 = -g.k3;
   return g;
 }
 
-Pose translate_law(const vision::ImageErrors& e, const PaperGains& g) {
-  return geometry::make_pose(Eigen::Matrix3d::Identity(), {g.k1_mm_per_px * e.e1, g.k2_mm_per_px * e.e2, 0.0});
+Pose translate_law(const vision::ImageErrors& e, const PaperGains& g, double depth_mm, const vision::CameraModel* camera) {
+  double sx = 1.0, sy = 1.0;  // mm per px of error at which the gain applies
+  if (g.units == GainUnits::depth_normalised && camera) {
+    sx = depth_mm / camera->ku;
+    sy = depth_mm / camera->kv;
+  }
+  return geometry::make_pose(Eigen::Matrix3d::Identity(), {g.k1_mm_per_px * e.e1 * sx, g.k2_mm_per_px * e.e2 * sy, 0.0});
 }
 
-Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g) {
-  return geometry::make_pose(geometry::rot_x(deg_to_rad(g.k3 * e.e3)) * geometry::rot_y(deg_to_rad(g.k4 * e.e4)),
-                             Eigen::Vector3d::Zero());
+Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g, double goal_angle_rad) {
+  // (e3, e4) is a difference of corner positions, so it turns with the image axes.
+  const double cs = std::cos(goal_angle_rad), sn = std::sin(goal_angle_rad);
+  const double e3t = cs * e.e3 + sn * e.e4;
+  const double e4t = -sn * e.e3 + cs * e.e4;
+  const Eigen::Matrix3d turn = geometry::rot_z(goal_angle_rad);
+  const Eigen::Matrix3d in_turned = geometry::rot_x(deg_to_rad(g.k3 * e3t)) * geometry::rot_y(deg_to_rad(g.k4 * e4t));
+  return geometry::make_pose(turn * in_turned * turn.transpose(), Eigen::Vector3d::Zero());
 }
 
 PoseResidual residual(const Pose& cam_T_marker, const Pose& cam_T_goal, double symmetry_rad) {
@@ -75,6 +95,8 @@ Decision Alignment::move(AlignState from, const Pose& cam_T_camnext) {
   }
   if (from == AlignState::coarse) ++moves_coarse_;
   else ++moves_fine_;
+  if (from == AlignState::translate) ++moves_translate_;
+  if (from == AlignState::rotate) ++moves_rotate_;
   Decision d;
   d.kind = Decision::Kind::move;
   d.state = from;
@@ -106,6 +128,23 @@ Decision Alignment::paper_step3(const Observation& obs) {
   return d;
 }
 
+Decision Alignment::paper_rotate(const Observation& obs) {
+  const RotationGains g = rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px, goal_.angle_rad,
+                                         config_.k3_sign_margin_px);
+  if (!g.decided()) {
+    state_ = AlignState::failed;
+    Decision d;
+    d.kind = Decision::Kind::failed;
+    d.state = AlignState::rotate;
+    d.reason = fmt::format(
+        "the K3 rule cannot tell the turn's sign: the sign sum is {:.0f} px^2, within the {:.0f} px^2 that {} px of corner "
+        "error could make (the marker is turned some 45 degrees from the goal's {:.1f})",
+        g.sum_px2, g.margin_px2, config_.k3_sign_margin_px, geometry::rad_to_deg(goal_.angle_rad));
+    return d;
+  }
+  return move(AlignState::rotate, rotate_law(obs.errors, g, goal_.angle_rad));
+}
+
 Decision Alignment::decide_paper(const Observation& obs) {
   const auto& e = obs.errors;
   const bool off_centre = std::max(std::abs(e.e1), std::abs(e.e2)) > config_.epsilon_px;
@@ -115,18 +154,17 @@ Decision Alignment::decide_paper(const Observation& obs) {
       state_ = AlignState::translate;
       return move(AlignState::coarse, coarse_move(obs.cam_T_marker_paper, cam_T_goal_));
     case AlignState::translate:
-      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains));
+      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains, e.e6 + goal_.depth_mm, &camera_));
       // The printed Step 2.1 says "else if tilted go to Step 3"; the intended branch goes to 2.2.
       if (tilted) {
         state_ = AlignState::rotate;
-        return move(AlignState::rotate, rotate_law(e, rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px)));
+        return paper_rotate(obs);
       }
       return paper_step3(obs);
     case AlignState::rotate:
-      if (tilted)
-        return move(AlignState::rotate, rotate_law(e, rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px)));
+      if (tilted) return paper_rotate(obs);
       state_ = AlignState::translate;
-      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains));
+      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains, e.e6 + goal_.depth_mm, &camera_));
       return paper_step3(obs);
     default:
       break;

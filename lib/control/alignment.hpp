@@ -25,6 +25,15 @@
 // Gains follow the paper's units: K1, K2 in mm per px, K and K5 in degrees per px and per degree,
 // K6 in mm per mm. Rotations are about the camera's origin, as published.
 //
+// Step 2.2 at any goal angle (ours; the paper's goal is upright): e3, e4, the sign sum and the
+// Rx/Ry command are taken in image axes turned by the goal angle theta_g, so the law sees the
+// marker as the paper did at 0 degrees. In raw image axes the sum of a rectangle turned 45
+// degrees is zero and its sign is noise: the loop needed 24 moves at 30 degrees and diverged from
+// 40. A sum within what one pixel of corner error could change (k3_sign_margin_px) leaves the
+// sign undecided: the alignment fails (`not_converged`, with that reason), it never makes null
+// moves. With the marker at the goal's turn the sum is the marker's area term and far from zero;
+// it is undecided only when the marker's turn is some 45 degrees from the goal's.
+//
 // Strategy `fast` (ours): the coarse move from the IPPE pose, then full 6-DOF corrections
 // cam_T_cam' = cam_T_marker * inverse(cam_T_goal) from the measured pose until the measured residual
 // is inside the tolerances — each correction removes all but the robot's and the hand-eye
@@ -47,8 +56,18 @@ namespace parapick::control {
 enum class Strategy { paper, fast };
 std::string_view to_string(Strategy s);
 
+/// How K1 and K2 are read. The paper gives K1..K4 without units (only K5 = K6 = 1, because e5 is
+/// in degrees and e6 in mm), so both readings are interpretations:
+/// - mm_per_px: the move is K1 e1 mm (0.2463 mm per px of centre error, at any depth);
+/// - depth_normalised: K1 is a dimensionless fraction of the error removed per move, the pixel
+///   error turned into mm at the depth eq. 3 estimates: the move is K1 e1 Z/ku (Z = e6 + the
+///   goal's depth). With 0.2463 each move removes about a quarter of the error.
+enum class GainUnits { mm_per_px, depth_normalised };
+std::string_view to_string(GainUnits u);
+
 struct PaperGains {  // Table 2 of the paper
-  double k1_mm_per_px = 0.2463;
+  GainUnits units = GainUnits::mm_per_px;
+  double k1_mm_per_px = 0.2463;  ///< depth_normalised: dimensionless
   double k2_mm_per_px = 0.2463;
   double k_deg_per_px = 0.3175;  ///< |K3| = |K4|; signs from the K3 rule
   double k5 = 1.0;
@@ -60,6 +79,9 @@ struct AlignmentConfig {
   PaperGains gains;
   double epsilon_px = 4.0;  ///< Step 2.1 threshold on e1, e2
   double delta_px = 2.0;    ///< Step 2.2 threshold on e3, e4
+  /// Step 2.2: the K3 sign is undecided when the sign sum is within what this much error in every
+  /// corner coordinate could change (px); see the header comment.
+  double k3_sign_margin_px = 1.0;
   // fast: tolerances on the measured residual
   double lateral_tol_mm = 0.08;
   double depth_tol_mm = 0.15;
@@ -97,15 +119,24 @@ geometry::Pose cam_T_goal(const vision::AlignmentGoal& goal);
 /// Eq. 7: the camera move that brings the marker from cam_T_marker to the goal.
 geometry::Pose coarse_move(const geometry::Pose& cam_T_marker, const geometry::Pose& cam_T_goal);
 
-/// The K3 rule: K3 = -sgn(sum of alternating u_i v_i about the principal point) * k, K4 = -K3.
+/// The K3 rule in image axes turned by `goal_angle_rad`: K3 = -sgn(S) * k, K4 = -K3, with S the
+/// alternating sum of u_i v_i about the principal point in those axes. `sum_px2` is S and
+/// `margin_px2` what an error of `margin_px` in every corner coordinate could change it by; when
+/// |S| <= margin the sign is undecided and k3 = k4 = 0.
 struct RotationGains {
   double k3 = 0, k4 = 0;
+  double sum_px2 = 0, margin_px2 = 0;
+  bool decided() const { return k3 != 0.0; }
 };
-RotationGains rotation_gains(const vision::Corners& undistorted_px, const vision::CameraModel& camera, double k);
+RotationGains rotation_gains(const vision::Corners& undistorted_px, const vision::CameraModel& camera, double k,
+                             double goal_angle_rad = 0.0, double margin_px = 0.0);
 
-/// Eq. 9 and 10 as camera moves.
-geometry::Pose translate_law(const vision::ImageErrors& e, const PaperGains& g);
-geometry::Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g);
+/// Eq. 9 and 10 as camera moves. rotate_law takes e3, e4 in the axes turned by `goal_angle_rad`
+/// and turns the Rx(K3 e3') Ry(K4 e4') command back to the camera's axes.
+/// `depth_mm` is the eq. 3 depth, used only by GainUnits::depth_normalised; `camera` gives ku, kv.
+geometry::Pose translate_law(const vision::ImageErrors& e, const PaperGains& g, double depth_mm = 0.0,
+                             const vision::CameraModel* camera = nullptr);
+geometry::Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g, double goal_angle_rad = 0.0);
 
 class Alignment {
  public:
@@ -117,6 +148,10 @@ class Alignment {
   AlignState state() const { return state_; }
   int moves_coarse() const { return moves_coarse_; }
   int moves_fine() const { return moves_fine_; }
+  /// Of the fine moves, the paper's Step 2.1 translations and Step 2.2 rotations (fast: 0 and 0,
+  /// its fine moves are whole-pose corrections).
+  int moves_translate() const { return moves_translate_; }
+  int moves_rotate() const { return moves_rotate_; }
   int moves() const { return moves_coarse_ + moves_fine_; }
   const geometry::Pose& goal_pose() const { return cam_T_goal_; }
 
@@ -125,6 +160,7 @@ class Alignment {
   Decision decide_paper(const Observation& obs);
   Decision decide_fast(const Observation& obs);
   Decision paper_step3(const Observation& obs);
+  Decision paper_rotate(const Observation& obs);
 
   AlignmentConfig config_;
   vision::AlignmentGoal goal_;
@@ -133,6 +169,8 @@ class Alignment {
   AlignState state_ = AlignState::coarse;
   int moves_coarse_ = 0;
   int moves_fine_ = 0;
+  int moves_translate_ = 0;
+  int moves_rotate_ = 0;
 };
 
 /// The residual of a marker pose against the goal: lateral and depth mm, tilt and yaw degrees

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -12,6 +13,8 @@
 namespace parapick::vision {
 
 using Eigen::Vector2d;
+
+std::string_view to_string(DetectionMethod m) { return m == DetectionMethod::paper ? "paper" : "subpixel"; }
 
 std::string_view to_string(DetectionFailure f) {
   switch (f) {
@@ -216,6 +219,177 @@ double signed_area(const std::vector<cv::Point2f>& q) {
   return a / 2;
 }
 
+// The pixels of the marker's appearance: 255 on the marker, 0 elsewhere. `min_contrast` (grey
+// levels) keeps an Otsu split of a frame without a marker empty.
+cv::Mat appearance_mask(const cv::Mat& img, const MarkerSpec& spec, double min_contrast) {
+  const int sw = img.cols, sh = img.rows;
+  cv::Mat mask;
+  if (spec.appearance == Appearance::colour_range) {
+    // The HSV test in integers on BGR: most pixels are the grey table and fail on saturation before
+    // any hue is computed.
+    const auto& cr = spec.colour;
+    const int v_lo = static_cast<int>(std::ceil(cr.value_lo * 255)), v_hi = static_cast<int>(std::floor(cr.value_hi * 255));
+    const int s_lo = static_cast<int>(std::ceil(cr.saturation_lo * 255));
+    const int s_hi = static_cast<int>(std::floor(cr.saturation_hi * 255));
+    const bool wraps = cr.hue_lo_deg > cr.hue_hi_deg;
+    mask.create(sh, sw, CV_8U);
+    for (int j = 0; j < sh; ++j) {
+      const cv::Vec3b* px = img.ptr<cv::Vec3b>(j);
+      uchar* m = mask.ptr<uchar>(j);
+      for (int i = 0; i < sw; ++i) {
+        const int b = px[i][0], g = px[i][1], r = px[i][2];
+        const int mx = std::max(b, std::max(g, r));
+        const int mn = std::min(b, std::min(g, r));
+        const int c = mx - mn;
+        m[i] = 0;
+        if (mx < v_lo || mx > v_hi || c * 255 < s_lo * mx || c * 255 > s_hi * mx || c == 0) continue;
+        double h;
+        if (mx == r) h = 60.0 * (g - b) / c;
+        else if (mx == g) h = 120.0 + 60.0 * (b - r) / c;
+        else h = 240.0 + 60.0 * (r - g) / c;
+        if (h < 0) h += 360.0;
+        const bool in = wraps ? (h >= cr.hue_lo_deg || h <= cr.hue_hi_deg) : (h >= cr.hue_lo_deg && h <= cr.hue_hi_deg);
+        m[i] = in ? 255 : 0;
+      }
+    }
+  } else {
+    cv::Mat grey;
+    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+    const int type = spec.appearance == Appearance::dark_on_light ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
+    const double t = cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
+    // Otsu splits any image in two; without a real marker the two halves differ by little more
+    // than the table's texture.
+    const cv::Scalar below = cv::mean(grey, grey <= t);
+    const cv::Scalar above = cv::mean(grey, grey > t);
+    if (above[0] - below[0] < min_contrast) mask.setTo(0);
+  }
+  return mask;
+}
+
+// Step 3 and the checks after it, the same for both methods: which corner is p1, among the
+// orderings whose homography is a rigid view of the spec. `und` are the corners undistorted,
+// `raw` in the frame. `marker_level(p)` is about 1 on the marker and 0 on the background at raw
+// pixel p (for the key). The detection, or nullopt with `why` set (but for its centre).
+std::optional<MarkerDetection> order_and_check(const Corners& raw, const Corners& und, const MarkerSpec& spec,
+                                               const DetectionHints& hints, const CameraModel& camera,
+                                               const DetectorOptions& options,
+                                               const std::function<double(const Vector2d&)>& marker_level, Rejection& why) {
+  const Eigen::Matrix3d intrinsic = camera.intrinsic_matrix();
+  auto reject = [&](DetectionFailure reason, std::string detail) {
+    why.reason = reason;
+    why.detail = std::move(detail);
+    return std::nullopt;
+  };
+  if (image_area_px2(und) <= 0) return reject(DetectionFailure::not_a_parallelogram, "refined corners fold over");
+  struct Ordering {
+    int shift;
+    double residual;
+  };
+  std::vector<Ordering> valid;
+  double best_residual = 1e9;
+  for (int k = 0; k < 4; ++k) {
+    Corners c;
+    for (int i = 0; i < 4; ++i) c[i] = und[(i + k) % 4];
+    const double r = shape_residual(homography_from_corners(spec.corners_mm, c), intrinsic);
+    best_residual = std::min(best_residual, r);
+    if (r <= options.max_shape_residual) valid.push_back({k, r});
+  }
+  if (valid.empty())
+    return reject(DetectionFailure::not_a_parallelogram,
+                  fmt::format("the quadrilateral is not a view of marker '{}' (shape residual {:.3f}, allowed {:.3f})", spec.name,
+                              best_residual, options.max_shape_residual));
+  int chosen = -1;
+  if (spec.key) {
+    // The key is a disc of background inside the marker: the right ordering finds background there.
+    std::vector<std::pair<double, int>> scores;  // (score, shift)
+    for (const auto& o : valid) {
+      Corners c;
+      for (int i = 0; i < 4; ++i) c[i] = und[(i + o.shift) % 4];
+      const Eigen::Matrix3d h = homography_from_corners(spec.corners_mm, c);
+      double sum = 0;
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Vector2d q = spec.key->centre_mm + 0.4 * spec.key->radius_mm * Vector2d(dx, dy);
+          sum += marker_level(camera.distort((h * q.homogeneous()).hnormalized()));
+          ++n;
+        }
+      // Against the level at the marker's centre: ~1 where the key is, ~0 on plain marker.
+      scores.emplace_back(marker_level(camera.distort((h * Eigen::Vector3d(0, 0, 1)).hnormalized())) - sum / n, o.shift);
+    }
+    std::sort(scores.rbegin(), scores.rend());
+    const double best = scores[0].first;
+    const double second = scores.size() > 1 ? scores[1].first : -1.0;
+    chosen = scores[0].second;
+    if (best < 0.5 || second > 0.35)
+      return reject(DetectionFailure::ambiguous,
+                    fmt::format("orientation key not seen clearly (best {:.2f}, next {:.2f})", best, second));
+  } else if (hints.previous) {
+    double best = 1e18;
+    for (const auto& o : valid) {
+      const double d = (raw[o.shift] - hints.previous->corners_px[0]).squaredNorm();
+      if (d < best) {
+        best = d;
+        chosen = o.shift;
+      }
+    }
+  } else {
+    double best = 1e18;
+    for (const auto& o : valid) {
+      const Vector2d p1 = und[o.shift];
+      const Vector2d p2 = und[(o.shift + 1) % 4];
+      const double e5 = geometry::wrap_angle(std::atan2(p2.y() - p1.y(), p2.x() - p1.x()) - hints.goal_angle_rad);
+      if (std::abs(e5) < best - 1e-12) {
+        best = std::abs(e5);
+        chosen = o.shift;
+      }
+    }
+  }
+
+  MarkerDetection det;
+  for (int i = 0; i < 4; ++i) {
+    det.corners_px[i] = raw[(i + chosen) % 4];
+    det.corners_undistorted_px[i] = und[(i + chosen) % 4];
+  }
+  const auto& cu = det.corners_undistorted_px;
+  det.quality.area_px2 = image_area_px2(cu);
+  det.quality.shape_residual = shape_residual(homography_from_corners(spec.corners_mm, cu), intrinsic);
+  det.quality.parallelism_px = std::max(std::abs(cu[0].x() - cu[1].x() + cu[2].x() - cu[3].x()),
+                                        std::abs(cu[0].y() - cu[1].y() + cu[2].y() - cu[3].y()));
+  const Vector2d mean = (cu[0] + cu[1] + cu[2] + cu[3]) / 4.0;
+  det.centre_offset_px = (mean - Vector2d(camera.u0, camera.v0)).norm();
+  if (det.quality.area_px2 < options.min_area_px2)
+    return reject(DetectionFailure::too_small, fmt::format("area {:.0f} px^2, smaller than the minimum {:.0f} px^2",
+                                                           det.quality.area_px2, options.min_area_px2));
+  return det;
+}
+
+// Ranks the accepted markers (nearest the principal point first) and names the outcome.
+void rank(DetectionResult& result, const MarkerSpec& spec, const CameraModel& camera, const DetectorOptions& options) {
+  std::sort(result.markers.begin(), result.markers.end(),
+            [](const MarkerDetection& a, const MarkerDetection& b) { return a.centre_offset_px < b.centre_offset_px; });
+  if (result.markers.empty()) {
+    if (result.rejected.empty()) {
+      result.failure = DetectionFailure::no_marker;
+      result.detail = fmt::format("no blob of marker '{}''s appearance in view", spec.name);
+    } else {
+      // Report the most telling rejection: the one nearest the principal point.
+      const Vector2d pp(camera.u0, camera.v0);
+      const auto it = std::min_element(result.rejected.begin(), result.rejected.end(), [&](const Rejection& a, const Rejection& b) {
+        return (a.centre_px - pp).norm() < (b.centre_px - pp).norm();
+      });
+      result.failure = it->reason;
+      result.detail = it->detail;
+    }
+  } else if (result.markers.size() > 1 &&
+             result.markers[1].centre_offset_px - result.markers[0].centre_offset_px < options.ambiguity_margin_px) {
+    result.failure = DetectionFailure::ambiguous;
+    result.detail = fmt::format("{} markers '{}' in view, the two nearest the centre within {:.0f} px of each other",
+                                result.markers.size(), spec.name, options.ambiguity_margin_px);
+  } else {
+    result.failure = DetectionFailure::none;
+  }
+}
 
 }  // namespace
 
@@ -253,8 +427,70 @@ DetectionResult Detector::detect(const cv::Mat& bgr, const MarkerSpec& spec, con
   return detect_in(bgr, spec, hints, full);
 }
 
+DetectionResult Detector::detect_paper_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
+                                          const cv::Rect& roi) const {
+  // As the paper's Section 4 did it with OpenCV: segment by colour, find the outer contours, and
+  // approximate each by a polygon (approxPolyDP, 2 % of the perimeter); a quadrilateral's integer
+  // vertices are the corners. No blur model, no line fit: a vertex is the contour pixel nearest
+  // the corner, so the error is up to a pixel and biased inward by the edge's blur.
+  DetectionResult result;
+  const cv::Mat view = bgr(roi);
+  const cv::Mat mask = appearance_mask(view, spec, options_.min_contrast);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  const auto level = [&](const Vector2d& p) {
+    const int x = static_cast<int>(std::lround(p.x())) - roi.x, y = static_cast<int>(std::lround(p.y())) - roi.y;
+    if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) return 0.0;
+    return mask.at<uchar>(y, x) / 255.0;
+  };
+  for (const auto& contour : contours) {
+    const double area = cv::contourArea(contour);
+    if (area < options_.min_area_px2 / 4.0) continue;  // specks
+    const cv::Rect bb = cv::boundingRect(contour);
+    const Vector2d centre(roi.x + bb.x + bb.width / 2.0, roi.y + bb.y + bb.height / 2.0);
+    const bool at_border = (bb.x <= 0 && roi.x == 0) || (bb.y <= 0 && roi.y == 0) ||
+                           (bb.x + bb.width >= mask.cols && roi.x + roi.width >= bgr.cols) ||
+                           (bb.y + bb.height >= mask.rows && roi.y + roi.height >= bgr.rows);
+    if (at_border) {
+      result.rejected.push_back({DetectionFailure::touching_border, "the blob reaches the image border", centre});
+      continue;
+    }
+    std::vector<cv::Point> approx;
+    cv::approxPolyDP(contour, approx, 0.02 * cv::arcLength(contour, true), true);
+    if (approx.size() != 4 || !cv::isContourConvex(approx)) {
+      result.rejected.push_back({DetectionFailure::not_a_parallelogram,
+                                 fmt::format("the blob's polygon has {} vertices, not a convex 4", approx.size()), centre});
+      continue;
+    }
+    Corners raw, und;
+    for (int i = 0; i < 4; ++i) raw[i] = Vector2d(roi.x + approx[i].x, roi.y + approx[i].y);
+    if (image_area_px2(raw) < 0) std::swap(raw[1], raw[3]);  // clockwise on screen, as the spec's order
+    bool inside = true;
+    for (int i = 0; i < 4; ++i) {
+      inside = inside && camera_.contains(raw[i], options_.border_margin_px);
+      const Vector2d n = camera_.undistort_to_normalised(raw[i]);
+      und[i] = Vector2d(camera_.ku * n.x() + camera_.gamma * n.y() + camera_.u0, camera_.kv * n.y() + camera_.v0);
+    }
+    if (!inside) {
+      result.rejected.push_back({DetectionFailure::touching_border, "a corner lies on or beyond the image border", centre});
+      continue;
+    }
+    Rejection why_not;
+    auto det = order_and_check(raw, und, spec, hints, camera_, options_, level, why_not);
+    if (!det) {
+      why_not.centre_px = centre;
+      result.rejected.push_back(std::move(why_not));
+      continue;
+    }
+    result.markers.push_back(*det);
+  }
+  rank(result, spec, camera_, options_);
+  return result;
+}
+
 DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
                                     const cv::Rect& roi) const {
+  if (options_.method == DetectionMethod::paper) return detect_paper_in(bgr, spec, hints, roi);
   DetectionResult result;
   const int dec = options_.decimation;
   const int sw = roi.width / dec;
@@ -277,46 +513,7 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     return Vector2d(roi.x + i * dec + cell_offset, roi.y + j * dec + cell_offset);
   };
 
-  cv::Mat mask;
-  if (spec.appearance == Appearance::colour_range) {
-    // The HSV test in integers on BGR: most pixels are the grey table and fail on saturation before
-    // any hue is computed.
-    const auto& cr = spec.colour;
-    const int v_lo = static_cast<int>(std::ceil(cr.value_lo * 255)), v_hi = static_cast<int>(std::floor(cr.value_hi * 255));
-    const int s_lo = static_cast<int>(std::ceil(cr.saturation_lo * 255));
-    const int s_hi = static_cast<int>(std::floor(cr.saturation_hi * 255));
-    const bool wraps = cr.hue_lo_deg > cr.hue_hi_deg;
-    mask.create(sh, sw, CV_8U);
-    for (int j = 0; j < sh; ++j) {
-      const cv::Vec3b* px = small.ptr<cv::Vec3b>(j);
-      uchar* m = mask.ptr<uchar>(j);
-      for (int i = 0; i < sw; ++i) {
-        const int b = px[i][0], g = px[i][1], r = px[i][2];
-        const int mx = std::max(b, std::max(g, r));
-        const int mn = std::min(b, std::min(g, r));
-        const int c = mx - mn;
-        m[i] = 0;
-        if (mx < v_lo || mx > v_hi || c * 255 < s_lo * mx || c * 255 > s_hi * mx || c == 0) continue;
-        double h;
-        if (mx == r) h = 60.0 * (g - b) / c;
-        else if (mx == g) h = 120.0 + 60.0 * (b - r) / c;
-        else h = 240.0 + 60.0 * (r - g) / c;
-        if (h < 0) h += 360.0;
-        const bool in = wraps ? (h >= cr.hue_lo_deg || h <= cr.hue_hi_deg) : (h >= cr.hue_lo_deg && h <= cr.hue_hi_deg);
-        m[i] = in ? 255 : 0;
-      }
-    }
-  } else {
-    cv::Mat grey;
-    cv::cvtColor(small, grey, cv::COLOR_BGR2GRAY);
-    const int type = spec.appearance == Appearance::dark_on_light ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
-    const double t = cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
-    // Otsu splits any image in two; without a real marker the two halves differ by little more
-    // than the table's texture.
-    const cv::Scalar below = cv::mean(grey, grey <= t);
-    const cv::Scalar above = cv::mean(grey, grey > t);
-    if (above[0] - below[0] < options_.min_contrast) mask.setTo(0);
-  }
+  cv::Mat mask = appearance_mask(small, spec, options_.min_contrast);
   cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
 
   std::vector<std::vector<cv::Point>> contours;
@@ -382,7 +579,6 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
   }
 
   // 2. Fine: sub-pixel lines per side.
-  const Eigen::Matrix3d intrinsic = camera_.intrinsic_matrix();
   for (const auto& cand : candidates) {
     // The contrast channel from colours just inside and just outside each side's middle half.
     cv::Vec3f in_sum(0, 0, 0), out_sum(0, 0, 0), in_lin(0, 0, 0), out_lin(0, 0, 0);
@@ -503,141 +699,26 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
       reject(DetectionFailure::touching_border, "a corner lies on or beyond the image border", cand.centre);
       continue;
     }
-    const Corners& und = und_corners;
-    if (image_area_px2(und) <= 0) {
-      reject(DetectionFailure::not_a_parallelogram, "refined corners fold over", cand.centre);
+    const auto level = [&](const Vector2d& p) { return ch.sample(bgr, p.x(), p.y()) / edge_contrast; };
+    Rejection why_not;
+    auto det = order_and_check(raw, und_corners, spec, hints, camera_, options_, level, why_not);
+    if (!det) {
+      why_not.centre_px = cand.centre;
+      result.rejected.push_back(std::move(why_not));
       continue;
     }
-
-    // 3. Order: which detected corner is p1.
-    struct Ordering {
-      int shift;
-      double residual;
-    };
-    std::vector<Ordering> valid;
-    double best_residual = 1e9;
-    for (int k = 0; k < 4; ++k) {
-      Corners c;
-      for (int i = 0; i < 4; ++i) c[i] = und[(i + k) % 4];
-      const double r = shape_residual(homography_from_corners(spec.corners_mm, c), intrinsic);
-      best_residual = std::min(best_residual, r);
-      if (r <= options_.max_shape_residual) valid.push_back({k, r});
-    }
-    if (valid.empty()) {
-      reject(DetectionFailure::not_a_parallelogram,
-             fmt::format("the quadrilateral is not a view of marker '{}' (shape residual {:.3f}, allowed {:.3f})",
-                         spec.name, best_residual, options_.max_shape_residual),
-             cand.centre);
-      continue;
-    }
-    int chosen = -1;
-    if (spec.key) {
-      // The key is a disc of background inside the marker: the right ordering finds background there.
-      std::vector<std::pair<double, int>> scores;  // (score, shift)
-      for (const auto& o : valid) {
-        Corners c;
-        for (int i = 0; i < 4; ++i) c[i] = und[(i + o.shift) % 4];
-        const Eigen::Matrix3d h = homography_from_corners(spec.corners_mm, c);
-        double sum = 0;
-        int n = 0;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const Vector2d q = spec.key->centre_mm + 0.4 * spec.key->radius_mm * Vector2d(dx, dy);
-            const Vector2d r = camera_.distort((h * q.homogeneous()).hnormalized());
-            sum += ch.sample(bgr, r.x(), r.y());
-            ++n;
-          }
-        // Against the level at the marker's centre: ~1 where the key is, ~0 on plain marker.
-        const Vector2d mc = camera_.distort((h * Eigen::Vector3d(0, 0, 1)).hnormalized());
-        scores.emplace_back((ch.sample(bgr, mc.x(), mc.y()) - sum / n) / edge_contrast, o.shift);
-      }
-      std::sort(scores.rbegin(), scores.rend());
-      const double best = scores[0].first;
-      const double second = scores.size() > 1 ? scores[1].first : -1.0;
-      chosen = scores[0].second;
-      if (best < 0.5 || second > 0.35) {
-        reject(DetectionFailure::ambiguous,
-               fmt::format("orientation key not seen clearly (best {:.2f}, next {:.2f})", best, second),
-               cand.centre);
-        continue;
-      }
-    } else if (hints.previous) {
-      double best = 1e18;
-      for (const auto& o : valid) {
-        const double d = (raw[o.shift] - hints.previous->corners_px[0]).squaredNorm();
-        if (d < best) {
-          best = d;
-          chosen = o.shift;
-        }
-      }
-    } else {
-      double best = 1e18;
-      for (const auto& o : valid) {
-        const Vector2d p1 = und[o.shift];
-        const Vector2d p2 = und[(o.shift + 1) % 4];
-        const double e5 = geometry::wrap_angle(std::atan2(p2.y() - p1.y(), p2.x() - p1.x()) - hints.goal_angle_rad);
-        if (std::abs(e5) < best - 1e-12) {
-          best = std::abs(e5);
-          chosen = o.shift;
-        }
-      }
-    }
-
-    MarkerDetection det;
-    for (int i = 0; i < 4; ++i) {
-      det.corners_px[i] = raw[(i + chosen) % 4];
-      det.corners_undistorted_px[i] = und[(i + chosen) % 4];
-    }
-    const auto& cu = det.corners_undistorted_px;
-    det.quality.area_px2 = image_area_px2(cu);
-    det.quality.shape_residual = shape_residual(homography_from_corners(spec.corners_mm, cu), intrinsic);
-    det.quality.parallelism_px = std::max(std::abs(cu[0].x() - cu[1].x() + cu[2].x() - cu[3].x()),
-                                          std::abs(cu[0].y() - cu[1].y() + cu[2].y() - cu[3].y()));
-    det.quality.edge_contrast = contrast;
+    det->quality.edge_contrast = contrast;
     double ss = 0;
     int n = 0;
     for (const auto& l : lines) {
       ss += l.rms * l.rms * l.count;
       n += l.count;
     }
-    det.quality.edge_points = n;
-    det.quality.line_rms_px = n > 0 ? std::sqrt(ss / n) : 0;
-    const Vector2d mean = (cu[0] + cu[1] + cu[2] + cu[3]) / 4.0;
-    det.centre_offset_px = (mean - Vector2d(camera_.u0, camera_.v0)).norm();
-    if (det.quality.area_px2 < options_.min_area_px2) {
-      reject(DetectionFailure::too_small,
-             fmt::format("area {:.0f} px^2, smaller than the minimum {:.0f} px^2", det.quality.area_px2,
-                         options_.min_area_px2),
-             cand.centre);
-      continue;
-    }
-    result.markers.push_back(det);
+    det->quality.edge_points = n;
+    det->quality.line_rms_px = n > 0 ? std::sqrt(ss / n) : 0;
+    result.markers.push_back(*det);
   }
-
-  std::sort(result.markers.begin(), result.markers.end(),
-            [](const MarkerDetection& a, const MarkerDetection& b) { return a.centre_offset_px < b.centre_offset_px; });
-  if (result.markers.empty()) {
-    if (result.rejected.empty()) {
-      result.failure = DetectionFailure::no_marker;
-      result.detail = fmt::format("no blob of marker '{}''s appearance in view", spec.name);
-    } else {
-      // Report the most telling rejection: the one nearest the principal point.
-      const Vector2d pp(camera_.u0, camera_.v0);
-      const auto it = std::min_element(result.rejected.begin(), result.rejected.end(),
-                                       [&](const Rejection& a, const Rejection& b) {
-                                         return (a.centre_px - pp).norm() < (b.centre_px - pp).norm();
-                                       });
-      result.failure = it->reason;
-      result.detail = it->detail;
-    }
-  } else if (result.markers.size() > 1 &&
-             result.markers[1].centre_offset_px - result.markers[0].centre_offset_px < options_.ambiguity_margin_px) {
-    result.failure = DetectionFailure::ambiguous;
-    result.detail = fmt::format("{} markers '{}' in view, the two nearest the centre within {:.0f} px of each other",
-                                result.markers.size(), spec.name, options_.ambiguity_margin_px);
-  } else {
-    result.failure = DetectionFailure::none;
-  }
+  rank(result, spec, camera_, options_);
   return result;
 }
 

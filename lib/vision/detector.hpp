@@ -49,6 +49,7 @@ struct DetectionQuality {
   double edge_contrast = 0.0;    ///< marker minus background in the contrast channel, grey levels
   double line_rms_px = 0.0;      ///< RMS distance of the edge points from their fitted lines
   int edge_points = 0;           ///< edge points used in the four line fits
+  // (method paper: edge_contrast, line_rms_px and edge_points are 0, not measured)
 };
 
 struct MarkerDetection {
@@ -64,7 +65,14 @@ struct Rejection {
   Eigen::Vector2d centre_px{0.0, 0.0};
 };
 
+/// subpixel: the steps above (ours). paper: the pipeline of the paper's Section 4 — colour
+/// segmentation, findContours, approxPolyDP, the polygon's integer vertices as the corners — then
+/// step 3 as above; to reproduce the paper, not for production (about a pixel of corner error).
+enum class DetectionMethod { subpixel, paper };
+std::string_view to_string(DetectionMethod m);
+
 struct DetectorOptions {
+  DetectionMethod method = DetectionMethod::subpixel;
   int decimation = 4;                ///< coarse search on every n-th pixel (2..8)
   double min_area_px2 = 600.0;       ///< smaller markers are "too_small", px^2
   double max_shape_residual = 0.1;   ///< see shape_residual(), dimensionless
@@ -112,6 +120,8 @@ class Detector {
   const DetectorOptions& options() const { return options_; }
 
  private:
+  DetectionResult detect_paper_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
+                                  const cv::Rect& roi) const;
   DetectionResult detect_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
                             const cv::Rect& roi) const;
 

@@ -19,6 +19,7 @@ struct LoopResult {
   bool aligned = false;
   std::string failure;
   int moves = 0;
+  int moves_coarse = 0, moves_translate = 0, moves_rotate = 0;  ///< paper: Step 2.1 and 2.2 moves
   /// The true residual after each observation (index 0: at the start), in the frame the grasp
   /// would be computed in for the last one.
   std::vector<control::PoseResidual> truth;
@@ -33,6 +34,7 @@ struct LoopSetup {
   geometry::Pose base_T_marker = geometry::Pose::Identity();
   vision::AlignmentGoal goal;
   control::AlignmentConfig config;
+  cv::Vec3d marker_colour_bgr{40, 40, 200};  ///< as printed; must be in the spec's colour range
 };
 
 /// The loop as the cell file configures it: the configured camera, hand-eye and strategy, and the
@@ -59,6 +61,7 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
   o.name = "m";
   o.is_part = true;
   o.spec = s.spec;
+  o.colour_bgr = s.marker_colour_bgr;
   o.height_mm = 20;
   o.base_T_marker = s.base_T_marker;
   world.add_object(o);
@@ -85,6 +88,9 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
     const control::Decision d = al.next(obs);
     r.step_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     r.moves = al.moves();
+    r.moves_coarse = al.moves_coarse();
+    r.moves_translate = al.moves_translate();
+    r.moves_rotate = al.moves_rotate();
     if (d.kind == control::Decision::Kind::aligned) {
       const geometry::Pose correction = d.cam_T_marker * al.goal_pose().inverse();
       r.truth.push_back(control::residual(correction.inverse() * true_cam_T_marker, al.goal_pose(), s.spec.symmetry_rad()));

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "lib/control/alignment.hpp"
 #include "tests/support/views.hpp"
@@ -129,10 +130,14 @@ vision::Corners project(const vision::MarkerSpec& spec, const Pose& cam_T_marker
 }
 
 // Runs Steps 2.1/2.2 on exact corners; returns the final max(|e3|, |e4|) after `steps` moves.
-double run_fine(Pose cam_T_marker, double k_sign, int steps, int* moves_used = nullptr) {
+// `rule_angle_rad` is the turn of the axes the K3 rule works in (the goal's, as the controller
+// does; 0 for the raw image axes).
+double run_fine(Pose cam_T_marker, double k_sign, int steps, int* moves_used = nullptr, double goal_angle_rad = 0.0,
+                std::optional<double> rule_angle_rad = std::nullopt) {
+  const double rule_angle = rule_angle_rad.value_or(goal_angle_rad);
   const auto cam = testing::paper_camera(false);
   const auto spec = testing::rectangle_spec();
-  const vision::AlignmentGoal goal{0.0, 250.0};
+  const vision::AlignmentGoal goal{goal_angle_rad, 250.0};
   PaperGains g;
   int used = 0;
   double tilt = 0;
@@ -144,10 +149,10 @@ double run_fine(Pose cam_T_marker, double k_sign, int steps, int* moves_used = n
     if (std::max(std::abs(e.e1), std::abs(e.e2)) > 4.0) {
       move = translate_law(e, g);
     } else if (tilt > 2.0) {
-      RotationGains r = rotation_gains(c, cam, g.k_deg_per_px);
+      RotationGains r = rotation_gains(c, cam, g.k_deg_per_px, rule_angle);
       r.k3 *= k_sign;
       r.k4 *= k_sign;
-      move = rotate_law(e, r);
+      move = rotate_law(e, r, rule_angle);
     } else {
       break;
     }
@@ -190,6 +195,105 @@ TEST(K3Rule, SignFollowsTheAlternatingSum) {
   EXPECT_DOUBLE_EQ(rotation_gains(upright, cam, 0.3175).k4, 0.3175);
   EXPECT_DOUBLE_EQ(rotation_gains(turned, cam, 0.3175).k3, 0.3175);
   EXPECT_DOUBLE_EQ(rotation_gains(turned, cam, 0.3175).k4, -0.3175);
+}
+
+// The rule in the goal's turned axes: the same law at every goal angle. Centred at the goal's
+// turn, tilted 4 degrees about four directions.
+class TurnedK3Rule : public ::testing::TestWithParam<double> {};
+
+TEST_P(TurnedK3Rule, ConvergesAtTheGoalAngleWhereTheRawAxesDoNot) {
+  const double goal_deg = GetParam();
+  const auto cam = testing::paper_camera(false);
+  for (const double axis_deg : {0.0, 45.0, 90.0, 160.0}) {
+    const Eigen::Vector3d axis(std::cos(deg_to_rad(axis_deg)), std::sin(deg_to_rad(axis_deg)), 0.0);
+    const Pose start = geometry::make_pose(Eigen::AngleAxisd(deg_to_rad(4.0), axis).toRotationMatrix() *
+                                               geometry::rot_z(deg_to_rad(goal_deg)),
+                                           {0, 0, 250});
+    const auto c0 = project(testing::rectangle_spec(), start, cam);
+    const RotationGains r = rotation_gains(c0, cam, 1.0, deg_to_rad(goal_deg), 1.0);
+    EXPECT_TRUE(r.decided()) << "sum " << r.sum_px2 << " margin " << r.margin_px2;
+    int moves = 0;
+    EXPECT_LE(run_fine(start, +1.0, 60, &moves, deg_to_rad(goal_deg)), 2.0)
+        << "goal " << goal_deg << ", tilt axis " << axis_deg << ": " << moves << " moves";
+    EXPECT_LE(moves, 12) << "goal " << goal_deg << ", tilt axis " << axis_deg;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(GoalAngles, TurnedK3Rule, ::testing::Values(0.0, 30.0, 45.0, 60.0, 90.0, 135.0, -60.0));
+
+TEST(TurnedK3Rule, InTheRawImageAxesARectangleAt45DegreesDoesNotConverge) {
+  // What the rule did before it was turned: the sign sum of the rectangle at 45 degrees is zero
+  // but for the tilt, so the sign is the tilt's, not the law's.
+  const auto cam = testing::paper_camera(false);
+  const Pose start = geometry::make_pose(geometry::rot_x(deg_to_rad(4.0)) * geometry::rot_z(deg_to_rad(45.0)), {0, 0, 250});
+  EXPECT_GT(run_fine(start, +1.0, 60, nullptr, deg_to_rad(45.0), 0.0), 2.0);
+  EXPECT_LE(run_fine(start, +1.0, 60, nullptr, deg_to_rad(45.0)), 2.0);
+}
+
+TEST(TurnedK3Rule, ATurnAtTheGoalAngleTurnsTheCommandAboutTheOpticalAxis) {
+  // e3 alone in the turned axes is the same command as at 0 degrees, turned by the goal angle.
+  vision::ImageErrors e;
+  const double theta = deg_to_rad(30.0);
+  e.e3 = 10.0 * std::cos(theta);
+  e.e4 = 10.0 * std::sin(theta);
+  const RotationGains g{-0.3, 0.3, 1.0, 0.0};
+  const Pose turned = rotate_law(e, g, theta);
+  const Eigen::Vector3d expected_axis(std::cos(theta), std::sin(theta), 0.0);
+  const Eigen::AngleAxisd aa(turned.linear());
+  EXPECT_NEAR(geometry::rad_to_deg(aa.angle()), 3.0, 1e-9);
+  EXPECT_NEAR(std::abs(aa.axis().dot(expected_axis)), 1.0, 1e-9);
+  EXPECT_TRUE(turned.translation().isZero());
+}
+
+TEST(PaperStateMachine, AnUndecidedK3SignIsNotConvergedNotANullMove) {
+  // A square seen turned 45 degrees from the goal's 0: the sign sum is zero in the goal's axes.
+  const auto cam = testing::paper_camera(false);
+  Alignment a(paper_config(), {0.0, 250.0}, cam);
+  a.next(with_errors(50, 40, 10, 10));  // coarse
+  Observation o = with_errors(1, 1, 6, 0);
+  o.corners_undistorted_px = {Eigen::Vector2d(cam.u0, cam.v0 - 140), Eigen::Vector2d(cam.u0 + 140, cam.v0),
+                              Eigen::Vector2d(cam.u0, cam.v0 + 140), Eigen::Vector2d(cam.u0 - 140, cam.v0)};
+  const Decision d = a.next(o);
+  ASSERT_EQ(d.kind, Decision::Kind::failed);
+  EXPECT_EQ(d.state, AlignState::rotate);
+  EXPECT_NE(d.reason.find("cannot tell the turn's sign"), std::string::npos) << d.reason;
+  EXPECT_EQ(a.moves(), 1);
+  EXPECT_EQ(a.state(), AlignState::failed);
+}
+
+TEST(PaperStateMachine, MovesAreCountedAsTranslationsAndRotations) {
+  Alignment a(paper_config(), {0.0, 200.0}, testing::paper_camera(false));
+  a.next(with_errors(50, 40, 10, 10));
+  a.next(with_errors(8, 0, 0, 0));
+  a.next(with_errors(1, 1, 5, 0));
+  a.next(with_errors(1, 1, 4, 0));
+  a.next(with_errors(6, 1, 0, 0));
+  EXPECT_EQ(a.moves_coarse(), 1);
+  EXPECT_EQ(a.moves_translate(), 2);
+  EXPECT_EQ(a.moves_rotate(), 2);
+  EXPECT_EQ(a.moves_fine(), 4);
+}
+
+TEST(TranslateLaw, DepthNormalisedGainsTurnPixelsIntoMillimetresAtTheEq3Depth) {
+  const auto cam = testing::paper_camera(false);
+  vision::ImageErrors e;
+  e.e1 = 10;
+  e.e2 = -20;
+  PaperGains g;
+  const Pose mm = translate_law(e, g, 300.0, &cam);
+  EXPECT_NEAR(mm.translation().x(), 2.463, 1e-12);  // mm_per_px: the depth does not matter
+  g.units = GainUnits::depth_normalised;
+  const Pose dn = translate_law(e, g, 300.0, &cam);
+  EXPECT_NEAR(dn.translation().x(), 0.2463 * 10 * 300 / cam.ku, 1e-12);
+  EXPECT_NEAR(dn.translation().y(), 0.2463 * -20 * 300 / cam.kv, 1e-12);
+  EXPECT_EQ(dn.translation().z(), 0.0);
+  // The state machine uses Z = e6 + the goal's depth.
+  AlignmentConfig c = paper_config();
+  c.gains.units = GainUnits::depth_normalised;
+  Alignment a(c, {0.0, 200.0}, cam);
+  a.next(with_errors(50, 40, 10, 10));
+  const Decision d = a.next(with_errors(8, 0, 0, 0, 0, 50));
+  EXPECT_NEAR(d.cam_T_camnext.translation().x(), 0.2463 * 8 * 250 / cam.ku, 1e-12);
 }
 
 TEST(CoarseMove, BringsTheMarkerToTheGoalExactly) {

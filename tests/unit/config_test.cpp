@@ -112,6 +112,23 @@ TEST(CellFile, DetectorOptionOutOfRange) {
               HasSubstr(":5:15: detector.decimation: 20 is not allowed: a whole number 1 to 8"));
 }
 
+TEST(CellFile, DetectorMethodAndGainUnitsAreReadAndNamedWhenWrong) {
+  TempDir d;
+  const auto ok = d.write("ok.yaml", std::string(kCamera) + "detector: {method: paper}\nstrategy:\n  gains: {units: depth_normalised}\n");
+  const CellConfig cell = load_cell_file(ok);
+  EXPECT_EQ(cell.detector.method, vision::DetectionMethod::paper);
+  EXPECT_EQ(cell.alignment.gains.units, control::GainUnits::depth_normalised);
+  EXPECT_EQ(load_cell_text("embedded", kCamera).detector.method, vision::DetectionMethod::subpixel);
+  EXPECT_EQ(load_cell_text("embedded", kCamera).alignment.gains.units, control::GainUnits::mm_per_px);
+  const auto bad_method = d.write("m.yaml", std::string(kCamera) + "detector:\n  method: contours\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(bad_method); }),
+              HasSubstr(":5:11: detector.method: 'contours' is not allowed: subpixel (ours) or paper"));
+  const auto bad_units = d.write("u.yaml", std::string(kCamera) + "strategy:\n  gains:\n    units: mm\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(bad_units); }),
+              HasSubstr(":6:12: strategy.gains.units: 'mm' is not allowed: mm_per_px (K1, K2 in mm per px of error) or "
+                        "depth_normalised"));
+}
+
 std::string job_with(const std::string& marker_body) { return "markers:\n  - name: m\n" + marker_body; }
 
 TEST(JobFile, NotAParallelogramNamesTheCorners) {

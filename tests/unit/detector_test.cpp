@@ -351,5 +351,56 @@ TEST(DetectorInput, WorksWithoutLensDistortion) {
   EXPECT_LT(corner_rms(r.markers[0].corners_px, img.markers[0].corners_px, 180), 0.05);
 }
 
+// detector.method: paper, the paper's pipeline: contour vertices, so integer corners about a
+// pixel from the truth, then the same ordering (the key included) as ours.
+TEST(PaperMethod, FindsEveryShapeWithIntegerVerticesNearTheTruth) {
+  DetectorOptions o;
+  o.method = DetectionMethod::paper;
+  const Detector paper(testing::paper_camera(), o);
+  const std::pair<MarkerSpec, cv::Vec3d> shapes[] = {{square60(), {40, 40, 200}},
+                                                     {testing::rectangle_spec(), {200, 95, 30}},
+                                                     {testing::skewed_spec(), {60, 170, 40}},
+                                                     {testing::keyed_spec(), {45, 45, 45}}};
+  for (const auto& [spec, colour] : shapes) {
+    for (const double yaw : {-120.0, 15.0, 100.0}) {
+      ViewParams v;
+      v.distance_mm = 280;
+      v.tilt_deg = 15;
+      v.tilt_axis_deg = yaw * 0.7;
+      v.yaw_deg = yaw;
+      const Frame f = render(spec, v, 2.0, 0.7, 77, colour);
+      SCOPED_TRACE(::testing::Message() << spec.name << " yaw " << yaw);
+      const DetectionResult r = paper.detect(f.image.bgr, spec);
+      ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
+      const auto& d = r.markers.front();
+      for (const auto& c : d.corners_px) {
+        EXPECT_EQ(c.x(), std::round(c.x()));
+        EXPECT_EQ(c.y(), std::round(c.y()));
+      }
+      const double rms = corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg);
+      EXPECT_LT(rms, 2.5);
+      EXPECT_GT(rms, 0.05) << "integer vertices cannot be as close as the sub-pixel corners";
+      EXPECT_EQ(d.quality.edge_points, 0);
+      if (spec.key) {
+        EXPECT_EQ(truth_index_of_p1(d.corners_px, f.image.markers[0].corners_px), 0);
+      }
+    }
+  }
+}
+
+TEST(PaperMethod, NamesTheSameFailures) {
+  DetectorOptions o;
+  o.method = DetectionMethod::paper;
+  const Detector paper(testing::paper_camera(), o);
+  const MarkerSpec spec = square60();
+  const cv::Mat empty(1280, 720, CV_8UC3, cv::Scalar(128, 128, 128));
+  EXPECT_EQ(paper.detect(empty, spec).failure, DetectionFailure::no_marker);
+  ViewParams v;
+  v.distance_mm = 250;
+  v.offset_u_px = -300;  // the marker's centre 80 px from the left edge: cut
+  const Frame f = render(spec, v, 2.0, 0.7, 3);
+  EXPECT_EQ(paper.detect(f.image.bgr, spec).failure, DetectionFailure::touching_border);
+}
+
 }  // namespace
 }  // namespace parapick::vision

@@ -85,5 +85,44 @@ TEST(MonteCarlo, PaperAlignsFrom200RandomStarts) {
   EXPECT_GE(t.within, 180) << "of " << t.aligned << " aligned";
 }
 
+// Step 2.2 at any goal angle (issue 15): the paper's pipeline (contour vertices, eq. 4-6 pose)
+// with a 1 degree mounting error leaves the coarse move tilted beyond delta, so the rotations run;
+// a rectangle, so that 45 degrees is not a symmetry of the marker.
+class PaperAtGoalAngle : public ::testing::TestWithParam<double> {};
+
+TEST_P(PaperAtGoalAngle, ConvergesWithStep22FromThePapersPipeline) {
+  const double goal_deg = GetParam();
+  auto s = setup(Strategy::paper);
+  s.spec = testing::rectangle_spec();
+  s.marker_colour_bgr = {200, 95, 30};
+  s.goal = {deg_to_rad(goal_deg), 250.0};
+  vision::DetectorOptions options;
+  options.method = vision::DetectionMethod::paper;
+  const vision::Detector detector(s.camera, options);
+  std::mt19937_64 rng(15);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int rotated = 0;
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    s.sim.tool_T_cam_true = s.tool_T_cam * geometry::make_pose(Eigen::AngleAxisd(deg_to_rad(1.5), axis).matrix(), {0, 0, 0});
+    s.sim.seed = 40 + static_cast<std::uint64_t>(i);
+    s.sim.effects.noise_seed = 80 + static_cast<std::uint64_t>(i);
+    // Seen from 400 mm, tilted 25 degrees, turned well away from the goal.
+    const geometry::Pose start = geometry::make_pose(
+        geometry::rot_z(deg_to_rad(goal_deg + 70.0 * (i % 2 ? 1 : -1))) * geometry::rot_x(deg_to_rad(25.0)), {20, -30, 400});
+    const auto r = testing::run_alignment(s, start, detector);
+    ASSERT_TRUE(r.aligned) << "goal " << goal_deg << " seed " << i << ": " << r.failure << " after " << r.moves << " moves";
+    EXPECT_LE(r.moves, 20);
+    rotated += r.moves_rotate > 0;
+    const auto& e = r.truth.back();
+    // As published it stops once max(|e3|, |e4|) <= delta = 2 px, which is 2-3 degrees of tilt for
+    // this marker at 250 mm, and contour vertices are up to a pixel off.
+    EXPECT_LE(e.tilt_deg, 3.5) << "goal " << goal_deg << " seed " << i;
+  }
+  EXPECT_GE(rotated, 3) << "of 6: the starts should need Step 2.2";
+}
+
+INSTANTIATE_TEST_SUITE_P(GoalAngles, PaperAtGoalAngle, ::testing::Values(0.0, 30.0, 45.0, 60.0, 90.0));
+
 }  // namespace
 }  // namespace parapick::control
