@@ -95,6 +95,31 @@ int main(int argc, char** argv) {
       {Strategy::fast, DetectionMethod::subpixel, GainUnits::mm_per_px},
   };
 
+  // One row: `seeds` alignments from start `st`, with a `mount_deg` hand-eye rotation error about
+  // a random axis per seed (on top of the cell file's own hand-eye error).
+  auto run_row = [&](const testing::PaperStart& st, const Variant& v, double mount_deg) {
+    testing::LoopSetup s = base;
+    s.config.strategy = v.strategy;
+    s.config.gains.units = v.units;
+    s.spec = testing::square_spec(st.side_mm);
+    s.goal = {0.0, st.goal_mm};
+    vision::DetectorOptions options = cell.detector;
+    options.method = v.method;
+    const vision::Detector detector(cell.camera, options);
+    std::mt19937_64 rng(1806);
+    std::normal_distribution<double> n(0.0, 1.0);
+    Row row;
+    for (int seed = 0; seed < seeds; ++seed) {
+      const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+      const geometry::Pose mount = geometry::make_pose(Eigen::AngleAxisd(geometry::deg_to_rad(mount_deg), axis).matrix(), {0, 0, 0});
+      s.sim.tool_T_cam_true = s.tool_T_cam * configured_error * mount;
+      s.sim.seed = 100 + static_cast<std::uint64_t>(seed);
+      s.sim.effects.noise_seed = 900 + static_cast<std::uint64_t>(seed);
+      add(row, testing::run_alignment(s, st.cam_T_marker, detector));
+    }
+    return row;
+  };
+
   fmt::print("Sim: {}, plus a 1 deg hand-eye rotation error about a random axis per seed; {} seeds per row.\n", cell.source, seeds);
   for (const auto& st : starts)
     fmt::print("delta = {:.1f} px is {:.2f} deg of tilt for the {} ({:.0f} mm square at {:.0f} mm).\n", base.config.delta_px,
@@ -105,25 +130,7 @@ int main(int argc, char** argv) {
     fmt::print("| {} | the paper (Table 3, 4) | contour vertices | ? | 1/1 | {} | ? | <= 1.2 | | <= 1.0 | |\n", st.label,
                st.paper_fine_moves);
     for (const auto& v : variants) {
-      testing::LoopSetup s = base;
-      s.config.strategy = v.strategy;
-      s.config.gains.units = v.units;
-      s.spec = testing::square_spec(st.side_mm);
-      s.goal = {0.0, st.goal_mm};
-      vision::DetectorOptions options = cell.detector;
-      options.method = v.method;
-      const vision::Detector detector(cell.camera, options);
-      std::mt19937_64 rng(1806);
-      std::normal_distribution<double> n(0.0, 1.0);
-      Row row;
-      for (int seed = 0; seed < seeds; ++seed) {
-        const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-        const geometry::Pose mount = geometry::make_pose(Eigen::AngleAxisd(geometry::deg_to_rad(1.0), axis).matrix(), {0, 0, 0});
-        s.sim.tool_T_cam_true = s.tool_T_cam * configured_error * mount;
-        s.sim.seed = 100 + static_cast<std::uint64_t>(seed);
-        s.sim.effects.noise_seed = 900 + static_cast<std::uint64_t>(seed);
-        add(row, testing::run_alignment(s, st.cam_T_marker, detector));
-      }
+      const Row row = run_row(st, v, 1.0);
       fmt::print("| {} | {} | {} | {} | {}/{}{} | {:.2f} ({:.0f}) | {:.2f} / {:.2f} | {:.3f} / {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", st.label,
                  control::to_string(v.strategy), v.method == DetectionMethod::paper ? "paper (contour vertices)" : "subpixel",
                  v.strategy == Strategy::paper ? std::string(control::to_string(v.units)) : std::string("-"), row.aligned, row.runs,
@@ -131,5 +138,17 @@ int main(int argc, char** argv) {
                  mean(row.rotate), mean(row.lateral), max_of(row.lateral), mean(row.depth), mean(row.tilt), mean(row.yaw));
     }
   }
+  // How the count depends on the coarse error: the paper's pipeline and gains, mounting errors
+  // from none to 2 degrees.
+  fmt::print("\nThe paper's pipeline (paper detector, mm_per_px), by the size of the hand-eye rotation error:\n\n"
+             "| start | mounting error deg | aligned | fine moves mean (max) | of which 2.1 / 2.2 | lateral mm | depth mm | tilt deg |\n"
+             "|---|---|---|---|---|---|---|---|\n");
+  for (const auto& st : starts)
+    for (const double mount : {0.0, 0.5, 1.0, 2.0}) {
+      const Row row = run_row(st, variants[0], mount);
+      fmt::print("| {} | {:.1f} | {}/{} | {:.2f} ({:.0f}) | {:.2f} / {:.2f} | {:.3f} | {:.3f} | {:.3f} |\n", st.label, mount, row.aligned,
+                 row.runs, mean(row.fine), max_of(row.fine), mean(row.translate), mean(row.rotate), mean(row.lateral), mean(row.depth),
+                 mean(row.tilt));
+    }
   return 0;
 }

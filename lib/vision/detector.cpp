@@ -434,6 +434,10 @@ DetectionResult Detector::detect_paper_in(const cv::Mat& bgr, const MarkerSpec& 
   // vertices are the corners. No blur model, no line fit: a vertex is the contour pixel nearest
   // the corner, so the error is up to a pixel and biased inward by the edge's blur.
   DetectionResult result;
+  // The paper checks no shape. Integer vertices of a 50 mm marker at 470 mm (some 100 px a side)
+  // are a rigid view to a residual of 0.15 at worst, so the ordering accepts up to 0.3 here.
+  DetectorOptions paper_options = options_;
+  paper_options.max_shape_residual = std::max(options_.max_shape_residual, 0.3);
   const cv::Mat view = bgr(roi);
   const cv::Mat mask = appearance_mask(view, spec, options_.min_contrast);
   std::vector<std::vector<cv::Point>> contours;
@@ -476,7 +480,7 @@ DetectionResult Detector::detect_paper_in(const cv::Mat& bgr, const MarkerSpec& 
       continue;
     }
     Rejection why_not;
-    auto det = order_and_check(raw, und, spec, hints, camera_, options_, level, why_not);
+    auto det = order_and_check(raw, und, spec, hints, camera_, paper_options, level, why_not);
     if (!det) {
       why_not.centre_px = centre;
       result.rejected.push_back(std::move(why_not));
