@@ -31,3 +31,8 @@ add_executable(parapick_section4_bench section4_bench.cpp)
 target_link_libraries(parapick_section4_bench PRIVATE parapick_test_support parapick_control parapick_cell fmt::fmt)
 target_compile_definitions(parapick_section4_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 parapick_target_defaults(parapick_section4_bench)
+
+add_executable(parapick_learning_bench learning_bench.cpp)
+target_link_libraries(parapick_learning_bench PRIVATE parapick_test_support parapick_cell parapick_fake_driver fmt::fmt)
+target_compile_definitions(parapick_learning_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+parapick_target_defaults(parapick_learning_bench)

@@ -122,8 +122,8 @@ int main(int argc, char** argv) {
 
   fmt::print("Sim: {}, plus a 1 deg hand-eye rotation error about a random axis per seed; {} seeds per row.\n", cell.source, seeds);
   for (const auto& st : starts)
-    fmt::print("delta = {:.1f} px is {:.2f} deg of tilt for the {} ({:.0f} mm square at {:.0f} mm).\n", base.config.delta_px,
-               delta_as_degrees(base.camera, st.side_mm, st.goal_mm, base.config.delta_px), st.label, st.side_mm, st.goal_mm);
+    fmt::print("delta = {:.1f} px is {:.2f} deg of tilt for the {}.\n", base.config.delta_px,
+               delta_as_degrees(base.camera, st.side_mm, st.goal_mm, base.config.delta_px), st.label);
   fmt::print("\n| start | strategy | detector | gains | aligned | fine moves mean (max) | of which 2.1 / 2.2 | lateral mm mean / max | "
              "depth mm | tilt deg | yaw deg |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& st : starts) {

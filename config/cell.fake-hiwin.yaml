@@ -26,7 +26,7 @@ capture:
   latency_s: 0.1            # a frame delivered at t counts as exposed at t - 0.1 s
 
 detector:
-  method: subpixel          # paper: the paper's contour vertices (to reproduce it; about a pixel of error)
+  method: subpixel          # paper: the paper's contour vertices (to reproduce it; ~1.5 px of error)
   decimation: 4             # coarse search on every 4th pixel
   min_area_px2: 600         # smaller blobs are reported as too_small
   max_shape_residual: 0.1   # how far the quadrilateral may be from a rigid view of the marker
@@ -83,6 +83,10 @@ strategy:
   lateral_tol_mm: 0.08
   depth_tol_mm: 0.15
   angle_tol_deg: 0.08
+  # fast: learn each station's systematic first-move error (arm and hand-eye) from the look after it
+  # and command the corrected move; kept in the daemon's state directory (corrections.json).
+  # Experimental, off: it does not yet reach one move per alignment (bench/RESULTS.md)
+  learn: {enabled: false, rate: 0.5, max_residual_mm: 3, max_residual_deg: 1.5}
   frames_per_look: 1        # frames averaged at each stop
   detection_attempts: 3     # new frames before "not found" at one stop
   max_moves: 20             # per alignment, coarse included

@@ -38,6 +38,7 @@ add_library(parapick_cell STATIC
   cell/recording.cpp
   cell/calibration_check.cpp
   cell/run_state.cpp
+  cell/corrections_file.cpp
   cell/health.cpp
   cell/control_request.cpp
   cell/hiwin_section.cpp
@@ -53,7 +54,7 @@ add_library(parapick_cell STATIC
 target_link_libraries(parapick_cell PUBLIC parapick_vision parapick_sim parapick_control PRIVATE yaml-cpp fmt::fmt opencv_imgproc)
 parapick_target_defaults(parapick_cell)
 
-add_library(parapick_control STATIC control/alignment.cpp)
+add_library(parapick_control STATIC control/alignment.cpp control/learned_correction.cpp)
 target_link_libraries(parapick_control PUBLIC parapick_vision PRIVATE fmt::fmt)
 parapick_target_defaults(parapick_control)
 

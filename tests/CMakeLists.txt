@@ -45,7 +45,7 @@ parapick_unit_test(sim_test unit/renderer_test.cpp)
 parapick_unit_test(cell_test unit/config_test.cpp)
 parapick_unit_test(daemon_logic_test unit/daemon_logic_test.cpp)
 parapick_unit_test(motion_guard_test unit/motion_guard_test.cpp)
-parapick_unit_test(control_test unit/alignment_test.cpp)
+parapick_unit_test(control_test unit/alignment_test.cpp unit/learned_correction_test.cpp)
 target_link_libraries(control_test PRIVATE parapick_control)
 parapick_unit_test(sequencer_test unit/sequencer_test.cpp)
 target_link_libraries(sequencer_test PRIVATE parapick_fake_driver)
@@ -72,7 +72,7 @@ parapick_unit_test(pymodbus_peer_test unit/pymodbus_peer_test.cpp)
 target_link_libraries(pymodbus_peer_test PRIVATE parapick_hiwin_driver)
 add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.sh $<TARGET_FILE:parapick>
   $<TARGET_FILE:parapick-fake-hiwin> ${PROJECT_SOURCE_DIR})
-set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 600)
+set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 600 COST 60)
 parapick_unit_test(calibration_test unit/calibration_test.cpp)
 target_link_libraries(calibration_test PRIVATE parapick_calib)
 parapick_unit_test(record_replay_test unit/record_replay_test.cpp)
@@ -85,8 +85,11 @@ target_link_libraries(frame_grabber_test PRIVATE parapick_camera_driver)
 # The daemon under a harness playing systemd and an operator; the unit file and the install layout.
 # Label "daemon": scripts/test.sh runs these under ThreadSanitizer rather than ASan (the daemon is
 # where the threads are: the io loop, the job's worker, the frame grabber, the link's recovery).
-add_test(NAME serve COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(serve PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 900 COST 200)
+foreach(part basic restarts)
+  add_test(NAME serve_${part} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick>
+                                      ${PROJECT_SOURCE_DIR} ${part})
+  set_tests_properties(serve_${part} PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 900 COST 200)
+endforeach()
 # Stop, abort and restart as fault injection: the daemon, the HIWIN driver and a fake controller
 # process whose command log is what reached the wire.
 add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
@@ -102,7 +105,7 @@ set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)
 parapick_unit_test(review_test unit/review_test.cpp LABEL unit-threads)
 target_link_libraries(review_test PRIVATE parapick_review fmt::fmt)
 add_test(NAME review COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/review/review_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(review PROPERTIES LABELS cli TIMEOUT 900)
+set_tests_properties(review PROPERTIES LABELS cli TIMEOUT 900 COST 50)
 # The unit's sandbox rebuilt by hand (no systemd as PID 1 in CI): the daemon must still run in it.
 add_test(NAME systemd_hardening COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/hardening_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(systemd_hardening PROPERTIES LABELS "cli;sandbox" TIMEOUT 300)

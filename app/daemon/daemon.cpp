@@ -29,6 +29,7 @@
 #include "lib/cell/cell_file.hpp"
 #include "lib/cell/config_error.hpp"
 #include "lib/cell/control_request.hpp"
+#include "lib/cell/corrections_file.hpp"
 #include "lib/cell/events.hpp"
 #include "lib/cell/health.hpp"
 #include "lib/cell/job_file.hpp"
@@ -103,6 +104,7 @@ class Daemon {
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
       logging_ = open_event_logging(cell_->logging, opt_.log_dir);
       previous_ = cell::read_state(state_path_);
+      load_corrections((fs::path(opt_.state_dir) / "corrections.json").string());
     } catch (const std::runtime_error& e) {  // ConfigError and files
       spdlog::error("{}", e.what());
       notifier_.notify("STATUS=bad input: " + std::string(e.what()));
@@ -325,7 +327,30 @@ class Daemon {
     auto seq = std::make_unique<cell::Sequencer>(f.cell, f.job, guard_, *w.camera, *fanout_,
                                                  w.truth.get());
     seq->set_checkpoint(progress_.get());
+    // Learned on the worker thread, saved there: nothing else touches the table during a job.
+    seq->set_corrections(corrections_.get(), [this](const control::CorrectionTable& t) {
+      try {
+        cell::write_corrections(corrections_path_, t);
+      } catch (const std::exception& e) {
+        spdlog::warn("learned corrections not saved (the job goes on; a restart relearns them): {}", e.what());
+      }
+    });
     return seq;
+  }
+
+  /// The learned first-move corrections of earlier jobs (strategy fast). Configured by the cell
+  /// file at start; a reload keeps the table (each entry is dropped when the calibration or its
+  /// station changes). A damaged file costs the corrections, not the start.
+  void load_corrections(const std::string& path) {
+    corrections_path_ = path;
+    corrections_ = std::make_unique<control::CorrectionTable>(cell_->learn);
+    try {
+      if (cell::read_corrections(path, *corrections_))
+        spdlog::info("learned corrections: {} station(s) from {}", corrections_->entries().size(), path);
+    } catch (const std::exception& e) {
+      corrections_->clear();
+      spdlog::warn("learned corrections not read, starting without them: {}", e.what());
+    }
   }
 
   /// The worker thread. One sequencer run per cycle, so that the boundary between cycles is a
@@ -745,6 +770,8 @@ class Daemon {
   std::string job_path_;
   std::uint64_t job_digest_ = 0;
   std::string state_path_;
+  std::string corrections_path_;
+  std::unique_ptr<control::CorrectionTable> corrections_;  ///< used and saved by the worker only
   std::optional<cell::RunState> previous_;  ///< awaiting_operator: what the decision is about
   std::optional<cell::ResumePlan> plan_;    ///< ready: where `start` goes on
   std::uint64_t plan_digest_ = 0;

@@ -99,7 +99,7 @@ void read_robot(const Node& r, RobotConfig& robot) {
 
 void read_strategy(const Node& s, CellConfig& cfg) {
   s.only_keys({"name", "epsilon_px", "delta_px", "max_moves", "gains", "lateral_tol_mm", "depth_tol_mm", "angle_tol_deg",
-               "frames_per_look", "detection_attempts"});
+               "frames_per_look", "detection_attempts", "learn"});
   auto& a = cfg.alignment;
   if (s.has("name")) {
     const auto n = s.at("name");
@@ -116,6 +116,14 @@ void read_strategy(const Node& s, CellConfig& cfg) {
   if (s.has("angle_tol_deg")) a.angle_tol_deg = s.at("angle_tol_deg").number_in(0.001, 20, "degrees");
   if (s.has("frames_per_look")) cfg.frames_per_look = s.at("frames_per_look").int_in(1, 30);
   if (s.has("detection_attempts")) cfg.detection_attempts = s.at("detection_attempts").int_in(1, 100);
+  if (const auto l = s.find("learn")) {
+    l->only_keys({"enabled", "rate", "max_residual_mm", "max_residual_deg"});
+    auto& c = cfg.learn;
+    if (l->has("enabled")) c.enabled = l->at("enabled").as_bool();
+    if (l->has("rate")) c.rate = l->at("rate").number_in(0.01, 1.0);
+    if (l->has("max_residual_mm")) c.max_residual_mm = l->at("max_residual_mm").number_in(0.01, 50, "mm");
+    if (l->has("max_residual_deg")) c.max_residual_deg = l->at("max_residual_deg").number_in(0.01, 20, "degrees");
+  }
   if (const auto g = s.find("gains")) {
     g->only_keys({"units", "k1_mm_per_px", "k2_mm_per_px", "k_deg_per_px", "k5", "k6"});
     auto& k = a.gains;

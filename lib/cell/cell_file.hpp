@@ -17,6 +17,7 @@
 #include "lib/geometry/pose.hpp"
 #include "lib/sim/world.hpp"
 #include "lib/vision/camera_model.hpp"
+#include "lib/control/learned_correction.hpp"
 #include "lib/vision/detector.hpp"
 
 namespace parapick::cell {
@@ -76,6 +77,7 @@ struct CellConfig {
   RobotConfig robot;
   HiwinConfig hiwin;             ///< used when robot.driver is "hiwin"
   control::AlignmentConfig alignment;
+  control::LearnConfig learn;    ///< strategy.learn: the fast strategy's steady-state correction
   int frames_per_look = 1;       ///< frames averaged at each stop (fast strategy)
   int detection_attempts = 3;    ///< new frames tried before "not found" at one stop
   Limits limits;

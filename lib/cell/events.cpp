@@ -20,6 +20,21 @@ std::string iso_utc_ms(std::chrono::system_clock::time_point t) {
   return buf;
 }
 
+namespace {
+
+// A camera move as translation mm and rotation vector degrees.
+Json move_json(const geometry::Pose& p) {
+  const Eigen::AngleAxisd aa(p.linear());
+  const Eigen::Vector3d r = geometry::rad_to_deg(aa.angle()) * aa.axis();
+  const Eigen::Vector3d& t = p.translation();
+  Json m = Json::object();
+  m.set("t_mm", Json::array({t.x(), t.y(), t.z()}));
+  m.set("r_deg", Json::array({r.x(), r.y(), r.z()}));
+  return m;
+}
+
+}  // namespace
+
 Json to_json(const Event& e) {
   Json o = Json::object();
   o.set("schema", kEventSchema);
@@ -40,15 +55,8 @@ Json to_json(const Event& e) {
     x.set("e5", e.errors->e5).set("e6", e.errors->e6);
     o.set("errors", x);
   }
-  if (e.move) {
-    const Eigen::AngleAxisd aa(e.move->linear());
-    const Eigen::Vector3d r = geometry::rad_to_deg(aa.angle()) * aa.axis();
-    const Eigen::Vector3d& t = e.move->translation();
-    Json m = Json::object();
-    m.set("t_mm", Json::array({t.x(), t.y(), t.z()}));
-    m.set("r_deg", Json::array({r.x(), r.y(), r.z()}));
-    o.set("move", m);
-  }
+  if (e.move) o.set("move", move_json(*e.move));
+  if (e.correction) o.set("correction", move_json(*e.correction).set("samples", e.correction_samples));
   if (e.quality) {
     Json q = Json::object();
     q.set("line_rms_px", e.quality->line_rms_px).set("shape_residual", e.quality->shape_residual).set("area_px2", e.quality->area_px2);

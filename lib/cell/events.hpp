@@ -8,7 +8,7 @@
 //   fine_pose, aligned), errors {e1..e4 px, e5 rad, e6 mm}, move {t_mm [x,y,z], r_deg [rx,ry,rz]}
 //   (the commanded camera move, rotation vector in degrees), quality {line_rms_px, shape_residual,
 //   area_px2}, corners_px [[u, v] x 4] (the detection, raw pixels), moves (alignment moves so far), compute_ms (detection and control time of this
-//   step), duration_s (operation_end: the operation's cycle time), outcome, message, truth {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only).
+//   step), correction {t_mm, r_deg, samples} (aligned, fast: the learned correction of the first move), duration_s (operation_end: the operation's cycle time), outcome, message, truth {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only).
 // New keys may be added within version 1; a key's meaning never changes without a new version.
 #pragma once
 
@@ -38,6 +38,9 @@ struct Event {
   std::optional<vision::DetectionQuality> quality;
   std::optional<vision::Corners> corners_px;
   std::optional<control::PoseResidual> truth;
+  /// aligned (fast): the learned correction the first move was commanded with, and its samples.
+  std::optional<geometry::Pose> correction;
+  int correction_samples = 0;
   int moves = -1;
   double compute_ms = -1.0;
   double duration_s = -1.0;

@@ -1,5 +1,7 @@
 #include "lib/cell/sequencer.hpp"
 
+#include "lib/cell/run_state.hpp"
+
 #include <fmt/format.h>
 
 #include <limits>
@@ -56,8 +58,31 @@ Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<con
       camera_(camera),
       events_(events),
       truth_(truth),
-      detector_(cell_.camera, cell_.detector) {
+      detector_(cell_.camera, cell_.detector),
+      own_corrections_(cell_.learn) {
   if (job_.sequence.empty()) throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
+}
+
+void Sequencer::set_corrections(control::CorrectionTable* table, std::function<void(const control::CorrectionTable&)> on_learned) {
+  corrections_ = table ? table : &own_corrections_;
+  on_learned_ = std::move(on_learned);
+}
+
+std::uint64_t Sequencer::correction_context(const Station& s) const {
+  // Rounded to 1 um and 1e-6: the same files give the same digest on every run.
+  std::string text;
+  auto add_pose = [&](const Pose& p) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) text += fmt::format("{:.6f},", p.matrix()(r, c));
+  };
+  const auto& cam = cell_.camera;
+  text += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.6f};", cam.ku, cam.kv, cam.u0, cam.v0, cam.gamma);
+  for (double d : cam.distortion) text += fmt::format("{:.8f},", d);
+  add_pose(cell_.tool_T_cam);
+  text += ";" + s.marker + ";";
+  add_pose(look_pose(s));
+  text += fmt::format(";{:.6f},{:.6f}", s.goal.angle_rad, s.goal.depth_mm);
+  return text_digest(text);
 }
 
 std::optional<Sequencer::Failure> Sequencer::commit(const Event& e) {
@@ -186,7 +211,12 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   const auto& lim = cell_.limits;
   // The look pose is the first move of every attempt; it is a transfer, not an alignment move.
   if (auto f = move_to(look_pose(station), lim.max_transfer_step_mm, lim.max_transfer_step_deg)) return f;
-  control::Alignment al(cell_.alignment, station.goal, cell_.camera);
+  control::AlignmentConfig config = cell_.alignment;
+  const bool learning = config.strategy == control::Strategy::fast;
+  const std::string key = correction_key(ev.phase, station);
+  const std::uint64_t context = learning ? correction_context(station) : 0;
+  if (learning) config.first_move_correction = corrections_->correction(key, context);
+  control::Alignment al(config, station.goal, cell_.camera);
   std::optional<vision::MarkerDetection> previous;
   bool first = true;
   while (true) {
@@ -229,6 +259,13 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
       }
       ev.kind = "aligned";
       ev.truth = report.truth;
+      if (config.first_move_correction) {
+        ev.correction = config.first_move_correction;
+        ev.correction_samples = corrections_->entries().at(key).samples;
+      }
+      if (learning && al.first_residual() && corrections_->learn(key, context, al.applied_correction(), *al.first_residual()) &&
+          on_learned_)
+        on_learned_(*corrections_);
       emit(ev);
       return std::nullopt;
     }

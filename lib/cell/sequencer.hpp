@@ -32,6 +32,8 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <variant>
@@ -45,6 +47,7 @@
 #include "lib/cell/job_file.hpp"
 #include "lib/cell/outcome.hpp"
 #include "lib/control/alignment.hpp"
+#include "lib/control/learned_correction.hpp"
 #include "lib/ports/camera.hpp"
 #include "lib/ports/robot.hpp"
 #include "lib/vision/detector.hpp"
@@ -64,7 +67,8 @@ struct AlignmentReport {
   bool done = false;
   int moves_coarse = 0;
   int moves_fine = 0;
-  int moves_translate = 0;  ///< of the fine moves: the paper's Step 2.1 and 2.2 (fast: 0)
+  /// Of the fine moves, the paper's Step 2.1 translations and Step 2.2 rotations (fast: 0, 0).
+  int moves_translate = 0;
   int moves_rotate = 0;
   int attempts = 0;
   std::vector<double> compute_ms;  ///< detection + control time of every step
@@ -125,6 +129,16 @@ class Sequencer {
   /// Set before run(); nullptr (the default) records nothing.
   void set_checkpoint(Checkpoint* checkpoint) { checkpoint_ = checkpoint; }
 
+  /// The learned first-move corrections (strategy fast, control/learned_correction.hpp) to use and
+  /// add to, e.g. the daemon's, kept across jobs; `on_learned` is called after each addition (to
+  /// save it). Set before run(). Without one the sequencer learns into its own, for this job only.
+  void set_corrections(control::CorrectionTable* table, std::function<void(const control::CorrectionTable&)> on_learned = {});
+  const control::CorrectionTable& corrections() const { return *corrections_; }
+  /// The key and context a station's correction is kept under: the phase and station name, and a
+  /// fingerprint of the calibration (camera, hand-eye) and the station (look pose, marker, goal).
+  static std::string correction_key(const std::string& phase, const Station& s) { return phase + "/" + s.name; }
+  std::uint64_t correction_context(const Station& s) const;
+
   JobReport run();
   /// Runs from operation `operation` of cycle `cycle` (a resumed job); earlier ones are not run.
   /// `cycles` (when positive) replaces the job's count.
@@ -183,6 +197,9 @@ class Sequencer {
   EventSink& events_;
   Truth* truth_;
   vision::Detector detector_;
+  control::CorrectionTable own_corrections_;
+  control::CorrectionTable* corrections_ = &own_corrections_;
+  std::function<void(const control::CorrectionTable&)> on_learned_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> abort_requested_{false};

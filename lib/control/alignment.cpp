@@ -1,6 +1,7 @@
 #include "lib/control/alignment.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -53,7 +54,8 @@ RotationGains rotation_gains(const vision::Corners& c, const vision::CameraModel
 
 Pose translate_law(const vision::ImageErrors& e, const PaperGains& g, double depth_mm, const vision::CameraModel* camera) {
   double sx = 1.0, sy = 1.0;  // mm per px of error at which the gain applies
-  if (g.units == GainUnits::depth_normalised && camera) {
+  if (g.units == GainUnits::depth_normalised) {
+    if (!camera || !(depth_mm > 0.0)) throw std::invalid_argument("translate_law: depth_normalised needs the camera and a depth > 0");
     sx = depth_mm / camera->ku;
     sy = depth_mm / camera->kv;
   }
@@ -128,6 +130,20 @@ Decision Alignment::paper_step3(const Observation& obs) {
   return d;
 }
 
+Decision Alignment::paper_translate(const Observation& obs) {
+  const double depth_mm = obs.errors.e6 + goal_.depth_mm;  // eq. 3
+  if (config_.gains.units == GainUnits::depth_normalised && !(depth_mm > 0.0)) {
+    state_ = AlignState::failed;
+    Decision d;
+    d.kind = Decision::Kind::failed;
+    d.state = AlignState::translate;
+    d.reason = fmt::format("eq. 3 gives no depth ({:.1f} mm) to turn the centre error into a move (gains.units: depth_normalised)",
+                           depth_mm);
+    return d;
+  }
+  return move(AlignState::translate, translate_law(obs.errors, config_.gains, depth_mm, &camera_));
+}
+
 Decision Alignment::paper_rotate(const Observation& obs) {
   const RotationGains g = rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px, goal_.angle_rad,
                                          config_.k3_sign_margin_px);
@@ -154,7 +170,7 @@ Decision Alignment::decide_paper(const Observation& obs) {
       state_ = AlignState::translate;
       return move(AlignState::coarse, coarse_move(obs.cam_T_marker_paper, cam_T_goal_));
     case AlignState::translate:
-      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains, e.e6 + goal_.depth_mm, &camera_));
+      if (off_centre) return paper_translate(obs);
       // The printed Step 2.1 says "else if tilted go to Step 3"; the intended branch goes to 2.2.
       if (tilted) {
         state_ = AlignState::rotate;
@@ -164,7 +180,7 @@ Decision Alignment::decide_paper(const Observation& obs) {
     case AlignState::rotate:
       if (tilted) return paper_rotate(obs);
       state_ = AlignState::translate;
-      if (off_centre) return move(AlignState::translate, translate_law(e, config_.gains, e.e6 + goal_.depth_mm, &camera_));
+      if (off_centre) return paper_translate(obs);
       return paper_step3(obs);
     default:
       break;
@@ -175,8 +191,9 @@ Decision Alignment::decide_paper(const Observation& obs) {
 Decision Alignment::decide_fast(const Observation& obs) {
   if (state_ == AlignState::coarse) {
     state_ = AlignState::refine;
-    return move(AlignState::coarse, coarse_move(obs.cam_T_marker, cam_T_goal_));
+    return move(AlignState::coarse, coarse_move(obs.cam_T_marker, cam_T_goal_) * applied_correction());
   }
+  if (moves_fine_ == 0) first_residual_ = coarse_move(obs.cam_T_marker, cam_T_goal_);
   // The marker's symmetry is already folded into the detector's corner order, so the measured
   // pose is compared with the goal directly.
   const PoseResidual r = residual(obs.cam_T_marker, cam_T_goal_, 2.0 * std::numbers::pi);

@@ -22,8 +22,9 @@
 //                                  marker's pose in the camera for the grasp, not moved here.
 //
 // K3 = -sgn(u1v1 - u2v2 + u3v3 - u4v4) K (u, v relative to the principal point), K4 = -K3.
-// Gains follow the paper's units: K1, K2 in mm per px, K and K5 in degrees per px and per degree,
-// K6 in mm per mm. Rotations are about the camera's origin, as published.
+// Gains: K1, K2 in mm per px by default (PaperGains::units says how they are read; the paper gives
+// no units), K in degrees per px, K5 in degrees per degree, K6 in mm per mm. Rotations are about
+// the camera's origin, as published.
 //
 // Step 2.2 at any goal angle (ours; the paper's goal is upright): e3, e4, the sign sum and the
 // Rx/Ry command are taken in image axes turned by the goal angle theta_g, so the law sees the
@@ -43,6 +44,7 @@
 // Not thread-safe: one Alignment per alignment.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -80,13 +82,16 @@ struct AlignmentConfig {
   double epsilon_px = 4.0;  ///< Step 2.1 threshold on e1, e2
   double delta_px = 2.0;    ///< Step 2.2 threshold on e3, e4
   /// Step 2.2: the K3 sign is undecided when the sign sum is within what this much error in every
-  /// corner coordinate could change (px); see the header comment.
+  /// corner coordinate could change (px); see the header comment. Not a cell-file key.
   double k3_sign_margin_px = 1.0;
   // fast: tolerances on the measured residual
   double lateral_tol_mm = 0.08;
   double depth_tol_mm = 0.15;
   double angle_tol_deg = 0.08;
   int max_moves = 20;  ///< coarse included
+  /// fast: the learned correction L of this station's first move (learned_correction.hpp): the
+  /// coarse move is commanded as eq. 7 times L. Not used by paper.
+  std::optional<geometry::Pose> first_move_correction;
 };
 
 enum class AlignState { coarse, translate, rotate, refine, aligned, failed };
@@ -134,6 +139,7 @@ RotationGains rotation_gains(const vision::Corners& undistorted_px, const vision
 /// Eq. 9 and 10 as camera moves. rotate_law takes e3, e4 in the axes turned by `goal_angle_rad`
 /// and turns the Rx(K3 e3') Ry(K4 e4') command back to the camera's axes.
 /// `depth_mm` is the eq. 3 depth, used only by GainUnits::depth_normalised; `camera` gives ku, kv.
+/// depth_normalised without a camera or with depth_mm <= 0 throws std::invalid_argument.
 geometry::Pose translate_law(const vision::ImageErrors& e, const PaperGains& g, double depth_mm = 0.0,
                              const vision::CameraModel* camera = nullptr);
 geometry::Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g, double goal_angle_rad = 0.0);
@@ -154,6 +160,14 @@ class Alignment {
   int moves_rotate() const { return moves_rotate_; }
   int moves() const { return moves_coarse_ + moves_fine_; }
   const geometry::Pose& goal_pose() const { return cam_T_goal_; }
+  /// fast: what the look after the coarse move measured, cam_T_marker * inverse(goal) (what the
+  /// learned correction learns from); nullopt before that look, and for paper.
+  const std::optional<geometry::Pose>& first_residual() const { return first_residual_; }
+  /// The correction the coarse move was commanded with (identity when none).
+  geometry::Pose applied_correction() const {
+    return config_.strategy == Strategy::fast && config_.first_move_correction ? *config_.first_move_correction
+                                                                              : geometry::Pose::Identity();
+  }
 
  private:
   Decision move(AlignState from, const geometry::Pose& cam_T_camnext);
@@ -161,6 +175,7 @@ class Alignment {
   Decision decide_fast(const Observation& obs);
   Decision paper_step3(const Observation& obs);
   Decision paper_rotate(const Observation& obs);
+  Decision paper_translate(const Observation& obs);
 
   AlignmentConfig config_;
   vision::AlignmentGoal goal_;
@@ -171,6 +186,7 @@ class Alignment {
   int moves_fine_ = 0;
   int moves_translate_ = 0;
   int moves_rotate_ = 0;
+  std::optional<geometry::Pose> first_residual_;
 };
 
 /// The residual of a marker pose against the goal: lateral and depth mm, tilt and yaw degrees

@@ -230,6 +230,8 @@ small{color:#666}</style></head><body>)";
   row("cycle time", fmt::format("p50 {:.2f} s, p95 {:.2f} s, max {:.2f} s", s.cycle_time_s.p50, s.cycle_time_s.p95, s.cycle_time_s.max));
   row("moves per alignment", fmt::format("mean {:.2f}, p95 {:.0f}, max {:.0f}", s.moves_per_alignment.mean, s.moves_per_alignment.p95,
                                          s.moves_per_alignment.max));
+  for (const auto& [k, v] : r.learned)
+    row("learned correction " + k, fmt::format("{:.3f} mm, {:.3f} deg ({} samples)", v.mm, v.deg, v.samples));
   const auto& e = s.final_abs_errors;
   row("final |e1..e4| mean / p95 (px)", fmt::format("{:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}", e[0].mean, e[0].p95,
                                                     e[1].mean, e[1].p95, e[2].mean, e[2].p95, e[3].mean, e[3].p95));

@@ -273,6 +273,18 @@ class Reader {
       }
       done.coarse_mm = a.coarse_mm;
       r.alignments.push_back(done);
+      if (const auto* c = j_.find(o, "correction"); c && c->type == Type::object) {
+        auto norm3 = [&](const char* key) {
+          double s2 = 0;
+          if (const auto* v = j_.find(*c, key); v && v->type == Type::array && v->count == 3)
+            for (std::uint32_t k = 0; k < 3; ++k)
+              if (const auto* x = j_.at(*v, k); x && x->type == Type::number) s2 += JsonReader::number(*x) * JsonReader::number(*x);
+          return std::sqrt(s2);
+        };
+        const std::string station(str(j_, o, phase == "place" ? "target" : "part"));
+        r.learned[std::string(phase) + "/" + station] =
+            LearnedSeen{norm3("t_mm"), norm3("r_deg"), static_cast<int>(num(j_, *c, "samples").value_or(0)), ms};
+      }
       if (wanted(r, done.moves) && !a.steps.empty())
         keep_trace(r, fmt::format("{} {}, cycle {} op {}{}", str(j_, o, "part"), phase, cycle, op, ms ? ", " + short_local(ms) : ""),
                    done.moves, std::move(a.steps));
@@ -444,6 +456,8 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter, st
     r.last_ms = std::max(r.last_ms, x.last_ms);
     std::move(x.operations.begin(), x.operations.end(), std::back_inserter(r.operations));
     r.alignments.insert(r.alignments.end(), x.alignments.begin(), x.alignments.end());
+    for (const auto& [key, seen] : x.learned)  // the latest one per station, whichever file it is in
+      if (auto it = r.learned.find(key); it == r.learned.end() || seen.time_ms >= it->second.time_ms) r.learned[key] = seen;
     for (auto& t : x.traces) keep_trace(r.traces, traces_kept, std::move(t));
     r.problems.bad_lines += x.problems.bad_lines;
     r.problems.unknown_schema += x.problems.unknown_schema;
@@ -560,6 +574,10 @@ common::Json to_json(const Review& r, const Summary& s) {
   c.set("slope_mm_per_h", s.coarse_slope_mm_per_h ? common::Json(*s.coarse_slope_mm_per_h) : common::Json());
   j.set("coarse_correction_mm", c);
   j.set("drift_warning", s.drift_warning.empty() ? Json() : Json(s.drift_warning));
+  Json learned = Json::object();
+  for (const auto& [k, v] : r.learned)
+    learned.set(k, Json::object().set("mm", v.mm).set("deg", v.deg).set("samples", v.samples).set("time", iso(v.time_ms)));
+  j.set("learned_corrections", learned);
   Json snaps = Json::array();
   for (const auto& x : r.snapshots)
     snaps.push(Json::object().set("time", x.time).set("part", x.part).set("outcome", x.outcome).set("events", x.events_file).set(
@@ -598,6 +616,8 @@ std::string to_text(const Review& r, const Summary& s) {
   else if (s.coarse_mm.n)
     o += fmt::format("coarse correction  mean {:.1f} mm (too few alignments for a trend)\n", s.coarse_mm.mean);
   if (!s.drift_warning.empty()) o += "WARNING: " + s.drift_warning + "\n";
+  for (const auto& [k, v] : r.learned)
+    o += fmt::format("learned correction  {}: {:.3f} mm, {:.3f} deg ({} samples)\n", k, v.mm, v.deg, v.samples);
   if (!r.snapshots.empty()) o += fmt::format("failure snapshots  {}\n", r.snapshots.size());
   const auto& p = r.problems;
   if (p.any()) {

@@ -72,8 +72,16 @@ struct Problems {
   bool any() const { return bad_lines || unknown_schema || missing_snapshot_files || unreadable_files || long_lines; }
 };
 
+/// The learned first-move correction a station was last aligned with (strategy fast).
+struct LearnedSeen {
+  double mm = 0, deg = 0;  ///< size of the correction
+  int samples = 0;
+  std::int64_t time_ms = 0;
+};
+
 struct Review {
   std::vector<std::string> files;
+  std::map<std::string, LearnedSeen> learned;  ///< by "phase/station", the latest seen
   std::int64_t first_ms = 0, last_ms = 0;
   long lines = 0;
   int jobs = 0;

@@ -432,7 +432,8 @@ DetectionResult Detector::detect_paper_in(const cv::Mat& bgr, const MarkerSpec& 
   // As the paper's Section 4 did it with OpenCV: segment by colour, find the outer contours, and
   // approximate each by a polygon (approxPolyDP, 2 % of the perimeter); a quadrilateral's integer
   // vertices are the corners. No blur model, no line fit: a vertex is the contour pixel nearest
-  // the corner, so the error is up to a pixel and biased inward by the edge's blur.
+  // the corner: about 1.5 px RMS here, biased inward by the edge's blur. A blob cut by the search
+  // region's edge (a region hint, not the image border) is left to the whole-frame search.
   DetectionResult result;
   // The paper checks no shape. Integer vertices of a 50 mm marker at 470 mm (some 100 px a side)
   // are a rigid view to a residual of 0.15 at worst, so the ordering accepts up to 0.3 here.
@@ -452,12 +453,13 @@ DetectionResult Detector::detect_paper_in(const cv::Mat& bgr, const MarkerSpec& 
     if (area < options_.min_area_px2 / 4.0) continue;  // specks
     const cv::Rect bb = cv::boundingRect(contour);
     const Vector2d centre(roi.x + bb.x + bb.width / 2.0, roi.y + bb.y + bb.height / 2.0);
-    const bool at_border = (bb.x <= 0 && roi.x == 0) || (bb.y <= 0 && roi.y == 0) ||
-                           (bb.x + bb.width >= mask.cols && roi.x + roi.width >= bgr.cols) ||
-                           (bb.y + bb.height >= mask.rows && roi.y + roi.height >= bgr.rows);
-    if (at_border) {
-      result.rejected.push_back({DetectionFailure::touching_border, "the blob reaches the image border", centre});
-      continue;
+    const bool at_left = bb.x <= 0, at_top = bb.y <= 0;
+    const bool at_right = bb.x + bb.width >= mask.cols, at_bottom = bb.y + bb.height >= mask.rows;
+    if (at_left || at_top || at_right || at_bottom) {
+      const bool image_border = (at_left && roi.x == 0) || (at_top && roi.y == 0) ||
+                                (at_right && roi.x + roi.width >= bgr.cols) || (at_bottom && roi.y + roi.height >= bgr.rows);
+      if (image_border) result.rejected.push_back({DetectionFailure::touching_border, "the blob reaches the image border", centre});
+      continue;  // else cut by the region hint: the whole frame is searched next
     }
     std::vector<cv::Point> approx;
     cv::approxPolyDP(contour, approx, 0.02 * cv::arcLength(contour, true), true);

@@ -67,7 +67,9 @@ struct Rejection {
 
 /// subpixel: the steps above (ours). paper: the pipeline of the paper's Section 4 — colour
 /// segmentation, findContours, approxPolyDP, the polygon's integer vertices as the corners — then
-/// step 3 as above; to reproduce the paper, not for production (about a pixel of corner error).
+/// step 3 as above, accepting shape residuals up to max(max_shape_residual, 0.3) since integer
+/// vertices are no closer to a rigid view. To reproduce the paper, not for production: about
+/// 1.5 px RMS of corner error (bench/RESULTS.md).
 enum class DetectionMethod { subpixel, paper };
 std::string_view to_string(DetectionMethod m);
 

@@ -152,7 +152,7 @@ check "no image after a failed render" test ! -e "$TMP/x.png"
 check "run demo" run 0 "$PARAPICK" run "$JOB" --cell "$CELL" --dry-run --summary-json "$TMP/summary.json" --log-dir "$TMP/logs"
 check "run prints a result per operation" has "$TMP/out" "3 of 3 operations succeeded"
 check "summary keys" json "$TMP/summary.json" \
-  "len(d['operations']) == 3 and d['totals']['succeeded'] == 3 and all(o['outcome'] == 'ok' and all(k in o for k in ['part','target','duration_s','pick','place']) and all(k in o[p] for p in ['pick','place'] for k in ['moves_coarse','moves_fine','lateral_mm','depth_mm','tilt_deg','yaw_deg']) and 'placed_error_mm' in o['place'] and 'placed_yaw_deg' in o['place'] for o in d['operations'])"
+  "len(d['operations']) == 3 and d['totals']['succeeded'] == 3 and all(o['outcome'] == 'ok' and all(k in o for k in ['part','target','duration_s','pick','place']) and all(k in o[p] for p in ['pick','place'] for k in ['moves_coarse','moves_fine','moves_translate','moves_rotate','lateral_mm','depth_mm','tilt_deg','yaw_deg']) and 'placed_error_mm' in o['place'] and 'placed_yaw_deg' in o['place'] for o in d['operations'])"
 check "event log written" bash -c "ls '$TMP'/logs/events-*.jsonl >/dev/null"
 check "event log is versioned JSON lines" /usr/bin/python3 -c "
 import json, glob, sys

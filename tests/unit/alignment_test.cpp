@@ -201,7 +201,7 @@ TEST(K3Rule, SignFollowsTheAlternatingSum) {
 // turn, tilted 4 degrees about four directions.
 class TurnedK3Rule : public ::testing::TestWithParam<double> {};
 
-TEST_P(TurnedK3Rule, ConvergesAtTheGoalAngleWhereTheRawAxesDoNot) {
+TEST_P(TurnedK3Rule, ConvergesAtTheGoalAngleFromTiltsAboutFourAxes) {
   const double goal_deg = GetParam();
   const auto cam = testing::paper_camera(false);
   for (const double axis_deg : {0.0, 45.0, 90.0, 160.0}) {
@@ -238,10 +238,10 @@ TEST(TurnedK3Rule, ATurnAtTheGoalAngleTurnsTheCommandAboutTheOpticalAxis) {
   e.e4 = 10.0 * std::sin(theta);
   const RotationGains g{-0.3, 0.3, 1.0, 0.0};
   const Pose turned = rotate_law(e, g, theta);
-  const Eigen::Vector3d expected_axis(std::cos(theta), std::sin(theta), 0.0);
+  // Rx(K3 e3') = Rx(-3 deg) about the turned x axis (cos, sin, 0): rotation vector -3 deg along it.
+  const Eigen::Vector3d expected = -3.0 * Eigen::Vector3d(std::cos(theta), std::sin(theta), 0.0);
   const Eigen::AngleAxisd aa(turned.linear());
-  EXPECT_NEAR(geometry::rad_to_deg(aa.angle()), 3.0, 1e-9);
-  EXPECT_NEAR(std::abs(aa.axis().dot(expected_axis)), 1.0, 1e-9);
+  EXPECT_TRUE((geometry::rad_to_deg(aa.angle()) * aa.axis()).isApprox(expected, 1e-9));
   EXPECT_TRUE(turned.translation().isZero());
 }
 
@@ -294,6 +294,12 @@ TEST(TranslateLaw, DepthNormalisedGainsTurnPixelsIntoMillimetresAtTheEq3Depth) {
   a.next(with_errors(50, 40, 10, 10));
   const Decision d = a.next(with_errors(8, 0, 0, 0, 0, 50));
   EXPECT_NEAR(d.cam_T_camnext.translation().x(), 0.2463 * 8 * 250 / cam.ku, 1e-12);
+  // No depth from eq. 3 (a degenerate area): a named failure, not a null move.
+  const Decision none = a.next(with_errors(8, 0, 0, 0, 0, -200));
+  EXPECT_EQ(none.kind, Decision::Kind::failed);
+  EXPECT_NE(none.reason.find("eq. 3 gives no depth"), std::string::npos) << none.reason;
+  EXPECT_THROW(translate_law(e, g, 0.0, &cam), std::invalid_argument);
+  EXPECT_THROW(translate_law(e, g, 300.0, nullptr), std::invalid_argument);
 }
 
 TEST(CoarseMove, BringsTheMarkerToTheGoalExactly) {

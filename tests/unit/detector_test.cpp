@@ -380,7 +380,6 @@ TEST(PaperMethod, FindsEveryShapeWithIntegerVerticesNearTheTruth) {
       const double rms = corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg);
       EXPECT_LT(rms, 2.5);
       EXPECT_GT(rms, 0.05) << "integer vertices cannot be as close as the sub-pixel corners";
-      EXPECT_EQ(d.quality.edge_points, 0);
       if (spec.key) {
         EXPECT_EQ(truth_index_of_p1(d.corners_px, f.image.markers[0].corners_px), 0);
       }

@@ -91,6 +91,96 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
   EXPECT_NE(summary.find("\"succeeded\":3"), std::string::npos);
 }
 
+// --- The learned first-move correction (issue 15, item 5) ------------------------------------
+
+// Six cycles of the demo job as the daemon runs them: a freshly stocked cell each cycle (new
+// noise), one correction table kept across them.
+struct LearnedCycles {
+  std::vector<std::vector<const AlignmentReport*>> alignments;  // per cycle
+  std::vector<JobReport> reports;
+  std::vector<std::vector<Event>> aligned_events;
+};
+
+LearnedCycles run_cycles(control::CorrectionTable& table, int cycles, const CellConfig& cell) {
+  LearnedCycles out;
+  out.reports.reserve(static_cast<std::size_t>(cycles));
+  for (int c = 0; c < cycles; ++c) {
+    CellConfig cc = cell;
+    cc.sim.seed = 500 + static_cast<std::uint64_t>(c);
+    cc.sim.effects.noise_seed = 900 + static_cast<std::uint64_t>(c);
+    SimRun run(cc, load_job_file(source_path("config/jobs/demo.yaml")));
+    out.reports.push_back(run.run([&](Sequencer& s) { s.set_corrections(&table); }));
+    std::vector<Event> aligned;
+    for (const auto& e : run.sink.events)
+      if (e.kind == "aligned") aligned.push_back(e);
+    out.aligned_events.push_back(aligned);
+  }
+  for (const auto& r : out.reports) {
+    std::vector<const AlignmentReport*> a;
+    for (const auto& op : r.operations) {
+      a.push_back(&op.pick);
+      a.push_back(&op.place);
+    }
+    out.alignments.push_back(a);
+  }
+  return out;
+}
+
+CellConfig learning_cell(control::Strategy strategy = control::Strategy::fast) {
+  CellConfig c = shipped_cell(strategy);
+  c.learn.enabled = true;  // off in the shipped cell file: experimental
+  return c;
+}
+
+TEST(LearnedCorrection, TheSecondCycleAppliesWhatTheFirstLearnedAndSaysSo) {
+  const CellConfig cell = learning_cell();
+  control::CorrectionTable table(cell.learn);
+  const auto r = run_cycles(table, 2, cell);
+  EXPECT_EQ(table.entries().size(), 6u);  // pick and place at each of the three stations
+  for (const auto& e : r.aligned_events[0]) EXPECT_FALSE(e.correction) << "nothing learned yet";
+  ASSERT_EQ(r.aligned_events[1].size(), 6u);
+  for (const auto& e : r.aligned_events[1]) {
+    ASSERT_TRUE(e.correction) << e.part << " " << e.phase;
+    EXPECT_EQ(e.correction_samples, 1);
+    EXPECT_NE(to_json(e).dump().find("\"correction\":{\"t_mm\""), std::string::npos);
+  }
+  // Every alignment still ends within the fast strategy's targets (true error).
+  for (const auto& cycle : r.alignments)
+    for (const auto* a : cycle) {
+      ASSERT_TRUE(a->done && a->truth);
+      EXPECT_LE(a->truth->lateral_mm, 0.1);
+      EXPECT_LE(std::abs(a->truth->depth_mm), 0.2);
+      EXPECT_LE(a->truth->tilt_deg, 0.15);
+    }
+}
+
+TEST(LearnedCorrection, IsDroppedWhenTheCalibrationChangesAndNeverUsedByPaper) {
+  const CellConfig cell = learning_cell();
+  control::CorrectionTable table(cell.learn);
+  run_cycles(table, 2, cell);
+  ASSERT_EQ(table.entries().size(), 6u);
+  // A new hand-eye calibration (0.2 mm): what was learned under the old one is not applied.
+  CellConfig recalibrated = cell;
+  recalibrated.tool_T_cam.translation().x() += 0.2;
+  const auto r = run_cycles(table, 1, recalibrated);
+  for (const auto& e : r.aligned_events[0]) EXPECT_FALSE(e.correction) << e.part << " " << e.phase;
+  for (const auto& [key, c] : table.entries()) EXPECT_EQ(c.samples, 1) << key << ": relearned from scratch";
+  // paper neither applies nor learns.
+  const control::CorrectionTable before = table;
+  const auto p = run_cycles(table, 1, learning_cell(control::Strategy::paper));
+  for (const auto& e : p.aligned_events[0]) EXPECT_FALSE(e.correction);
+  for (const auto& [key, c] : table.entries()) EXPECT_EQ(c.samples, before.entries().at(key).samples) << key;
+}
+
+TEST(LearnedCorrection, OffInTheShippedCellNothingIsLearnedOrApplied) {
+  const CellConfig cell = shipped_cell(control::Strategy::fast);
+  EXPECT_FALSE(cell.learn.enabled);
+  control::CorrectionTable table(cell.learn);
+  const auto r = run_cycles(table, 2, cell);
+  EXPECT_TRUE(table.entries().empty());
+  for (const auto& e : r.aligned_events[1]) EXPECT_FALSE(e.correction);
+}
+
 // --- Failure outcomes, each with its recovery ----------------------------------------------
 
 JobConfig demo_job() { return load_job_file(source_path("config/jobs/demo.yaml")); }
