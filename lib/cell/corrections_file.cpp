@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -32,8 +34,10 @@ void write_corrections(const std::string& path, const control::CorrectionTable& 
 }
 
 bool read_corrections(const std::string& path, control::CorrectionTable& table) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec) && !ec) return false;
   std::ifstream in(path);
-  if (!in) return false;
+  if (!in) throw ConfigError(path, 0, 0, "", std::string("cannot read the corrections file: ") + std::strerror(errno));
   std::stringstream text;
   text << in.rdbuf();
   try {
@@ -48,11 +52,14 @@ bool read_corrections(const std::string& path, control::CorrectionTable& table) 
       c.samples = e["samples"].as<int>();
       const Eigen::Vector3d t(e["t_mm"][0].as<double>(), e["t_mm"][1].as<double>(), e["t_mm"][2].as<double>());
       const Eigen::Vector3d r(e["r_deg"][0].as<double>(), e["r_deg"][1].as<double>(), e["r_deg"][2].as<double>());
+      // A correction is small (the learner rejects residuals over a few mm and degrees): anything
+      // large is damage, not a correction to apply to a move.
+      if (!t.allFinite() || !r.allFinite() || c.samples < 0 || t.norm() > 100.0 || r.norm() > 30.0)
+        throw ConfigError(path, 0, 0, "corrections." + key,
+                          "damaged: t_mm must be finite and under 100 mm, r_deg under 30 degrees, samples >= 0");
       const double angle = geometry::deg_to_rad(r.norm());
       const Eigen::Matrix3d rot =
           angle > 0 ? Eigen::AngleAxisd(angle, r.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
-      if (!t.allFinite() || !r.allFinite() || c.samples < 0)
-        throw ConfigError(path, 0, 0, "corrections." + key, "damaged: a value is not a finite number");
       c.cam_T_correction = geometry::make_pose(rot, t);
       table.set(key, c);
     }

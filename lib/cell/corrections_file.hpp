@@ -2,7 +2,7 @@
 // them in its state directory, so that a restart starts at one move per alignment.
 //
 // JSON, schema "parapick.corrections/1":
-//   {"schema", "updated", "corrections": {"pick/part_a": {"context": "<16 hex>", "samples": n,
+//   {"schema", "corrections": {"pick/part_a": {"context": "<16 hex>", "samples": n,
 //    "t_mm": [x, y, z], "r_deg": [rx, ry, rz] (rotation vector)}, ...}}
 // Written atomically (0640), like the state file. A missing file is an empty table; a damaged one
 // is a ConfigError naming the file (the caller decides; the daemon logs it and starts empty, since

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <variant>
@@ -69,19 +70,26 @@ void Sequencer::set_corrections(control::CorrectionTable* table, std::function<v
 }
 
 std::uint64_t Sequencer::correction_context(const Station& s) const {
-  // Rounded to 1 um and 1e-6: the same files give the same digest on every run.
+  // Whole multiples of 1e-6 (um, or 1e-6 of a unit): the same files give the same digest on every
+  // run and build, -0 and a last-bit difference in a computed look pose included.
   std::string text;
+  auto add = [&](double x) { text += std::to_string(std::llround(x * 1e6)) + ","; };
   auto add_pose = [&](const Pose& p) {
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) text += fmt::format("{:.6f},", p.matrix()(r, c));
+      for (int c = 0; c < 4; ++c) add(p.matrix()(r, c));
   };
   const auto& cam = cell_.camera;
-  text += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.6f};", cam.ku, cam.kv, cam.u0, cam.v0, cam.gamma);
-  for (double d : cam.distortion) text += fmt::format("{:.8f},", d);
+  for (double x : {cam.ku, cam.kv, cam.u0, cam.v0, cam.gamma}) add(x);
+  for (double d : cam.distortion) add(d * 100.0);  // coefficients are small: 1e-8 resolution
   add_pose(cell_.tool_T_cam);
   text += ";" + s.marker + ";";
+  if (const MarkerEntry* m = job_.find_marker(s.marker)) {  // its size and shape, not only its name
+    for (const auto& c : m->spec.corners_mm) add(c.x()), add(c.y());
+    add(m->spec.symmetry_deg);
+  }
   add_pose(look_pose(s));
-  text += fmt::format(";{:.6f},{:.6f}", s.goal.angle_rad, s.goal.depth_mm);
+  add(s.goal.angle_rad);
+  add(s.goal.depth_mm);
   return text_digest(text);
 }
 

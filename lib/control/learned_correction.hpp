@@ -8,7 +8,8 @@
 // so noise averages out and a slow drift (temperature, wear) is followed. A residual larger than
 // the limits is an outlier (a part knocked, a marker swapped) and is not learned. The next
 // alignment at that station commands C L; the look after it confirms (aligned, one move) or the
-// usual correction follows (two moves, as without learning): it can never add a move.
+// usual refinement follows. A stale or noisy L can leave a larger first residual than none would,
+// so it can cost moves: experimental, off by default (bench/RESULTS.md).
 //
 // Corrections are per key (the phase and the station: "pick/part_a"). Pure and not thread-safe:
 // one table per sequencer; lib/cell/corrections_file.hpp keeps it on disk.

@@ -282,8 +282,9 @@ class Reader {
           return std::sqrt(s2);
         };
         const std::string station(str(j_, o, phase == "place" ? "target" : "part"));
-        r.learned[std::string(phase) + "/" + station] =
-            LearnedSeen{norm3("t_mm"), norm3("r_deg"), static_cast<int>(num(j_, *c, "samples").value_or(0)), ms};
+        const std::string key = std::string(phase) + "/" + station;
+        if (auto it = r.learned.find(key); it == r.learned.end() || ms >= it->second.time_ms)
+          r.learned[key] = LearnedSeen{norm3("t_mm"), norm3("r_deg"), static_cast<int>(num(j_, *c, "samples").value_or(0)), ms};
       }
       if (wanted(r, done.moves) && !a.steps.empty())
         keep_trace(r, fmt::format("{} {}, cycle {} op {}{}", str(j_, o, "part"), phase, cycle, op, ms ? ", " + short_local(ms) : ""),

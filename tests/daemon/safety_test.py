@@ -57,6 +57,13 @@ def quiet_restart(d, fake, cell, name, job="default"):
     return s, st
 
 
+def since_abort(fake, t, answered):
+    """From when nothing may move any more: the first STOP the controller logged after t, or
+    `answered` (the daemon's reply, or its exit) when that came first."""
+    stops = fake.stops_after(t)
+    return min(stops[0]["t"], answered) if stops else answered
+
+
 def scenario_1():
     # 1. ctl abort during a move: STOP now, then nothing; the latch holds until reset; then the job
     #    goes on from its plan and finishes with every part picked once.
@@ -65,10 +72,14 @@ def scenario_1():
     check("the first move reached the arm", fake.wait_ptps(1))
     t = time.time()
     rc, st, _ = s.ctl("abort")
+    answered = time.time()  # the daemon has latched: its answer says so
     check("ctl abort", rc == 0 and st and st.get("latched") is True, str(st))
     st = ended(s)
     time.sleep(1.0)
-    moved = fake.motion_after(t)
+    # A move may legitimately start while `parapick ctl` is still starting up (CI once logged a
+    # PTP 2000 mm/s later than t, before the daemon had the abort). From the STOP on, or from the
+    # daemon's answer if that came first, nothing may move.
+    moved = fake.motion_after(since_abort(fake, t, answered))
     check("abort during a move: 0 motion commands after it", moved == [], str(moved[:5]))
     check("abort during a move: STOP sent", len(fake.stops_after(t)) >= 1, str(fake.commands()[-5:]))
     check("abort: latched, with a resume plan", st and st.get("latched") is True and
@@ -120,9 +131,10 @@ def scenario_2():  # and 3 and 4, on the same daemon
     fake.wait_ptps(n + 1)
     t = time.time()
     rc = s.stop(signal.SIGTERM)
+    exited = time.time()
     check("SIGTERM during a job: exit 0", rc == 0, str(rc))
     time.sleep(0.5)
-    moved = fake.motion_after(t)
+    moved = fake.motion_after(since_abort(fake, t, exited))
     check("SIGTERM during a move: 0 motion commands after it", moved == [], str(moved[:5]))
     check("SIGTERM during a move: STOP sent", len(fake.stops_after(t)) >= 1)
     check("SIGTERM: the state says the job ended", s.state().get("phase") in ("aborted", "awaiting_operator"), str(s.state()))

@@ -140,10 +140,19 @@ try:
         check("SIGTERM: socket removed", not os.path.exists(s.sock))
 
     if PART in ("all", "restarts"):
+        # Scenarios 7 and 8 kill the daemon in a given phase, found by polling state.json. With
+        # moves that take no time a phase can pass between two polls (it did, beside serve_basic):
+        # here moves take 0.3 of their real time.
+        SLOW = os.path.join(root, "slow-cell.yaml")
+        with open(CELL) as f:
+            cell_text = f.read()
+        check("the shipped cell's sim moves take no time", "  time_scale: 0 " in cell_text)
+        with open(SLOW, "w") as f:
+            f.write(cell_text.replace("  time_scale: 0 ", "  time_scale: 0.3 "))
         # 7. SIGKILL while an operation looks for its part (the two before it placed), restart:
         # resumes at that operation, and no part is picked twice.
         d = os.path.join(root, "kill"); os.makedirs(d)
-        s = Serve(d)
+        s = Serve(d, cell=SLOW)
         s.wait_message("READY=1")
         s.ctl("start", "2")
         end = time.time() + 300
@@ -156,7 +165,7 @@ try:
         s.stop(signal.SIGKILL)
         before = s.state()
         check("killed before the third pick", before.get("phase") == "started" and before.get("operation") == 2, str(before))
-        s = Serve(d)
+        s = Serve(d, cell=SLOW)
         check("restart: READY", s.wait_message("READY=1"))
         st = s.wait_status(lambda x: x.get("state") == "ready", 60)
         check("restart: ready with a resume plan, not running", st is not None and
@@ -172,7 +181,7 @@ try:
 
         # 8. SIGKILL with a part in the gripper: the restart refuses to move and asks; ack skip goes on.
         d = os.path.join(root, "holding"); os.makedirs(d)
-        s = Serve(d)
+        s = Serve(d, cell=SLOW)
         s.wait_message("READY=1")
         # Three cycles, and a kill while holding in any but the last operation: skipping the last one
         # ends the job without "job done" (CI once polled past the first two holds of a one-cycle job).
@@ -189,7 +198,7 @@ try:
         held = s.state()  # what the restart will find
         check("killed while holding, before the last operation", holding_not_last(held), str(held))
         # A restart without a job still refuses to move: load, then start, are not enough.
-        s = Serve(d, job=None)
+        s = Serve(d, job=None, cell=SLOW)
         s.wait_message("READY=1")
         st = s.wait_status(lambda x: x.get("state") == "awaiting_operator", 120)
         check("restart without a job: awaits the operator", st is not None and held.get("part", "?") in st.get("detail", ""),
@@ -198,7 +207,7 @@ try:
         rc, st, _ = s.ctl("start")
         check("restart without a job: load then start is refused", rc == 1 and "operator decision" in st.get("error", ""), str(st))
         s.stop()
-        s = Serve(d)
+        s = Serve(d, cell=SLOW)
         s.wait_message("READY=1")
         st = s.wait_status(lambda x: x.get("state") == "awaiting_operator", 120)
         check("restart asks the operator", st is not None and held.get("part", "?") in st.get("detail", ""), str(s.status()))

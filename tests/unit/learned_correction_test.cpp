@@ -87,6 +87,16 @@ TEST(CorrectionsFile, RoundTripsAndADamagedFileIsNamed) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr(path));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("damaged corrections file"));
   }
+  // Finite but absurd (1e200 degrees would turn into a NaN rotation): damage, named.
+  std::ofstream(path) << "{\"schema\": \"parapick.corrections/1\", \"corrections\": {\"pick/a\": {\"context\": \"2a\", "
+                         "\"samples\": 3, \"t_mm\": [0, 0, 0], \"r_deg\": [1e200, 0, 0]}}}\n";
+  try {
+    cell::read_corrections(path, none);
+    ADD_FAILURE() << "an absurd correction was read";
+  } catch (const cell::ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("corrections.pick/a"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("under 30 degrees"));
+  }
   std::filesystem::remove_all(dir);
 }
 
