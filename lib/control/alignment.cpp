@@ -86,15 +86,17 @@ PoseResidual residual(const Pose& cam_T_marker, const Pose& cam_T_goal, double s
 Alignment::Alignment(AlignmentConfig config, vision::AlignmentGoal goal, vision::CameraModel camera)
     : config_(config), goal_(goal), camera_(std::move(camera)), cam_T_goal_(control::cam_T_goal(goal)) {}
 
+Decision Alignment::fail(AlignState from, std::string reason) {
+  state_ = AlignState::failed;
+  Decision d;
+  d.kind = Decision::Kind::failed;
+  d.state = from;
+  d.reason = std::move(reason);
+  return d;
+}
+
 Decision Alignment::move(AlignState from, const Pose& cam_T_camnext) {
-  if (moves() >= config_.max_moves) {
-    state_ = AlignState::failed;
-    Decision d;
-    d.kind = Decision::Kind::failed;
-    d.state = from;
-    d.reason = "not converged in " + std::to_string(config_.max_moves) + " moves";
-    return d;
-  }
+  if (moves() >= config_.max_moves) return fail(from, "not converged in " + std::to_string(config_.max_moves) + " moves");
   if (from == AlignState::coarse) ++moves_coarse_;
   else ++moves_fine_;
   if (from == AlignState::translate) ++moves_translate_;
@@ -132,32 +134,21 @@ Decision Alignment::paper_step3(const Observation& obs) {
 
 Decision Alignment::paper_translate(const Observation& obs) {
   const double depth_mm = obs.errors.e6 + goal_.depth_mm;  // eq. 3
-  if (config_.gains.units == GainUnits::depth_normalised && !(depth_mm > 0.0)) {
-    state_ = AlignState::failed;
-    Decision d;
-    d.kind = Decision::Kind::failed;
-    d.state = AlignState::translate;
-    d.reason = fmt::format("eq. 3 gives no depth ({:.1f} mm) to turn the centre error into a move (gains.units: depth_normalised)",
-                           depth_mm);
-    return d;
-  }
+  if (config_.gains.units == GainUnits::depth_normalised && !(depth_mm > 0.0))
+    return fail(AlignState::translate,
+                fmt::format("eq. 3 gives no depth ({:.1f} mm) to turn the centre error into a move (gains.units: depth_normalised)",
+                            depth_mm));
   return move(AlignState::translate, translate_law(obs.errors, config_.gains, depth_mm, &camera_));
 }
 
 Decision Alignment::paper_rotate(const Observation& obs) {
   const RotationGains g = rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px, goal_.angle_rad,
                                          config_.k3_sign_margin_px);
-  if (!g.decided()) {
-    state_ = AlignState::failed;
-    Decision d;
-    d.kind = Decision::Kind::failed;
-    d.state = AlignState::rotate;
-    d.reason = fmt::format(
-        "the K3 rule cannot tell the turn's sign: the sign sum is {:.0f} px^2, within the {:.0f} px^2 that {} px of corner "
-        "error could make (the marker is turned some 45 degrees from the goal's {:.1f})",
-        g.sum_px2, g.margin_px2, config_.k3_sign_margin_px, geometry::rad_to_deg(goal_.angle_rad));
-    return d;
-  }
+  if (!g.decided())
+    return fail(AlignState::rotate,
+                fmt::format("the K3 rule cannot tell the turn's sign: the sign sum is {:.0f} px^2, within the {:.0f} px^2 that {} px "
+                            "of corner error could make (the marker is turned some 45 degrees from the goal's {:.1f})",
+                            g.sum_px2, g.margin_px2, config_.k3_sign_margin_px, geometry::rad_to_deg(goal_.angle_rad)));
   return move(AlignState::rotate, rotate_law(obs.errors, g, goal_.angle_rad));
 }
 

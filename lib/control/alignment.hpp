@@ -171,6 +171,8 @@ class Alignment {
 
  private:
   Decision move(AlignState from, const geometry::Pose& cam_T_camnext);
+  /// Ends the alignment: state failed, the decision names the step and the reason.
+  Decision fail(AlignState from, std::string reason);
   Decision decide_paper(const Observation& obs);
   Decision decide_fast(const Observation& obs);
   Decision paper_step3(const Observation& obs);
