@@ -62,3 +62,13 @@ function(parapick_precompile target)
     target_precompile_headers(${target} PRIVATE ${PARAPICK_PCH_COMMON} ${ARGN})
   endif()
 endfunction()
+
+# The simulated camera's renderer and the camera model are where the tests spend their time (perf,
+# a learned-correction test in the release build: 80 % in Renderer::render, its value noise and
+# CameraModel::distort_normalised). The sanitizer builds compile everything at -O1, where Eigen's
+# small fixed-size products are not inlined; these targets get -O2 there, instrumented all the same.
+function(parapick_hot_code target)
+  if(PARAPICK_SANITIZE)
+    target_compile_options(${target} PRIVATE -O2)
+  endif()
+endfunction()

@@ -85,11 +85,15 @@ target_link_libraries(frame_grabber_test PRIVATE parapick_camera_driver)
 # The daemon under a harness playing systemd and an operator; the unit file and the install layout.
 # Label "daemon": scripts/test.sh runs these under ThreadSanitizer rather than ASan (the daemon is
 # where the threads are: the io loop, the job's worker, the frame grabber, the link's recovery).
+# serve_restarts (kills, restarts, what the state directory keeps) is not labelled "threads": its
+# daemons run the same threads as serve_basic's, a process at a time, and under ThreadSanitizer it
+# took 256 s of the test command's 20 minutes for no thread it alone starts.
 foreach(part basic restarts)
   add_test(NAME serve_${part} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick>
                                       ${PROJECT_SOURCE_DIR} ${part})
-  set_tests_properties(serve_${part} PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 900 COST 200)
 endforeach()
+set_tests_properties(serve_basic PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 900 COST 200)
+set_tests_properties(serve_restarts PROPERTIES LABELS "cli;daemon" TIMEOUT 900 COST 200)
 # Stop, abort and restart as fault injection: the daemon, the HIWIN driver and a fake controller
 # process whose command log is what reached the wire.
 add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})

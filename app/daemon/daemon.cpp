@@ -526,6 +526,8 @@ class Daemon {
       if (worker_.joinable()) {
         reload_pending_ = true;
         spdlog::info("SIGHUP: reloading at the next cycle boundary (or when the job ends)");
+        // Also for systemd's status line: an operator who sent it sees it was taken.
+        notifier_.notify("STATUS=reload pending: at the next cycle boundary (or when the job ends)");
       } else {
         reload();
       }

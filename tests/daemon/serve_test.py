@@ -69,23 +69,30 @@ try:
         check("3 cycles done after resume", st is not None, str(s.status()))
 
         # stop: the operation under way finishes, nothing is left held, a plan for `start`.
-        s.ctl("start", "3")
-        s.wait_status(lambda x: x.get("progress", {}).get("phase") in ("started", "holding"), 300)
+        # Thirty cycles, so that a poll sees the job under way: with moves that take no time, three
+        # could end between two polls, and the wait then ran out its 300 s and an abort of an idle
+        # daemon passed (CI: serve_basic took 339 s).
+        def under_way(x):
+            return x.get("state") == "running" and x.get("progress", {}).get("phase") in ("started", "holding")
+
+        s.ctl("start", "30")
+        check("stop: the job is under way", s.wait_status(under_way, 300) is not None, str(s.status()))
         rc, st, _ = s.ctl("stop")
         check("ctl stop", rc == 0 and st["state"] == "stopping", str(st))
         st = s.wait_status(lambda x: x.get("state") == "ready", 300)
-        check("stop: ended early", st is not None and "stopped" in st.get("detail", "") and st["progress"]["succeeded"] < 9, str(st))
+        check("stop: ended early", st is not None and "stopped" in st.get("detail", "") and st["progress"]["succeeded"] < 90, str(st))
         check("stop: nothing held", s.state().get("phase") in ("stopped", "done"), str(s.state()))
         # abort: STOP now and the latch; reset clears it (the fault tests: safety_test.py).
-        s.ctl("start", "3")
-        s.wait_status(lambda x: x.get("progress", {}).get("phase") in ("started", "holding"), 300)
+        s.ctl("start", "30")
+        check("abort: the job is under way", s.wait_status(under_way, 300) is not None, str(s.status()))
         rc, st, _ = s.ctl("abort")
         check("ctl abort", rc == 0 and st["latched"] is True, str(st))
         st = s.wait_status(lambda x: x.get("state") in ("ready", "awaiting_operator"), 300)
         check("abort: ended, latched", st is not None and st["latched"] is True, str(st))
         check("abort: reset", s.ctl("reset")[0] == 0 and s.status().get("latched") is False)
         if st and st["state"] == "awaiting_operator":  # aborted with a part in the gripper
-            s.ctl("ack", "skip")
+            s.ctl("ack", "skip")  # the job goes on with the next operation: stop it there
+            s.ctl("stop")
             s.wait_status(lambda x: x.get("state") == "ready", 300)
 
         # 5. load: a bad job is refused and the old one kept; SIGHUP with a broken file keeps the old one.
@@ -111,26 +118,38 @@ try:
         # 5b. SIGHUP during a job applies at the next cycle boundary: the cycles after it run the new job.
         two = open(JOB).read().replace("  - {part: green_block, target: slot_green}\n", "")
         check("the two-operation job differs", two != open(JOB).read())
+        # The job is held paused while the file changes: with moves that take no time, a wait for any
+        # "holding" could see the last cycle's (CI did), and then no cycle was left to run the new job.
         logged = len(event_lines(d))
         s.messages.clear()
         s.ctl("start", "3")
-        s.wait_status(lambda x: x.get("progress", {}).get("phase") == "holding", 300)
+        s.ctl("pause")
+        st = s.wait_status(lambda x: x.get("state") == "paused" and x.get("holding_at_boundary") is True, 300)
+        paused_in = (st or {}).get("progress", {}).get("cycle", 99)
+        check("SIGHUP mid-job: paused before the last cycle", paused_in < 2, str(st))
         open(mine, "w").write(two)
         s.p.send_signal(signal.SIGHUP)
+        # The signal is handled on the daemon's own thread: resuming before it is taken would race it.
+        check("SIGHUP mid-job: the reload is pending", s.wait_message("STATUS=reload pending"))
+        check("SIGHUP mid-job: resume", s.ctl("resume")[0] == 0)
         st = s.wait_status(lambda x: x.get("state") == "ready", 600)
         check("SIGHUP mid-job: reloaded during the job", st is not None and any("STATUS=reloaded" in m for m in s.messages)
               and st.get("detail") == "job done", str(st))
         picks = picks_per_operation(d, logged)
-        check("SIGHUP mid-job: cycle 0 ran the old job, cycles 1 and 2 the new one",
-              st is not None and st["progress"]["succeeded"] == 3 + 2 + 2 and (0, 2) in picks and (1, 2) not in picks
-              and (2, 1) in picks, f"{st} {sorted(picks)}")
+        old_cycles = range(paused_in + 1)  # the cycle it paused in ends as it began
+        check("SIGHUP mid-job: the cycles up to the pause ran the old job, the rest the new one",
+              st is not None and st["progress"]["succeeded"] == 3 * len(old_cycles) + 2 * (3 - len(old_cycles))
+              and all((c, 2) in picks for c in old_cycles) and all((c, 2) not in picks and (c, 1) in picks
+                                                                   for c in range(len(old_cycles), 3)),
+              f"paused in cycle {paused_in}: {st} {sorted(picks)}")
         shutil.copy(JOB, mine)
         s.p.send_signal(signal.SIGHUP)
         check("reloaded back", s.wait_message("STATUS=reloaded"))
 
         # 6. SIGTERM in the middle of a job: the abort path (STOP now, see safety_test.py), exit 0.
-        s.ctl("start", "5")
-        s.wait_status(lambda x: x.get("progress", {}).get("phase") == "holding", 300)
+        s.ctl("start", "30")
+        check("SIGTERM: the job holds a part", s.wait_status(lambda x: x.get("state") == "running" and
+                                                               x.get("progress", {}).get("phase") == "holding", 300) is not None)
         rc = s.stop(signal.SIGTERM)
         check("SIGTERM: exit 0", rc == 0, str(rc))
         check("STOPPING=1", any("STOPPING=1" in m for m in s.messages))
