@@ -22,6 +22,7 @@
 #include "lib/cell/job_report_json.hpp"
 #include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
+#include "lib/cell/sim_cell.hpp"
 
 namespace parapick::app {
 
@@ -113,6 +114,9 @@ int run_job(const RunOptions& opt) {
     // Every motion command passes the guard: an abort (a signal) latches it, so nothing moves after.
     cell::MotionGuard guard(robot);
     cell::Sequencer sequencer(cell, job, guard, *camera, sinks, wiring.truth.get());
+    // A dry run of several cycles restocks its cell between them, as `serve` does: the placed parts
+    // leave the targets and a new scatter of parts arrives.
+    if (wiring.world) sequencer.set_before_cycle([&](int c) { cell::resupply(*wiring.world, cell, job, c); });
     signals.on_signal([&](int sig) {
       std::cerr << fmt::format("parapick run: signal {}: STOP, nothing more moves (again to end at once)\n", sig);
       guard.abort(fmt::format("signal {}", sig));

@@ -36,6 +36,7 @@
 #include "lib/cell/motion_guard.hpp"
 #include "lib/cell/run_state.hpp"
 #include "lib/cell/sequencer.hpp"
+#include "lib/cell/sim_cell.hpp"
 #include "lib/common/json.hpp"
 
 namespace parapick::app {
@@ -289,7 +290,8 @@ class Daemon {
     }
     if (opt_.dry_run) {
       try {
-        connect();  // a fresh simulated cell for the job
+        connect();  // a fresh simulated cell for the job, stocked for the cycle it starts in
+        if (cycle > 0 && wiring_->world) cell::resupply(*wiring_->world, *cell_, *job_, cycle);
       } catch (const std::exception& e) {
         return std::string("cannot set up the simulated cell: ") + e.what();
       }
@@ -361,7 +363,7 @@ class Daemon {
     try {
       cell::JobReport r;
       for (int c = cycle; c < total && !r.stopped; ++c) {
-        if (c != cycle && !next_cycle(files, r)) break;
+        if (c != cycle && !next_cycle(files, r, c)) break;
         r = sequencer_->run_from(c, c == cycle ? operation : 0, c + 1);
       }
       ending.end = r.end;
@@ -391,7 +393,7 @@ class Daemon {
 
   /// Between two cycles, on the worker: reload, fresh simulated cell. False when the job ends here
   /// (`r` says why).
-  bool next_cycle(JobFiles& files, cell::JobReport& r) {
+  bool next_cycle(JobFiles& files, cell::JobReport& r, int cycle) {
     // The real cell keeps its robot link and camera across a reload: the connection settings
     // (hiwin:, capture:) take effect when the service restarts; the rest with the next cycle.
     if (auto reloaded = reload_at_boundary()) files = std::move(*reloaded);
@@ -407,6 +409,9 @@ class Daemon {
         return false;
       }
     }
+    // The fresh cell's parts as `parapick run` restocks its one cell for this cycle: the same
+    // new scatter in both (cell/sim_cell.hpp, resupply).
+    if (fresh && fresh->world && files.job) cell::resupply(*fresh->world, *files.cell, *files.job, cycle);
     std::unique_ptr<cell::Sequencer> seq = make_sequencer(files, fresh ? *fresh : *wiring_);
     std::lock_guard lock(wiring_mutex_);
     if (stop_all_) {  // asked during the last operation of the cycle before

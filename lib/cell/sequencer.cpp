@@ -443,6 +443,16 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
     emit(e);
   }
   for (int cycle = first_cycle; cycle < total_cycles && !job.stopped; ++cycle) {
+    if (cycle != first_cycle && before_cycle_ && !stop_requested_) {
+      try {
+        before_cycle_(cycle);
+      } catch (const std::exception& e) {
+        job.stopped = true;
+        job.end = JobEnd::failed;
+        job.stop_reason = fmt::format("before cycle {}: {}", cycle, e.what());
+        break;
+      }
+    }
     for (std::size_t i = cycle == first_cycle ? static_cast<std::size_t>(first_operation) : 0;
          i < job_.sequence.size() && !job.stopped; ++i) {
       if (pause_requested_ && !stop_requested_) {  // between operations: nothing is held

@@ -139,6 +139,11 @@ class Sequencer {
   static std::string correction_key(const std::string& phase, const Station& s) { return phase + "/" + s.name; }
   std::uint64_t correction_context(const Station& s) const;
 
+  /// Called on run()'s thread at the start of each cycle but the first it runs, before anything of
+  /// that cycle moves, with the cycle's number: a dry run restocks its simulated cell there
+  /// (cell/sim_cell.hpp, resupply). Set before run(); an exception from it ends the job as failed.
+  void set_before_cycle(std::function<void(int cycle)> before_cycle) { before_cycle_ = std::move(before_cycle); }
+
   JobReport run();
   /// Runs from operation `operation` of cycle `cycle` (a resumed job); earlier ones are not run.
   /// `cycles` (when positive) replaces the job's count.
@@ -200,6 +205,7 @@ class Sequencer {
   control::CorrectionTable own_corrections_;
   control::CorrectionTable* corrections_ = &own_corrections_;
   std::function<void(const control::CorrectionTable&)> on_learned_;
+  std::function<void(int)> before_cycle_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> abort_requested_{false};

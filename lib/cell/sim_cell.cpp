@@ -1,9 +1,56 @@
 #include "lib/cell/sim_cell.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
 #include <random>
 
 namespace parapick::cell {
+
+std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const JobConfig& job, int cycle) {
+  std::map<std::string, geometry::Pose> at;
+  auto missing = [&](const std::string& name) {
+    return std::find(job.sim_missing.begin(), job.sim_missing.end(), name) != job.sim_missing.end();
+  };
+  auto scatter_from = [&](std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    return [&cell, &job, &rng, unit](const geometry::Pose& nominal) mutable {
+      if (job.sim_exact_positions) return nominal;
+      const double r = cell.sim.scatter_mm * std::sqrt(0.5 * (unit(rng) + 1.0));
+      const double a = std::numbers::pi * unit(rng);
+      const double yaw = geometry::deg_to_rad(cell.sim.scatter_deg * unit(rng));
+      // Slide on the table and turn about the vertical (the marker's z points down into the part).
+      geometry::Pose out = nominal;
+      out.translation() += Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
+      out.linear() = geometry::rot_z(yaw) * nominal.linear();
+      return out;
+    };
+  };
+  // Cycle 0's draws, parts then targets, as the simulated cell has always been laid out; a later
+  // cycle draws its parts again from a stream of its own.
+  std::mt19937_64 first(cell.sim.seed ^ 0x5ca77e7ull);
+  auto scattered = scatter_from(first);
+  for (const auto& part : job.parts)
+    if (!missing(part.name)) at[part.name] = scattered(part.base_T_marker);
+  for (const auto& target : job.targets)
+    if (!missing(target.name)) at[target.name] = scattered(target.base_T_marker);
+  if (cycle > 0) {
+    std::mt19937_64 again(cell.sim.seed ^ 0x7e5a99170ull ^ (static_cast<std::uint64_t>(cycle) * 0x9e3779b97f4a7c15ull));
+    auto rescattered = scatter_from(again);
+    for (const auto& part : job.parts)
+      if (!missing(part.name)) at[part.name] = rescattered(part.base_T_marker);
+  }
+  return at;
+}
+
+int resupply(sim::SimWorld& world, const CellConfig& cell, const JobConfig& job, int cycle) {
+  int moved = 0;
+  const auto at = supply_poses(cell, job, cycle);
+  for (const auto& part : job.parts)
+    if (const auto it = at.find(part.name); it != at.end()) moved += world.move_object(part.name, it->second);
+  return moved;
+}
 
 std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job, const sim::SimWorld* same_cell_as) {
   sim::SimParams p;
@@ -20,24 +67,9 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
     p.table.baked_mm_per_texel = same_cell_as->params().table.baked_mm_per_texel;
   }
   auto world = std::make_shared<sim::SimWorld>(p, cell.robot.base_T_tool_home);
-  std::mt19937_64 rng(cell.sim.seed ^ 0x5ca77e7ull);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  auto scattered = [&](const geometry::Pose& nominal) {
-    if (job.sim_exact_positions) return nominal;
-    const double r = cell.sim.scatter_mm * std::sqrt(0.5 * (unit(rng) + 1.0));
-    const double a = std::numbers::pi * unit(rng);
-    const double yaw = geometry::deg_to_rad(cell.sim.scatter_deg * unit(rng));
-    // Slide on the table and turn about the vertical (the marker's z points down into the part).
-    geometry::Pose out = nominal;
-    out.translation() += Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
-    out.linear() = geometry::rot_z(yaw) * nominal.linear();
-    return out;
-  };
-  auto missing = [&](const std::string& name) {
-    return std::find(job.sim_missing.begin(), job.sim_missing.end(), name) != job.sim_missing.end();
-  };
+  const std::map<std::string, geometry::Pose> at = supply_poses(cell, job, 0);
   for (const auto& part : job.parts) {
-    if (missing(part.name)) continue;
+    if (!at.count(part.name)) continue;
     sim::SimObject o;
     o.name = part.name;
     o.is_part = true;
@@ -45,17 +77,17 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
     o.spec = m->spec;
     o.colour_bgr = m->colour_bgr;
     o.height_mm = part.height_mm;
-    o.base_T_marker = scattered(part.base_T_marker);
+    o.base_T_marker = at.at(part.name);
     world->add_object(o);
   }
   for (const auto& target : job.targets) {
-    if (missing(target.name)) continue;
+    if (!at.count(target.name)) continue;
     sim::SimObject o;
     o.name = target.name;
     const MarkerEntry* m = job.find_marker(target.marker);
     o.spec = m->spec;
     o.colour_bgr = m->colour_bgr;
-    o.base_T_marker = scattered(target.base_T_marker);
+    o.base_T_marker = at.at(target.name);
     world->add_object(o);
   }
   // The calibration check's reference marker, fixed on the table.

@@ -32,6 +32,17 @@ bool SimWorld::remove_object(const std::string& name) {
   return false;
 }
 
+bool SimWorld::move_object(const std::string& name, const Pose& base_T_marker) {
+  std::lock_guard lock(mutex_);
+  for (auto& o : objects_)
+    if (o.name == name) {
+      if (o.held) return false;
+      o.base_T_marker = base_T_marker;
+      return true;
+    }
+  return false;
+}
+
 Pose SimWorld::executed(const Pose& commanded) {
   const auto& k = params_.kinematics;
   const Vector3d d = commanded.translation() - k.origin_mm;

@@ -75,6 +75,9 @@ class SimWorld {
   void add_scenery(std::vector<Patch> patches);
   /// Takes an object out of the world (a marker removed mid-alignment). False if unknown.
   bool remove_object(const std::string& name);
+  /// Puts an object elsewhere on the table (an operator restocking the supply). False if it is
+  /// unknown or held: a part in the gripper stays there.
+  bool move_object(const std::string& name, const geometry::Pose& base_T_marker);
 
   // --- the robot's side
   geometry::Pose nominal_base_T_tool() const;

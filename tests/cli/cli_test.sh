@@ -160,6 +160,24 @@ lines = [json.loads(l) for f in glob.glob(sys.argv[1] + '/events-*.jsonl') for l
 ok = lines and all(e['schema'] == 'parapick.events/1' for e in lines) and lines[0]['kind'] == 'job_start' and lines[-1]['kind'] == 'job_end'
 ok = ok and sum(e['kind'] == 'aligned' for e in lines) == 6
 sys.exit(0 if ok else 1)" "$TMP/logs"
+# Several cycles in a dry run: the cell is restocked between them (a new scatter of parts, the placed
+# ones taken off the targets), as `serve` does; from cycle 2 on every part was once not found.
+sed 's/^cycles: 1$/cycles: 4/' "$JOB" >"$TMP/four-cycles.yaml"
+check "the four-cycle job differs" bash -c "! cmp -s '$JOB' '$TMP/four-cycles.yaml'"
+check "run four cycles" run 0 "$PARAPICK" run "$TMP/four-cycles.yaml" --cell "$CELL" --dry-run --summary-json "$TMP/four.json" \
+  --log-dir "$TMP/four-logs"
+check "four cycles: every operation succeeded" has "$TMP/out" "12 of 12 operations succeeded"
+check "four cycles: the summary has all twelve" json "$TMP/four.json" \
+  "len(d['operations']) == 12 and all(o['outcome'] == 'ok' for o in d['operations']) and {o['cycle'] for o in d['operations']} == {0, 1, 2, 3}"
+# The first look at each cycle's first part sees it somewhere else: a new scatter, not cycle 0's again.
+check "four cycles: a new scatter each cycle" /usr/bin/python3 -c "
+import json, glob, sys
+lines = [json.loads(l) for f in sorted(glob.glob(sys.argv[1] + '/events-*.jsonl')) for l in open(f)]
+first = {}
+for e in lines:
+    if e['kind'] == 'step' and e.get('phase') == 'pick' and e.get('operation') == 0 and 'corners_px' in e:
+        first.setdefault(e['cycle'], tuple(round(v, 1) for p in e['corners_px'] for v in p))
+sys.exit(0 if sorted(first) == [0, 1, 2, 3] and len(set(first.values())) == 4 else 1)" "$TMP/four-logs"
 check "strategy override" run 0 "$PARAPICK" run "$SRC/config/scenarios/paper-exp1.yaml" --cell "$CELL" --dry-run --strategy paper --seed 7 --summary-json "$TMP/p1.json"
 check "strategy and seed in the summary" json "$TMP/p1.json" "d['totals']['strategy'] == 'paper' and d['totals']['seed'] == 7"
 check "bad strategy is a usage error" run 2 "$PARAPICK" run "$JOB" --cell "$CELL" --dry-run --strategy slow

@@ -91,6 +91,70 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
   EXPECT_NE(summary.find("\"succeeded\":3"), std::string::npos);
 }
 
+// --- Restocking between cycles (issue 18, item 0) ---------------------------------------------
+
+TEST(Resupply, EachCycleHasANewScatterOfPartsAndTheSameTargets) {
+  const CellConfig cell = shipped_cell(control::Strategy::fast);
+  const JobConfig job = load_job_file(source_path("config/jobs/demo.yaml"));
+  const auto world = make_sim_world(cell, job);
+  const auto c0 = supply_poses(cell, job, 0);
+  ASSERT_EQ(c0.size(), job.parts.size() + job.targets.size());
+  for (const auto& [name, pose] : c0) {  // cycle 0 is the world as built
+    ASSERT_TRUE(world->object(name)) << name;
+    EXPECT_LT((world->object(name)->base_T_marker.translation() - pose.translation()).norm(), 1e-9) << name;
+  }
+  const auto c1 = supply_poses(cell, job, 1);
+  const auto c2 = supply_poses(cell, job, 2);
+  for (const auto& part : job.parts) {
+    const double d01 = (c1.at(part.name).translation() - c0.at(part.name).translation()).norm();
+    const double d12 = (c2.at(part.name).translation() - c1.at(part.name).translation()).norm();
+    EXPECT_GT(d01, 0.01) << part.name;
+    EXPECT_GT(d12, 0.01) << part.name;
+    // Within the scatter of the job's nominal position, as in cycle 0.
+    EXPECT_LE((c1.at(part.name).translation() - part.base_T_marker.translation()).norm(), cell.sim.scatter_mm + 1e-9);
+  }
+  for (const auto& target : job.targets)  // fixtures: where they were
+    EXPECT_LT((c1.at(target.name).translation() - c0.at(target.name).translation()).norm(), 1e-12) << target.name;
+  EXPECT_EQ(supply_poses(cell, job, 1).at("red_block").translation(), c1.at("red_block").translation());  // deterministic
+}
+
+TEST(Resupply, ASecondCycleFindsItsPartsOnlyWhenTheCellIsRestocked) {
+  JobConfig job = load_job_file(source_path("config/jobs/demo.yaml"));
+  job.cycles = 2;
+  // Without restocking the parts still lie on the targets where cycle 0 put them.
+  SimRun bare(shipped_cell(control::Strategy::fast), job);
+  const JobReport without = bare.run();
+  ASSERT_FALSE(without.operations.empty());
+  EXPECT_NE(without.operations.back().outcome, Outcome::ok);
+
+  SimRun run(shipped_cell(control::Strategy::fast), job);
+  int restocked = 0;
+  const JobReport r = run.run([&](Sequencer& s) {
+    s.set_before_cycle([&](int c) { restocked += resupply(*run.world, run.cell, run.job, c); });
+  });
+  ASSERT_EQ(r.operations.size(), 6u);
+  for (const auto& op : r.operations) EXPECT_EQ(op.outcome, Outcome::ok) << op.cycle << " " << op.part << ": " << op.detail;
+  EXPECT_EQ(restocked, static_cast<int>(job.parts.size()));  // once, before cycle 1
+  for (const auto& part : job.parts)  // the world's parts lie where the job placed them in cycle 1
+    EXPECT_TRUE(run.world->object(part.name));
+}
+
+TEST(Resupply, APartInTheGripperStaysThere) {
+  const CellConfig cell = shipped_cell(control::Strategy::fast);
+  const JobConfig job = load_job_file(source_path("config/jobs/demo.yaml"));
+  SimRun run(cell, job);
+  const auto part = run.world->object("red_block");
+  ASSERT_TRUE(part);
+  // The tool over the part's marker, at grasp height: the gripper takes it.
+  geometry::Pose over = run.world->true_base_T_tool();
+  over.translation() = part->base_T_marker.translation();
+  run.world->command_move(over);
+  ASSERT_EQ(run.world->close_gripper(), std::optional<std::string>("red_block"));
+  const int moved = resupply(*run.world, cell, job, 1);
+  EXPECT_EQ(moved, static_cast<int>(job.parts.size()) - 1);
+  EXPECT_TRUE(run.world->object("red_block")->held);
+}
+
 // --- The learned first-move correction (issue 15, item 5) ------------------------------------
 
 // Six cycles of the demo job as the daemon runs them: a freshly stocked cell each cycle (new
