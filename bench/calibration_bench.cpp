@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
       for (const auto& v : testing::calibration_views(n)) {
         const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
                                           testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
-        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c, {}});
+        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c, {}, shot.bgr});
       }
       const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
       fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}\n", views.size(), seed,
@@ -45,12 +45,50 @@ int main(int argc, char** argv) {
         v.distance_mm += 60;
         const auto shot = renderer.render(testing::charuco_scene(cb, testing::centred_charuco(cb)), testing::view_pose(v, truth),
                                           testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
-        if (auto f = calib::find_charuco(shot.bgr, cb)) views.push_back({"v", f->corners, f->object});
+        if (auto f = calib::find_charuco(shot.bgr, cb)) views.push_back({"v", f->corners, f->object, shot.bgr});
       }
       const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
       fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}   ChArUco 5x7 30/22 mm\n", views.size(), seed,
                  100 * (r.camera.ku / truth.ku - 1), 100 * (r.camera.kv / truth.kv - 1), r.camera.u0 - truth.u0,
                  r.camera.v0 - truth.v0, r.rms_px);
+    }
+  }
+
+  // The tone response from the same kind of views (issue 14, item 3): 10 views each, three seeds.
+  fmt::print("\nresponse from 10 views (noise 2, blur 0.7 px; the estimate, its best single gamma, the edges used, the\n"
+             "median side offset read as linear and under the estimate):\n");
+  fmt::print("  {:<10} {:>5} {:>5} {:<12} {:>7} {:>6} {:>10} {:>10}\n", "truth", "jpeg", "seed", "estimate", "gamma", "edges", "linear px",
+             "after px");
+  struct Case {
+    vision::Response response;
+    int jpeg;
+    double blur;
+  };
+  for (const Case& c : {Case{vision::Response::linear(), 0, 0.7}, Case{vision::Response::srgb(), 0, 0.7}, Case{vision::Response::srgb(), 85, 0.7},
+                        Case{vision::Response::srgb(), 85, 1.5}, Case{vision::Response::power(1.8), 0, 0.7},
+                        Case{vision::Response::power(1.8), 85, 0.7}, Case{vision::Response::power(2.6), 0, 0.7},
+                        Case{vision::Response::power(2.6), 85, 0.7}}) {
+    auto cam = truth;
+    cam.response = c.response;
+    const sim::Renderer r_cam(cam, 8);
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      std::vector<calib::View> views;
+      int i = 0;
+      for (const auto& v : testing::calibration_views(10)) {
+        auto fx = testing::effects(2, c.blur, seed * 100 + static_cast<std::uint64_t>(++i));
+        fx.jpeg_quality = c.jpeg;
+        const auto shot = r_cam.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, cam), fx);
+        if (auto corners = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *corners, {}, shot.bgr});
+      }
+      const auto r = calib::calibrate_intrinsics(views, b, cam.width_px, cam.height_px);
+      const std::string truth_name = c.response.describe() + (c.blur > 1 ? " b1.5" : "");
+      if (!r.response) {
+        fmt::print("  {:<10} {:>5} {:>5} (none)\n", truth_name, c.jpeg, seed);
+        continue;
+      }
+      fmt::print("  {:<10} {:>5} {:>5} {:<12} {:>7.3f} {:>6} {:>+10.4f} {:>+10.4f}\n", truth_name, c.jpeg, seed,
+                 r.response->response.describe(), r.response->gamma, r.response->edges, r.response->linear_offset_px,
+                 r.response->residual_px);
     }
   }
 

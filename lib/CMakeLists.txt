@@ -61,7 +61,7 @@ target_link_libraries(parapick_control PUBLIC parapick_vision PRIVATE fmt::fmt)
 parapick_target_defaults(parapick_control)
 
 # Calibration: camera intrinsics and hand-eye, from chessboard views.
-add_library(parapick_calib STATIC calib/chessboard.cpp calib/calibration.cpp)
+add_library(parapick_calib STATIC calib/chessboard.cpp calib/calibration.cpp calib/response_estimate.cpp)
 target_link_libraries(parapick_calib PUBLIC parapick_vision opencv_core PRIVATE opencv_calib3d opencv_imgproc fmt::fmt)
 if(TARGET opencv_aruco)  # OpenCV contrib (Debian: libopencv-contrib-dev): ChArUco boards
   target_link_libraries(parapick_calib PRIVATE opencv_aruco)

@@ -68,10 +68,10 @@ int calibrate_camera(const CalibrateOptions& opt) {
       return kExitBadInput;
     }
     if (charuco) {
-      if (auto v = calib::find_charuco(image, charuco_board)) views.push_back({path, v->corners, v->object});
+      if (auto v = calib::find_charuco(image, charuco_board)) views.push_back({path, v->corners, v->object, image});
       else missed.push_back(path);
     } else if (auto corners = calib::find_chessboard(image, board)) {
-      views.push_back({path, *corners, {}});
+      views.push_back({path, *corners, {}, image});
     } else {
       missed.push_back(path);
     }
@@ -86,7 +86,8 @@ int calibrate_camera(const CalibrateOptions& opt) {
   for (const auto& m : missed) warnings.push_back(m + ": the board was not found (whole board in view, in focus?)");
 
   if (!opt.write.empty()) {
-    const std::string text = cell::with_camera_calibration(opt.write, common::read_file(opt.write), r.camera);
+    const std::string text =
+        cell::with_camera_calibration(opt.write, common::read_file(opt.write), r.camera, r.response.has_value());
     common::write_file_atomically(opt.write, text);
   }
   if (opt.json) {
@@ -105,6 +106,16 @@ int calibrate_camera(const CalibrateOptions& opt) {
     j.set("ku", r.camera.ku).set("kv", r.camera.kv).set("gamma", r.camera.gamma).set("u0", r.camera.u0).set("v0", r.camera.v0);
     j.set("distortion", d).set("rms_px", r.rms_px).set("views", per).set("views_used", static_cast<int>(views.size()));
     j.set("coverage", r.coverage).set("tilt_spread_deg", r.tilt_spread_deg).set("warnings", w);
+    if (r.response) {
+      const auto& e = *r.response;
+      if (e.response.kind == vision::Response::Kind::gamma) j.set("response", Json::object().set("gamma", e.response.gamma));
+      else j.set("response", cell::response_yaml(e.response));
+      j.set("response_fit", Json::object()
+                                .set("gamma", e.gamma)
+                                .set("edges", e.edges)
+                                .set("residual_px", e.residual_px)
+                                .set("linear_offset_px", e.linear_offset_px));
+    }
     if (!opt.write.empty()) j.set("written_to", opt.write);
     std::cout << j.dump(2) << "\n";
   } else {
@@ -115,6 +126,10 @@ int calibrate_camera(const CalibrateOptions& opt) {
     std::cout << "  distortion: [";
     for (std::size_t i = 0; i < r.camera.distortion.size(); ++i) std::cout << (i ? ", " : "") << fmt::format("{:.6f}", r.camera.distortion[i]);
     std::cout << fmt::format("]\n  coverage {:.0f} % of the image, tilt spread {:.1f} degrees\n", 100 * r.coverage, r.tilt_spread_deg);
+    if (r.response)
+      std::cout << fmt::format("  response: {} (best single gamma {:.2f}, from {} edges; read as linear they were {:+.3f} px off, now {:+.3f} px)\n",
+                               cell::response_yaml(r.response->response), r.response->gamma, r.response->edges,
+                               r.response->linear_offset_px, r.response->residual_px);
     for (std::size_t i = 0; i < views.size(); ++i) std::cout << fmt::format("  {:.3f} px  {}\n", r.view_rms_px[i], views[i].name);
     for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
     if (!opt.write.empty()) std::cout << "written to " << opt.write << " (camera section)\n";
@@ -273,7 +288,8 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
                       (calib::have_charuco() ? ", present" : ", not in this build") + ")")
       ->required();
   cam->add_option("images", opt->images, "Chessboard images (PNG, JPEG), one camera, one size")->required();
-  cam->add_flag("--json", opt->json, "Print JSON: ku, kv, gamma, u0, v0, distortion (OpenCV order), rms_px, views, warnings");
+  cam->add_flag("--json", opt->json, "Print JSON: ku, kv, gamma (skew), u0, v0, distortion (OpenCV order), response (linear, srgb or {gamma: G}, "
+                "estimated from the board's edges) and response_fit, rms_px, views, warnings");
   cam->add_option("--write", opt->write, "Write the result into this cell file's camera section (other lines kept)");
   cam->callback([opt, &exit_code] { exit_code = guarded("camera", [&] { return calibrate_camera(*opt); }); });
 

@@ -151,6 +151,15 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<View>& views, const Ches
     cv::Rodrigues(rvecs[i], rot);
     normals.emplace_back(rot.at<double>(0, 2), rot.at<double>(1, 2), rot.at<double>(2, 2));
   }
+  std::vector<ResponseView> shots;
+  for (std::size_t i = 0; i < views.size(); ++i)
+    if (!views[i].image.empty())  // ChArUco's markers lie near its squares' edges: shorter profiles
+      shots.push_back({views[i].image, image[i], object[i], views[i].object.empty() ? 0.3 : 0.12});
+  r.response = estimate_response(shots);
+  if (r.response) r.camera.response = r.response->response;
+  else if (!shots.empty())
+    r.warnings.push_back("the tone response could not be estimated (fewer than 20 board squares of 16 px or more in view): "
+                         "camera.response is left as the cell file has it");
   r.coverage = std::count(cells.begin(), cells.end(), true) / 16.0;
   for (std::size_t a = 0; a < normals.size(); ++a)
     for (std::size_t b = a + 1; b < normals.size(); ++b)

@@ -3,10 +3,12 @@
 // per view or sample and warnings a user can act on. Pure (OpenCV calib3d); thread-safe.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "lib/calib/chessboard.hpp"
+#include "lib/calib/response_estimate.hpp"
 #include "lib/geometry/pose.hpp"
 #include "lib/vision/camera_model.hpp"
 
@@ -16,6 +18,7 @@ struct View {
   std::string name;                  ///< e.g. the image file
   std::vector<cv::Point2f> corners;  ///< raw pixels, as find_chessboard returns them
   std::vector<cv::Point3f> object;   ///< the corners' board positions; empty: the whole chessboard
+  cv::Mat image;                     ///< the image (8-bit); empty: the view adds nothing to the response estimate
 };
 
 struct IntrinsicsResult {
@@ -25,10 +28,14 @@ struct IntrinsicsResult {
   double coverage = 0;                 ///< fraction of the image's 4x4 cells that hold corners
   double tilt_spread_deg = 0;          ///< largest angle between two views' board normals
   std::vector<std::string> warnings;   ///< coverage, tilt variety, outlier views
+  /// The tone response from the views' images (response_estimate.hpp), also in camera.response;
+  /// std::nullopt without images or with too few usable edges (camera.response is then the default).
+  std::optional<ResponseEstimate> response;
 };
 
-/// Calibrates from at least 3 views (10 or more recommended). `board` gives the object points of
-/// views that carry none. Throws std::invalid_argument for fewer views.
+/// Calibrates from at least 3 views (10 or more recommended), and the tone response from their
+/// images. `board` gives the object points of views that carry none. Throws std::invalid_argument
+/// for fewer views.
 IntrinsicsResult calibrate_intrinsics(const std::vector<View>& views, const Chessboard& board, int width_px, int height_px);
 
 struct HandEyeSample {

@@ -62,6 +62,9 @@ void set_key(std::vector<std::string>& lines, const std::string& section, const 
       }
       const auto hash = lines[i].find('#', at);
       if (hash != std::string::npos) comment = "   " + lines[i].substr(hash);
+    } else if (at != std::string::npos) {  // a plain scalar ends where " #" starts a comment
+      const auto hash = lines[i].find(" #", at);
+      if (hash != std::string::npos) comment = "   " + lines[i].substr(hash + 1);
     }
     std::size_t j = i + 1;
     while (j < end && !blank_or_comment(lines[j]) && indent_of(lines[j]) > ind) ++j;
@@ -79,7 +82,17 @@ std::string number(double v) { return fmt::format("{:.10g}", v); }
 
 }  // namespace
 
-std::string with_camera_calibration(const std::string& name, const std::string& text, const vision::CameraModel& c) {
+std::string response_yaml(const vision::Response& r) {
+  switch (r.kind) {
+    case vision::Response::Kind::linear: return "linear";
+    case vision::Response::Kind::srgb: return "srgb";
+    case vision::Response::Kind::gamma: break;
+  }
+  return "{gamma: " + number(r.gamma) + "}";
+}
+
+std::string with_camera_calibration(const std::string& name, const std::string& text, const vision::CameraModel& c,
+                                    bool with_response) {
   (void)load_cell_text(name, text);  // refuse to edit a file that is already broken
   auto lines = lines_of(text);
   set_key(lines, "camera", "image_size_px", fmt::format("[{}, {}]", c.width_px, c.height_px));
@@ -89,6 +102,7 @@ std::string with_camera_calibration(const std::string& name, const std::string& 
   std::string d = "[";
   for (std::size_t i = 0; i < c.distortion.size(); ++i) d += (i ? ", " : "") + number(c.distortion[i]);
   set_key(lines, "camera", "distortion", d + "]");
+  if (with_response) set_key(lines, "camera", "response", response_yaml(c.response));
   const std::string out = joined(lines);
   const CellConfig back = load_cell_text(name, out);
   const auto& b = back.camera;
@@ -96,6 +110,9 @@ std::string with_camera_calibration(const std::string& name, const std::string& 
   bool ok = b.width_px == c.width_px && b.height_px == c.height_px && same(b.ku, c.ku) && same(b.kv, c.kv) &&
             same(b.gamma, c.gamma) && same(b.u0, c.u0) && same(b.v0, c.v0) && b.distortion.size() == c.distortion.size();
   for (std::size_t i = 0; ok && i < c.distortion.size(); ++i) ok = same(b.distortion[i], c.distortion[i]);
+  if (with_response)
+    ok = ok && b.response.kind == c.response.kind &&
+         (c.response.kind != vision::Response::Kind::gamma || same(b.response.gamma, c.response.gamma));
   if (!ok) throw ConfigError(name, 0, 0, "camera", "could not be rewritten in place (an unusual layout): edit it by hand");
   return out;
 }

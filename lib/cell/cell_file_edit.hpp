@@ -11,10 +11,14 @@
 
 namespace parapick::cell {
 
-/// `text` with camera.image_size_px, camera.intrinsics and camera.distortion set to `camera`.
-/// `name` names the file in errors. Throws ConfigError when the text is not a valid cell file
-/// before or after.
-std::string with_camera_calibration(const std::string& name, const std::string& text, const vision::CameraModel& camera);
+/// `text` with camera.image_size_px, camera.intrinsics and camera.distortion set to `camera`, and
+/// camera.response too when `with_response` (a calibration that estimated it). `name` names the
+/// file in errors. Throws ConfigError when the text is not a valid cell file before or after.
+std::string with_camera_calibration(const std::string& name, const std::string& text, const vision::CameraModel& camera,
+                                    bool with_response = false);
+
+/// The cell file's form of a response: linear, srgb or {gamma: G}.
+std::string response_yaml(const vision::Response& r);
 
 /// `text` with hand_eye.tool_T_cam set (the hand_eye section is added when missing).
 std::string with_hand_eye(const std::string& name, const std::string& text, const geometry::Pose& tool_T_cam);

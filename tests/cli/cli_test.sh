@@ -247,11 +247,18 @@ check "hand-eye from samples, written" run 0 "$PARAPICK" calibrate hand-eye --ce
   --samples "$TMP/he/samples.yaml" --write
 check "hand-eye written line" grep -q "^  tool_T_cam: {xyz_mm: \[100\.0" "$TMP/cal-cell.yaml"
 check "hand-eye kept the comments" grep -q "^  # The camera in the tool frame, from hand-eye calibration" "$TMP/cal-cell.yaml"
+# Configured as linear, so that writing the estimate shows (the images came from the sRGB cell).
+sed -i 's/^  response: srgb /  response: linear /' "$TMP/cal-cell.yaml"
+check "the cell to calibrate says linear" grep -q "^  response: linear " "$TMP/cal-cell.yaml"
 check "camera calibration" run 0 "$PARAPICK" calibrate camera --board chessboard:9x6:20 "$TMP"/he/0*.png --json --write "$TMP/cal-cell.yaml"
 cp "$TMP/out" "$TMP/cam.json"
 check "camera JSON" json "$TMP/cam.json" "abs(d['ku'] - 985.03) < 5 and abs(d['u0'] - 378.33) < 3 and len(d['distortion']) == 5 and d['rms_px'] < 0.2"
 check "camera coverage warned" json "$TMP/cam.json" "any('of the image' in w for w in d['warnings'])"
 check "camera written" grep -q "^  intrinsics: {ku: 98[45]\." "$TMP/cal-cell.yaml"
+# The simulated cell's true camera is sRGB (the shipped default): the estimate from the board's edges.
+check "camera JSON: the response, estimated" json "$TMP/cam.json" \
+  "d['response'] == 'srgb' and abs(d['response_fit']['gamma'] - 2.24) < 0.15 and d['response_fit']['edges'] > 100"
+check "camera written: the response, its comment kept" grep -q "^  response: srgb   # tone curve" "$TMP/cal-cell.yaml"
 check "the written cell file still loads" run 0 "$PARAPICK" run "$JOB" --cell "$TMP/cal-cell.yaml" --dry-run
 check "camera: bad board" run 2 "$PARAPICK" calibrate camera --board chessboard:9x6 "$TMP"/he/000.png
 check "camera: bad board explained" has "$TMP/err" "'chessboard:9x6' is not allowed: chessboard:COLSxROWS:SQUARE_MM"

@@ -60,7 +60,7 @@ TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
     const auto corners = find_chessboard(shot.bgr, b);
     ASSERT_TRUE(corners.has_value()) << "view " << i;
-    views.push_back({"view" + std::to_string(i), *corners, {}});
+    views.push_back({"view" + std::to_string(i), *corners, {}, shot.bgr});
   }
   const IntrinsicsResult r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
   EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
@@ -73,6 +73,68 @@ TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
   EXPECT_GE(r.coverage, 0.75);
   EXPECT_GE(r.tilt_spread_deg, 20);
   EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
+// The tone response from the board's own edges (issue 14, item 3): ten views, noise 2, blur 0.7.
+std::optional<ResponseEstimate> response_from_views(const vision::Response& truth_response, bool jpeg = false) {
+  const Chessboard b{9, 6, 20};
+  auto truth = testing::paper_camera();
+  truth.response = truth_response;
+  const sim::Renderer renderer(truth, 8);
+  std::vector<View> views;
+  int i = 0;
+  for (const auto& v : testing::calibration_views(10)) {
+    auto fx = testing::effects(2, 0.7, static_cast<std::uint64_t>(++i) + 40);
+    if (jpeg) fx.jpeg_quality = 85;
+    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth), fx);
+    const auto corners = find_chessboard(shot.bgr, b);
+    if (!corners) continue;
+    views.push_back({"view" + std::to_string(i), *corners, {}, shot.bgr});
+  }
+  if (views.size() < 8) return std::nullopt;
+  const IntrinsicsResult r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
+  if (r.response) {
+    EXPECT_EQ(r.camera.response, r.response->response);
+  }
+  return r.response;
+}
+
+TEST(ResponseEstimate, ALinearCameraIsNamedLinear) {
+  const auto e = response_from_views(vision::Response::linear());
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->response, vision::Response::linear()) << e->response.describe() << ", best gamma " << e->gamma;
+  EXPECT_NEAR(e->gamma, 1.0, 0.15);
+  EXPECT_GT(e->edges, 500);
+}
+
+TEST(ResponseEstimate, AnSrgbCameraIsNamedSrgbWithAndWithoutJpeg) {
+  for (const bool jpeg : {false, true}) {
+    const auto e = response_from_views(vision::Response::srgb(), jpeg);
+    ASSERT_TRUE(e) << jpeg;
+    EXPECT_EQ(e->response, vision::Response::srgb()) << "jpeg " << jpeg << ": " << e->response.describe() << ", best gamma " << e->gamma;
+    // Read as linear, the sides lay off by a visible fraction of a pixel; decoded, by almost nothing.
+    EXPECT_GT(std::abs(e->linear_offset_px), 0.05);
+    EXPECT_LT(std::abs(e->residual_px), 0.02);
+  }
+}
+
+TEST(ResponseEstimate, GammaCurvesAreMeasuredWithinPointFifteen) {
+  for (const double g : {1.6, 1.8, 2.6}) {
+    const auto e = response_from_views(vision::Response::power(g));
+    ASSERT_TRUE(e) << g;
+    EXPECT_NEAR(e->gamma, g, 0.15);
+    EXPECT_EQ(e->response.kind, vision::Response::Kind::gamma) << g << ": " << e->response.describe();
+    EXPECT_NEAR(e->response.gamma, g, 0.15);
+  }
+}
+
+TEST(ResponseEstimate, ViewsWithoutImagesOrTinySquaresGiveNone) {
+  EXPECT_FALSE(estimate_response({}));
+  ResponseView tiny;
+  tiny.image = cv::Mat(100, 100, CV_8UC1, cv::Scalar(128));
+  tiny.corners = {{10, 10}, {20, 10}};
+  tiny.object = {{0, 0, 0}, {20, 0, 0}};
+  EXPECT_FALSE(estimate_response({tiny}));  // one edge, 10 px long
 }
 
 TEST(Intrinsics, ACharucoBoardCalibratesWithinTheTargetsToo) {
@@ -88,7 +150,7 @@ TEST(Intrinsics, ACharucoBoardCalibratesWithinTheTargetsToo) {
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
     const auto found = find_charuco(shot.bgr, b);
     ASSERT_TRUE(found.has_value()) << "view " << i;
-    views.push_back({"view" + std::to_string(i), found->corners, found->object});
+    views.push_back({"view" + std::to_string(i), found->corners, found->object, shot.bgr});
   }
   const IntrinsicsResult r = calibrate_intrinsics(views, Chessboard{}, truth.width_px, truth.height_px);
   EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
@@ -120,7 +182,7 @@ TEST(Intrinsics, FewSimilarViewsAreWarnedAbout) {
     v.yaw_deg = 90;
     const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(i + 1)));
-    views.push_back({"v", find_chessboard(shot.bgr, b).value(), {}});
+    views.push_back({"v", find_chessboard(shot.bgr, b).value(), {}, shot.bgr});
   }
   const auto r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
   ASSERT_GE(r.warnings.size(), 3u);
