@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
       for (const auto& v : testing::calibration_views(n)) {
         const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
                                           testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
-        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c, {}, shot.bgr});
+        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c, {}, shot.bgr, 0.3});
       }
       const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
       fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}\n", views.size(), seed,
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
         v.distance_mm += 60;
         const auto shot = renderer.render(testing::charuco_scene(cb, testing::centred_charuco(cb)), testing::view_pose(v, truth),
                                           testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
-        if (auto f = calib::find_charuco(shot.bgr, cb)) views.push_back({"v", f->corners, f->object, shot.bgr});
+        if (auto f = calib::find_charuco(shot.bgr, cb)) views.push_back({"v", f->corners, f->object, shot.bgr, 0.0});
       }
       const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
       fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}   ChArUco 5x7 30/22 mm\n", views.size(), seed,
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
         auto fx = testing::effects(2, c.blur, seed * 100 + static_cast<std::uint64_t>(++i));
         fx.jpeg_quality = c.jpeg;
         const auto shot = r_cam.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, cam), fx);
-        if (auto corners = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *corners, {}, shot.bgr});
+        if (auto corners = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *corners, {}, shot.bgr, 0.3});
       }
       const auto r = calib::calibrate_intrinsics(views, b, cam.width_px, cam.height_px);
       const std::string truth_name = c.response.describe() + (c.blur > 1 ? " b1.5" : "");

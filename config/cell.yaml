@@ -77,6 +77,10 @@ service:                    # what parapick serve may do by itself
   resume_after_crash: operator   # operator: after any restart nothing moves until `parapick ctl start`;
                                  # automatic: resume after a crash while running (healthy, nothing held)
 
+placement:
+  equal_view: true           # align to a target from the view that saw the part at its pick: the hand-eye
+                             # calibration's rotation error then cancels between pick and place
+
 recovery:                   # retry (the alignment, from the look pose), skip (the operation) or stop (the job)
   marker_not_found: {action: retry, attempts: 2}
   ambiguous: {action: skip}

@@ -68,10 +68,10 @@ int calibrate_camera(const CalibrateOptions& opt) {
       return kExitBadInput;
     }
     if (charuco) {
-      if (auto v = calib::find_charuco(image, charuco_board)) views.push_back({path, v->corners, v->object, image});
+      if (auto v = calib::find_charuco(image, charuco_board)) views.push_back({path, v->corners, v->object, image, 0.0});
       else missed.push_back(path);
     } else if (auto corners = calib::find_chessboard(image, board)) {
-      views.push_back({path, *corners, {}, image});
+      views.push_back({path, *corners, {}, image, 0.3});
     } else {
       missed.push_back(path);
     }

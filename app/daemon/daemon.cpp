@@ -411,7 +411,15 @@ class Daemon {
     }
     // The fresh cell's parts as `parapick run` restocks its one cell for this cycle: the same
     // new scatter in both (cell/sim_cell.hpp, resupply).
-    if (fresh && fresh->world && files.job) cell::resupply(*fresh->world, *files.cell, *files.job, cycle);
+    try {
+      if (fresh && fresh->world && files.job) cell::resupply(*fresh->world, *files.cell, *files.job, cycle);
+    } catch (const std::exception& e) {
+      r.stopped = true;
+      r.end = cell::JobEnd::failed;
+      r.stop_reason = std::string("cannot restock the simulated cell for the next cycle: ") + e.what();
+      spdlog::error("{}", r.stop_reason);
+      return false;
+    }
     std::unique_ptr<cell::Sequencer> seq = make_sequencer(files, fresh ? *fresh : *wiring_);
     std::lock_guard lock(wiring_mutex_);
     if (stop_all_) {  // asked during the last operation of the cycle before

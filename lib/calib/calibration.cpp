@@ -153,13 +153,9 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<View>& views, const Ches
   }
   std::vector<ResponseView> shots;
   for (std::size_t i = 0; i < views.size(); ++i)
-    if (!views[i].image.empty())  // ChArUco's markers lie near its squares' edges: shorter profiles
-      shots.push_back({views[i].image, image[i], object[i], views[i].object.empty() ? 0.3 : 0.12});
+    if (!views[i].image.empty() && views[i].edge_reach > 0) shots.push_back({views[i].image, image[i], object[i], views[i].edge_reach});
   r.response = estimate_response(shots);
   if (r.response) r.camera.response = r.response->response;
-  else if (!shots.empty())
-    r.warnings.push_back("the tone response could not be estimated (fewer than 20 board squares of 16 px or more in view): "
-                         "camera.response is left as the cell file has it");
   r.coverage = std::count(cells.begin(), cells.end(), true) / 16.0;
   for (std::size_t a = 0; a < normals.size(); ++a)
     for (std::size_t b = a + 1; b < normals.size(); ++b)
@@ -178,6 +174,12 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<View>& views, const Ches
     if (r.view_rms_px[i] > 3 * r.rms_px && r.view_rms_px[i] > 0.3)
       r.warnings.push_back(fmt::format("view {} fits badly ({:.3f} px against {:.3f} px overall): blurred, or the board moved",
                                        views[i].name, r.view_rms_px[i], r.rms_px));
+  if (!r.response && std::any_of(views.begin(), views.end(), [](const View& v) { return !v.image.empty(); }))
+    r.warnings.push_back(shots.empty() ? "the tone response is estimated from a plain chessboard only, not from ChArUco "
+                                         "views: camera.response is left as the cell file has it"
+                                       : "the tone response could not be estimated (fewer than 20 sides of squares with "
+                                         "contrast, 16 px long and clear of the board's drawing for 3 px on each side): "
+                                         "camera.response is left as the cell file has it");
   return r;
 }
 

@@ -19,6 +19,11 @@ struct View {
   std::vector<cv::Point2f> corners;  ///< raw pixels, as find_chessboard returns them
   std::vector<cv::Point3f> object;   ///< the corners' board positions; empty: the whole chessboard
   cv::Mat image;                     ///< the image (8-bit); empty: the view adds nothing to the response estimate
+  /// How far across a square's side its profile may reach, as a fraction of the square
+  /// (ResponseView::reach): 0.3 for a chessboard; 0 leaves the view out of the response estimate.
+  /// ChArUco views are left out: in the simulation their estimate came out at gamma 3.0 for an
+  /// sRGB camera, with profiles well clear of the markers, for a reason not yet found.
+  double edge_reach = 0.3;
 };
 
 struct IntrinsicsResult {

@@ -45,7 +45,7 @@ double edge_offset(const Profile& p, const std::array<float, 256>& table) {
   }
   a /= kPlateauSamples;
   b /= kPlateauSamples;
-  if (std::abs(b - a) < 10) return std::nan("");
+  if (b == a) return std::nan("");
   // Trapezoid rule over the normalised profile; for a sharp step at x0 the area is reach - x0.
   double area = 0;
   for (std::size_t k = 0; k < n; ++k) {
@@ -63,26 +63,32 @@ double median_offset(const std::vector<Profile>& profiles, const vision::Respons
   v.reserve(profiles.size());
   for (const auto& p : profiles)
     if (const double o = edge_offset(p, table); std::isfinite(o)) v.push_back(o);
-  if (v.empty()) return 0.0;
+  if (v.empty()) return std::nan("");
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
 }
 
 // The straight sides between adjacent corners, each sampled along five lines across it.
-int add_profiles(const ResponseView& view, std::vector<Profile>& out) {
+// Contrast judged once, on the encoded levels: a test on decoded ones would change with the
+// candidate gamma which profiles count (a dim board's would drop out as gamma grows).
+bool has_contrast(const Profile& p) {
+  double a = 0, b = 0;
+  const std::size_t n = p.samples.size();
+  for (int k = 0; k < kPlateauSamples; ++k) {
+    a += p.samples[static_cast<std::size_t>(k)].v[0];
+    b += p.samples[n - 1 - static_cast<std::size_t>(k)].v[0];
+  }
+  return std::abs(b - a) / kPlateauSamples >= 20;
+}
+
+int add_profiles(const ResponseView& view, double square, std::vector<Profile>& out) {
   if (view.image.empty() || view.image.depth() != CV_8U || view.corners.size() != view.object.size()) return 0;
   cv::Mat grey;
   if (view.image.channels() == 3) cv::cvtColor(view.image, grey, cv::COLOR_BGR2GRAY);
   else if (view.image.channels() == 1) grey = view.image;
   else return 0;
   const std::size_t n = view.corners.size();
-  double square = 1e18;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) {
-      const double d = cv::norm(view.object[i] - view.object[j]);
-      if (d > 1e-6) square = std::min(square, d);
-    }
   int edges = 0;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
@@ -115,7 +121,7 @@ int add_profiles(const ResponseView& view, std::vector<Profile>& out) {
         }
         lines.push_back(std::move(prof));
       }
-      if (!inside) continue;
+      if (!inside || !std::all_of(lines.begin(), lines.end(), has_contrast)) continue;
       for (auto& l : lines) out.push_back(std::move(l));
       ++edges;
     }
@@ -127,7 +133,15 @@ int add_profiles(const ResponseView& view, std::vector<Profile>& out) {
 std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView>& views) {
   std::vector<Profile> profiles;
   int edges = 0;
-  for (const auto& v : views) edges += add_profiles(v, profiles);
+  // The board's square: the smallest spacing of corners over all views (a view alone may hold no
+  // two adjacent corners, and would take a diagonal or two squares for one).
+  double square = 1e18;
+  for (const auto& v : views)
+    for (std::size_t i = 0; i < v.object.size(); ++i)
+      for (std::size_t j = i + 1; j < v.object.size(); ++j)
+        if (const double d = cv::norm(v.object[i] - v.object[j]); d > 1e-6) square = std::min(square, d);
+  if (square > 1e17) return std::nullopt;
+  for (const auto& v : views) edges += add_profiles(v, square, profiles);
   if (edges < kMinEdges) return std::nullopt;
 
   // The offset shrinks as the decoding's gamma approaches the camera's: bisect for its zero.
@@ -145,6 +159,7 @@ std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView
     }
     gamma = (lo + hi) / 2;
   }
+  if (!std::isfinite(f_lo) || !std::isfinite(f_hi)) return std::nullopt;
   ResponseEstimate e;
   e.gamma = gamma;
   e.edges = edges;

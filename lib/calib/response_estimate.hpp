@@ -27,7 +27,7 @@ struct ResponseView {
   std::vector<cv::Point3f> object;   ///< board frame, mm; the same order
   /// How far the profile reaches to each side of a square's edge, as a fraction of the square:
   /// 0.3 for a plain chessboard, less where something else is drawn near the edges (ChArUco's
-  /// markers: 0.12).
+  /// markers: three quarters of their white margin).
   double reach = 0.3;
 };
 
@@ -41,8 +41,9 @@ struct ResponseEstimate {
   double linear_offset_px = 0.0;
 };
 
-/// std::nullopt when the views hold fewer than 20 usable edges (squares under 16 px, or profiles
-/// running out of the image). Throws nothing.
+/// std::nullopt when the views hold fewer than 20 usable edges (squares under 16 px, profiles under
+/// 3 px to each side or running out of the image, sides with under 20 levels of contrast). Throws
+/// nothing.
 std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView>& views);
 
 }  // namespace parapick::calib

@@ -260,7 +260,7 @@ void read_sim(const Node& s, SimConfig& sim, const vision::CameraModel& configur
 namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
   root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy", "limits", "recovery", "logging", "check", "sim",
-                  "service"});
+                  "service", "placement"});
   CellConfig cfg;
   cfg.source = path;
   cfg.camera = detail::read_camera(root.at("camera"));
@@ -290,6 +290,10 @@ CellConfig read_cell(const Node& root, const std::string& path) {
       if (t->has("deg")) check.tolerance_deg = t->at("deg").number_in(0.001, 45, "degrees");
     }
     cfg.check = check;
+  }
+  if (const auto p = root.find("placement")) {
+    p->only_keys({"equal_view"});
+    if (p->has("equal_view")) cfg.placement.equal_view = p->at("equal_view").as_bool();
   }
   if (const auto s = root.find("sim")) read_sim(*s, cfg.sim, cfg.camera);
   if (const auto s = root.find("service")) {

@@ -68,6 +68,15 @@ struct ServiceConfig {
   bool resume_after_crash_automatic = false;
 };
 
+/// Where the part lands (the `placement:` section).
+struct PlacementConfig {
+  /// Align to a target from the view that sees the part's marker, once released, as the pick
+  /// goal saw it (equal_view_goal in sequencer.hpp): the rotation part of the hand-eye error then
+  /// cancels between pick and place as its translation part always does. The target's own goal
+  /// is used where no such view exists (a place offset with a lateral or tilted part).
+  bool equal_view = true;
+};
+
 struct CellConfig {
   std::string source;
   vision::CameraModel camera;
@@ -85,6 +94,7 @@ struct CellConfig {
   LogPolicy logging;             ///< the event log and failure snapshots (event_log.hpp)
   std::optional<CheckConfig> check;  ///< the calibration check (parapick check)
   ServiceConfig service;
+  PlacementConfig placement;
   SimConfig sim;
 };
 

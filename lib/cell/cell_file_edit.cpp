@@ -62,8 +62,15 @@ void set_key(std::vector<std::string>& lines, const std::string& section, const 
       }
       const auto hash = lines[i].find('#', at);
       if (hash != std::string::npos) comment = "   " + lines[i].substr(hash);
-    } else if (at != std::string::npos) {  // a plain scalar ends where " #" starts a comment
-      const auto hash = lines[i].find(" #", at);
+    } else if (at != std::string::npos && lines[i][at] == '#') {  // no value on the line, a comment
+      comment = "   " + lines[i].substr(at);
+    } else if (at != std::string::npos) {  // a scalar ends where " #" starts a comment, after its quotes
+      std::size_t from = at;
+      if (lines[i][at] == '"' || lines[i][at] == '\'') {
+        const auto close = lines[i].find(lines[i][at], at + 1);
+        from = close == std::string::npos ? lines[i].size() : close;
+      }
+      const auto hash = lines[i].find(" #", from);
       if (hash != std::string::npos) comment = "   " + lines[i].substr(hash + 1);
     }
     std::size_t j = i + 1;

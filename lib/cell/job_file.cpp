@@ -119,6 +119,9 @@ JobConfig read_job(const Node& root, const std::string& path) {
       read_station(n, job, t);
       if (job.find_target(t.name))
         n.at("name").fail(fmt::format("'{}' is not allowed: a target of that name is already defined", t.name));
+      // Stations are named in events, the simulated cell and the learned corrections alike.
+      if (job.find_part(t.name))
+        n.at("name").fail(fmt::format("'{}' is not allowed: a part of that name is defined; name the target differently", t.name));
       if (n.has("place")) t.marker_T_part_marker = detail::read_pose(n.at("place"));
       job.targets.push_back(std::move(t));
     }

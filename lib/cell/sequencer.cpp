@@ -377,7 +377,10 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
 
     // Place.
     Aligned at_target;
-    if (auto f = align(target, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
+    TargetEntry viewed = target;
+    if (cell_.placement.equal_view)
+      if (const auto g = equal_view_goal(part.goal, target.marker_T_part_marker)) viewed.goal = *g;
+    if (auto f = align(viewed, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
     const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
     if (auto f = grip_at(release, target.approach_mm, false, ev)) return finish(f->outcome, f->detail);
     if (truth_) {
@@ -398,6 +401,16 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     robot_.stop();
     return finish(Outcome::aborted, fmt::format("unexpected error: {}; STOP sent, motion latched", e.what()));
   }
+}
+
+std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick, const geometry::Pose& marker_T_part_marker) {
+  const Pose place = control::cam_T_goal(pick) * marker_T_part_marker.inverse();
+  const Eigen::Vector3d t = place.translation();
+  if (std::hypot(t.x(), t.y()) > 1e-6 || place.linear()(2, 2) < 1.0 - 1e-12 || t.z() < 1.0) return std::nullopt;
+  vision::AlignmentGoal g;
+  g.depth_mm = t.z();
+  g.angle_rad = std::atan2(place.linear()(1, 0), place.linear()(0, 0));
+  return g;
 }
 
 JobReport Sequencer::run() { return run_from(0, 0); }

@@ -55,6 +55,13 @@
 namespace parapick::cell {
 
 /// What only a simulation knows. Poses of objects named as the job's parts and targets.
+/// The goal for aligning to a target so that the part's marker, once released there, is seen as
+/// the pick goal saw it: cam_T_goal(place) = cam_T_goal(pick) * marker_T_part_marker^-1. Seen so, a
+/// rotation error of the hand-eye calibration moves the grasp and the release alike and cancels.
+/// std::nullopt when that view is not a goal (depth and turn only): a place offset with a lateral
+/// or tilted part, or a depth under 1 mm.
+std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick, const geometry::Pose& marker_T_part_marker);
+
 class Truth {
  public:
   virtual ~Truth() = default;

@@ -126,6 +126,10 @@ try:
         s.ctl("pause")
         st = s.wait_status(lambda x: x.get("state") == "paused" and x.get("holding_at_boundary") is True, 300)
         paused_in = (st or {}).get("progress", {}).get("cycle", 99)
+        # Paused after a cycle's last operation: the next cycle was set up (its files taken) before
+        # the pause held it at its first operation, which the progress does not show yet.
+        if (st or {}).get("progress", {}).get("operation") == 2:
+            paused_in += 1
         check("SIGHUP mid-job: paused before the last cycle", paused_in < 2, str(st))
         open(mine, "w").write(two)
         s.p.send_signal(signal.SIGHUP)
@@ -143,6 +147,7 @@ try:
                                                                    for c in range(len(old_cycles), 3)),
               f"paused in cycle {paused_in}: {st} {sorted(picks)}")
         shutil.copy(JOB, mine)
+        s.messages.clear()  # the reload of 5b said "reloaded" too
         s.p.send_signal(signal.SIGHUP)
         check("reloaded back", s.wait_message("STATUS=reloaded"))
 

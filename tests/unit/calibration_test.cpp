@@ -60,7 +60,7 @@ TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
     const auto corners = find_chessboard(shot.bgr, b);
     ASSERT_TRUE(corners.has_value()) << "view " << i;
-    views.push_back({"view" + std::to_string(i), *corners, {}, shot.bgr});
+    views.push_back({"view" + std::to_string(i), *corners, {}, shot.bgr, 0.3});
   }
   const IntrinsicsResult r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
   EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
@@ -89,7 +89,7 @@ std::optional<ResponseEstimate> response_from_views(const vision::Response& trut
     const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth), fx);
     const auto corners = find_chessboard(shot.bgr, b);
     if (!corners) continue;
-    views.push_back({"view" + std::to_string(i), *corners, {}, shot.bgr});
+    views.push_back({"view" + std::to_string(i), *corners, {}, shot.bgr, 0.3});
   }
   if (views.size() < 8) return std::nullopt;
   const IntrinsicsResult r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
@@ -150,7 +150,7 @@ TEST(Intrinsics, ACharucoBoardCalibratesWithinTheTargetsToo) {
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
     const auto found = find_charuco(shot.bgr, b);
     ASSERT_TRUE(found.has_value()) << "view " << i;
-    views.push_back({"view" + std::to_string(i), found->corners, found->object, shot.bgr});
+    views.push_back({"view" + std::to_string(i), found->corners, found->object, shot.bgr, 0.0});
   }
   const IntrinsicsResult r = calibrate_intrinsics(views, Chessboard{}, truth.width_px, truth.height_px);
   EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
@@ -158,6 +158,9 @@ TEST(Intrinsics, ACharucoBoardCalibratesWithinTheTargetsToo) {
   EXPECT_LT(std::abs(r.camera.u0 - truth.u0), 1.0) << r.camera.u0;
   EXPECT_LT(std::abs(r.camera.v0 - truth.v0), 1.0) << r.camera.v0;
   EXPECT_LT(r.rms_px, 0.3);
+  // No response from ChArUco views (View::edge_reach): it is said, not guessed.
+  EXPECT_FALSE(r.response);
+  EXPECT_THAT(r.warnings, ::testing::Contains(HasSubstr("not from ChArUco views")));
 }
 
 TEST(Board, CharucoTextIsChecked) {
@@ -182,7 +185,7 @@ TEST(Intrinsics, FewSimilarViewsAreWarnedAbout) {
     v.yaw_deg = 90;
     const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(i + 1)));
-    views.push_back({"v", find_chessboard(shot.bgr, b).value(), {}, shot.bgr});
+    views.push_back({"v", find_chessboard(shot.bgr, b).value(), {}, shot.bgr, 0.3});
   }
   const auto r = calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
   ASSERT_GE(r.warnings.size(), 3u);

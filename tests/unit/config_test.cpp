@@ -140,6 +140,19 @@ TEST(JobFile, NotAParallelogramNamesTheCorners) {
                     HasSubstr("x1-x2+x3-x4 = 3 mm")));
 }
 
+TEST(JobFile, ATargetNamedLikeAPartIsRefused) {
+  TempDir d;
+  std::string path = PARAPICK_SOURCE_DIR;
+  path += "/config/jobs/demo.yaml";
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string slot = "name: slot_red";
+  ASSERT_NE(text.find(slot), std::string::npos);
+  text.replace(text.find(slot), slot.size(), "name: red_block");
+  const auto f = d.write("job.yaml", text);
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("'red_block' is not allowed: a part of that name is defined"));
+}
+
 TEST(JobFile, ZeroSize) {
   TempDir d;
   const auto f = d.write("job.yaml", job_with("    size_mm: {width: 0, height: 40}\n    appearance: dark_on_light\n"));

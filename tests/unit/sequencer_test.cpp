@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "lib/cell/job_report_json.hpp"
+#include "lib/geometry/hiwin_abc.hpp"
 #include "tests/support/sim_run.hpp"
 
 namespace parapick::cell {
@@ -153,6 +154,46 @@ TEST(Resupply, APartInTheGripperStaysThere) {
   const int moved = resupply(*run.world, cell, job, 1);
   EXPECT_EQ(moved, static_cast<int>(job.parts.size()) - 1);
   EXPECT_TRUE(run.world->object("red_block")->held);
+}
+
+// --- Equal-view geometry (issue 18, item 1) -----------------------------------------------------
+
+TEST(EqualView, ThePlaceGoalIsThePickGoalDeeperByThePartsHeight) {
+  vision::AlignmentGoal pick;
+  pick.depth_mm = 200;
+  pick.angle_rad = geometry::deg_to_rad(30);
+  const auto g = equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -20}));
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->depth_mm, 220, 1e-9);
+  EXPECT_NEAR(g->angle_rad, pick.angle_rad, 1e-12);
+  // A part placed turned by 90 degrees: the view turns with it.
+  const auto turned = equal_view_goal(pick, geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90)), {0, 0, -20}));
+  ASSERT_TRUE(turned);
+  EXPECT_NEAR(geometry::rad_to_deg(turned->angle_rad), 30 - 90, 1e-9);
+  // A lateral offset or a tilt has no such view.
+  EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {5, 0, -20})));
+  EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(geometry::rot_x(geometry::deg_to_rad(3)), {0, 0, -20})));
+}
+
+TEST(EqualView, AHandEyeRotationErrorCancelsBetweenPickAndPlace) {
+  // A cell whose camera is mounted 1.7 degrees and 3.5 mm off its calibration.
+  auto placed = [](bool equal_view) {
+    CellConfig cell = shipped_cell(control::Strategy::fast);
+    cell.sim.hand_eye_error = geometry::pose_from_xyzabc({2.0, -2.0, 2.0, 1.0, -1.0, 1.0});
+    cell.placement.equal_view = equal_view;
+    SimRun run(cell, load_job_file(source_path("config/jobs/demo.yaml")));
+    const JobReport r = run.run();
+    double worst = 0;
+    for (const auto& op : r.operations) {
+      EXPECT_EQ(op.outcome, Outcome::ok) << op.detail;
+      if (op.place.placed_error_mm) worst = std::max(worst, *op.place.placed_error_mm);
+    }
+    EXPECT_EQ(r.operations.size(), 3u);
+    return worst;
+  };
+  const double with = placed(true), without = placed(false);
+  EXPECT_LT(with, 0.3) << "without: " << without;
+  EXPECT_GT(without, 0.6);  // the demo's targets are aligned at 250 mm, its parts at 200 mm
 }
 
 // --- The learned first-move correction (issue 15, item 5) ------------------------------------
