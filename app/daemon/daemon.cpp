@@ -398,25 +398,17 @@ class Daemon {
     // (hiwin:, capture:) take effect when the service restarts; the rest with the next cycle.
     if (auto reloaded = reload_at_boundary()) files = std::move(*reloaded);
     std::unique_ptr<CellWiring> fresh;
-    if (opt_.dry_run) {
-      try {
-        fresh = make_wiring(files);
-      } catch (const std::exception& e) {
-        r.stopped = true;
-        r.end = cell::JobEnd::failed;
-        r.stop_reason = std::string("cannot connect the cell for the next cycle: ") + e.what();
-        spdlog::error("{}", r.stop_reason);
-        return false;
-      }
-    }
-    // The fresh cell's parts as `parapick run` restocks its one cell for this cycle: the same
-    // new scatter in both (cell/sim_cell.hpp, resupply).
+    // A dry run's fresh cell, its parts as `parapick run` restocks its one cell for this cycle:
+    // the same new scatter in both (cell/sim_cell.hpp, resupply).
     try {
-      if (fresh && fresh->world && files.job) cell::resupply(*fresh->world, *files.cell, *files.job, cycle);
+      if (opt_.dry_run) {
+        fresh = make_wiring(files);
+        if (fresh->world && files.job) cell::resupply(*fresh->world, *files.cell, *files.job, cycle);
+      }
     } catch (const std::exception& e) {
       r.stopped = true;
       r.end = cell::JobEnd::failed;
-      r.stop_reason = std::string("cannot restock the simulated cell for the next cycle: ") + e.what();
+      r.stop_reason = std::string("cannot set up the simulated cell for the next cycle: ") + e.what();
       spdlog::error("{}", r.stop_reason);
       return false;
     }
