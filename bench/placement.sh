@@ -20,7 +20,9 @@ for cell in default harsh; do
   for strategy in fast paper; do
     for ev in true false; do
       c="$TMP/$cell-$ev.yaml"
-      { cat "$TMP/$cell.yaml"; printf 'placement: {equal_view: %s}\n' "$ev"; } >"$c"
+      sed "s/^  equal_view: .*/  equal_view: $ev/" "$TMP/$cell.yaml" >"$c"
+      grep -q "^  equal_view: $ev" "$c" || { echo "bench/placement.sh: no placement.equal_view in config/cell.yaml" >&2; exit 1; }
+      rm -f "$TMP/s.json"
       "$PARAPICK" run "$TMP/job.yaml" --cell "$c" --dry-run --strategy "$strategy" --summary-json "$TMP/s.json" >/dev/null 2>&1 || true
       /usr/bin/python3 - "$TMP/s.json" "$cell" "$strategy" "$ev" <<'PY'
 import json, sys

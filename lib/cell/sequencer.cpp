@@ -1,5 +1,7 @@
 #include "lib/cell/sequencer.hpp"
 
+#include <numbers>
+
 #include "lib/cell/run_state.hpp"
 
 #include <fmt/format.h>
@@ -377,9 +379,13 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
 
     // Place.
     Aligned at_target;
+    // Only with the target's own turn: for a marker without a key the detector picks the corner
+    // ordering nearest the goal's angle, and another angle could pick another frame of the target.
     TargetEntry viewed = target;
     if (cell_.placement.equal_view)
-      if (const auto g = equal_view_goal(part.goal, target.marker_T_part_marker)) viewed.goal = *g;
+      if (const auto g = equal_view_goal(part.goal, target.marker_T_part_marker);
+          g && std::abs(std::remainder(g->angle_rad - target.goal.angle_rad, 2 * std::numbers::pi)) < 1e-9)
+        viewed.goal = *g;
     if (auto f = align(viewed, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
     const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
     if (auto f = grip_at(release, target.approach_mm, false, ev)) return finish(f->outcome, f->detail);
@@ -406,7 +412,8 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
 std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick, const geometry::Pose& marker_T_part_marker) {
   const Pose place = control::cam_T_goal(pick) * marker_T_part_marker.inverse();
   const Eigen::Vector3d t = place.translation();
-  if (std::hypot(t.x(), t.y()) > 1e-6 || place.linear()(2, 2) < 1.0 - 1e-12 || t.z() < 1.0) return std::nullopt;
+  if (std::hypot(t.x(), t.y()) > 1e-3 || place.linear()(2, 2) < 1.0 - 1e-9 || t.z() < 10.0 || t.z() > 5000.0)
+    return std::nullopt;
   vision::AlignmentGoal g;
   g.depth_mm = t.z();
   g.angle_rad = std::atan2(place.linear()(1, 0), place.linear()(0, 0));

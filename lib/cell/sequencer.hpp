@@ -54,14 +54,15 @@
 
 namespace parapick::cell {
 
-/// What only a simulation knows. Poses of objects named as the job's parts and targets.
 /// The goal for aligning to a target so that the part's marker, once released there, is seen as
 /// the pick goal saw it: cam_T_goal(place) = cam_T_goal(pick) * marker_T_part_marker^-1. Seen so, a
 /// rotation error of the hand-eye calibration moves the grasp and the release alike and cancels.
 /// std::nullopt when that view is not a goal (depth and turn only): a place offset with a lateral
-/// or tilted part, or a depth under 1 mm.
+/// (over 1 um) or tilted part, or a depth outside a job file's 10..5000 mm. The sequencer uses it
+/// only when its angle is the target's own goal angle (placement.equal_view).
 std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick, const geometry::Pose& marker_T_part_marker);
 
+/// What only a simulation knows. Poses of objects named as the job's parts and targets.
 class Truth {
  public:
   virtual ~Truth() = default;

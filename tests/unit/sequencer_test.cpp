@@ -173,6 +173,7 @@ TEST(EqualView, ThePlaceGoalIsThePickGoalDeeperByThePartsHeight) {
   // A lateral offset or a tilt has no such view.
   EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {5, 0, -20})));
   EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(geometry::rot_x(geometry::deg_to_rad(3)), {0, 0, -20})));
+  EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 195})));  // 5 mm deep
 }
 
 TEST(EqualView, AHandEyeRotationErrorCancelsBetweenPickAndPlace) {
