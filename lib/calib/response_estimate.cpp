@@ -145,9 +145,12 @@ std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView
   if (edges < kMinEdges) return std::nullopt;
 
   // The offset shrinks as the decoding's gamma approaches the camera's: bisect for its zero.
-  auto offset_at = [&](double g) { return median_offset(profiles, vision::Response::power(g)); };
+  auto offset_of = [&](const vision::Response& r) { return median_offset(profiles, r); };
+  auto offset_at = [&](double g) { return offset_of(vision::Response::power(g)); };
   double lo = 1.0, hi = 3.0;
   double f_lo = offset_at(lo), f_hi = offset_at(hi);
+  if (!std::isfinite(f_lo) || !std::isfinite(f_hi)) return std::nullopt;
+  const double linear_offset = f_lo;  // gamma 1 is the linear response
   double gamma;
   if (f_lo * f_hi > 0) {
     gamma = std::abs(f_lo) <= std::abs(f_hi) ? lo : hi;  // outside 1..3: the nearer bound
@@ -159,15 +162,14 @@ std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView
     }
     gamma = (lo + hi) / 2;
   }
-  if (!std::isfinite(f_lo) || !std::isfinite(f_hi)) return std::nullopt;
   ResponseEstimate e;
   e.gamma = gamma;
   e.edges = edges;
-  e.linear_offset_px = offset_at(1.0);
+  e.linear_offset_px = linear_offset;
   // sRGB is named when it leaves no more offset than a gamma 0.15 away from the best one does.
   const double band =
       std::abs(offset_at(std::min(3.0, gamma + 0.15)) - offset_at(std::max(1.0, gamma - 0.15))) / 2;
-  const double srgb = median_offset(profiles, vision::Response::srgb());
+  const double srgb = offset_of(vision::Response::srgb());
   if (gamma < 1.15) {
     e.response = vision::Response::linear();
   } else if (gamma > 1.8 && gamma < 2.8 && std::abs(srgb) <= band) {
@@ -175,7 +177,7 @@ std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView
   } else {
     e.response = vision::Response::power(std::round(gamma * 100) / 100);
   }
-  e.residual_px = median_offset(profiles, e.response);
+  e.residual_px = offset_of(e.response);
   return e;
 }
 

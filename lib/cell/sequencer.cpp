@@ -1,7 +1,5 @@
 #include "lib/cell/sequencer.hpp"
 
-#include <numbers>
-
 #include "lib/cell/run_state.hpp"
 
 #include <fmt/format.h>
@@ -384,7 +382,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     TargetEntry viewed = target;
     if (cell_.placement.equal_view)
       if (const auto g = equal_view_goal(part.goal, target.marker_T_part_marker);
-          g && std::abs(std::remainder(g->angle_rad - target.goal.angle_rad, 2 * std::numbers::pi)) < 1e-9)
+          g && std::abs(geometry::wrap_angle(g->angle_rad - target.goal.angle_rad)) < 1e-9)
         viewed.goal = *g;
     if (auto f = align(viewed, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
     const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
