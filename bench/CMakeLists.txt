@@ -6,7 +6,7 @@ target_link_libraries(parapick_bench PRIVATE parapick_test_support parapick_visi
 parapick_target_defaults(parapick_bench)
 
 add_executable(parapick_accuracy accuracy_table.cpp)
-target_link_libraries(parapick_accuracy PRIVATE parapick_test_support parapick_vision opencv_imgproc fmt::fmt)
+target_link_libraries(parapick_accuracy PRIVATE parapick_test_support parapick_vision opencv_imgproc opencv_imgcodecs fmt::fmt)
 parapick_target_defaults(parapick_accuracy)
 
 add_executable(parapick_alignment_bench alignment_bench.cpp)

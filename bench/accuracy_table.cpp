@@ -2,6 +2,8 @@
 // views (tilt 0-45 degrees about any axis, any yaw, off-centre), detected, and compared with the
 // truth. Prints a Markdown table.   build/bin/parapick_accuracy [frames_per_row]
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -99,21 +101,30 @@ void add_corner_errors(Stats& corner, const vision::Corners& found, const vision
 // degrees, read noise 2 (grey levels of light), blur 0.8 px.
 void response_table(int frames) {
   using vision::Response;
+  using vision::EdgeChannel;
   struct Row {
     const char* label;
     Response truth, configured;
+    EdgeChannel channel = EdgeChannel::luma;
     int jpeg = 0;
     double focus_mm = 0;
+    bool yuyv = false;
   };
+  constexpr auto colour = EdgeChannel::colour, luma = EdgeChannel::luma;
   const std::vector<Row> rows = {
-      {"linear frames, linear model", Response::linear(), Response::linear()},
-      {"sRGB frames, linear model (before issue 14)", Response::srgb(), Response::linear()},
-      {"sRGB frames, sRGB model", Response::srgb(), Response::srgb()},
-      {"gamma 2.2 frames, gamma 2.2 model", Response::power(2.2), Response::power(2.2)},
-      {"gamma 2.2 frames, sRGB model (response not calibrated)", Response::power(2.2), Response::srgb()},
-      {"sRGB + JPEG 90, sRGB model", Response::srgb(), Response::srgb(), 90},
-      {"sRGB + JPEG 85, sRGB model", Response::srgb(), Response::srgb(), 85},
-      {"sRGB + JPEG 85 + focus at 250 mm (f/2), sRGB model", Response::srgb(), Response::srgb(), 85, 250},
+      {"linear frames, linear model, colour", Response::linear(), Response::linear(), colour},
+      {"sRGB frames, linear model, colour (before issue 14)", Response::srgb(), Response::linear(), colour},
+      {"sRGB frames, sRGB model, colour", Response::srgb(), Response::srgb(), colour},
+      {"sRGB frames, sRGB model, luma", Response::srgb(), Response::srgb(), luma},
+      {"gamma 2.2 frames, gamma 2.2 model, luma", Response::power(2.2), Response::power(2.2), luma},
+      {"gamma 2.2 frames, sRGB model (response not calibrated), luma", Response::power(2.2), Response::srgb(), luma},
+      {"sRGB + JPEG 90, sRGB model, colour", Response::srgb(), Response::srgb(), colour, 90},
+      {"sRGB + JPEG 90, sRGB model, luma", Response::srgb(), Response::srgb(), luma, 90},
+      {"sRGB + JPEG 85, sRGB model, colour", Response::srgb(), Response::srgb(), colour, 85},
+      {"sRGB + JPEG 85, sRGB model, luma", Response::srgb(), Response::srgb(), luma, 85},
+      {"sRGB + JPEG 85 + focus at 250 mm (f/2), sRGB model, luma (the shipped cell)", Response::srgb(), Response::srgb(), luma, 85, 250},
+      {"sRGB + YUYV (chroma halved across), sRGB model, colour", Response::srgb(), Response::srgb(), colour, 0, 0, true},
+      {"sRGB + YUYV (chroma halved across), sRGB model, luma", Response::srgb(), Response::srgb(), luma, 0, 0, true},
   };
   fmt::print("\nCamera response: {} frames per row, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px.\n\n", frames);
   fmt::print("| frames, detector | found / in view | corner RMS px | corner p95 px | depth bias mm | depth p95 mm |\n");
@@ -126,7 +137,9 @@ void response_table(int frames) {
     auto model = testing::paper_camera();
     model.response = row.configured;
     const sim::Renderer renderer(true_camera, 8);
-    const vision::Detector detector(model);
+    vision::DetectorOptions options;
+    options.edge_channel = row.channel;
+    const vision::Detector detector(model, options);
     std::mt19937 rng(2019);
     Stats corner, depth_abs;
     double depth_sum = 0;
@@ -136,6 +149,7 @@ void response_table(int frames) {
       auto fx = testing::effects(2.0, 0.8, 9000 + static_cast<std::uint64_t>(k));
       fx.jpeg_quality = row.jpeg;
       fx.focus_mm = row.focus_mm;
+      fx.yuyv_chroma = row.yuyv;
       const auto out = renderer.render(scene, testing::view_pose(v, true_camera), fx);
       const auto& truth = out.markers[0];
       bool clear = truth.in_view;
@@ -154,6 +168,85 @@ void response_table(int frames) {
     }
     fmt::print("| {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} | {:.3f} |\n", row.label, found, in_view, corner.rms(), corner.p95(),
                found ? depth_sum / found : NAN, depth_abs.p95());
+    std::fflush(stdout);
+  }
+}
+
+// Which part of MJPG moves the corners (issue 14): the frame's luma and chroma (YCrCb, as JPEG
+// codes them) taken one from the compressed frame and one from the uncompressed, or the chroma
+// halved and restored without any quantisation. Measured on both edge channels.
+cv::Mat jpeg_round_trip(const cv::Mat& bgr, int quality) {
+  std::vector<std::uint8_t> bytes;
+  cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return cv::imdecode(bytes, cv::IMREAD_COLOR);
+}
+cv::Mat luma_of_chroma_of(const cv::Mat& luma_from, const cv::Mat& chroma_from) {
+  cv::Mat a, b, out;
+  cv::cvtColor(luma_from, a, cv::COLOR_BGR2YCrCb);
+  cv::cvtColor(chroma_from, b, cv::COLOR_BGR2YCrCb);
+  std::vector<cv::Mat> pa, pb;
+  cv::split(a, pa);
+  cv::split(b, pb);
+  pb[0] = pa[0];
+  cv::merge(pb, out);
+  cv::cvtColor(out, out, cv::COLOR_YCrCb2BGR);
+  return out;
+}
+cv::Mat chroma_halved(const cv::Mat& bgr) {
+  cv::Mat ycc, out;
+  cv::cvtColor(bgr, ycc, cv::COLOR_BGR2YCrCb);
+  std::vector<cv::Mat> p;
+  cv::split(ycc, p);
+  for (int c = 1; c < 3; ++c) {
+    cv::Mat half;
+    cv::resize(p[c], half, {}, 0.5, 0.5, cv::INTER_AREA);
+    cv::resize(half, p[c], p[0].size(), 0, 0, cv::INTER_LINEAR);
+  }
+  cv::merge(p, ycc);
+  cv::cvtColor(ycc, out, cv::COLOR_YCrCb2BGR);
+  return out;
+}
+
+void mjpg_parts_table(int frames) {
+  fmt::print("\nMJPG 85 taken apart: {} frames per row, sRGB, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px.\n\n", frames);
+  fmt::print("| frames | colour: corner RMS px | colour: depth bias mm | luma: corner RMS px | luma: depth bias mm |\n|---|---|---|---|---|\n");
+  const auto spec = testing::square_spec();
+  const auto scene = testing::single_marker_scene(spec);
+  const auto camera = testing::paper_camera();  // sRGB, as configured
+  const sim::Renderer renderer(camera, 8);
+  vision::DetectorOptions on_colour;
+  on_colour.edge_channel = vision::EdgeChannel::colour;
+  const vision::Detector colour(camera, on_colour), luma(camera);
+  const char* labels[] = {"uncompressed", "JPEG 85", "JPEG 85's luma, uncompressed chroma", "uncompressed luma, JPEG 85's chroma",
+                          "chroma halved and restored, nothing quantised"};
+  for (int mode = 0; mode < 5; ++mode) {
+    std::mt19937 rng(2019);
+    Stats corner[2];
+    double depth[2] = {0, 0};
+    for (int k = 0; k < frames; ++k) {
+      const testing::ViewParams v = random_view(rng, 200, 300, 45, false);
+      const auto out = renderer.render(scene, testing::view_pose(v, camera), testing::effects(2.0, 0.8, 9000 + static_cast<std::uint64_t>(k)));
+      const auto& truth = out.markers[0];
+      bool clear = truth.in_view;
+      for (const auto& p : truth.corners_px) clear = clear && camera.contains(p, 8.0);
+      if (!clear) continue;
+      cv::Mat img = out.bgr;
+      if (mode > 0 && mode < 4) {
+        const cv::Mat j = jpeg_round_trip(img, 85);
+        img = mode == 1 ? j : mode == 2 ? luma_of_chroma_of(j, img) : luma_of_chroma_of(img, j);
+      } else if (mode == 4) {
+        img = chroma_halved(img);
+      }
+      for (int c = 0; c < 2; ++c) {
+        const auto r = (c == 0 ? colour : luma).detect(img, spec);
+        if (!r.found()) continue;
+        add_corner_errors(corner[c], r.markers[0].corners_px, truth.corners_px);
+        const auto est = vision::estimate_pose(r.markers[0].corners_undistorted_px, spec, camera, vision::PoseMethod::ippe);
+        depth[c] += est.translation().z() - truth.cam_T_marker.translation().z();
+      }
+    }
+    fmt::print("| {} | {:.4f} | {:+.3f} | {:.4f} | {:+.3f} |\n", labels[mode], corner[0].rms(), 4 * depth[0] / std::max<double>(1, corner[0].v.size()),
+               corner[1].rms(), 4 * depth[1] / std::max<double>(1, corner[1].v.size()));
     std::fflush(stdout);
   }
 }
@@ -229,5 +322,6 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   response_table(frames);
+  mjpg_parts_table(frames);
   return 0;
 }

@@ -36,6 +36,7 @@ detector:
   border_margin_px: 2       # corners nearer the border than this: touching_border
   ambiguity_margin_px: 10   # two candidates this close in distance from the centre: ambiguous
   edge_half_window_px: 0    # sub-pixel edge profile half-length in px; 0 = measure the blur per side
+  edge_channel: luma        # luma: MJPG and YUYV (their chroma is at half resolution); colour: full-resolution chroma only
 
 hand_eye:
   # The camera in the tool frame, from hand-eye calibration. The paper assumes no rotation.
@@ -87,7 +88,7 @@ strategy:
   # and command the corrected move; kept in the daemon's state directory (corrections.json).
   # Experimental, off: it does not yet reach one move per alignment (bench/RESULTS.md)
   learn: {enabled: false, rate: 0.5, max_residual_mm: 3, max_residual_deg: 1.5}
-  frames_per_look: 1        # frames averaged at each stop
+  frames_per_look: 3        # frames averaged at each stop (MJPG corners are noisier; bench/RESULTS.md)
   detection_attempts: 3     # new frames before "not found" at one stop
   max_moves: 20             # per alignment, coarse included
 
@@ -135,12 +136,12 @@ sim:
   kinematic_error: {scale: 0.005, rotation_deg_per_m: 0.5, repeat_mm: 0.01, repeat_deg: 0.005}
   motion: {speed_mm_s: 250, speed_deg_s: 60, settle_s: 0.15}
   time_scale: 0                # 0: moves take no wall time; 1: as long as on the real arm
-  # Frames like the webcam's: light blurred and noisy (read and shot noise), drifting exposure, then
-  # the camera's response (camera.response). Not yet on by default, measured in bench/RESULTS.md
-  # ("Camera response"): MJPG (jpeg_quality: 85) biases depth by about 0.14 mm, and a lens focused
-  # at 250 mm (focus_mm: 250) costs `fast` extra moves at the paper's second start.
-  effects: {blur_sigma_px: 0.7, noise_sigma: 2.0, shot_noise: 0.05, exposure_drift: 0.03, focus_mm: 0, f_number: 2.0,
-            jpeg_quality: 0, gradient_u: 0.08, gradient_v: -0.06, vignetting: 0.08, seed: 1}
+  # Frames like the webcam's: light blurred by the lens (sharp at focus_mm, softer nearer and
+  # further), read and shot noise, exposure drifting from frame to frame, the camera's response
+  # (camera.response), then MJPG at jpeg_quality when capture.pixel_format is MJPG (bench/RESULTS.md,
+  # "Camera response"). jpeg_quality defaults to 85 for MJPG and 0 for YUYV, focus_mm to 250.
+  effects: {blur_sigma_px: 0.7, noise_sigma: 2.0, shot_noise: 0.05, exposure_drift: 0.03, f_number: 2.0,
+            gradient_u: 0.08, gradient_v: -0.06, vignetting: 0.08, seed: 1}
   table: {colour_bgr: [168, 172, 170], texture: 0.08, texture_scale_mm: 30, seed: 3}
   scatter: {xy_mm: 15, yaw_deg: 10}   # parts and targets lie this far from where the job expects them
   seed: 1

@@ -14,12 +14,19 @@ using detail::Node;
 
 void read_detector(const Node& d, vision::DetectorOptions& o) {
   d.only_keys({"method", "decimation", "min_area_px2", "max_shape_residual", "max_line_rms_px", "min_solidity", "min_contrast",
-               "border_margin_px", "ambiguity_margin_px", "edge_half_window_px"});
+               "border_margin_px", "ambiguity_margin_px", "edge_half_window_px", "edge_channel"});
   if (const auto m = d.find("method")) {
     const std::string v = m->as_string();
     if (v == "subpixel") o.method = vision::DetectionMethod::subpixel;
     else if (v == "paper") o.method = vision::DetectionMethod::paper;
     else m->fail(fmt::format("'{}' is not allowed: subpixel (ours) or paper (the paper's contour vertices)", v));
+  }
+  if (const auto c = d.find("edge_channel")) {
+    const std::string v = c->as_string();
+    if (v == "luma") o.edge_channel = vision::EdgeChannel::luma;
+    else if (v == "colour") o.edge_channel = vision::EdgeChannel::colour;
+    else c->fail(fmt::format("'{}' is not allowed: luma (MJPG and YUYV webcams: their chroma is at half resolution) or colour "
+                             "(frames with full-resolution chroma)", v));
   }
   if (d.has("decimation")) o.decimation = d.at("decimation").int_in(1, 8);
   if (d.has("min_area_px2")) o.min_area_px2 = d.at("min_area_px2").number_in(16, 1e8, "px^2");
@@ -246,6 +253,7 @@ void read_sim(const Node& s, SimConfig& sim, const vision::CameraModel& configur
   }
   if (s.has("time_scale")) sim.time_scale = s.at("time_scale").number_in(0, 10);
   if (s.has("effects")) sim.effects = detail::read_effects(s.at("effects"));
+
   if (s.has("table")) sim.table = detail::read_table(s.at("table"));
   if (const auto sc = s.find("scatter")) {
     sc->only_keys({"xy_mm", "yaw_deg"});
@@ -295,7 +303,20 @@ CellConfig read_cell(const Node& root, const std::string& path) {
     p->only_keys({"equal_view"});
     if (p->has("equal_view")) cfg.placement.equal_view = p->at("equal_view").as_bool();
   }
-  if (const auto s = root.find("sim")) read_sim(*s, cfg.sim, cfg.camera);
+  const auto sim = root.find("sim");
+  if (sim) read_sim(*sim, cfg.sim, cfg.camera);
+  // The simulated camera sends what the configured capture would (issue 14): MJPG at quality 85
+  // unless sim.effects says otherwise, YUYV with its chroma halved across; and it is sharp at 250 mm
+  // only unless sim.effects says otherwise.
+  const auto effects = sim ? sim->find("effects") : std::nullopt;
+  const bool yuyv = cfg.capture.pixel_format == "YUYV";
+  if (!effects || !effects->has("jpeg_quality")) cfg.sim.effects.jpeg_quality = yuyv ? 0 : 85;
+  else if (yuyv && cfg.sim.effects.jpeg_quality > 0)
+    effects->at("jpeg_quality")
+        .fail(fmt::format("{} is not allowed with capture.pixel_format YUYV, whose frames are not compressed: 0, or leave it out",
+                          cfg.sim.effects.jpeg_quality));
+  if (!effects || !effects->has("focus_mm")) cfg.sim.effects.focus_mm = 250.0;
+  cfg.sim.effects.yuyv_chroma = yuyv;
   if (const auto s = root.find("service")) {
     s->only_keys({"resume_after_crash"});
     if (s->has("resume_after_crash")) {

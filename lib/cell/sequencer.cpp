@@ -166,7 +166,9 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(const v
                                                                          const vision::MarkerDetection* previous,
                                                                          bool first_look) {
   // Frames taken after the arm has settled; averaged over frames_per_look when several are asked for.
-  const auto after = steady_clock::now() + cell_.robot.settle;
+  // Each later frame must be exposed after the one before: a streaming camera answers with its
+  // newest frame as soon as it is new enough, and averaging one frame thrice averages no noise.
+  auto after = steady_clock::now() + cell_.robot.settle;
   vision::DetectionHints hints;
   hints.previous = previous;
   hints.goal_angle_rad = goal.angle_rad;
@@ -181,6 +183,7 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(const v
     } catch (const ports::CameraError& e) {
       return Failure{Outcome::camera_fault, e.what()};
     }
+    after = frame.exposed_at + std::chrono::nanoseconds(1);
     const auto t0 = steady_clock::now();
     last = detector_.detect(frame.bgr, spec, hints);
     compute_ms_ += ms_since(t0);
@@ -198,10 +201,7 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(const v
   const auto t0 = steady_clock::now();
   Observed out;
   out.detection = seen.front();
-  vision::Corners mean{};
-  for (auto& c : mean) c.setZero();
-  for (const auto& d : seen)
-    for (int i = 0; i < 4; ++i) mean[i] += d.corners_undistorted_px[i] / static_cast<double>(seen.size());
+  const vision::Corners mean = vision::mean_corners(seen);
   out.detection.corners_undistorted_px = mean;
   for (int i = 0; i < 4; ++i) out.detection.corners_px[i] = cell_.camera.distort(mean[i]);
   auto& obs = out.obs;

@@ -355,6 +355,17 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     cv::imencode(".jpg", out.bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, std::clamp(fx.jpeg_quality, 1, 100)});
     out.bgr = cv::imdecode(jpeg, cv::IMREAD_COLOR);
   }
+  if (fx.yuyv_chroma) {
+    // YUYV: one Cb and one Cr per two pixels of a row, full-resolution luma (BT.601, as JPEG's).
+    cv::Mat ycc;
+    cv::cvtColor(out.bgr, ycc, cv::COLOR_BGR2YCrCb);
+    for (int j = 0; j < ycc.rows; ++j) {
+      auto* row = ycc.ptr<cv::Vec3b>(j);
+      for (int i = 0; i + 1 < ycc.cols; i += 2)
+        for (int c = 1; c < 3; ++c) row[i][c] = row[i + 1][c] = static_cast<uchar>((row[i][c] + row[i + 1][c] + 1) / 2);
+    }
+    cv::cvtColor(ycc, out.bgr, cv::COLOR_YCrCb2BGR);
+  }
 
   for (const auto& p : scene.patches) {
     if (!p.is_marker) continue;

@@ -51,7 +51,8 @@ void bake_texture(Table& table, double half_extent_mm = 600.0, double mm_per_tex
 /// What the optics and the sensor do to the light, in this order: lighting (gain, gradients,
 /// vignetting) and blur in linear light, then the sensor's noise (read noise and shot noise, still
 /// linear), then the true camera's response (its tone curve, Renderer's camera), 8-bit rounding
-/// and, when jpeg_quality > 0, JPEG compression as an MJPG webcam's. "Grey levels" of light are on
+/// and, when jpeg_quality > 0, JPEG compression as an MJPG webcam's (4:2:0), or with yuyv_chroma
+/// the chroma halved across as a YUYV webcam sends it (4:2:2). "Grey levels" of light are on
 /// the linear 0..255 scale of vision::Response.
 struct ImageEffects {
   double blur_sigma_px = 0.0;      ///< Gaussian blur, px
@@ -59,6 +60,7 @@ struct ImageEffects {
   double shot_noise = 0.0;         ///< shot noise: variance per grey level of light (sigma = sqrt(k * level))
   double exposure_drift = 0.0;     ///< relative sigma of the gain from one frame to the next (seeded by noise_seed)
   int jpeg_quality = 0;            ///< 0: none; 1..100: JPEG-compressed at this quality
+  bool yuyv_chroma = false;        ///< chroma averaged over pixel pairs along each row (after any JPEG)
   /// Defocus (thin lens): sharp at focus_mm (0: everywhere), blurred by the circle of confusion
   /// elsewhere, for the table's depth at the image centre; added to blur_sigma_px in quadrature.
   double focus_mm = 0.0;

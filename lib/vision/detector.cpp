@@ -30,20 +30,83 @@ std::string_view to_string(DetectionFailure f) {
 
 namespace {
 
-// A scalar view of the frame in which the marker is bright and the background dark:
-// s = w . bgr, with w the unit vector from the background's mean colour to the marker's.
-// One grey level per pixel in linear light: the colour channels decoded through the camera's
-// response (`linear`, 256 entries), then weighted along the marker's colour difference.
-struct ContrastChannel {
-  // Per channel, the weight times the decoded level of each 8-bit value: three lookups a pixel.
-  std::array<float, 256> blue{}, green{}, red{};
-  ContrastChannel(const cv::Vec3f& weights, const std::array<float, 256>& linear) {
+// A scalar view of the frame in which the marker is bright and the background dark, linear in how
+// much of a pixel the marker covers, so that the area rule below holds. Two forms:
+//
+// Colour: the channels decoded through the camera's response (`linear`, 256 entries), then
+// weighted along the marker's colour difference in linear light, s = w . lin(bgr).
+//
+// Luma: webcams send chroma at half resolution (MJPG 4:2:0, YUYV 4:2:2), blurred and coarsely
+// quantised in encoded values, so the decoded colour of an edge pixel mixes its neighbours'
+// non-linearly: at MJPG 85 the chroma alone gave corners 0.14 px RMS of error and depth a -0.18 mm
+// bias, the luma's own compression 0.018 px (bench/RESULTS.md, "Camera response"). Luma is sent at
+// full resolution, and Y' = 0.299 R' + 0.587 G' + 0.114 B' of the decoded frame is the luma the
+// camera sent, up to the decoder's rounding and clipping (the chroma terms cancel). It is not
+// linear in coverage itself; but an edge
+// pixel's light is lin_out + c (lin_in - lin_out) per channel, so Y'(c) is known from the two sides'
+// colours, and a table inverts it: c from Y', per candidate.
+class ContrastChannel {
+ public:
+  static ContrastChannel colour(const cv::Vec3f& weights, const std::array<float, 256>& linear) {
+    ContrastChannel ch;
     for (std::size_t i = 0; i < 256; ++i)
-      blue[i] = weights[0] * linear[i], green[i] = weights[1] * linear[i], red[i] = weights[2] * linear[i];
+      ch.blue_[i] = weights[0] * linear[i], ch.green_[i] = weights[1] * linear[i], ch.red_[i] = weights[2] * linear[i];
+    return ch;
   }
+  // The luma form for an edge between `lin_in` and `lin_out` (BGR, linear light); the output is
+  // c * `contrast`, c = 0 outside and 1 inside. nullopt when the two sides' lumas differ by less
+  // than `min_step` (encoded levels) or not monotonically in c: then only the colour form sees the
+  // edge well (a saturated colour of about the background's brightness, say).
+  static std::optional<ContrastChannel> luma(const cv::Vec3f& lin_in, const cv::Vec3f& lin_out, const Response& response,
+                                             double contrast, double min_step) {
+    constexpr std::array<double, 3> w = {0.114, 0.587, 0.299};  // BT.601, as JPEG and YUYV
+    // Y' over c in [-0.5, 1.5]: profiles' ends carry noise beyond the two sides' means.
+    constexpr int n = 801;
+    std::array<double, n> c{}, y{};
+    for (int i = 0; i < n; ++i) {
+      c[i] = -0.5 + 2.0 * i / (n - 1);
+      double v = 0;
+      for (int k = 0; k < 3; ++k) v += w[k] * response.to_encoded(lin_out[k] + c[i] * (lin_in[k] - lin_out[k]));
+      y[i] = v;
+    }
+    const int i0 = n / 4, i1 = 3 * n / 4;  // c = 0 and c = 1
+    const double sign = y[i1] >= y[i0] ? 1.0 : -1.0;
+    if (sign * (y[i1] - y[i0]) < min_step) return std::nullopt;
+    // The monotone stretch around [0, 1]; beyond it (a channel clipped at 0 or 255) c is held.
+    int lo = i0, hi = i1;
+    for (int i = i0; i < i1; ++i)
+      if (sign * (y[i + 1] - y[i]) <= 0) return std::nullopt;
+    while (lo > 0 && sign * (y[lo] - y[lo - 1]) > 0) --lo;
+    while (hi < n - 1 && sign * (y[hi + 1] - y[hi]) > 0) ++hi;
+    ContrastChannel ch;
+    ch.luma_ = true;
+    for (std::size_t i = 0; i < 256; ++i)
+      ch.blue_[i] = static_cast<float>(w[0] * i), ch.green_[i] = static_cast<float>(w[1] * i), ch.red_[i] = static_cast<float>(w[2] * i);
+    int j = sign > 0 ? lo : hi;  // walks Y' upwards
+    for (std::size_t t = 0; t < ch.to_c_.size(); ++t) {
+      const double target = static_cast<double>(t) / kStepsPerLevel;
+      if (sign > 0) {
+        while (j < hi && y[j + 1] <= target) ++j;
+      } else {
+        while (j > lo && y[j - 1] <= target) --j;
+      }
+      const int k = sign > 0 ? std::min(j + 1, hi) : std::max(j - 1, lo);
+      double cc = c[j];
+      if (k != j && (target - y[j]) * (y[k] - y[j]) > 0) cc += (c[k] - c[j]) * std::min(1.0, (target - y[j]) / (y[k] - y[j]));
+      ch.to_c_[t] = static_cast<float>(cc * contrast);
+    }
+    return ch;
+  }
+
+  bool is_luma() const { return luma_; }
   float at(const cv::Mat& img, int x, int y) const {
     const cv::Vec3b& p = img.ptr<cv::Vec3b>(y)[x];
-    return blue[p[0]] + green[p[1]] + red[p[2]];
+    const float v = blue_[p[0]] + green_[p[1]] + red_[p[2]];
+    if (!luma_) return v;
+    const float f = std::clamp(v * static_cast<float>(kStepsPerLevel), 0.0f, static_cast<float>(to_c_.size() - 1));
+    const auto i = std::min(static_cast<std::size_t>(f), to_c_.size() - 2);
+    const float t = f - static_cast<float>(i);
+    return to_c_[i] + t * (to_c_[i + 1] - to_c_[i]);
   }
   // Bilinear, for the few samples that are not on the pixel grid (key check, colour means).
   float sample(const cv::Mat& img, double x, double y) const {
@@ -55,6 +118,14 @@ struct ContrastChannel {
     const float c = at(img, x0, y0 + 1), d = at(img, x0 + 1, y0 + 1);
     return (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
   }
+
+ private:
+  ContrastChannel() = default;
+  static constexpr int kStepsPerLevel = 4;  // the luma table's resolution, per encoded grey level
+  // Per channel, the weight times the (decoded, for colour) level of each 8-bit value.
+  std::array<float, 256> blue_{}, green_{}, red_{};
+  bool luma_ = false;
+  std::array<float, 255 * kStepsPerLevel + 1> to_c_{};  // luma form: c * contrast per Y' step
 };
 
 const cv::Vec3b& bgr_at(const cv::Mat& img, const Vector2d& p) {
@@ -618,7 +689,11 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     // in linear light, along the colour difference there.
     const cv::Vec3f lin_diff = (in_lin - out_lin) / static_cast<float>(samples);
     const double lin_contrast = std::max(cv::norm(lin_diff), 1e-6);
-    const ContrastChannel ch(lin_diff / static_cast<float>(lin_contrast), linear_);
+    std::optional<ContrastChannel> luma;
+    if (options_.edge_channel == EdgeChannel::luma)
+      luma = ContrastChannel::luma(in_lin / static_cast<float>(samples), out_lin / static_cast<float>(samples), camera_.response,
+                                   lin_contrast, std::max(0.5 * options_.min_contrast, 0.15 * contrast));
+    const ContrastChannel ch = luma ? *luma : ContrastChannel::colour(lin_diff / static_cast<float>(lin_contrast), linear_);
     const double edge_contrast = lin_contrast;
 
     Corners raw = cand.coarse;
@@ -726,6 +801,14 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
   }
   rank(result, spec, camera_, options_);
   return result;
+}
+
+Corners mean_corners(const std::vector<MarkerDetection>& seen) {
+  Corners mean{};
+  for (auto& c : mean) c.setZero();
+  for (const auto& d : seen)
+    for (int i = 0; i < 4; ++i) mean[i] += d.corners_undistorted_px[i] / static_cast<double>(seen.size());
+  return mean;
 }
 
 }  // namespace parapick::vision

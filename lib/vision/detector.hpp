@@ -59,6 +59,10 @@ struct MarkerDetection {
   double centre_offset_px = 0.0;   ///< |(e1, e2)|: distance of the centroid from (u0, v0)
 };
 
+/// The mean of each undistorted corner over detections of one marker in the same corner order
+/// (frames of one stop, each detected with the previous as its hint). `seen` must not be empty.
+Corners mean_corners(const std::vector<MarkerDetection>& seen);
+
 struct Rejection {
   DetectionFailure reason = DetectionFailure::no_marker;
   std::string detail;
@@ -73,6 +77,13 @@ struct Rejection {
 enum class DetectionMethod { subpixel, paper };
 std::string_view to_string(DetectionMethod m);
 
+/// What the sub-pixel edges are measured on. `luma` (the default): the full-resolution luma every
+/// webcam sends, linearised per marker; `colour`: all three decoded channels along the marker's
+/// colour difference, better only where chroma is at full resolution (a raw sensor, a PNG). A marker
+/// whose luma differs too little from its background's (less than half of min_contrast, or than a
+/// 0.15 of their colour difference) uses `colour`.
+enum class EdgeChannel { luma, colour };
+
 struct DetectorOptions {
   DetectionMethod method = DetectionMethod::subpixel;
   int decimation = 4;                ///< coarse search on every n-th pixel (2..8)
@@ -86,6 +97,7 @@ struct DetectorOptions {
   /// Half-length of the fine edge profile in px; 0 = measure each side's blur in the coarse pass
   /// and use 3 sigma + 2 (recommended), otherwise a fixed 2..30.
   int edge_half_window_px = 0;
+  EdgeChannel edge_channel = EdgeChannel::luma;
 };
 
 struct DetectionHints {

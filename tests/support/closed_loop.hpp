@@ -35,6 +35,9 @@ struct LoopSetup {
   vision::AlignmentGoal goal;
   control::AlignmentConfig config;
   cv::Vec3d marker_colour_bgr{40, 40, 200};  ///< as printed; must be in the spec's colour range
+  /// Corners averaged over this many frames per stop, as the sequencer does; unlike the sequencer,
+  /// a frame in which the marker is not found ends the loop (no retries).
+  int frames_per_look = 1;
 };
 
 /// The loop as the cell file configures it: the configured camera, hand-eye and strategy, and the
@@ -51,6 +54,7 @@ inline LoopSetup setup_from_cell(const cell::CellConfig& cell) {
   sim::bake_texture(s.sim.table);
   s.sim.renderer = std::make_shared<const sim::Renderer>(s.sim.true_camera);
   s.config = cell.alignment;
+  s.frames_per_look = cell.frames_per_look;
   return s;
 }
 
@@ -69,24 +73,34 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
   LoopResult r;
   std::optional<vision::MarkerDetection> previous;
   for (int i = 0; i < 40; ++i) {
-    const auto frame = world.render();
-    const auto t0 = std::chrono::steady_clock::now();
     vision::DetectionHints hints;
     hints.previous = previous ? &*previous : nullptr;
     hints.goal_angle_rad = s.goal.angle_rad;
-    const auto det = detector.detect(frame.bgr, s.spec, hints);
-    const geometry::Pose true_cam_T_marker = world.true_base_T_cam().inverse() * world.object("m")->base_T_marker;
-    if (!det.found()) {
-      r.failure = std::string(vision::to_string(det.failure)) + ": " + det.detail;
-      return r;
+    std::vector<vision::MarkerDetection> seen;
+    double detect_ms = 0;
+    for (int f = 0; f < std::max(1, s.frames_per_look); ++f) {
+      const auto frame = world.render();  // a new frame: new noise, new exposure
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto det = detector.detect(frame.bgr, s.spec, hints);
+      detect_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (!det.found()) {
+        r.failure = std::string(vision::to_string(det.failure)) + ": " + det.detail;
+        return r;
+      }
+      seen.push_back(det.markers[0]);
+      hints.previous = &seen.front();
     }
+    const auto t0 = std::chrono::steady_clock::now();
+    const geometry::Pose true_cam_T_marker = world.true_base_T_cam().inverse() * world.object("m")->base_T_marker;
     control::Observation obs;
-    obs.corners_undistorted_px = det.markers[0].corners_undistorted_px;
+    obs.corners_undistorted_px = vision::mean_corners(seen);
+    vision::MarkerDetection det_mean = seen.front();
+    det_mean.corners_undistorted_px = obs.corners_undistorted_px;
     obs.errors = vision::image_errors(obs.corners_undistorted_px, s.spec, s.camera, s.goal);
     obs.cam_T_marker = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera, vision::PoseMethod::ippe);
     obs.cam_T_marker_paper = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera, vision::PoseMethod::paper);
     const control::Decision d = al.next(obs);
-    r.step_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    r.step_ms.push_back(detect_ms + std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     r.moves = al.moves();
     r.moves_coarse = al.moves_coarse();
     r.moves_translate = al.moves_translate();
@@ -102,7 +116,7 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
       r.failure = d.reason;
       return r;
     }
-    previous = d.state == control::AlignState::coarse ? std::nullopt : std::optional(det.markers[0]);
+    previous = d.state == control::AlignState::coarse ? std::nullopt : std::optional(det_mean);
     world.command_move(world.nominal_base_T_tool() * s.tool_T_cam * d.cam_T_camnext * s.tool_T_cam.inverse());
   }
   r.failure = "loop limit";

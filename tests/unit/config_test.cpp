@@ -500,6 +500,42 @@ TEST(CellFile, CameraResponseIsSrgbUnlessSaid) {
   EXPECT_EQ(same.sim.true_camera->response, vision::Response::linear());
 }
 
+// The simulated camera sends what the configured capture would: MJPG frames JPEG-compressed at 85,
+// YUYV frames uncompressed with their chroma halved across, both from a lens sharp at 250 mm;
+// sim.effects may say otherwise.
+TEST(CellFile, TheSimulatedCameraCompressesAsTheCaptureFormatDoes) {
+  TempDir d;
+  const auto plain = load_cell_file(d.write("a.yaml", std::string(kCamera)));
+  EXPECT_EQ(plain.capture.pixel_format, "MJPG");
+  EXPECT_EQ(plain.sim.effects.jpeg_quality, 85);
+  EXPECT_EQ(plain.sim.effects.focus_mm, 250.0);
+  const auto yuyv = load_cell_file(d.write("b.yaml", std::string(kCamera) + "capture: {pixel_format: YUYV}\n"));
+  EXPECT_EQ(yuyv.sim.effects.jpeg_quality, 0);
+  EXPECT_TRUE(yuyv.sim.effects.yuyv_chroma);
+  EXPECT_FALSE(plain.sim.effects.yuyv_chroma);
+  const auto stated = load_cell_file(
+      d.write("c.yaml", std::string(kCamera) + "sim:\n  effects: {jpeg_quality: 60, focus_mm: 0, noise_sigma: 1}\n"));
+  EXPECT_EQ(stated.sim.effects.jpeg_quality, 60);
+  EXPECT_EQ(stated.sim.effects.focus_mm, 0.0);
+  const auto f = d.write("e.yaml", std::string(kCamera) + "capture: {pixel_format: YUYV}\nsim:\n  effects: {jpeg_quality: 85}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }),
+              HasSubstr(f + ":6:27: sim.effects.jpeg_quality: 85 is not allowed with capture.pixel_format YUYV"));
+  const auto partly = load_cell_file(d.write("d.yaml", std::string(kCamera) + "sim:\n  effects: {noise_sigma: 1}\n"));
+  EXPECT_EQ(partly.sim.effects.jpeg_quality, 85);
+  EXPECT_EQ(partly.sim.effects.focus_mm, 250.0);
+}
+
+TEST(CellFile, TheEdgeChannelIsLumaUnlessSaid) {
+  TempDir d;
+  EXPECT_EQ(load_cell_file(d.write("a.yaml", std::string(kCamera))).detector.edge_channel, vision::EdgeChannel::luma);
+  EXPECT_EQ(load_cell_file(d.write("b.yaml", std::string(kCamera) + "detector: {edge_channel: colour}\n")).detector.edge_channel,
+            vision::EdgeChannel::colour);
+  const auto f = d.write("c.yaml", std::string(kCamera) + "detector: {edge_channel: rgb}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }),
+              AllOf(HasSubstr(f + ":4:26: detector.edge_channel: 'rgb' is not allowed: luma (MJPG and YUYV"),
+                    HasSubstr("or colour (frames with full-resolution chroma)")));
+}
+
 TEST(CellFile, ABadCameraResponseNamesLineValueAndWhatIsAllowed) {
   TempDir d;
   const auto f = d.write("cell.yaml", camera_with_response("sRGB2"));

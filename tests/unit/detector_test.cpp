@@ -26,6 +26,22 @@ const Detector& detector() {
   return d;
 }
 
+// Edges on all three colour channels: the better choice where chroma is at full resolution, as in
+// these rendered frames (no JPEG); the default measures on luma, as a webcam's frames need.
+const Detector& colour_detector() {
+  static const Detector d(testing::paper_camera(), [] {
+    DetectorOptions o;
+    o.edge_channel = EdgeChannel::colour;
+    return o;
+  }());
+  return d;
+}
+
+// Luma carries more of the noise than the colour difference does (for the red marker on grey,
+// 0.028 against 0.014 px RMS at 200-300 mm, bench/RESULTS.md "Camera response"): its bounds are
+// this much wider (the measured ratio is 1.6-2: these views and seeds pass at 1.6).
+constexpr double kLumaNoiseFactor = 1.6;
+
 using testing::corner_rms;
 
 // Which truth corner the detected p1 is (the nearest one).
@@ -76,19 +92,23 @@ TEST_P(DetectorGrid, CornersAndPoseMatchTheTruth) {
     SCOPED_TRACE(::testing::Message() << "distance " << distance << " tilt " << tilt << " yaw " << v.yaw_deg
                                       << " noise " << noise << " blur " << blur);
     ASSERT_TRUE(f.image.markers[0].in_view);
-    const DetectionResult r = detector().detect(f.image.bgr, spec);
-    ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
-    const auto& d = r.markers.front();
-    // Corner accuracy: a few hundredths of a pixel; the bound leaves room for sigma = 4 at 600 mm.
-    EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.08);
-    // Pose from the better estimator, compared modulo the square's symmetry.
-    int shift = 0;
-    corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg, &shift);
-    const geometry::Pose truth = testing::matched_truth_pose(f.cam_T_marker, shift);
-    const geometry::Pose est = estimate_pose(d.corners_undistorted_px, spec, detector().camera(), PoseMethod::ippe);
-    EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())), testing::tilt_bound_deg(distance));
-    EXPECT_LT(std::abs(est.translation().z() - truth.translation().z()), 0.002 * distance);
-    EXPECT_LT((est.translation() - truth.translation()).norm(), 0.003 * distance);
+    for (const bool luma : {false, true}) {
+      SCOPED_TRACE(luma ? "edges on luma" : "edges on colour");
+      const double widen = luma ? kLumaNoiseFactor : 1.0;
+      const DetectionResult r = (luma ? detector() : colour_detector()).detect(f.image.bgr, spec);
+      ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
+      const auto& d = r.markers.front();
+      // Corner accuracy: a few hundredths of a pixel; the bound leaves room for sigma = 4 at 600 mm.
+      EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.08 * widen);
+      // Pose from the better estimator, compared modulo the square's symmetry.
+      int shift = 0;
+      corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg, &shift);
+      const geometry::Pose truth = testing::matched_truth_pose(f.cam_T_marker, shift);
+      const geometry::Pose est = estimate_pose(d.corners_undistorted_px, spec, detector().camera(), PoseMethod::ippe);
+      EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())), testing::tilt_bound_deg(distance) * widen);
+      EXPECT_LT(std::abs(est.translation().z() - truth.translation().z()), 0.002 * distance);
+      EXPECT_LT((est.translation() - truth.translation()).norm(), 0.003 * distance);
+    }
   }
 }
 
@@ -127,7 +147,7 @@ TEST_P(EveryYaw, OrderFollowsTheSymmetry) {
     const DetectionResult r = detector().detect(f.image.bgr, spec);
     ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
     const auto& d = r.markers.front();
-    EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.05);
+    EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.05 * kLumaNoiseFactor);
     // Of the orderings the symmetry makes equivalent, the chosen one turns p1->p2 least from
     // theta_g = 0 (under perspective adjacent sides are not exactly 90 degrees apart, so this is not
     // the same as |angle| <= symmetry / 2) ...
@@ -399,6 +419,57 @@ TEST(PaperMethod, NamesTheSameFailures) {
   v.offset_u_px = -300;  // the marker's centre 80 px from the left edge: cut
   const Frame f = render(spec, v, 2.0, 0.7, 3);
   EXPECT_EQ(paper.detect(f.image.bgr, spec).failure, DetectionFailure::touching_border);
+}
+
+bool same_corners(const MarkerDetection& a, const MarkerDetection& b) {
+  for (int i = 0; i < 4; ++i)
+    if (a.corners_px[i] != b.corners_px[i]) return false;
+  return true;
+}
+
+// A marker whose luma is about the table's (this pink: Y' 167 against 171) has no luma edge to
+// measure: its edges are measured on colour, exactly as the colour channel would.
+TEST(EdgeChannel, AMarkerAsBrightAsTheTableIsMeasuredOnColour) {
+  const MarkerSpec spec = testing::square_spec();
+  ViewParams v;
+  v.tilt_deg = 15;
+  v.yaw_deg = 20;
+  const Frame f = render(spec, v, 2.0, 0.7, 41, {130, 130, 255});
+  const auto on_luma = detector().detect(f.image.bgr, spec);
+  const auto on_colour = colour_detector().detect(f.image.bgr, spec);
+  ASSERT_TRUE(on_luma.found()) << on_luma.detail;
+  ASSERT_TRUE(on_colour.found()) << on_colour.detail;
+  EXPECT_TRUE(same_corners(on_luma.markers[0], on_colour.markers[0]));
+  // The red marker (Y' 88) is measured on luma: other corners from the same kind of frame.
+  const Frame red = render(spec, v, 2.0, 0.7, 41);
+  const auto red_luma = detector().detect(red.image.bgr, spec);
+  const auto red_colour = colour_detector().detect(red.image.bgr, spec);
+  ASSERT_TRUE(red_luma.found() && red_colour.found());
+  EXPECT_FALSE(same_corners(red_luma.markers[0], red_colour.markers[0]));
+}
+
+// A light marker on a dark table: luma rises into the marker (the other slope of the table).
+TEST(EdgeChannel, ALightMarkerOnADarkTableIsMeasuredOnLuma) {
+  MarkerSpec spec = testing::square_spec();
+  spec.appearance = Appearance::light_on_dark;
+  auto scene = testing::single_marker_scene(spec, {215, 220, 225});
+  scene.table.colour_bgr = {50, 48, 46};
+  scene.patches.back().key_colour_bgr = scene.table.colour_bgr;
+  for (int k = 0; k < 4; ++k) {
+    ViewParams v;
+    v.distance_mm = 220 + 25 * k;
+    v.tilt_deg = 10 * k;
+    v.tilt_axis_deg = 70 * k;
+    v.yaw_deg = -40 + 33 * k;
+    const auto out = renderer().render(scene, testing::view_pose(v, renderer().camera()), testing::effects(2.0, 0.7, 60 + k));
+    SCOPED_TRACE(::testing::Message() << "view " << k);
+    const auto on_luma = detector().detect(out.bgr, spec);
+    const auto on_colour = colour_detector().detect(out.bgr, spec);
+    ASSERT_TRUE(on_luma.found()) << on_luma.detail;
+    ASSERT_TRUE(on_colour.found()) << on_colour.detail;
+    EXPECT_FALSE(same_corners(on_luma.markers[0], on_colour.markers[0]));
+    EXPECT_LT(corner_rms(on_luma.markers[0].corners_px, out.markers[0].corners_px, spec.symmetry_deg), 0.05);
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "drivers/record/recorder.hpp"
 #include "drivers/record/replay.hpp"
@@ -29,7 +30,12 @@ struct Recorded {
   explicit Recorded(const std::string& name, bool fault = false)
       : dir((fs::temp_directory_path() / ("parapick-record-" + name + "-" + std::to_string(::getpid()))).string()) {
     fs::remove_all(dir);
-    const std::string cell_text = text_of(source_path("config/cell.yaml"));
+    // One frame per stop: what is recorded and replayed does not depend on how many, and the
+    // shipped average over several makes every recording two to three times longer to make.
+    std::string cell_text = text_of(source_path("config/cell.yaml"));
+    const auto at = cell_text.find("frames_per_look: 3");
+    if (at == std::string::npos) throw std::runtime_error("config/cell.yaml: no 'frames_per_look: 3' to change");
+    cell_text.replace(at, 18, "frames_per_look: 1");
     const std::string job_text = text_of(source_path("config/jobs/demo.yaml"));
     cell = cell::load_cell_text("cell.yaml", cell_text);
     job = cell::load_job_text("job.yaml", job_text);

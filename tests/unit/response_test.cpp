@@ -59,13 +59,16 @@ struct Accuracy {
 
 // 12 views of the 60 mm square at 200-300 mm, tilts to 20 degrees, noise 2 and blur 0.8 px, rendered
 // through a camera whose true response is `truth`, measured by a detector configured with `configured`.
-Accuracy measure(const Response& truth, const Response& configured, int jpeg_quality) {
+Accuracy measure(const Response& truth, const Response& configured, int jpeg_quality,
+                 EdgeChannel channel = EdgeChannel::luma, bool yuyv = false) {
   CameraModel true_camera = testing::paper_camera();
   true_camera.response = truth;
   CameraModel model = testing::paper_camera();
   model.response = configured;
   const sim::Renderer renderer(true_camera, 8);
-  const Detector detector(model);
+  DetectorOptions options;
+  options.edge_channel = channel;
+  const Detector detector(model, options);
   const MarkerSpec spec = testing::square_spec();
   const auto scene = testing::single_marker_scene(spec);
   Accuracy a;
@@ -81,6 +84,7 @@ Accuracy measure(const Response& truth, const Response& configured, int jpeg_qua
     v.offset_v_px = 70.0 * std::cos(k);
     sim::ImageEffects fx = testing::effects(2.0, 0.8, 300 + static_cast<std::uint64_t>(k));
     fx.jpeg_quality = jpeg_quality;
+    fx.yuyv_chroma = yuyv;
     const auto image = renderer.render(scene, testing::view_pose(v, true_camera), fx);
     const auto r = detector.detect(image.bgr, spec);
     if (!r.found()) continue;
@@ -111,19 +115,49 @@ TEST(ResponseInTheDetector, AGammaCurveStatedInTheCellFileIsUndone) {
   expect_within(measure(Response::power(1.8), Response::power(1.8), 0), 0.05, 0.05);
 }
 
-// What the detector did before it knew the response: a bias that noise does not explain.
+// What the detector did before it knew the response (edges on colour then): a bias that noise does
+// not explain.
 TEST(ResponseInTheDetector, SrgbFramesMeasuredAsLinearAreBiased) {
-  const Accuracy a = measure(Response::srgb(), Response::linear(), 0);
+  const Accuracy a = measure(Response::srgb(), Response::linear(), 0, EdgeChannel::colour);
   EXPECT_EQ(a.found, 12);
   EXPECT_GT(a.corner_rms_px, 0.1);
   EXPECT_GT(std::abs(a.depth_bias_mm), 0.15);
 }
 
-// JPEG at quality 90 with OpenCV's 4:2:0 chroma subsampling: 0.098 px and a 0.14 mm depth bias on
-// these views, short of the 0.08 px aimed at (bench/RESULTS.md, "Camera response"). This pins
-// where it stands, so that a change for the worse shows.
-TEST(ResponseInTheDetector, MjpgAtQuality90IsFoundAndHoldsItsMeasuredAccuracy) {
-  expect_within(measure(Response::srgb(), Response::srgb(), 90), 0.12, 0.2);
+// MJPG: OpenCV's JPEG halves the chroma (4:2:0) and quantises it coarsely, in encoded values. On
+// luma the JPEG target holds (<= 0.08 px at quality 90), and so does the depth bias it asks
+// of uncompressed frames (<= 0.05 mm); at the 85 the simulated camera sends by default as well.
+TEST(ResponseInTheDetector, MjpgAtQuality90MeasuredOnLumaMeetsTheTarget) {
+  expect_within(measure(Response::srgb(), Response::srgb(), 90), 0.08, 0.05);
+}
+
+TEST(ResponseInTheDetector, MjpgAtQuality85MeasuredOnLumaMeetsTheTarget) {
+  expect_within(measure(Response::srgb(), Response::srgb(), 85), 0.08, 0.05);
+}
+
+// The cause, pinned: on colour (the chroma's blur and quantisation mixing both sides of each edge)
+// the same frames miss the target by far, and the marker looks larger (depth too short).
+TEST(ResponseInTheDetector, MjpgMeasuredOnColourIsBiasedByTheChroma) {
+  const Accuracy a = measure(Response::srgb(), Response::srgb(), 85, EdgeChannel::colour);
+  EXPECT_EQ(a.found, 12);
+  EXPECT_GT(a.corner_rms_px, 0.1);
+  EXPECT_LT(a.depth_bias_mm, -0.1);
+}
+
+// YUYV halves the chroma across each row: on luma the edges hold the target; on colour they move
+// (about twice the corner error of the same frames with full chroma; less than MJPG's, since YUYV's
+// chroma is not quantised).
+TEST(ResponseInTheDetector, YuyvFramesMeasuredOnLumaMeetTheTarget) {
+  expect_within(measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::luma, true), 0.05, 0.05);
+  const Accuracy on_colour = measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::colour, true);
+  const Accuracy full_chroma = measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::colour, false);
+  EXPECT_GT(on_colour.corner_rms_px, 1.5 * full_chroma.corner_rms_px);
+}
+
+// Frames with full-resolution chroma (a PNG, a raw sensor): both channels hold the target.
+TEST(ResponseInTheDetector, UncompressedFramesHoldTheTargetOnEitherChannel) {
+  expect_within(measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::colour), 0.05, 0.05);
+  expect_within(measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::luma), 0.05, 0.05);
 }
 
 }  // namespace

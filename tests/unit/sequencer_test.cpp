@@ -18,6 +18,15 @@ CellConfig shipped_cell(control::Strategy s) {
   return c;
 }
 
+// For tests of what the sequencer does rather than how precisely: one frame per stop instead of
+// the shipped cell's average over several, which only makes each look less noisy (and these
+// tests two to three times slower).
+CellConfig behaviour_cell(control::Strategy s) {
+  CellConfig c = shipped_cell(s);
+  c.frames_per_look = 1;
+  return c;
+}
+
 struct Start {
   const char* scenario;
   control::Strategy strategy;
@@ -95,7 +104,7 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
 // --- Restocking between cycles (issue 18, item 0) ---------------------------------------------
 
 TEST(Resupply, EachCycleHasANewScatterOfPartsAndTheSameTargets) {
-  const CellConfig cell = shipped_cell(control::Strategy::fast);
+  const CellConfig cell = behaviour_cell(control::Strategy::fast);
   const JobConfig job = load_job_file(source_path("config/jobs/demo.yaml"));
   const auto world = make_sim_world(cell, job);
   const auto c0 = supply_poses(cell, job, 0);
@@ -123,12 +132,12 @@ TEST(Resupply, ASecondCycleFindsItsPartsOnlyWhenTheCellIsRestocked) {
   JobConfig job = load_job_file(source_path("config/jobs/demo.yaml"));
   job.cycles = 2;
   // Without restocking the parts still lie on the targets where cycle 0 put them.
-  SimRun bare(shipped_cell(control::Strategy::fast), job);
+  SimRun bare(behaviour_cell(control::Strategy::fast), job);
   const JobReport without = bare.run();
   ASSERT_FALSE(without.operations.empty());
   EXPECT_NE(without.operations.back().outcome, Outcome::ok);
 
-  SimRun run(shipped_cell(control::Strategy::fast), job);
+  SimRun run(behaviour_cell(control::Strategy::fast), job);
   int restocked = 0;
   const JobReport r = run.run([&](Sequencer& s) {
     s.set_before_cycle([&](int c) { restocked += resupply(*run.world, run.cell, run.job, c); });
@@ -141,7 +150,7 @@ TEST(Resupply, ASecondCycleFindsItsPartsOnlyWhenTheCellIsRestocked) {
 }
 
 TEST(Resupply, APartInTheGripperStaysThere) {
-  const CellConfig cell = shipped_cell(control::Strategy::fast);
+  const CellConfig cell = behaviour_cell(control::Strategy::fast);
   const JobConfig job = load_job_file(source_path("config/jobs/demo.yaml"));
   SimRun run(cell, job);
   const auto part = run.world->object("red_block");
@@ -233,7 +242,7 @@ LearnedCycles run_cycles(control::CorrectionTable& table, int cycles, const Cell
 }
 
 CellConfig learning_cell(control::Strategy strategy = control::Strategy::fast) {
-  CellConfig c = shipped_cell(strategy);
+  CellConfig c = behaviour_cell(strategy);
   c.learn.enabled = true;  // off in the shipped cell file: experimental
   return c;
 }
@@ -279,7 +288,7 @@ TEST(LearnedCorrection, IsDroppedWhenTheCalibrationChangesAndNeverUsedByPaper) {
 }
 
 TEST(LearnedCorrection, OffInTheShippedCellNothingIsLearnedOrApplied) {
-  const CellConfig cell = shipped_cell(control::Strategy::fast);
+  const CellConfig cell = behaviour_cell(control::Strategy::fast);
   EXPECT_FALSE(cell.learn.enabled);
   control::CorrectionTable table(cell.learn);
   const auto r = run_cycles(table, 2, cell);
@@ -291,12 +300,45 @@ TEST(LearnedCorrection, OffInTheShippedCellNothingIsLearnedOrApplied) {
 
 JobConfig demo_job() { return load_job_file(source_path("config/jobs/demo.yaml")); }
 
+// A streaming camera (drivers/camera/frame_grabber) answers frame_after(t) with its newest frame
+// as soon as that one is new enough, without waiting for another. This one does the same around
+// the simulated camera, so a stop that asks three times with the same `t` gets one frame thrice.
+class NewestFrameCamera final : public ports::Camera {
+ public:
+  explicit NewestFrameCamera(ports::Camera& inner) : inner_(inner) {}
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override {
+    ++asked;
+    if (newest_ && newest_->exposed_at >= after) return *newest_;
+    newest_ = inner_.frame_after(after, deadline);
+    ++distinct;
+    return *newest_;
+  }
+  int asked = 0, distinct = 0;
+
+ private:
+  ports::Camera& inner_;
+  std::optional<ports::Frame> newest_;
+};
+
+// frames_per_look averages frames to average their noise: every frame of a stop must be a new one.
+TEST(Observation, EveryFrameAveragedAtAStopIsANewOne) {
+  CellConfig cell = shipped_cell(control::Strategy::fast);
+  ASSERT_EQ(cell.frames_per_look, 3);
+  SimRun run(cell, demo_job());
+  NewestFrameCamera camera(run.camera);
+  cell::Sequencer s(run.cell, run.job, run.guard, camera, run.sink, &run.truth);
+  const JobReport r = s.run();
+  ASSERT_EQ(r.operations.size(), 3u);
+  EXPECT_GT(camera.asked, 3 * 6);
+  EXPECT_EQ(camera.distinct, camera.asked);
+}
+
 TEST(Failures, MarkerNotInViewIsRetriedThenSkipped) {
   JobConfig job = demo_job();
   // Look at an empty corner of the table: nothing of the marker's colour in view.
   job.parts[0].look.kind = LookSpec::Kind::tool_pose;
   job.parts[0].look.base_T_tool = geometry::make_pose(geometry::rot_x(std::numbers::pi), {700, -420, 300});
-  SimRun run(shipped_cell(control::Strategy::fast), job);
+  SimRun run(behaviour_cell(control::Strategy::fast), job);
   const JobReport r = run.run();
   ASSERT_EQ(r.operations.size(), 3u);
   EXPECT_EQ(r.operations[0].outcome, Outcome::marker_not_found);
@@ -310,7 +352,7 @@ TEST(Failures, MarkerNotInViewIsRetriedThenSkipped) {
 TEST(Failures, MarkerRemovedMidAlignmentIsLost) {
   JobConfig job = demo_job();
   job.sequence.resize(1);
-  CellConfig cell = shipped_cell(control::Strategy::fast);
+  CellConfig cell = behaviour_cell(control::Strategy::fast);
   cell.recovery[Outcome::marker_left_image] = {RecoveryAction::skip, 0};
   SimRun run(cell, job);
   // Move 1 is to the look pose, move 2 the coarse move: take the part away after it.
@@ -325,7 +367,7 @@ TEST(Failures, MarkerRemovedMidAlignmentIsLost) {
 TEST(Failures, AStepOverTheCapIsNotSent) {
   JobConfig job = demo_job();
   job.sequence.resize(1);
-  CellConfig cell = shipped_cell(control::Strategy::fast);
+  CellConfig cell = behaviour_cell(control::Strategy::fast);
   cell.limits.max_coarse_step_mm = 5.0;  // every coarse move here is tens of mm
   SimRun run(cell, job);
   const JobReport r = run.run();
@@ -337,7 +379,7 @@ TEST(Failures, AStepOverTheCapIsNotSent) {
 TEST(Failures, APoseOutsideTheWorkspaceIsNotSent) {
   JobConfig job = demo_job();
   job.sequence.resize(1);
-  CellConfig cell = shipped_cell(control::Strategy::fast);
+  CellConfig cell = behaviour_cell(control::Strategy::fast);
   cell.limits.workspace_min_mm.z() = 60;  // the grasp (at z ~ 15 mm) is below the box
   SimRun run(cell, job);
   const JobReport r = run.run();
@@ -351,7 +393,7 @@ TEST(Failures, APoseOutsideTheWorkspaceIsNotSent) {
 TEST(Failures, NoConvergenceIsRetriedThenSkipped) {
   JobConfig job = demo_job();
   job.sequence.resize(1);
-  CellConfig cell = shipped_cell(control::Strategy::fast);
+  CellConfig cell = behaviour_cell(control::Strategy::fast);
   cell.alignment.max_moves = 1;  // the coarse move alone never reaches the tolerances
   SimRun run(cell, job);
   const JobReport r = run.run();
@@ -361,7 +403,7 @@ TEST(Failures, NoConvergenceIsRetriedThenSkipped) {
 }
 
 TEST(Failures, ARobotFaultStopsTheJob) {
-  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   run.robot.on_move([&](int n) {
     if (n == 3) run.robot.fail_next_move(ports::RobotError::Kind::fault);
   });
@@ -374,7 +416,7 @@ TEST(Failures, ARobotFaultStopsTheJob) {
 
 TEST(Failures, AFailureWithAPartInTheGripperStopsInsteadOfSkipping) {
   JobConfig job = demo_job();
-  SimRun run(shipped_cell(control::Strategy::fast), job);
+  SimRun run(behaviour_cell(control::Strategy::fast), job);
   // The first target vanishes before the place: marker_not_found, whose recovery is skip.
   run.robot.on_move([&](int n) {
     if (n == 6) run.world->remove_object("slot_red");
@@ -392,7 +434,7 @@ TEST(Failures, AFailureWithAPartInTheGripperStopsInsteadOfSkipping) {
 geometry::Pose tool_pose(const SimRun& run) { return run.world->nominal_base_T_tool(); }
 
 TEST(Stopping, AnAbortDuringAMoveCommandsNothingMoreNotEvenHome) {
-  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   run.robot.on_move([&](int n) {
     if (n == 2) {  // the coarse move of the first pick, as `ctl abort` would from another thread
       run.guard.abort("test abort");
@@ -410,7 +452,7 @@ TEST(Stopping, AnAbortDuringAMoveCommandsNothingMoreNotEvenHome) {
 }
 
 TEST(Stopping, AStopFinishesTheOperationThenParksAtHome) {
-  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   run.robot.on_move([&](int n) {
     if (n == 4) run.sequencer->request_stop();
   });
@@ -424,7 +466,7 @@ TEST(Stopping, AStopFinishesTheOperationThenParksAtHome) {
 }
 
 TEST(Stopping, TheHomeMoveIsCappedLikeEveryTransfer) {
-  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   int moves_at_last_place = 0;
   run.robot.on_move([&](int n) {
     // Once the last part is placed and the tool has retreated, no transfer may exceed 1 mm.
@@ -450,7 +492,7 @@ struct FailingCheckpoint final : Checkpoint {
 };
 
 TEST(Stopping, AStateThatCannotBeRecordedBeforeGrippingCommandsNoGripper) {
-  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   FailingCheckpoint cp;
   cp.fail_at = "gripping";
   const JobReport r = run.run([&](Sequencer& s) { s.set_checkpoint(&cp); });
@@ -466,7 +508,7 @@ TEST(Stopping, AStateThatCannotBeRecordedBeforeGrippingCommandsNoGripper) {
 }
 
 TEST(Stopping, AStateThatCannotBeRecordedAtTheStartMovesNothing) {
-  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   FailingCheckpoint cp;
   cp.fail_at = "operation_start";
   const JobReport r = run.run([&](Sequencer& s) { s.set_checkpoint(&cp); });
@@ -475,7 +517,7 @@ TEST(Stopping, AStateThatCannotBeRecordedAtTheStartMovesNothing) {
 }
 
 TEST(Stopping, AnUnexpectedErrorInAMoveHaltsAndLatches) {
-  SimRun run(shipped_cell(control::Strategy::fast), demo_job());
+  SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   run.robot.on_move([&](int n) {
     if (n == 2) run.robot.throw_next_move();
   });
@@ -489,7 +531,7 @@ TEST(Stopping, AnUnexpectedErrorInAMoveHaltsAndLatches) {
 
 TEST(Stopping, APartIsMaybeHeldFromTheCloseCommandOn) {
   JobConfig job = demo_job();
-  SimRun run(shipped_cell(control::Strategy::fast), job);
+  SimRun run(behaviour_cell(control::Strategy::fast), job);
   bool fired = false;
   run.robot.on_move([&](int) {
     if (run.world->gripper_closed() && !fired) {  // the first move with the part: abort
