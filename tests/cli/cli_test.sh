@@ -40,7 +40,12 @@ json() {  # json FILE PYTHON-EXPR  (the parsed document is `d`)
 
 has() { grep -qF -- "$2" "$1" || { echo "  '$2' not in: $(head -3 "$1")"; return 1; }; }
 
-CELL=$SRC/config/cell.yaml
+# The shipped cell with one frame a stop instead of three: these checks are about what the commands
+# do, not how precisely they align, and three frames make every dry run three times longer to
+# render (under AddressSanitizer most of all). The runs without --cell use the shipped cell itself.
+CELL=$TMP/cell.yaml
+grep -q "^  frames_per_look: 3 " "$SRC/config/cell.yaml" || { echo "config/cell.yaml: no 'frames_per_look: 3' to change"; exit 1; }
+sed 's/^  frames_per_look: 3 /  frames_per_look: 1 /' "$SRC/config/cell.yaml" >"$CELL"
 JOB=$SRC/config/jobs/demo.yaml
 SCENE=$SRC/config/scenes/demo.yaml
 

@@ -8,12 +8,34 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from checks import check, finish  # noqa: F401 (the tests take them from here)
 
 PARAPICK = None  # set by the test: the parapick binary
-CELL = JOB = None
+CELL = JOB = CONFIG = None
+
+# The daemon's tests are about what it does, not how precisely it aligns: one frame a stop instead
+# of the shipped cells' average over three, which would make every job three times longer to
+# render (under ThreadSanitizer most of all) and change nothing they check.
+ONE_FRAME = ("frames_per_look: 3 ", "frames_per_look: 1 ")
+
+
+def behaviour_copy(src, dest_dir, replace=()):
+    """The cell file `src` with one frame a stop and each (old, new) of `replace` done, in `dest_dir`."""
+    text = open(src).read()
+    for old, new in (ONE_FRAME, *replace):
+        if old not in text:
+            raise RuntimeError(f"{src} has no '{old}' to replace")
+        text = text.replace(old, new, 1)
+    path = os.path.join(dest_dir, f"{os.path.splitext(os.path.basename(src))[0]}-{time.monotonic_ns()}.yaml")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
 
 
 def setup(parapick, src):
-    global PARAPICK, CELL, JOB
-    PARAPICK, CELL, JOB = parapick, f"{src}/config/cell.yaml", f"{src}/config/jobs/demo.yaml"
+    global PARAPICK, CELL, JOB, CONFIG
+    import atexit, shutil, tempfile
+    CONFIG = f"{src}/config"
+    cells = tempfile.mkdtemp(prefix="parapick-cells-")
+    atexit.register(shutil.rmtree, cells, True)
+    PARAPICK, CELL, JOB = parapick, behaviour_copy(f"{CONFIG}/cell.yaml", cells), f"{src}/config/jobs/demo.yaml"
 
 
 class Serve:
@@ -188,16 +210,9 @@ class FakeHiwin:
         self.port = int(line.strip().rsplit(":", 1)[1])
 
     def cell(self, d, replace=()):
-        """config/cell.fake-hiwin.yaml pointed at this controller, with each (old, new) of `replace` done."""
-        src = os.path.join(os.path.dirname(CELL), "cell.fake-hiwin.yaml")
-        text = open(src).read()
-        for old, new in (("port: 15020 ", f"port: {self.port} "), *replace):
-            if old not in text:
-                raise RuntimeError(f"{src} has no '{old}' to replace")
-            text = text.replace(old, new, 1)
-        path = os.path.join(d, f"cell-{self.port}-{time.monotonic_ns()}.yaml")
-        open(path, "w").write(text)
-        return path
+        """config/cell.fake-hiwin.yaml pointed at this controller, one frame a stop, with each
+        (old, new) of `replace` done."""
+        return behaviour_copy(f"{CONFIG}/cell.fake-hiwin.yaml", d, (("port: 15020 ", f"port: {self.port} "), *replace))
 
     def commands(self):
         try:
