@@ -98,7 +98,6 @@ class ContrastChannel {
     return ch;
   }
 
-  bool is_luma() const { return luma_; }
   float at(const cv::Mat& img, int x, int y) const {
     const cv::Vec3b& p = img.ptr<cv::Vec3b>(y)[x];
     const float v = blue_[p[0]] + green_[p[1]] + red_[p[2]];
