@@ -67,8 +67,20 @@ endfunction()
 # a learned-correction test in the release build: 80 % in Renderer::render, its value noise and
 # CameraModel::distort_normalised). The sanitizer builds compile everything at -O1, where Eigen's
 # small fixed-size products are not inlined; these targets get -O2 there, instrumented all the same.
+#
+# SINGLE_THREADED names the files of the target that are pure computation on data the caller owns
+# (the detector, the renderer): ThreadSanitizer does not instrument them. It finds races between
+# threads, and these files start none and keep no state between calls; what hands their data from
+# one thread to another (the world's mutex, the frame grabber, the sequencer) stays instrumented.
+# Instrumented, they were most of the daemon tests' time under TSan (serve_basic 287 s of a
+# 6-minute stage, against 52 s in the release build). AddressSanitizer still checks them.
 function(parapick_hot_code target)
+  cmake_parse_arguments(H "" "" "SINGLE_THREADED" ${ARGN})
   if(PARAPICK_SANITIZE)
     target_compile_options(${target} PRIVATE -O2)
+    if("thread" IN_LIST _parapick_sanitizers AND H_SINGLE_THREADED)
+      # A file with its own options is compiled on its own, outside the unity batches.
+      set_source_files_properties(${H_SINGLE_THREADED} PROPERTIES COMPILE_OPTIONS -fno-sanitize=thread)
+    endif()
   endif()
 endfunction()

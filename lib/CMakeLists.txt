@@ -23,12 +23,12 @@ target_link_libraries(parapick_vision
   PUBLIC parapick_geometry parapick_common opencv_core
   PRIVATE opencv_imgproc opencv_calib3d fmt::fmt)
 parapick_target_defaults(parapick_vision)
-parapick_hot_code(parapick_vision)
+parapick_hot_code(parapick_vision SINGLE_THREADED vision/detector.cpp vision/camera_model.cpp vision/response.cpp vision/marker_pose.cpp)
 
 add_library(parapick_sim STATIC sim/scene.cpp sim/renderer.cpp sim/world.cpp)
 target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc opencv_imgcodecs)
 parapick_target_defaults(parapick_sim)
-parapick_hot_code(parapick_sim)
+parapick_hot_code(parapick_sim SINGLE_THREADED sim/renderer.cpp sim/scene.cpp)
 
 add_library(parapick_cell STATIC
   cell/config_error.cpp

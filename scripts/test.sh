@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The whole test suite, every test run once or more, in three builds with warnings as errors:
 # 1. the release build (what ships): the product, the benchmarks, and the tests that need its
-#    speed or its plain binary: the "long" grids, the daemon's scenarios, the systemd sandbox;
-# 2. AddressSanitizer and UndefinedBehaviorSanitizer: every unit test and the CLI tests;
-# 3. ThreadSanitizer: the multi-threaded parts (the daemon, the HIWIN driver and its Modbus client,
-#    the frame grabber, the review's readers).
+#    speed or its plain binary: the "long" grids, the command line's dry runs, the daemon's
+#    restarts, the systemd sandbox (labels long, release, sandbox);
+# 2. AddressSanitizer and UndefinedBehaviorSanitizer: every unit test, the HIWIN and review
+#    command lines;
+# 3. ThreadSanitizer: the multi-threaded parts (the daemon's scenarios, the HIWIN driver and its
+#    Modbus client, the frame grabber, the review's readers). The detector and the renderer are
+#    not instrumented there (cmake/ParapickTargets.cmake, parapick_hot_code).
 # The unit tests ran in the release build as well until the test command had to fit in 20 minutes
 # on a new machine: they cost 2-3 minutes there and found nothing the sanitized run did not.
 # PARAPICK_FULL_RELEASE=1 builds and runs every test in the release build too. Extra arguments go to
@@ -34,8 +37,8 @@ else
   stage "build (RelWithDebInfo, -Werror: the product, the benchmarks, the long grids)"
   TARGETS="parapick parapick-fake-hiwin $(long_targets) $(bench_targets)" BUILD_DIR=build scripts/build.sh \
     -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON -DPARAPICK_BUILD_BENCH=ON
-  stage "tests (the long grids, the daemon's scenarios, the sandbox)"
-  ctest --test-dir build --output-on-failure -j 2 --timeout 900 -L "long|daemon|sandbox" "$@" || rc=$?
+  stage "tests (the long grids, the command line, the daemon's restarts, the sandbox)"
+  ctest --test-dir build --output-on-failure -j 2 --timeout 900 -L "long|release|sandbox" "$@" || rc=$?
 fi
 timings build
 ((rc == 0)) || exit "$rc"
@@ -63,13 +66,13 @@ sanitized() {  # BUILD_DIR SANITIZERS TARGETS...
 
 stage "build (address,undefined sanitizers)"
 sanitized build-sanitize address,undefined $(unit_targets) parapick parapick-fake-hiwin
-stage "tests under ASan and UBSan (unit and cli; the long grids ran above, the daemon's above and under TSan below,"
-echo "   the sandbox's with the release build only: LeakSanitizer needs ptrace, which the unit's filter refuses)"
+stage "tests under ASan and UBSan (unit and cli; the long grids and the command line's ran above, the daemon's under"
+echo "   TSan below, the sandbox's with the release build only: LeakSanitizer needs ptrace, which the unit's filter refuses)"
 # The reports go to files, not to the test's output: they are printed whether the tests pass or not.
 rc=0
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$PWD/build-sanitize/reports/asan \
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$PWD/build-sanitize/reports/ubsan \
-  ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli" -LE "daemon|sandbox" || rc=$?
+  ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli" -LE "daemon|sandbox|release" || rc=$?
 timings build-sanitize
 reports_fail build-sanitize/reports || rc=1
 ((rc == 0)) || exit "$rc"

@@ -60,7 +60,10 @@ target_link_libraries(sim_test PRIVATE opencv_imgproc)
 # The CLI as a user runs it: real files in a temporary directory, exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 # COST: the longest first, so that two runners finish together (a fresh clone has no timings yet).
-set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 900 COST 200)
+# Label "release": scripts/test.sh runs it with the release build only. Most of its time is dry
+# runs (193 s under ASan, 60 s in release), whose code the sequencer's and the simulated cell's
+# tests run under ASan, as robot_cli and review run the program itself.
+set_tests_properties(cli PROPERTIES LABELS "cli;release" TIMEOUT 900 COST 200)
 parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp LABEL unit-threads)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
 parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp LABEL unit-threads)
@@ -92,8 +95,10 @@ foreach(part basic restarts)
   add_test(NAME serve_${part} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/serve_test.py $<TARGET_FILE:parapick>
                                       ${PROJECT_SOURCE_DIR} ${part})
 endforeach()
+# serve_basic, daemon_safety and daemon_control run under ThreadSanitizer only ("threads"), where
+# their daemons' threads are checked; serve_restarts with the release build ("release").
 set_tests_properties(serve_basic PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 900 COST 200)
-set_tests_properties(serve_restarts PROPERTIES LABELS "cli;daemon" TIMEOUT 900 COST 200)
+set_tests_properties(serve_restarts PROPERTIES LABELS "cli;daemon;release" TIMEOUT 900 COST 200)
 # Stop, abort and restart as fault injection: the daemon, the HIWIN driver and a fake controller
 # process whose command log is what reached the wire.
 add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})

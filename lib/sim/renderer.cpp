@@ -155,6 +155,10 @@ double defocus_sigma_px(const ImageEffects& fx, double ku_px, double depth_mm) {
 }
 
 Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
+  return develop(expose(scene, world_T_cam, fx), fx);
+}
+
+Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
   // The scene's colours are what the true camera would report for them: light is their decoded value.
   const vision::Response& response = camera_.response;
   auto light = [&](const cv::Vec3d& c) {
@@ -283,18 +287,14 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     }
   }
 
-  // Lighting, then the optics' blur, then the sensor's noise, all in linear light.
-  double gain = fx.gain;
-  if (fx.exposure_drift > 0) {
-    cv::RNG drift(fx.noise_seed ^ 0x6472696674ull);
-    gain *= std::max(0.05, 1.0 + fx.exposure_drift * drift.gaussian(1.0));
-  }
+  // The lighting's shape, then the optics' blur, in linear light; the gain (which drifts from frame
+  // to frame) scales the blurred light in develop(): the blur is linear, so the order is immaterial.
   const double half_diag2 = 0.25 * (static_cast<double>(width) * width + static_cast<double>(height) * height);
   for (int j = 0; j < height; ++j) {
     auto* row = img.ptr<cv::Vec3f>(j);
     for (int i = 0; i < width; ++i) {
       const double du = i - width / 2.0, dv = j - height / 2.0;
-      const double l = gain * (1.0 + fx.gradient_u * (i / static_cast<double>(width) - 0.5) +
+      const double l = (1.0 + fx.gradient_u * (i / static_cast<double>(width) - 0.5) +
                                   fx.gradient_v * (j / static_cast<double>(height) - 0.5)) *
                        (1.0 - fx.vignetting * (du * du + dv * dv) / half_diag2);
       row[i] *= static_cast<float>(l);
@@ -308,6 +308,38 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     blur = std::sqrt(blur * blur + d * d);
   }
   if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur, blur, cv::BORDER_REFLECT);
+
+  Exposure out;
+  out.light = img;
+  for (const auto& p : scene.patches) {
+    if (!p.is_marker) continue;
+    MarkerTruth t;
+    t.name = p.name;
+    t.cam_T_marker = cam_T_world * p.world_T_patch;
+    t.in_view = p.polygon_mm.size() == 4;
+    for (std::size_t k = 0; k < 4 && k < p.polygon_mm.size(); ++k) {
+      const Vector3d pc = t.cam_T_marker * Vector3d(p.polygon_mm[k].x(), p.polygon_mm[k].y(), 0.0);
+      t.in_view = t.in_view && pc.z() > 1e-6;
+      t.corners_px[k] = pc.z() > 1e-6 ? camera_.project(pc) : Vector2d(NAN, NAN);
+      t.in_view = t.in_view && camera_.contains(t.corners_px[k]);
+    }
+    out.markers.push_back(t);
+  }
+  return out;
+}
+
+Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) const {
+  const int width = camera_.width_px;
+  const int height = camera_.height_px;
+  if (exposure.light.type() != CV_32FC3 || exposure.light.cols != width || exposure.light.rows != height)
+    throw std::invalid_argument("renderer: the exposure is not a CV_32FC3 image of the camera's size");
+  double gain = fx.gain;
+  if (fx.exposure_drift > 0) {
+    cv::RNG drift(fx.noise_seed ^ 0x6472696674ull);
+    gain *= std::max(0.05, 1.0 + fx.exposure_drift * drift.gaussian(1.0));
+  }
+  cv::Mat img;
+  exposure.light.convertTo(img, CV_32FC3, gain);
   if (fx.shot_noise > 0) {
     // Before the read noise, so it scales with the light itself. A second window of the same unit
     // noise, its rows in reverse and offset: practically independent of the read noise's.
@@ -366,21 +398,7 @@ Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const Ima
     }
     cv::cvtColor(ycc, out.bgr, cv::COLOR_YCrCb2BGR);
   }
-
-  for (const auto& p : scene.patches) {
-    if (!p.is_marker) continue;
-    MarkerTruth t;
-    t.name = p.name;
-    t.cam_T_marker = cam_T_world * p.world_T_patch;
-    t.in_view = p.polygon_mm.size() == 4;
-    for (std::size_t k = 0; k < 4 && k < p.polygon_mm.size(); ++k) {
-      const Vector3d pc = t.cam_T_marker * Vector3d(p.polygon_mm[k].x(), p.polygon_mm[k].y(), 0.0);
-      t.in_view = t.in_view && pc.z() > 1e-6;
-      t.corners_px[k] = pc.z() > 1e-6 ? camera_.project(pc) : Vector2d(NAN, NAN);
-      t.in_view = t.in_view && camera_.contains(t.corners_px[k]);
-    }
-    out.markers.push_back(t);
-  }
+  out.markers = exposure.markers;
   return out;
 }
 

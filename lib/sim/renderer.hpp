@@ -33,6 +33,16 @@ struct Rendered {
   std::vector<MarkerTruth> markers;
 };
 
+/// The light that reaches the sensor from one camera pose: the scene through the lens, lit
+/// (gradient, vignetting) and blurred (blur, defocus), in linear grey levels, before the gain and
+/// everything the sensor and the encoder add. A camera that does not move between frames (the
+/// arm at rest at a stop) sees the same exposure in every one of them: expose() once, develop()
+/// each frame with its own noise_seed.
+struct Exposure {
+  cv::Mat light;  ///< CV_32FC3, camera size; never modified once made (shared between frames)
+  std::vector<MarkerTruth> markers;
+};
+
 /// The defocus blur (Gaussian sigma, px) of a thin lens focused at `fx.focus_mm` for a surface
 /// `depth_mm` away: a circle of confusion of diameter ku * (f / N) * |Z - Zf| / (Z (Zf - f)),
 /// taken as sigma = diameter / 4, at most 30 px. 0 when fx.focus_mm is 0 or the surface is no
@@ -45,7 +55,14 @@ class Renderer {
   /// Throws std::invalid_argument for an unusable camera or samples_per_axis outside 1..32.
   explicit Renderer(vision::CameraModel camera, int samples_per_axis = 16);
 
+  /// develop(expose(...)): one frame.
   Rendered render(const Scene& scene, const geometry::Pose& world_T_cam, const ImageEffects& fx) const;
+  /// Uses fx's blur, focus, lens and lighting-shape fields; ignores the rest.
+  Exposure expose(const Scene& scene, const geometry::Pose& world_T_cam, const ImageEffects& fx) const;
+  /// One frame of an exposure: fx's gain and exposure drift, shot and read noise (both seeded by
+  /// fx.noise_seed), the tone curve, JPEG or YUYV. Throws std::invalid_argument if the exposure's
+  /// size is not the camera's.
+  Rendered develop(const Exposure& exposure, const ImageEffects& fx) const;
 
   const vision::CameraModel& camera() const { return camera_; }
 

@@ -19,11 +19,13 @@ SimWorld::SimWorld(SimParams params, const Pose& base_T_tool_start)
 
 void SimWorld::add_object(SimObject object) {
   std::lock_guard lock(mutex_);
+  ++generation_;
   objects_.push_back(std::move(object));
 }
 
 bool SimWorld::remove_object(const std::string& name) {
   std::lock_guard lock(mutex_);
+  ++generation_;
   for (auto it = objects_.begin(); it != objects_.end(); ++it)
     if (it->name == name) {
       objects_.erase(it);
@@ -34,6 +36,7 @@ bool SimWorld::remove_object(const std::string& name) {
 
 bool SimWorld::move_object(const std::string& name, const Pose& base_T_marker) {
   std::lock_guard lock(mutex_);
+  ++generation_;
   for (auto& o : objects_)
     if (o.name == name) {
       if (o.held) return false;
@@ -74,6 +77,7 @@ Pose SimWorld::true_base_T_cam() const {
 
 double SimWorld::command_move(const Pose& target) {
   std::lock_guard lock(mutex_);
+  ++generation_;
   const double dist = (target.translation() - nominal_tool_.translation()).norm();
   const double angle = geometry::rad_to_deg(geometry::rotation_angle_between(target.linear(), nominal_tool_.linear()));
   const auto& m = params_.motion;
@@ -88,6 +92,7 @@ Pose SimWorld::held_marker_pose(const SimObject& o) const { return true_tool_ * 
 
 std::optional<std::string> SimWorld::close_gripper() {
   std::lock_guard lock(mutex_);
+  ++generation_;
   gripper_closed_ = true;
   // The tool's z axis points into the part: the part under the fingers is the one whose marker
   // centre is nearest the tool's axis, within reach.
@@ -110,6 +115,7 @@ std::optional<std::string> SimWorld::close_gripper() {
 
 void SimWorld::open_gripper() {
   std::lock_guard lock(mutex_);
+  ++generation_;
   gripper_closed_ = false;
   for (auto& o : objects_) {
     if (!o.held) continue;
@@ -147,6 +153,7 @@ double SimWorld::simulated_time_s() const {
 
 void SimWorld::add_scenery(std::vector<Patch> patches) {
   std::lock_guard lock(mutex_);
+  ++generation_;
   for (auto& p : patches) scenery_.push_back(std::move(p));
 }
 
@@ -181,14 +188,30 @@ Rendered SimWorld::render() const {
   Scene scene;
   Pose world_T_cam;
   ImageEffects fx = params_.effects;
+  std::uint64_t generation = 0;
+  std::shared_ptr<const Exposure> exposure;
   {
     std::lock_guard lock(mutex_);
-    scene = scene_locked();
-    world_T_cam = true_tool_ * params_.tool_T_cam_true;
+    generation = generation_;
+    if (exposure_ && exposure_generation_ == generation) {
+      exposure = exposure_;
+    } else {
+      scene = scene_locked();
+      world_T_cam = true_tool_ * params_.tool_T_cam_true;
+    }
     // New sensor noise for every frame, reproducible from the seed and the simulated clock.
     fx.noise_seed = params_.effects.noise_seed + static_cast<std::uint64_t>(time_s_ * 1000.0) + frames_++;
   }
-  return renderer_->render(scene, world_T_cam, fx);
+  if (!exposure) {
+    // Outside the lock: the robot's side must not wait for the camera's.
+    exposure = std::make_shared<const Exposure>(renderer_->expose(scene, world_T_cam, fx));
+    std::lock_guard lock(mutex_);
+    if (generation_ == generation) {
+      exposure_ = exposure;
+      exposure_generation_ = generation;
+    }
+  }
+  return renderer_->develop(*exposure, fx);
 }
 
 }  // namespace parapick::sim

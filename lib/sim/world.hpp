@@ -90,6 +90,9 @@ class SimWorld {
   bool gripper_closed() const;
 
   // --- the camera's side
+  /// One frame, with its own sensor noise. Frames taken while nothing moved (no move, grip,
+  /// release or change of objects since the last one) develop the same exposure again: the
+  /// expensive part of rendering is done once per stop, not once per frame.
   Rendered render() const;
 
   // --- the truth
@@ -118,6 +121,9 @@ class SimWorld {
   bool gripper_closed_ = false;
   double time_s_ = 0.0;
   mutable std::uint64_t frames_ = 0;
+  std::uint64_t generation_ = 0;  ///< bumped by every change to what the camera sees
+  mutable std::uint64_t exposure_generation_ = 0;
+  mutable std::shared_ptr<const Exposure> exposure_;  ///< the last one made, of exposure_generation_
 };
 
 }  // namespace parapick::sim

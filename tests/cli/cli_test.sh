@@ -9,8 +9,10 @@ trap 'rm -rf "$TMP"' EXIT
 passed=0
 failed=0
 
+# Every check's wall time, for the slowest steps printed at the end (scripts/test.sh shows them).
+timings=()
 check() {  # check NAME CONDITION...
-  local name=$1
+  local name=$1 t0=$EPOCHREALTIME
   shift
   if "$@"; then
     passed=$((passed + 1))
@@ -18,6 +20,7 @@ check() {  # check NAME CONDITION...
     failed=$((failed + 1))
     echo "FAILED: $name"
   fi
+  timings+=("$(awk -v a="$t0" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.1f", b - a }') $name")
 }
 
 # run EXPECTED_STATUS CMD...: runs, captures stdout/stderr, checks the exit status.
@@ -292,5 +295,7 @@ awk '/^check:/ {skip = 1; next} /^[a-z]/ {skip = 0} !skip' "$CELL" >"$TMP/no-che
 check "check without a section" run 2 "$PARAPICK" check --cell "$TMP/no-check.yaml" --dry-run
 check "missing section named" has "$TMP/err" "no check: section"
 
+total=$(printf '%s\n' "${timings[@]}" | awk '{ s += $1 } END { printf "%.1f", s }')
+echo "cli: $total s in all; the slowest steps (seconds): $(printf '%s\n' "${timings[@]}" | sort -rn | head -6 | paste -sd ';' | sed 's/;/; /g')"
 echo "cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -11,10 +11,11 @@ namespace {
 
 using geometry::pose_from_xyzabc;
 
-std::shared_ptr<sim::SimWorld> world_with_part(double scale = 0.005) {
+std::shared_ptr<sim::SimWorld> world_with_part(double scale = 0.005, sim::ImageEffects effects = {}) {
   sim::SimParams p;
   p.true_camera = testing::paper_camera();
   p.kinematics.scale = scale;
+  p.effects = effects;
   auto w = std::make_shared<sim::SimWorld>(p, pose_from_xyzabc({450, 0, 300, 180, 0, 0}));
   sim::SimObject o;
   o.name = "part";
@@ -92,6 +93,43 @@ TEST(SimCamera, SeesThePartFromAbove) {
   EXPECT_TRUE(cam.last().markers[0].in_view);
   EXPECT_THROW(cam.frame_after(std::chrono::steady_clock::now() + std::chrono::seconds(5), std::chrono::milliseconds(10)),
                ports::CameraError);
+}
+
+// Frames at a stop develop one exposure again (SimWorld::render): each must still carry its own
+// noise, and anything that changes the view must make a new exposure.
+TEST(SimCamera, FramesAtAStopDifferByTheirNoiseOnlyAndAnyChangeIsSeen) {
+  sim::ImageEffects fx;
+  fx.noise_sigma = 2.0;
+  fx.jpeg_quality = 85;
+  auto world = world_with_part(0.005, fx);
+  auto& w = *world;
+  w.command_move(pose_from_xyzabc({450, -150, 270, 180, 0, 0}));
+  const auto a = w.render();
+  const auto b = w.render();
+  ASSERT_EQ(a.markers.size(), 1u);
+  ASSERT_TRUE(a.markers[0].in_view);
+  cv::Mat diff;
+  cv::absdiff(a.bgr, b.bgr, diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1)), diff.total());  // new noise in most pixels
+  EXPECT_LT(std::abs(cv::mean(a.bgr)[1] - cv::mean(b.bgr)[1]), 0.1);  // and nothing else
+  EXPECT_EQ(a.markers[0].corners_px[0], b.markers[0].corners_px[0]);
+
+  // An object moved while the arm stands still: the next frame shows it where it is now.
+  ASSERT_TRUE(w.move_object("part", pose_from_xyzabc({460, -150, 20, 180, 0, 0})));
+  const auto moved = w.render();
+  EXPECT_GT((moved.markers[0].corners_px[0] - a.markers[0].corners_px[0]).norm(), 5.0);
+  cv::Mat moved_diff;
+  cv::absdiff(moved.bgr, a.bgr, moved_diff);
+  double most = 0;
+  cv::minMaxLoc(moved_diff.reshape(1), nullptr, &most);
+  EXPECT_GT(most, 100);  // the marker's edge moved across pixels
+  // A move of the arm, likewise.
+  w.command_move(pose_from_xyzabc({450, -140, 270, 180, 0, 0}));
+  const auto after_move = w.render();
+  EXPECT_GT((after_move.markers[0].corners_px[0] - moved.markers[0].corners_px[0]).norm(), 5.0);
+  // And the part's removal.
+  ASSERT_TRUE(w.remove_object("part"));
+  EXPECT_TRUE(w.render().markers.empty());
 }
 
 }  // namespace
