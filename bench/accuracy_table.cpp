@@ -251,6 +251,81 @@ void mjpg_parts_table(int frames) {
   }
 }
 
+// Printed markers (issue 14, item 4): a band along the outline around content (lines of text and
+// a code block, sim::marker_patches), on the shipped cell's frames (sRGB, MJPG 85, focus at 250 mm),
+// measured as the job file states them (border_mm) and as if they were solid.
+void bordered_table(int frames) {
+  struct Row {
+    const char* label;
+    vision::MarkerSpec spec;
+    cv::Vec3d colour;
+  };
+  vision::MarkerSpec label;
+  label.name = "label";
+  label.corners_mm = vision::MarkerSpec::corners_from_size(50, 50, 0);
+  label.appearance = vision::Appearance::dark_on_light;
+  label.symmetry_deg = 90;
+  label.border_mm = 5;
+  vision::MarkerSpec keyed = testing::keyed_spec();
+  keyed.border_mm = 5;
+  keyed.key->radius_mm = 3;
+  vision::MarkerSpec red = testing::square_spec(50);
+  red.border_mm = 5;
+  const std::vector<Row> rows = {{"black 5 mm band on a 50 mm white label", label, {45, 45, 45}},
+                                 {"the same, key (a 3 mm dot) in the content", keyed, {45, 45, 45}},
+                                 {"red 5 mm band on 50 mm, dark content", red, {40, 40, 200}}};
+  fmt::print("\nPrinted markers: {} frames per row, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px, sRGB, "
+             "MJPG 85, focus at 250 mm.\n\n",
+             frames);
+  fmt::print("| marker | measured as | found / in view | corner RMS px | corner p95 px | depth bias mm |\n");
+  fmt::print("|---|---|---|---|---|---|\n");
+  auto camera = testing::paper_camera();
+  camera.response = vision::Response::srgb();
+  const sim::Renderer renderer(camera, 8);
+  const vision::Detector detector(camera);
+  for (const auto& row : rows) {
+    const auto scene = testing::single_marker_scene(row.spec, row.colour);
+    vision::MarkerSpec solid = row.spec;
+    solid.border_mm = 0;
+    for (const vision::MarkerSpec* as : {&row.spec, static_cast<const vision::MarkerSpec*>(&solid)}) {
+      std::mt19937 rng(2020);
+      Stats corner;
+      double depth_sum = 0;
+      int found = 0, in_view = 0;
+      for (int k = 0; k < frames; ++k) {
+        const testing::ViewParams v = random_view(rng, 200, 300, 45, false);
+        auto fx = testing::effects(2.0, 0.8, 11000 + static_cast<std::uint64_t>(k));
+        fx.jpeg_quality = 85;
+        fx.focus_mm = 250;
+        const auto out = renderer.render(scene, testing::view_pose(v, camera), fx);
+        const auto& truth = out.markers[0];
+        bool clear = truth.in_view;
+        for (const auto& p : truth.corners_px) clear = clear && camera.contains(p, 8.0);
+        if (!clear) continue;
+        ++in_view;
+        // A solid spec with a key would look for a light disc in a dark marker: the keyed row is
+        // measured as solid without its key (symmetry 90).
+        vision::MarkerSpec spec = *as;
+        if (spec.border_mm == 0 && spec.key) {
+          spec.key.reset();
+          spec.symmetry_deg = 90;
+        }
+        const auto r = detector.detect(out.bgr, spec);
+        if (!r.found()) continue;
+        ++found;
+        const auto& d = r.markers[0];
+        add_corner_errors(corner, d.corners_px, truth.corners_px);
+        const auto est = vision::estimate_pose(d.corners_undistorted_px, spec, camera, vision::PoseMethod::ippe);
+        depth_sum += est.translation().z() - truth.cam_T_marker.translation().z();
+      }
+      fmt::print("| {} | {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} |\n", row.label,
+                 as->border_mm > 0 ? fmt::format("bordered (border_mm: {:g})", as->border_mm) : std::string("solid"), found,
+                 in_view, corner.rms(), corner.p95(), found ? depth_sum / found : NAN);
+      std::fflush(stdout);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace parapick
 
@@ -323,5 +398,6 @@ int main(int argc, char** argv) {
   }
   response_table(frames);
   mjpg_parts_table(frames);
+  bordered_table(frames);
   return 0;
 }

@@ -73,10 +73,8 @@ SceneConfig load_scene_file(const std::string& path) {
                                 : fmt::format("'{}' is not a marker of {}: known are {}", name, markers.source,
                                               markers.marker_names()));
       const cv::Vec3d colour = o.has("colour_bgr") ? detail::read_colour_bgr(o.at("colour_bgr")) : cv::Vec3d(40, 40, 200);
-      auto patch = sim::marker_patch(entry->spec, pose, colour);
-      patch.key_colour_bgr = o.has("key_colour_bgr") ? detail::read_colour_bgr(o.at("key_colour_bgr"))
-                                                     : cfg.scene.table.colour_bgr;
-      cfg.scene.patches.push_back(std::move(patch));
+      const cv::Vec3d key = o.has("key_colour_bgr") ? detail::read_colour_bgr(o.at("key_colour_bgr")) : cfg.scene.table.colour_bgr;
+      for (auto& patch : sim::marker_patches(entry->spec, pose, colour, key)) cfg.scene.patches.push_back(std::move(patch));
     } else {
       sim::Patch p;
       p.name = o.at("distractor").as_string();

@@ -86,7 +86,7 @@ vision::ColourRange read_colour_range(const Node& n) {
 }  // namespace
 
 MarkerEntry read_marker(const Node& n) {
-  n.only_keys({"name", "corners_mm", "size_mm", "appearance", "symmetry_deg", "key", "goal", "colour_bgr"});
+  n.only_keys({"name", "corners_mm", "size_mm", "appearance", "symmetry_deg", "key", "border_mm", "goal", "colour_bgr"});
   MarkerEntry e;
   auto& s = e.spec;
   s.name = n.at("name").as_string();
@@ -128,6 +128,10 @@ MarkerEntry read_marker(const Node& n) {
     k->only_keys({"centre_mm", "radius_mm"});
     const auto c = k->at("centre_mm").numbers(2);
     s.key = vision::OrientationKey{{c[0], c[1]}, k->at("radius_mm").as_double()};
+  }
+  if (const auto b = n.find("border_mm")) {
+    s.border_mm = b->as_double();
+    if (!(s.border_mm > 0)) b->fail(fmt::format("{} is not allowed: a border is > 0 mm wide (leave border_mm out for a solid marker)", b->text()));
   }
   if (const auto g = n.find("goal")) {
     g->only_keys({"depth_mm", "angle_deg"});

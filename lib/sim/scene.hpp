@@ -86,8 +86,19 @@ struct Scene {
 std::vector<Patch> chessboard_patches(int cols, int rows, double square_mm, const geometry::Pose& world_T_board,
                                       const std::string& name = "chessboard");
 
-/// Makes a marker patch from a spec.
+/// Makes a marker patch from a spec: the whole parallelogram in `colour_bgr`, with the key (a
+/// solid marker's) in the patch's key_colour_bgr.
 Patch marker_patch(const vision::MarkerSpec& spec, const geometry::Pose& world_T_marker,
                    const cv::Vec3d& colour_bgr);
+
+/// A marker as printed: marker_patch(), and for a bordered marker (spec.border_mm > 0) its content
+/// on top, a hair nearer the camera: a plain ground of `paper_bgr` inside the band, the key there
+/// as a disc of `colour_bgr`, and a label in `ink_bgr` (lines of words and a block of code
+/// squares, laid out from the marker's name; clear of the places the key would be in the
+/// marker's other orientations). A solid marker is the one patch; its key colour is
+/// `key_colour_bgr`.
+std::vector<Patch> marker_patches(const vision::MarkerSpec& spec, const geometry::Pose& world_T_marker,
+                                  const cv::Vec3d& colour_bgr, const cv::Vec3d& key_colour_bgr,
+                                  const cv::Vec3d& paper_bgr = {235, 235, 235}, const cv::Vec3d& ink_bgr = {45, 45, 45});
 
 }  // namespace parapick::sim

@@ -176,10 +176,10 @@ Scene SimWorld::scene_locked() const {
       top.world_T_patch = base_T_marker * geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 0.3});
       scene.patches.push_back(top);
     }
-    Patch m = marker_patch(o.spec, base_T_marker, o.colour_bgr);
-    m.name = o.name;
-    m.key_colour_bgr = o.is_part ? cv::Vec3d(150, 175, 195) : params_.table.colour_bgr;
-    scene.patches.push_back(m);
+    auto patches = marker_patches(o.spec, base_T_marker, o.colour_bgr,
+                                  o.is_part ? cv::Vec3d(150, 175, 195) : params_.table.colour_bgr);
+    patches[0].name = o.name;
+    for (auto& p : patches) scene.patches.push_back(std::move(p));
   }
   return scene;
 }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -326,7 +327,28 @@ cv::Mat appearance_mask(const cv::Mat& img, const MarkerSpec& spec, double min_c
     cv::Mat grey;
     cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
     const int type = spec.appearance == Appearance::dark_on_light ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
-    const double t = cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
+    double t = cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
+    if (spec.border_mm > 0) {
+      // A printed label has three levels: the band, the background and the label's ground (white
+      // paper on a grey table, for dark on light). Otsu may split the paper from the rest, so the
+      // marker's class holds the background too; then the split that matters is inside that
+      // class: Otsu again on its pixels only.
+      const bool dark = spec.appearance == Appearance::dark_on_light;
+      const cv::Mat marker_side = dark ? (grey <= t) : (grey > t);
+      if (static_cast<std::size_t>(cv::countNonZero(marker_side)) > grey.total() / 2) {
+        std::vector<uchar> values;
+        values.reserve(grey.total());
+        for (int j = 0; j < grey.rows; ++j) {
+          const uchar* g = grey.ptr<uchar>(j);
+          const uchar* m = marker_side.ptr<uchar>(j);
+          for (int i = 0; i < grey.cols; ++i)
+            if (m[i]) values.push_back(g[i]);
+        }
+        cv::Mat sub;
+        t = cv::threshold(cv::Mat(values).reshape(1, 1), sub, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+        cv::threshold(grey, mask, t, 255, type);
+      }
+    }
     // Otsu splits any image in two; without a real marker the two halves differ by little more
     // than the table's texture.
     const cv::Scalar below = cv::mean(grey, grey <= t);
@@ -369,23 +391,49 @@ std::optional<MarkerDetection> order_and_check(const Corners& raw, const Corners
                   fmt::format("the quadrilateral is not a view of marker '{}' (shape residual {:.3f}, allowed {:.3f})", spec.name,
                               best_residual, options.max_shape_residual));
   int chosen = -1;
-  if (spec.key) {
+  // The level at the key's place for ordering `shift`: a 3 x 3 patch across its middle.
+  auto level_at_key = [&](int shift) {
+    Corners c;
+    for (int i = 0; i < 4; ++i) c[i] = und[(i + shift) % 4];
+    const Eigen::Matrix3d h = homography_from_corners(spec.corners_mm, c);
+    double sum = 0;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const Vector2d q = spec.key->centre_mm + 0.4 * spec.key->radius_mm * Vector2d(dx, dy);
+        sum += marker_level(camera.distort((h * q.homogeneous()).hnormalized()));
+      }
+    return sum / 9;
+  };
+  if (spec.key && spec.border_mm > 0) {
+    // A bordered marker's key is a disc of the band's appearance on the content's plain ground.
+    // The ground's level is unknown (paper, not the table), so it is the median of the key's four
+    // places, three of which are ground: the right ordering is the one whose place differs.
+    std::array<double, 4> at;
+    for (int k = 0; k < 4; ++k) at[k] = level_at_key(k);
+    std::array<double, 4> sorted = at;
+    std::sort(sorted.begin(), sorted.end());
+    const double ground = 0.5 * (sorted[1] + sorted[2]);
+    std::vector<std::pair<double, int>> scores;
+    for (const auto& o : valid) scores.emplace_back(std::abs(at[o.shift] - ground), o.shift);
+    std::sort(scores.rbegin(), scores.rend());
+    const double best = scores[0].first;
+    const double second = scores.size() > 1 ? scores[1].first : 0.0;
+    chosen = scores[0].second;
+    if (best < 0.5 || second > 0.35)
+      return reject(DetectionFailure::ambiguous,
+                    fmt::format("orientation key not seen clearly in the content (best {:.2f}, next {:.2f}): is content "
+                                "printed where the key would be in another orientation?",
+                                best, second));
+  } else if (spec.key) {
     // The key is a disc of background inside the marker: the right ordering finds background there.
     std::vector<std::pair<double, int>> scores;  // (score, shift)
     for (const auto& o : valid) {
       Corners c;
       for (int i = 0; i < 4; ++i) c[i] = und[(i + o.shift) % 4];
       const Eigen::Matrix3d h = homography_from_corners(spec.corners_mm, c);
-      double sum = 0;
-      int n = 0;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const Vector2d q = spec.key->centre_mm + 0.4 * spec.key->radius_mm * Vector2d(dx, dy);
-          sum += marker_level(camera.distort((h * q.homogeneous()).hnormalized()));
-          ++n;
-        }
       // Against the level at the marker's centre: ~1 where the key is, ~0 on plain marker.
-      scores.emplace_back(marker_level(camera.distort((h * Eigen::Vector3d(0, 0, 1)).hnormalized())) - sum / n, o.shift);
+      scores.emplace_back(marker_level(camera.distort((h * Eigen::Vector3d(0, 0, 1)).hnormalized())) - level_at_key(o.shift),
+                          o.shift);
     }
     std::sort(scores.rbegin(), scores.rend());
     const double best = scores[0].first;
@@ -590,7 +638,12 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
   };
 
   cv::Mat mask = appearance_mask(small, spec, options_.min_contrast);
-  cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  // A printed band is a ring a few cells wide: opening, which removes noise specks, would break it
+  // where a steep view narrows it, and a broken ring's outline is not the marker's. For a bordered
+  // marker, closing instead bridges the breaks; specks stay, too small to be candidates, and the
+  // content inside is never one (only outer outlines are).
+  cv::morphologyEx(mask, mask, spec.border_mm > 0 ? cv::MORPH_CLOSE : cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
 
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
@@ -660,13 +713,48 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     cv::Vec3f in_sum(0, 0, 0), out_sum(0, 0, 0), in_lin(0, 0, 0), out_lin(0, 0, 0);
     int samples = 0;
     const Vector2d centre = (cand.coarse[0] + cand.coarse[1] + cand.coarse[2] + cand.coarse[3]) / 4.0;
-    const double probe = 2.0 * dec + 3.0;
+    // A bordered marker is measured within its band only: the band's width in pixels across each
+    // side, from the candidate's distance to the opposite side (so a steep view's foreshortened
+    // sides get their own, thinner band) and the spec's width between those sides. 0.9 of it
+    // leaves room for the perspective, which makes the farther part of a side thinner still.
+    std::array<double, 4> band_px;
+    band_px.fill(std::numeric_limits<double>::infinity());
+    if (spec.border_mm > 0) {
+      const auto& pm = spec.corners_mm;
+      const double len0 = (pm[1] - pm[0]).norm(), len1 = (pm[2] - pm[1]).norm();
+      const double area = std::abs(spec.area_mm2());
+      // Which image side is which spec side: their lengths' ratio decides (a square's are equal).
+      const double img0 = (cand.coarse[1] - cand.coarse[0]).norm() + (cand.coarse[3] - cand.coarse[2]).norm();
+      const double img1 = (cand.coarse[2] - cand.coarse[1]).norm() + (cand.coarse[0] - cand.coarse[3]).norm();
+      const bool same = std::abs(std::log(img0 / img1) - std::log(len0 / len1)) <= std::abs(std::log(img0 / img1) - std::log(len1 / len0));
+      for (int s = 0; s < 4; ++s) {
+        const Vector2d a = cand.coarse[s], b = cand.coarse[(s + 1) % 4];
+        const Vector2d m = 0.5 * (cand.coarse[(s + 2) % 4] + cand.coarse[(s + 3) % 4]);
+        const Vector2d d = (b - a).normalized();
+        const double across_px = std::abs(d.x() * (m - a).y() - d.y() * (m - a).x());
+        const double width_mm = area / ((s % 2 == 0) == same ? len0 : len1);
+        band_px[s] = 0.9 * spec.border_mm * across_px / width_mm;
+      }
+    }
+    std::array<int, 4> band_half;
+    for (int s = 0; s < 4; ++s)
+      band_half[s] = std::isfinite(band_px[s]) ? static_cast<int>(std::floor(band_px[s])) - dec - 1 : 1 << 20;
+    if (const int thinnest = static_cast<int>(std::min_element(band_half.begin(), band_half.end()) - band_half.begin());
+        band_half[thinnest] < 2) {
+      reject(DetectionFailure::too_small,
+             fmt::format("the border is {:.1f} px wide here, too thin to measure (at least {} px): come nearer, or "
+                         "print a wider band",
+                         band_px[thinnest] / 0.9, (dec + 3)),
+             cand.centre);
+      continue;
+    }
     for (int s = 0; s < 4; ++s) {
       const Vector2d a = cand.coarse[s];
       const Vector2d b = cand.coarse[(s + 1) % 4];
       Vector2d nrm(-(b - a).y(), (b - a).x());
       nrm.normalize();
       if (nrm.dot(centre - a) < 0) nrm = -nrm;
+      const double probe = std::min(2.0 * dec + 3.0, 0.5 * band_px[s]);
       for (int k = 1; k <= 7; ++k) {
         const Vector2d p = a + (b - a) * (0.25 + 0.5 * k / 8.0);
         const cv::Vec3b& in = bgr_at(bgr, p + probe * nrm);
@@ -701,11 +789,14 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     bool ok = true;
     std::string why;
     constexpr int kPasses = 2;  // coarse lines, then one fine pass along the lens-curved edge
-    const int coarse_half = 2 * dec + 3;
+    std::array<int, 4> coarse_half;
+    for (int s = 0; s < 4; ++s) coarse_half[s] = std::min(2 * dec + 3, band_half[s]);
     // The fine profile spans the blurred edge and then some: fixed by the options, or measured per
     // side in the coarse pass (so a soft lens or a slanted edge gets a longer profile).
     std::array<int, 4> fine_half;
-    fine_half.fill(options_.edge_half_window_px > 0 ? options_.edge_half_window_px : 5);
+    for (int s = 0; s < 4; ++s)
+      fine_half[s] = std::min(options_.edge_half_window_px > 0 ? options_.edge_half_window_px : 5,
+                              std::isfinite(band_px[s]) ? std::max(2, static_cast<int>(std::floor(band_px[s])) - 2) : 1 << 20);
     for (int pass = 0; pass < kPasses && ok; ++pass) {
       const double corner_error = pass == 0 ? dec : 1.0;
       // A profile near a corner must not reach the adjacent side: the sharper the corner, the more
@@ -713,7 +804,7 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
       std::array<double, 4> skip;
       for (int i = 0; i < 4; ++i) {
         const double ang = std::min(corner_angle(raw, i), std::numbers::pi / 2);
-        const int half_here = pass == 0 ? coarse_half : std::max(fine_half[i], fine_half[(i + 3) % 4]);
+        const int half_here = pass == 0 ? std::max(coarse_half[i], coarse_half[(i + 3) % 4]) : std::max(fine_half[i], fine_half[(i + 3) % 4]);
         skip[i] = half_here * (0.5 + 1.0 / std::tan(std::max(ang, 0.2))) + corner_error + 1.0;
       }
       std::array<Line, 4> new_lines;
@@ -727,10 +818,10 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
           // Follow the lens-curved edge: the last pass's straight line, distorted.
           for (int k = 0; k <= 16; ++k) curve.push_back(camera_.distort(und_corners[s] + (und_corners[e] - und_corners[s]) * (k / 16.0)));
         }
-        const int half = pass == 0 ? coarse_half : fine_half[s];
+        const int half = pass == 0 ? coarse_half[s] : fine_half[s];
         SideSamples ss = sample_side(bgr, ch, curve, centre, half, skip[s], skip[e], 0.5 * edge_contrast);
         if (pass == 0 && options_.edge_half_window_px == 0)
-          fine_half[s] = std::clamp(static_cast<int>(std::ceil(3.0 * ss.sigma_px() + 2.0)), 3, coarse_half);
+          fine_half[s] = std::clamp(static_cast<int>(std::ceil(3.0 * ss.sigma_px() + 2.0)), std::min(3, coarse_half[s]), coarse_half[s]);
         std::vector<Vector2d> und;
         und.reserve(ss.raw_points.size());
         // Neighbouring edge points are a pixel apart: each one's solution starts the next one's.

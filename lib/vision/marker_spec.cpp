@@ -1,5 +1,6 @@
 #include "lib/vision/marker_spec.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -37,6 +38,37 @@ double MarkerSpec::area_mm2() const {
 }
 
 double MarkerSpec::symmetry_rad() const { return symmetry_deg * std::numbers::pi / 180.0; }
+
+Eigen::Vector2d key_place_mm(const MarkerSpec& spec, int shift) {
+  const auto& p = spec.corners_mm;
+  const int s = ((shift % 4) + 4) % 4;
+  Eigen::Matrix2d from, to;
+  from << p[1] - p[0], p[3] - p[0];
+  to << p[(s + 1) % 4] - p[s], p[(s + 3) % 4] - p[s];
+  return p[s] + to * from.inverse() * (spec.key->centre_mm - p[0]);
+}
+
+double smaller_width_mm(const MarkerSpec& spec) {
+  const auto& p = spec.corners_mm;
+  const double area = std::abs(spec.area_mm2());
+  const double a = (p[1] - p[0]).norm(), b = (p[2] - p[1]).norm();
+  return a > 0 && b > 0 ? std::min(area / a, area / b) : 0.0;
+}
+
+std::array<Eigen::Vector2d, 4> content_corners_mm(const MarkerSpec& spec) {
+  if (!(spec.border_mm > 0)) return spec.corners_mm;
+  // A parallelogram's sides each move inward by B: corner i moves along both of its sides' inward
+  // normals' sum, which for sides a (into it) and b (out of it) is B * (u_b - u_a) / sin(angle).
+  const auto& p = spec.corners_mm;
+  std::array<Eigen::Vector2d, 4> out;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d u_in = (p[i] - p[(i + 3) % 4]).normalized();   // along the side arriving at i
+    const Eigen::Vector2d u_out = (p[(i + 1) % 4] - p[i]).normalized();  // along the side leaving i
+    const double s = cross2(u_in, u_out);  // sin of the turn; positive for the spec's order
+    out[i] = p[i] + spec.border_mm * (u_out - u_in) / s;
+  }
+  return out;
+}
 
 std::vector<SpecProblem> validate(const MarkerSpec& spec) {
   std::vector<SpecProblem> out;
@@ -123,6 +155,12 @@ std::vector<SpecProblem> validate(const MarkerSpec& spec) {
                                    "tell p1 from p3; without one use 180"});
   }
 
+  const double width = area > 0 ? smaller_width_mm(spec) : 0.0;
+  if (!(spec.border_mm >= 0.0) || (spec.border_mm > 0 && area > 0 && !(spec.border_mm < width / 2)))
+    out.push_back({"border_mm", fmt::format("{:g} is not allowed: 0 < border_mm < {:.3g} mm (half the marker's smaller "
+                                            "width), or absent for a solid marker",
+                                            spec.border_mm, width / 2)});
+
   if (spec.key) {
     const auto& k = *spec.key;
     if (spec.symmetry_deg != 360)
@@ -137,13 +175,15 @@ std::vector<SpecProblem> validate(const MarkerSpec& spec) {
         const double d = distance_to_line(k.centre_mm, p[i], p[(i + 1) % 4]);
         clearance = std::min(clearance, inside >= 0 ? d : -d);
       }
-      const double needed = k.radius_mm + 0.1 * std::sqrt(area);
+      // A bordered marker's key is in the content: clear of the band by a little more than its radius.
+      const bool bordered = spec.border_mm > 0 && spec.border_mm < width / 2;
+      const double needed = bordered ? spec.border_mm + 1.5 * k.radius_mm : k.radius_mm + 0.1 * std::sqrt(area);
       if (clearance < needed)
         out.push_back({"key.centre_mm",
                        fmt::format("{} is {:.3g} mm from the marker's edge: the key must sit at least "
-                                   "{:.3g} mm inside (its radius plus 10 % of the marker's size) so "
-                                   "edge fitting never sees it",
-                                   fmt_point(k.centre_mm), clearance, needed)});
+                                   "{:.3g} mm inside ({}) so edge fitting never sees it",
+                                   fmt_point(k.centre_mm), clearance, needed,
+                                   bordered ? "the border plus 1.5 times its radius" : "its radius plus 10 % of the marker's size")});
     }
   }
   return out;

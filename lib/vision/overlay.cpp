@@ -4,6 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "lib/vision/marker_pose.hpp"
+
 namespace parapick::vision {
 
 namespace {
@@ -38,6 +40,20 @@ cv::Mat draw_overlay(const cv::Mat& bgr, const FrameReport& report, const Camera
       std::vector<cv::Point> pts;
       for (int k = 0; k <= 16; ++k) pts.push_back(fp(camera.distort(a + (b - a) * (k / 16.0))));
       cv::polylines(out, pts, false, m == 0 ? yellow : cv::Scalar(0, 160, 255), 1, cv::LINE_AA, kShift);
+    }
+    if (m == 0 && spec.border_mm > 0) {
+      // The band's inner edge (the content's outline, which the detector ignores), through the
+      // homography of the marker's plane: the band is what lies between it and the sides.
+      const Eigen::Matrix3d h = homography_from_corners(spec.corners_mm, res.markers[m].corners_undistorted_px);
+      const auto inner = content_corners_mm(spec);
+      for (int s = 0; s < 4; ++s) {
+        std::vector<cv::Point> pts;
+        for (int k = 0; k <= 16; ++k) {
+          const Eigen::Vector2d q = inner[s] + (inner[(s + 1) % 4] - inner[s]) * (k / 16.0);
+          pts.push_back(fp(camera.distort((h * q.homogeneous()).hnormalized())));
+        }
+        cv::polylines(out, pts, false, cv::Scalar(255, 200, 0), 1, cv::LINE_AA, kShift);
+      }
     }
     if (m == 0)
       for (int i = 0; i < 4; ++i) {

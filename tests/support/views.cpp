@@ -76,8 +76,9 @@ sim::Scene single_marker_scene(const vision::MarkerSpec& spec, const cv::Vec3d& 
     return t;
   }();
   scene.table = table;
-  scene.patches.push_back(sim::marker_patch(spec, geometry::Pose::Identity(), colour_bgr));
-  scene.patches.back().key_colour_bgr = scene.table.colour_bgr;
+  // A bordered marker comes with its printed content.
+  for (auto& p : sim::marker_patches(spec, geometry::Pose::Identity(), colour_bgr, scene.table.colour_bgr))
+    scene.patches.push_back(std::move(p));
   return scene;
 }
 

@@ -167,6 +167,23 @@ TEST(JobFile, EmptyColourRange) {
               AllOf(HasSubstr(":4:36: markers[0].appearance.colour.hue_deg:"), HasSubstr("empty range")));
 }
 
+TEST(JobFile, ABorderedMarkerIsReadAndItsBandChecked) {
+  TempDir d;
+  const auto ok = d.write("ok.yaml", job_with("    size_mm: {width: 50, height: 50}\n    appearance: dark_on_light\n"
+                                             "    border_mm: 5\n"));
+  const auto job = load_job_file(ok);
+  ASSERT_EQ(job.markers.size(), 1u);
+  EXPECT_DOUBLE_EQ(job.markers.front().spec.border_mm, 5.0);
+  const auto wide = d.write("wide.yaml", job_with("    size_mm: {width: 50, height: 30}\n    appearance: dark_on_light\n"
+                                               "    border_mm: 15\n"));
+  EXPECT_THAT(error_of([&] { load_job_file(wide); }),
+              HasSubstr(":5:16: markers[0].border_mm: 15 is not allowed: 0 < border_mm < 15 mm (half the marker's smaller width)"));
+  const auto zero = d.write("zero.yaml", job_with("    size_mm: {width: 50, height: 50}\n    appearance: dark_on_light\n"
+                                               "    border_mm: 0\n"));
+  EXPECT_THAT(error_of([&] { load_job_file(zero); }),
+              HasSubstr(":5:16: markers[0].border_mm: 0 is not allowed: a border is > 0 mm wide"));
+}
+
 TEST(JobFile, SymmetryThatDoesNotFit) {
   TempDir d;
   const auto f = d.write("job.yaml", job_with("    size_mm: {width: 60, height: 40}\n    appearance: dark_on_light\n"

@@ -103,6 +103,27 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
 
 // --- Restocking between cycles (issue 18, item 0) ---------------------------------------------
 
+// Printed labels (a band around content) on parts and targets, one with its key in the content:
+// the job runs as the demo does, every part within a millimetre of its place, the right way round.
+TEST(LabelledJob, PartsAndTargetsWithPrintedLabelsArePickedAndPlaced) {
+  SimRun run(shipped_cell(control::Strategy::fast), load_job_file(source_path("config/jobs/labelled.yaml")));
+  const JobReport r = run.run();
+  ASSERT_EQ(r.operations.size(), 2u);
+  for (const auto& op : r.operations) {
+    EXPECT_EQ(op.outcome, Outcome::ok) << op.part << ": " << op.detail;
+    ASSERT_TRUE(op.place.placed_error_mm);
+    EXPECT_LT(*op.place.placed_error_mm, 1.0) << op.part;
+    ASSERT_TRUE(op.place.placed_yaw_deg);
+    EXPECT_LT(std::abs(*op.place.placed_yaw_deg), 0.5) << op.part;
+  }
+  // The keyed label went down at its target's turn (-20 degrees), not a quarter turn off.
+  const auto housing = run.world->object("housing");
+  const auto tray = run.world->object("tray_b");
+  ASSERT_TRUE(housing && tray);
+  const Eigen::Matrix3d rel = tray->base_T_marker.linear().transpose() * housing->base_T_marker.linear();
+  EXPECT_LT(std::abs(geometry::rad_to_deg(std::atan2(rel(1, 0), rel(0, 0)))), 0.5);
+}
+
 TEST(Resupply, EachCycleHasANewScatterOfPartsAndTheSameTargets) {
   const CellConfig cell = behaviour_cell(control::Strategy::fast);
   const JobConfig job = load_job_file(source_path("config/jobs/demo.yaml"));
