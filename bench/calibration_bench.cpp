@@ -20,19 +20,32 @@ int main(int argc, char** argv) {
              truth.u0, truth.v0);
   fmt::print("  {:>5} {:>5} {:>10} {:>10} {:>9} {:>9} {:>9}\n", "views", "seed", "dku %", "dkv %", "du0 px", "dv0 px", "rms px");
   const sim::Renderer renderer(truth, 16);
-  for (int n : {10, 15}) {
-    for (std::uint64_t seed : {1u, 2u, 3u}) {
-      std::vector<calib::View> views;
-      int i = 0;
-      for (const auto& v : testing::calibration_views(n)) {
-        const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
-                                          testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i)));
-        if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c, {}, shot.bgr, 0.3});
+  // The realistic camera (issue 14, item 5): sRGB, MJPG 85, and a lens focused at 250 mm, as in the
+  // shipped cell's dry runs; the board at 380-460 mm is then defocused (sigma 0.7-0.9 px on top of
+  // the 0.7 px blur).
+  vision::CameraModel srgb = truth;
+  srgb.response = vision::Response::srgb();
+  const sim::Renderer realistic_renderer(srgb, 16);
+  for (const bool realistic : {false, true}) {
+    for (int n : {10, 15}) {
+      for (std::uint64_t seed : {1u, 2u, 3u}) {
+        std::vector<calib::View> views;
+        int i = 0;
+        for (const auto& v : testing::calibration_views(n)) {
+          auto fx = testing::effects(2, 0.7, seed * 100 + static_cast<std::uint64_t>(++i));
+          if (realistic) {
+            fx.jpeg_quality = 85;
+            fx.focus_mm = 250;
+          }
+          const auto shot = (realistic ? realistic_renderer : renderer)
+                                .render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth), fx);
+          if (auto c = calib::find_chessboard(shot.bgr, b)) views.push_back({"v", *c, {}, shot.bgr, 0.3});
+        }
+        const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
+        fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}{}\n", views.size(), seed,
+                   100 * (r.camera.ku / truth.ku - 1), 100 * (r.camera.kv / truth.kv - 1), r.camera.u0 - truth.u0,
+                   r.camera.v0 - truth.v0, r.rms_px, realistic ? "   sRGB, MJPG 85, focus 250 mm" : "");
       }
-      const auto r = calib::calibrate_intrinsics(views, b, truth.width_px, truth.height_px);
-      fmt::print("  {:>5} {:>5} {:>+10.4f} {:>+10.4f} {:>+9.3f} {:>+9.3f} {:>9.4f}\n", views.size(), seed,
-                 100 * (r.camera.ku / truth.ku - 1), 100 * (r.camera.kv / truth.kv - 1), r.camera.u0 - truth.u0,
-                 r.camera.v0 - truth.v0, r.rms_px);
     }
   }
 
