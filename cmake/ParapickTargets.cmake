@@ -74,6 +74,12 @@ endfunction()
 # one thread to another (the world's mutex, the frame grabber, the sequencer) stays instrumented.
 # Instrumented, they were most of the daemon tests' time under TSan (serve_basic 287 s of a
 # 6-minute stage, against 52 s in the release build). AddressSanitizer still checks them.
+# The caveat: an inline function these files emit out of line (a std::string or shared_ptr helper)
+# may be the copy the linker keeps for the whole program, and TSan does not see its accesses and
+# atomics. The program's own objects come first on every link line, so their instrumented copies
+# usually win; a false report from it would fail the stage loudly. A no_sanitize attribute per
+# function was not tried: GCC's inliner refuses callees whose sanitizer attributes differ from the
+# caller's, so the hot loops would likely call Eigen out of line.
 function(parapick_hot_code target)
   cmake_parse_arguments(H "" "" "SINGLE_THREADED" ${ARGN})
   if(PARAPICK_SANITIZE)

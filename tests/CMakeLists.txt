@@ -40,7 +40,7 @@ parapick_unit_test(vision_test
   unit/marker_pose_test.cpp
   unit/response_test.cpp)
 parapick_unit_test(detector_test unit/detector_test.cpp unit/bordered_marker_test.cpp)
-parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp LABEL long)
+parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp unit/detector_yaw_long_test.cpp LABEL long)
 parapick_unit_test(sim_test unit/renderer_test.cpp)
 parapick_unit_test(cell_test unit/config_test.cpp)
 parapick_unit_test(daemon_logic_test unit/daemon_logic_test.cpp)

@@ -221,7 +221,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   if (auto f = move_to(look_pose(station), lim.max_transfer_step_mm, lim.max_transfer_step_deg)) return f;
   control::AlignmentConfig config = cell_.alignment;
   const bool learning = config.strategy == control::Strategy::fast;
-  const std::string key = correction_key(ev.phase, station);
+  const std::string key = correction_key(ev.phase, station, ev.part);
   const std::uint64_t context = learning ? correction_context(station) : 0;
   if (learning) config.first_move_correction = corrections_->correction(key, context);
   control::Alignment al(config, station.goal, cell_.camera);

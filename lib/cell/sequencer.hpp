@@ -142,9 +142,14 @@ class Sequencer {
   /// save it). Set before run(). Without one the sequencer learns into its own, for this job only.
   void set_corrections(control::CorrectionTable* table, std::function<void(const control::CorrectionTable&)> on_learned = {});
   const control::CorrectionTable& corrections() const { return *corrections_; }
-  /// The key and context a station's correction is kept under: the phase and station name, and a
-  /// fingerprint of the calibration (camera, hand-eye) and the station (look pose, marker, goal).
-  static std::string correction_key(const std::string& phase, const Station& s) { return phase + "/" + s.name; }
+  /// The key and context a station's correction is kept under: the phase and station name (and,
+  /// for a place, the part placed: "place/slot_red/red_block", since with equal view the place
+  /// goal follows the part's pick goal, and two parts placed at one target would otherwise replace
+  /// each other's entry), and a fingerprint of the calibration (camera, hand-eye) and the station
+  /// (look pose, marker, goal).
+  static std::string correction_key(const std::string& phase, const Station& s, const std::string& part) {
+    return phase == "place" ? phase + "/" + s.name + "/" + part : phase + "/" + s.name;
+  }
   std::uint64_t correction_context(const Station& s) const;
 
   /// Called on run()'s thread at the start of each cycle but the first it runs, before anything of

@@ -11,7 +11,8 @@
 // usual refinement follows. A stale or noisy L can leave a larger first residual than none would,
 // so it can cost moves: experimental, off by default (bench/RESULTS.md).
 //
-// Corrections are per key (the phase and the station: "pick/part_a"). Pure and not thread-safe:
+// Corrections are per key (the phase and the station: "pick/part_a"; a place's names the part too:
+// "place/slot_a/part_a"). Pure and not thread-safe:
 // one table per sequencer; lib/cell/corrections_file.hpp keeps it on disk.
 #pragma once
 

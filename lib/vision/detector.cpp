@@ -715,24 +715,22 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     const Vector2d centre = (cand.coarse[0] + cand.coarse[1] + cand.coarse[2] + cand.coarse[3]) / 4.0;
     // A bordered marker is measured within its band only: the band's width in pixels across each
     // side, from the candidate's distance to the opposite side (so a steep view's foreshortened
-    // sides get their own, thinner band) and the spec's width between those sides. 0.9 of it
+    // sides get their own, thinner band) over the spec's width between opposite sides. 0.9 of it
     // leaves room for the perspective, which makes the farther part of a side thinner still.
     std::array<double, 4> band_px;
     band_px.fill(std::numeric_limits<double>::infinity());
     if (spec.border_mm > 0) {
       const auto& pm = spec.corners_mm;
-      const double len0 = (pm[1] - pm[0]).norm(), len1 = (pm[2] - pm[1]).norm();
+      // Which image side is which spec side is not known yet (a steep view can make the longer
+      // side look the shorter): the wider of the spec's two widths gives the thinner band, safe
+      // for either.
       const double area = std::abs(spec.area_mm2());
-      // Which image side is which spec side: their lengths' ratio decides (a square's are equal).
-      const double img0 = (cand.coarse[1] - cand.coarse[0]).norm() + (cand.coarse[3] - cand.coarse[2]).norm();
-      const double img1 = (cand.coarse[2] - cand.coarse[1]).norm() + (cand.coarse[0] - cand.coarse[3]).norm();
-      const bool same = std::abs(std::log(img0 / img1) - std::log(len0 / len1)) <= std::abs(std::log(img0 / img1) - std::log(len1 / len0));
+      const double width_mm = std::max(area / (pm[1] - pm[0]).norm(), area / (pm[2] - pm[1]).norm());
       for (int s = 0; s < 4; ++s) {
         const Vector2d a = cand.coarse[s], b = cand.coarse[(s + 1) % 4];
         const Vector2d m = 0.5 * (cand.coarse[(s + 2) % 4] + cand.coarse[(s + 3) % 4]);
         const Vector2d d = (b - a).normalized();
         const double across_px = std::abs(d.x() * (m - a).y() - d.y() * (m - a).x());
-        const double width_mm = area / ((s % 2 == 0) == same ? len0 : len1);
         band_px[s] = 0.9 * spec.border_mm * across_px / width_mm;
       }
     }
@@ -742,9 +740,9 @@ DetectionResult Detector::detect_in(const cv::Mat& bgr, const MarkerSpec& spec, 
     if (const int thinnest = static_cast<int>(std::min_element(band_half.begin(), band_half.end()) - band_half.begin());
         band_half[thinnest] < 2) {
       reject(DetectionFailure::too_small,
-             fmt::format("the border is {:.1f} px wide here, too thin to measure (at least {} px): come nearer, or "
+             fmt::format("the border is {:.1f} px wide here, too thin to measure (at least {:.1f} px): come nearer, or "
                          "print a wider band",
-                         band_px[thinnest] / 0.9, (dec + 3)),
+                         band_px[thinnest] / 0.9, (dec + 3) / 0.9),
              cand.centre);
       continue;
     }

@@ -169,21 +169,26 @@ std::vector<SpecProblem> validate(const MarkerSpec& spec) {
     if (!(k.radius_mm > 0.0))
       out.push_back({"key.radius_mm", fmt::format("{:g} is not allowed: must be > 0", k.radius_mm)});
     else if (area > 0) {
-      double clearance = 1e9;
-      for (int i = 0; i < 4; ++i) {
-        const double inside = cross2(p[(i + 1) % 4] - p[i], k.centre_mm - p[i]);
-        const double d = distance_to_line(k.centre_mm, p[i], p[(i + 1) % 4]);
-        clearance = std::min(clearance, inside >= 0 ? d : -d);
-      }
-      // A bordered marker's key is in the content: clear of the band by a little more than its radius.
+      // A bordered marker's key is in the content: clear of the band by a little more than its
+      // radius, at its own place and at the three places the detector compares it with (on a
+      // rectangle those are not its turns: the map that takes p_i to p_i+1 stretches).
       const bool bordered = spec.border_mm > 0 && spec.border_mm < width / 2;
+      double clearance = 1e9;
+      for (int shift = 0; shift < (bordered ? 4 : 1); ++shift) {
+        const Eigen::Vector2d c = shift == 0 ? k.centre_mm : key_place_mm(spec, shift);
+        for (int i = 0; i < 4; ++i) {
+          const double inside = cross2(p[(i + 1) % 4] - p[i], c - p[i]);
+          const double d = distance_to_line(c, p[i], p[(i + 1) % 4]);
+          clearance = std::min(clearance, inside >= 0 ? d : -d);
+        }
+      }
       const double needed = bordered ? spec.border_mm + 1.5 * k.radius_mm : k.radius_mm + 0.1 * std::sqrt(area);
       if (clearance < needed)
         out.push_back({"key.centre_mm",
-                       fmt::format("{} is {:.3g} mm from the marker's edge: the key must sit at least "
+                       fmt::format("{} is {:.3g} mm from the marker's edge{}: the key must sit at least "
                                    "{:.3g} mm inside ({}) so edge fitting never sees it",
-                                   fmt_point(k.centre_mm), clearance, needed,
-                                   bordered ? "the border plus 1.5 times its radius" : "its radius plus 10 % of the marker's size")});
+                                   fmt_point(k.centre_mm), clearance, bordered ? " at its nearest place in any orientation" : "",
+                                   needed, bordered ? "the border plus 1.5 times its radius" : "its radius plus 10 % of the marker's size")});
     }
   }
   return out;

@@ -24,6 +24,14 @@ inline double corner_rms(const vision::Corners& found, const vision::Corners& tr
   return std::sqrt(best / 4);
 }
 
+/// Which truth corner the detected p1 is (the nearest one).
+inline int truth_index_of_p1(const vision::Corners& found, const vision::Corners& truth) {
+  int idx = 0;
+  for (int i = 1; i < 4; ++i)
+    if ((found[0] - truth[i]).norm() < (found[0] - truth[idx]).norm()) idx = i;
+  return idx;
+}
+
 /// The truth pose turned by the symmetry step matching the detected order.
 inline geometry::Pose matched_truth_pose(const geometry::Pose& cam_T_marker, int shift) {
   return cam_T_marker * geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90.0 * shift)), {0, 0, 0});

@@ -73,6 +73,25 @@ TEST(BorderedSpec, ABandOfHalfTheWidthOrMoreOrAKeyInTheBandIsRefused) {
   EXPECT_NE(validate(keyed).front().message.find("the border plus 1.5 times its radius"), std::string::npos);
 }
 
+// On a rectangle the key's other places are not its turns: the detector compares the key's place
+// under each corner naming, and a place in the band would read as a second key.
+TEST(BorderedSpec, OnARectangleEveryPlaceTheKeyIsComparedAtMustClearTheBand) {
+  MarkerSpec spec;
+  spec.name = "rect";
+  spec.corners_mm = MarkerSpec::corners_from_size(60, 30, 0);
+  spec.appearance = Appearance::dark_on_light;
+  spec.symmetry_deg = 360;
+  spec.border_mm = 5;
+  spec.key = OrientationKey{{-20.5, 0}, 3};  // 9.5 mm from the short side: its own place clears 5 + 4.5
+  EXPECT_NEAR(key_place_mm(spec, 1).y(), -10.25, 1e-9);  // 4.75 mm from a long side: in the band
+  ASSERT_FALSE(validate(spec).empty());
+  EXPECT_EQ(validate(spec).front().key, "key.centre_mm");
+  EXPECT_NE(validate(spec).front().message.find("at its nearest place in any orientation"), std::string::npos)
+      << validate(spec).front().message;
+  spec.key = OrientationKey{{-12, -4}, 2};
+  EXPECT_TRUE(validate(spec).empty()) << validate(spec).front().message;
+}
+
 TEST(BorderedSpec, TheKeysOtherPlacesAreItsTurnsOnASquare) {
   const auto spec = testing::keyed_spec();
   EXPECT_TRUE(key_place_mm(spec, 0).isApprox(Eigen::Vector2d(-12, -12)));

@@ -44,13 +44,6 @@ constexpr double kLumaNoiseFactor = 1.6;
 
 using testing::corner_rms;
 
-// Which truth corner the detected p1 is (the nearest one).
-int truth_index_of_p1(const Corners& found, const Corners& truth) {
-  int idx = 0;
-  for (int i = 1; i < 4; ++i)
-    if ((found[0] - truth[i]).norm() < (found[0] - truth[idx]).norm()) idx = i;
-  return idx;
-}
 
 struct Frame {
   sim::Rendered image;
@@ -121,58 +114,9 @@ INSTANTIATE_TEST_SUITE_P(DistanceTilt, DetectorGrid,
                                   std::to_string(static_cast<int>(param_info.param.tilt));
                          });
 
-struct SpecCase {
-  const char* name;
-  MarkerSpec (*make)();
-  cv::Vec3d colour;
-};
+// Every yaw for every shape: tests/unit/detector_yaw_long_test.cpp (label "long").
 
 MarkerSpec square60() { return testing::square_spec(); }
-
-class EveryYaw : public ::testing::TestWithParam<SpecCase> {};
-
-// At every yaw the order is the one DESIGN.md asks for: the equivalent ordering with the smallest
-// |e5| (and for a keyed marker, the one true ordering), so e5 equals the true yaw wrapped by the
-// symmetry.
-TEST_P(EveryYaw, OrderFollowsTheSymmetry) {
-  const MarkerSpec spec = GetParam().make();
-  for (int yaw = -175; yaw <= 180; yaw += 10) {
-    ViewParams v;
-    v.distance_mm = 260;
-    v.tilt_deg = 12;
-    v.tilt_axis_deg = yaw * 1.7;
-    v.yaw_deg = yaw + 1.0;  // never exactly on a symmetry boundary
-    const Frame f = render(spec, v, 2.0, 0.7, 500 + yaw, GetParam().colour);
-    SCOPED_TRACE(::testing::Message() << spec.name << " yaw " << v.yaw_deg);
-    const DetectionResult r = detector().detect(f.image.bgr, spec);
-    ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
-    const auto& d = r.markers.front();
-    EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.05 * kLumaNoiseFactor);
-    // Of the orderings the symmetry makes equivalent, the chosen one turns p1->p2 least from
-    // theta_g = 0 (under perspective adjacent sides are not exactly 90 degrees apart, so this is not
-    // the same as |angle| <= symmetry / 2) ...
-    const auto& u = d.corners_undistorted_px;
-    auto side_angle = [&](int k) {
-      const auto& a = u[k % 4];
-      const auto& b = u[(k + 1) % 4];
-      return std::abs(std::atan2(b.y() - a.y(), b.x() - a.x()));
-    };
-    for (int k = spec.symmetry_deg / 90; k < 4; k += spec.symmetry_deg / 90) EXPECT_LE(side_angle(0), side_angle(k));
-    // ... and e5 is the true turn modulo the symmetry (the tilt bends the apparent angle a little).
-    const ImageErrors e = image_errors(u, spec, detector().camera(), {0.0, 260});
-    EXPECT_NEAR(rad_to_deg(geometry::wrap_angle(e.e5 - deg_to_rad(v.yaw_deg), spec.symmetry_rad())), 0.0, 4.0);
-    if (spec.key) {
-      EXPECT_EQ(truth_index_of_p1(d.corners_px, f.image.markers[0].corners_px), 0);
-    }
-  }
-}
-
-INSTANTIATE_TEST_SUITE_P(Shapes, EveryYaw,
-                         ::testing::Values(SpecCase{"square", &square60, {40, 40, 200}},
-                                           SpecCase{"rectangle", &testing::rectangle_spec, {200, 95, 30}},
-                                           SpecCase{"skewed", &testing::skewed_spec, {60, 170, 40}},
-                                           SpecCase{"keyed", &testing::keyed_spec, {45, 45, 45}}),
-                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(DetectorOrder, NeverFlipsBetweenFramesWithThePreviousDetection) {
   // A square turned by 45 degrees sits exactly between two equivalent orderings: without memory
@@ -191,7 +135,7 @@ TEST(DetectorOrder, NeverFlipsBetweenFramesWithThePreviousDetection) {
     if (have_previous) hints.previous = &previous;
     const DetectionResult r = detector().detect(f.image.bgr, spec, hints);
     ASSERT_TRUE(r.found());
-    const int idx = truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
+    const int idx = testing::truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
     if (first_index < 0) first_index = idx;
     EXPECT_EQ(idx, first_index) << "frame " << k;
     previous = r.markers.front();
@@ -209,7 +153,7 @@ TEST(DetectorOrder, IsTheSameOnRepeatedFramesWithoutMemory) {
     const Frame f = render(spec, v, 4.0, 1.0, 50 + k, {200, 95, 30});
     const DetectionResult r = detector().detect(f.image.bgr, spec);
     ASSERT_TRUE(r.found());
-    const int idx = truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
+    const int idx = testing::truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
     if (first_index < 0) first_index = idx;
     EXPECT_EQ(idx, first_index);
   }
@@ -401,7 +345,7 @@ TEST(PaperMethod, FindsEveryShapeWithIntegerVerticesNearTheTruth) {
       EXPECT_LT(rms, 2.5);
       EXPECT_GT(rms, 0.05) << "integer vertices cannot be as close as the sub-pixel corners";
       if (spec.key) {
-        EXPECT_EQ(truth_index_of_p1(d.corners_px, f.image.markers[0].corners_px), 0);
+        EXPECT_EQ(testing::truth_index_of_p1(d.corners_px, f.image.markers[0].corners_px), 0);
       }
     }
   }

@@ -2,6 +2,8 @@
 // outcome provoked with its recovery.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "lib/cell/job_report_json.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 #include "tests/support/sim_run.hpp"
@@ -288,6 +290,48 @@ TEST(LearnedCorrection, TheSecondCycleAppliesWhatTheFirstLearnedAndSaysSo) {
       EXPECT_LE(std::abs(a->truth->depth_mm), 0.2);
       EXPECT_LE(a->truth->tilt_deg, 0.15);
     }
+}
+
+// Two parts placed at one target on different jobs: with equal view their place goals differ
+// (blue's pick goal is deeper), so one key per target made each job drop the other's entry, and
+// nothing learned at the target was ever applied. The key names the part.
+TEST(LearnedCorrection, TwoPartsPlacedAtOneTargetKeepTheirOwnCorrections) {
+  std::ifstream in(source_path("config/jobs/demo.yaml"));
+  std::string demo((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t blue = demo.find("name: blue_block");
+  ASSERT_NE(blue, std::string::npos);
+  const std::string goal = "goal: {depth_mm: 200}";
+  const std::size_t blue_goal = demo.find(goal, blue);
+  ASSERT_NE(blue_goal, std::string::npos);
+  demo.replace(blue_goal, goal.size(), "goal: {depth_mm: 220}");
+  const std::string head = demo.substr(0, demo.find("sequence:"));
+  auto job = [&](const std::string& part) {
+    return load_job_text(part, head + "sequence:\n  - {part: " + part + ", target: slot_red}\ncycles: 1\n");
+  };
+  const CellConfig cell = learning_cell();
+  control::CorrectionTable table(cell.learn);
+  std::vector<Event> places;
+  int k = 0;
+  for (const std::string part : {"red_block", "blue_block", "red_block", "blue_block"}) {
+    CellConfig cc = cell;
+    cc.sim.seed = 700 + static_cast<std::uint64_t>(k);
+    cc.sim.effects.noise_seed = 1100 + static_cast<std::uint64_t>(k++);
+    SimRun run(cc, job(part));
+    const JobReport r = run.run([&](Sequencer& s) { s.set_corrections(&table); });
+    ASSERT_EQ(r.operations.size(), 1u);
+    EXPECT_EQ(r.operations[0].outcome, Outcome::ok) << part << ": " << r.operations[0].detail;
+    for (const auto& e : run.sink.events)
+      if (e.kind == "aligned" && e.phase == "place") places.push_back(e);
+  }
+  ASSERT_EQ(places.size(), 4u);
+  EXPECT_FALSE(places[0].correction);
+  EXPECT_FALSE(places[1].correction);
+  for (int i : {2, 3}) {
+    ASSERT_TRUE(places[i].correction) << places[i].part << ": what its first job learned at slot_red was dropped";
+    EXPECT_EQ(places[i].correction_samples, 1);
+  }
+  EXPECT_EQ(table.entries().count("place/slot_red/red_block"), 1u);
+  EXPECT_EQ(table.entries().count("place/slot_red/blue_block"), 1u);
 }
 
 TEST(LearnedCorrection, IsDroppedWhenTheCalibrationChangesAndNeverUsedByPaper) {
