@@ -173,29 +173,35 @@ try:
         check("the shipped cell's sim moves take no time", "  time_scale: 0 " in cell_text)
         with open(SLOW, "w") as f:
             f.write(cell_text.replace("  time_scale: 0 ", "  time_scale: 0.3 "))
-        # 7. SIGKILL while an operation looks for its part (the two before it placed), restart:
-        # resumes at that operation, and no part is picked twice.
+        # 7. SIGKILL while an operation looks for its part (those before it placed), restart:
+        # resumes at that operation, and no part is picked twice. Any operation after the first
+        # will do: a poll can miss one operation's window on a loaded machine (CI once caught
+        # cycle 1's third operation instead of cycle 0's), and the next one is as good.
         d = os.path.join(root, "kill"); os.makedirs(d)
         s = Serve(d, cell=SLOW)
         s.wait_message("READY=1")
         s.ctl("start", "2")
+
+        def looking_not_first(st):
+            return st.get("phase") == "started" and (st.get("cycle"), st.get("operation")) not in ((0, 0), (None, None))
+
         end = time.time() + 300
         while time.time() < end:
-            now = s.state()  # one read: the keys of one moment
-            if now.get("phase") == "started" and now.get("operation") == 2:
+            if looking_not_first(s.state()):  # one read: the keys of one moment
                 break
             s.drain()
             time.sleep(0.002)
         s.stop(signal.SIGKILL)
         before = s.state()
-        check("killed before the third pick", before.get("phase") == "started" and before.get("operation") == 2, str(before))
+        check("killed while an operation after the first looks for its part", looking_not_first(before), str(before))
+        at = (before.get("cycle"), before.get("operation"))
         s = Serve(d, cell=SLOW)
         check("restart: READY", s.wait_message("READY=1"))
         st = s.wait_status(lambda x: x.get("state") == "ready", 60)
         check("restart: ready with a resume plan, not running", st is not None and
-              st.get("resume_plan") == {"cycle": 0, "operation": 2, "action": "start"}, str(st))
+              st.get("resume_plan") == {"cycle": at[0], "operation": at[1], "action": "start"}, str(st))
         rc, st, _ = s.ctl("start")
-        check("restart: ctl start resumes", rc == 0 and "from cycle 0, operation 2" in st.get("detail", ""), str(st))
+        check("restart: ctl start resumes", rc == 0 and f"from cycle {at[0]}, operation {at[1]}" in st.get("detail", ""), str(st))
         st = s.wait_status(lambda x: x.get("state") == "ready" and x.get("detail") == "job done", 300)
         check("restart: the job resumed and finished", st is not None, str(s.status()))
         picks = picks_per_operation(d)
