@@ -2,6 +2,8 @@
 // views (tilt 0-45 degrees about any axis, any yaw, off-centre), detected, and compared with the
 // truth. Prints a Markdown table.   build/bin/parapick_accuracy [frames_per_row]
 #include <fmt/format.h>
+
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -96,6 +98,46 @@ void add_corner_errors(Stats& corner, const vision::Corners& found, const vision
   for (int i = 0; i < 4; ++i) corner.add((found[i] - truth[(i + bs) % 4]).norm());
 }
 
+// One row's sweep: `frames` random views at 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px
+// (noise seeds from `noise_seed`, then `adjust`ed), rendered by `renderer` and measured as `spec`
+// by `detector`, whose camera model is `model`. Views with a corner within 8 px of the border are
+// not counted.
+struct Sweep {
+  Stats corner, depth_abs;
+  double depth_sum = 0;
+  int found = 0, in_view = 0;
+  double depth_bias() const { return found ? depth_sum / found : NAN; }
+};
+
+Sweep sweep(const sim::Renderer& renderer, const vision::Detector& detector, const vision::CameraModel& model,
+            const sim::Scene& scene, const vision::MarkerSpec& spec, int frames, std::uint32_t view_seed,
+            std::uint64_t noise_seed, const std::function<void(sim::ImageEffects&)>& adjust) {
+  const auto& true_camera = renderer.camera();
+  std::mt19937 rng(view_seed);
+  Sweep out;
+  for (int k = 0; k < frames; ++k) {
+    const testing::ViewParams v = random_view(rng, 200, 300, 45, false);
+    auto fx = testing::effects(2.0, 0.8, noise_seed + static_cast<std::uint64_t>(k));
+    adjust(fx);
+    const auto rendered = renderer.render(scene, testing::view_pose(v, true_camera), fx);
+    const auto& truth = rendered.markers[0];
+    bool clear = truth.in_view;
+    for (const auto& p : truth.corners_px) clear = clear && true_camera.contains(p, 8.0);
+    if (!clear) continue;
+    ++out.in_view;
+    const auto r = detector.detect(rendered.bgr, spec);
+    if (!r.found()) continue;
+    ++out.found;
+    const auto& d = r.markers[0];
+    add_corner_errors(out.corner, d.corners_px, truth.corners_px);
+    const auto est = vision::estimate_pose(d.corners_undistorted_px, spec, model, vision::PoseMethod::ippe);
+    const double dz = est.translation().z() - truth.cam_T_marker.translation().z();
+    out.depth_sum += dz;
+    out.depth_abs.add(std::abs(dz));
+  }
+  return out;
+}
+
 // Frames like a webcam's (issue 14): the true camera's tone response applied after the blur, MJPG,
 // defocus; measured by a detector that knows the response or does not. 200-300 mm, tilt to 45
 // degrees, read noise 2 (grey levels of light), blur 0.8 px.
@@ -140,34 +182,13 @@ void response_table(int frames) {
     vision::DetectorOptions options;
     options.edge_channel = row.channel;
     const vision::Detector detector(model, options);
-    std::mt19937 rng(2019);
-    Stats corner, depth_abs;
-    double depth_sum = 0;
-    int found = 0, in_view = 0;
-    for (int k = 0; k < frames; ++k) {
-      const testing::ViewParams v = random_view(rng, 200, 300, 45, false);
-      auto fx = testing::effects(2.0, 0.8, 9000 + static_cast<std::uint64_t>(k));
+    const Sweep w = sweep(renderer, detector, model, scene, spec, frames, 2019, 9000, [&](sim::ImageEffects& fx) {
       fx.jpeg_quality = row.jpeg;
       fx.focus_mm = row.focus_mm;
       fx.yuyv_chroma = row.yuyv;
-      const auto out = renderer.render(scene, testing::view_pose(v, true_camera), fx);
-      const auto& truth = out.markers[0];
-      bool clear = truth.in_view;
-      for (const auto& p : truth.corners_px) clear = clear && true_camera.contains(p, 8.0);
-      if (!clear) continue;
-      ++in_view;
-      const auto r = detector.detect(out.bgr, spec);
-      if (!r.found()) continue;
-      ++found;
-      const auto& d = r.markers[0];
-      add_corner_errors(corner, d.corners_px, truth.corners_px);
-      const auto est = vision::estimate_pose(d.corners_undistorted_px, spec, model, vision::PoseMethod::ippe);
-      const double dz = est.translation().z() - truth.cam_T_marker.translation().z();
-      depth_sum += dz;
-      depth_abs.add(std::abs(dz));
-    }
-    fmt::print("| {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} | {:.3f} |\n", row.label, found, in_view, corner.rms(), corner.p95(),
-               found ? depth_sum / found : NAN, depth_abs.p95());
+    });
+    fmt::print("| {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} | {:.3f} |\n", row.label, w.found, w.in_view, w.corner.rms(),
+               w.corner.p95(), w.depth_bias(), w.depth_abs.p95());
     std::fflush(stdout);
   }
 }
@@ -287,40 +308,20 @@ void bordered_table(int frames) {
     const auto scene = testing::single_marker_scene(row.spec, row.colour);
     vision::MarkerSpec solid = row.spec;
     solid.border_mm = 0;
+    // A solid spec with a key would look for a light disc in a dark marker: the keyed row is
+    // measured as solid without its key (symmetry 90).
+    if (solid.key) {
+      solid.key.reset();
+      solid.symmetry_deg = 90;
+    }
     for (const vision::MarkerSpec* as : {&row.spec, static_cast<const vision::MarkerSpec*>(&solid)}) {
-      std::mt19937 rng(2020);
-      Stats corner;
-      double depth_sum = 0;
-      int found = 0, in_view = 0;
-      for (int k = 0; k < frames; ++k) {
-        const testing::ViewParams v = random_view(rng, 200, 300, 45, false);
-        auto fx = testing::effects(2.0, 0.8, 11000 + static_cast<std::uint64_t>(k));
+      const Sweep w = sweep(renderer, detector, camera, scene, *as, frames, 2020, 11000, [](sim::ImageEffects& fx) {
         fx.jpeg_quality = 85;
         fx.focus_mm = 250;
-        const auto out = renderer.render(scene, testing::view_pose(v, camera), fx);
-        const auto& truth = out.markers[0];
-        bool clear = truth.in_view;
-        for (const auto& p : truth.corners_px) clear = clear && camera.contains(p, 8.0);
-        if (!clear) continue;
-        ++in_view;
-        // A solid spec with a key would look for a light disc in a dark marker: the keyed row is
-        // measured as solid without its key (symmetry 90).
-        vision::MarkerSpec spec = *as;
-        if (spec.border_mm == 0 && spec.key) {
-          spec.key.reset();
-          spec.symmetry_deg = 90;
-        }
-        const auto r = detector.detect(out.bgr, spec);
-        if (!r.found()) continue;
-        ++found;
-        const auto& d = r.markers[0];
-        add_corner_errors(corner, d.corners_px, truth.corners_px);
-        const auto est = vision::estimate_pose(d.corners_undistorted_px, spec, camera, vision::PoseMethod::ippe);
-        depth_sum += est.translation().z() - truth.cam_T_marker.translation().z();
-      }
+      });
       fmt::print("| {} | {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} |\n", row.label,
-                 as->border_mm > 0 ? fmt::format("bordered (border_mm: {:g})", as->border_mm) : std::string("solid"), found,
-                 in_view, corner.rms(), corner.p95(), found ? depth_sum / found : NAN);
+                 as->border_mm > 0 ? fmt::format("bordered (border_mm: {:g})", as->border_mm) : std::string("solid"), w.found,
+                 w.in_view, w.corner.rms(), w.corner.p95(), w.depth_bias());
       std::fflush(stdout);
     }
   }

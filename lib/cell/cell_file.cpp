@@ -253,7 +253,6 @@ void read_sim(const Node& s, SimConfig& sim, const vision::CameraModel& configur
   }
   if (s.has("time_scale")) sim.time_scale = s.at("time_scale").number_in(0, 10);
   if (s.has("effects")) sim.effects = detail::read_effects(s.at("effects"));
-
   if (s.has("table")) sim.table = detail::read_table(s.at("table"));
   if (const auto sc = s.find("scatter")) {
     sc->only_keys({"xy_mm", "yaw_deg"});

@@ -53,12 +53,11 @@ std::vector<Patch> marker_patches(const vision::MarkerSpec& spec, const geometry
     b.world_T_patch = lifted(0.04);
     b.polygon_mm = {at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)};
     b.colour_bgr = ink_bgr;
-    for (const auto& c : keep_clear) {
-      // The block's nearest point to the key's place, in mm.
-      Eigen::Vector2d lo = b.polygon_mm[0].cwiseMin(b.polygon_mm[2]).cwiseMin(b.polygon_mm[1]).cwiseMin(b.polygon_mm[3]);
-      Eigen::Vector2d hi = b.polygon_mm[0].cwiseMax(b.polygon_mm[2]).cwiseMax(b.polygon_mm[1]).cwiseMax(b.polygon_mm[3]);
+    // The block's bounding box, and its nearest point to each of the key's places, in mm.
+    Eigen::Vector2d lo = b.polygon_mm[0], hi = b.polygon_mm[0];
+    for (const auto& q : b.polygon_mm) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    for (const auto& c : keep_clear)
       if ((c.cwiseMax(lo).cwiseMin(hi) - c).norm() < clear_mm) return;
-    }
     out.push_back(b);
   };
   // Three lines of "words" whose lengths follow the name, then a 5 x 5 block of code squares.

@@ -76,12 +76,9 @@ TEST(BorderedSpec, ABandOfHalfTheWidthOrMoreOrAKeyInTheBandIsRefused) {
 // On a rectangle the key's other places are not its turns: the detector compares the key's place
 // under each corner naming, and a place in the band would read as a second key.
 TEST(BorderedSpec, OnARectangleEveryPlaceTheKeyIsComparedAtMustClearTheBand) {
-  MarkerSpec spec;
-  spec.name = "rect";
+  MarkerSpec spec = printed_label();  // its 5 mm band, on a 60 x 30 mm rectangle with a key
   spec.corners_mm = MarkerSpec::corners_from_size(60, 30, 0);
-  spec.appearance = Appearance::dark_on_light;
   spec.symmetry_deg = 360;
-  spec.border_mm = 5;
   spec.key = OrientationKey{{-20.5, 0}, 3};  // 9.5 mm from the short side: its own place clears 5 + 4.5
   EXPECT_NEAR(key_place_mm(spec, 1).y(), -10.25, 1e-9);  // 4.75 mm from a long side: in the band
   ASSERT_FALSE(validate(spec).empty());
