@@ -81,6 +81,10 @@ service:                    # what parapick serve may do by itself
 placement:
   equal_view: true           # align to a target from the view that saw the part at its pick: the hand-eye
                              # calibration's rotation error then cancels between pick and place
+  verify: true               # after release, look again from the pose that aligned to the target: the part's
+                             # marker against where it belongs (placed_off beyond the tolerance, part_lost unseen)
+  tolerance: {mm: 0.3, deg: 0.5}   # in the target's plane, and about its normal
+  learn: true                # feed the measured offsets forward into the next release at that target
 
 recovery:                   # retry (the alignment, from the look pose), skip (the operation) or stop (the job)
   marker_not_found: {action: retry, attempts: 2}
@@ -93,6 +97,8 @@ recovery:                   # retry (the alignment, from the look pose), skip (t
   camera_fault: {action: stop}
   link_lost: {action: stop}
   part_not_gripped: {action: stop}
+  placed_off: {action: retry, attempts: 1}   # retry: pick it up from where it lies and place it again
+  part_lost: {action: stop}                  # not seen where it was released: skip or stop
 
 logging:                    # the event log and failure snapshots (README, "Event log"); written where
   # `--log-dir` says (serve: /var/log/parapick), or to dir: when set here.

@@ -56,7 +56,7 @@ add_library(parapick_cell STATIC
 target_link_libraries(parapick_cell PUBLIC parapick_vision parapick_sim parapick_control PRIVATE yaml-cpp fmt::fmt opencv_imgproc)
 parapick_target_defaults(parapick_cell)
 
-add_library(parapick_control STATIC control/alignment.cpp control/learned_correction.cpp)
+add_library(parapick_control STATIC control/alignment.cpp control/learned_correction.cpp control/placement_offset.cpp)
 target_link_libraries(parapick_control PUBLIC parapick_vision PRIVATE fmt::fmt)
 parapick_target_defaults(parapick_control)
 

@@ -44,6 +44,15 @@ void ProgressSink::emit(const cell::Event& e) noexcept {
                          : "");
     else if (!e.outcome.empty() && e.kind == "step") log_->warn("{}: {}: {}", head, e.outcome, e.message);
     else if (e.kind == "pick" || e.kind == "place") log_->info("{}: {}ed", head, e.kind == "pick" ? "pick" : "plac");
+    else if (e.kind == "placed" && e.placed)
+      log_->log(e.outcome == "ok" ? spdlog::level::info : spdlog::level::warn, "{}: seen placed {:.3f} mm / {:.3f} deg off{}{}", head,
+                e.placed->mm(), e.placed->deg(),
+                e.placed_truth ? fmt::format(" (true {:.3f} mm / {:.3f} deg)", e.placed_truth->mm(), e.placed_truth->deg()) : "",
+                e.placement_correction ? fmt::format(", released with a learned {:.3f} mm / {:.3f} deg",
+                                                     e.placement_correction->mm(), e.placement_correction->deg())
+                                       : "");
+    else if (e.kind == "placed")
+      log_->warn("{}: {}: {}", head, e.outcome, e.message);
     else if (e.kind == "operation_end") {
       if (e.outcome == "ok") log_->info("{}: ok", head);
       else log_->warn("{}: {}: {}", head, e.outcome, e.message);

@@ -145,6 +145,7 @@ int run_job(const RunOptions& opt) {
       if (r.place.done) std::cout << fmt::format(", place {}+{} moves", r.place.moves_coarse, r.place.moves_fine);
       if (r.place.placed_error_mm)
         std::cout << fmt::format(", placed within {:.2f} mm / {:.2f} deg", *r.place.placed_error_mm, std::abs(*r.place.placed_yaw_deg));
+      if (const auto& m = r.place.measured_offset) std::cout << fmt::format(" (seen {:.2f} mm / {:.2f} deg off)", m->mm(), m->deg());
       std::cout << "\n";
     }
     const bool all_ok = ok == static_cast<int>(report.operations.size()) && !report.stopped &&

@@ -105,7 +105,7 @@ class Daemon {
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
       logging_ = open_event_logging(cell_->logging, opt_.log_dir);
       previous_ = cell::read_state(state_path_);
-      load_corrections((fs::path(opt_.state_dir) / "corrections.json").string());
+      load_learned_tables(opt_.state_dir);
     } catch (const std::runtime_error& e) {  // ConfigError and files
       spdlog::error("{}", e.what());
       notifier_.notify("STATUS=bad input: " + std::string(e.what()));
@@ -330,29 +330,48 @@ class Daemon {
                                                  w.truth.get());
     seq->set_checkpoint(progress_.get());
     // Learned on the worker thread, saved there: nothing else touches the table during a job.
-    seq->set_corrections(corrections_.get(), [this](const control::CorrectionTable& t) {
-      try {
-        cell::write_corrections(corrections_path_, t);
-      } catch (const std::exception& e) {
-        spdlog::warn("learned corrections not saved (the job goes on; a restart relearns them): {}", e.what());
-      }
-    });
+    seq->set_corrections(corrections_.get(), saver<control::CorrectionTable>(corrections_path_, cell::write_corrections,
+                                                                              "learned corrections"));
+    seq->set_placements(placements_.get(), saver<control::PlacementTable>(placements_path_, cell::write_placements,
+                                                                         "learned placement offsets"));
     return seq;
   }
 
-  /// The learned first-move corrections of earlier jobs (strategy fast). Configured by the cell
-  /// file at start; a reload keeps the table (each entry is dropped when the calibration or its
-  /// station changes). A damaged file costs the corrections, not the start.
-  void load_corrections(const std::string& path) {
-    corrections_path_ = path;
-    corrections_ = std::make_unique<control::CorrectionTable>(cell_->learn);
+  template <class Table>
+  static std::function<void(const Table&)> saver(const std::string& path, void (*write)(const std::string&, const Table&),
+                                                 const char* what) {
+    return [path, write, what](const Table& t) {
+      try {
+        write(path, t);
+      } catch (const std::exception& e) {
+        spdlog::warn("{} not saved (the job goes on; a restart relearns them): {}", what, e.what());
+      }
+    };
+  }
+
+  /// What earlier jobs learned: the first-move corrections (strategy fast) and the placement
+  /// offsets. Configured by the cell file at start; a reload keeps the tables (each entry is
+  /// dropped when the calibration or its station changes). A damaged file costs what was learned,
+  /// not the start.
+  void load_learned_tables(const std::string& state_dir) {
+    corrections_path_ = (std::filesystem::path(state_dir) / "corrections.json").string();
+    placements_path_ = (std::filesystem::path(state_dir) / "placements.json").string();
+    corrections_ = load_learned(std::make_unique<control::CorrectionTable>(cell_->learn), corrections_path_,
+                                cell::read_corrections, "learned corrections");
+    placements_ = load_learned(std::make_unique<control::PlacementTable>(cell_->placement.learn), placements_path_,
+                               cell::read_placements, "learned placement offsets");
+  }
+
+  template <class Table>
+  static std::unique_ptr<Table> load_learned(std::unique_ptr<Table> table, const std::string& path,
+                                             bool (*read)(const std::string&, Table&), const char* what) {
     try {
-      if (cell::read_corrections(path, *corrections_))
-        spdlog::info("learned corrections: {} station(s) from {}", corrections_->entries().size(), path);
+      if (read(path, *table)) spdlog::info("{}: {} station(s) from {}", what, table->entries().size(), path);
     } catch (const std::exception& e) {
-      corrections_->clear();
-      spdlog::warn("learned corrections not read, starting without them: {}", e.what());
+      table->clear();
+      spdlog::warn("{} not read, starting without them: {}", what, e.what());
     }
+    return table;
   }
 
   /// The worker thread. One sequencer run per cycle, so that the boundary between cycles is a
@@ -779,6 +798,8 @@ class Daemon {
   std::string state_path_;
   std::string corrections_path_;
   std::unique_ptr<control::CorrectionTable> corrections_;  ///< used and saved by the worker only
+  std::string placements_path_;
+  std::unique_ptr<control::PlacementTable> placements_;  ///< the same
   std::optional<cell::RunState> previous_;  ///< awaiting_operator: what the decision is about
   std::optional<cell::ResumePlan> plan_;    ///< ready: where `start` goes on
   std::uint64_t plan_digest_ = 0;

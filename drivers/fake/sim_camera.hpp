@@ -17,10 +17,13 @@ class SimCamera final : public ports::Camera {
 
   /// The renderer's truth for the last frame (markers' true corners and poses).
   const sim::Rendered& last() const { return last_; }
+  int frames() const { return frames_; }  ///< frames sent so far
+
 
  private:
   std::shared_ptr<const sim::SimWorld> world_;
   sim::Rendered last_;
+  int frames_ = 0;
 };
 
 }  // namespace parapick::drivers

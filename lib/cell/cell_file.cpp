@@ -211,7 +211,7 @@ void read_limits(const Node& l, Limits& lim) {
 
 void read_recovery(const Node& r, RecoveryPolicy& policy) {
   r.only_keys({"marker_not_found", "ambiguous", "marker_left_image", "not_converged", "step_too_large", "outside_workspace",
-               "robot_fault", "camera_fault", "link_lost", "part_not_gripped"});
+               "robot_fault", "camera_fault", "link_lost", "part_not_gripped", "placed_off", "part_lost"});
   for (std::size_t i = 1; i < kConfigurableOutcomes; ++i) {
     const auto o = static_cast<Outcome>(i);
     const std::string key(to_string(o));
@@ -225,6 +225,8 @@ void read_recovery(const Node& r, RecoveryPolicy& policy) {
     else if (act == "skip") rec.action = RecoveryAction::skip;
     else if (act == "stop") rec.action = RecoveryAction::stop;
     else a.fail(fmt::format("'{}' is not allowed: retry, skip (the operation) or stop (the job)", act));
+    if (o == Outcome::part_lost && rec.action == RecoveryAction::retry)
+      a.fail("'retry' is not allowed for part_lost (nothing was seen to pick up again): skip or stop");
     if (n->has("attempts")) rec.attempts = n->at("attempts").int_in(0, 100);
     else if (rec.action == RecoveryAction::retry) rec.attempts = 1;
     policy[o] = rec;
@@ -299,8 +301,23 @@ CellConfig read_cell(const Node& root, const std::string& path) {
     cfg.check = check;
   }
   if (const auto p = root.find("placement")) {
-    p->only_keys({"equal_view"});
-    if (p->has("equal_view")) cfg.placement.equal_view = p->at("equal_view").as_bool();
+    p->only_keys({"equal_view", "verify", "tolerance", "learn"});
+    auto& pl = cfg.placement;
+    if (p->has("equal_view")) pl.equal_view = p->at("equal_view").as_bool();
+    if (p->has("verify")) pl.verify = p->at("verify").as_bool();
+    if (const auto t = p->find("tolerance")) {
+      t->only_keys({"mm", "deg"});
+      if (t->has("mm")) pl.tolerance_mm = t->at("mm").number_in(0.01, 50, "mm");
+      if (t->has("deg")) pl.tolerance_deg = t->at("deg").number_in(0.01, 45, "degrees");
+    }
+    if (p->has("learn")) {
+      const auto l = p->at("learn");
+      pl.learn.enabled = l.as_bool();
+      if (pl.learn.enabled && !pl.verify)
+        l.fail("true needs verify: true (the offsets it learns are what the look after release measures)");
+    } else if (!pl.verify) {
+      pl.learn.enabled = false;  // nothing to learn from
+    }
   }
   const auto sim = root.find("sim");
   if (sim) read_sim(*sim, cfg.sim, cfg.camera);

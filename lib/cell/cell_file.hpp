@@ -14,6 +14,7 @@
 #include "lib/cell/hiwin_config.hpp"
 #include "lib/cell/outcome.hpp"
 #include "lib/control/alignment.hpp"
+#include "lib/control/placement_offset.hpp"
 #include "lib/geometry/pose.hpp"
 #include "lib/sim/world.hpp"
 #include "lib/vision/camera_model.hpp"
@@ -75,6 +76,16 @@ struct PlacementConfig {
   /// cancels between pick and place as its translation part always does. The target's own goal
   /// is used where no such view exists (a place offset with a lateral or tilted part).
   bool equal_view = true;
+  /// The look after release: back at the pose that aligned to the target, the camera measures the
+  /// part's marker against where it should be (the target as measured from that same pose, times
+  /// the job's `place`); the hand-eye error drops out. Beyond the tolerance: placed_off; not seen:
+  /// part_lost (the cell file's recovery says what follows).
+  bool verify = true;
+  double tolerance_mm = 0.3;   ///< in the target's plane
+  double tolerance_deg = 0.5;  ///< about the target's normal
+  /// Feed the measured offsets forward into the next release (control/placement_offset.hpp);
+  /// needs verify. `learn.enabled` mirrors `learn`.
+  control::PlacementLearnConfig learn;
 };
 
 struct CellConfig {

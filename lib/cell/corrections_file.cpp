@@ -4,6 +4,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cmath>
+#include <optional>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -33,18 +35,33 @@ void write_corrections(const std::string& path, const control::CorrectionTable& 
   common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640, .owner_required = false});
 }
 
-bool read_corrections(const std::string& path, control::CorrectionTable& table) {
+namespace {
+
+// The file's YAML (JSON is YAML) once its schema is checked; nullopt when there is no file.
+std::optional<YAML::Node> load_learned(const std::string& path, const char* schema, const char* what) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec) && !ec) return false;
+  if (!std::filesystem::exists(path, ec) && !ec) return std::nullopt;
   std::ifstream in(path);
-  if (!in) throw ConfigError(path, 0, 0, "", std::string("cannot read the corrections file: ") + std::strerror(errno));
+  if (!in) throw ConfigError(path, 0, 0, "", fmt::format("cannot read the {} file: {}", what, std::strerror(errno)));
   std::stringstream text;
   text << in.rdbuf();
   try {
-    const YAML::Node n = YAML::Load(text.str());
-    if (!n["schema"] || n["schema"].as<std::string>() != kCorrectionsSchema)
-      throw ConfigError(path, 0, 0, "schema", fmt::format("not {}: written by another version?", kCorrectionsSchema));
-    for (const auto& kv : n["corrections"]) {
+    YAML::Node n = YAML::Load(text.str());
+    if (!n["schema"] || n["schema"].as<std::string>() != schema)
+      throw ConfigError(path, 0, 0, "schema", fmt::format("not {}: written by another version?", schema));
+    return n;
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path, 0, 0, "", fmt::format("damaged {} file: {}", what, e.what()));
+  }
+}
+
+}  // namespace
+
+bool read_corrections(const std::string& path, control::CorrectionTable& table) {
+  const auto n = load_learned(path, kCorrectionsSchema, "corrections");
+  if (!n) return false;
+  try {
+    for (const auto& kv : (*n)["corrections"]) {
       const std::string key = kv.first.as<std::string>();
       const YAML::Node e = kv.second;
       control::LearnedCorrection c;
@@ -67,6 +84,45 @@ bool read_corrections(const std::string& path, control::CorrectionTable& table) 
     throw ConfigError(path, 0, 0, "", std::string("damaged corrections file: ") + e.what());
   } catch (const std::logic_error& e) {
     throw ConfigError(path, 0, 0, "context", std::string("damaged corrections file: ") + e.what());
+  }
+  return true;
+}
+
+void write_placements(const std::string& path, const control::PlacementTable& table) {
+  Json all = Json::object();
+  for (const auto& [key, p] : table.entries()) {
+    Json errors = Json::array();
+    for (const auto& e : p.errors) errors.push(Json::array({e.x_mm, e.y_mm, geometry::rad_to_deg(e.yaw_rad)}));
+    Json e = Json::object();
+    e.set("context", fmt::format("{:016x}", p.context)).set("errors", errors);
+    all.set(key, e);
+  }
+  Json j = Json::object();
+  j.set("schema", kPlacementsSchema).set("placements", all);
+  common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640, .owner_required = false});
+}
+
+bool read_placements(const std::string& path, control::PlacementTable& table) {
+  const auto n = load_learned(path, kPlacementsSchema, "placements");
+  if (!n) return false;
+  try {
+    for (const auto& kv : (*n)["placements"]) {
+      const std::string key = kv.first.as<std::string>();
+      control::LearnedPlacement p;
+      p.context = std::stoull(kv.second["context"].as<std::string>(), nullptr, 16);
+      for (const auto& e : kv.second["errors"]) {
+        const control::PlanarOffset o{e[0].as<double>(), e[1].as<double>(), geometry::deg_to_rad(e[2].as<double>())};
+        // The learner keeps samples of a few mm and degrees at most: anything large is damage.
+        if (!std::isfinite(o.x_mm) || !std::isfinite(o.y_mm) || !std::isfinite(o.yaw_rad) || o.mm() > 100.0 || o.deg() > 30.0)
+          throw ConfigError(path, 0, 0, "placements." + key, "damaged: errors must be finite, under 100 mm and 30 degrees");
+        p.errors.push_back(o);
+      }
+      table.set(key, std::move(p));
+    }
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path, 0, 0, "", std::string("damaged placements file: ") + e.what());
+  } catch (const std::logic_error& e) {
+    throw ConfigError(path, 0, 0, "context", std::string("damaged placements file: ") + e.what());
   }
   return true;
 }

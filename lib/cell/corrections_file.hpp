@@ -1,5 +1,6 @@
-// The learned first-move corrections on disk (control/learned_correction.hpp): the daemon keeps
-// them in its state directory, so that a restart starts at one move per alignment.
+// The learned first-move corrections on disk (control/learned_correction.hpp), and the learned
+// placement offsets (control/placement_offset.hpp): the daemon keeps them in its state directory,
+// so that a restart starts at one move per alignment and places as well as before.
 //
 // JSON, schema "parapick.corrections/1":
 //   {"schema", "corrections": {"pick/part_a": {"context": "<16 hex>", "samples": n,
@@ -12,6 +13,7 @@
 #include <string>
 
 #include "lib/control/learned_correction.hpp"
+#include "lib/control/placement_offset.hpp"
 
 namespace parapick::cell {
 
@@ -20,5 +22,13 @@ inline constexpr const char* kCorrectionsSchema = "parapick.corrections/1";
 void write_corrections(const std::string& path, const control::CorrectionTable& table);
 /// Adds the file's entries to `table`; false when there is no file.
 bool read_corrections(const std::string& path, control::CorrectionTable& table);
+
+/// The learned placement offsets (control/placement_offset.hpp), the same way: schema
+/// "parapick.placements/1",
+///   {"schema", "placements": {"place/slot_a/part_a": {"context": "<16 hex>",
+///    "errors": [[x_mm, y_mm, yaw_deg], ...] (oldest first)}, ...}}
+inline constexpr const char* kPlacementsSchema = "parapick.placements/1";
+void write_placements(const std::string& path, const control::PlacementTable& table);
+bool read_placements(const std::string& path, control::PlacementTable& table);
 
 }  // namespace parapick::cell

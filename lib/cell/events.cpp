@@ -33,6 +33,12 @@ Json move_json(const geometry::Pose& p) {
   return m;
 }
 
+Json planar_json(const control::PlanarOffset& p) {
+  Json j = Json::object();
+  j.set("t_mm", Json::array({p.x_mm, p.y_mm})).set("mm", p.mm()).set("deg", geometry::rad_to_deg(p.yaw_rad));
+  return j;
+}
+
 }  // namespace
 
 Json to_json(const Event& e) {
@@ -57,6 +63,17 @@ Json to_json(const Event& e) {
   }
   if (e.move) o.set("move", move_json(*e.move));
   if (e.correction) o.set("correction", move_json(*e.correction).set("samples", e.correction_samples));
+  if (e.placed) {
+    Json p = planar_json(*e.placed);
+    p.set("t_mm", Json::array({e.placed->x_mm, e.placed->y_mm, e.placed_dz_mm}));
+    o.set("placed", p);
+  }
+  if (e.placed_truth) o.set("placed_truth", planar_json(*e.placed_truth));
+  if (e.placement_correction) {
+    Json c = planar_json(*e.placement_correction);
+    c.set("samples", e.placement_samples);
+    o.set("placement_correction", c);
+  }
   if (e.quality) {
     Json q = Json::object();
     q.set("line_rms_px", e.quality->line_rms_px).set("shape_residual", e.quality->shape_residual).set("area_px2", e.quality->area_px2);

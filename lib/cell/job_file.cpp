@@ -142,7 +142,8 @@ JobConfig read_job(const Node& root, const std::string& path) {
   }
   if (root.has("cycles")) job.cycles = root.at("cycles").int_in(1, 1000000);
   if (const auto s = root.find("simulation")) {
-    s->only_keys({"scatter", "missing", "robot_fault_at_moves", "robot_error_at_moves", "state_write_fails_at"});
+    s->only_keys({"scatter", "missing", "robot_fault_at_moves", "robot_error_at_moves", "state_write_fails_at", "slip_at_release",
+                  "lost_at_release"});
     if (s->has("scatter")) job.sim_exact_positions = !s->at("scatter").as_bool();
     if (const auto m = s->find("missing")) {
       m->require_sequence();
@@ -160,6 +161,32 @@ JobConfig read_job(const Node& root, const std::string& path) {
     if (const auto f = s->find("robot_error_at_moves")) {
       f->require_sequence();
       for (std::size_t i = 0; i < f->size(); ++i) job.sim_robot_error_moves.push_back(f->at(i).int_in(1, 1000000));
+    }
+    auto part_named = [&](const Node& n) {
+      const std::string name = n.as_string();
+      if (!job.find_part(name)) n.fail(fmt::format("'{}' is not a part of this job: known are {}", name, names_of(job.parts)));
+      return name;
+    };
+    if (const auto sl = s->find("slip_at_release")) {
+      sl->require_sequence();
+      for (std::size_t i = 0; i < sl->size(); ++i) {
+        const Node n = sl->at(i);
+        n.only_keys({"part", "xy_mm", "yaw_deg"});
+        JobConfig::SimSlip slip;
+        slip.part = part_named(n.at("part"));
+        if (const auto xy = n.find("xy_mm")) {
+          xy->require_sequence();
+          if (xy->size() != 2) xy->fail("give [x, y] in mm, in the part marker's plane");
+          slip.x_mm = xy->at(0).number_in(-100, 100, "mm");
+          slip.y_mm = xy->at(1).number_in(-100, 100, "mm");
+        }
+        if (n.has("yaw_deg")) slip.yaw_deg = n.at("yaw_deg").number_in(-180, 180, "degrees");
+        job.sim_slips.push_back(slip);
+      }
+    }
+    if (const auto l = s->find("lost_at_release")) {
+      l->require_sequence();
+      for (std::size_t i = 0; i < l->size(); ++i) job.sim_lost_at_release.push_back(part_named(l->at(i)));
     }
     if (const auto w = s->find("state_write_fails_at")) {
       job.sim_state_write_fails_at = w->as_string();

@@ -76,6 +76,14 @@ struct JobConfig {
   /// `parapick serve --dry-run` only: the first state-file write of this step kind fails
   /// ("operation_start" or "gripping"), as a full disk or exhausted descriptors would.
   std::string sim_state_write_fails_at;
+  /// Rehearsals of a bad release, at the first release of the part in each simulated cell: it
+  /// lands shifted in its marker's plane (slipped in the fingers), or it is gone (part_lost).
+  struct SimSlip {
+    std::string part;
+    double x_mm = 0.0, y_mm = 0.0, yaw_deg = 0.0;
+  };
+  std::vector<SimSlip> sim_slips;
+  std::vector<std::string> sim_lost_at_release;
 
   /// nullptr when there is none of that name.
   const MarkerEntry* find_marker(const std::string& name) const;

@@ -45,6 +45,17 @@ Json to_json(const JobReport& report, const std::string& strategy, std::uint64_t
     Json place = alignment_json(r.place);
     if (r.place.placed_error_mm) place.set("placed_error_mm", *r.place.placed_error_mm);
     if (r.place.placed_yaw_deg) place.set("placed_yaw_deg", *r.place.placed_yaw_deg);
+    if (const auto& m = r.place.measured_offset) {
+      place.set("measured_offset_mm", m->mm()).set("measured_offset_deg", geometry::rad_to_deg(m->yaw_rad));
+      place.set("measured_offset_xy_mm", Json::array({m->x_mm, m->y_mm}));
+    }
+    if (const auto& t = r.place.truth_offset) place.set("placed_offset_xy_mm", Json::array({t->x_mm, t->y_mm}));
+    if (const auto& c = r.place.correction) {
+      Json j = Json::object();
+      j.set("t_mm", Json::array({c->x_mm, c->y_mm})).set("deg", geometry::rad_to_deg(c->yaw_rad));
+      place.set("placement_correction", j.set("samples", r.place.correction_samples));
+    }
+    if (r.place.releases > 1) place.set("releases", r.place.releases);
     o.set("place", place);
     ops.push(o);
     if (r.outcome == Outcome::ok) ++ok;

@@ -6,7 +6,7 @@ namespace {
 constexpr std::array<std::string_view, kOutcomeCount> kNames = {
     "ok",          "marker_not_found", "ambiguous",    "marker_left_image", "not_converged", "step_too_large",
     "outside_workspace", "robot_fault", "camera_fault", "link_lost",         "part_not_gripped",
-    "aborted",     "state_not_saved"};
+    "placed_off",  "part_lost",        "aborted",     "state_not_saved"};
 }
 
 std::string_view to_string(Outcome o) { return kNames[static_cast<std::size_t>(o)]; }

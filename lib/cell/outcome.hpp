@@ -19,13 +19,15 @@ enum class Outcome {
   camera_fault,
   link_lost,
   part_not_gripped,   ///< the gripper closed on nothing
+  placed_off,         ///< the look after release saw the part beyond placement.tolerance
+  part_lost,          ///< the look after release did not see the part where it was released
   // Not in the cell file's recovery: these always stop the job.
   aborted,            ///< halted by a STOP (ctl abort, a signal, the pendant) or an unexpected error; motion latched
   state_not_saved,    ///< the state file could not record a step a restart depends on: nothing more was commanded
 };
-inline constexpr std::size_t kOutcomeCount = 13;
+inline constexpr std::size_t kOutcomeCount = 15;
 /// The outcomes the cell file's recovery may configure (1 .. this - 1).
-inline constexpr std::size_t kConfigurableOutcomes = 11;
+inline constexpr std::size_t kConfigurableOutcomes = 13;
 
 std::string_view to_string(Outcome o);
 std::optional<Outcome> outcome_from_string(std::string_view s);
@@ -39,7 +41,9 @@ struct Recovery {
 };
 
 /// Defaults: retry detection and alignment problems, skip the operation for unsafe moves, stop the
-/// job for hardware faults. A part in the gripper always turns "skip" into "stop".
+/// job for hardware faults. A part in the gripper always turns "skip" into "stop". A retry of
+/// placed_off picks the part up from where it lies and places it again; part_lost cannot be
+/// retried (nothing is seen to pick up).
 struct RecoveryPolicy {
   std::array<Recovery, kOutcomeCount> by_outcome = {
       Recovery{RecoveryAction::skip, 0},   // ok (unused)
@@ -53,6 +57,8 @@ struct RecoveryPolicy {
       Recovery{RecoveryAction::stop, 0},   // camera_fault
       Recovery{RecoveryAction::stop, 0},   // link_lost
       Recovery{RecoveryAction::stop, 0},   // part_not_gripped
+      Recovery{RecoveryAction::retry, 1},  // placed_off: pick it up again and place it again
+      Recovery{RecoveryAction::stop, 0},   // part_lost: it may be anywhere, the gripper included
       Recovery{RecoveryAction::stop, 0},   // aborted
       Recovery{RecoveryAction::stop, 0},   // state_not_saved
   };

@@ -70,6 +70,7 @@ std::string canonical_event_line(const Event& e) {
   c.duration_s = -1;
   c.compute_ms = -1;
   c.truth.reset();
+  c.placed_truth.reset();
   c.message.clear();
   return to_json(c).dump();
 }

@@ -37,7 +37,7 @@ struct Interaction {
 };
 
 std::string to_line(const Interaction& i);
-/// The event as it is recorded and compared: without t_s, compute_ms, truth and message.
+/// The event as it is recorded and compared: without t_s, compute_ms, truth, placed_truth and message.
 std::string canonical_event_line(const Event& e);
 
 struct Recording {

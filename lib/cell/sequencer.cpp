@@ -4,7 +4,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <stdexcept>
 #include <variant>
@@ -22,6 +24,21 @@ double ms_since(steady_clock::time_point t0) {
 
 
 Pose along_tool_z(double mm) { return geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, mm}); }
+
+// A planar offset in a marker's frame as a pose: the turn about the marker's normal, the shift in
+// its plane.
+Pose planar_pose(const control::PlanarOffset& o) {
+  return geometry::make_pose(geometry::rot_z(o.yaw_rad), {o.x_mm, o.y_mm, 0.0});
+}
+
+// The part's marker at `placed` against `want`, in want's frame; the turn wrapped by the marker's
+// symmetry (a square placed a quarter-turn round is where it belongs).
+control::PlanarOffset planar_offset(const Pose& want, const Pose& placed, double symmetry_rad, double* dz_mm = nullptr) {
+  const Pose rel = want.inverse() * placed;
+  if (dz_mm) *dz_mm = rel.translation().z();
+  const double yaw = std::atan2(rel.linear()(1, 0), rel.linear()(0, 0));
+  return {rel.translation().x(), rel.translation().y(), geometry::wrap_angle(yaw, symmetry_rad)};
+}
 
 Outcome outcome_of(const ports::RobotError& e) {
   switch (e.kind()) {
@@ -60,13 +77,19 @@ Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<con
       events_(events),
       truth_(truth),
       detector_(cell_.camera, cell_.detector),
-      own_corrections_(cell_.learn) {
+      own_corrections_(cell_.learn),
+      own_placements_(cell_.placement.learn) {
   if (job_.sequence.empty()) throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
 }
 
 void Sequencer::set_corrections(control::CorrectionTable* table, std::function<void(const control::CorrectionTable&)> on_learned) {
   corrections_ = table ? table : &own_corrections_;
   on_learned_ = std::move(on_learned);
+}
+
+void Sequencer::set_placements(control::PlacementTable* table, std::function<void(const control::PlacementTable&)> on_learned) {
+  placements_ = table ? table : &own_placements_;
+  on_placement_learned_ = std::move(on_learned);
 }
 
 std::uint64_t Sequencer::correction_context(const Station& s) const {
@@ -214,13 +237,13 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(const v
 }
 
 std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, AlignmentReport& report, Aligned& aligned,
-                                                        Event ev) {
+                                                        Event ev, bool learn) {
   const MarkerEntry& marker = *job_.find_marker(station.marker);
   const auto& lim = cell_.limits;
   // The look pose is the first move of every attempt; it is a transfer, not an alignment move.
   if (auto f = move_to(look_pose(station), lim.max_transfer_step_mm, lim.max_transfer_step_deg)) return f;
   control::AlignmentConfig config = cell_.alignment;
-  const bool learning = config.strategy == control::Strategy::fast;
+  const bool learning = learn && config.strategy == control::Strategy::fast;
   const std::string key = correction_key(ev.phase, station, ev.part);
   const std::uint64_t context = learning ? correction_context(station) : 0;
   if (learning) config.first_move_correction = corrections_->correction(key, context);
@@ -255,8 +278,9 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
       report.moves_fine = al.moves_fine();
       report.moves_translate = al.moves_translate();
       report.moves_rotate = al.moves_rotate();
-      const Pose base_T_cam = robot_.base_T_tool() * cell_.tool_T_cam;
-      aligned.base_T_marker = base_T_cam * d.cam_T_marker;
+      aligned.base_T_tool = robot_.base_T_tool();
+      aligned.base_T_marker = aligned.base_T_tool * cell_.tool_T_cam * d.cam_T_marker;
+      aligned.cam_T_marker = o.obs.cam_T_marker;
       if (truth_) {
         if (const auto t = truth_->cam_T_marker(station.name)) {
           // The frame the grasp is computed in: the camera moved by the correction the controller
@@ -290,12 +314,12 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
 }
 
 std::optional<Sequencer::Failure> Sequencer::align(const Station& station, const std::string& phase, AlignmentReport& report,
-                                                   Aligned& aligned, Event ev) {
+                                                   Aligned& aligned, Event ev, bool learn) {
   ev.phase = phase;
   for (int attempt = 0;; ++attempt) {
     report = AlignmentReport{};
     report.attempts = attempt + 1;
-    auto f = align_once(station, report, aligned, ev);
+    auto f = align_once(station, report, aligned, ev, learn);
     if (!f) {
       report.done = true;
       return std::nullopt;
@@ -337,6 +361,102 @@ std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, do
   return move_to(above, lim.max_coarse_step_mm, lim.max_coarse_step_deg);
 }
 
+std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_release(const PartEntry& part, const TargetEntry& target,
+                                                                                  const Aligned& at_target) {
+  const auto& lim = cell_.limits;
+  // The pose that aligned to the target: seen from it again, the part's marker and the target's
+  // (seen before release) share one camera pose, so the hand-eye calibration's error drops out.
+  if (auto f = move_to(at_target.base_T_tool, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return *f;
+  const MarkerEntry& marker = *job_.find_marker(part.marker);
+  const Pose cam_T_want = at_target.cam_T_marker * target.marker_T_part_marker;
+  vision::AlignmentGoal expected;
+  expected.depth_mm = cam_T_want.translation().z();
+  expected.angle_rad = std::atan2(cam_T_want.linear()(1, 0), cam_T_want.linear()(0, 0));
+  auto seen = observe(marker.spec, expected, nullptr, true);
+  if (auto* f = std::get_if<Failure>(&seen)) {
+    if (f->outcome == Outcome::camera_fault) return *f;
+    return Failure{Outcome::part_lost, fmt::format("part '{}' not seen where it was released at '{}': {}", part.name, target.name,
+                                                   f->detail)};
+  }
+  const Observed& o = std::get<Observed>(seen);
+  Placed p;
+  p.offset = planar_offset(cam_T_want, o.obs.cam_T_marker, marker.spec.symmetry_rad(), &p.dz_mm);
+  p.base_T_part_marker = at_target.base_T_tool * cell_.tool_T_cam * o.obs.cam_T_marker;
+  // Not the part: a marker of its kind at another height (the target's own, uncovered, lies the
+  // part's height deeper) or well away from the release (a neighbour's).
+  const double depth_limit = std::clamp(0.5 * std::abs(target.marker_T_part_marker.translation().z()), 0.5, 5.0);
+  const double reach = 0.5 * vision::smaller_width_mm(marker.spec);
+  if (std::abs(p.dz_mm) > depth_limit || p.offset.mm() > reach)
+    return Failure{Outcome::part_lost,
+                   fmt::format("part '{}' not seen where it was released at '{}': a '{}' marker {:.1f} mm from there in the "
+                               "target's plane and {:.1f} mm {} is not it (within {:.1f} mm and {:.1f} mm would be)",
+                               part.name, target.name, part.marker, p.offset.mm(), std::abs(p.dz_mm),
+                               p.dz_mm > 0 ? "deeper" : "higher", reach, depth_limit)};
+  return p;
+}
+
+std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
+                                                        const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed) {
+  const auto& pl = cell_.placement;
+  const std::string key = correction_key("place", target, part.name);
+  const bool learning = pl.verify && pl.learn.enabled;
+  // Both stations: the place view follows the part's pick goal, and the part sits in the fingers
+  // as its pick left it.
+  const std::uint64_t context =
+      learning ? text_digest(fmt::format("{:016x}/{:016x}", correction_context(viewed), correction_context(part))) : 0;
+  const auto applied = learning ? placements_->correction(key, context) : std::nullopt;
+  report.correction = applied;
+  report.correction_samples = applied ? static_cast<int>(placements_->entries().at(key).errors.size()) : 0;
+  ++report.releases;
+  const Pose want = at_target.base_T_marker * target.marker_T_part_marker;
+  const Pose release = want * planar_pose(applied.value_or(control::PlanarOffset{})) * part.marker_T_grasp;
+  if (auto f = grip_at(release, target.approach_mm, false, ev)) return f;
+  const auto* pm = job_.find_marker(part.marker);
+  const double symmetry = pm ? pm->spec.symmetry_rad() : 2 * std::numbers::pi;
+  report.placed_error_mm.reset();
+  report.placed_yaw_deg.reset();
+  report.truth_offset.reset();
+  report.measured_offset.reset();
+  if (truth_) {
+    const auto part_true = truth_->base_T_marker(part.name);
+    const auto target_true = truth_->base_T_marker(target.name);
+    if (part_true && target_true) {
+      const Pose want_true = *target_true * target.marker_T_part_marker;
+      report.placed_error_mm = (part_true->translation() - want_true.translation()).norm();
+      report.truth_offset = planar_offset(want_true, *part_true, symmetry);
+      report.placed_yaw_deg = geometry::rad_to_deg(report.truth_offset->yaw_rad);
+    }
+  }
+  if (!pl.verify) return std::nullopt;
+  auto looked = look_after_release(part, target, at_target);
+  Event e = ev;
+  e.kind = "placed";
+  e.phase = "place";
+  e.placed_truth = report.truth_offset;
+  e.placement_correction = applied;
+  e.placement_samples = report.correction_samples;
+  if (auto* f = std::get_if<Failure>(&looked)) {
+    e.outcome = std::string(to_string(f->outcome));
+    e.message = f->detail;
+    emit(e);
+    return *f;
+  }
+  placed = std::get<Placed>(looked);
+  report.measured_offset = placed.offset;
+  e.placed = placed.offset;
+  e.placed_dz_mm = placed.dz_mm;
+  const bool off = placed.offset.mm() > pl.tolerance_mm || placed.offset.deg() > pl.tolerance_deg;
+  e.outcome = off ? "placed_off" : "ok";
+  if (learning && placements_->learn(key, context, applied.value_or(control::PlanarOffset{}), placed.offset) &&
+      on_placement_learned_)
+    on_placement_learned_(*placements_);
+  emit(e);
+  if (!off) return std::nullopt;
+  return Failure{Outcome::placed_off,
+                 fmt::format("part '{}' placed {:.2f} mm and {:.2f} degrees off its place at '{}' (tolerance {:.2f} mm, {:.2f} degrees)",
+                             part.name, placed.offset.mm(), placed.offset.deg(), target.name, pl.tolerance_mm, pl.tolerance_deg)};
+}
+
 OperationReport Sequencer::run_operation(int cycle, int index, const Operation& op) {
   const auto t0 = steady_clock::now();
   OperationReport rep;
@@ -375,7 +495,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     if (auto f = align(part, "pick", rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
     if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev)) return finish(f->outcome, f->detail);
 
-    // Place.
+    // Place, and look.
     Aligned at_target;
     // Only with the target's own turn: for a marker without a key the detector picks the corner
     // ordering nearest the goal's angle, and another angle could pick another frame of the target.
@@ -384,20 +504,32 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       if (const auto g = equal_view_goal(part.goal, target.marker_T_part_marker);
           g && std::abs(geometry::wrap_angle(g->angle_rad - target.goal.angle_rad)) < 1e-9)
         viewed.goal = *g;
-    if (auto f = align(viewed, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
-    const Pose release = at_target.base_T_marker * target.marker_T_part_marker * part.marker_T_grasp;
-    if (auto f = grip_at(release, target.approach_mm, false, ev)) return finish(f->outcome, f->detail);
-    if (truth_) {
-      const auto placed = truth_->base_T_marker(op.part);
-      const auto tgt = truth_->base_T_marker(op.target);
-      if (placed && tgt) {
-        const Pose want = *tgt * target.marker_T_part_marker;
-        rep.place.placed_error_mm = (placed->translation() - want.translation()).norm();
-        const Eigen::Matrix3d rel = want.linear().transpose() * placed->linear();
-        const auto* pm = job_.find_marker(part.marker);
-        rep.place.placed_yaw_deg =
-            geometry::rad_to_deg(geometry::wrap_angle(std::atan2(rel(1, 0), rel(0, 0)), pm ? pm->spec.symmetry_rad() : 2 * std::numbers::pi));
-      }
+    for (int attempt = 0;; ++attempt) {
+      if (auto f = align(viewed, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
+      Placed placed;
+      auto f = release_at(part, target, viewed, at_target, rep.place, ev, placed);
+      if (!f) break;
+      const Recovery& rec = cell_.recovery[f->outcome];
+      if (f->outcome != Outcome::placed_off || rec.action != RecoveryAction::retry || attempt >= rec.attempts ||
+          stop_requested_ || abort_requested_)
+        return finish(f->outcome, f->detail);
+      // Pick it up from where it lies, seen from here, and place it again. Not learned: the look
+      // pose is this one, not the part's station's.
+      Event r = ev;
+      r.kind = "step";
+      r.phase = "place";
+      r.outcome = std::string(to_string(f->outcome));
+      r.message = fmt::format("{}; retry {} of {}: picking it up again", f->detail, attempt + 1, rec.attempts);
+      emit(r);
+      PartEntry again = part;
+      again.base_T_marker = placed.base_T_part_marker;
+      again.look.kind = LookSpec::Kind::tool_pose;
+      again.look.base_T_tool = robot_.base_T_tool();
+      AlignmentReport repick;
+      Aligned at_again;
+      if (auto g = align(again, "pick", repick, at_again, ev, false)) return finish(g->outcome, g->detail);
+      if (auto g = grip_at(at_again.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
+        return finish(g->outcome, g->detail);
     }
     return finish(Outcome::ok, "");
   } catch (const std::exception& e) {

@@ -3,9 +3,12 @@
 // Per operation (part -> target):
 //   pick:  look pose -> detect -> coarse -> fine ... -> aligned -> approach, grasp, close, lift
 //   place: look pose -> detect -> coarse -> fine ... -> aligned -> approach, release, open, retreat
+//          -> back to the aligned pose, look: the part against the target (placement.verify)
 // A failure ends the alignment with a named Outcome; the cell file's recovery then retries the
 // alignment from the look pose, skips the operation, or stops the job. With a part in the gripper
-// "skip" becomes "stop" (it cannot start the next pick while holding one). Every commanded pose is
+// "skip" becomes "stop" (it cannot start the next pick while holding one). The look after release
+// ends a placement beyond placement.tolerance as placed_off (its retry aligns to the part where it
+// lies, picks it up and places it again) and one whose part is not seen as part_lost. Every commanded pose is
 // checked against the workspace box and the step cap before it is sent; a failed check sends
 // nothing.
 //
@@ -48,6 +51,7 @@
 #include "lib/cell/outcome.hpp"
 #include "lib/control/alignment.hpp"
 #include "lib/control/learned_correction.hpp"
+#include "lib/control/placement_offset.hpp"
 #include "lib/ports/camera.hpp"
 #include "lib/ports/robot.hpp"
 #include "lib/vision/detector.hpp"
@@ -85,8 +89,17 @@ struct AlignmentReport {
 };
 
 struct PlaceReport : AlignmentReport {
-  std::optional<double> placed_error_mm;  ///< where the part ended up against where it should be
+  /// The truth (simulation only): where the part ended up against where it should be.
+  std::optional<double> placed_error_mm;
   std::optional<double> placed_yaw_deg;
+  std::optional<control::PlanarOffset> truth_offset;  ///< the same in the target's plane
+  /// The look after release (placement.verify), of the last release: the part's marker against
+  /// where it should be, in the target marker's frame (x, y mm; the turn about its normal).
+  std::optional<control::PlanarOffset> measured_offset;
+  /// The learned offset the last release was commanded with (placement.learn), and its samples.
+  std::optional<control::PlanarOffset> correction;
+  int correction_samples = 0;
+  int releases = 0;  ///< 1, and one more for each placed_off retry
 };
 
 struct OperationReport {
@@ -152,6 +165,12 @@ class Sequencer {
   }
   std::uint64_t correction_context(const Station& s) const;
 
+  /// The learned placement offsets (control/placement_offset.hpp) to use and add to, e.g. the
+  /// daemon's; `on_learned` after each addition. Set before run(). Without one the sequencer
+  /// learns into its own, for this job only. Keys are correction_key("place", target, part).
+  void set_placements(control::PlacementTable* table, std::function<void(const control::PlacementTable&)> on_learned = {});
+  const control::PlacementTable& placements() const { return *placements_; }
+
   /// Called on run()'s thread at the start of each cycle but the first it runs, before anything of
   /// that cycle moves, with the cycle's number: a dry run restocks its simulated cell there
   /// (cell/sim_cell.hpp, resupply). Set before run(); an exception from it ends the job as failed.
@@ -184,6 +203,13 @@ class Sequencer {
   };
   struct Aligned {
     geometry::Pose base_T_marker;  ///< where the controller now believes the marker is
+    geometry::Pose base_T_tool;    ///< the pose that aligned (as the controller believes it)
+    geometry::Pose cam_T_marker;   ///< the marker as the last look there measured it
+  };
+  struct Placed {
+    control::PlanarOffset offset;  ///< in the target's plane
+    double dz_mm = 0.0;
+    geometry::Pose base_T_part_marker;  ///< where the controller now believes the part's marker is
   };
   struct Observed {
     control::Observation obs;
@@ -191,9 +217,17 @@ class Sequencer {
   };
 
   OperationReport run_operation(int cycle, int index, const Operation& op);
+  /// `learn`: use and add to the learned first-move corrections (not for a re-pick from where a
+  /// placed_off part lies: another look pose would drop the station's entry).
   std::optional<Failure> align(const Station& station, const std::string& phase, AlignmentReport& report,
-                               Aligned& aligned, Event base_event);
-  std::optional<Failure> align_once(const Station& station, AlignmentReport& report, Aligned& aligned, Event base_event);
+                               Aligned& aligned, Event base_event, bool learn = true);
+  std::optional<Failure> align_once(const Station& station, AlignmentReport& report, Aligned& aligned, Event base_event,
+                                    bool learn);
+  /// Releases the part at the target aligned to, looks after release, and learns the offset.
+  std::optional<Failure> release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
+                                    const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed);
+  /// Back at the pose that aligned to the target: the part's marker against where it should be.
+  std::variant<Placed, Failure> look_after_release(const PartEntry& part, const TargetEntry& target, const Aligned& at_target);
   std::variant<Observed, Failure> observe(const vision::MarkerSpec& spec, const vision::AlignmentGoal& goal,
                                           const vision::MarkerDetection* previous, bool first_look);
   std::optional<Failure> move_to(const geometry::Pose& base_T_tool, double max_step_mm, double max_step_deg);
@@ -218,6 +252,9 @@ class Sequencer {
   control::CorrectionTable own_corrections_;
   control::CorrectionTable* corrections_ = &own_corrections_;
   std::function<void(const control::CorrectionTable&)> on_learned_;
+  control::PlacementTable own_placements_;
+  control::PlacementTable* placements_ = &own_placements_;
+  std::function<void(const control::PlacementTable&)> on_placement_learned_;
   std::function<void(int)> before_cycle_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<bool> stop_requested_{false};

@@ -90,6 +90,9 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
     o.base_T_marker = at.at(target.name);
     world->add_object(o);
   }
+  for (const auto& slip : job.sim_slips)
+    world->slip_at_next_release(slip.part, slip.x_mm, slip.y_mm, geometry::deg_to_rad(slip.yaw_deg));
+  for (const auto& part : job.sim_lost_at_release) world->lose_at_next_release(part);
   // The calibration check's reference marker, fixed on the table.
   if (cell.check && cell.sim.reference_marker_at) {
     sim::SimObject o;

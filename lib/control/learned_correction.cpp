@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "lib/control/context_entries.hpp"
+
 namespace parapick::control {
 
 MoveSize size_of(const geometry::Pose& p) {
@@ -10,14 +12,9 @@ MoveSize size_of(const geometry::Pose& p) {
 
 std::optional<geometry::Pose> CorrectionTable::correction(const std::string& key, std::uint64_t context) {
   if (!config_.enabled) return std::nullopt;
-  const auto it = entries_.find(key);
-  if (it == entries_.end()) return std::nullopt;
-  if (it->second.context != context) {
-    entries_.erase(it);  // learned under another calibration or station: it says nothing here
-    return std::nullopt;
-  }
-  if (it->second.samples == 0) return std::nullopt;
-  return it->second.cam_T_correction;
+  const LearnedCorrection* e = entry_in_context(entries_, key, context);
+  if (!e || e->samples == 0) return std::nullopt;
+  return e->cam_T_correction;
 }
 
 bool CorrectionTable::learn(const std::string& key, std::uint64_t context, const geometry::Pose& applied,

@@ -117,17 +117,34 @@ void SimWorld::open_gripper() {
   std::lock_guard lock(mutex_);
   ++generation_;
   gripper_closed_ = false;
+  std::string released;
   for (auto& o : objects_) {
     if (!o.held) continue;
     o.held = false;
+    released = o.name;
     // It falls flat onto the table: keep the position in x, y and the turn about the vertical.
-    const Pose p = held_marker_pose(o);
+    Pose p = held_marker_pose(o);
+    if (const auto slip = slips_.find(o.name); slip != slips_.end()) {
+      p = p * slip->second;
+      slips_.erase(slip);
+    }
     const Eigen::Matrix3d r = p.linear();
     const double yaw = std::atan2(r(1, 0), r(0, 0));
     // Face up: the marker's z points down into the part (abc 180, 0, C).
     const Eigen::Matrix3d flat = geometry::rot_z(yaw) * geometry::rot_x(std::numbers::pi);
     o.base_T_marker = geometry::make_pose(flat, {p.translation().x(), p.translation().y(), o.height_mm});
   }
+  std::erase_if(objects_, [&](const SimObject& o) { return o.name == released && losses_.erase(o.name) > 0; });
+}
+
+void SimWorld::slip_at_next_release(const std::string& part, double x_mm, double y_mm, double yaw_rad) {
+  std::lock_guard lock(mutex_);
+  slips_[part] = geometry::make_pose(geometry::rot_z(yaw_rad), {x_mm, y_mm, 0.0});
+}
+
+void SimWorld::lose_at_next_release(const std::string& part) {
+  std::lock_guard lock(mutex_);
+  losses_.insert(part);
 }
 
 bool SimWorld::gripper_closed() const {

@@ -9,10 +9,12 @@
 // run on different threads.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -87,6 +89,11 @@ class SimWorld {
   std::optional<std::string> close_gripper();
   /// Opens it; a held part falls flat onto the table below the tool.
   void open_gripper();
+  /// Rehearsals of a bad release, each for the next release of `part` only: it lands shifted by
+  /// (x, y mm, turn rad) in its marker's plane (it slipped in the fingers), or it is gone (it fell
+  /// out of reach, or stuck to a finger and dropped on the way up).
+  void slip_at_next_release(const std::string& part, double x_mm, double y_mm, double yaw_rad);
+  void lose_at_next_release(const std::string& part);
   bool gripper_closed() const;
 
   // --- the camera's side
@@ -118,6 +125,8 @@ class SimWorld {
   geometry::Pose true_tool_;
   std::vector<SimObject> objects_;
   std::vector<Patch> scenery_;
+  std::map<std::string, geometry::Pose> slips_;  ///< next release: marker_T_slipped
+  std::set<std::string> losses_;                 ///< next release: gone
   bool gripper_closed_ = false;
   double time_s_ = 0.0;
   mutable std::uint64_t frames_ = 0;

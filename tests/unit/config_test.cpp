@@ -264,6 +264,28 @@ TEST(CellFile, UnknownRecoveryActionAndOutcome) {
   EXPECT_THAT(error_of([&] { load_cell_file(f); }), AllOf(HasSubstr("recovery.robot_falt: unknown key"), HasSubstr("robot_fault")));
 }
 
+// The look after release and its outcomes (issue 18): the shipped defaults, and what is refused.
+TEST(CellFile, PlacementVerifyToleranceAndLearn) {
+  const CellConfig shipped = load_cell_file(kSource + "/config/cell.yaml");
+  EXPECT_TRUE(shipped.placement.verify);
+  EXPECT_TRUE(shipped.placement.learn.enabled);
+  EXPECT_DOUBLE_EQ(shipped.placement.tolerance_mm, 0.3);
+  EXPECT_DOUBLE_EQ(shipped.placement.tolerance_deg, 0.5);
+  EXPECT_EQ(shipped.recovery[Outcome::placed_off].action, RecoveryAction::retry);
+  EXPECT_EQ(shipped.recovery[Outcome::part_lost].action, RecoveryAction::stop);
+  TempDir d;
+  auto f = d.write("a.yaml", std::string(kCamera) + "placement: {verify: false}\n");
+  EXPECT_FALSE(load_cell_file(f).placement.learn.enabled);  // nothing to learn from
+  f = d.write("b.yaml", std::string(kCamera) + "placement: {verify: false, learn: true}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("placement.learn: true needs verify: true"));
+  f = d.write("c.yaml", std::string(kCamera) + "placement: {tolerance: {mm: 0}}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), AllOf(HasSubstr(f), HasSubstr("placement.tolerance.mm")));
+  f = d.write("d.yaml", std::string(kCamera) + "recovery:\n  part_lost: {action: retry}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("recovery.part_lost.action: 'retry' is not allowed for part_lost"));
+  f = d.write("e.yaml", std::string(kCamera) + "recovery:\n  placed_off: {action: skip}\n");
+  EXPECT_EQ(load_cell_file(f).recovery[Outcome::placed_off].action, RecoveryAction::skip);
+}
+
 TEST(CellFile, SimSectionRanges) {
   TempDir d;
   const auto f = d.write("cell.yaml", std::string(kCamera) + "sim:\n  kinematic_error: {scale: 0.5}\n");
@@ -328,6 +350,17 @@ TEST(JobFile, RehearsedFailuresNameRealPartsAndMoves) {
   EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("no part or target of this name"));
   f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "simulation: {robot_fault_at_moves: [0]}\n");
   EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("robot_fault_at_moves[0]: 0 is not allowed"));
+  f = d.write("job.yaml", with_look("look: {height_mm: 250}") +
+                              "simulation: {slip_at_release: [{part: p, xy_mm: [1.5, -0.5], yaw_deg: 2}], lost_at_release: [p]}\n");
+  const JobConfig slipping = load_job_file(f);
+  ASSERT_EQ(slipping.sim_slips.size(), 1u);
+  EXPECT_DOUBLE_EQ(slipping.sim_slips[0].x_mm, 1.5);
+  EXPECT_DOUBLE_EQ(slipping.sim_slips[0].yaw_deg, 2.0);
+  EXPECT_EQ(slipping.sim_lost_at_release, std::vector<std::string>{"p"});
+  f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "simulation: {slip_at_release: [{part: t, xy_mm: [1, 0]}]}\n");
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("slip_at_release[0].part: 't' is not a part of this job"));
+  f = d.write("job.yaml", with_look("look: {height_mm: 250}") + "simulation: {slip_at_release: [{part: p, xy_mm: [1]}]}\n");
+  EXPECT_THAT(error_of([&] { load_job_file(f); }), HasSubstr("slip_at_release[0].xy_mm: give [x, y]"));
 }
 
 TEST(CellFile, ServiceResumeAfterCrashIsOperatorUnlessSaidOtherwise) {
