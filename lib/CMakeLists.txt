@@ -17,13 +17,17 @@ add_library(parapick_vision STATIC
   vision/marker_spec.cpp
   vision/marker_pose.cpp
   vision/detector.cpp
+  vision/detector_segment.cpp
+  vision/detector_sides.cpp
+  vision/detector_ordering.cpp
   vision/report.cpp
   vision/overlay.cpp)
 target_link_libraries(parapick_vision
   PUBLIC parapick_geometry parapick_common opencv_core
   PRIVATE opencv_imgproc opencv_calib3d fmt::fmt)
 parapick_target_defaults(parapick_vision)
-parapick_hot_code(parapick_vision SINGLE_THREADED vision/detector.cpp vision/camera_model.cpp vision/response.cpp vision/marker_pose.cpp)
+parapick_hot_code(parapick_vision SINGLE_THREADED vision/detector.cpp vision/detector_segment.cpp
+  vision/detector_sides.cpp vision/detector_ordering.cpp vision/camera_model.cpp vision/response.cpp vision/marker_pose.cpp)
 
 add_library(parapick_sim STATIC sim/scene.cpp sim/renderer.cpp sim/world.cpp)
 target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc opencv_imgcodecs)

@@ -1,7 +1,7 @@
 // The parallelogram marker detector: a BGR frame and a marker spec in, the marker's four corners
 // out, sub-pixel, in the order of marker_spec.hpp.
 //
-// How (details in detector.cpp):
+// How (one file per step: detector_segment.cpp, detector_sides.cpp, detector_ordering.cpp):
 //  1. coarse: the frame (or a region around a hint) is decimated, segmented by the spec's
 //     appearance, and every blob that is a convex quadrilateral becomes a candidate;
 //  2. fine: at full resolution each side's edge is located at every pixel column (or row) along it
