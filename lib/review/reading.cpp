@@ -1,85 +1,33 @@
-#include "lib/review/review.hpp"
+// Reading the event logs: a Reader turns one file's lines into records, read_logs runs one Reader
+// per thread over the files and merges their parts in file order, then adds the snapshots.
+#include "lib/review/reading.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iterator>
 #include <thread>
-#include <cmath>
-#include <ctime>
-#include <filesystem>
-#include <cstdio>
-#include <fstream>
-#include <numbers>
 
 #include "lib/common/json_read.hpp"
+#include "lib/review/calendar.hpp"
 
 namespace parapick::review {
+
+namespace {
 
 namespace fs = std::filesystem;
 using common::JsonReader;
 using Type = JsonReader::Type;
 
-namespace {
-
 constexpr std::string_view kSchema = "parapick.events/1";
 constexpr std::size_t kExamples = 8;
 // No line the sequencer writes comes near this; a longer one is damage, skipped and reported.
 constexpr std::size_t kMaxLine = std::size_t{1} << 20;
-
-// Days since 1970-01-01 of a civil date (Howard Hinnant's algorithm).
-std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
-  y -= m <= 2;
-  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
-  const auto yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
-}
-
-// A date and time that exist: month 1-12, a day the month has (29 February in leap years only),
-// 00:00:00 to 23:59:60 (a leap second).
-bool valid_time(int y, int mo, int d, int h, int mi, int s) {
-  static constexpr int days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-  if (y < 1970 || y > 9999 || mo < 1 || mo > 12 || d < 1) return false;
-  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
-  if (d > days[mo - 1] + (mo == 2 && leap ? 1 : 0)) return false;
-  return h >= 0 && h <= 23 && mi >= 0 && mi <= 59 && s >= 0 && s <= 60;
-}
-
-// The fixed layout the sequencer writes; anything else goes through parse_time_ms.
-std::optional<std::int64_t> fast_utc_ms(std::string_view t) {
-  auto digits = [&](std::size_t at, std::size_t n) -> int {
-    int v = 0;
-    for (std::size_t i = at; i < at + n; ++i) {
-      if (i >= t.size() || t[i] < '0' || t[i] > '9') return -1;
-      v = v * 10 + (t[i] - '0');
-    }
-    return v;
-  };
-  if (t.size() != 24 || t[4] != '-' || t[10] != 'T' || t[19] != '.' || t[23] != 'Z') return std::nullopt;
-  const int y = digits(0, 4), mo = digits(5, 2), d = digits(8, 2), h = digits(11, 2), mi = digits(14, 2), s = digits(17, 2),
-            ms = digits(20, 3);
-  if (ms < 0 || !valid_time(y, mo, d, h, mi, s)) return std::nullopt;
-  return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) * 60 + mi) * 60000LL + s * 1000LL + ms;
-}
-
-int local_minute_of_day(std::int64_t utc_ms) {
-  // The local offset changes twice a year at most: cached per hour.
-  static thread_local std::int64_t cached_hour = INT64_MIN;
-  static thread_local std::int64_t offset_ms = 0;
-  const std::int64_t hour = utc_ms / 3600000;
-  if (hour != cached_hour) {
-    const std::time_t t = static_cast<std::time_t>(hour * 3600);
-    std::tm tm{};
-    localtime_r(&t, &tm);
-    offset_ms = static_cast<std::int64_t>(tm.tm_gmtoff) * 1000;
-    cached_hour = hour;
-  }
-  const std::int64_t local = utc_ms + offset_ms;
-  return static_cast<int>(((local / 60000) % 1440 + 1440) % 1440);
-}
 
 bool in_filter(const Filter& f, std::int64_t ms) {
   if (f.since_ms && ms < *f.since_ms) return false;
@@ -91,19 +39,6 @@ bool in_filter(const Filter& f, std::int64_t ms) {
   }
   return true;
 }
-
-// ms since the epoch through strftime, in local time or UTC.
-std::string format_ms(std::int64_t ms, const char* format, bool local) {
-  const std::time_t t = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  if (local) localtime_r(&t, &tm);
-  else gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, format, &tm);
-  return buf;
-}
-
-std::string short_local(std::int64_t ms) { return format_ms(ms, "%Y-%m-%d %H:%M", true); }
 
 // Keeps the `kept` alignments that took the most moves; among equals the latest.
 void keep_trace(std::vector<Trace>& traces, std::size_t kept, Trace t) {
@@ -383,40 +318,6 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
 
 }  // namespace
 
-std::optional<std::int64_t> parse_time_ms(const std::string& t) {
-  if (auto fast = fast_utc_ms(t)) return fast;
-  int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0;
-  char z = 0;
-  std::tm tm{};
-  if (std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &z) == 7 && z == 'Z' && t.size() == 20) {
-    if (!valid_time(y, mo, d, h, mi, s)) return std::nullopt;
-    return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) * 60 + mi) * 60000LL + s * 1000LL;
-  }
-  const int n = std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d", &y, &mo, &d, &h, &mi);
-  if ((n == 3 && t.size() == 10) || (n == 5 && t.size() == 16)) {  // local time
-    if (!valid_time(y, mo, d, n == 5 ? h : 0, n == 5 ? mi : 0, 0)) return std::nullopt;
-    tm.tm_year = y - 1900;
-    tm.tm_mon = mo - 1;
-    tm.tm_mday = d;
-    tm.tm_hour = n == 5 ? h : 0;
-    tm.tm_min = n == 5 ? mi : 0;
-    tm.tm_isdst = -1;
-    const std::time_t tt = std::mktime(&tm);
-    if (tt == -1) return std::nullopt;
-    return static_cast<std::int64_t>(tt) * 1000;
-  }
-  return std::nullopt;
-}
-
-std::optional<std::pair<int, int>> parse_shift(const std::string& t) {
-  int h1 = -1, m1 = -1, h2 = -1, m2 = -1;
-  if (t.size() != 11 || std::sscanf(t.c_str(), "%2d:%2d-%2d:%2d", &h1, &m1, &h2, &m2) != 4) return std::nullopt;
-  if (h1 < 0 || h1 > 24 || h2 < 0 || h2 > 24 || m1 < 0 || m1 > 59 || m2 < 0 || m2 > 59) return std::nullopt;
-  const int a = h1 * 60 + m1, b = h2 * 60 + m2;
-  if (a == b || a > 1440 || b > 1440) return std::nullopt;
-  return std::pair{a % 1440, b % 1440 == 0 && b != 0 ? 1440 : b};
-}
-
 Review read_logs(const std::vector<std::string>& paths, const Filter& filter, std::size_t traces_kept) {
   std::vector<std::string> files;
   std::vector<fs::path> snapshot_dirs;
@@ -469,164 +370,6 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter, st
   }
   for (const auto& d : snapshot_dirs) read_snapshots(d, filter, r);
   return r;
-}
-
-Percentiles percentiles(std::vector<double> v) {
-  Percentiles p;
-  p.n = static_cast<int>(v.size());
-  if (v.empty()) return p;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) {  // linear interpolation between closest ranks
-    const double x = q * static_cast<double>(v.size() - 1);
-    const auto i = static_cast<std::size_t>(x);
-    return i + 1 < v.size() ? v[i] + (x - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
-  };
-  p.p50 = at(0.5);
-  p.p95 = at(0.95);
-  p.max = v.back();
-  double sum = 0;
-  for (double x : v) sum += x;
-  p.mean = sum / static_cast<double>(v.size());
-  return p;
-}
-
-Summary summarize(const Review& r) {
-  Summary s;
-  s.operations = static_cast<int>(r.operations.size());
-  std::vector<double> cycle;
-  cycle.reserve(r.operations.size());
-  for (const auto& o : r.operations) {
-    if (o.outcome == "ok") ++s.succeeded;
-    else ++s.failures_by_reason[o.outcome];
-    cycle.push_back(o.duration_s);
-  }
-  s.failed = s.operations - s.succeeded;
-  s.cycle_time_s = percentiles(std::move(cycle));
-  std::vector<double> moves, coarse;
-  std::array<std::vector<double>, 6> errs;
-  std::vector<std::pair<double, double>> coarse_t;  // (hours since the first, mm)
-  for (const auto& a : r.alignments) {
-    moves.push_back(a.moves);
-    for (int k = 0; k < 6; ++k)
-      errs[k].push_back(std::abs(k == 4 ? a.final_errors[k] * 180.0 / std::numbers::pi : a.final_errors[k]));
-    if (a.coarse_mm) {
-      coarse.push_back(*a.coarse_mm);
-      coarse_t.emplace_back((a.end_ms - r.first_ms) / 3.6e6, *a.coarse_mm);
-    }
-  }
-  s.moves_per_alignment = percentiles(moves);
-  for (int k = 0; k < 6; ++k) s.final_abs_errors[k] = percentiles(errs[k]);
-  s.coarse_mm = percentiles(coarse);
-  if (coarse_t.size() >= static_cast<std::size_t>(kTrendMinimum)) {
-    const std::size_t q = coarse_t.size() / 4;
-    double a = 0, b = 0;
-    for (std::size_t i = 0; i < q; ++i) a += coarse_t[i].second, b += coarse_t[coarse_t.size() - 1 - i].second;
-    s.coarse_first_quarter_mm = a / static_cast<double>(q);
-    s.coarse_last_quarter_mm = b / static_cast<double>(q);
-    double mt = 0, my = 0;
-    for (const auto& [t, y] : coarse_t) mt += t, my += y;
-    mt /= static_cast<double>(coarse_t.size());
-    my /= static_cast<double>(coarse_t.size());
-    double sxy = 0, sxx = 0;
-    for (const auto& [t, y] : coarse_t) sxy += (t - mt) * (y - my), sxx += (t - mt) * (t - mt);
-    // A rate per hour from a few minutes of log would be noise scaled up: only over half an hour.
-    const double span_h = coarse_t.back().first - coarse_t.front().first;
-    if (span_h >= 0.5 && sxx > 0) s.coarse_slope_mm_per_h = sxy / sxx;
-    // Parts are scattered, so the coarse move varies; a drift is the last quarter's mean clearly
-    // above the first's, by half again and by at least 2 mm.
-    if (s.coarse_last_quarter_mm > 1.5 * s.coarse_first_quarter_mm && s.coarse_last_quarter_mm - s.coarse_first_quarter_mm > 2.0)
-      s.drift_warning = fmt::format(
-          "the coarse correction grew from {:.1f} mm (first quarter) to {:.1f} mm (last quarter): has the camera moved, or the "
-          "calibration gone bad? Run `parapick check`",
-          s.coarse_first_quarter_mm, s.coarse_last_quarter_mm);
-  }
-  return s;
-}
-
-namespace {
-common::Json pjson(const Percentiles& p) {
-  return common::Json::object().set("p50", p.p50).set("p95", p.p95).set("max", p.max).set("mean", p.mean).set("n", p.n);
-}
-std::string iso(std::int64_t ms) { return ms == 0 ? "" : format_ms(ms, "%Y-%m-%dT%H:%M:%SZ", false); }
-}  // namespace
-
-common::Json to_json(const Review& r, const Summary& s) {
-  using common::Json;
-  Json j = Json::object();
-  j.set("schema", "parapick.review/1");
-  Json files = Json::array();
-  for (const auto& f : r.files) files.push(f);
-  j.set("files", files).set("lines", static_cast<std::int64_t>(r.lines)).set("jobs", r.jobs);
-  j.set("from", iso(r.first_ms)).set("to", iso(r.last_ms));
-  j.set("operations", s.operations).set("succeeded", s.succeeded).set("failed", s.failed);
-  j.set("success_rate", s.operations ? static_cast<double>(s.succeeded) / s.operations : 0.0);
-  Json reasons = Json::object();
-  for (const auto& [k, v] : s.failures_by_reason) reasons.set(k, v);
-  j.set("failures_by_reason", reasons);
-  j.set("cycle_time_s", pjson(s.cycle_time_s));
-  j.set("alignments", static_cast<int>(r.alignments.size()));
-  j.set("moves_per_alignment", pjson(s.moves_per_alignment));
-  Json fe = Json::object();
-  static constexpr const char* names[] = {"e1_px", "e2_px", "e3_px", "e4_px", "e5_deg", "e6_mm"};
-  for (int k = 0; k < 6; ++k) fe.set(names[k], pjson(s.final_abs_errors[k]));
-  j.set("final_abs_errors", fe);
-  Json c = pjson(s.coarse_mm);
-  c.set("first_quarter_mean", s.coarse_first_quarter_mm).set("last_quarter_mean", s.coarse_last_quarter_mm);
-  c.set("slope_mm_per_h", s.coarse_slope_mm_per_h ? common::Json(*s.coarse_slope_mm_per_h) : common::Json());
-  j.set("coarse_correction_mm", c);
-  j.set("drift_warning", s.drift_warning.empty() ? Json() : Json(s.drift_warning));
-  Json learned = Json::object();
-  for (const auto& [k, v] : r.learned)
-    learned.set(k, Json::object().set("mm", v.mm).set("deg", v.deg).set("samples", v.samples).set("time", iso(v.time_ms)));
-  j.set("learned_corrections", learned);
-  Json snaps = Json::array();
-  for (const auto& x : r.snapshots)
-    snaps.push(Json::object().set("time", x.time).set("part", x.part).set("outcome", x.outcome).set("events", x.events_file).set(
-        "image", x.image_file.empty() ? Json() : Json(x.image_file)));
-  j.set("snapshots", snaps);
-  Json p = Json::object();
-  p.set("bad_lines", r.problems.bad_lines).set("unknown_schema", r.problems.unknown_schema);
-  p.set("missing_snapshot_files", r.problems.missing_snapshot_files).set("unreadable_files", r.problems.unreadable_files);
-  p.set("long_lines", r.problems.long_lines);
-  Json ex = Json::array();
-  for (const auto& e : r.problems.examples) ex.push(e);
-  p.set("examples", ex);
-  j.set("problems", p);
-  return j;
-}
-
-std::string to_text(const Review& r, const Summary& s) {
-  std::string o;
-  o += fmt::format("{} file(s), {} lines, {} job(s){}\n", r.files.size(), r.lines, r.jobs,
-                   r.first_ms ? fmt::format(", {} to {}", short_local(r.first_ms), short_local(r.last_ms)) : "");
-  o += fmt::format("operations  {}: {} succeeded, {} failed ({:.1f} % success)\n", s.operations, s.succeeded, s.failed,
-                   s.operations ? 100.0 * s.succeeded / s.operations : 0.0);
-  for (const auto& [k, v] : s.failures_by_reason) o += fmt::format("  {:<22} {}\n", k, v);
-  o += fmt::format("cycle time  p50 {:.2f} s, p95 {:.2f} s, max {:.2f} s\n", s.cycle_time_s.p50, s.cycle_time_s.p95, s.cycle_time_s.max);
-  o += fmt::format("moves per alignment  mean {:.2f}, p95 {:.0f}, max {:.0f} ({} alignments)\n", s.moves_per_alignment.mean,
-                   s.moves_per_alignment.p95, s.moves_per_alignment.max, s.moves_per_alignment.n);
-  const auto& e = s.final_abs_errors;
-  o += fmt::format("final errors (mean / p95)  e1..e4 {:.3f}/{:.3f} {:.3f}/{:.3f} {:.3f}/{:.3f} {:.3f}/{:.3f} px, e5 {:.3f}/{:.3f} deg, "
-                   "e6 {:.3f}/{:.3f} mm\n",
-                   e[0].mean, e[0].p95, e[1].mean, e[1].p95, e[2].mean, e[2].p95, e[3].mean, e[3].p95, e[4].mean, e[4].p95, e[5].mean,
-                   e[5].p95);
-  if (s.coarse_mm.n >= kTrendMinimum)
-    o += fmt::format("coarse correction  mean {:.1f} mm; first quarter {:.1f} mm, last quarter {:.1f} mm, trend {}\n", s.coarse_mm.mean,
-                     s.coarse_first_quarter_mm, s.coarse_last_quarter_mm,
-                     s.coarse_slope_mm_per_h ? fmt::format("{:+.2f} mm/h", *s.coarse_slope_mm_per_h) : "n/a (under half an hour)");
-  else if (s.coarse_mm.n)
-    o += fmt::format("coarse correction  mean {:.1f} mm (too few alignments for a trend)\n", s.coarse_mm.mean);
-  if (!s.drift_warning.empty()) o += "WARNING: " + s.drift_warning + "\n";
-  for (const auto& [k, v] : r.learned)
-    o += fmt::format("learned correction  {}: {:.3f} mm, {:.3f} deg ({} samples)\n", k, v.mm, v.deg, v.samples);
-  if (!r.snapshots.empty()) o += fmt::format("failure snapshots  {}\n", r.snapshots.size());
-  const auto& p = r.problems;
-  if (p.any()) {
-    o += fmt::format("skipped  {} bad line(s), {} over 1 MiB, {} of an unknown schema, {} missing snapshot file(s), {} unreadable file(s)\n",
-                     p.bad_lines, p.long_lines, p.unknown_schema, p.missing_snapshot_files, p.unreadable_files);
-    for (const auto& x : p.examples) o += "  " + x + "\n";
-  }
-  return o;
 }
 
 }  // namespace parapick::review

@@ -1,0 +1,64 @@
+// The review as JSON for other programs (schema "parapick.review/1"): the same figures as the
+// text summary, times as UTC ISO 8601, absent values as null.
+#include "lib/review/review.hpp"
+
+#include <cstdint>
+#include <string>
+
+#include "lib/review/calendar.hpp"
+
+namespace parapick::review {
+
+namespace {
+common::Json pjson(const Percentiles& p) {
+  return common::Json::object().set("p50", p.p50).set("p95", p.p95).set("max", p.max).set("mean", p.mean).set("n", p.n);
+}
+std::string iso(std::int64_t ms) { return ms == 0 ? "" : format_ms(ms, "%Y-%m-%dT%H:%M:%SZ", false); }
+}  // namespace
+
+common::Json to_json(const Review& r, const Summary& s) {
+  using common::Json;
+  Json j = Json::object();
+  j.set("schema", "parapick.review/1");
+  Json files = Json::array();
+  for (const auto& f : r.files) files.push(f);
+  j.set("files", files).set("lines", static_cast<std::int64_t>(r.lines)).set("jobs", r.jobs);
+  j.set("from", iso(r.first_ms)).set("to", iso(r.last_ms));
+  j.set("operations", s.operations).set("succeeded", s.succeeded).set("failed", s.failed);
+  j.set("success_rate", s.operations ? static_cast<double>(s.succeeded) / s.operations : 0.0);
+  Json reasons = Json::object();
+  for (const auto& [k, v] : s.failures_by_reason) reasons.set(k, v);
+  j.set("failures_by_reason", reasons);
+  j.set("cycle_time_s", pjson(s.cycle_time_s));
+  j.set("alignments", static_cast<int>(r.alignments.size()));
+  j.set("moves_per_alignment", pjson(s.moves_per_alignment));
+  Json fe = Json::object();
+  static constexpr const char* names[] = {"e1_px", "e2_px", "e3_px", "e4_px", "e5_deg", "e6_mm"};
+  for (int k = 0; k < 6; ++k) fe.set(names[k], pjson(s.final_abs_errors[k]));
+  j.set("final_abs_errors", fe);
+  Json c = pjson(s.coarse_mm);
+  c.set("first_quarter_mean", s.coarse_first_quarter_mm).set("last_quarter_mean", s.coarse_last_quarter_mm);
+  c.set("slope_mm_per_h", s.coarse_slope_mm_per_h ? common::Json(*s.coarse_slope_mm_per_h) : common::Json());
+  j.set("coarse_correction_mm", c);
+  j.set("drift_warning", s.drift_warning.empty() ? Json() : Json(s.drift_warning));
+  Json learned = Json::object();
+  for (const auto& [k, v] : r.learned)
+    learned.set(k, Json::object().set("mm", v.mm).set("deg", v.deg).set("samples", v.samples).set("time", iso(v.time_ms)));
+  j.set("learned_corrections", learned);
+  Json snaps = Json::array();
+  for (const auto& x : r.snapshots)
+    snaps.push(Json::object().set("time", x.time).set("part", x.part).set("outcome", x.outcome).set("events", x.events_file).set(
+        "image", x.image_file.empty() ? Json() : Json(x.image_file)));
+  j.set("snapshots", snaps);
+  Json p = Json::object();
+  p.set("bad_lines", r.problems.bad_lines).set("unknown_schema", r.problems.unknown_schema);
+  p.set("missing_snapshot_files", r.problems.missing_snapshot_files).set("unreadable_files", r.problems.unreadable_files);
+  p.set("long_lines", r.problems.long_lines);
+  Json ex = Json::array();
+  for (const auto& e : r.problems.examples) ex.push(e);
+  p.set("examples", ex);
+  j.set("problems", p);
+  return j;
+}
+
+}  // namespace parapick::review
