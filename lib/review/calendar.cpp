@@ -38,11 +38,15 @@ std::optional<std::int64_t> fast_utc_ms(std::string_view t) {
     }
     return v;
   };
-  if (t.size() != 24 || t[4] != '-' || t[10] != 'T' || t[19] != '.' || t[23] != 'Z') return std::nullopt;
-  const int y = digits(0, 4), mo = digits(5, 2), d = digits(8, 2), h = digits(11, 2), mi = digits(14, 2), s = digits(17, 2),
-            ms = digits(20, 3);
+  if (t.size() != 24 || t[4] != '-' || t[10] != 'T' || t[19] != '.' || t[23] != 'Z')
+    return std::nullopt;
+  const int y = digits(0, 4), mo = digits(5, 2), d = digits(8, 2), h = digits(11, 2),
+            mi = digits(14, 2), s = digits(17, 2), ms = digits(20, 3);
   if (ms < 0 || !valid_time(y, mo, d, h, mi, s)) return std::nullopt;
-  return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) * 60 + mi) * 60000LL + s * 1000LL + ms;
+  return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) * 60 +
+          mi) *
+             60000LL +
+         s * 1000LL + ms;
 }
 
 int local_minute_of_day(std::int64_t utc_ms) {
@@ -64,23 +68,32 @@ int local_minute_of_day(std::int64_t utc_ms) {
 std::string format_ms(std::int64_t ms, const char* format, bool local) {
   const std::time_t t = static_cast<std::time_t>(ms / 1000);
   std::tm tm{};
-  if (local) localtime_r(&t, &tm);
-  else gmtime_r(&t, &tm);
+  if (local)
+    localtime_r(&t, &tm);
+  else
+    gmtime_r(&t, &tm);
   char buf[32];
   std::strftime(buf, sizeof buf, format, &tm);
   return buf;
 }
 
-std::string short_local(std::int64_t ms) { return format_ms(ms, "%Y-%m-%d %H:%M", true); }
+std::string short_local(std::int64_t ms) {
+  return format_ms(ms, "%Y-%m-%d %H:%M", true);
+}
 
 std::optional<std::int64_t> parse_time_ms(const std::string& t) {
   if (auto fast = fast_utc_ms(t)) return fast;
   int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0;
   char z = 0;
   std::tm tm{};
-  if (std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &z) == 7 && z == 'Z' && t.size() == 20) {
+  if (std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &z) == 7 &&
+      z == 'Z' && t.size() == 20) {
     if (!valid_time(y, mo, d, h, mi, s)) return std::nullopt;
-    return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) * 60 + mi) * 60000LL + s * 1000LL;
+    return ((days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) * 24 + h) *
+                60 +
+            mi) *
+               60000LL +
+           s * 1000LL;
   }
   const int n = std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d", &y, &mo, &d, &h, &mi);
   if ((n == 3 && t.size() == 10) || (n == 5 && t.size() == 16)) {  // local time
@@ -100,8 +113,10 @@ std::optional<std::int64_t> parse_time_ms(const std::string& t) {
 
 std::optional<std::pair<int, int>> parse_shift(const std::string& t) {
   int h1 = -1, m1 = -1, h2 = -1, m2 = -1;
-  if (t.size() != 11 || std::sscanf(t.c_str(), "%2d:%2d-%2d:%2d", &h1, &m1, &h2, &m2) != 4) return std::nullopt;
-  if (h1 < 0 || h1 > 24 || h2 < 0 || h2 > 24 || m1 < 0 || m1 > 59 || m2 < 0 || m2 > 59) return std::nullopt;
+  if (t.size() != 11 || std::sscanf(t.c_str(), "%2d:%2d-%2d:%2d", &h1, &m1, &h2, &m2) != 4)
+    return std::nullopt;
+  if (h1 < 0 || h1 > 24 || h2 < 0 || h2 > 24 || m1 < 0 || m1 > 59 || m2 < 0 || m2 > 59)
+    return std::nullopt;
   const int a = h1 * 60 + m1, b = h2 * 60 + m2;
   if (a == b || a > 1440 || b > 1440) return std::nullopt;
   return std::pair{a % 1440, b % 1440 == 0 && b != 0 ? 1440 : b};

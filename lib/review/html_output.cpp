@@ -15,18 +15,28 @@ namespace parapick::review {
 
 namespace {
 
-constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"};
+constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c",
+                                    "#9467bd", "#ff7f0e", "#17becf"};
 
 std::string esc(const std::string& s) {
   std::string o;
   o.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -38,7 +48,8 @@ std::string base64(const std::string& in) {
   o.reserve((in.size() + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) |
+                       (static_cast<unsigned char>(in[i + 1]) << 8) |
                        static_cast<unsigned char>(in[i + 2]);
     o += t[v >> 18], o += t[(v >> 12) & 63], o += t[(v >> 6) & 63], o += t[v & 63];
   }
@@ -46,7 +57,8 @@ std::string base64(const std::string& in) {
     const unsigned v = static_cast<unsigned char>(in[i]) << 16;
     o += t[v >> 18], o += t[(v >> 12) & 63], o += "==";
   } else if (i + 2 == in.size()) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8);
+    const unsigned v =
+        (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8);
     o += t[v >> 18], o += t[(v >> 12) & 63], o += t[(v >> 6) & 63], o += '=';
   }
   return o;
@@ -72,20 +84,26 @@ struct Chart {
   double py(double y) const { return h - b - (y - y0) / (y1 - y0) * (h - t - b); }
   std::string svg() const {
     std::ostringstream o;
-    o << fmt::format(R"(<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" role="img">)", w, h,
-                     w, h);
+    o << fmt::format(
+        R"(<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" role="img">)",
+        w, h, w, h);
     o << fmt::format(R"(<text x="{}" y="18" class="title">{}</text>)", l, esc(title));
-    o << fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" class="frame"/>)", l, t, w - l - r, h - t - b);
+    o << fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" class="frame"/>)", l, t,
+                     w - l - r, h - t - b);
     for (int k = 0; k <= 4; ++k) {
       const double xv = x0 + (x1 - x0) * k / 4.0, yv = y0 + (y1 - y0) * k / 4.0;
-      o << fmt::format(R"(<line x1="{0:.1f}" y1="{1}" x2="{0:.1f}" y2="{2}" class="tick"/><text x="{0:.1f}" y="{3}" class="tl" text-anchor="middle">{4}</text>)",
-                       px(xv), h - b, h - b + 4, h - b + 16, fmt_tick(xv));
-      o << fmt::format(R"(<line x1="{0}" y1="{1:.1f}" x2="{2}" y2="{1:.1f}" class="grid"/><text x="{3}" y="{4:.1f}" class="tl" text-anchor="end">{5}</text>)",
-                       l, py(yv), w - r, l - 5, py(yv) + 4, fmt_tick(yv));
+      o << fmt::format(
+          R"(<line x1="{0:.1f}" y1="{1}" x2="{0:.1f}" y2="{2}" class="tick"/><text x="{0:.1f}" y="{3}" class="tl" text-anchor="middle">{4}</text>)",
+          px(xv), h - b, h - b + 4, h - b + 16, fmt_tick(xv));
+      o << fmt::format(
+          R"(<line x1="{0}" y1="{1:.1f}" x2="{2}" y2="{1:.1f}" class="grid"/><text x="{3}" y="{4:.1f}" class="tl" text-anchor="end">{5}</text>)",
+          l, py(yv), w - r, l - 5, py(yv) + 4, fmt_tick(yv));
     }
-    o << fmt::format(R"(<text x="{}" y="{}" class="al" text-anchor="middle">{}</text>)", (l + w - r) / 2, h - 6, esc(xlabel));
-    o << fmt::format(R"svg(<text x="14" y="{}" class="al" text-anchor="middle" transform="rotate(-90 14 {})">{}</text>)svg", (t + h - b) / 2,
-                     (t + h - b) / 2, esc(ylabel));
+    o << fmt::format(R"(<text x="{}" y="{}" class="al" text-anchor="middle">{}</text>)",
+                     (l + w - r) / 2, h - 6, esc(xlabel));
+    o << fmt::format(
+        R"svg(<text x="14" y="{}" class="al" text-anchor="middle" transform="rotate(-90 14 {})">{}</text>)svg",
+        (t + h - b) / 2, (t + h - b) / 2, esc(ylabel));
     o << body.str() << "</svg>";
     return o.str();
   }
@@ -97,20 +115,25 @@ std::pair<double, double> nice_range(double lo, double hi) {
   return {lo - pad, hi + pad};
 }
 
-std::string histogram(const std::vector<double>& v, const std::string& title, const std::string& xlabel, int bins) {
+std::string histogram(const std::vector<double>& v, const std::string& title,
+                      const std::string& xlabel, int bins) {
   Chart c{0, 1, 0, 1};
   c.title = title, c.xlabel = xlabel, c.ylabel = "operations";
   if (v.empty()) return c.svg();
-  const double lo = *std::min_element(v.begin(), v.end()), hi = *std::max_element(v.begin(), v.end());
+  const double lo = *std::min_element(v.begin(), v.end()),
+               hi = *std::max_element(v.begin(), v.end());
   const double a = hi > lo ? lo : lo - 0.5, z = hi > lo ? hi : hi + 0.5;
   std::vector<int> n(static_cast<std::size_t>(bins), 0);
-  for (double x : v) ++n[std::min<std::size_t>(static_cast<std::size_t>((x - a) / (z - a) * bins), static_cast<std::size_t>(bins - 1))];
+  for (double x : v)
+    ++n[std::min<std::size_t>(static_cast<std::size_t>((x - a) / (z - a) * bins),
+                              static_cast<std::size_t>(bins - 1))];
   c.x0 = a, c.x1 = z, c.y0 = 0, c.y1 = *std::max_element(n.begin(), n.end()) * 1.1;
   for (int k = 0; k < bins; ++k) {
     const double xa = a + (z - a) * k / bins, xb = a + (z - a) * (k + 1) / bins;
-    c.body << fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{}..{}: {}</title></rect>)", c.px(xa) + 0.5,
-                          c.py(n[k]), std::max(0.5, c.px(xb) - c.px(xa) - 1), c.py(0) - c.py(n[k]), kColours[0], fmt_tick(xa),
-                          fmt_tick(xb), n[k]);
+    c.body << fmt::format(
+        R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{}..{}: {}</title></rect>)",
+        c.px(xa) + 0.5, c.py(n[k]), std::max(0.5, c.px(xb) - c.px(xa) - 1), c.py(0) - c.py(n[k]),
+        kColours[0], fmt_tick(xa), fmt_tick(xb), n[k]);
   }
   return c.svg();
 }
@@ -126,27 +149,32 @@ std::string moves_chart(const std::vector<Alignment>& al) {
   for (const auto& [k, v] : n) most = std::max(most, v);
   c.y1 = most * 1.1;
   for (const auto& [k, v] : n)
-    c.body << fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{} moves: {}</title></rect>)",
-                          c.px(k - 0.4), c.py(v), c.px(k + 0.4) - c.px(k - 0.4), c.py(0) - c.py(v), kColours[2], k, v);
+    c.body << fmt::format(
+        R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{} moves: {}</title></rect>)",
+        c.px(k - 0.4), c.py(v), c.px(k + 0.4) - c.px(k - 0.4), c.py(0) - c.py(v), kColours[2], k,
+        v);
   return c.svg();
 }
 
 std::string error_scatter(const std::vector<Alignment>& al) {
   Chart c{-1, 1, -1, 1};
-  c.title = "Final image error of each alignment (e1, e2)", c.xlabel = "e1 (px)", c.ylabel = "e2 (px)";
+  c.title = "Final image error of each alignment (e1, e2)", c.xlabel = "e1 (px)",
+  c.ylabel = "e2 (px)";
   double m = 1e-3;
-  for (const auto& a : al) m = std::max({m, std::abs(a.final_errors[0]), std::abs(a.final_errors[1])});
+  for (const auto& a : al)
+    m = std::max({m, std::abs(a.final_errors[0]), std::abs(a.final_errors[1])});
   c.x0 = c.y0 = -1.1 * m, c.x1 = c.y1 = 1.1 * m;
   const std::size_t step = std::max<std::size_t>(1, al.size() / 3000);  // a readable, bounded page
   for (std::size_t i = 0; i < al.size(); i += step)
-    c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)", c.px(al[i].final_errors[0]),
-                          c.py(al[i].final_errors[1]), kColours[1]);
+    c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)",
+                          c.px(al[i].final_errors[0]), c.py(al[i].final_errors[1]), kColours[1]);
   return c.svg();
 }
 
 std::string coarse_chart(const Review& r, const Summary& s) {
   Chart c{0, 1, 0, 1};
-  c.title = "Coarse correction over the shift" + std::string(s.drift_warning.empty() ? "" : " (DRIFT)");
+  c.title =
+      "Coarse correction over the shift" + std::string(s.drift_warning.empty() ? "" : " (DRIFT)");
   c.xlabel = "hours since the first event", c.ylabel = "coarse move (mm)";
   std::vector<std::pair<double, double>> pts;
   for (const auto& a : r.alignments)
@@ -157,21 +185,23 @@ std::string coarse_chart(const Review& r, const Summary& s) {
   c.x1 = tmax * 1.02, c.y1 = ymax * 1.1;
   const std::size_t step = std::max<std::size_t>(1, pts.size() / 3000);
   for (std::size_t i = 0; i < pts.size(); i += step)
-    c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)", c.px(pts[i].first), c.py(pts[i].second),
-                          kColours[3]);
+    c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)",
+                          c.px(pts[i].first), c.py(pts[i].second), kColours[3]);
   double mt = 0, my = 0;
   for (const auto& [t, y] : pts) mt += t, my += y;
   mt /= static_cast<double>(pts.size()), my /= static_cast<double>(pts.size());
   if (!s.coarse_slope_mm_per_h) return c.svg();
   const double y_at = my + *s.coarse_slope_mm_per_h * (0 - mt);
   const double y_end = my + *s.coarse_slope_mm_per_h * (tmax - mt);
-  c.body << fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#222" stroke-width="2" stroke-dasharray="6 3"/>)", c.px(0),
-                        c.py(std::clamp(y_at, 0.0, c.y1)), c.px(tmax), c.py(std::clamp(y_end, 0.0, c.y1)));
+  c.body << fmt::format(
+      R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#222" stroke-width="2" stroke-dasharray="6 3"/>)",
+      c.px(0), c.py(std::clamp(y_at, 0.0, c.y1)), c.px(tmax), c.py(std::clamp(y_end, 0.0, c.y1)));
   return c.svg();
 }
 
 std::string convergence(const std::vector<Trace>& traces) {
-  static constexpr const char* names[] = {"e1 (px)", "e2 (px)", "e3 (px)", "e4 (px)", "e5 (deg)", "e6 (mm)"};
+  static constexpr const char* names[] = {"e1 (px)", "e2 (px)",  "e3 (px)",
+                                          "e4 (px)", "e5 (deg)", "e6 (mm)"};
   std::string o;
   for (int k = 0; k < 6; ++k) {
     Chart c{0, 1, 0, 1};
@@ -179,7 +209,9 @@ std::string convergence(const std::vector<Trace>& traces) {
     c.title = std::string("Convergence of ") + names[k], c.xlabel = "step", c.ylabel = names[k];
     double lo = 0, hi = 0;
     std::size_t steps = 1;
-    auto val = [k](const std::array<double, 6>& e) { return k == 4 ? e[k] * 180.0 / std::numbers::pi : e[k]; };
+    auto val = [k](const std::array<double, 6>& e) {
+      return k == 4 ? e[k] * 180.0 / std::numbers::pi : e[k];
+    };
     for (const auto& t : traces) {
       steps = std::max(steps, t.steps.size());
       for (const auto& e : t.steps) lo = std::min(lo, val(e)), hi = std::max(hi, val(e));
@@ -188,9 +220,12 @@ std::string convergence(const std::vector<Trace>& traces) {
     c.x1 = std::max<double>(1, static_cast<double>(steps - 1));
     for (std::size_t i = 0; i < traces.size(); ++i) {
       std::string pts;
-      for (std::size_t s = 0; s < traces[i].steps.size(); ++s) pts += fmt::format("{:.1f},{:.1f} ", c.px(static_cast<double>(s)), c.py(val(traces[i].steps[s])));
-      c.body << fmt::format(R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="2"><title>{}</title></polyline>)", pts,
-                            kColours[i % 6], esc(traces[i].label));
+      for (std::size_t s = 0; s < traces[i].steps.size(); ++s)
+        pts += fmt::format("{:.1f},{:.1f} ", c.px(static_cast<double>(s)),
+                           c.py(val(traces[i].steps[s])));
+      c.body << fmt::format(
+          R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="2"><title>{}</title></polyline>)",
+          pts, kColours[i % 6], esc(traces[i].label));
     }
     o += c.svg();
   }
@@ -220,41 +255,57 @@ table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #e
 .snap img{width:100%}.snap .missing{height:160px;display:flex;align-items:center;justify-content:center;background:#eee;color:#900}
 small{color:#666}</style></head><body>)";
   o << "<h1>parapick shift review</h1>";
-  o << fmt::format("<p><small>{} file(s), {} lines, {} job(s)</small></p>", r.files.size(), r.lines, r.jobs);
-  if (!s.drift_warning.empty()) o << "<div class=\"warn\"><b>Drift:</b> " << esc(s.drift_warning) << "</div>";
+  o << fmt::format("<p><small>{} file(s), {} lines, {} job(s)</small></p>", r.files.size(), r.lines,
+                   r.jobs);
+  if (!s.drift_warning.empty())
+    o << "<div class=\"warn\"><b>Drift:</b> " << esc(s.drift_warning) << "</div>";
   o << "<h2>Summary</h2><table>";
-  auto row = [&](const std::string& k, const std::string& v) { o << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>"; };
-  row("operations", fmt::format("{} ({} succeeded, {} failed, {:.1f} %)", s.operations, s.succeeded, s.failed,
-                                s.operations ? 100.0 * s.succeeded / s.operations : 0.0));
+  auto row = [&](const std::string& k, const std::string& v) {
+    o << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>";
+  };
+  row("operations", fmt::format("{} ({} succeeded, {} failed, {:.1f} %)", s.operations, s.succeeded,
+                                s.failed, s.operations ? 100.0 * s.succeeded / s.operations : 0.0));
   for (const auto& [k, v] : s.failures_by_reason) row("  failed: " + k, std::to_string(v));
-  row("cycle time", fmt::format("p50 {:.2f} s, p95 {:.2f} s, max {:.2f} s", s.cycle_time_s.p50, s.cycle_time_s.p95, s.cycle_time_s.max));
-  row("moves per alignment", fmt::format("mean {:.2f}, p95 {:.0f}, max {:.0f}", s.moves_per_alignment.mean, s.moves_per_alignment.p95,
-                                         s.moves_per_alignment.max));
+  row("cycle time", fmt::format("p50 {:.2f} s, p95 {:.2f} s, max {:.2f} s", s.cycle_time_s.p50,
+                                s.cycle_time_s.p95, s.cycle_time_s.max));
+  row("moves per alignment",
+      fmt::format("mean {:.2f}, p95 {:.0f}, max {:.0f}", s.moves_per_alignment.mean,
+                  s.moves_per_alignment.p95, s.moves_per_alignment.max));
   for (const auto& [k, v] : r.learned)
-    row("learned correction " + k, fmt::format("{:.3f} mm, {:.3f} deg ({} samples)", v.mm, v.deg, v.samples));
+    row("learned correction " + k,
+        fmt::format("{:.3f} mm, {:.3f} deg ({} samples)", v.mm, v.deg, v.samples));
   const auto& e = s.final_abs_errors;
-  row("final |e1..e4| mean / p95 (px)", fmt::format("{:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}", e[0].mean, e[0].p95,
-                                                    e[1].mean, e[1].p95, e[2].mean, e[2].p95, e[3].mean, e[3].p95));
+  row("final |e1..e4| mean / p95 (px)",
+      fmt::format("{:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}", e[0].mean, e[0].p95,
+                  e[1].mean, e[1].p95, e[2].mean, e[2].p95, e[3].mean, e[3].p95));
   row("final |e5| mean / p95 (deg)", fmt::format("{:.3f} / {:.3f}", e[4].mean, e[4].p95));
   row("final |e6| mean / p95 (mm)", fmt::format("{:.3f} / {:.3f}", e[5].mean, e[5].p95));
   if (s.coarse_mm.n < kTrendMinimum)
-    row("coarse correction", fmt::format("mean {:.1f} mm (too few alignments for a trend)", s.coarse_mm.mean));
+    row("coarse correction",
+        fmt::format("mean {:.1f} mm (too few alignments for a trend)", s.coarse_mm.mean));
   else
-    row("coarse correction", fmt::format("first quarter {:.1f} mm, last quarter {:.1f} mm, trend {}", s.coarse_first_quarter_mm,
-                                         s.coarse_last_quarter_mm,
-                                         s.coarse_slope_mm_per_h ? fmt::format("{:+.2f} mm/h", *s.coarse_slope_mm_per_h) : "n/a (under half an hour)"));
+    row("coarse correction",
+        fmt::format("first quarter {:.1f} mm, last quarter {:.1f} mm, trend {}",
+                    s.coarse_first_quarter_mm, s.coarse_last_quarter_mm,
+                    s.coarse_slope_mm_per_h ? fmt::format("{:+.2f} mm/h", *s.coarse_slope_mm_per_h)
+                                            : "n/a (under half an hour)"));
   const auto& p = r.problems;
   if (p.any())
-    row("skipped", fmt::format("{} bad line(s), {} over 1 MiB, {} unknown schema, {} missing snapshot file(s), {} unreadable file(s)",
-                               p.bad_lines, p.long_lines, p.unknown_schema, p.missing_snapshot_files, p.unreadable_files));
+    row("skipped", fmt::format("{} bad line(s), {} over 1 MiB, {} unknown schema, {} missing "
+                               "snapshot file(s), {} unreadable file(s)",
+                               p.bad_lines, p.long_lines, p.unknown_schema,
+                               p.missing_snapshot_files, p.unreadable_files));
   o << "</table>";
   std::vector<double> cycle;
   for (const auto& x : r.operations) cycle.push_back(x.duration_s);
-  o << "<h2>Plots</h2><div class=\"plots\">" << histogram(cycle, "Cycle time", "seconds per operation", 24) << moves_chart(r.alignments)
+  o << "<h2>Plots</h2><div class=\"plots\">"
+    << histogram(cycle, "Cycle time", "seconds per operation", 24) << moves_chart(r.alignments)
     << error_scatter(r.alignments) << coarse_chart(r, s) << "</div>";
-  o << "<h2>Convergence of the alignments that took the most moves</h2><div class=\"plots\">" << convergence(r.traces) << "</div><p><small>";
+  o << "<h2>Convergence of the alignments that took the most moves</h2><div class=\"plots\">"
+    << convergence(r.traces) << "</div><p><small>";
   for (std::size_t i = 0; i < r.traces.size(); ++i)
-    o << fmt::format("<span style=\"color:{}\">&#9632;</span> {} ({} moves) ", kColours[i % 6], esc(r.traces[i].label), r.traces[i].moves);
+    o << fmt::format("<span style=\"color:{}\">&#9632;</span> {} ({} moves) ", kColours[i % 6],
+                     esc(r.traces[i].label), r.traces[i].moves);
   o << "</small></p>";
   o << fmt::format("<h2>Failure snapshots ({})</h2><div class=\"gallery\">", r.snapshots.size());
   // The latest first, a bounded number: a bad week must not make a page no browser opens.
@@ -263,10 +314,12 @@ small{color:#666}</style></head><body>)";
     const Snapshot& x = r.snapshots[r.snapshots.size() - 1 - i];
     o << "<div class=\"snap\">";
     const std::string bytes = x.image_file.empty() ? std::string() : read_bytes(x.image_file);
-    if (!bytes.empty()) o << "<img alt=\"failure snapshot\" src=\"data:image/jpeg;base64," << base64(bytes) << "\">";
-    else o << "<div class=\"missing\">image missing</div>";
-    o << fmt::format("<div><b>{}</b> {} &rarr; {}<br><small>{}</small><br>{}</div></div>", esc(x.outcome), esc(x.part), esc(x.target),
-                     esc(x.time), esc(x.message));
+    if (!bytes.empty())
+      o << "<img alt=\"failure snapshot\" src=\"data:image/jpeg;base64," << base64(bytes) << "\">";
+    else
+      o << "<div class=\"missing\">image missing</div>";
+    o << fmt::format("<div><b>{}</b> {} &rarr; {}<br><small>{}</small><br>{}</div></div>",
+                     esc(x.outcome), esc(x.part), esc(x.target), esc(x.time), esc(x.message));
   }
   o << "</div></body></html>\n";
   return o.str();

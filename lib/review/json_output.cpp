@@ -11,9 +11,16 @@ namespace parapick::review {
 
 namespace {
 common::Json pjson(const Percentiles& p) {
-  return common::Json::object().set("p50", p.p50).set("p95", p.p95).set("max", p.max).set("mean", p.mean).set("n", p.n);
+  return common::Json::object()
+      .set("p50", p.p50)
+      .set("p95", p.p95)
+      .set("max", p.max)
+      .set("mean", p.mean)
+      .set("n", p.n);
 }
-std::string iso(std::int64_t ms) { return ms == 0 ? "" : format_ms(ms, "%Y-%m-%dT%H:%M:%SZ", false); }
+std::string iso(std::int64_t ms) {
+  return ms == 0 ? "" : format_ms(ms, "%Y-%m-%dT%H:%M:%SZ", false);
+}
 }  // namespace
 
 common::Json to_json(const Review& r, const Summary& s) {
@@ -37,22 +44,33 @@ common::Json to_json(const Review& r, const Summary& s) {
   for (int k = 0; k < 6; ++k) fe.set(names[k], pjson(s.final_abs_errors[k]));
   j.set("final_abs_errors", fe);
   Json c = pjson(s.coarse_mm);
-  c.set("first_quarter_mean", s.coarse_first_quarter_mm).set("last_quarter_mean", s.coarse_last_quarter_mm);
-  c.set("slope_mm_per_h", s.coarse_slope_mm_per_h ? common::Json(*s.coarse_slope_mm_per_h) : common::Json());
+  c.set("first_quarter_mean", s.coarse_first_quarter_mm)
+      .set("last_quarter_mean", s.coarse_last_quarter_mm);
+  c.set("slope_mm_per_h",
+        s.coarse_slope_mm_per_h ? common::Json(*s.coarse_slope_mm_per_h) : common::Json());
   j.set("coarse_correction_mm", c);
   j.set("drift_warning", s.drift_warning.empty() ? Json() : Json(s.drift_warning));
   Json learned = Json::object();
   for (const auto& [k, v] : r.learned)
-    learned.set(k, Json::object().set("mm", v.mm).set("deg", v.deg).set("samples", v.samples).set("time", iso(v.time_ms)));
+    learned.set(k, Json::object()
+                       .set("mm", v.mm)
+                       .set("deg", v.deg)
+                       .set("samples", v.samples)
+                       .set("time", iso(v.time_ms)));
   j.set("learned_corrections", learned);
   Json snaps = Json::array();
   for (const auto& x : r.snapshots)
-    snaps.push(Json::object().set("time", x.time).set("part", x.part).set("outcome", x.outcome).set("events", x.events_file).set(
-        "image", x.image_file.empty() ? Json() : Json(x.image_file)));
+    snaps.push(Json::object()
+                   .set("time", x.time)
+                   .set("part", x.part)
+                   .set("outcome", x.outcome)
+                   .set("events", x.events_file)
+                   .set("image", x.image_file.empty() ? Json() : Json(x.image_file)));
   j.set("snapshots", snaps);
   Json p = Json::object();
   p.set("bad_lines", r.problems.bad_lines).set("unknown_schema", r.problems.unknown_schema);
-  p.set("missing_snapshot_files", r.problems.missing_snapshot_files).set("unreadable_files", r.problems.unreadable_files);
+  p.set("missing_snapshot_files", r.problems.missing_snapshot_files)
+      .set("unreadable_files", r.problems.unreadable_files);
   p.set("long_lines", r.problems.long_lines);
   Json ex = Json::array();
   for (const auto& e : r.problems.examples) ex.push(e);

@@ -44,7 +44,8 @@ bool in_filter(const Filter& f, std::int64_t ms) {
 void keep_trace(std::vector<Trace>& traces, std::size_t kept, Trace t) {
   if (t.steps.empty() || kept == 0) return;
   if (traces.size() == kept) {
-    auto least = std::min_element(traces.begin(), traces.end(), [](const Trace& a, const Trace& b) { return a.moves < b.moves; });
+    auto least = std::min_element(traces.begin(), traces.end(),
+                                  [](const Trace& a, const Trace& b) { return a.moves < b.moves; });
     if (least->moves > t.moves) return;
     traces.erase(least);
   }
@@ -92,9 +93,12 @@ class Reader {
       const bool eof = got == 0;
       have += got;
       std::size_t start = 0;
-      for (std::size_t nl; (nl = std::string_view(buf.data(), have).find('\n', scanned)) != std::string_view::npos;) {
-        if (skipping) skipping = false;
-        else take(std::string_view(buf.data() + start, nl - start));
+      for (std::size_t nl; (nl = std::string_view(buf.data(), have).find('\n', scanned)) !=
+                           std::string_view::npos;) {
+        if (skipping)
+          skipping = false;
+        else
+          take(std::string_view(buf.data() + start, nl - start));
         start = scanned = nl + 1;
       }
       scanned = have;
@@ -124,11 +128,13 @@ class Reader {
   void example(Review& r, std::string what) {
     if (r.problems.examples.size() < kExamples) r.problems.examples.push_back(std::move(what));
   }
-  static std::string_view str(const JsonReader& j, const JsonReader::Value& o, std::string_view key) {
+  static std::string_view str(const JsonReader& j, const JsonReader::Value& o,
+                              std::string_view key) {
     const auto* v = j.find(o, key);
     return v && v->type == Type::string ? v->text : std::string_view();
   }
-  static std::optional<double> num(const JsonReader& j, const JsonReader::Value& o, std::string_view key) {
+  static std::optional<double> num(const JsonReader& j, const JsonReader::Value& o,
+                                   std::string_view key) {
     const auto* v = j.find(o, key);
     return v && v->type == Type::number ? std::optional(JsonReader::number(*v)) : std::nullopt;
   }
@@ -148,7 +154,8 @@ class Reader {
   void line(std::string_view text, const std::string& path, long number, Review& r) {
     if (!j_.parse(text) || j_.root().type != Type::object) {
       ++r.problems.bad_lines;
-      example(r, fmt::format("{}:{}: not a JSON object ({})", path, number, j_.error().empty() ? "another value" : j_.error()));
+      example(r, fmt::format("{}:{}: not a JSON object ({})", path, number,
+                             j_.error().empty() ? "another value" : j_.error()));
       return;
     }
     const auto& o = j_.root();
@@ -171,7 +178,8 @@ class Reader {
       if (parsed) ms = *parsed;
     }
     if (ms != 0 && !in_filter(filter_, ms)) return;
-    if (ms == 0 && (filter_.since_ms || filter_.until_ms || filter_.shift_min)) return;  // cannot place it in time
+    if (ms == 0 && (filter_.since_ms || filter_.until_ms || filter_.shift_min))
+      return;  // cannot place it in time
     if (ms != 0) {
       if (r.first_ms == 0 || ms < r.first_ms) r.first_ms = ms;
       r.last_ms = std::max(r.last_ms, ms);
@@ -191,7 +199,8 @@ class Reader {
           if (t && t->type == Type::array && t->count == 3) {
             double s2 = 0;
             for (std::uint32_t k = 0; k < 3; ++k)
-              if (const auto* x = j_.at(*t, k); x && x->type == Type::number) s2 += JsonReader::number(*x) * JsonReader::number(*x);
+              if (const auto* x = j_.at(*t, k); x && x->type == Type::number)
+                s2 += JsonReader::number(*x) * JsonReader::number(*x);
             a.coarse_mm = std::sqrt(s2);
           }
         }
@@ -213,16 +222,20 @@ class Reader {
           double s2 = 0;
           if (const auto* v = j_.find(*c, key); v && v->type == Type::array && v->count == 3)
             for (std::uint32_t k = 0; k < 3; ++k)
-              if (const auto* x = j_.at(*v, k); x && x->type == Type::number) s2 += JsonReader::number(*x) * JsonReader::number(*x);
+              if (const auto* x = j_.at(*v, k); x && x->type == Type::number)
+                s2 += JsonReader::number(*x) * JsonReader::number(*x);
           return std::sqrt(s2);
         };
         const std::string station(str(j_, o, phase == "place" ? "target" : "part"));
         const std::string key = std::string(phase) + "/" + station;
         if (auto it = r.learned.find(key); it == r.learned.end() || ms >= it->second.time_ms)
-          r.learned[key] = LearnedSeen{norm3("t_mm"), norm3("r_deg"), static_cast<int>(num(j_, *c, "samples").value_or(0)), ms};
+          r.learned[key] = LearnedSeen{norm3("t_mm"), norm3("r_deg"),
+                                       static_cast<int>(num(j_, *c, "samples").value_or(0)), ms};
       }
       if (wanted(r, done.moves) && !a.steps.empty())
-        keep_trace(r, fmt::format("{} {}, cycle {} op {}{}", str(j_, o, "part"), phase, cycle, op, ms ? ", " + short_local(ms) : ""),
+        keep_trace(r,
+                   fmt::format("{} {}, cycle {} op {}{}", str(j_, o, "part"), phase, cycle, op,
+                               ms ? ", " + short_local(ms) : ""),
                    done.moves, std::move(a.steps));
     } else if (kind == "operation_start") {
       open_ = {};
@@ -258,7 +271,8 @@ class Reader {
     return false;
   }
 
-  void keep_trace(Review& r, std::string label, int moves, std::vector<std::array<double, 6>> steps) {
+  void keep_trace(Review& r, std::string label, int moves,
+                  std::vector<std::array<double, 6>> steps) {
     review::keep_trace(r.traces, traces_kept_, Trace{std::move(label), moves, std::move(steps)});
   }
 
@@ -273,14 +287,16 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
   if (!fs::is_directory(dir, ec)) return;
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().extension() == ".jsonl" && e.path().filename().string().rfind("snap-", 0) == 0) files.push_back(e.path());
+    if (e.path().extension() == ".jsonl" && e.path().filename().string().rfind("snap-", 0) == 0)
+      files.push_back(e.path());
   std::sort(files.begin(), files.end());
   JsonReader j;
   for (const auto& f : files) {
     // Fifty events make a few kilobytes: anything near the line cap is damage, not a snapshot.
     if (fs::file_size(f, ec) > kMaxLine || ec) {
       ++r.problems.long_lines;
-      if (r.problems.examples.size() < kExamples) r.problems.examples.push_back(fmt::format("{}: over 1 MiB, skipped", f.string()));
+      if (r.problems.examples.size() < kExamples)
+        r.problems.examples.push_back(fmt::format("{}: over 1 MiB, skipped", f.string()));
       continue;
     }
     std::ifstream in(f);
@@ -307,10 +323,12 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
     }
     fs::path image = f;
     image.replace_extension(".jpg");
-    if (fs::exists(image, ec)) s.image_file = image.string();
+    if (fs::exists(image, ec))
+      s.image_file = image.string();
     else {
       ++r.problems.missing_snapshot_files;
-      if (r.problems.examples.size() < kExamples) r.problems.examples.push_back(fmt::format("{}: its image is missing", f.string()));
+      if (r.problems.examples.size() < kExamples)
+        r.problems.examples.push_back(fmt::format("{}: its image is missing", f.string()));
     }
     r.snapshots.push_back(std::move(s));
   }
@@ -318,7 +336,8 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
 
 }  // namespace
 
-Review read_logs(const std::vector<std::string>& paths, const Filter& filter, std::size_t traces_kept) {
+Review read_logs(const std::vector<std::string>& paths, const Filter& filter,
+                 std::size_t traces_kept) {
   std::vector<std::string> files;
   std::vector<fs::path> snapshot_dirs;
   for (const auto& p : paths) {
@@ -327,7 +346,8 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter, st
       std::vector<std::string> logs;
       for (const auto& e : fs::directory_iterator(p, ec)) {
         const std::string name = e.path().filename().string();
-        if (name.rfind("events-", 0) == 0 && e.path().extension() == ".jsonl") logs.push_back(e.path().string());
+        if (name.rfind("events-", 0) == 0 && e.path().extension() == ".jsonl")
+          logs.push_back(e.path().string());
       }
       std::sort(logs.begin(), logs.end());
       files.insert(files.end(), logs.begin(), logs.end());
@@ -344,7 +364,8 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter, st
     Reader reader(filter, traces_kept);
     for (std::size_t i; (i = next++) < files.size();) reader.file(files[i], parts[i]);
   };
-  const std::size_t n = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), files.size());
+  const std::size_t n =
+      std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), files.size());
   std::vector<std::thread> threads;
   for (std::size_t t = 1; t < n; ++t) threads.emplace_back(work);
   work();
@@ -358,8 +379,11 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter, st
     r.last_ms = std::max(r.last_ms, x.last_ms);
     std::move(x.operations.begin(), x.operations.end(), std::back_inserter(r.operations));
     r.alignments.insert(r.alignments.end(), x.alignments.begin(), x.alignments.end());
-    for (const auto& [key, seen] : x.learned)  // the latest one per station, whichever file it is in
-      if (auto it = r.learned.find(key); it == r.learned.end() || seen.time_ms >= it->second.time_ms) r.learned[key] = seen;
+    for (const auto& [key, seen] :
+         x.learned)  // the latest one per station, whichever file it is in
+      if (auto it = r.learned.find(key);
+          it == r.learned.end() || seen.time_ms >= it->second.time_ms)
+        r.learned[key] = seen;
     for (auto& t : x.traces) keep_trace(r.traces, traces_kept, std::move(t));
     r.problems.bad_lines += x.problems.bad_lines;
     r.problems.unknown_schema += x.problems.unknown_schema;

@@ -55,13 +55,15 @@ struct Snapshot {
 };
 
 struct Problems {
-  int bad_lines = 0;           ///< not JSON, truncated, or without kind
-  int unknown_schema = 0;      ///< another parapick.events version, or not ours
+  int bad_lines = 0;       ///< not JSON, truncated, or without kind
+  int unknown_schema = 0;  ///< another parapick.events version, or not ours
   int missing_snapshot_files = 0;
   int unreadable_files = 0;
-  int long_lines = 0;          ///< over 1 MiB: damage, skipped without being parsed
+  int long_lines = 0;                 ///< over 1 MiB: damage, skipped without being parsed
   std::vector<std::string> examples;  ///< the first few, "file:line: why"
-  bool any() const { return bad_lines || unknown_schema || missing_snapshot_files || unreadable_files || long_lines; }
+  bool any() const {
+    return bad_lines || unknown_schema || missing_snapshot_files || unreadable_files || long_lines;
+  }
 };
 
 /// The learned first-move correction a station was last aligned with (strategy fast).
@@ -87,6 +89,7 @@ struct Review {
 /// Reads event logs: files, or directories (their events-*.jsonl files, and snapshots/). With a
 /// filter, only the events inside it; an event whose time cannot be read is then left out (a
 /// failure snapshot's is kept).
-Review read_logs(const std::vector<std::string>& paths, const Filter& filter, std::size_t traces_kept = 6);
+Review read_logs(const std::vector<std::string>& paths, const Filter& filter,
+                 std::size_t traces_kept = 6);
 
 }  // namespace parapick::review

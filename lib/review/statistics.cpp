@@ -35,8 +35,10 @@ Summary summarize(const Review& r) {
   std::vector<double> cycle;
   cycle.reserve(r.operations.size());
   for (const auto& o : r.operations) {
-    if (o.outcome == "ok") ++s.succeeded;
-    else ++s.failures_by_reason[o.outcome];
+    if (o.outcome == "ok")
+      ++s.succeeded;
+    else
+      ++s.failures_by_reason[o.outcome];
     cycle.push_back(o.duration_s);
   }
   s.failed = s.operations - s.succeeded;
@@ -47,7 +49,8 @@ Summary summarize(const Review& r) {
   for (const auto& a : r.alignments) {
     moves.push_back(a.moves);
     for (int k = 0; k < 6; ++k)
-      errs[k].push_back(std::abs(k == 4 ? a.final_errors[k] * 180.0 / std::numbers::pi : a.final_errors[k]));
+      errs[k].push_back(
+          std::abs(k == 4 ? a.final_errors[k] * 180.0 / std::numbers::pi : a.final_errors[k]));
     if (a.coarse_mm) {
       coarse.push_back(*a.coarse_mm);
       coarse_t.emplace_back((a.end_ms - r.first_ms) / 3.6e6, *a.coarse_mm);
@@ -59,7 +62,8 @@ Summary summarize(const Review& r) {
   if (coarse_t.size() >= static_cast<std::size_t>(kTrendMinimum)) {
     const std::size_t q = coarse_t.size() / 4;
     double a = 0, b = 0;
-    for (std::size_t i = 0; i < q; ++i) a += coarse_t[i].second, b += coarse_t[coarse_t.size() - 1 - i].second;
+    for (std::size_t i = 0; i < q; ++i)
+      a += coarse_t[i].second, b += coarse_t[coarse_t.size() - 1 - i].second;
     s.coarse_first_quarter_mm = a / static_cast<double>(q);
     s.coarse_last_quarter_mm = b / static_cast<double>(q);
     double mt = 0, my = 0;
@@ -73,9 +77,11 @@ Summary summarize(const Review& r) {
     if (span_h >= 0.5 && sxx > 0) s.coarse_slope_mm_per_h = sxy / sxx;
     // Parts are scattered, so the coarse move varies; a drift is the last quarter's mean clearly
     // above the first's, by half again and by at least 2 mm.
-    if (s.coarse_last_quarter_mm > 1.5 * s.coarse_first_quarter_mm && s.coarse_last_quarter_mm - s.coarse_first_quarter_mm > 2.0)
+    if (s.coarse_last_quarter_mm > 1.5 * s.coarse_first_quarter_mm &&
+        s.coarse_last_quarter_mm - s.coarse_first_quarter_mm > 2.0)
       s.drift_warning = fmt::format(
-          "the coarse correction grew from {:.1f} mm (first quarter) to {:.1f} mm (last quarter): has the camera moved, or the "
+          "the coarse correction grew from {:.1f} mm (first quarter) to {:.1f} mm (last quarter): "
+          "has the camera moved, or the "
           "calibration gone bad? Run `parapick check`",
           s.coarse_first_quarter_mm, s.coarse_last_quarter_mm);
   }

@@ -29,7 +29,8 @@ struct Summary {
   std::array<Percentiles, 6> final_abs_errors;  ///< of |e1|..|e6| (e5 in degrees here)
   Percentiles coarse_mm;
   double coarse_first_quarter_mm = 0, coarse_last_quarter_mm = 0;
-  std::optional<double> coarse_slope_mm_per_h;  ///< least squares; only over half an hour of log or more
+  std::optional<double>
+      coarse_slope_mm_per_h;  ///< least squares; only over half an hour of log or more
   std::string drift_warning;  ///< empty when the coarse correction did not grow
 };
 Summary summarize(const Review& r);
