@@ -111,7 +111,7 @@ set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)
 
 # The shift review: the library on known and damaged logs; then the whole path from a dry run with
 # injected failures to the HTML report in headless Chromium.
-parapick_unit_test(review_test unit/review_test.cpp LABEL unit-threads)
+parapick_unit_test(review_test unit/review_test.cpp unit/plot_axes_test.cpp LABEL unit-threads)
 target_link_libraries(review_test PRIVATE parapick_review fmt::fmt)
 add_test(NAME review COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/review/review_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(review PROPERTIES LABELS cli TIMEOUT 900 COST 50)
