@@ -9,6 +9,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "lib/review/plot_axes.hpp"
 #include "lib/review/review.hpp"
 
 namespace parapick::review {
@@ -64,62 +65,88 @@ std::string base64(const std::string& in) {
   return o;
 }
 
-std::string fmt_tick(double v) {
+// A bar's edges in its tooltip, more closely than the axis gives them.
+std::string fmt_value(double v) {
   const double a = std::abs(v);
   if (a != 0 && (a < 0.01 || a >= 10000)) return fmt::format("{:.1e}", v);
   if (a < 1) return fmt::format("{:.3g}", v);
   return fmt::format("{:.4g}", v);
 }
 
-/// A plot area with axes, ticks and labels; maps data to pixels.
+struct LegendEntry {
+  std::string colour, label;
+  bool line = false, dashed = false;  // the swatch: a line (maybe dashed) or a dot
+};
+
+/// A plot area with axes, ticks and labels, and a legend in a column right of the frame, where
+/// it hides no data; maps data to pixels. Set the axes before drawing: px and py read them.
 struct Chart {
-  Chart(double ax0, double ax1, double ay0, double ay1) : x0(ax0), x1(ax1), y0(ay0), y1(ay1) {}
-  double x0, x1, y0, y1;
-  int w = 460, h = 260;
+  static constexpr int kLegendWidth = 150, kDateRow = 12;
+  Axis x, y;
+  int w = 460, h = 260;  // the frame's box and margins; a legend widens the SVG beyond w
   int l = 58, r = 12, t = 28, b = 42;
   std::string title, xlabel, ylabel;
+  std::vector<LegendEntry> legend;
   std::ostringstream body;
 
-  double px(double x) const { return l + (x - x0) / (x1 - x0) * (w - l - r); }
-  double py(double y) const { return h - b - (y - y0) / (y1 - y0) * (h - t - b); }
+  bool dated() const {
+    return std::any_of(x.ticks.begin(), x.ticks.end(),
+                       [](const AxisTick& k) { return !k.date.empty(); });
+  }
+  int base() const { return h - b - (dated() ? kDateRow : 0); }  // the frame's bottom edge
+  double px(double v) const { return l + (v - x.lo) / (x.hi - x.lo) * (w - l - r); }
+  double py(double v) const { return base() - (v - y.lo) / (y.hi - y.lo) * (base() - t); }
   std::string svg() const {
     std::ostringstream o;
-    o << fmt::format(
-        R"(<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" role="img">)",
-        w, h, w, h);
+    const int full = w + (legend.empty() ? 0 : kLegendWidth), bottom = base();
+    o << fmt::format(R"(<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{0}" )"
+                     R"(height="{1}" viewBox="0 0 {0} {1}" role="img">)",
+                     full, h);
     o << fmt::format(R"(<text x="{}" y="18" class="title">{}</text>)", l, esc(title));
     o << fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" class="frame"/>)", l, t,
-                     w - l - r, h - t - b);
-    for (int k = 0; k <= 4; ++k) {
-      const double xv = x0 + (x1 - x0) * k / 4.0, yv = y0 + (y1 - y0) * k / 4.0;
+                     w - l - r, bottom - t);
+    for (const AxisTick& k : x.ticks) {
       o << fmt::format(
-          R"(<line x1="{0:.1f}" y1="{1}" x2="{0:.1f}" y2="{2}" class="tick"/><text x="{0:.1f}" y="{3}" class="tl" text-anchor="middle">{4}</text>)",
-          px(xv), h - b, h - b + 4, h - b + 16, fmt_tick(xv));
-      o << fmt::format(
-          R"(<line x1="{0}" y1="{1:.1f}" x2="{2}" y2="{1:.1f}" class="grid"/><text x="{3}" y="{4:.1f}" class="tl" text-anchor="end">{5}</text>)",
-          l, py(yv), w - r, l - 5, py(yv) + 4, fmt_tick(yv));
+          R"(<line x1="{0:.1f}" y1="{1}" x2="{0:.1f}" y2="{2}" class="tick"/>)"
+          R"(<text x="{0:.1f}" y="{3}" class="tl {4}" text-anchor="middle">{5}</text>)",
+          px(k.at), bottom, bottom + 4, bottom + 16, x.clock ? "t" : "x", esc(k.label));
+      if (!k.date.empty())
+        o << fmt::format(R"(<text x="{:.1f}" y="{}" class="tl d" text-anchor="middle">{}</text>)",
+                         px(k.at), bottom + 16 + kDateRow, esc(k.date));
     }
+    for (const AxisTick& k : y.ticks)
+      o << fmt::format(R"(<line x1="{0}" y1="{1:.1f}" x2="{2}" y2="{1:.1f}" class="grid"/>)"
+                       R"(<text x="{3}" y="{4:.1f}" class="tl y" text-anchor="end">{5}</text>)",
+                       l, py(k.at), w - r, l - 5, py(k.at) + 4, esc(k.label));
     o << fmt::format(R"(<text x="{}" y="{}" class="al" text-anchor="middle">{}</text>)",
                      (l + w - r) / 2, h - 6, esc(xlabel));
-    o << fmt::format(
-        R"svg(<text x="14" y="{}" class="al" text-anchor="middle" transform="rotate(-90 14 {})">{}</text>)svg",
-        (t + h - b) / 2, (t + h - b) / 2, esc(ylabel));
+    o << fmt::format(R"svg(<text x="14" y="{0}" class="al" text-anchor="middle" )svg"
+                     R"svg(transform="rotate(-90 14 {0})">{1}</text>)svg",
+                     (t + bottom) / 2, esc(ylabel));
+    for (std::size_t i = 0; i < legend.size(); ++i) {
+      const LegendEntry& e = legend[i];
+      const int lx = w, ly = t + 12 + 18 * static_cast<int>(i);
+      if (e.line)
+        o << fmt::format(
+            R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="2"{}/>)", lx, ly - 4,
+            lx + 18, ly - 4, e.colour, e.dashed ? R"( stroke-dasharray="6 3")" : "");
+      else
+        o << fmt::format(R"(<circle cx="{}" cy="{}" r="3" fill="{}"/>)", lx + 9, ly - 4, e.colour);
+      o << fmt::format(R"(<text x="{}" y="{}" class="lg">{}</text>)", lx + 24, ly, esc(e.label));
+    }
     o << body.str() << "</svg>";
     return o.str();
   }
 };
 
-std::pair<double, double> nice_range(double lo, double hi) {
-  if (!(hi > lo)) return {lo - 1, hi + 1};
-  const double pad = 0.05 * (hi - lo);
-  return {lo - pad, hi + pad};
-}
-
 std::string histogram(const std::vector<double>& v, const std::string& title,
                       const std::string& xlabel, int bins) {
-  Chart c{0, 1, 0, 1};
+  Chart c;
   c.title = title, c.xlabel = xlabel, c.ylabel = "operations";
-  if (v.empty()) return c.svg();
+  if (v.empty()) {
+    c.x = number_axis(0, 1, 6), c.y = number_axis(0, 1, 5, 1);
+    return c.svg();
+  }
   const double lo = *std::min_element(v.begin(), v.end()),
                hi = *std::max_element(v.begin(), v.end());
   const double a = hi > lo ? lo : lo - 0.5, z = hi > lo ? hi : hi + 0.5;
@@ -127,13 +154,14 @@ std::string histogram(const std::vector<double>& v, const std::string& title,
   for (double x : v)
     ++n[std::min<std::size_t>(static_cast<std::size_t>((x - a) / (z - a) * bins),
                               static_cast<std::size_t>(bins - 1))];
-  c.x0 = a, c.x1 = z, c.y0 = 0, c.y1 = *std::max_element(n.begin(), n.end()) * 1.1;
+  c.x = number_axis(a, z, 6);
+  c.y = number_axis(0, *std::max_element(n.begin(), n.end()) * 1.1, 5, 1);
   for (int k = 0; k < bins; ++k) {
     const double xa = a + (z - a) * k / bins, xb = a + (z - a) * (k + 1) / bins;
-    c.body << fmt::format(
-        R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{}..{}: {}</title></rect>)",
-        c.px(xa) + 0.5, c.py(n[k]), std::max(0.5, c.px(xb) - c.px(xa) - 1), c.py(0) - c.py(n[k]),
-        kColours[0], fmt_tick(xa), fmt_tick(xb), n[k]);
+    c.body << fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}">)"
+                          R"(<title>{}..{}: {}</title></rect>)",
+                          c.px(xa) + 0.5, c.py(n[k]), std::max(0.5, c.px(xb) - c.px(xa) - 1),
+                          c.py(0) - c.py(n[k]), kColours[0], fmt_value(xa), fmt_value(xb), n[k]);
   }
   return c.svg();
 }
@@ -141,29 +169,33 @@ std::string histogram(const std::vector<double>& v, const std::string& title,
 std::string moves_chart(const std::vector<Alignment>& al) {
   std::map<int, int> n;
   for (const auto& a : al) ++n[a.moves];
-  Chart c{-0.5, 1.5, 0, 1};
+  Chart c;
   c.title = "Robot moves per alignment", c.xlabel = "moves", c.ylabel = "alignments";
-  if (n.empty()) return c.svg();
-  c.x0 = n.begin()->first - 0.5, c.x1 = n.rbegin()->first + 0.5;
+  if (n.empty()) {
+    c.x = number_axis(-0.5, 1.5, 6, 1, TickFit::inside), c.y = number_axis(0, 1, 5, 1);
+    return c.svg();
+  }
   int most = 0;
   for (const auto& [k, v] : n) most = std::max(most, v);
-  c.y1 = most * 1.1;
+  // Bars on whole moves, ticks under them: the axis ends half a move beyond the outer bars.
+  c.x = number_axis(n.begin()->first - 0.5, n.rbegin()->first + 0.5, 8, 1, TickFit::inside);
+  c.y = number_axis(0, most * 1.1, 5, 1);
   for (const auto& [k, v] : n)
-    c.body << fmt::format(
-        R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{} moves: {}</title></rect>)",
-        c.px(k - 0.4), c.py(v), c.px(k + 0.4) - c.px(k - 0.4), c.py(0) - c.py(v), kColours[2], k,
-        v);
+    c.body << fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}">)"
+                          R"(<title>{} moves: {}</title></rect>)",
+                          c.px(k - 0.4), c.py(v), c.px(k + 0.4) - c.px(k - 0.4), c.py(0) - c.py(v),
+                          kColours[2], k, v);
   return c.svg();
 }
 
 std::string error_scatter(const std::vector<Alignment>& al) {
-  Chart c{-1, 1, -1, 1};
+  Chart c;
   c.title = "Final image error of each alignment (e1, e2)", c.xlabel = "e1 (px)",
   c.ylabel = "e2 (px)";
   double m = 1e-3;
   for (const auto& a : al)
     m = std::max({m, std::abs(a.final_errors[0]), std::abs(a.final_errors[1])});
-  c.x0 = c.y0 = -1.1 * m, c.x1 = c.y1 = 1.1 * m;
+  c.x = c.y = number_axis(-1.1 * m, 1.1 * m, 6);
   const std::size_t step = std::max<std::size_t>(1, al.size() / 3000);  // a readable, bounded page
   for (std::size_t i = 0; i < al.size(); i += step)
     c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)",
@@ -172,30 +204,40 @@ std::string error_scatter(const std::vector<Alignment>& al) {
 }
 
 std::string coarse_chart(const Review& r, const Summary& s) {
-  Chart c{0, 1, 0, 1};
+  Chart c;
   c.title =
       "Coarse correction over the shift" + std::string(s.drift_warning.empty() ? "" : " (DRIFT)");
-  c.xlabel = "hours since the first event", c.ylabel = "coarse move (mm)";
-  std::vector<std::pair<double, double>> pts;
+  c.ylabel = "coarse move (mm)";
+  std::vector<std::pair<std::int64_t, double>> pts;  // (UTC ms, mm)
   for (const auto& a : r.alignments)
-    if (a.coarse_mm) pts.emplace_back((a.end_ms - r.first_ms) / 3.6e6, *a.coarse_mm);
+    if (a.coarse_mm) pts.emplace_back(a.end_ms, *a.coarse_mm);
+  std::int64_t last = r.first_ms;
+  double ymax = 1e-3;
+  for (const auto& [t, y] : pts) last = std::max(last, t), ymax = std::max(ymax, y);
+  c.x = time_axis(r.first_ms, pts.empty() ? r.last_ms : last, 6);
+  c.xlabel = c.x.title;
+  c.y = number_axis(0, ymax * 1.1, 5);
   if (pts.empty()) return c.svg();
-  double tmax = 1e-3, ymax = 1e-3;
-  for (const auto& [t, y] : pts) tmax = std::max(tmax, t), ymax = std::max(ymax, y);
-  c.x1 = tmax * 1.02, c.y1 = ymax * 1.1;
+  c.legend.push_back({kColours[3], "coarse move"});
   const std::size_t step = std::max<std::size_t>(1, pts.size() / 3000);
   for (std::size_t i = 0; i < pts.size(); i += step)
     c.body << fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.6"/>)",
-                          c.px(pts[i].first), c.py(pts[i].second), kColours[3]);
-  double mt = 0, my = 0;
-  for (const auto& [t, y] : pts) mt += t, my += y;
-  mt /= static_cast<double>(pts.size()), my /= static_cast<double>(pts.size());
+                          c.px(static_cast<double>(pts[i].first)), c.py(pts[i].second),
+                          kColours[3]);
   if (!s.coarse_slope_mm_per_h) return c.svg();
+  // The summary's least-squares line, which is in hours since the first event.
+  auto hours = [&](std::int64_t t) { return static_cast<double>(t - r.first_ms) / 3.6e6; };
+  double mt = 0, my = 0;
+  for (const auto& [t, y] : pts) mt += hours(t), my += y;
+  mt /= static_cast<double>(pts.size()), my /= static_cast<double>(pts.size());
   const double y_at = my + *s.coarse_slope_mm_per_h * (0 - mt);
-  const double y_end = my + *s.coarse_slope_mm_per_h * (tmax - mt);
+  const double y_end = my + *s.coarse_slope_mm_per_h * (hours(last) - mt);
   c.body << fmt::format(
-      R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#222" stroke-width="2" stroke-dasharray="6 3"/>)",
-      c.px(0), c.py(std::clamp(y_at, 0.0, c.y1)), c.px(tmax), c.py(std::clamp(y_end, 0.0, c.y1)));
+      R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#222" stroke-width="2" )"
+      R"(stroke-dasharray="6 3"/>)",
+      c.px(static_cast<double>(r.first_ms)), c.py(std::clamp(y_at, 0.0, c.y.hi)),
+      c.px(static_cast<double>(last)), c.py(std::clamp(y_end, 0.0, c.y.hi)));
+  c.legend.push_back({"#222", "trend, least squares", true, true});
   return c.svg();
 }
 
@@ -204,7 +246,7 @@ std::string convergence(const std::vector<Trace>& traces) {
                                           "e4 (px)", "e5 (deg)", "e6 (mm)"};
   std::string o;
   for (int k = 0; k < 6; ++k) {
-    Chart c{0, 1, 0, 1};
+    Chart c;
     c.w = 300, c.h = 200, c.l = 52;
     c.title = std::string("Convergence of ") + names[k], c.xlabel = "step", c.ylabel = names[k];
     double lo = 0, hi = 0;
@@ -216,20 +258,42 @@ std::string convergence(const std::vector<Trace>& traces) {
       steps = std::max(steps, t.steps.size());
       for (const auto& e : t.steps) lo = std::min(lo, val(e)), hi = std::max(hi, val(e));
     }
-    std::tie(c.y0, c.y1) = nice_range(lo, hi);
-    c.x1 = std::max<double>(1, static_cast<double>(steps - 1));
+    c.y = number_axis(lo, hi, 6);
+    c.x = number_axis(0, std::max<double>(1, static_cast<double>(steps - 1)), 5, 1);
     for (std::size_t i = 0; i < traces.size(); ++i) {
       std::string pts;
       for (std::size_t s = 0; s < traces[i].steps.size(); ++s)
         pts += fmt::format("{:.1f},{:.1f} ", c.px(static_cast<double>(s)),
                            c.py(val(traces[i].steps[s])));
-      c.body << fmt::format(
-          R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="2"><title>{}</title></polyline>)",
-          pts, kColours[i % 6], esc(traces[i].label));
+      c.body << fmt::format(R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="2">)"
+                            R"(<title>{}</title></polyline>)",
+                            pts, kColours[i % 6], esc(traces[i].label));
     }
     o += c.svg();
   }
   return o;
+}
+
+// One legend for the six convergence plots, in a column beside them: the same traces in the
+// same colours in each, and a label is too long to repeat six times.
+std::string trace_legend(const std::vector<Trace>& traces) {
+  if (traces.empty()) return "";
+  std::string o = "<div class=\"legend\">";
+  for (std::size_t i = 0; i < traces.size(); ++i) {
+    // Lines break between the label's parts only, not inside its date.
+    std::string label = traces[i].label + fmt::format(" ({} moves)", traces[i].moves), parts;
+    for (std::size_t at = 0; at != std::string::npos;) {
+      const std::size_t comma = label.find(", ", at);
+      parts += (at ? ", " : "") + std::string("<span class=\"nw\">") +
+               esc(label.substr(at, comma == std::string::npos ? comma : comma - at)) + "</span>";
+      at = comma == std::string::npos ? comma : comma + 2;
+    }
+    o += fmt::format(
+        R"(<div><svg class="swatch" width="24" height="10"><line x1="0" y1="5" x2="24" y2="5" )"
+        R"(stroke="{}" stroke-width="2"/></svg> {}</div>)",
+        kColours[i % 6], parts);
+  }
+  return o + "</div>";
 }
 
 std::string read_bytes(const std::string& path) {
@@ -251,6 +315,9 @@ table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #e
 .plots{display:flex;flex-wrap:wrap;gap:12px}.plot{background:#fafafa;border:1px solid #ddd}
 .plot .title{font-weight:600;font-size:13px}.plot .frame{fill:none;stroke:#888}.plot .grid{stroke:#e4e4e4}
 .plot .tick{stroke:#888}.plot .tl{font-size:10px;fill:#555}.plot .al{font-size:11px;fill:#333}
+.plot .lg{font-size:11px;fill:#333}.beside{display:flex;gap:16px;align-items:flex-start}
+.beside>.plots{flex:1 1 auto}.legend{flex:0 0 280px;font-size:12px;line-height:1.7}
+.legend div{padding-left:30px;text-indent:-30px}.legend .nw{white-space:nowrap}
 .gallery{display:flex;flex-wrap:wrap;gap:12px}.snap{width:300px;border:1px solid #ddd;padding:6px;background:#fafafa}
 .snap img{width:100%}.snap .missing{height:160px;display:flex;align-items:center;justify-content:center;background:#eee;color:#900}
 small{color:#666}</style></head><body>)";
@@ -301,12 +368,9 @@ small{color:#666}</style></head><body>)";
   o << "<h2>Plots</h2><div class=\"plots\">"
     << histogram(cycle, "Cycle time", "seconds per operation", 24) << moves_chart(r.alignments)
     << error_scatter(r.alignments) << coarse_chart(r, s) << "</div>";
-  o << "<h2>Convergence of the alignments that took the most moves</h2><div class=\"plots\">"
-    << convergence(r.traces) << "</div><p><small>";
-  for (std::size_t i = 0; i < r.traces.size(); ++i)
-    o << fmt::format("<span style=\"color:{}\">&#9632;</span> {} ({} moves) ", kColours[i % 6],
-                     esc(r.traces[i].label), r.traces[i].moves);
-  o << "</small></p>";
+  o << "<h2>Convergence of the alignments that took the most moves</h2>"
+    << "<div class=\"beside\"><div class=\"plots\">" << convergence(r.traces) << "</div>"
+    << trace_legend(r.traces) << "</div>";
   o << fmt::format("<h2>Failure snapshots ({})</h2><div class=\"gallery\">", r.snapshots.size());
   // The latest first, a bounded number: a bad week must not make a page no browser opens.
   const std::size_t shown = std::min<std::size_t>(r.snapshots.size(), 48);

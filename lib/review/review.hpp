@@ -9,6 +9,7 @@
 //   reading.hpp      logs in, compact records out (streaming, parallel, damage counted)
 //   statistics.hpp   records to the figures and the drift warning
 //   text_output.cpp, json_output.cpp, html_output.cpp   the three ways out, declared here
+//   plot_axes.hpp    the HTML plots' round ticks and clock-time axes
 // Pure apart from reading the files it is given; read_logs uses a thread per core internally,
 // everything else is single-threaded and thread-compatible.
 #pragma once

@@ -2,9 +2,11 @@
 """parapick review end to end: a dry-run job with injected failures (a part's marker removed, a
 robot fault) writes its event log and snapshots; the review of that log must give the figures of
 the run's own --summary-json; the HTML report is opened in headless Chromium, which must log no
-console message, and its screenshot must show the plots; damaged logs are still reviewed.
+console message, and its screenshot must show the plots; the plots' ticks are round (1-2-5 steps)
+and a night shift's time axis reads in clock times with the date where the day changes; damaged
+logs are still reviewed. No Chromium is a failure, never a skip.
 Every wait is bounded. Usage: review_test.py PARAPICK SOURCE_DIR"""
-import json, os, re, shutil, struct, subprocess, sys, tempfile, zlib
+import datetime, json, math, os, re, shutil, struct, subprocess, sys, tempfile, zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 import checks
@@ -67,12 +69,98 @@ def count_colour(shot, rgb, tol=12):
     return n
 
 
-def chromium(html, png):
-    r = subprocess.run(["chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--enable-logging=stderr",
-                        "--log-level=0", "--window-size=1400,2400", f"--screenshot={png}", f"file://{html}"],
-                       capture_output=True, text=True, timeout=180)
+def chromium(html, png, size=(1400, 2400)):
+    try:
+        r = subprocess.run(["chromium", "--headless=new", "--no-sandbox", "--disable-gpu",
+                            "--hide-scrollbars", "--enable-logging=stderr", "--log-level=0",
+                            f"--window-size={size[0]},{size[1]}", f"--screenshot={png}",
+                            f"file://{html}"],
+                           capture_output=True, text=True, timeout=180)
+    except FileNotFoundError:  # a failure, in CI and out of it: the report would go unchecked
+        print("FAILED: no chromium on PATH (apt-get install -y chromium)", flush=True)
+        sys.exit(1)
     console = [l for l in r.stderr.splitlines() if ":CONSOLE" in l]
     return r.returncode, console
+
+
+def luminance_variance(shot):
+    """Variance of the grey level over every 3rd pixel of every 3rd row: 0 for a blank page."""
+    w, h, bpp, rows = shot
+    v = [(line[x] * 299 + line[x + 1] * 587 + line[x + 2] * 114) / 1000
+         for line in rows[::3] for x in range(0, w * bpp, 3 * bpp)]
+    mean = sum(v) / len(v)
+    return sum((x - mean) ** 2 for x in v) / len(v)
+
+
+def plots(page):
+    """Each SVG plot of the report: its title, tick labels by class (x, y numbers; t clock times;
+    d dates), axis titles, the frame's right edge and the x of its legend's labels."""
+    out = []
+    for svg in re.findall(r'<svg class="plot".*?</svg>', page, re.S):
+        labels = {}
+        for cls, text in re.findall(r'class="tl (\w)"[^>]*>([^<]*)<', svg):
+            labels.setdefault(cls, []).append(text)
+        frame = r'<rect x="([\d.]+)" y="[\d.]+" width="([\d.]+)" height="[\d.]+" class="frame"'
+        fx, fw = re.search(frame, svg).groups()
+        legend = re.findall(r'<text x="([\d.]+)" y="[\d.]+" class="lg"', svg)
+        out.append({"title": re.search(r'class="title">([^<]*)<', svg).group(1),
+                    "labels": labels, "axis_titles": re.findall(r'class="al"[^>]*>([^<]*)<', svg),
+                    "frame_right": float(fx) + float(fw), "legend_x": [float(x) for x in legend]})
+    return out
+
+
+def not_one_two_five(labels):
+    """Why the labels are not evenly spaced whole multiples of 1, 2 or 5 times a power of ten,
+    written with the decimals that step needs; empty when they are."""
+    v = [float(x) for x in labels]
+    if len(v) == 1:  # a single bar's tick
+        return "" if v[0] == round(v[0]) else f"{labels}: one tick, not whole"
+    if len(v) < 1 or v[1] <= v[0]:
+        return f"{labels}: not ascending"
+    step = v[1] - v[0]
+    e = math.floor(math.log10(step) + 1e-9)
+    if min(abs(step / 10 ** e - m) for m in (1, 2, 5)) > 1e-6:
+        return f"{labels}: step {step:g} is not 1, 2 or 5 x 10^k"
+    if (any(abs(b - a - step) > 1e-6 * step for a, b in zip(v, v[1:]))
+            or any(abs(x / step - round(x / step)) > 1e-6 for x in v)):
+        return f"{labels}: not even multiples of {step:g}"
+    if any(len(x.partition(".")[2]) != max(0, -e) for x in labels):
+        return f"{labels}: not {max(0, -e)} decimals"
+    return ""
+
+
+def check_round_ticks(prefix, charts):
+    for c in charts:
+        for axis in ("x", "y"):
+            if c["labels"].get(axis):
+                why = not_one_two_five(c["labels"][axis])
+                check(f"{prefix}{c['title']}: {axis} ticks at a 1-2-5 step", why == "", why)
+
+
+def not_clock(labels):
+    """Why the labels are not HH:MM clock times a whole clock step apart; empty when they are."""
+    if len(labels) < 2 or not all(re.fullmatch(r"([01]\d|2[0-3]):[0-5]\d", x) for x in labels):
+        return f"{labels}: not HH:MM"
+    minutes = [int(x[:2]) * 60 + int(x[3:]) for x in labels]
+    steps = {(b - a) % 1440 for a, b in zip(minutes, minutes[1:])}
+    if len(steps) != 1 or steps.pop() not in (0, 1, 2, 5, 10, 15, 30, 60, 120, 180, 360, 720):
+        return f"{labels}: not one clock step apart"
+    return ""
+
+
+def night_shift(logs, night):
+    """The dry run's events twelve times, half an hour apart from 21:00 UTC: past midnight."""
+    os.makedirs(night)
+    log = [f for f in os.listdir(logs) if f.startswith("events-")][0]
+    events = [json.loads(l) for l in open(f"{logs}/{log}")]
+    utc = lambda e: datetime.datetime.fromisoformat(e["time"].replace("Z", "+00:00"))
+    start = datetime.datetime(2026, 12, 12, 21, 0, tzinfo=datetime.timezone.utc)
+    with open(f"{night}/events-2026-12-12.jsonl", "w") as f:
+        for k in range(12):
+            for e in events:
+                t = start + (utc(e) - utc(events[0])) + datetime.timedelta(minutes=30 * k)
+                stamp = t.strftime("%Y-%m-%dT%H:%M:%S.") + f"{t.microsecond // 1000:03d}Z"
+                f.write(json.dumps({**e, "time": stamp}) + "\n")
 
 
 root = tempfile.mkdtemp(prefix="parapick-review-test-")
@@ -120,12 +208,60 @@ try:
     bars, moves, dots = count_colour(shot, (31, 119, 180)), count_colour(shot, (44, 160, 44)), count_colour(shot, (214, 39, 40))
     check("the screenshot shows the cycle-time bars, the moves chart and the curves", bars > 200 and moves > 200 and dots > 20,
           f"blue {bars}, green {moves}, red {dots}")
+    # The plots read as a person reads them: round ticks, a legend beside the data, no 2.6e-04.
+    charts = plots(page)
+    check("ten plots with ticks", len(charts) == 10
+          and all(c["labels"].get("y") for c in charts), str(len(charts)))
+    check_round_ticks("", charts)
+    coarse = [c for c in charts if c["title"].startswith("Coarse correction")][0]
+    check("a dry run's seconds: time in seconds after the first event",
+          coarse["axis_titles"][0].startswith("seconds after ") and coarse["labels"].get("x"),
+          str(coarse))
+    check("the coarse chart's legend is right of its frame",
+          coarse["legend_x"] and min(coarse["legend_x"]) > coarse["frame_right"], str(coarse))
+    traces, entries = len(re.findall(r"<polyline", page)) // 6, page.count('class="swatch"')
+    beside = (r'<div class="beside"><div class="plots">(<svg class="plot".*?</svg>){6}</div>'
+              r'<div class="legend">')
+    check("one legend beside the convergence plots, an entry per trace",
+          traces >= 1 and entries == traces and re.search(beside, page, re.S),
+          f"{traces} traces, {entries} entries")
+
+    # A night shift: the time axis in clock times, the date where the day changes.
+    night_shift(logs, f"{root}/night")
+    r = subprocess.run([PARAPICK, "review", f"{root}/night", "--html", f"{root}/night.html"],
+                       capture_output=True, text=True, timeout=300,
+                       env={**os.environ, "TZ": "UTC0"})
+    check("review of the night shift: exit 0", r.returncode == 0, r.stderr)
+    night_page = open(f"{root}/night.html").read()
+    coarse = [c for c in plots(night_page) if c["title"].startswith("Coarse correction")][0]
+    why = not_clock(coarse["labels"].get("t", []))
+    check("the night shift's time axis: HH:MM a clock step apart",
+          why == "" and "x" not in coarse["labels"], why or str(coarse))
+    clock = coarse["labels"].get("t", [""])
+    check("from 21:00 to past 02:30 in UTC", clock[0] == "21:00" and clock[-1] == "03:00",
+          str(clock))
+    check("the date under the first tick and where the day changes",
+          coarse["labels"].get("d") == ["2026-12-12", "2026-12-13"]
+          and coarse["axis_titles"][0] == "local time", str(coarse))
+    check_round_ticks("night, ", plots(night_page))
+    rc, console = chromium(f"{root}/night.html", f"{root}/night.png", size=(1000, 800))
+    check("Chromium renders the night report",
+          rc == 0 and os.path.exists(f"{root}/night.png") and console == [], f"{rc} {console}")
+    night_shot = png_pixels(f"{root}/night.png")
+    check("the screenshot is a PNG of the window's size", night_shot[:2] == (1000, 800),
+          str(night_shot[:2]))
+    variance = luminance_variance(night_shot)
+    check("the screenshot is not blank", variance > 200, f"grey-level variance {variance:.1f}")
+
     # The console check itself can fail: a page with a broken script is caught.
     open(f"{root}/broken.html", "w").write("<html><body><script>nosuchfunction();</script></body></html>")
     rc, console = chromium(f"{root}/broken.html", f"{root}/broken.png")
     check("a console error is caught (control)", any("nosuchfunction" in l for l in console), str(console))
     blank = png_pixels(f"{root}/broken.png")
     check("a page without plots has no plot colours (control)", count_colour(blank, (31, 119, 180)) == 0)
+    blank_variance = luminance_variance(blank)
+    check("a blank page's screenshot fails the blank test (control)", blank_variance < 1,
+          str(blank_variance))
 
     # 4. Damaged logs: garbled and truncated lines, another schema, a missing snapshot image.
     bad = f"{root}/damaged"
