@@ -396,10 +396,14 @@ std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_releas
 }
 
 std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
-                                                        const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed) {
+                                                        const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed,
+                                                        bool repicked) {
   const auto& pl = cell_.placement;
   const std::string key = correction_key("place", target, part.name);
-  const bool learning = pl.verify && pl.learn.enabled;
+  // A part picked up again from the target is carried a few mm, not from its supply: what the
+  // releases after a pick from the supply do is not what this one does (measured: a learned
+  // 0.34 mm applied to such a release put it 0.32 mm off). Neither used nor learned.
+  const bool learning = pl.verify && pl.learn.enabled && !repicked;
   // Both stations: the place view follows the part's pick goal, and the part sits in the fingers
   // as its pick left it.
   const std::uint64_t context =
@@ -507,7 +511,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     for (int attempt = 0;; ++attempt) {
       if (auto f = align(viewed, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
       Placed placed;
-      auto f = release_at(part, target, viewed, at_target, rep.place, ev, placed);
+      auto f = release_at(part, target, viewed, at_target, rep.place, ev, placed, attempt > 0);
       if (!f) break;
       const Recovery& rec = cell_.recovery[f->outcome];
       if (f->outcome != Outcome::placed_off || rec.action != RecoveryAction::retry || attempt >= rec.attempts ||

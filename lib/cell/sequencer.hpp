@@ -223,9 +223,10 @@ class Sequencer {
                                Aligned& aligned, Event base_event, bool learn = true);
   std::optional<Failure> align_once(const Station& station, AlignmentReport& report, Aligned& aligned, Event base_event,
                                     bool learn);
-  /// Releases the part at the target aligned to, looks after release, and learns the offset.
+  /// Releases the part at the target aligned to, looks after release, and learns the offset
+  /// (not for a part `repicked` from the target by a placed_off retry).
   std::optional<Failure> release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
-                                    const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed);
+                                    const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed, bool repicked);
   /// Back at the pose that aligned to the target: the part's marker against where it should be.
   std::variant<Placed, Failure> look_after_release(const PartEntry& part, const TargetEntry& target, const Aligned& at_target);
   std::variant<Observed, Failure> observe(const vision::MarkerSpec& spec, const vision::AlignmentGoal& goal,

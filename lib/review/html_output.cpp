@@ -341,6 +341,10 @@ small{color:#666}</style></head><body>)";
   for (const auto& [k, v] : r.learned)
     row("learned correction " + k,
         fmt::format("{:.3f} mm, {:.3f} deg ({} samples)", v.mm, v.deg, v.samples));
+  for (const auto& [k, v] : s.placed) {
+    const std::string line = placed_line(k, v);
+    row("placed " + k, line.substr(line.find(": ") + 2));
+  }
   const auto& e = s.final_abs_errors;
   row("final |e1..e4| mean / p95 (px)",
       fmt::format("{:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}, {:.3f}/{:.3f}", e[0].mean, e[0].p95,

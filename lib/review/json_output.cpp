@@ -58,6 +58,17 @@ common::Json to_json(const Review& r, const Summary& s) {
                        .set("samples", v.samples)
                        .set("time", iso(v.time_ms)));
   j.set("learned_corrections", learned);
+  Json placed = Json::object();
+  for (const auto& [k, v] : s.placed) {
+    Json x = Json::object();
+    x.set("seen_mm", pjson(v.mm)).set("seen_abs_deg", pjson(v.deg));
+    x.set("placed_off", v.off).set("part_lost", v.lost);
+    x.set("true_mean_mm", v.truth_mean_mm ? Json(*v.truth_mean_mm) : Json());
+    x.set("learned_mm", v.correction_mm ? Json(*v.correction_mm) : Json());
+    x.set("learned_samples", v.correction_samples);
+    placed.set(k, x);
+  }
+  j.set("placements", placed);
   Json snaps = Json::array();
   for (const auto& x : r.snapshots)
     snaps.push(Json::object()

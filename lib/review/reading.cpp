@@ -237,6 +237,22 @@ class Reader {
                    fmt::format("{} {}, cycle {} op {}{}", str(j_, o, "part"), phase, cycle, op,
                                ms ? ", " + short_local(ms) : ""),
                    done.moves, std::move(a.steps));
+    } else if (kind == "placed") {
+      Placement x;
+      x.end_ms = ms;
+      x.station = fmt::format("{}/{}", str(j_, o, "target"), str(j_, o, "part"));
+      x.outcome = str(j_, o, "outcome");
+      if (const auto* p = j_.find(o, "placed"); p && p->type == Type::object) {
+        x.mm = num(j_, *p, "mm");
+        x.deg = num(j_, *p, "deg");
+      }
+      if (const auto* t = j_.find(o, "placed_truth"); t && t->type == Type::object)
+        x.truth_mm = num(j_, *t, "mm");
+      if (const auto* c = j_.find(o, "placement_correction"); c && c->type == Type::object) {
+        x.correction_mm = num(j_, *c, "mm");
+        x.correction_samples = static_cast<int>(num(j_, *c, "samples").value_or(0));
+      }
+      r.placements.push_back(std::move(x));
     } else if (kind == "operation_start") {
       open_ = {};
     } else if (kind == "operation_end") {
@@ -379,6 +395,7 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter,
     r.last_ms = std::max(r.last_ms, x.last_ms);
     std::move(x.operations.begin(), x.operations.end(), std::back_inserter(r.operations));
     r.alignments.insert(r.alignments.end(), x.alignments.begin(), x.alignments.end());
+    std::move(x.placements.begin(), x.placements.end(), std::back_inserter(r.placements));
     for (const auto& [key, seen] :
          x.learned)  // the latest one per station, whichever file it is in
       if (auto it = r.learned.find(key);

@@ -42,6 +42,17 @@ struct Alignment {
   std::optional<double> coarse_mm;       ///< the first (coarse) move's translation
 };
 
+/// One look after release (the `placed` event): where the part was seen against its place.
+struct Placement {
+  std::int64_t end_ms = 0;
+  std::string station;  ///< "target/part"
+  std::string outcome;  ///< ok, placed_off or part_lost
+  std::optional<double> mm, deg;  ///< measured (absent for part_lost)
+  std::optional<double> truth_mm;  ///< simulation only
+  std::optional<double> correction_mm;  ///< the learned offset the release was commanded with
+  int correction_samples = 0;
+};
+
 /// One alignment's e1..e6 at every step: the paper's Fig. 7, for all six errors.
 struct Trace {
   std::string label;  ///< "red_block pick, cycle 3 op 0, 2026-12-12 13:04"
@@ -81,6 +92,7 @@ struct Review {
   int jobs = 0;
   std::vector<Operation> operations;
   std::vector<Alignment> alignments;
+  std::vector<Placement> placements;
   std::vector<Trace> traces;  ///< the alignments that took the most moves, then the latest
   std::vector<Snapshot> snapshots;
   Problems problems;

@@ -85,7 +85,39 @@ Summary summarize(const Review& r) {
           "calibration gone bad? Run `parapick check`",
           s.coarse_first_quarter_mm, s.coarse_last_quarter_mm);
   }
+  // The looks after release, per target and part, in log order (the latest correction last).
+  std::map<std::string, std::array<std::vector<double>, 3>> seen;  // mm, |deg|, truth mm
+  for (const auto& p : r.placements) {
+    PlacedAt& at = s.placed[p.station];
+    auto& v = seen[p.station];
+    at.off += p.outcome == "placed_off";
+    at.lost += p.outcome == "part_lost";
+    if (p.mm) v[0].push_back(*p.mm);
+    if (p.deg) v[1].push_back(std::abs(*p.deg));
+    if (p.truth_mm) v[2].push_back(*p.truth_mm);
+    if (p.correction_mm) at.correction_mm = p.correction_mm, at.correction_samples = p.correction_samples;
+  }
+  for (auto& [station, at] : s.placed) {
+    const auto& v = seen[station];
+    at.mm = percentiles(v[0]);
+    at.deg = percentiles(v[1]);
+    if (!v[2].empty()) at.truth_mean_mm = percentiles(v[2]).mean;
+  }
   return s;
+}
+
+std::string placed_line(const std::string& station, const PlacedAt& p) {
+  std::string o = fmt::format("placed  {}: ", station);
+  if (p.mm.n)
+    o += fmt::format("seen p50 {:.3f} mm, p95 {:.3f} mm, max {:.3f} mm, p95 {:.3f} deg ({} looks)", p.mm.p50,
+                     p.mm.p95, p.mm.max, p.deg.p95, p.mm.n);
+  else
+    o += "never seen";
+  o += fmt::format("; {} placed_off, {} part_lost", p.off, p.lost);
+  if (p.truth_mean_mm) o += fmt::format("; true mean {:.3f} mm", *p.truth_mean_mm);
+  if (p.correction_mm)
+    o += fmt::format("; learned {:.3f} mm ({} samples)", *p.correction_mm, p.correction_samples);
+  return o;
 }
 
 }  // namespace parapick::review

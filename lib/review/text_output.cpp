@@ -43,6 +43,7 @@ std::string to_text(const Review& r, const Summary& s) {
   for (const auto& [k, v] : r.learned)
     o += fmt::format("learned correction  {}: {:.3f} mm, {:.3f} deg ({} samples)\n", k, v.mm, v.deg,
                      v.samples);
+  for (const auto& [k, v] : s.placed) o += placed_line(k, v) + "\n";
   if (!r.snapshots.empty()) o += fmt::format("failure snapshots  {}\n", r.snapshots.size());
   const auto& p = r.problems;
   if (p.any()) {

@@ -84,9 +84,34 @@ TEST(LookAfterRelease, APartThatSlippedIsPlacedOffAndTheRetryPlacesItAgain) {
   EXPECT_LT(*op.place.placed_error_mm, 0.3);
   EXPECT_FALSE(run.world->object("red_block")->held);
   EXPECT_FALSE(r.part_maybe_held);
-  // The slip (1.3 mm) is not what the cell does at every release: nothing was learned from it.
-  ASSERT_EQ(table.entries().size(), 1u);
-  EXPECT_EQ(table.entries().begin()->second.errors.size(), 1u);
+  // The slip (1.3 mm) is not what the cell does at every release, and the retry's part came from
+  // the target: nothing was learned from either.
+  EXPECT_TRUE(table.entries().empty());
+}
+
+// The retry's part comes from the target, not from its supply: the offset learned from releases
+// after a supply pick is not applied to it (it would put it off by itself), nor learned from it.
+TEST(LookAfterRelease, ARetrysReleaseIsCommandedWithoutTheLearnedOffset) {
+  JobConfig job = demo(1);
+  job.cycles = 2;
+  SimRun run(placing_cell(), job);
+  control::PlacementTable table(run.cell.placement.learn);
+  const JobReport r = run.run([&](Sequencer& s) {
+    s.set_placements(&table);
+    s.set_before_cycle([&](int c) {
+      resupply(*run.world, run.cell, run.job, c);
+      run.world->slip_at_next_release("red_block", 0.0, 0.9, 0.0);  // learned 0.9 mm < 1 mm
+    });
+  });
+  ASSERT_EQ(r.operations.size(), 2u);
+  const auto& second = r.operations[1];
+  EXPECT_EQ(second.outcome, Outcome::ok) << second.detail;
+  EXPECT_EQ(second.place.releases, 2);
+  EXPECT_FALSE(second.place.correction);
+  ASSERT_TRUE(second.place.placed_error_mm);
+  EXPECT_LT(*second.place.placed_error_mm, 0.15);
+  // Learned from cycle 0's release and cycle 1's first (the slip), not from the retry's.
+  EXPECT_EQ(table.entries().at("place/slot_red/red_block").errors.size(), 2u);
 }
 
 // skip: the operation ends placed_off and the job goes on; stop: the job ends there, failed.

@@ -150,6 +150,44 @@ TEST(Review, ShowsEachStationsLatestLearnedCorrection) {
   EXPECT_THAT(to_json(r, s).dump(), HasSubstr(R"("learned_corrections":{"place/t1":{"mm":0.5)"));
 }
 
+// The looks after release (issue 18): per target and part, what was seen, how often it was off or
+// lost, the truth beside it in simulation, and the latest learned offset.
+TEST(Review, ShowsWhereThePartsWereSeenPlaced) {
+  TempDir d;
+  auto placed = [](const std::string& time, const std::string& outcome, double mm, const std::string& extra) {
+    return ev(time, R"("kind":"placed","cycle":0,"operation":0,"part":"p","target":"t","phase":"place","outcome":")" + outcome +
+                        R"(","placed":{"t_mm":[)" + std::to_string(mm) + R"(,0,0.01],"mm":)" + std::to_string(mm) +
+                        R"(,"deg":-0.02})" + extra);
+  };
+  std::string log = ev("2026-12-12T06:00:00.000Z", R"("t_s":0,"kind":"job_start")");
+  log += placed("2026-12-12T06:01:00.000Z", "ok", 0.10, R"(,"placed_truth":{"t_mm":[0.12,0],"mm":0.12,"deg":0})");
+  log += placed("2026-12-12T06:02:00.000Z", "placed_off", 0.50,
+                R"(,"placement_correction":{"t_mm":[-0.1,0],"mm":0.1,"deg":0,"samples":1})");
+  log += placed("2026-12-12T06:03:00.000Z", "ok", 0.02,
+                R"(,"placement_correction":{"t_mm":[-0.2,0],"mm":0.2,"deg":0,"samples":2})");
+  log += ev("2026-12-12T06:04:00.000Z", R"("kind":"placed","cycle":0,"operation":0,"part":"p","target":"t","outcome":"part_lost")");
+  d.file("events-2026-12-12.jsonl", log);
+  const Review r = read_logs({d.path.string()}, {});
+  ASSERT_EQ(r.placements.size(), 4u);
+  const Summary s = summarize(r);
+  ASSERT_EQ(s.placed.count("t/p"), 1u);
+  const PlacedAt& at = s.placed.at("t/p");
+  EXPECT_EQ(at.mm.n, 3);
+  EXPECT_NEAR(at.mm.max, 0.5, 1e-9);
+  EXPECT_NEAR(at.deg.max, 0.02, 1e-9);
+  EXPECT_EQ(at.off, 1);
+  EXPECT_EQ(at.lost, 1);
+  ASSERT_TRUE(at.truth_mean_mm && at.correction_mm);
+  EXPECT_NEAR(*at.truth_mean_mm, 0.12, 1e-9);
+  EXPECT_NEAR(*at.correction_mm, 0.2, 1e-9);  // the latest
+  EXPECT_EQ(at.correction_samples, 2);
+  const std::string text = to_text(r, s);
+  EXPECT_THAT(text, HasSubstr("placed  t/p: seen p50 0.100 mm"));
+  EXPECT_THAT(text, HasSubstr("max 0.500 mm"));
+  EXPECT_THAT(text, HasSubstr("1 placed_off, 1 part_lost; true mean 0.120 mm; learned 0.200 mm (2 samples)"));
+  EXPECT_THAT(to_json(r, s).dump(), HasSubstr(R"("placements":{"t/p":{"seen_mm":{)"));
+}
+
 TEST(Review, SinceUntilAndShiftSelectByTime) {
   TempDir d;
   std::string log;
