@@ -21,7 +21,7 @@ for cell in default harsh; do
     for combo in "true true" "true false" "false true" "false false"; do
       read -r ev learn <<<"$combo"
       c="$TMP/$cell-$ev-$learn.yaml"
-      sed -e "s/^  equal_view: .*/  equal_view: $ev/" -e "s/^  learn: .*/  learn: $learn/" "$TMP/$cell.yaml" >"$c"
+      sed -e "s/^  equal_view: .*/  equal_view: $ev/" -e "/^placement:/,/^[a-z]/ s/^  learn: .*/  learn: $learn/" "$TMP/$cell.yaml" >"$c"
       grep -q "^  equal_view: $ev" "$c" && grep -q "^  learn: $learn" "$c" ||
         { echo "bench/placement.sh: no placement.equal_view or placement.learn in config/cell.yaml" >&2; exit 1; }
       rm -f "$TMP/s.json"

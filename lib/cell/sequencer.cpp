@@ -399,11 +399,12 @@ std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, c
                                                         const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed,
                                                         bool repicked) {
   const auto& pl = cell_.placement;
-  const std::string key = correction_key("place", target, part.name);
-  // A part picked up again from the target is carried a few mm, not from its supply: what the
-  // releases after a pick from the supply do is not what this one does (measured: a learned
-  // 0.34 mm applied to such a release put it 0.32 mm off). Neither used nor learned.
-  const bool learning = pl.verify && pl.learn.enabled && !repicked;
+  // A part picked up again from the target by a placed_off retry is carried a few mm, not from
+  // its supply, so what the releases after a supply pick do is not what its release does (with
+  // equal view it lands where it was seen: a learned 0.34 mm applied to one put it 0.32 mm off;
+  // without, the view's own error stays). Its releases learn under a key of their own.
+  const std::string key = correction_key("place", target, part.name) + (repicked ? "/again" : "");
+  const bool learning = pl.verify && pl.learn.enabled;
   // Both stations: the place view follows the part's pick goal, and the part sits in the fingers
   // as its pick left it.
   const std::uint64_t context =

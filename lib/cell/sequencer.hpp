@@ -167,7 +167,8 @@ class Sequencer {
 
   /// The learned placement offsets (control/placement_offset.hpp) to use and add to, e.g. the
   /// daemon's; `on_learned` after each addition. Set before run(). Without one the sequencer
-  /// learns into its own, for this job only. Keys are correction_key("place", target, part).
+  /// learns into its own, for this job only. Keys are correction_key("place", target, part), and
+  /// that plus "/again" for the releases of placed_off retries.
   void set_placements(control::PlacementTable* table, std::function<void(const control::PlacementTable&)> on_learned = {});
   const control::PlacementTable& placements() const { return *placements_; }
 
@@ -223,8 +224,8 @@ class Sequencer {
                                Aligned& aligned, Event base_event, bool learn = true);
   std::optional<Failure> align_once(const Station& station, AlignmentReport& report, Aligned& aligned, Event base_event,
                                     bool learn);
-  /// Releases the part at the target aligned to, looks after release, and learns the offset
-  /// (not for a part `repicked` from the target by a placed_off retry).
+  /// Releases the part at the target aligned to, looks after release, and learns the offset (a
+  /// part `repicked` from the target by a placed_off retry under "<key>/again").
   std::optional<Failure> release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
                                     const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed, bool repicked);
   /// Back at the pose that aligned to the target: the part's marker against where it should be.

@@ -84,14 +84,16 @@ TEST(LookAfterRelease, APartThatSlippedIsPlacedOffAndTheRetryPlacesItAgain) {
   EXPECT_LT(*op.place.placed_error_mm, 0.3);
   EXPECT_FALSE(run.world->object("red_block")->held);
   EXPECT_FALSE(r.part_maybe_held);
-  // The slip (1.3 mm) is not what the cell does at every release, and the retry's part came from
-  // the target: nothing was learned from either.
-  EXPECT_TRUE(table.entries().empty());
+  // The slip (1.3 mm) is not what the cell does at every release: not learned. The retry's part
+  // came from the target: learned under its own key.
+  ASSERT_EQ(table.entries().size(), 1u);
+  EXPECT_EQ(table.entries().begin()->first, "place/slot_red/red_block/again");
 }
 
 // The retry's part comes from the target, not from its supply: the offset learned from releases
-// after a supply pick is not applied to it (it would put it off by itself), nor learned from it.
-TEST(LookAfterRelease, ARetrysReleaseIsCommandedWithoutTheLearnedOffset) {
+// after a supply pick is not applied to it (it would put it off by itself); its releases learn
+// under their own key.
+TEST(LookAfterRelease, ARetrysReleaseIsCommandedWithoutTheSupplyPicksLearnedOffset) {
   JobConfig job = demo(1);
   job.cycles = 2;
   SimRun run(placing_cell(), job);
@@ -110,8 +112,9 @@ TEST(LookAfterRelease, ARetrysReleaseIsCommandedWithoutTheLearnedOffset) {
   EXPECT_FALSE(second.place.correction);
   ASSERT_TRUE(second.place.placed_error_mm);
   EXPECT_LT(*second.place.placed_error_mm, 0.15);
-  // Learned from cycle 0's release and cycle 1's first (the slip), not from the retry's.
+  // Learned from cycle 0's release and cycle 1's first (the slip), the retry's on its own.
   EXPECT_EQ(table.entries().at("place/slot_red/red_block").errors.size(), 2u);
+  EXPECT_EQ(table.entries().at("place/slot_red/red_block/again").errors.size(), 1u);
 }
 
 // skip: the operation ends placed_off and the job goes on; stop: the job ends there, failed.
