@@ -278,6 +278,14 @@ try:
             saved = {"error": str(e)}
         check("learned: corrections.json holds pick and place of each station",
               saved.get("schema") == "parapick.corrections/1" and len(saved.get("corrections", {})) == 6, str(saved)[:300])
+        try:
+            placements = json.load(open(os.path.join(d, "placements.json")))
+        except (OSError, ValueError) as e:
+            placements = {"error": str(e)}
+        check("learned: placements.json holds the offsets seen at each target (on by default)",
+              placements.get("schema") == "parapick.placements/1"
+              and sorted(placements.get("placements", {})) == ["place/slot_blue/blue_block", "place/slot_green/green_block",
+                                                               "place/slot_red/red_block"], str(placements)[:300])
         logged = len(event_lines(d))
         s = Serve(d, cell=learning_cell)
         s.wait_message("READY=1")
@@ -288,6 +296,10 @@ try:
         check("learned: after the restart every alignment used the correction learned before it",
               len(aligned) == 6 and all(e.get("correction", {}).get("samples", 0) >= 4 for e in aligned),
               str([(e.get("part"), e.get("phase"), e.get("correction", {}).get("samples")) for e in aligned]))
+        placed = [e for e in map(json.loads, event_lines(d)[logged:]) if e.get("kind") == "placed"]
+        check("learned: after the restart every release used the offsets seen before it",
+              len(placed) == 3 and all(e.get("placement_correction", {}).get("samples", 0) >= 4 for e in placed),
+              str([(e.get("part"), e.get("placement_correction")) for e in placed]))
         s.stop()
 finally:
     shutil.rmtree(root, ignore_errors=True)
