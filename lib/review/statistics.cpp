@@ -109,8 +109,8 @@ Summary summarize(const Review& r) {
 std::string placed_line(const std::string& station, const PlacedAt& p) {
   std::string o = fmt::format("placed  {}: ", station);
   if (p.mm.n)
-    o += fmt::format("seen p50 {:.3f} mm, p95 {:.3f} mm, max {:.3f} mm, p95 {:.3f} deg ({} looks)", p.mm.p50,
-                     p.mm.p95, p.mm.max, p.deg.p95, p.mm.n);
+    o += fmt::format("seen p50 {:.3f} mm, p95 {:.3f} mm, max {:.3f} mm, p95 {:.3f} deg ({} look{})", p.mm.p50,
+                     p.mm.p95, p.mm.max, p.deg.p95, p.mm.n, p.mm.n == 1 ? "" : "s");
   else
     o += "never seen";
   o += fmt::format("; {} placed_off, {} part_lost", p.off, p.lost);
