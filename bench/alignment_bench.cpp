@@ -1,8 +1,10 @@
 // Alignment figures for both strategies: robot moves to reach 1 mm / 1 degree and 0.1 mm / 0.1
 // degree (from the simulation's truth after every move), final true errors, and software time per
-// step (detection, pose, control; simulated motion and rendering excluded). Starts: the paper's two
-// (Section 4, ten noise seeds each) and random ones. Prints Markdown.
-//   build/bin/parapick_alignment_bench [random_starts]
+// step (detection, pose, control; simulated motion and rendering excluded), frames per alignment.
+// Starts: the paper's two (Section 4, ten noise seeds each) and random ones. Prints Markdown.
+//   build/bin/parapick_alignment_bench [random_starts [frames_near_tolerance [band]]]
+// The last two override config/cell.yaml's strategy.frames_near_tolerance (0: off) and the
+// alignment's near_tolerance_band, to measure them.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -27,7 +29,7 @@ bool within(const PoseResidual& r, double mm, double deg) {
 
 struct Row {
   int runs = 0, aligned = 0;
-  std::vector<double> to_1mm, to_01mm, moves, lateral, depth, tilt, yaw, step_ms;
+  std::vector<double> to_1mm, to_01mm, moves, frames, lateral, depth, tilt, yaw, step_ms;
   int reached_1mm = 0, reached_01mm = 0;
 };
 
@@ -48,6 +50,7 @@ void add(Row& row, const testing::LoopResult& r) {
   if (!r.aligned) return;
   ++row.aligned;
   row.moves.push_back(r.moves);
+  row.frames.push_back(r.frames);
   for (std::size_t i = 0; i < r.truth.size(); ++i)
     if (within(r.truth[i], 1.0, 1.0)) {
       row.to_1mm.push_back(static_cast<double>(i));
@@ -72,10 +75,14 @@ void print(const std::string& label, const Row& r) {
     return n == of ? fmt::format("{:.2f} (max {:.0f})", mean(v), pct(v, 1.0))
                    : fmt::format("{:.2f} ({} of {} never)", mean(v), of - n, of);
   };
-  fmt::print("| {} | {}/{} | {} | {} | {:.2f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.2f} / {:.2f} |\n",
-             label, r.aligned, r.runs, reach(r.to_1mm, r.reached_1mm, r.aligned), reach(r.to_01mm, r.reached_01mm, r.aligned),
-             mean(r.moves), mean(r.lateral), pct(r.lateral, 0.95), mean(r.depth), pct(r.depth, 0.95), mean(r.tilt),
-             pct(r.tilt, 0.95), mean(r.yaw), pct(r.yaw, 0.95), pct(r.step_ms, 0.5), pct(r.step_ms, 0.95));
+  fmt::print(
+      "| {} | {}/{} | {} | {} | {:.2f} (max {:.0f}) | {:.1f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | "
+      "{:.3f} / {:.3f} | "
+      "{:.3f} / {:.3f} | {:.2f} / {:.2f} |\n",
+      label, r.aligned, r.runs, reach(r.to_1mm, r.reached_1mm, r.aligned),
+      reach(r.to_01mm, r.reached_01mm, r.aligned), mean(r.moves), pct(r.moves, 1.0), mean(r.frames),
+      mean(r.lateral), pct(r.lateral, 0.95), mean(r.depth), pct(r.depth, 0.95), mean(r.tilt),
+      pct(r.tilt, 0.95), mean(r.yaw), pct(r.yaw, 0.95), pct(r.step_ms, 0.5), pct(r.step_ms, 0.95));
 }
 
 }  // namespace
@@ -86,16 +93,27 @@ int main(int argc, char** argv) {
   const int random_starts = argc > 1 ? std::max(1, std::atoi(argv[1])) : 50;
   const auto cell = cell::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
   testing::LoopSetup base = testing::setup_from_cell(cell);
+  if (argc > 2) base.config.frames_near_tolerance = std::max(0, std::atoi(argv[2]));
+  if (argc > 3) base.config.near_tolerance_band = std::atof(argv[3]);
   base.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
   const vision::Detector detector(cell.camera, cell.detector);
 
   const auto starts = testing::paper_starts();
 
-  fmt::print("Sim: {}, hand-eye error 1 mm / 0.5 deg, kinematic error {:.1f} %, noise sigma {:.0f}, blur {:.1f} px.\n\n",
-             cell.source, cell.sim.kinematics.scale * 100, cell.sim.effects.noise_sigma, cell.sim.effects.blur_sigma_px);
-  fmt::print("| start | strategy | aligned | moves to 1 mm / 1 deg | moves to 0.1 mm / 0.1 deg | moves in all | lateral mm mean / p95 | "
-             "depth mm | tilt deg | yaw deg | step ms p50 / p95 |\n");
-  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "Sim: {}, hand-eye error 1 mm / 0.5 deg, kinematic error {:.1f} %, noise sigma {:.0f}, blur "
+      "{:.1f} px.\n",
+      cell.source, cell.sim.kinematics.scale * 100, cell.sim.effects.noise_sigma,
+      cell.sim.effects.blur_sigma_px);
+  fmt::print(
+      "Frames a stop: {}; near the tolerances (fast, within {:.1f} times them): {} in all.\n\n",
+      base.frames_per_look, base.config.near_tolerance_band, base.config.frames_near_tolerance);
+  fmt::print(
+      "| start | strategy | aligned | moves to 1 mm / 1 deg | moves to 0.1 mm / 0.1 deg | moves in "
+      "all | frames | "
+      "lateral mm mean / p95 | "
+      "depth mm | tilt deg | yaw deg | step ms p50 / p95 |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Strategy strategy : {Strategy::paper, Strategy::fast}) {
     for (const auto& st : starts) {
       testing::LoopSetup s = base;

@@ -64,6 +64,10 @@ strategy:
   # Experimental, off: it does not yet reach one move per alignment (bench/RESULTS.md)
   learn: {enabled: false, rate: 0.5, max_residual_mm: 3, max_residual_deg: 1.5}
   frames_per_look: 3        # frames averaged at each stop (MJPG corners are noisier; bench/RESULTS.md)
+  # fast: a stop whose measured residual is just outside the tolerances (within 3 times them) takes
+  # more frames, this many in all, and decides on their average rather than moving on one look's
+  # noise; 0: never (bench/RESULTS.md, "Alignment")
+  frames_near_tolerance: 12
   detection_attempts: 3     # new frames before "not found" at one stop
   max_moves: 20             # per alignment, coarse included
 

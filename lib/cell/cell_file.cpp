@@ -105,8 +105,9 @@ void read_robot(const Node& r, RobotConfig& robot) {
 }
 
 void read_strategy(const Node& s, CellConfig& cfg) {
-  s.only_keys({"name", "epsilon_px", "delta_px", "max_moves", "gains", "lateral_tol_mm", "depth_tol_mm", "angle_tol_deg",
-               "frames_per_look", "detection_attempts", "learn"});
+  s.only_keys({"name", "epsilon_px", "delta_px", "max_moves", "gains", "lateral_tol_mm",
+               "depth_tol_mm", "angle_tol_deg", "frames_per_look", "frames_near_tolerance",
+               "detection_attempts", "learn"});
   auto& a = cfg.alignment;
   if (s.has("name")) {
     const auto n = s.at("name");
@@ -122,6 +123,8 @@ void read_strategy(const Node& s, CellConfig& cfg) {
   if (s.has("depth_tol_mm")) a.depth_tol_mm = s.at("depth_tol_mm").number_in(0.001, 50, "mm");
   if (s.has("angle_tol_deg")) a.angle_tol_deg = s.at("angle_tol_deg").number_in(0.001, 20, "degrees");
   if (s.has("frames_per_look")) cfg.frames_per_look = s.at("frames_per_look").int_in(1, 30);
+  if (s.has("frames_near_tolerance"))
+    a.frames_near_tolerance = s.at("frames_near_tolerance").int_in(0, 60);
   if (s.has("detection_attempts")) cfg.detection_attempts = s.at("detection_attempts").int_in(1, 100);
   if (const auto l = s.find("learn")) {
     l->only_keys({"enabled", "rate", "max_residual_mm", "max_residual_deg"});

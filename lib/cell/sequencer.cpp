@@ -184,21 +184,24 @@ std::optional<Sequencer::Failure> Sequencer::gripper(bool closed) {
   return std::nullopt;
 }
 
-std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(const vision::MarkerSpec& spec,
-                                                                         const vision::AlignmentGoal& goal,
-                                                                         const vision::MarkerDetection* previous,
-                                                                         bool first_look) {
+std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
+    const vision::MarkerSpec& spec, const vision::AlignmentGoal& goal,
+    const vision::MarkerDetection* previous, bool first_look, const Observed* so_far, int frames) {
   // Frames taken after the arm has settled; averaged over frames_per_look when several are asked for.
   // Each later frame must be exposed after the one before: a streaming camera answers with its
   // newest frame as soon as it is new enough, and averaging one frame thrice averages no noise.
-  auto after = steady_clock::now() + cell_.robot.settle;
+  auto after = so_far ? so_far->next_after : steady_clock::now() + cell_.robot.settle;
+  std::vector<vision::MarkerDetection> seen =
+      so_far ? so_far->frames : std::vector<vision::MarkerDetection>{};
   vision::DetectionHints hints;
-  hints.previous = previous;
+  hints.previous = seen.empty() ? previous : &seen.front();
   hints.goal_angle_rad = goal.angle_rad;
-  std::vector<vision::MarkerDetection> seen;
+  const int wanted = so_far ? frames : cell_.frames_per_look;
+  const int to_take = wanted - static_cast<int>(seen.size());
   vision::DetectionResult last;
   int attempts = 0;
-  while (static_cast<int>(seen.size()) < cell_.frames_per_look && attempts < cell_.detection_attempts + cell_.frames_per_look - 1) {
+  while (static_cast<int>(seen.size()) < wanted &&
+         attempts < cell_.detection_attempts + to_take - 1) {
     ++attempts;
     ports::Frame frame;
     try {
@@ -232,6 +235,9 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(const v
   obs.errors = vision::image_errors(mean, spec, cell_.camera, goal);
   obs.cam_T_marker = vision::estimate_pose(mean, spec, cell_.camera, vision::PoseMethod::ippe);
   obs.cam_T_marker_paper = vision::estimate_pose(mean, spec, cell_.camera, vision::PoseMethod::paper);
+  obs.frames = static_cast<int>(seen.size());
+  out.frames = std::move(seen);
+  out.next_after = after;
   compute_ms_ += ms_since(t0);
   return out;
 }
@@ -254,9 +260,19 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
     compute_ms_ = 0.0;  // detection, pose and control: the software's share of a step
     auto seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first);
     if (auto* f = std::get_if<Failure>(&seen)) return *f;
+    auto t_control = steady_clock::now();
+    control::Decision d = al.next(std::get<Observed>(seen).obs);
+    if (d.kind == control::Decision::Kind::look_again) {
+      // Same stop, more frames: one step, whose software time includes the second look.
+      compute_ms_ += ms_since(t_control);
+      const Observed so_far = std::get<Observed>(seen);
+      seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first, &so_far,
+                     d.frames);
+      if (auto* f = std::get_if<Failure>(&seen)) return *f;
+      t_control = steady_clock::now();
+      d = al.next(std::get<Observed>(seen).obs);
+    }
     const Observed& o = std::get<Observed>(seen);
-    const auto t_control = steady_clock::now();
-    const control::Decision d = al.next(o.obs);
     const double compute = compute_ms_ + ms_since(t_control);
     report.compute_ms.push_back(compute);
     ev.kind = first ? "look" : "step";

@@ -34,6 +34,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -214,6 +215,9 @@ class Sequencer {
   struct Observed {
     control::Observation obs;
     vision::MarkerDetection detection;
+    std::vector<vision::MarkerDetection> frames;  ///< the stop's detections, averaged into obs
+    /// A further frame of the stop must be exposed after this.
+    std::chrono::steady_clock::time_point next_after;
   };
 
   OperationReport run_operation(int cycle, int index, const Operation& op);
@@ -228,8 +232,12 @@ class Sequencer {
                                     const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed);
   /// Back at the pose that aligned to the target: the part's marker against where it should be.
   std::variant<Placed, Failure> look_after_release(const PartEntry& part, const TargetEntry& target, const Aligned& at_target);
-  std::variant<Observed, Failure> observe(const vision::MarkerSpec& spec, const vision::AlignmentGoal& goal,
-                                          const vision::MarkerDetection* previous, bool first_look);
+  /// One stop's look: frames_per_look frames averaged; or, given `so_far` (the alignment asked to
+  /// look again), its frames and new ones up to `frames` in all.
+  std::variant<Observed, Failure> observe(const vision::MarkerSpec& spec,
+                                          const vision::AlignmentGoal& goal,
+                                          const vision::MarkerDetection* previous, bool first_look,
+                                          const Observed* so_far = nullptr, int frames = 0);
   std::optional<Failure> move_to(const geometry::Pose& base_T_tool, double max_step_mm, double max_step_deg);
   std::optional<Failure> gripper(bool closed);
   /// Approach `base_T_tool` along the tool axis from `approach_mm` away, close or open, retreat.

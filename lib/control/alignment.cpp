@@ -1,5 +1,6 @@
 #include "lib/control/alignment.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -101,6 +102,7 @@ Decision Alignment::move(AlignState from, const Pose& cam_T_camnext) {
   else ++moves_fine_;
   if (from == AlignState::translate) ++moves_translate_;
   if (from == AlignState::rotate) ++moves_rotate_;
+  looked_again_ = false;
   Decision d;
   d.kind = Decision::Kind::move;
   d.state = from;
@@ -188,8 +190,22 @@ Decision Alignment::decide_fast(const Observation& obs) {
   // The marker's symmetry is already folded into the detector's corner order, so the measured
   // pose is compared with the goal directly.
   const PoseResidual r = residual(obs.cam_T_marker, cam_T_goal_, 2.0 * std::numbers::pi);
-  if (r.lateral_mm <= config_.lateral_tol_mm && std::abs(r.depth_mm) <= config_.depth_tol_mm &&
-      r.tilt_deg <= config_.angle_tol_deg && std::abs(r.yaw_deg) <= config_.angle_tol_deg) {
+  // The residual in tolerances: within them when <= 1 on every axis.
+  const double worst =
+      std::max({r.lateral_mm / config_.lateral_tol_mm, std::abs(r.depth_mm) / config_.depth_tol_mm,
+                r.tilt_deg / config_.angle_tol_deg, std::abs(r.yaw_deg) / config_.angle_tol_deg});
+  if (worst > 1.0 && worst <= config_.near_tolerance_band && !looked_again_ &&
+      obs.frames < config_.frames_near_tolerance) {
+    // Just outside: the move would be about the size of this look's noise. A larger average
+    // tells a residual that is there from one that is not, for a few frames' time.
+    looked_again_ = true;
+    Decision d;
+    d.kind = Decision::Kind::look_again;
+    d.state = AlignState::refine;
+    d.frames = config_.frames_near_tolerance;
+    return d;
+  }
+  if (worst <= 1.0) {
     state_ = AlignState::aligned;
     Decision d;
     d.kind = Decision::Kind::aligned;

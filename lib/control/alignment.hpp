@@ -36,9 +36,13 @@
 // it is undecided only when the marker's turn is some 45 degrees from the goal's.
 //
 // Strategy `fast` (ours): the coarse move from the IPPE pose, then full 6-DOF corrections
-// cam_T_cam' = cam_T_marker * inverse(cam_T_goal) from the measured pose until the measured residual
-// is inside the tolerances — each correction removes all but the robot's and the hand-eye
+// cam_T_cam' = cam_T_marker * inverse(cam_T_goal) from the measured pose until the measured
+// residual is inside the tolerances — each correction removes all but the robot's and the hand-eye
 // calibration's relative error (~1 %), so one or two suffice.
+// Near the goal one look's noise is about as large as the tolerances (tilt above all: a frontal
+// marker's tilt is the least-determined part of its pose), so a stop whose residual is just
+// outside them would often move to chase noise. Such a stop is looked at again with more frames
+// (`frames_near_tolerance`; Decision::Kind::look_again), and decided on the larger average.
 //
 // Every strategy stops with `not_converged` after max_moves moves (coarse included).
 // Not thread-safe: one Alignment per alignment.
@@ -89,6 +93,13 @@ struct AlignmentConfig {
   double depth_tol_mm = 0.15;
   double angle_tol_deg = 0.08;
   int max_moves = 20;  ///< coarse included
+  /// fast: frames in all to average at a stop (after the coarse move or later) whose measured
+  /// residual is outside the tolerances by at most `near_tolerance_band` times each; such a stop
+  /// asks once for a second look (Decision::Kind::look_again) before moving. 0, or no more frames
+  /// than the stop already has: never. Frames cost time, not moves.
+  int frames_near_tolerance = 0;
+  /// fast: the band above, as a multiple of each tolerance (> 1). Not a cell-file key.
+  double near_tolerance_band = 3.0;
   /// fast: the learned correction L of this station's first move (learned_correction.hpp): the
   /// coarse move is commanded as eq. 7 times L. Not used by paper.
   std::optional<geometry::Pose> first_move_correction;
@@ -99,14 +110,17 @@ std::string_view to_string(AlignState s);
 
 /// What the camera sees of the marker at one robot stop.
 struct Observation {
-  vision::Corners corners_undistorted_px;
+  vision::Corners corners_undistorted_px;  ///< the mean of `frames` frames' corners
+  int frames = 1;
   vision::ImageErrors errors;
   geometry::Pose cam_T_marker = geometry::Pose::Identity();        ///< IPPE
   geometry::Pose cam_T_marker_paper = geometry::Pose::Identity();  ///< eq. 4-6
 };
 
 struct Decision {
-  enum class Kind { move, aligned, failed };
+  /// look_again (fast only): stay, average `frames` frames in all at this stop (those seen
+  /// included) and call next() again with that observation; asked at most once per stop.
+  enum class Kind { move, look_again, aligned, failed };
   Kind kind = Kind::failed;
   AlignState state = AlignState::failed;  ///< the step that decided
   /// move: the camera's next pose in the current camera frame.
@@ -116,6 +130,7 @@ struct Decision {
   /// the measured pose.
   geometry::Pose cam_T_marker = geometry::Pose::Identity();
   std::string reason;  ///< failed: why
+  int frames = 0;      ///< look_again: frames wanted in all
 };
 
 /// The goal pose of the marker in the camera frame: Rz(theta_g), t = (0, 0, h_g).
@@ -188,6 +203,7 @@ class Alignment {
   int moves_fine_ = 0;
   int moves_translate_ = 0;
   int moves_rotate_ = 0;
+  bool looked_again_ = false;  ///< at this stop
   std::optional<geometry::Pose> first_residual_;
 };
 

@@ -20,6 +20,7 @@ struct LoopResult {
   std::string failure;
   int moves = 0;
   int moves_coarse = 0, moves_translate = 0, moves_rotate = 0;  ///< paper: Step 2.1 and 2.2 moves
+  int frames = 0;  ///< frames detected in all, second looks included
   /// The true residual after each observation (index 0: at the start), in the frame the grasp
   /// would be computed in for the last one.
   std::vector<control::PoseResidual> truth;
@@ -35,8 +36,9 @@ struct LoopSetup {
   vision::AlignmentGoal goal;
   control::AlignmentConfig config;
   cv::Vec3d marker_colour_bgr{40, 40, 200};  ///< as printed; must be in the spec's colour range
-  /// Corners averaged over this many frames per stop, as the sequencer does; unlike the sequencer,
-  /// a frame in which the marker is not found ends the loop (no retries).
+  /// Corners averaged over this many frames per stop, as the sequencer does, and more when the
+  /// alignment asks to look again; unlike the sequencer, a frame in which the marker is not found
+  /// ends the loop (no retries).
   int frames_per_look = 1;
 };
 
@@ -78,29 +80,47 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
     hints.goal_angle_rad = s.goal.angle_rad;
     std::vector<vision::MarkerDetection> seen;
     double detect_ms = 0;
-    for (int f = 0; f < std::max(1, s.frames_per_look); ++f) {
-      const auto frame = world.render();  // a new frame: new noise, new exposure
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto det = detector.detect(frame.bgr, s.spec, hints);
-      detect_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      if (!det.found()) {
-        r.failure = std::string(vision::to_string(det.failure)) + ": " + det.detail;
-        return r;
+    // Adds new frames (new noise, new exposure) until `frames` are seen.
+    auto look = [&](int frames) {
+      while (static_cast<int>(seen.size()) < std::max(1, frames)) {
+        const auto frame = world.render();
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto det = detector.detect(frame.bgr, s.spec, hints);
+        detect_ms +=
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        if (!det.found()) {
+          r.failure = std::string(vision::to_string(det.failure)) + ": " + det.detail;
+          return false;
+        }
+        seen.push_back(det.markers[0]);
+        hints.previous = &seen.front();
+        ++r.frames;
       }
-      seen.push_back(det.markers[0]);
-      hints.previous = &seen.front();
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    const geometry::Pose true_cam_T_marker = world.true_base_T_cam().inverse() * world.object("m")->base_T_marker;
+      return true;
+    };
+    if (!look(s.frames_per_look)) return r;
+    control::Decision d;
     control::Observation obs;
-    obs.corners_undistorted_px = vision::mean_corners(seen);
+    while (true) {
+      const auto t0 = std::chrono::steady_clock::now();
+      obs.corners_undistorted_px = vision::mean_corners(seen);
+      obs.frames = static_cast<int>(seen.size());
+      obs.errors = vision::image_errors(obs.corners_undistorted_px, s.spec, s.camera, s.goal);
+      obs.cam_T_marker = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera,
+                                               vision::PoseMethod::ippe);
+      obs.cam_T_marker_paper = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera,
+                                                     vision::PoseMethod::paper);
+      d = al.next(obs);
+      detect_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (d.kind != control::Decision::Kind::look_again) break;
+      if (!look(d.frames)) return r;
+    }
+    r.step_ms.push_back(detect_ms);
     vision::MarkerDetection det_mean = seen.front();
     det_mean.corners_undistorted_px = obs.corners_undistorted_px;
-    obs.errors = vision::image_errors(obs.corners_undistorted_px, s.spec, s.camera, s.goal);
-    obs.cam_T_marker = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera, vision::PoseMethod::ippe);
-    obs.cam_T_marker_paper = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera, vision::PoseMethod::paper);
-    const control::Decision d = al.next(obs);
-    r.step_ms.push_back(detect_ms + std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    const geometry::Pose true_cam_T_marker =
+        world.true_base_T_cam().inverse() * world.object("m")->base_T_marker;
     r.moves = al.moves();
     r.moves_coarse = al.moves_coarse();
     r.moves_translate = al.moves_translate();

@@ -120,6 +120,70 @@ TEST(FastStateMachine, CoarseThenPoseCorrectionsUntilWithinTolerance) {
   EXPECT_EQ(a.moves(), 2);
 }
 
+// The marker at the goal's 250 mm, centred, tilted by `deg` about x.
+Pose tilted_at_goal(double deg) {
+  return geometry::make_pose(geometry::rot_x(deg_to_rad(deg)), {0.0, 0.0, 250.0});
+}
+
+// fast, after its coarse move, with a second look of `frames` frames near the tolerances.
+Alignment fast_after_coarse(int frames) {
+  AlignmentConfig c;
+  c.frames_near_tolerance = frames;
+  Alignment a(c, {0.0, 250.0}, testing::paper_camera(false));
+  a.next(with_errors(0, 0, 0, 0));
+  return a;
+}
+
+// A residual just outside the tolerances (0.1 degrees of tilt against 0.08) is about one look's
+// noise: the stop is looked at again with frames_near_tolerance frames, once, and decided on
+// that average; the second look costs no move.
+TEST(FastStateMachine, LooksAgainWithMoreFramesWhenJustOutsideTolerance) {
+  Alignment a = fast_after_coarse(9);
+  Observation o = with_errors(0, 0, 0, 0);
+  o.frames = 3;
+  o.cam_T_marker = tilted_at_goal(0.1);
+  const Decision again = a.next(o);
+  ASSERT_EQ(again.kind, Decision::Kind::look_again);
+  EXPECT_EQ(again.frames, 9);
+  EXPECT_EQ(a.moves(), 1);
+  // The larger average shows the residual within the tolerances: aligned, in one move.
+  o.frames = 9;
+  o.cam_T_marker = tilted_at_goal(0.04);
+  ASSERT_EQ(a.next(o).kind, Decision::Kind::aligned);
+  EXPECT_EQ(a.moves(), 1);
+}
+
+TEST(FastStateMachine, SecondLookStillOutsideMovesAndAsksAgainOnlyAtTheNextStop) {
+  Alignment a = fast_after_coarse(9);
+  Observation o = with_errors(0, 0, 0, 0);
+  o.cam_T_marker = tilted_at_goal(0.12);
+  ASSERT_EQ(a.next(o).kind, Decision::Kind::look_again);
+  // Short of frames (the marker lost in some): asked once per stop, so it moves now.
+  o.frames = 5;
+  const Decision moved = a.next(o);
+  ASSERT_EQ(moved.kind, Decision::Kind::move);
+  EXPECT_EQ(moved.state, AlignState::refine);
+  EXPECT_EQ(a.moves(), 2);
+  o.frames = 3;
+  EXPECT_EQ(a.next(o).kind, Decision::Kind::look_again);  // a new stop
+}
+
+TEST(FastStateMachine, FarOutsideToleranceOrWithoutTheSettingMovesAtOnce) {
+  Observation o = with_errors(0, 0, 0, 0);
+  Alignment far = fast_after_coarse(9);
+  o.cam_T_marker = tilted_at_goal(0.5);  // 6 times the tolerance
+  EXPECT_EQ(far.next(o).kind, Decision::Kind::move);
+  Alignment off = fast_after_coarse(0);
+  o.cam_T_marker = tilted_at_goal(0.1);
+  EXPECT_EQ(off.next(o).kind, Decision::Kind::move);
+  // paper never looks again, whatever the setting.
+  AlignmentConfig p = paper_config();
+  p.frames_near_tolerance = 9;
+  Alignment paper(p, {0.0, 200.0}, testing::paper_camera(false));
+  paper.next(with_errors(50, 40, 10, 10));
+  EXPECT_EQ(paper.next(with_errors(4.5, 0, 0, 0)).kind, Decision::Kind::move);
+}
+
 // --- The paper's laws on exact projections -------------------------------------------------
 
 vision::Corners project(const vision::MarkerSpec& spec, const Pose& cam_T_marker, const vision::CameraModel& cam) {

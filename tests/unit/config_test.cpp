@@ -129,6 +129,20 @@ TEST(CellFile, DetectorMethodAndGainUnitsAreReadAndNamedWhenWrong) {
                         "depth_normalised"));
 }
 
+TEST(CellFile, FramesNearToleranceIsReadAndNamedWhenWrong) {
+  TempDir d;
+  const auto ok =
+      d.write("ok.yaml", std::string(kCamera) + "strategy: {frames_near_tolerance: 9}\n");
+  EXPECT_EQ(load_cell_file(ok).alignment.frames_near_tolerance, 9);
+  EXPECT_EQ(load_cell_text("embedded", kCamera).alignment.frames_near_tolerance,
+            0);  // off unless asked
+  const auto bad =
+      d.write("f.yaml", std::string(kCamera) + "strategy:\n  frames_near_tolerance: 100\n");
+  EXPECT_EQ(
+      error_of([&] { load_cell_file(bad); }),
+      bad + ":5:26: strategy.frames_near_tolerance: 100 is not allowed: a whole number 0 to 60");
+}
+
 std::string job_with(const std::string& marker_body) { return "markers:\n  - name: m\n" + marker_body; }
 
 TEST(JobFile, NotAParallelogramNamesTheCorners) {

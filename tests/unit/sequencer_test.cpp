@@ -407,6 +407,34 @@ TEST(Observation, EveryFrameAveragedAtAStopIsANewOne) {
   EXPECT_EQ(camera.distinct, camera.asked);
 }
 
+// strategy.frames_near_tolerance: a stop whose residual is near the tolerances takes more frames
+// where it stands, rather than a move; each of them a new frame.
+TEST(Observation, AStopNearToleranceTakesMoreFramesNotAMove) {
+  JobConfig job = demo_job();
+  job.sequence.resize(1);
+  CellConfig cell = behaviour_cell(control::Strategy::fast);  // one frame a stop
+  cell.alignment.frames_near_tolerance = 6;
+  cell.alignment.near_tolerance_band = 1e9;  // every stop outside the tolerances is "near"
+  SimRun run(cell, job);
+  NewestFrameCamera camera(run.camera);
+  std::vector<int> asked_before_move;
+  run.robot.on_move([&](int) { asked_before_move.push_back(camera.asked); });
+  cell::Sequencer s(run.cell, run.job, run.guard, camera, run.sink, &run.truth);
+  const JobReport r = s.run();
+  ASSERT_EQ(r.operations.size(), 1u);
+  ASSERT_EQ(r.operations[0].outcome, Outcome::ok) << r.operations[0].detail;
+  // Moves: the look pose, the coarse move (after one frame), then the first fine move. The stop
+  // between them is outside the tolerances (the coarse move leaves about a millimetre): one
+  // frame, then five more at the same stop.
+  ASSERT_GE(asked_before_move.size(), 3u);
+  EXPECT_EQ(asked_before_move[1] - asked_before_move[0], 1);
+  EXPECT_EQ(asked_before_move[2] - asked_before_move[1], 6);
+  EXPECT_EQ(camera.distinct, camera.asked);
+  // A second look is no move and no extra step.
+  EXPECT_EQ(run.sink.count("step"),
+            r.operations[0].pick.moves_fine + r.operations[0].place.moves_fine);
+}
+
 TEST(Failures, MarkerNotInViewIsRetriedThenSkipped) {
   JobConfig job = demo_job();
   // Look at an empty corner of the table: nothing of the marker's colour in view.
