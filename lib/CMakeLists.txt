@@ -1,7 +1,8 @@
 # lib/: the hardware-free core. One target per part; dependencies point one way
 # (cell -> sim -> vision -> geometry, common).
 
-add_library(parapick_common STATIC common/json.cpp common/json_read.cpp common/address.cpp common/file_io.cpp)
+add_library(parapick_common STATIC
+  common/json.cpp common/json_read.cpp common/address.cpp common/file_io.cpp common/time.cpp)
 target_include_directories(parapick_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_common PUBLIC fmt::fmt)
 parapick_target_defaults(parapick_common)

@@ -33,7 +33,8 @@ function(parapick_unit_test name)
 endfunction()
 
 parapick_unit_test(geometry_test unit/geometry_test.cpp)
-parapick_unit_test(common_test unit/json_test.cpp unit/address_test.cpp unit/file_io_test.cpp)
+parapick_unit_test(common_test unit/json_test.cpp unit/address_test.cpp unit/file_io_test.cpp
+  unit/time_test.cpp)
 parapick_unit_test(vision_test
   unit/camera_model_test.cpp
   unit/marker_spec_test.cpp

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "lib/common/file_io.hpp"
+#include "lib/common/time.hpp"
 #include "drivers/camera/image_file.hpp"
 
 namespace parapick::record {
@@ -44,7 +45,8 @@ void SnapshotSink::emit(const cell::Event& e) noexcept {
 }
 
 void SnapshotSink::write(const cell::Event& end) {
-  std::string stamp = cell::iso_utc_ms(end.time.time_since_epoch().count() ? end.time : std::chrono::system_clock::now());
+  const bool timed = end.time.time_since_epoch().count() != 0;
+  std::string stamp = common::iso_utc_ms(timed ? end.time : std::chrono::system_clock::now());
   std::erase(stamp, '-');
   std::erase(stamp, ':');
   const std::string base =

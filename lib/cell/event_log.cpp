@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "lib/common/file_io.hpp"
+#include "lib/common/time.hpp"
 
 namespace parapick::cell {
 
@@ -87,11 +88,8 @@ RotatingEventLog::RotatingEventLog(LogPolicy policy) : policy_(std::move(policy)
   std::error_code ec;
   fs::create_directories(policy_.dir, ec);
   if (ec || !fs::is_directory(policy_.dir)) throw std::runtime_error(policy_.dir + ": cannot create the log directory: " + ec.message());
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
   std::lock_guard lock(mutex_);
-  open_for(event_log_name(policy_, tm));
+  open_for(event_log_name(policy_, common::local_now()));
   if (fd_ < 0) throw std::runtime_error((fs::path(policy_.dir) / name_).string() + ": cannot open the event log for appending: " + std::strerror(open_errno_));
 }
 
@@ -152,10 +150,7 @@ void RotatingEventLog::note_loss(const char* why) {
 void RotatingEventLog::emit(const Event& e) noexcept {
   try {
     const std::string line = to_json(e).dump() + "\n";
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    localtime_r(&t, &tm);
-    const std::string name = event_log_name(policy_, tm);
+    const std::string name = event_log_name(policy_, common::local_now());
     const auto now = std::chrono::steady_clock::now();
     std::lock_guard lock(mutex_);
     if (name != name_ || (failing_ && now >= retry_at_)) {

@@ -1,24 +1,13 @@
 #include "lib/cell/events.hpp"
 
-#include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <stdexcept>
+
+#include "lib/common/time.hpp"
 
 namespace parapick::cell {
 
 using common::Json;
-
-std::string iso_utc_ms(std::chrono::system_clock::time_point t) {
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-  const std::time_t secs = static_cast<std::time_t>(ms / 1000 - (ms % 1000 < 0 ? 1 : 0));
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[40];
-  const std::size_t n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  std::snprintf(buf + n, sizeof buf - n, ".%03dZ", static_cast<int>(((ms % 1000) + 1000) % 1000));
-  return buf;
-}
 
 namespace {
 
@@ -44,7 +33,7 @@ Json planar_json(const control::PlanarOffset& p) {
 Json to_json(const Event& e) {
   Json o = Json::object();
   o.set("schema", kEventSchema);
-  if (e.time.time_since_epoch().count() != 0) o.set("time", iso_utc_ms(e.time));
+  if (e.time.time_since_epoch().count() != 0) o.set("time", common::iso_utc_ms(e.time));
   o.set("t_s", e.t_s);
   o.set("kind", e.kind);
   if (e.operation >= 0) {

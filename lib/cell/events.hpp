@@ -63,9 +63,6 @@ struct Event {
 
 common::Json to_json(const Event& e);
 
-/// "2026-12-12T13:04:05.123Z".
-std::string iso_utc_ms(std::chrono::system_clock::time_point t);
-
 class EventSink {
  public:
   virtual ~EventSink() = default;

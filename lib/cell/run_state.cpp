@@ -7,7 +7,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,22 +15,9 @@
 #include "lib/cell/config_error.hpp"
 #include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
+#include "lib/common/time.hpp"
 
 namespace parapick::cell {
-
-namespace {
-
-std::string now_iso() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-
-}  // namespace
 
 ResumePlan next_after(const RunState& s, std::size_t ops) {
   ResumePlan p{ResumePlan::Kind::resume, s.cycle, s.operation + 1, ""};
@@ -58,7 +44,7 @@ void write_state(const std::string& path, const RunState& s) {
   j.set("cycles", s.cycles).set("cycle", s.cycle).set("operation", s.operation).set("part", s.part).set("phase", s.phase);
   if (!s.note.empty()) j.set("note", s.note);
   if (!s.ending.empty()) j.set("ending", s.ending);
-  j.set("updated", now_iso());
+  j.set("updated", common::iso_utc_s(common::utc_ms(std::chrono::system_clock::now())));
   // 0640: the service group may read where a job stands; nobody else. The daemon owns its state
   // file: one left by a run as root is taken over, not a reason to stop the job.
   common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640, .owner_required = false});

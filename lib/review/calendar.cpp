@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <ctime>
 
+#include "lib/common/time.hpp"
+
 namespace parapick::review {
 
 namespace {
@@ -55,30 +57,15 @@ int local_minute_of_day(std::int64_t utc_ms) {
   static thread_local std::int64_t offset_ms = 0;
   const std::int64_t hour = utc_ms / 3600000;
   if (hour != cached_hour) {
-    const std::time_t t = static_cast<std::time_t>(hour * 3600);
-    std::tm tm{};
-    localtime_r(&t, &tm);
-    offset_ms = static_cast<std::int64_t>(tm.tm_gmtoff) * 1000;
+    offset_ms = common::local_offset_ms(hour * 3600000);
     cached_hour = hour;
   }
   const std::int64_t local = utc_ms + offset_ms;
   return static_cast<int>(((local / 60000) % 1440 + 1440) % 1440);
 }
 
-std::string format_ms(std::int64_t ms, const char* format, bool local) {
-  const std::time_t t = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  if (local)
-    localtime_r(&t, &tm);
-  else
-    gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, format, &tm);
-  return buf;
-}
-
 std::string short_local(std::int64_t ms) {
-  return format_ms(ms, "%Y-%m-%d %H:%M", true);
+  return common::format_ms(ms, "%Y-%m-%d %H:%M", true);
 }
 
 std::optional<std::int64_t> parse_time_ms(const std::string& t) {

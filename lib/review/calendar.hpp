@@ -1,5 +1,5 @@
 // Times in the review. The command line's --since, --until and --shift and the log's "time"
-// field come in here; the times the outputs print go out of here. Every instant is UTC in
+// field come in here; the outputs print theirs with lib/common/time. Every instant is UTC in
 // milliseconds since the epoch; "local" is the process's time zone (TZ), the clock the cell's
 // operators read, so a shift of 06:00-14:00 means their morning.
 //
@@ -29,8 +29,6 @@ std::optional<std::pair<int, int>> parse_shift(const std::string& text);
 std::optional<std::int64_t> fast_utc_ms(std::string_view text);
 /// Local minutes since midnight, [0, 1440).
 int local_minute_of_day(std::int64_t utc_ms);
-/// strftime of the whole second of `ms`, in local time or UTC; the result is under 32 characters.
-std::string format_ms(std::int64_t ms, const char* format, bool local);
 /// "2026-12-12 13:04", local: how the text summary and the trace labels name a moment.
 std::string short_local(std::int64_t ms);
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "lib/review/calendar.hpp"
+#include "lib/common/time.hpp"
 
 namespace parapick::review {
 
@@ -19,7 +19,7 @@ common::Json pjson(const Percentiles& p) {
       .set("n", p.n);
 }
 std::string iso(std::int64_t ms) {
-  return ms == 0 ? "" : format_ms(ms, "%Y-%m-%dT%H:%M:%SZ", false);
+  return ms == 0 ? "" : common::iso_utc_s(ms);
 }
 }  // namespace
 

@@ -5,10 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <ctime>
 #include <utility>
 
-#include "lib/review/calendar.hpp"
+#include "lib/common/time.hpp"
 
 namespace parapick::review {
 
@@ -25,13 +24,6 @@ double multiple(long long k, int m, int e) {
   return e < 0 ? scaled / std::pow(10.0, -e) : scaled * std::pow(10.0, e);
 }
 
-std::int64_t local_offset_ms(std::int64_t utc_ms) {
-  const std::time_t t = static_cast<std::time_t>(utc_ms / 1000);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  return static_cast<std::int64_t>(tm.tm_gmtoff) * 1000;
-}
-
 // Floor division of possibly negative ms.
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   return a / b - (a % b != 0 && a < 0);
@@ -45,7 +37,8 @@ Axis numbers_after(std::int64_t first_ms, double span, double unit_ms, const cha
   a.hi = static_cast<double>(first_ms) + n.hi * unit_ms;
   for (double v : n.values)
     a.ticks.push_back({static_cast<double>(first_ms) + v * unit_ms, tick_label(v, n), {}});
-  a.title = fmt::format("{} after {}", unit, format_ms(first_ms, "%Y-%m-%d %H:%M:%S", true));
+  a.title =
+      fmt::format("{} after {}", unit, common::format_ms(first_ms, "%Y-%m-%d %H:%M:%S", true));
   return a;
 }
 
@@ -113,7 +106,7 @@ Axis time_axis(std::int64_t first_ms, std::int64_t last_ms, int max_intervals) {
       1, 2, 5, 10, 15, 30, 60, 120, 180, 360, 720, 1440, 2 * 1440, 3 * 1440, 7 * 1440};
   // Aligned to the local clock at the first event (a change of daylight saving time within the
   // span shifts the later ticks' labels by the hour; the positions stay right).
-  const std::int64_t offset = local_offset_ms(first_ms);
+  const std::int64_t offset = common::local_offset_ms(first_ms);
   std::int64_t step = 0, k0 = 0, k1 = 0;
   for (std::size_t i = 0;; ++i) {
     step =
@@ -129,8 +122,8 @@ Axis time_axis(std::int64_t first_ms, std::int64_t last_ms, int max_intervals) {
   std::string previous_date;
   for (std::int64_t k = k0; k <= k1; ++k) {
     const std::int64_t at = k * step - offset;
-    std::string date = format_ms(at, "%Y-%m-%d", true);
-    a.ticks.push_back({static_cast<double>(at), format_ms(at, "%H:%M", true),
+    std::string date = common::format_ms(at, "%Y-%m-%d", true);
+    a.ticks.push_back({static_cast<double>(at), common::format_ms(at, "%H:%M", true),
                        date != previous_date ? date : std::string()});
     previous_date = std::move(date);
   }

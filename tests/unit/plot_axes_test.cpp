@@ -13,6 +13,7 @@
 
 #include "lib/review/calendar.hpp"
 #include "lib/review/plot_axes.hpp"
+#include "tests/support/time_zone.hpp"
 
 namespace parapick::review {
 namespace {
@@ -136,21 +137,13 @@ TEST(NiceTicks, AnyRangeGivesTheFinestRoundStepThatFits) {
 class TimeAxis : public ::testing::Test {
  protected:
   void zone(const char* tz) {
-    setenv("TZ", tz, 1);
-    tzset();
-  }
-  void TearDown() override {
-    if (saved_)
-      setenv("TZ", saved_->c_str(), 1);
-    else
-      unsetenv("TZ");
-    tzset();
+    zone_.reset();  // the old zone back before the new one is set
+    zone_.emplace(tz);
   }
   static std::int64_t at(const char* utc) { return *parse_time_ms(utc); }
 
  private:
-  std::optional<std::string> saved_ =
-      std::getenv("TZ") ? std::optional<std::string>(std::getenv("TZ")) : std::nullopt;
+  std::optional<parapick::testing::TimeZone> zone_;
 };
 
 TEST_F(TimeAxis, AShiftIsReadInClockTimesOfItsDay) {
