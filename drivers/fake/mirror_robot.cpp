@@ -2,13 +2,14 @@
 
 namespace parapick::drivers {
 
-MirrorRobot::MirrorRobot(ports::Robot& inner, std::shared_ptr<sim::SimWorld> world) : inner_(inner), world_(std::move(world)) {}
+MirrorRobot::MirrorRobot(ports::Robot& inner, std::shared_ptr<sim::SimWorld> world)
+    : ForwardingRobot(inner), world_(std::move(world)) {}
 
-void MirrorRobot::sync() { world_->command_move(inner_.base_T_tool()); }
+void MirrorRobot::sync() { world_->command_move(inner().base_T_tool()); }
 
 void MirrorRobot::move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) {
   try {
-    inner_.move_ptp(base_T_tool, deadline);
+    inner().move_ptp(base_T_tool, deadline);
   } catch (const ports::RobotError&) {
     try {
       sync();  // the arm is wherever the controller stopped it
@@ -20,7 +21,7 @@ void MirrorRobot::move_ptp(const geometry::Pose& base_T_tool, std::chrono::milli
 }
 
 void MirrorRobot::set_gripper(bool closed, std::chrono::milliseconds deadline) {
-  inner_.set_gripper(closed, deadline);
+  inner().set_gripper(closed, deadline);
   if (closed) world_->close_gripper();
   else world_->open_gripper();
 }

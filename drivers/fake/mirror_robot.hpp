@@ -8,27 +8,22 @@
 
 #include <memory>
 
-#include "lib/ports/robot.hpp"
+#include "lib/ports/forwarding_robot.hpp"
 #include "lib/sim/world.hpp"
 
 namespace parapick::drivers {
 
-class MirrorRobot final : public ports::Robot {
+class MirrorRobot final : public ports::ForwardingRobot {
  public:
   MirrorRobot(ports::Robot& inner, std::shared_ptr<sim::SimWorld> world);
 
   /// Moves the world to where the controller says the tool is now (call once after connecting).
   void sync();
 
-  geometry::Pose base_T_tool() override { return inner_.base_T_tool(); }
   void move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) override;
   void set_gripper(bool closed, std::chrono::milliseconds deadline) override;
-  void stop() noexcept override { inner_.stop(); }
-  void release() noexcept override { inner_.release(); }
-  ports::RobotStatus status() override { return inner_.status(); }
 
  private:
-  ports::Robot& inner_;
   std::shared_ptr<sim::SimWorld> world_;
 };
 

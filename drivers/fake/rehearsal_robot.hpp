@@ -10,16 +10,17 @@
 #include <string>
 #include <vector>
 
-#include "lib/ports/robot.hpp"
+#include "lib/ports/forwarding_robot.hpp"
 
 namespace parapick::drivers {
 
-class RehearsalRobot final : public ports::Robot {
+class RehearsalRobot final : public ports::ForwardingRobot {
  public:
   RehearsalRobot(ports::Robot& inner, std::vector<int> fault_moves, std::vector<int> error_moves)
-      : inner_(inner), fault_moves_(std::move(fault_moves)), error_moves_(std::move(error_moves)) {}
+      : ForwardingRobot(inner),
+        fault_moves_(std::move(fault_moves)),
+        error_moves_(std::move(error_moves)) {}
 
-  geometry::Pose base_T_tool() override { return inner_.base_T_tool(); }
   void move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) override {
     const int n = ++moves_;
     if (std::find(fault_moves_.begin(), fault_moves_.end(), n) != fault_moves_.end())
@@ -27,17 +28,10 @@ class RehearsalRobot final : public ports::Robot {
                               "rehearsed robot fault (simulation: robot_fault_at_moves)");
     if (std::find(error_moves_.begin(), error_moves_.end(), n) != error_moves_.end())
       throw std::logic_error("rehearsed unexpected error (simulation: robot_error_at_moves)");
-    inner_.move_ptp(base_T_tool, deadline);
+    inner().move_ptp(base_T_tool, deadline);
   }
-  void set_gripper(bool closed, std::chrono::milliseconds deadline) override {
-    inner_.set_gripper(closed, deadline);
-  }
-  void stop() noexcept override { inner_.stop(); }
-  void release() noexcept override { inner_.release(); }
-  ports::RobotStatus status() override { return inner_.status(); }
 
  private:
-  ports::Robot& inner_;
   std::vector<int> fault_moves_, error_moves_;
   int moves_ = 0;
 };

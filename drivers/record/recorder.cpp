@@ -62,7 +62,7 @@ void logged(Recorder& rec, cell::Interaction i, F&& call) {
 geometry::Pose RecordingRobot::base_T_tool() {
   cell::Interaction i;
   i.call = cell::Interaction::Call::pose;
-  i.pose = inner_.base_T_tool();
+  i.pose = inner().base_T_tool();
   rec_.log(i);
   return i.pose;
 }
@@ -71,14 +71,14 @@ void RecordingRobot::move_ptp(const geometry::Pose& base_T_tool, std::chrono::mi
   cell::Interaction i;
   i.call = cell::Interaction::Call::move;
   i.pose = base_T_tool;
-  logged(rec_, i, [&] { inner_.move_ptp(base_T_tool, deadline); });
+  logged(rec_, i, [&] { inner().move_ptp(base_T_tool, deadline); });
 }
 
 void RecordingRobot::set_gripper(bool closed, std::chrono::milliseconds deadline) {
   cell::Interaction i;
   i.call = cell::Interaction::Call::gripper;
   i.closed = closed;
-  logged(rec_, i, [&] { inner_.set_gripper(closed, deadline); });
+  logged(rec_, i, [&] { inner().set_gripper(closed, deadline); });
 }
 
 ports::Frame RecordingCamera::frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) {

@@ -11,7 +11,7 @@
 #include "lib/cell/events.hpp"
 #include "lib/cell/recording.hpp"
 #include "lib/ports/camera.hpp"
-#include "lib/ports/robot.hpp"
+#include "lib/ports/forwarding_robot.hpp"
 
 namespace parapick::record {
 
@@ -35,18 +35,14 @@ class Recorder {
   int frames_ = 0;
 };
 
-class RecordingRobot final : public ports::Robot {
+class RecordingRobot final : public ports::ForwardingRobot {
  public:
-  RecordingRobot(ports::Robot& inner, Recorder& rec) : inner_(inner), rec_(rec) {}
+  RecordingRobot(ports::Robot& inner, Recorder& rec) : ForwardingRobot(inner), rec_(rec) {}
   geometry::Pose base_T_tool() override;
   void move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) override;
   void set_gripper(bool closed, std::chrono::milliseconds deadline) override;
-  void stop() noexcept override { inner_.stop(); }
-  void release() noexcept override { inner_.release(); }
-  ports::RobotStatus status() override { return inner_.status(); }
 
  private:
-  ports::Robot& inner_;
   Recorder& rec_;
 };
 
