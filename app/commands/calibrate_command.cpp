@@ -9,6 +9,7 @@
 
 #include "lib/common/file_io.hpp"
 #include "app/commands/cell_wiring.hpp"
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/calib/calibration.hpp"
@@ -256,20 +257,12 @@ int calibrate_hand_eye(const CalibrateOptions& opt) {
 
 template <typename F>
 int guarded(const char* what, F&& f) {
+  const std::string prefix = fmt::format("parapick calibrate {}", what);
   try {
-    return f();
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "parapick calibrate " << what << ": " << e.what() << "\n";
-  } catch (const ports::RobotError& e) {
-    std::cerr << "parapick calibrate " << what << ": " << e.what() << "\n";
-    return kExitRobot;
-  } catch (const ports::CameraError& e) {
-    std::cerr << "parapick calibrate " << what << ": camera: " << e.what() << "\n";
-    return kExitRobot;
-  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError
-    std::cerr << "parapick calibrate " << what << ": " << e.what() << "\n";
+    return guard_command(prefix, Blame::robot_and_camera, f);
+  } catch (const std::invalid_argument& e) {  // a board or sample set the calibration refused
+    return command_failed(prefix, e, Blame::input);
   }
-  return kExitBadInput;
 }
 
 }  // namespace

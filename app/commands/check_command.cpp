@@ -7,6 +7,7 @@
 
 #include "lib/common/file_io.hpp"
 #include "app/commands/cell_wiring.hpp"
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/cell/calibration_check.hpp"
@@ -26,7 +27,7 @@ struct CheckOptions {
 };
 
 int run_check_command(const CheckOptions& opt) {
-  try {
+  return guard_command("parapick check", Blame::robot_and_camera, [&] {
     cell::CellConfig cell = cell::load_cell_file(opt.cell);
     if (!cell.check) {
       std::cerr << fmt::format("parapick check: {}: no check: section (a reference marker and the pose to view it from; see the "
@@ -74,16 +75,7 @@ int run_check_command(const CheckOptions& opt) {
     if (!seen) return kExitNotFound;
     if (opt.store) return kExitOk;
     return r.within ? kExitOk : kExitNotFound;
-  } catch (const ports::RobotError& e) {
-    std::cerr << "parapick check: " << e.what() << "\n";
-    return kExitRobot;
-  } catch (const ports::CameraError& e) {
-    std::cerr << "parapick check: camera: " << e.what() << "\n";
-    return kExitRobot;
-  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError
-    std::cerr << "parapick check: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  });
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <optional>
 
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/camera/recorded_camera.hpp"
@@ -49,7 +50,8 @@ void print_human(const vision::FrameReport& r) {
 }
 
 int run_detect(const DetectOptions& opt) {
-  try {
+  // A recorded camera source that gives no frame is bad input, not an unreachable camera.
+  return guard_command("parapick detect", Blame::input, [&] {
     const cell::CellConfig cell = cell::load_cell_file(opt.cell);
     const cell::JobConfig job = cell::load_job_file(opt.job);
     const cell::MarkerEntry* entry = job.find_marker(opt.marker);
@@ -108,10 +110,7 @@ int run_detect(const DetectOptions& opt) {
     }
     if (many && !opt.json) std::cout << fmt::format("found in {} of {} frames\n", found, frames);
     return found == frames ? kExitOk : kExitNotFound;
-  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError: bad input, already explained
-    std::cerr << "parapick detect: " << e.what() << "\n";
-  }
-  return kExitBadInput;
+  });
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "lib/common/file_io.hpp"
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/cell/scene_file.hpp"
@@ -44,7 +45,7 @@ common::Json truth_json(const cell::SceneConfig& cfg, const sim::Rendered& r, co
 }
 
 int run_render(const RenderOptions& opt) {
-  try {
+  return guard_command("parapick render", Blame::input, [&] {
     const auto t0 = std::chrono::steady_clock::now();
     const cell::SceneConfig cfg = cell::load_scene_file(opt.scene);
     const sim::Renderer renderer(cfg.camera, cfg.samples_per_axis);
@@ -60,10 +61,7 @@ int run_render(const RenderOptions& opt) {
       std::cout << "\n";
     }
     return kExitOk;
-  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError: bad input, already explained
-    std::cerr << "parapick render: " << e.what() << "\n";
-  }
-  return kExitBadInput;
+  });
 }
 
 }  // namespace

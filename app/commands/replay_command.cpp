@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/record/replay.hpp"
@@ -22,7 +23,7 @@ struct ReplayOptions {
 };
 
 int run_replay(const ReplayOptions& opt) {
-  try {
+  return guard_command("parapick replay", Blame::input, [&] {
     const cell::Recording rec = cell::load_recording(opt.dir);
     const std::string recorded_cell = (std::filesystem::path(opt.dir) / "cell.yaml").string();
     const cell::CellConfig cell = opt.cell.empty() ? cell::load_cell_text(recorded_cell, rec.cell_text) : cell::load_cell_file(opt.cell);
@@ -54,10 +55,7 @@ int run_replay(const ReplayOptions& opt) {
       if (r.diverged) std::cout << "stopped: " << *r.diverged << "\n";
     }
     return r.identical() ? kExitOk : kExitNotFound;
-  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError
-    std::cerr << "parapick replay: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  });
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "lib/common/file_io.hpp"
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/review/review.hpp"
@@ -51,12 +52,11 @@ int run_review_command(const ReviewOptions& opt) {
     return kExitBadInput;
   }
   const review::Summary s = review::summarize(r);
-  try {
+  const int written = guard_command("parapick review", Blame::input, [&] {
     if (!opt.html.empty()) common::write_file_atomically(opt.html, review::to_html(r, s));
-  } catch (const std::runtime_error& e) {
-    std::cerr << "parapick review: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+    return kExitOk;
+  });
+  if (written != kExitOk) return written;
   if (opt.json) std::cout << review::to_json(r, s).dump(2) << "\n";
   else std::cout << review::to_text(r, s) << (opt.html.empty() ? "" : "report: " + opt.html + "\n");
   return kExitOk;

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "app/commands/abort_on_signal.hpp"
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
 #include "lib/cell/cell_file.hpp"
@@ -141,7 +142,7 @@ int stop(hiwin::HiwinRobot& robot, const RobotOptions& opt) {
 }
 
 int run_robot(const std::string& action, const RobotOptions& opt) {
-  try {
+  return guard_command("parapick robot " + action, Blame::robot, [&] {
     cell::CellConfig cell = cell::load_cell_file(opt.cell);
     if (!opt.host.empty()) cell.hiwin.host = opt.host;
     if (opt.port != 0) cell.hiwin.port = static_cast<std::uint16_t>(opt.port);
@@ -150,13 +151,7 @@ int run_robot(const std::string& action, const RobotOptions& opt) {
     if (action == "move") return move(robot, cell, opt);
     if (action == "gripper") return gripper(robot, opt);
     return stop(robot, opt);
-  } catch (const ports::RobotError& e) {
-    std::cerr << "parapick robot " << action << ": " << e.what() << "\n";
-    return kExitRobot;
-  } catch (const std::runtime_error& e) {  // ConfigError
-    std::cerr << "parapick robot " << action << ": " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  });
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "app/commands/abort_on_signal.hpp"
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/event_logging.hpp"
+#include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "app/commands/progress_sink.hpp"
 #include "app/embedded/demo_config.hpp"
@@ -41,7 +42,7 @@ struct RunOptions {
 };
 
 int run_job(const RunOptions& opt) {
-  try {
+  return guard_command("parapick run", Blame::input, [&] {
     // No job: the embedded demo, which is always a dry run.
     const bool demo = opt.job.empty();
     if (demo && !opt.cell.empty()) {
@@ -77,15 +78,13 @@ int run_job(const RunOptions& opt) {
     // Before the wiring starts any thread: a signal during the job halts the move under way.
     AbortOnSignal signals;
     CellWiring wiring;
-    try {
+    // Only the wiring blames the hardware (exit 3: an arm or a camera that cannot be reached); the
+    // job reports its own robot and camera failures in its outcomes.
+    const int wired = guard_command("parapick run", Blame::robot_and_camera, [&] {
       wiring = wire_cell(cell, job, dry_run, opt.camera, nullptr, logging.last_frame);
-    } catch (const ports::RobotError& e) {
-      std::cerr << "parapick run: " << e.what() << "\n";
-      return kExitRobot;
-    } catch (const ports::CameraError& e) {
-      std::cerr << "parapick run: camera: " << e.what() << "\n";
-      return kExitRobot;
-    }
+      return kExitOk;
+    });
+    if (wired != kExitOk) return wired;
     ports::Robot* robot = wiring.robot;
     ports::Camera* camera = wiring.camera;
     // --record: every call to the robot and the camera, every frame and every decision.
@@ -151,10 +150,7 @@ int run_job(const RunOptions& opt) {
     const bool all_ok = ok == static_cast<int>(report.operations.size()) && !report.stopped &&
                         static_cast<int>(report.operations.size()) == static_cast<int>(job.sequence.size()) * job.cycles;
     return all_ok ? kExitOk : kExitNotFound;
-  } catch (const std::runtime_error& e) {  // ConfigError, ImageFileError, an unwritable log: explained
-    std::cerr << "parapick run: " << e.what() << "\n";
-  }
-  return kExitBadInput;
+  });
 }
 
 }  // namespace
