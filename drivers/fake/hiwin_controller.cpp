@@ -118,7 +118,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
       input_regs[kResultRegister] = 0;
       return;
     }
-    const std::span<const std::uint16_t> words(holding.data() + base + 2, 12);
+    const std::span<const std::uint16_t> words(holding.data() + base + 2, cell::kPoseWords);
     Motion mv;
     mv.from = pose_at(now);
     mv.to = hiwin::pose_from_words(words, map);

@@ -39,6 +39,11 @@ std::pair<double, double> pose_error(const geometry::XyzAbc& a, const geometry::
   return {mm, geometry::rad_to_deg(geometry::rotation_angle_between(pa.rotation(), pb.rotation()))};
 }
 
+// The pose block, in one request.
+geometry::XyzAbc read_pose(modbus::Client& c, const cell::HiwinConfig& map) {
+  return pose_from_words(c.read_input_registers(map.registers.pose, cell::kPoseWords), map);
+}
+
 }  // namespace
 
 std::string motion_state_name(int state, int idle_value) {
@@ -57,7 +62,7 @@ HiwinRobot::HiwinRobot(cell::HiwinConfig map) : map_(std::move(map)), client_(cl
     // Whether a dropped connection stopped the arm is unknown (shared/HIWIN.md): STOP first.
     send_stop(raw);
     const int state = raw.read_input_registers(map_.registers.motion_state, 1).at(0);
-    const auto pose = pose_from_words(raw.read_input_registers(map_.registers.pose, 12), map_);
+    const auto pose = read_pose(raw, map_);
     const std::string report =
         fmt::format("reconnected to {}:{} (connection {}): STOP sent first; motion state {} ({}); pose {}", map_.host,
                     map_.port, connection, state, motion_state_name(state, map_.motion_idle), describe(pose));
@@ -164,7 +169,7 @@ void HiwinRobot::connect(bool require_idle) {
   guarded("connect", [&] {
     client_.connect();
     const int state = client_.read_input_registers(map_.registers.motion_state, 1).at(0);
-    const auto pose = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
+    const auto pose = read_pose(client_, map_);
     spdlog::info("hiwin: connected to {}:{}; motion state {}; pose {}", map_.host, map_.port, state, describe(pose));
     if (require_idle && state != map_.motion_idle)
       throw RobotError(RobotError::Kind::fault,
@@ -179,13 +184,16 @@ int HiwinRobot::motion_state() {
 }
 
 geometry::XyzAbc HiwinRobot::xyzabc() {
-  return guarded("read pose", [&] { return pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_); });
+  return guarded("read pose", [&] { return read_pose(client_, map_); });
 }
 
 geometry::Pose HiwinRobot::base_T_tool() { return geometry::pose_from_xyzabc(xyzabc()); }
 
 std::array<double, 6> HiwinRobot::joints_deg() {
-  return guarded("read joints", [&] { return joints_from_words(client_.read_input_registers(map_.registers.joints, 12), map_); });
+  return guarded("read joints", [&] {
+    const auto words = client_.read_input_registers(map_.registers.joints, cell::kJointWords);
+    return joints_from_words(words, map_);
+  });
 }
 
 bool HiwinRobot::digital_input(int n) {
@@ -209,7 +217,7 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
       if (state != map_.motion_idle)
         throw RobotError(RobotError::Kind::fault, fmt::format("{}: refused: the arm is not idle (motion state {}: {})", what,
                                                               state, motion_state_name(state, map_.motion_idle)));
-      const auto from = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
+      const auto from = read_pose(client_, map_);
       const auto [mm, deg] = pose_error(from, target);
       const double expected_s = std::max(mm / map_.expected_speed_mm_s, deg / map_.expected_speed_deg_s);
       const auto allowed = std::min(deadline, std::chrono::ceil<milliseconds>(std::chrono::duration<double>(expected_s)) +
@@ -249,7 +257,7 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
     }
     if (stop_requested_ || Clock::now() >= start_deadline) break;
     // A short move may be over before the first poll: the pose at the target says so.
-    const auto [mm, deg] = pose_error(pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_), target);
+    const auto [mm, deg] = pose_error(read_pose(client_, map_), target);
     if (mm <= map_.arrive_tolerance_mm && deg <= map_.arrive_tolerance_deg) break;
     std::this_thread::sleep_for(map_.poll_interval);
   }
@@ -263,7 +271,7 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
   }
   client_.write_register(map_.registers.trigger, 0);
   if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": stopped on request");
-  const auto actual = pose_from_words(client_.read_input_registers(map_.registers.pose, 12), map_);
+  const auto actual = read_pose(client_, map_);
   const auto [mm, deg] = pose_error(actual, target);
   if (mm > map_.arrive_tolerance_mm || deg > map_.arrive_tolerance_deg) {
     if (!started)

@@ -1,16 +1,28 @@
 #include "drivers/hiwin/register_codec.hpp"
 
-#include "drivers/modbus/codec.hpp"
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
 
 namespace parapick::hiwin {
 
 std::int32_t int32_at(std::span<const std::uint16_t> words, std::size_t at, cell::WordOrder order) {
-  return order == cell::WordOrder::low_first ? modbus::int32_from_words(words[at], words[at + 1])
-                                             : modbus::int32_from_words(words[at + 1], words[at]);
+  const bool low_first = order == cell::WordOrder::low_first;
+  const std::uint32_t low = words[low_first ? at : at + 1], high = words[low_first ? at + 1 : at];
+  return static_cast<std::int32_t>((high << 16) | low);
 }
 
 void append_scaled(std::vector<std::uint16_t>& out, double value, double scale, cell::WordOrder order) {
-  const auto [low, high] = modbus::words_from_scaled(value, scale);
+  const double scaled = std::round(value * scale);
+  using limits = std::numeric_limits<std::int32_t>;
+  if (!(scaled >= limits::min() && scaled <= limits::max()))
+    throw std::out_of_range(
+        fmt::format("{} x {} does not fit a 32-bit register pair", value, scale));
+  const auto u = static_cast<std::uint32_t>(static_cast<std::int32_t>(scaled));
+  const auto low = static_cast<std::uint16_t>(u & 0xFFFF);
+  const auto high = static_cast<std::uint16_t>(u >> 16);
   if (order == cell::WordOrder::low_first) {
     out.push_back(low);
     out.push_back(high);
@@ -27,7 +39,7 @@ geometry::XyzAbc pose_from_words(std::span<const std::uint16_t> w, const cell::H
 
 std::vector<std::uint16_t> words_from_pose(const geometry::XyzAbc& p, const cell::HiwinConfig& map) {
   std::vector<std::uint16_t> out;
-  out.reserve(12);
+  out.reserve(cell::kPoseWords);
   for (double mm : {p.x_mm, p.y_mm, p.z_mm}) append_scaled(out, mm, map.scale_mm, map.word_order);
   for (double deg : {p.a_deg, p.b_deg, p.c_deg}) append_scaled(out, deg, map.scale_deg, map.word_order);
   return out;

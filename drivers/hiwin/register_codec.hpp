@@ -19,10 +19,11 @@ std::int32_t int32_at(std::span<const std::uint16_t> words, std::size_t at, cell
 /// Throws std::out_of_range when it does not fit in int32.
 void append_scaled(std::vector<std::uint16_t>& out, double value, double scale, cell::WordOrder order);
 
-/// 12 registers: X, Y, Z in counts of 1/scale_mm mm; A, B, C in counts of 1/scale_deg degree.
+/// cell::kPoseWords registers: X, Y, Z in counts of 1/scale_mm mm; A, B, C in counts of
+/// 1/scale_deg degree.
 geometry::XyzAbc pose_from_words(std::span<const std::uint16_t> words, const cell::HiwinConfig& map);
 std::vector<std::uint16_t> words_from_pose(const geometry::XyzAbc& pose, const cell::HiwinConfig& map);
-/// 12 registers: A1..A6 in counts of 1/scale_deg degree.
+/// cell::kJointWords registers: A1..A6 in counts of 1/scale_deg degree.
 std::array<double, 6> joints_from_words(std::span<const std::uint16_t> words, const cell::HiwinConfig& map);
 std::vector<std::uint16_t> words_from_joints(const std::array<double, 6>& joints_deg, const cell::HiwinConfig& map);
 

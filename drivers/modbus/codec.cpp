@@ -2,9 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
-#include <limits>
-
 namespace parapick::modbus {
 
 namespace {
@@ -158,18 +155,6 @@ Response decode_response(const Request& req, std::span<const std::uint8_t> frame
       break;
   }
   return out;
-}
-
-std::int32_t int32_from_words(std::uint16_t low, std::uint16_t high) {
-  return static_cast<std::int32_t>((static_cast<std::uint32_t>(high) << 16) | low);
-}
-
-std::pair<std::uint16_t, std::uint16_t> words_from_scaled(double value, double scale) {
-  const double scaled = std::round(value * scale);
-  if (!(scaled >= std::numeric_limits<std::int32_t>::min() && scaled <= std::numeric_limits<std::int32_t>::max()))
-    throw std::out_of_range(fmt::format("{} x {} does not fit a 32-bit register pair", value, scale));
-  const auto u = static_cast<std::uint32_t>(static_cast<std::int32_t>(scaled));
-  return {static_cast<std::uint16_t>(u & 0xFFFF), static_cast<std::uint16_t>(u >> 16)};
 }
 
 }  // namespace parapick::modbus

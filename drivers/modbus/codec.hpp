@@ -88,11 +88,4 @@ struct Response {
 /// response and ProtocolError for anything that does not answer this request.
 Response decode_response(const Request& request, std::span<const std::uint8_t> frame);
 
-/// A 32-bit signed value spread over two registers with the low word at the lower address (the
-/// HIWIN convention, shared/HIWIN.md).
-std::int32_t int32_from_words(std::uint16_t low, std::uint16_t high);
-/// The two registers (low, high) of a value scaled by `scale` and rounded to the nearest integer
-/// (HIWIN: 1000 per mm or per degree). Throws std::out_of_range when it does not fit in int32.
-std::pair<std::uint16_t, std::uint16_t> words_from_scaled(double value, double scale);
-
 }  // namespace parapick::modbus

@@ -16,9 +16,14 @@ enum class WordOrder {
   high_first,  ///< int32 = (register[a] << 16) | register[a+1]
 };
 
+/// The registers of the pose block (X, Y, Z, A, B, C) and of the joints block (A1..A6): six int32
+/// of two registers each, read in one request so that the six values are of one instant.
+inline constexpr std::uint16_t kPoseWords = 12;
+inline constexpr std::uint16_t kJointWords = 12;
+
 struct HiwinRegisters {
   // Input registers (FC 0x04), 0-based PDU addresses.
-  std::uint16_t joints = 300;        ///< A1..A6, 12 registers, scale_deg per degree
+  std::uint16_t joints = 300;        ///< A1..A6, kJointWords registers, scale_deg per degree
   std::uint16_t pose = 400;          ///< X, Y, Z (scale_mm per mm), A, B, C (scale_deg per degree)
   std::uint16_t motion_state = 524;  ///< motion_idle when idle; anything else is busy
   // Holding registers (FC 0x06 / 0x10).

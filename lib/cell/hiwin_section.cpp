@@ -67,9 +67,12 @@ void read_hiwin(const Node& h, HiwinConfig& c) {
   }
   const auto& m = c.registers;
   const Node& where = h.find("registers") ? h.at("registers") : h;
-  check_disjoint(where, {{"pose_ir", m.pose, 12}, {"joints_ir", m.joints, 12}, {"motion_state_ir", m.motion_state, 1}});
+  check_disjoint(where, {{"pose_ir", m.pose, kPoseWords},
+                         {"joints_ir", m.joints, kJointWords},
+                         {"motion_state_ir", m.motion_state, 1}});
   check_disjoint(where, {{"trigger_hr", m.trigger, 1}, {"command_hr block", m.command, c.commands.block_words}});
-  if (m.pose + 12 > 65536 || m.joints + 12 > 65536 || m.command + c.commands.block_words > 65536)
+  if (m.pose + kPoseWords > 65536 || m.joints + kJointWords > 65536 ||
+      m.command + c.commands.block_words > 65536)
     where.fail("a register block runs past address 65535");
 
   if (h.has("motion_idle")) c.motion_idle = h.at("motion_idle").int_in(0, 65535);

@@ -55,6 +55,26 @@ struct Cell {
   cell::HiwinConfig map;
 };
 
+TEST(HiwinRegisters, Int32LowWordFirstAndRoundedScaling) {
+  // Each int32 is two registers, low word at the lower address; 0.001 mm or degree units.
+  using Words = std::vector<std::uint16_t>;
+  constexpr auto low_first = cell::WordOrder::low_first;
+  const auto scaled = [&](double value, double scale) {
+    Words out;
+    append_scaled(out, value, scale, low_first);
+    return out;
+  };
+  EXPECT_EQ(int32_at(Words{0x86A0, 0x0001}, 0, low_first), 100000);   // 100.000 mm
+  EXPECT_EQ(int32_at(Words{0x7960, 0xFFFE}, 0, low_first), -100000);  // -100.000 mm
+  EXPECT_EQ(int32_at(Words{0x0001, 0x86A0}, 0, cell::WordOrder::high_first), 100000);
+  EXPECT_EQ(scaled(100.0, 1000), (Words{0x86A0, 0x0001}));
+  EXPECT_EQ(scaled(-100.0, 1000), (Words{0x7960, 0xFFFE}));
+  // Rounded, not truncated (the community code truncates: 12.3456 mm would become 12.345).
+  EXPECT_EQ(int32_at(scaled(12.3456, 1000), 0, low_first), 12346);
+  EXPECT_EQ(int32_at(scaled(-0.0004, 1000), 0, low_first), 0);
+  EXPECT_THROW(scaled(3e6, 1000), std::out_of_range);
+}
+
 TEST(HiwinRegisters, PoseWordsAreLowWordFirstAndRounded) {
   cell::HiwinConfig map;
   const auto w = words_from_pose({-0.0006, 1.0, 2.5, -180, 0, 90}, map);

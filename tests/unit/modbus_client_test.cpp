@@ -41,7 +41,8 @@ TEST(ModbusClient, ReadsAndWritesWithEveryFunctionCode) {
   EXPECT_EQ(c.read_coils(300, 3), (std::vector<bool>{true, false, true}));  // 0x01
   peer.fake.set_discrete_input(309, true);
   EXPECT_EQ(c.read_discrete_inputs(300, 10).at(9), true);   // 0x02
-  const auto pose = hiwin::pose_from_words(c.read_input_registers(400, 12), cell::HiwinConfig{});  // 0x04
+  const auto words = c.read_input_registers(400, cell::kPoseWords);  // 0x04
+  const auto pose = hiwin::pose_from_words(words, cell::HiwinConfig{});
   EXPECT_DOUBLE_EQ(pose.x_mm, 450);
   EXPECT_DOUBLE_EQ(pose.a_deg, 180);
   EXPECT_EQ(c.connections(), 1);
@@ -55,7 +56,7 @@ TEST(ModbusClient, AnExceptionAnswerIsTypedAndKeepsTheLink) {
   peer.fake.set_faults(f);
   Client c(peer.options());
   try {
-    c.read_input_registers(400, 12);
+    c.read_input_registers(400, cell::kPoseWords);
     FAIL() << "no exception";
   } catch (const ExceptionResponse& e) {
     EXPECT_EQ(e.function(), Function::read_input_registers);
@@ -64,7 +65,7 @@ TEST(ModbusClient, AnExceptionAnswerIsTypedAndKeepsTheLink) {
     EXPECT_NE(std::string(e.what()).find("illegal data address"), std::string::npos);
   }
   EXPECT_TRUE(c.connected());
-  EXPECT_NO_THROW(c.read_input_registers(400, 12));
+  EXPECT_NO_THROW(c.read_input_registers(400, cell::kPoseWords));
   EXPECT_EQ(c.connections(), 1);
 }
 
@@ -74,7 +75,7 @@ TEST(ModbusClient, ReassemblesAnswersThatArriveByteByByte) {
   f.fragment = true;
   peer.fake.set_faults(f);
   Client c(peer.options());
-  const auto words = c.read_input_registers(400, 12);
+  const auto words = c.read_input_registers(400, cell::kPoseWords);
   EXPECT_DOUBLE_EQ(hiwin::pose_from_words(words, cell::HiwinConfig{}).z_mm, 400);
 }
 

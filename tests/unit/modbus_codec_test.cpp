@@ -151,19 +151,5 @@ TEST(ModbusCodec, WriteResponsesMustEcho) {
   EXPECT_NO_THROW(decode_response(w, confirm));
 }
 
-TEST(ModbusCodec, Int32LowWordFirstAndRoundedScaling) {
-  // HIWIN: each int32 is two registers, low word at the lower address; 0.001 mm or degree units.
-  EXPECT_EQ(int32_from_words(0x86A0, 0x0001), 100000);   // 100.000 mm
-  EXPECT_EQ(int32_from_words(0x7960, 0xFFFE), -100000);  // -100.000 mm
-  EXPECT_EQ(words_from_scaled(100.0, 1000), (std::pair<std::uint16_t, std::uint16_t>{0x86A0, 0x0001}));
-  EXPECT_EQ(words_from_scaled(-100.0, 1000), (std::pair<std::uint16_t, std::uint16_t>{0x7960, 0xFFFE}));
-  // Rounded, not truncated (the community code truncates: 12.3456 mm would become 12.345).
-  const auto w = words_from_scaled(12.3456, 1000);
-  EXPECT_EQ(int32_from_words(w.first, w.second), 12346);
-  const auto n = words_from_scaled(-0.0004, 1000);
-  EXPECT_EQ(int32_from_words(n.first, n.second), 0);
-  EXPECT_THROW(words_from_scaled(3e6, 1000), std::out_of_range);
-}
-
 }  // namespace
 }  // namespace parapick::modbus
