@@ -15,18 +15,6 @@ using std::chrono::milliseconds;
 
 namespace {
 
-modbus::ClientOptions client_options(const cell::HiwinConfig& m) {
-  modbus::ClientOptions o;
-  o.host = m.host;
-  o.port = m.port;
-  o.unit = m.unit_id;
-  o.request_timeout = m.request_timeout;
-  o.connect_timeout = m.connect_timeout;
-  o.backoff_initial = m.backoff_initial;
-  o.backoff_max = m.backoff_max;
-  return o;
-}
-
 std::string describe(const geometry::XyzAbc& p) {
   return fmt::format("[{:.3f}, {:.3f}, {:.3f} mm; {:.3f}, {:.3f}, {:.3f} deg]", p.x_mm, p.y_mm, p.z_mm, p.a_deg, p.b_deg,
                      p.c_deg);
@@ -56,7 +44,9 @@ std::string motion_state_name(int state, int idle_value) {
   }
 }
 
-HiwinRobot::HiwinRobot(cell::HiwinConfig map) : map_(std::move(map)), client_(client_options(map_)) {
+// The client takes the link part of the map as it is.
+HiwinRobot::HiwinRobot(cell::HiwinConfig map)
+    : map_(std::move(map)), client_(static_cast<const common::ModbusLink&>(map_)) {
   client_.on_connect([this](modbus::Client& raw, int connection) {
     if (connection == 1) return;  // the first connection: connect() checks the state instead
     // Whether a dropped connection stopped the arm is unknown (shared/HIWIN.md): STOP first.

@@ -206,7 +206,7 @@ Response Client::transact_locked(Request request, std::chrono::milliseconds time
   }
 
   request.transaction = ++s.next_transaction;
-  request.unit = options_.unit;
+  request.unit = options_.unit_id;
   const std::vector<std::uint8_t> frame = encode_request(request);
 
   auto lost = [&](LinkError::Kind kind, const std::string& why) {

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "drivers/modbus/codec.hpp"
+#include "lib/common/modbus_link.hpp"
 
 namespace parapick::modbus {
 
@@ -40,15 +41,8 @@ class LinkError : public std::runtime_error {
   Kind kind_;
 };
 
-struct ClientOptions {
-  std::string host = "127.0.0.1";
-  std::uint16_t port = 502;
-  std::uint8_t unit = 0xFF;
-  std::chrono::milliseconds request_timeout{500};  ///< whole request: write and read the answer
-  std::chrono::milliseconds connect_timeout{1000};
-  std::chrono::milliseconds backoff_initial{50};  ///< wait before the first reconnect attempt
-  std::chrono::milliseconds backoff_max{2000};    ///< the backoff doubles up to this
-};
+/// Where the server is, the unit id every request carries, the timeouts and the backoff.
+using ClientOptions = common::ModbusLink;
 
 class Client {
  public:

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "lib/common/modbus_link.hpp"
+
 namespace parapick::cell {
 
 enum class WordOrder {
@@ -41,15 +43,10 @@ struct HiwinCommands {
   std::uint16_t block_words = 26;      ///< the PTP block written from the command register
 };
 
-struct HiwinConfig {
-  // Transport
-  std::string host = "192.168.0.1";
-  std::uint16_t port = 502;
-  std::uint8_t unit_id = 0xFF;
-  std::chrono::milliseconds request_timeout{500};  ///< also how fast a lost link is reported
-  std::chrono::milliseconds connect_timeout{1000};
-  std::chrono::milliseconds backoff_initial{50};
-  std::chrono::milliseconds backoff_max{2000};
+/// The link (host, port, unit id, timeouts, backoff: common::ModbusLink, which the Modbus client
+/// takes as it is) and the register map.
+struct HiwinConfig : common::ModbusLink {
+  HiwinConfig() { host = "192.168.0.1"; }  // the community default address of the controller
 
   HiwinRegisters registers;
   HiwinCommands commands;
