@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "lib/common/modbus_link.hpp"
+
 namespace parapick::cell {
 
 enum class WordOrder {
@@ -16,9 +18,14 @@ enum class WordOrder {
   high_first,  ///< int32 = (register[a] << 16) | register[a+1]
 };
 
+/// The registers of the pose block (X, Y, Z, A, B, C) and of the joints block (A1..A6): six int32
+/// of two registers each, read in one request so that the six values are of one instant.
+inline constexpr std::uint16_t kPoseWords = 12;
+inline constexpr std::uint16_t kJointWords = 12;
+
 struct HiwinRegisters {
   // Input registers (FC 0x04), 0-based PDU addresses.
-  std::uint16_t joints = 300;        ///< A1..A6, 12 registers, scale_deg per degree
+  std::uint16_t joints = 300;        ///< A1..A6, kJointWords registers, scale_deg per degree
   std::uint16_t pose = 400;          ///< X, Y, Z (scale_mm per mm), A, B, C (scale_deg per degree)
   std::uint16_t motion_state = 524;  ///< motion_idle when idle; anything else is busy
   // Holding registers (FC 0x06 / 0x10).
@@ -36,15 +43,10 @@ struct HiwinCommands {
   std::uint16_t block_words = 26;      ///< the PTP block written from the command register
 };
 
-struct HiwinConfig {
-  // Transport
-  std::string host = "192.168.0.1";
-  std::uint16_t port = 502;
-  std::uint8_t unit_id = 0xFF;
-  std::chrono::milliseconds request_timeout{500};  ///< also how fast a lost link is reported
-  std::chrono::milliseconds connect_timeout{1000};
-  std::chrono::milliseconds backoff_initial{50};
-  std::chrono::milliseconds backoff_max{2000};
+/// The link (host, port, unit id, timeouts, backoff: common::ModbusLink, which the Modbus client
+/// takes as it is) and the register map.
+struct HiwinConfig : common::ModbusLink {
+  HiwinConfig() { host = "192.168.0.1"; }  // the community default address of the controller
 
   HiwinRegisters registers;
   HiwinCommands commands;
