@@ -102,7 +102,7 @@ recovery:                   # retry (the alignment, from the look pose), skip (t
   link_lost: {action: stop}
   part_not_gripped: {action: stop}
   placed_off: {action: retry, attempts: 1}   # retry: pick it up from where it lies and place it again
-  part_lost: {action: stop}                  # not seen where it was released: skip or stop
+  part_lost: {action: stop}                  # not seen where it was released: always stop (it may be in the gripper)
 
 logging:                    # the event log and failure snapshots (README, "Event log"); written where
   # `--log-dir` says (serve: /var/log/parapick), or to dir: when set here.

@@ -228,8 +228,11 @@ void read_recovery(const Node& r, RecoveryPolicy& policy) {
     else if (act == "skip") rec.action = RecoveryAction::skip;
     else if (act == "stop") rec.action = RecoveryAction::stop;
     else a.fail(fmt::format("'{}' is not allowed: retry, skip (the operation) or stop (the job)", act));
-    if (o == Outcome::part_lost && rec.action == RecoveryAction::retry)
-      a.fail("'retry' is not allowed for part_lost (nothing was seen to pick up again): skip or stop");
+    // Not seen where it was released: it may have fallen, or stuck to a finger and be in the
+    // gripper still; the next pick must not start before someone has looked.
+    if (o == Outcome::part_lost && rec.action != RecoveryAction::stop)
+      a.fail(fmt::format("'{}' is not allowed for part_lost: stop (the part may still be in the gripper, or anywhere in the cell)",
+                         act));
     if (n->has("attempts")) rec.attempts = n->at("attempts").int_in(0, 100);
     else if (rec.action == RecoveryAction::retry) rec.attempts = 1;
     policy[o] = rec;

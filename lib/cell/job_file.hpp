@@ -76,7 +76,7 @@ struct JobConfig {
   /// `parapick serve --dry-run` only: the first state-file write of this step kind fails
   /// ("operation_start" or "gripping"), as a full disk or exhausted descriptors would.
   std::string sim_state_write_fails_at;
-  /// Rehearsals of a bad release, at the first release of the part in each simulated cell: it
+  /// Rehearsals of a bad release, at the part's first release in each cycle: it
   /// lands shifted in its marker's plane (slipped in the fingers), or it is gone (part_lost).
   struct SimSlip {
     std::string part;

@@ -42,8 +42,8 @@ struct Recovery {
 
 /// Defaults: retry detection and alignment problems, skip the operation for unsafe moves, stop the
 /// job for hardware faults. A part in the gripper always turns "skip" into "stop". A retry of
-/// placed_off picks the part up from where it lies and places it again; part_lost cannot be
-/// retried (nothing is seen to pick up).
+/// placed_off picks the part up from where it lies and places it again; part_lost always stops
+/// (the part may have stuck to the gripper: nothing may start before someone has looked).
 struct RecoveryPolicy {
   std::array<Recovery, kOutcomeCount> by_outcome = {
       Recovery{RecoveryAction::skip, 0},   // ok (unused)

@@ -3,6 +3,7 @@
 #include "lib/cell/run_state.hpp"
 
 #include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -186,7 +187,8 @@ std::optional<Sequencer::Failure> Sequencer::gripper(bool closed) {
 
 std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
     const vision::MarkerSpec& spec, const vision::AlignmentGoal& goal,
-    const vision::MarkerDetection* previous, bool first_look, const Observed* so_far, int frames) {
+    const vision::MarkerDetection* previous, bool first_look, const Observed* so_far, int frames,
+    std::optional<cv::Rect> region) {
   // Frames taken after the arm has settled; averaged over frames_per_look when several are asked for.
   // Each later frame must be exposed after the one before: a streaming camera answers with its
   // newest frame as soon as it is new enough, and averaging one frame thrice averages no noise.
@@ -196,6 +198,7 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
   vision::DetectionHints hints;
   hints.previous = seen.empty() ? previous : &seen.front();
   hints.goal_angle_rad = goal.angle_rad;
+  hints.region_px = region;
   const int wanted = so_far ? frames : cell_.frames_per_look;
   const int to_take = wanted - static_cast<int>(seen.size());
   vision::DetectionResult last;
@@ -214,7 +217,18 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
     last = detector_.detect(frame.bgr, spec, hints);
     compute_ms_ += ms_since(t0);
     if (last.found()) {
-      seen.push_back(last.markers.front());
+      // With a region: the marker nearest its centre (the detector ranks by the principal point's).
+      auto best = last.markers.begin();
+      if (region) {
+        const Eigen::Vector2d at(region->x + region->width / 2.0, region->y + region->height / 2.0);
+        auto centre = [](const vision::MarkerDetection& m) {
+          return (m.corners_px[0] + m.corners_px[1] + m.corners_px[2] + m.corners_px[3]) / 4.0;
+        };
+        best = std::min_element(last.markers.begin(), last.markers.end(), [&](const auto& a, const auto& b) {
+          return (centre(a) - at).squaredNorm() < (centre(b) - at).squaredNorm();
+        });
+      }
+      seen.push_back(*best);
       hints.previous = &seen.front();
     }
   }
@@ -243,7 +257,7 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
 }
 
 std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, AlignmentReport& report, Aligned& aligned,
-                                                        Event ev, bool learn) {
+                                                        Event ev, bool learn, std::optional<cv::Rect> first_region) {
   const MarkerEntry& marker = *job_.find_marker(station.marker);
   const auto& lim = cell_.limits;
   // The look pose is the first move of every attempt; it is a transfer, not an alignment move.
@@ -258,7 +272,8 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   bool first = true;
   while (true) {
     compute_ms_ = 0.0;  // detection, pose and control: the software's share of a step
-    auto seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first);
+    auto seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first, nullptr, 0,
+                        first ? first_region : std::nullopt);
     if (auto* f = std::get_if<Failure>(&seen)) return *f;
     auto t_control = steady_clock::now();
     control::Decision d = al.next(std::get<Observed>(seen).obs);
@@ -330,12 +345,13 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
 }
 
 std::optional<Sequencer::Failure> Sequencer::align(const Station& station, const std::string& phase, AlignmentReport& report,
-                                                   Aligned& aligned, Event ev, bool learn) {
+                                                   Aligned& aligned, Event ev, bool learn,
+                                                   std::optional<cv::Rect> first_region) {
   ev.phase = phase;
   for (int attempt = 0;; ++attempt) {
     report = AlignmentReport{};
     report.attempts = attempt + 1;
-    auto f = align_once(station, report, aligned, ev, learn);
+    auto f = align_once(station, report, aligned, ev, learn, first_region);
     if (!f) {
       report.done = true;
       return std::nullopt;
@@ -388,16 +404,32 @@ std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_releas
   vision::AlignmentGoal expected;
   expected.depth_mm = cam_T_want.translation().z();
   expected.angle_rad = std::atan2(cam_T_want.linear()(1, 0), cam_T_want.linear()(0, 0));
-  auto seen = observe(marker.spec, expected, nullptr, true);
+  // Where the part's marker should be in the image: with a place offset to the side, the
+  // uncovered target's marker (often of the same kind) is nearer the image centre, which the
+  // detector would otherwise prefer.
+  std::vector<cv::Point2f> expected_px;
+  for (const auto& c : marker.spec.corners_mm) {
+    const Eigen::Vector3d p = cam_T_want * Eigen::Vector3d(c.x(), c.y(), 0.0);
+    if (p.z() <= 1.0) continue;
+    const Eigen::Vector2d px = cell_.camera.distort(cell_.camera.project(p));
+    expected_px.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+  }
+  std::optional<cv::Rect> region;  // the detector searches half its size again around it
+  if (expected_px.size() == 4) region = cv::boundingRect(expected_px);
+  auto seen = observe(marker.spec, expected, nullptr, true, nullptr, 0, region);
   if (auto* f = std::get_if<Failure>(&seen)) {
     if (f->outcome == Outcome::camera_fault) return *f;
-    return Failure{Outcome::part_lost, fmt::format("part '{}' not seen where it was released at '{}': {}", part.name, target.name,
-                                                   f->detail)};
+    return Failure{Outcome::part_lost, fmt::format("part '{}' not seen where it was released at '{}' (it may have fallen, or "
+                                                   "stuck to the gripper: check the cell): {}",
+                                                   part.name, target.name, f->detail)};
   }
   const Observed& o = std::get<Observed>(seen);
   Placed p;
   p.offset = planar_offset(cam_T_want, o.obs.cam_T_marker, marker.spec.symmetry_rad(), &p.dz_mm);
   p.base_T_part_marker = at_target.base_T_tool * cell_.tool_T_cam * o.obs.cam_T_marker;
+  std::vector<cv::Point2f> corners;
+  for (const auto& c : o.detection.corners_px) corners.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+  p.seen_px = cv::boundingRect(corners);
   // Not the part: a marker of its kind at another height (the target's own, uncovered, lies the
   // part's height deeper) or well away from the release (a neighbour's).
   const double depth_limit = std::clamp(0.5 * std::abs(target.marker_T_part_marker.translation().z()), 0.5, 5.0);
@@ -426,6 +458,12 @@ std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, c
   const std::uint64_t context =
       learning ? text_digest(fmt::format("{:016x}/{:016x}", correction_context(viewed), correction_context(part))) : 0;
   const auto applied = learning ? placements_->correction(key, context) : std::nullopt;
+  // Nothing of an earlier release stays in the report: a retry that fails before its release
+  // leaves no figure of where the part lay before it was picked up again.
+  report.placed_error_mm.reset();
+  report.placed_yaw_deg.reset();
+  report.truth_offset.reset();
+  report.measured_offset.reset();
   report.correction = applied;
   report.correction_samples = applied ? static_cast<int>(placements_->entries().at(key).errors.size()) : 0;
   ++report.releases;
@@ -434,10 +472,6 @@ std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, c
   if (auto f = grip_at(release, target.approach_mm, false, ev)) return f;
   const auto* pm = job_.find_marker(part.marker);
   const double symmetry = pm ? pm->spec.symmetry_rad() : 2 * std::numbers::pi;
-  report.placed_error_mm.reset();
-  report.placed_yaw_deg.reset();
-  report.truth_offset.reset();
-  report.measured_offset.reset();
   if (truth_) {
     const auto part_true = truth_->base_T_marker(part.name);
     const auto target_true = truth_->base_T_marker(target.name);
@@ -542,13 +576,18 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       r.outcome = std::string(to_string(f->outcome));
       r.message = fmt::format("{}; retry {} of {}: picking it up again", f->detail, attempt + 1, rec.attempts);
       emit(r);
+      // From here the part is being picked up again: where it lay says nothing about the outcome.
+      rep.place.placed_error_mm.reset();
+      rep.place.placed_yaw_deg.reset();
+      rep.place.truth_offset.reset();
+      rep.place.measured_offset.reset();
       PartEntry again = part;
       again.base_T_marker = placed.base_T_part_marker;
       again.look.kind = LookSpec::Kind::tool_pose;
       again.look.base_T_tool = robot_.base_T_tool();
       AlignmentReport repick;
       Aligned at_again;
-      if (auto g = align(again, "pick", repick, at_again, ev, false)) return finish(g->outcome, g->detail);
+      if (auto g = align(again, "pick", repick, at_again, ev, false, placed.seen_px)) return finish(g->outcome, g->detail);
       if (auto g = grip_at(at_again.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
         return finish(g->outcome, g->detail);
     }

@@ -212,6 +212,7 @@ class Sequencer {
     control::PlanarOffset offset;  ///< in the target's plane
     double dz_mm = 0.0;
     geometry::Pose base_T_part_marker;  ///< where the controller now believes the part's marker is
+    std::optional<cv::Rect> seen_px;    ///< its marker's bounding box in the look's image
   };
   struct Observed {
     control::Observation obs;
@@ -224,10 +225,13 @@ class Sequencer {
   OperationReport run_operation(int cycle, int index, const Operation& op);
   /// `learn`: use and add to the learned first-move corrections (not for a re-pick from where a
   /// placed_off part lies: another look pose would drop the station's entry).
+  /// `first_region`: where to search first at the first look of each attempt (a re-pick's part,
+  /// where the look after release saw it beside its target).
   std::optional<Failure> align(const Station& station, const std::string& phase, AlignmentReport& report,
-                               Aligned& aligned, Event base_event, bool learn = true);
+                               Aligned& aligned, Event base_event, bool learn = true,
+                               std::optional<cv::Rect> first_region = std::nullopt);
   std::optional<Failure> align_once(const Station& station, AlignmentReport& report, Aligned& aligned, Event base_event,
-                                    bool learn);
+                                    bool learn, std::optional<cv::Rect> first_region);
   /// Releases the part at the target aligned to, looks after release, and learns the offset (a
   /// part `repicked` from the target by a placed_off retry under "<key>/again").
   std::optional<Failure> release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
@@ -235,11 +239,13 @@ class Sequencer {
   /// Back at the pose that aligned to the target: the part's marker against where it should be.
   std::variant<Placed, Failure> look_after_release(const PartEntry& part, const TargetEntry& target, const Aligned& at_target);
   /// One stop's look: frames_per_look frames averaged; or, given `so_far` (the alignment asked to
-  /// look again), its frames and new ones up to `frames` in all.
+  /// look again), its frames and new ones up to `frames` in all. `region`: search there first
+  /// (full-resolution pixels), the whole frame when nothing is found there.
   std::variant<Observed, Failure> observe(const vision::MarkerSpec& spec,
                                           const vision::AlignmentGoal& goal,
                                           const vision::MarkerDetection* previous, bool first_look,
-                                          const Observed* so_far = nullptr, int frames = 0);
+                                          const Observed* so_far = nullptr, int frames = 0,
+                                          std::optional<cv::Rect> region = std::nullopt);
   std::optional<Failure> move_to(const geometry::Pose& base_T_tool, double max_step_mm, double max_step_deg);
   std::optional<Failure> gripper(bool closed);
   /// Approach `base_T_tool` along the tool axis from `approach_mm` away, close or open, retreat.

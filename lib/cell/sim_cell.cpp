@@ -44,11 +44,44 @@ std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const
   return at;
 }
 
+namespace {
+
+sim::SimObject part_object(const JobConfig& job, const PartEntry& part, const geometry::Pose& base_T_marker) {
+  sim::SimObject o;
+  o.name = part.name;
+  o.is_part = true;
+  const MarkerEntry* m = job.find_marker(part.marker);
+  o.spec = m->spec;
+  o.colour_bgr = m->colour_bgr;
+  o.height_mm = part.height_mm;
+  o.base_T_marker = base_T_marker;
+  return o;
+}
+
+// The job's rehearsed bad releases, for the next release of each part.
+void arm_rehearsals(sim::SimWorld& world, const JobConfig& job) {
+  for (const auto& slip : job.sim_slips)
+    world.slip_at_next_release(slip.part, slip.x_mm, slip.y_mm, geometry::deg_to_rad(slip.yaw_deg));
+  for (const auto& part : job.sim_lost_at_release) world.lose_at_next_release(part);
+}
+
+}  // namespace
+
 int resupply(sim::SimWorld& world, const CellConfig& cell, const JobConfig& job, int cycle) {
   int moved = 0;
   const auto at = supply_poses(cell, job, cycle);
-  for (const auto& part : job.parts)
-    if (const auto it = at.find(part.name); it != at.end()) moved += world.move_object(part.name, it->second);
+  for (const auto& part : job.parts) {
+    const auto it = at.find(part.name);
+    if (it == at.end()) continue;
+    if (world.move_object(part.name, it->second)) {
+      ++moved;
+    } else if (!world.object(part.name)) {  // lost in an earlier cycle: a new one in the new tray
+      world.add_object(part_object(job, part, it->second));
+      ++moved;
+    }
+  }
+  // As `serve`'s fresh cell each cycle would: the rehearsals again at each cycle's releases.
+  arm_rehearsals(world, job);
   return moved;
 }
 
@@ -68,18 +101,8 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
   }
   auto world = std::make_shared<sim::SimWorld>(p, cell.robot.base_T_tool_home);
   const std::map<std::string, geometry::Pose> at = supply_poses(cell, job, 0);
-  for (const auto& part : job.parts) {
-    if (!at.count(part.name)) continue;
-    sim::SimObject o;
-    o.name = part.name;
-    o.is_part = true;
-    const MarkerEntry* m = job.find_marker(part.marker);
-    o.spec = m->spec;
-    o.colour_bgr = m->colour_bgr;
-    o.height_mm = part.height_mm;
-    o.base_T_marker = at.at(part.name);
-    world->add_object(o);
-  }
+  for (const auto& part : job.parts)
+    if (at.count(part.name)) world->add_object(part_object(job, part, at.at(part.name)));
   for (const auto& target : job.targets) {
     if (!at.count(target.name)) continue;
     sim::SimObject o;
@@ -90,9 +113,7 @@ std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobC
     o.base_T_marker = at.at(target.name);
     world->add_object(o);
   }
-  for (const auto& slip : job.sim_slips)
-    world->slip_at_next_release(slip.part, slip.x_mm, slip.y_mm, geometry::deg_to_rad(slip.yaw_deg));
-  for (const auto& part : job.sim_lost_at_release) world->lose_at_next_release(part);
+  arm_rehearsals(*world, job);
   // The calibration check's reference marker, fixed on the table.
   if (cell.check && cell.sim.reference_marker_at) {
     sim::SimObject o;

@@ -24,8 +24,10 @@ namespace parapick::cell {
 std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const JobConfig& job, int cycle);
 
 /// Between two cycles of a dry run: the parts back in their supply, at supply_poses(cycle), as a
-/// real cell's parts are resupplied and the placed ones taken away. A part in the gripper stays
-/// there. Returns how many parts were put back.
+/// real cell's parts are resupplied and the placed ones taken away; a part lost in an earlier
+/// cycle comes back (a new one in the new tray), and the job's rehearsed bad releases apply again,
+/// as in `serve`'s fresh cell per cycle. A part in the gripper stays there. Returns how many parts
+/// were put back.
 int resupply(sim::SimWorld& world, const CellConfig& cell, const JobConfig& job, int cycle);
 
 std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job,

@@ -295,7 +295,9 @@ TEST(CellFile, PlacementVerifyToleranceAndLearn) {
   f = d.write("c.yaml", std::string(kCamera) + "placement: {tolerance: {mm: 0}}\n");
   EXPECT_THAT(error_of([&] { load_cell_file(f); }), AllOf(HasSubstr(f), HasSubstr("placement.tolerance.mm")));
   f = d.write("d.yaml", std::string(kCamera) + "recovery:\n  part_lost: {action: retry}\n");
-  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("recovery.part_lost.action: 'retry' is not allowed for part_lost"));
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("recovery.part_lost.action: 'retry' is not allowed for part_lost: stop"));
+  f = d.write("d2.yaml", std::string(kCamera) + "recovery:\n  part_lost: {action: skip}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("may still be in the gripper"));
   f = d.write("e.yaml", std::string(kCamera) + "recovery:\n  placed_off: {action: skip}\n");
   EXPECT_EQ(load_cell_file(f).recovery[Outcome::placed_off].action, RecoveryAction::skip);
 }

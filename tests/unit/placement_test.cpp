@@ -157,6 +157,38 @@ TEST(LookAfterRelease, APartNotSeenWhereItWasReleasedIsLost) {
   EXPECT_EQ(run.sink.count("placed", "part_lost"), 1);
 }
 
+// A place offset to the side: the target's own marker, of the part's kind and uncovered, is nearer
+// the image centre than the part. The look searches where the part should be first.
+TEST(LookAfterRelease, APartPlacedBesideItsTargetsMarkerIsFoundThere) {
+  JobConfig job = demo(1);
+  job.targets[0].marker_T_part_marker = geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 60, -20});
+  CellConfig cell = placing_cell();
+  cell.placement.tolerance_mm = 1.0;  // no equal view with an offset to the side: 0.6-0.75 mm off at first
+  SimRun run(cell, job);
+  const JobReport r = run.run();
+  ASSERT_EQ(r.operations.size(), 1u);
+  EXPECT_EQ(r.operations[0].outcome, Outcome::ok) << r.operations[0].detail;
+  ASSERT_TRUE(r.operations[0].place.measured_offset && r.operations[0].place.truth_offset);
+  EXPECT_LT(apart_mm(*r.operations[0].place.measured_offset, *r.operations[0].place.truth_offset), 0.1);
+}
+
+// A part lost in one cycle comes back with the next tray, and the rehearsal applies again: a run
+// of two cycles behaves as `serve`'s fresh cell per cycle.
+TEST(LookAfterRelease, ALostPartIsResuppliedAndTheRehearsalRepeatsEachCycle) {
+  JobConfig job = demo(1);
+  job.cycles = 2;
+  job.sim_slips.push_back({"red_block", 0.0, 0.9, 0.0});
+  CellConfig cell = placing_cell();
+  cell.recovery[Outcome::placed_off] = {RecoveryAction::skip, 0};
+  SimRun run(cell, job);
+  const JobReport r = run.run([&](Sequencer& s) { s.set_before_cycle([&](int c) { resupply(*run.world, run.cell, run.job, c); }); });
+  ASSERT_EQ(r.operations.size(), 2u);
+  for (const auto& op : r.operations) EXPECT_EQ(op.outcome, Outcome::placed_off) << op.cycle << ": " << op.detail;
+  run.world->remove_object("red_block");
+  EXPECT_EQ(resupply(*run.world, run.cell, run.job, 2), 3);
+  EXPECT_TRUE(run.world->object("red_block"));
+}
+
 // --- The learned placement offset (issue 18, item 3) -------------------------------------------
 
 struct Cycles {
