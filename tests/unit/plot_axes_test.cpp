@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <optional>
 #include <random>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -168,8 +167,13 @@ TEST_F(TimeAxis, ANightShiftShowsTheDateWhereTheDayChanges) {
   EXPECT_EQ(dates, (Labels{"2026-12-12", "", "2026-12-13", "", "", ""}));
   EXPECT_EQ(a.title, "local time");
   const Axis week = time_axis(at("2026-12-07T05:00:00Z"), at("2026-12-13T21:00:00Z"), 6);
-  const std::regex hhmm("([01][0-9]|2[0-3]):[0-5][0-9]");
-  for (const auto& t : week.ticks) EXPECT_TRUE(std::regex_match(t.label, hhmm)) << t.label;
+  // HH:MM by hand: std::regex trips GCC 12's maybe-uninitialized under the sanitizers (-Werror).
+  auto hhmm = [](const std::string& l) {
+    auto digit = [](char c) { return c >= '0' && c <= '9'; };
+    return l.size() == 5 && digit(l[0]) && digit(l[1]) && l[2] == ':' && digit(l[3]) && digit(l[4]) &&
+           std::stoi(l.substr(0, 2)) < 24 && std::stoi(l.substr(3, 2)) < 60;
+  };
+  for (const auto& t : week.ticks) EXPECT_TRUE(hhmm(t.label)) << t.label;
   EXPECT_LE(week.ticks.size(), 7u);
 }
 
