@@ -460,10 +460,7 @@ std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, c
   const auto applied = learning ? placements_->correction(key, context) : std::nullopt;
   // Nothing of an earlier release stays in the report: a retry that fails before its release
   // leaves no figure of where the part lay before it was picked up again.
-  report.placed_error_mm.reset();
-  report.placed_yaw_deg.reset();
-  report.truth_offset.reset();
-  report.measured_offset.reset();
+  report.clear_placed();
   report.correction = applied;
   report.correction_samples = applied ? static_cast<int>(placements_->entries().at(key).errors.size()) : 0;
   ++report.releases;
@@ -577,10 +574,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       r.message = fmt::format("{}; retry {} of {}: picking it up again", f->detail, attempt + 1, rec.attempts);
       emit(r);
       // From here the part is being picked up again: where it lay says nothing about the outcome.
-      rep.place.placed_error_mm.reset();
-      rep.place.placed_yaw_deg.reset();
-      rep.place.truth_offset.reset();
-      rep.place.measured_offset.reset();
+      rep.place.clear_placed();
       PartEntry again = part;
       again.base_T_marker = placed.base_T_part_marker;
       again.look.kind = LookSpec::Kind::tool_pose;

@@ -101,6 +101,13 @@ struct PlaceReport : AlignmentReport {
   std::optional<control::PlanarOffset> correction;
   int correction_samples = 0;
   int releases = 0;  ///< 1, and one more for each placed_off retry
+  /// Forgets where the part lay (a new release, or a retry picking it up again).
+  void clear_placed() {
+    placed_error_mm.reset();
+    placed_yaw_deg.reset();
+    truth_offset.reset();
+    measured_offset.reset();
+  }
 };
 
 struct OperationReport {
