@@ -80,13 +80,34 @@ endfunction()
 # usually win; a false report from it would fail the stage loudly. A no_sanitize attribute per
 # function was not tried: GCC's inliner refuses callees whose sanitizer attributes differ from the
 # caller's, so the hot loops would likely call Eigen out of line.
+#
+# FIXTURE names the files that are the other tests' fixture rather than what they test: the
+# simulated camera's renderer. AddressSanitizer does not instrument them in this target, and their
+# own test executable compiles an instrumented copy of them (parapick_checked_copy), which its own
+# objects put first on the link line. Instrumented, the renderer was most of the sanitizer stage's
+# time (a two-cycle sequencer test: 36.7 s under ASan, 6-8 s in the release build; perf in the
+# release build: 60 % of it in Renderer::expose and its value noise, 16 % in develop).
 function(parapick_hot_code target)
-  cmake_parse_arguments(H "" "" "SINGLE_THREADED" ${ARGN})
+  cmake_parse_arguments(H "" "" "SINGLE_THREADED;FIXTURE" ${ARGN})
   if(PARAPICK_SANITIZE)
     target_compile_options(${target} PRIVATE -O2)
+    # A file with its own options is compiled on its own, outside the unity batches.
     if("thread" IN_LIST _parapick_sanitizers AND H_SINGLE_THREADED)
-      # A file with its own options is compiled on its own, outside the unity batches.
       set_source_files_properties(${H_SINGLE_THREADED} PROPERTIES COMPILE_OPTIONS -fno-sanitize=thread)
     endif()
+    if("address" IN_LIST _parapick_sanitizers AND H_FIXTURE)
+      set_source_files_properties(${H_FIXTURE} PROPERTIES COMPILE_OPTIONS -fno-sanitize=address)
+    endif()
+  endif()
+endfunction()
+
+# The instrumented copy of a FIXTURE file in the test executable that tests it (see above); no
+# copy where nothing was left out. `files` are paths below the project's root.
+function(parapick_checked_copy target)
+  if(PARAPICK_SANITIZE AND "address" IN_LIST _parapick_sanitizers)
+    list(TRANSFORM ARGN PREPEND "${PROJECT_SOURCE_DIR}/")
+    target_sources(${target} PRIVATE ${ARGN})
+    # In this directory the file has no options of its own: a unity batch would take it in.
+    set_source_files_properties(${ARGN} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   endif()
 endfunction()

@@ -33,7 +33,7 @@ parapick_hot_code(parapick_vision SINGLE_THREADED vision/detector.cpp vision/det
 add_library(parapick_sim STATIC sim/scene.cpp sim/renderer.cpp sim/world.cpp)
 target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc opencv_imgcodecs)
 parapick_target_defaults(parapick_sim)
-parapick_hot_code(parapick_sim SINGLE_THREADED sim/renderer.cpp sim/scene.cpp)
+parapick_hot_code(parapick_sim SINGLE_THREADED sim/renderer.cpp sim/scene.cpp FIXTURE sim/renderer.cpp)
 
 add_library(parapick_cell STATIC
   cell/config_error.cpp

@@ -56,7 +56,8 @@ parapick_unit_test(modbus_codec_test unit/modbus_codec_test.cpp)
 target_link_libraries(modbus_codec_test PRIVATE parapick_modbus)
 parapick_unit_test(monte_carlo_long_test unit/monte_carlo_long_test.cpp LABEL long)
 target_link_libraries(monte_carlo_long_test PRIVATE parapick_control)
-target_link_libraries(sim_test PRIVATE opencv_imgproc)
+target_link_libraries(sim_test PRIVATE opencv_imgproc opencv_imgcodecs)
+parapick_checked_copy(sim_test lib/sim/renderer.cpp)  # the renderer's own tests check it under ASan
 
 # The CLI as a user runs it: real files in a temporary directory, exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
