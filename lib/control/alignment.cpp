@@ -15,18 +15,6 @@ std::string_view to_string(Strategy s) { return s == Strategy::paper ? "paper" :
 
 std::string_view to_string(GainUnits u) { return u == GainUnits::depth_normalised ? "depth_normalised" : "mm_per_px"; }
 
-std::string_view to_string(AlignState s) {
-  switch (s) {
-    case AlignState::coarse: return "coarse";
-    case AlignState::translate: return "fine_translate";
-    case AlignState::rotate: return "fine_rotate";
-    case AlignState::refine: return "fine_pose";
-    case AlignState::aligned: return "aligned";
-    case AlignState::failed: return "failed";
-  }
-  return "?";
-}
-
 Pose cam_T_goal(const vision::AlignmentGoal& goal) {
   return geometry::make_pose(geometry::rot_z(goal.angle_rad), {0.0, 0.0, goal.depth_mm});
 }
@@ -100,8 +88,8 @@ Decision Alignment::move(AlignState from, const Pose& cam_T_camnext) {
   if (moves() >= config_.max_moves) return fail(from, "not converged in " + std::to_string(config_.max_moves) + " moves");
   if (from == AlignState::coarse) ++moves_coarse_;
   else ++moves_fine_;
-  if (from == AlignState::translate) ++moves_translate_;
-  if (from == AlignState::rotate) ++moves_rotate_;
+  if (from == AlignState::fine_translate) ++moves_translate_;
+  if (from == AlignState::fine_rotate) ++moves_rotate_;
   looked_again_ = false;
   Decision d;
   d.kind = Decision::Kind::move;
@@ -137,21 +125,21 @@ Decision Alignment::paper_step3(const Observation& obs) {
 Decision Alignment::paper_translate(const Observation& obs) {
   const double depth_mm = obs.errors.e6 + goal_.depth_mm;  // eq. 3
   if (config_.gains.units == GainUnits::depth_normalised && !(depth_mm > 0.0))
-    return fail(AlignState::translate,
+    return fail(AlignState::fine_translate,
                 fmt::format("eq. 3 gives no depth ({:.1f} mm) to turn the centre error into a move (gains.units: depth_normalised)",
                             depth_mm));
-  return move(AlignState::translate, translate_law(obs.errors, config_.gains, depth_mm, &camera_));
+  return move(AlignState::fine_translate, translate_law(obs.errors, config_.gains, depth_mm, &camera_));
 }
 
 Decision Alignment::paper_rotate(const Observation& obs) {
   const RotationGains g = rotation_gains(obs.corners_undistorted_px, camera_, config_.gains.k_deg_per_px, goal_.angle_rad,
                                          config_.k3_sign_margin_px);
   if (!g.decided())
-    return fail(AlignState::rotate,
+    return fail(AlignState::fine_rotate,
                 fmt::format("the K3 rule cannot tell the turn's sign: the sign sum is {:.0f} px^2, within the {:.0f} px^2 that {} px "
                             "of corner error could make (the marker is turned some 45 degrees from the goal's {:.1f})",
                             g.sum_px2, g.margin_px2, config_.k3_sign_margin_px, geometry::rad_to_deg(goal_.angle_rad)));
-  return move(AlignState::rotate, rotate_law(obs.errors, g, goal_.angle_rad));
+  return move(AlignState::fine_rotate, rotate_law(obs.errors, g, goal_.angle_rad));
 }
 
 Decision Alignment::decide_paper(const Observation& obs) {
@@ -160,19 +148,19 @@ Decision Alignment::decide_paper(const Observation& obs) {
   const bool tilted = std::max(std::abs(e.e3), std::abs(e.e4)) > config_.delta_px;
   switch (state_) {
     case AlignState::coarse:
-      state_ = AlignState::translate;
+      state_ = AlignState::fine_translate;
       return move(AlignState::coarse, coarse_move(obs.cam_T_marker_paper, cam_T_goal_));
-    case AlignState::translate:
+    case AlignState::fine_translate:
       if (off_centre) return paper_translate(obs);
       // The printed Step 2.1 says "else if tilted go to Step 3"; the intended branch goes to 2.2.
       if (tilted) {
-        state_ = AlignState::rotate;
+        state_ = AlignState::fine_rotate;
         return paper_rotate(obs);
       }
       return paper_step3(obs);
-    case AlignState::rotate:
+    case AlignState::fine_rotate:
       if (tilted) return paper_rotate(obs);
-      state_ = AlignState::translate;
+      state_ = AlignState::fine_translate;
       if (off_centre) return paper_translate(obs);
       return paper_step3(obs);
     default:
@@ -183,7 +171,7 @@ Decision Alignment::decide_paper(const Observation& obs) {
 
 Decision Alignment::decide_fast(const Observation& obs) {
   if (state_ == AlignState::coarse) {
-    state_ = AlignState::refine;
+    state_ = AlignState::fine_pose;
     return move(AlignState::coarse, coarse_move(obs.cam_T_marker, cam_T_goal_) * applied_correction());
   }
   if (moves_fine_ == 0) first_residual_ = coarse_move(obs.cam_T_marker, cam_T_goal_);
@@ -201,7 +189,7 @@ Decision Alignment::decide_fast(const Observation& obs) {
     looked_again_ = true;
     Decision d;
     d.kind = Decision::Kind::look_again;
-    d.state = AlignState::refine;
+    d.state = AlignState::fine_pose;
     d.frames = config_.frames_near_tolerance;
     return d;
   }
@@ -213,7 +201,7 @@ Decision Alignment::decide_fast(const Observation& obs) {
     d.cam_T_marker = obs.cam_T_marker;
     return d;
   }
-  return move(AlignState::refine, coarse_move(obs.cam_T_marker, cam_T_goal_));
+  return move(AlignState::fine_pose, coarse_move(obs.cam_T_marker, cam_T_goal_));
 }
 
 }  // namespace parapick::control

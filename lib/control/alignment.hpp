@@ -52,6 +52,7 @@
 #include <string>
 #include <string_view>
 
+#include "lib/control/align_state.hpp"
 #include "lib/geometry/pose.hpp"
 #include "lib/vision/camera_model.hpp"
 #include "lib/vision/marker_pose.hpp"
@@ -105,8 +106,7 @@ struct AlignmentConfig {
   std::optional<geometry::Pose> first_move_correction;
 };
 
-enum class AlignState { coarse, translate, rotate, refine, aligned, failed };
-std::string_view to_string(AlignState s);
+// AlignState, the steps as the event log names them: align_state.hpp.
 
 /// What the camera sees of the marker at one robot stop.
 struct Observation {

@@ -7,6 +7,7 @@
 
 #include "lib/control/alignment.hpp"
 #include "tests/support/views.hpp"
+#include "tests/support/vocabulary_checks.hpp"
 
 namespace parapick::control {
 namespace {
@@ -38,7 +39,7 @@ TEST(PaperStateMachine, StartsWithTheCoarseMoveOfEquation7) {
   ASSERT_EQ(d.kind, Decision::Kind::move);
   EXPECT_EQ(d.state, AlignState::coarse);
   EXPECT_TRUE(d.cam_T_camnext.isApprox(o.cam_T_marker_paper * cam_T_goal({0.0, 200.0}).inverse(), 1e-12));
-  EXPECT_EQ(a.state(), AlignState::translate);
+  EXPECT_EQ(a.state(), AlignState::fine_translate);
   EXPECT_EQ(a.moves_coarse(), 1);
 }
 
@@ -47,7 +48,7 @@ TEST(PaperStateMachine, Step21TranslatesWhileOffCentre) {
   a.next(with_errors(50, 40, 10, 10));
   const Decision d = a.next(with_errors(8, -3, 10, 10));
   ASSERT_EQ(d.kind, Decision::Kind::move);
-  EXPECT_EQ(d.state, AlignState::translate);
+  EXPECT_EQ(d.state, AlignState::fine_translate);
   EXPECT_TRUE(d.cam_T_camnext.linear().isIdentity(1e-12));
   EXPECT_NEAR(d.cam_T_camnext.translation().x(), 0.2463 * 8, 1e-12);  // eq. 9, K1 = 0.2463 mm/px
   EXPECT_NEAR(d.cam_T_camnext.translation().y(), 0.2463 * -3, 1e-12);
@@ -60,8 +61,8 @@ TEST(PaperStateMachine, Step21GoesToStep22WhenCentredButTilted) {
   a.next(with_errors(50, 40, 10, 10));
   const Decision d = a.next(with_errors(1, -2, 5, -3));
   ASSERT_EQ(d.kind, Decision::Kind::move);
-  EXPECT_EQ(d.state, AlignState::rotate);
-  EXPECT_EQ(a.state(), AlignState::rotate);
+  EXPECT_EQ(d.state, AlignState::fine_rotate);
+  EXPECT_EQ(a.state(), AlignState::fine_rotate);
   // K3 = -sgn(S) K with S > 0 for this square: K3 = -0.3175 deg/px, K4 = +0.3175.
   const Pose expected = geometry::make_pose(geometry::rot_x(deg_to_rad(-0.3175 * 5)) * geometry::rot_y(deg_to_rad(0.3175 * -3)),
                                             Eigen::Vector3d::Zero());
@@ -72,10 +73,10 @@ TEST(PaperStateMachine, Step22RepeatsThenReturnsTo21) {
   Alignment a(paper_config(), {0.0, 200.0}, testing::paper_camera(false));
   a.next(with_errors(50, 40, 10, 10));
   a.next(with_errors(1, 1, 5, 5));                       // -> 2.2
-  EXPECT_EQ(a.next(with_errors(1, 1, 3, 0)).state, AlignState::rotate);  // still tilted: 2.2 again
+  EXPECT_EQ(a.next(with_errors(1, 1, 3, 0)).state, AlignState::fine_rotate);  // still tilted: 2.2 again
   const Decision back = a.next(with_errors(9, 0, 1, 1));  // level but off-centre: back to 2.1
-  EXPECT_EQ(back.state, AlignState::translate);
-  EXPECT_EQ(a.state(), AlignState::translate);
+  EXPECT_EQ(back.state, AlignState::fine_translate);
+  EXPECT_EQ(a.state(), AlignState::fine_translate);
   EXPECT_EQ(a.moves_fine(), 3);
 }
 
@@ -111,7 +112,7 @@ TEST(FastStateMachine, CoarseThenPoseCorrectionsUntilWithinTolerance) {
   o.cam_T_marker = geometry::make_pose(geometry::rot_x(deg_to_rad(0.5)), {0.3, 0, 250.2});
   const Decision d = a.next(o);
   ASSERT_EQ(d.kind, Decision::Kind::move);
-  EXPECT_EQ(d.state, AlignState::refine);
+  EXPECT_EQ(d.state, AlignState::fine_pose);
   EXPECT_TRUE(d.cam_T_camnext.isApprox(o.cam_T_marker * cam_T_goal({0.0, 250.0}).inverse(), 1e-12));
   o.cam_T_marker = geometry::make_pose(geometry::rot_x(deg_to_rad(0.05)), {0.03, -0.02, 250.05});
   const Decision done = a.next(o);
@@ -162,7 +163,7 @@ TEST(FastStateMachine, SecondLookStillOutsideMovesAndAsksAgainOnlyAtTheNextStop)
   o.frames = 5;
   const Decision moved = a.next(o);
   ASSERT_EQ(moved.kind, Decision::Kind::move);
-  EXPECT_EQ(moved.state, AlignState::refine);
+  EXPECT_EQ(moved.state, AlignState::fine_pose);
   EXPECT_EQ(a.moves(), 2);
   o.frames = 3;
   EXPECT_EQ(a.next(o).kind, Decision::Kind::look_again);  // a new stop
@@ -319,7 +320,7 @@ TEST(PaperStateMachine, AnUndecidedK3SignIsNotConvergedNotANullMove) {
                               Eigen::Vector2d(cam.u0, cam.v0 + 140), Eigen::Vector2d(cam.u0 - 140, cam.v0)};
   const Decision d = a.next(o);
   ASSERT_EQ(d.kind, Decision::Kind::failed);
-  EXPECT_EQ(d.state, AlignState::rotate);
+  EXPECT_EQ(d.state, AlignState::fine_rotate);
   EXPECT_NE(d.reason.find("cannot tell the turn's sign"), std::string::npos) << d.reason;
   EXPECT_EQ(a.moves(), 1);
   EXPECT_EQ(a.state(), AlignState::failed);
@@ -383,6 +384,18 @@ TEST(Residual, MeasuresLateralDepthTiltAndYaw) {
   EXPECT_NEAR(r.tilt_deg, 0.5, 1e-9);
   EXPECT_NEAR(r.yaw_deg, 3.0, 1e-3);
   EXPECT_NEAR(residual(geometry::make_pose(geometry::rot_z(deg_to_rad(93)), {0, 0, 200}), goal, deg_to_rad(90)).yaw_deg, 3.0, 1e-9);
+}
+
+TEST(AlignState, EachStepIsLoggedUnderItsOwnNameAndAnUnknownNameIsNone) {
+  using S = AlignState;
+  testing::expect_wire_strings(kAlignStates,
+                               {{S::coarse, "coarse"},
+                                {S::fine_translate, "fine_translate"},
+                                {S::fine_rotate, "fine_rotate"},
+                                {S::fine_pose, "fine_pose"},
+                                {S::aligned, "aligned"},
+                                {S::failed, "failed"}},
+                               align_state_from_string);
 }
 
 }  // namespace
