@@ -36,7 +36,7 @@ void generate(const fs::path& dir, int operations) {
                                         static_cast<unsigned>(date.month()), static_cast<unsigned>(date.day())));
     auto t = std::chrono::system_clock::time_point(week_start + std::chrono::days{day} + std::chrono::hours{6});
     cell::Event job;
-    job.kind = "job_start";
+    job.kind = cell::EventKind::job_start;
     job.time = t;
     out << cell::to_json(job).dump() << "\n";
     for (int i = 0; i < per_day && written < operations; ++i, ++written) {
@@ -46,14 +46,14 @@ void generate(const fs::path& dir, int operations) {
       e.part = "red_block";
       e.target = "slot_red";
       e.time = t;
-      e.kind = "operation_start";
+      e.kind = cell::EventKind::operation_start;
       out << cell::to_json(e).dump() << "\n";
       const bool fails = rng() % 50 == 0;
-      for (const char* phase : {"pick", "place"}) {
+      for (const cell::OperationPhase phase : {cell::OperationPhase::pick, cell::OperationPhase::place}) {
         e.phase = phase;
         for (int step = 0; step < 3; ++step) {
-          e.kind = step == 0 ? "look" : "step";
-          e.state = step == 0 ? "coarse" : "fine_pose";
+          e.kind = step == 0 ? cell::EventKind::look : cell::EventKind::step;
+          e.state = step == 0 ? control::AlignState::coarse : control::AlignState::fine_pose;
           const double scale = step == 0 ? 20.0 : 0.5;
           e.errors = vision::ImageErrors{scale * n(rng), scale * n(rng), 0.1 * scale * n(rng), 0.1 * scale * n(rng), 0.01 * n(rng),
                                          scale * n(rng)};
@@ -70,8 +70,8 @@ void generate(const fs::path& dir, int operations) {
           out << cell::to_json(e).dump() << "\n";
         }
         e.move.reset();
-        e.kind = "aligned";
-        e.state = "aligned";
+        e.kind = cell::EventKind::aligned;
+        e.state = control::AlignState::aligned;
         e.moves = 2;
         out << cell::to_json(e).dump() << "\n";
         e.errors.reset();
@@ -79,14 +79,14 @@ void generate(const fs::path& dir, int operations) {
         e.corners_px.reset();
         e.moves = -1;
         e.compute_ms = -1;
-        e.state.clear();
-        e.kind = "gripping";
+        e.state.reset();
+        e.kind = cell::EventKind::gripping;
         out << cell::to_json(e).dump() << "\n";
-        e.kind = phase;
+        e.kind = phase == cell::OperationPhase::pick ? cell::EventKind::pick : cell::EventKind::place;
         out << cell::to_json(e).dump() << "\n";
       }
-      e.phase.clear();
-      e.kind = "operation_end";
+      e.phase.reset();
+      e.kind = cell::EventKind::operation_end;
       e.duration_s = 9.0 + 0.5 * n(rng);
       e.outcome = fails ? "marker_not_found" : "ok";
       e.message = fails ? "marker 'square' not found at the look pose" : "";
@@ -98,7 +98,7 @@ void generate(const fs::path& dir, int operations) {
       e.message.clear();
       if (fails && written % 5 == 0) {  // snapshots are capped: one failure in five keeps one
         const std::string base = fmt::format("snap-{}-c{}-o{}-marker_not_found", written, e.cycle, e.operation);
-        e.kind = "operation_end";
+        e.kind = cell::EventKind::operation_end;
         e.outcome = "marker_not_found";
         std::ofstream(dir / "snapshots" / (base + ".jsonl")) << cell::to_json(e).dump() << "\n";
         std::ofstream(dir / "snapshots" / (base + ".jpg")) << std::string(60000, '\xff');  // the size of a real one

@@ -13,7 +13,7 @@
 #include "app/commands/event_logging.hpp"
 #include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
-#include "app/commands/progress_sink.hpp"
+#include "app/commands/console_progress.hpp"
 #include "app/embedded/demo_config.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/record/recorder.hpp"
@@ -104,7 +104,7 @@ int run_job(const RunOptions& opt) {
       robot = recording_robot.get();
       camera = recording_camera.get();
     }
-    ProgressSink progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
+    ConsoleProgress progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
     cell::FanoutSink sinks;
     sinks.add(progress);
     if (logging.log) sinks.add(*logging.log);

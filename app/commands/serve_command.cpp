@@ -32,26 +32,27 @@ struct CtlOptions {
 /// One request, one reply line, within the timeout. Returns the exit status.
 int ctl(const CtlOptions& opt) {
   const std::string& cmd = opt.words.at(0);
+  const auto command = cell::control_command_from_string(cmd);
   common::Json req = common::Json::object();
   req.set("cmd", cmd);
   const auto arg = [&]() -> std::optional<std::string> {
     if (opt.words.size() < 2) return std::nullopt;
     return opt.words[1];
   }();
-  if (cmd == "load") {
+  if (command == cell::ControlCommand::load) {
     if (!arg) {
       std::cerr << "parapick ctl load: give the job file: parapick ctl load JOB.yaml\n";
       return kExitBadInput;
     }
     req.set("job", std::filesystem::absolute(*arg).string());  // the daemon's working directory is not ours
-  } else if (cmd == "start" && arg) {
+  } else if (command == cell::ControlCommand::start && arg) {
     try {
       req.set("cycles", std::stoi(*arg));
     } catch (const std::exception&) {
       std::cerr << fmt::format("parapick ctl start: '{}' is not a number of cycles\n", *arg);
       return kExitBadInput;
     }
-  } else if (cmd == "ack") {
+  } else if (command == cell::ControlCommand::ack) {
     if (!arg) {
       std::cerr << "parapick ctl ack: give the decision: retry (redo the operation) or skip (go on with the next)\n";
       return kExitBadInput;
@@ -154,8 +155,7 @@ void add_serve_command(CLI::App& app, int& exit_code) {
       ->required()
       ->check([](const std::string& w) { return w.empty() ? std::string("empty") : std::string(); });
   ctl_cmd->callback([c, &exit_code] {
-    const auto& known = cell::kControlCommands;
-    if (std::find(known.begin(), known.end(), c->words.front()) == known.end()) {
+    if (!cell::control_command_from_string(c->words.front())) {
       std::cerr << fmt::format("parapick ctl: '{}' is not a command: {}\n", c->words.front(), cell::control_command_list());
       exit_code = kExitBadInput;
       return;

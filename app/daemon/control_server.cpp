@@ -58,7 +58,7 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
             // Over the cap, one request is still read: an operator's abort or stop must get through.
             const auto parsed = cell::parse_control_request(line);
             const auto* r = std::get_if<cell::ControlRequest>(&parsed);
-            if (r && (r->cmd == "abort" || r->cmd == "stop")) return self->reply(self->handler(line), false);
+            if (r && (r->cmd == cell::ControlCommand::abort || r->cmd == cell::ControlCommand::stop)) return self->reply(self->handler(line), false);
             return self->reply(
                 Json::object().set("ok", false).set(
                     "error", fmt::format("too many control sessions (at most {}): only abort and stop are taken now; "

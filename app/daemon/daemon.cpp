@@ -22,7 +22,7 @@
 #include "app/daemon/control_server.hpp"
 #include "app/daemon/instance_lock.hpp"
 #include "app/daemon/mode.hpp"
-#include "app/daemon/progress.hpp"
+#include "app/daemon/run_progress.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
 #include "lib/common/file_io.hpp"
@@ -215,11 +215,11 @@ class Daemon {
 
   /// After a restart: never a motion unless the cell opted in and it is a crash with nothing held.
   void plan_startup() {
-    if (previous_ && !job_ && (previous_->phase == "holding" || previous_->phase == "awaiting_operator")) {
+    if (previous_ && !job_ && (previous_->phase == cell::RunPhase::holding || previous_->phase == cell::RunPhase::awaiting_operator)) {
       // No job given, but the gripper may hold a part: nothing starts before the operator's ack.
       const auto plan = cell::plan_resume(*previous_, 0, 0);
       cell::RunState s = *previous_;
-      s.phase = "awaiting_operator";
+      s.phase = cell::RunPhase::awaiting_operator;
       s.note = plan.reason;
       write_state(s);
       previous_ = s;
@@ -234,7 +234,7 @@ class Daemon {
     const auto plan = cell::plan_resume(*previous_, job_digest_, job_->sequence.size());
     if (plan.kind == cell::ResumePlan::Kind::ask_operator) {
       cell::RunState s = *previous_;
-      s.phase = "awaiting_operator";
+      s.phase = cell::RunPhase::awaiting_operator;
       s.note = plan.reason;
       write_state(s);
       set_mode(Mode::awaiting_operator, plan.reason);
@@ -303,8 +303,9 @@ class Daemon {
     base.cycles = total;
     base.cycle = cycle;
     base.operation = operation;
-    progress_ = std::make_unique<Progress>(state_path_, base,
-                                           opt_.dry_run ? job_->sim_state_write_fails_at : "");
+    progress_ = std::make_unique<RunProgress>(
+        state_path_, base,
+        opt_.dry_run ? cell::event_kind_from_string(job_->sim_state_write_fails_at) : std::nullopt);
     fanout_ = std::make_unique<cell::FanoutSink>();
     fanout_->add(
         *logging_.log);  // the log first: what happened is on disk before the state moves on
@@ -477,7 +478,7 @@ class Daemon {
       // The sequencer's own knowledge, not the file's: a part may be in the gripper, or the file
       // could not follow. Nothing moves before the operator has looked.
       cell::RunState s = at;
-      s.phase = "awaiting_operator";
+      s.phase = cell::RunPhase::awaiting_operator;
       s.note = ending.part_maybe_held ? held_note(at, why) : unsaved_note(at, why);
       previous_ = s;
       write_state(s);
@@ -485,23 +486,23 @@ class Daemon {
       set_mode(Mode::awaiting_operator, s.note);
     } else if (ending.end == cell::JobEnd::completed) {
       cell::RunState s = at;
-      s.phase = "done";
+      s.phase = cell::RunPhase::done;
       write_state(s);
       set_mode(Mode::ready, "job done");
     } else {
       // Ended, not crashed: the phase says so, and cycle/operation say where `start` goes on.
       cell::RunState s = at;
-      if (at.phase == "placed") {  // that operation is done: go on with the next one
+      if (at.phase == cell::RunPhase::placed) {  // that operation is done: go on with the next one
         const auto next = cell::next_after(at, job_->sequence.size());
         s.cycle = next.cycle;
         s.operation = next.operation;
       }
-      s.phase = ending.end == cell::JobEnd::stopped   ? "stopped"
-                : ending.end == cell::JobEnd::aborted ? "aborted"
-                                                      : "failed";
+      s.phase = ending.end == cell::JobEnd::stopped   ? cell::RunPhase::stopped
+                : ending.end == cell::JobEnd::aborted ? cell::RunPhase::aborted
+                                                      : cell::RunPhase::failed;
       const auto plan = cell::plan_resume(s, job_digest_, job_->sequence.size());
       if (plan.kind == cell::ResumePlan::Kind::resume) set_plan(plan, s.cycles);
-      else s.phase = "done";  // the stop came with the last operation: nothing is left to resume
+      else s.phase = cell::RunPhase::done;  // the stop came with the last operation: nothing is left to resume
       write_state(s);
       set_mode(job_ ? Mode::ready : Mode::idle,
                why + (plan_ ? "; " + plan_text(*plan_) : "") +
@@ -640,8 +641,9 @@ class Daemon {
     auto parsed = cell::parse_control_request(line);
     if (auto* why = std::get_if<std::string>(&parsed)) return error(*why);
     const auto& r = std::get<cell::ControlRequest>(parsed);
-    if (r.cmd == "status") return status();
-    if (r.cmd == "load") {
+    using C = cell::ControlCommand;
+    if (r.cmd == C::status) return status();
+    if (r.cmd == C::load) {
       const Mode m = mode();
       if (job_active(m)) return error("a job is running: stop it first");
       try {
@@ -654,28 +656,28 @@ class Daemon {
       if (m != Mode::awaiting_operator) set_mode(Mode::ready, "loaded " + r.job);
       return status();
     }
-    if (r.cmd == "start") {
+    if (r.cmd == C::start) {
       if (const std::string why = start(r.cycles); !why.empty()) return error(why);
       return status();
     }
-    if (r.cmd == "abort") {
+    if (r.cmd == C::abort) {
       // Any time, job or not: STOP, and nothing moves until reset.
       spdlog::warn("ctl abort: STOP now, motion latched");
       abort_now("parapick ctl abort");
       if (job_active(mode())) set_mode(Mode::stopping, "aborted");
       return status();
     }
-    if (r.cmd == "reset") return reset();
-    if (r.cmd == "pause" || r.cmd == "resume" || r.cmd == "stop") {
+    if (r.cmd == C::reset) return reset();
+    if (r.cmd == C::pause || r.cmd == C::resume || r.cmd == C::stop) {
       const Mode m = mode();
       {
         std::lock_guard lock(wiring_mutex_);
         if (!sequencer_ || !worker_.joinable() || !(m == Mode::running || m == Mode::paused))
           return error("no job is running");
-        if (r.cmd == "pause") {
+        if (r.cmd == C::pause) {
           pause_wanted_ = true;
           sequencer_->request_pause();
-        } else if (r.cmd == "resume") {
+        } else if (r.cmd == C::resume) {
           pause_wanted_ = false;
           sequencer_->resume();
         } else {
@@ -684,10 +686,10 @@ class Daemon {
         }
       }
       // On disk at once: a restart during a pause or a stop never resumes by itself.
-      if (progress_) progress_->set_ending(r.cmd == "resume" ? "" : r.cmd);
-      if (r.cmd == "pause")
+      if (progress_) progress_->set_ending(r.cmd == C::resume ? "" : std::string(to_string(r.cmd)));
+      if (r.cmd == C::pause)
         set_mode(Mode::paused, "after the operation under way");
-      else if (r.cmd == "resume")
+      else if (r.cmd == C::resume)
         set_mode(Mode::running);
       else
         set_mode(Mode::stopping, "after the operation under way, then home");
@@ -810,7 +812,7 @@ class Daemon {
   std::unique_ptr<CellWiring> wiring_;
   std::shared_ptr<const sim::SimWorld>
       sim_assets_;  // dry runs: whose renderer the next cells share
-  std::unique_ptr<Progress> progress_;
+  std::unique_ptr<RunProgress> progress_;
   std::unique_ptr<cell::FanoutSink> fanout_;
   std::unique_ptr<cell::Sequencer> sequencer_;
   std::thread worker_;

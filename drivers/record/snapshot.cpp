@@ -35,9 +35,9 @@ void SnapshotSink::emit(const cell::Event& e) noexcept {
     std::lock_guard lock(mutex_);
     recent_.push_back(e);
     while (recent_.size() > static_cast<std::size_t>(policy_.last_events)) recent_.pop_front();
-    if (e.kind == "operation_start") last_corners_.reset();
+    if (e.kind == cell::EventKind::operation_start) last_corners_.reset();
     if (e.corners_px) last_corners_ = e.corners_px;
-    if (e.kind == "operation_end" && e.outcome != "ok" && policy_.max_files > 0) write(e);
+    if (e.kind == cell::EventKind::operation_end && e.outcome != "ok" && policy_.max_files > 0) write(e);
   } catch (const std::exception& ex) {
     spdlog::error("snapshot: {}", ex.what());  // a failing disk loses the snapshot, not the run
   } catch (...) {

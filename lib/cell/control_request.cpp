@@ -14,13 +14,12 @@ namespace {
 using common::JsonReader;
 
 /// The keys each command takes besides "cmd".
-const std::map<std::string, std::set<std::string>, std::less<>>& commands() {
-  static const std::map<std::string, std::set<std::string>, std::less<>> c{
-      {"status", {}}, {"load", {"job"}}, {"start", {"cycles"}},
-      {"pause", {}},  {"resume", {}},    {"stop", {}},
-      {"abort", {}},  {"reset", {}},     {"ack", {"decision"}},
-  };
-  return c;
+const std::set<std::string>& keys_of(ControlCommand c) {
+  static const std::map<ControlCommand, std::set<std::string>> keys{
+      {ControlCommand::load, {"job"}}, {ControlCommand::start, {"cycles"}}, {ControlCommand::ack, {"decision"}}};
+  static const std::set<std::string> none;
+  const auto k = keys.find(c);
+  return k == keys.end() ? none : k->second;
 }
 
 std::string clip(std::string_view s) {
@@ -31,7 +30,7 @@ std::string clip(std::string_view s) {
 
 std::string control_command_list() {
   std::string list;
-  for (const auto c : kControlCommands) list += (list.empty() ? "" : ", ") + std::string(c);
+  for (const auto& entry : kControlCommands.entries) list += (list.empty() ? "" : ", ") + std::string(entry.second);
   return list;
 }
 
@@ -51,18 +50,18 @@ std::variant<ControlRequest, std::string> parse_control_request(const std::strin
   if (cmd->type != JsonReader::Type::string)
     return std::string("\"cmd\" must be a string, e.g. {\"cmd\": \"status\"}");
   ControlRequest r;
-  r.cmd = std::string(cmd->text);
-  const auto known = commands().find(r.cmd);
-  if (known == commands().end())
-    return fmt::format("unknown cmd '{}': {}", clip(r.cmd), control_command_list());
+  const auto known = control_command_from_string(cmd->text);
+  if (!known) return fmt::format("unknown cmd '{}': {}", clip(cmd->text), control_command_list());
+  r.cmd = *known;
+  const std::set<std::string>& keys = keys_of(r.cmd);
   std::set<std::string_view> seen;
   for (std::uint32_t i = 0; i < root.count; ++i) {
     const JsonReader::Value& m = *json.member(root, i);
     if (!seen.insert(m.key).second) return fmt::format("key \"{}\" is given twice", clip(m.key));
-    if (m.key != "cmd" && !known->second.count(std::string(m.key))) {
+    if (m.key != "cmd" && !keys.count(std::string(m.key))) {
       std::string allowed;
-      for (const auto& k : known->second) allowed += (allowed.empty() ? "" : ", ") + k;
-      return fmt::format("{} takes no key \"{}\"{}", r.cmd, clip(m.key),
+      for (const auto& k : keys) allowed += (allowed.empty() ? "" : ", ") + k;
+      return fmt::format("{} takes no key \"{}\"{}", to_string(r.cmd), clip(m.key),
                          allowed.empty() ? "" : " (it takes: " + allowed + ")");
     }
   }
@@ -70,12 +69,12 @@ std::variant<ControlRequest, std::string> parse_control_request(const std::strin
     const JsonReader::Value* v = json.find(root, key);
     return v && v->type == JsonReader::Type::string ? v : nullptr;
   };
-  if (r.cmd == "load") {
+  if (r.cmd == ControlCommand::load) {
     const auto* job = string_of("job");
     if (!job) return std::string("load needs \"job\": the job file's path, a string");
     r.job = std::string(job->text);
   }
-  if (r.cmd == "start") {
+  if (r.cmd == ControlCommand::start) {
     if (const JsonReader::Value* c = json.find(root, "cycles")) {
       if (c->type != JsonReader::Type::number)
         return std::string(
@@ -91,7 +90,7 @@ std::variant<ControlRequest, std::string> parse_control_request(const std::strin
       r.cycles = static_cast<int>(n);
     }
   }
-  if (r.cmd == "ack") {
+  if (r.cmd == ControlCommand::ack) {
     const auto* d = string_of("decision");
     if (!d) return std::string("ack needs \"decision\": retry or skip");
     r.decision = std::string(d->text);

@@ -11,18 +11,36 @@
 #include <string_view>
 #include <variant>
 
+#include "lib/common/vocabulary.hpp"
+
 namespace parapick::cell {
 
 inline constexpr std::size_t kMaxControlRequestBytes = 4096;
 
-/// Every command, in the order they are explained to people.
-inline constexpr std::array<std::string_view, 9> kControlCommands = {"status", "load",  "start", "pause", "resume",
-                                                                    "stop",   "abort", "reset", "ack"};
+/// Every command, in the order they are explained to people. The strings are the wire form
+/// ("cmd"), which clients and scripts send: never change one.
+enum class ControlCommand { status, load, start, pause, resume, stop, abort, reset, ack };
+inline constexpr common::Vocabulary<ControlCommand, 9> kControlCommands{{{
+    {ControlCommand::status, "status"},
+    {ControlCommand::load, "load"},
+    {ControlCommand::start, "start"},
+    {ControlCommand::pause, "pause"},
+    {ControlCommand::resume, "resume"},
+    {ControlCommand::stop, "stop"},
+    {ControlCommand::abort, "abort"},
+    {ControlCommand::reset, "reset"},
+    {ControlCommand::ack, "ack"},
+}}};
+constexpr std::string_view to_string(ControlCommand c) { return kControlCommands.name(c); }
+/// std::nullopt for a word that is no command (parse_control_request says which ones are).
+constexpr std::optional<ControlCommand> control_command_from_string(std::string_view s) {
+  return kControlCommands.find(s);
+}
 /// "status, load, ..., ack", for messages.
 std::string control_command_list();
 
 struct ControlRequest {
-  std::string cmd;       ///< status, load, start, pause, resume, stop, abort, reset, ack
+  ControlCommand cmd = ControlCommand::status;
   std::string job;       ///< load
   int cycles = 0;        ///< start: 0 = the job's own count
   std::string decision;  ///< ack: retry or skip

@@ -35,15 +35,15 @@ Json to_json(const Event& e) {
   o.set("schema", kEventSchema);
   if (e.time.time_since_epoch().count() != 0) o.set("time", common::iso_utc_ms(e.time));
   o.set("t_s", e.t_s);
-  o.set("kind", e.kind);
+  o.set("kind", std::string(to_string(e.kind)));
   if (e.operation >= 0) {
     o.set("cycle", e.cycle);
     o.set("operation", e.operation);
   }
   if (!e.part.empty()) o.set("part", e.part);
   if (!e.target.empty()) o.set("target", e.target);
-  if (!e.phase.empty()) o.set("phase", e.phase);
-  if (!e.state.empty()) o.set("state", e.state);
+  if (e.phase) o.set("phase", std::string(to_string(*e.phase)));
+  if (e.state) o.set("state", std::string(control::to_string(*e.state)));
   if (e.errors) {
     Json x = Json::object();
     x.set("e1", e.errors->e1).set("e2", e.errors->e2).set("e3", e.errors->e3).set("e4", e.errors->e4);

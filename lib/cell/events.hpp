@@ -15,6 +15,8 @@
 //   the same by the truth), placement_correction {t_mm [x, y], deg, samples} (placed: the learned
 //   offset the release was commanded with).
 // New keys may be added within version 1; a key's meaning never changes without a new version.
+// The strings of kind, phase and state: one table each, event_vocabulary.hpp and
+// lib/control/align_state.hpp.
 #pragma once
 
 #include <chrono>
@@ -22,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "lib/cell/event_vocabulary.hpp"
 #include "lib/common/json.hpp"
 #include "lib/control/alignment.hpp"
 #include "lib/control/placement_offset.hpp"
@@ -35,10 +38,12 @@ inline constexpr const char* kEventSchema = "parapick.events/1";
 struct Event {
   std::chrono::system_clock::time_point time{};  ///< set by whoever emits; the epoch = not set
   double t_s = 0.0;
-  std::string kind;
+  EventKind kind{};  ///< every emitter sets it
   int cycle = 0;
   int operation = -1;
-  std::string part, target, phase, state;
+  std::string part, target;
+  std::optional<OperationPhase> phase;
+  std::optional<control::AlignState> state;
   std::optional<vision::ImageErrors> errors;
   std::optional<geometry::Pose> move;
   std::optional<vision::DetectionQuality> quality;

@@ -29,6 +29,14 @@ ResumePlan next_after(const RunState& s, std::size_t ops) {
   return p;
 }
 
+namespace {
+
+std::string unknown_phase_note(std::string_view phase) {
+  return fmt::format("unknown phase '{}' in the state file: answer `parapick ctl ack skip` to go on", phase);
+}
+
+}  // namespace
+
 std::uint64_t text_digest(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : text) {
@@ -41,7 +49,8 @@ std::uint64_t text_digest(const std::string& text) {
 void write_state(const std::string& path, const RunState& s) {
   common::Json j = common::Json::object();
   j.set("schema", kStateSchema).set("job", s.job).set("job_digest", fmt::format("{:016x}", s.job_digest));
-  j.set("cycles", s.cycles).set("cycle", s.cycle).set("operation", s.operation).set("part", s.part).set("phase", s.phase);
+  j.set("cycles", s.cycles).set("cycle", s.cycle).set("operation", s.operation).set("part", s.part);
+  j.set("phase", std::string(to_string(s.phase)));
   if (!s.note.empty()) j.set("note", s.note);
   if (!s.ending.empty()) j.set("ending", s.ending);
   j.set("updated", common::iso_utc_s(common::utc_ms(std::chrono::system_clock::now())));
@@ -66,8 +75,14 @@ std::optional<RunState> read_state(const std::string& path) {
     s.cycle = n["cycle"].as<int>();
     s.operation = n["operation"].as<int>();
     s.part = n["part"].as<std::string>();
-    s.phase = n["phase"].as<std::string>();
-    if (n["note"]) s.note = n["note"].as<std::string>();
+    const std::string phase = n["phase"].as<std::string>();
+    if (const auto p = run_phase_from_string(phase)) {
+      s.phase = *p;
+    } else {
+      s.phase = RunPhase::awaiting_operator;
+      s.note = unknown_phase_note(phase);
+    }
+    if (n["note"] && s.note.empty()) s.note = n["note"].as<std::string>();
     if (n["ending"]) s.ending = n["ending"].as<std::string>();
   } catch (const YAML::Exception& e) {
     throw ConfigError(path, 0, 0, "", std::string("damaged state file: ") + e.what());
@@ -77,21 +92,33 @@ std::optional<RunState> read_state(const std::string& path) {
   return s;
 }
 
-bool is_terminal_phase(const std::string& phase) {
-  return phase == "idle" || phase == "done" || phase == "stopped" || phase == "aborted" || phase == "failed";
+bool is_terminal_phase(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::idle:
+    case RunPhase::done:
+    case RunPhase::stopped:
+    case RunPhase::aborted:
+    case RunPhase::failed: return true;
+    case RunPhase::started:
+    case RunPhase::holding:
+    case RunPhase::placed:
+    case RunPhase::awaiting_operator: return false;
+  }
+  return false;
 }
 
 ResumePlan plan_resume(const RunState& s, std::uint64_t job_digest, std::size_t ops) {
   ResumePlan fresh;
-  if (s.phase == "idle" || s.phase == "done") return fresh;
+  using P = RunPhase;
+  if (s.phase == P::idle || s.phase == P::done) return fresh;
   if (is_terminal_phase(s.phase)) {
     // Ended, not crashed: nothing is held; where to go on is written down. Another job starts afresh.
     if (s.job_digest != job_digest || s.cycle >= s.cycles || static_cast<std::size_t>(s.operation) >= ops) return fresh;
     return {ResumePlan::Kind::resume, s.cycle, s.operation, "", false};
   }
-  if (s.phase == "holding" || s.phase == "awaiting_operator") {
+  if (s.phase == P::holding || s.phase == P::awaiting_operator) {
     ResumePlan p{ResumePlan::Kind::ask_operator, s.cycle, s.operation,
-                 s.phase == "awaiting_operator" && !s.note.empty()
+                 s.phase == P::awaiting_operator && !s.note.empty()
                      ? s.note
                      : fmt::format("the gripper may hold part '{}' (cycle {}, operation {}): the daemon stopped between picking "
                                    "and placing it. Look, then answer: `parapick ctl ack retry` (gripper empty, part back at "
@@ -104,17 +131,16 @@ ResumePlan plan_resume(const RunState& s, std::uint64_t job_digest, std::size_t 
     return {ResumePlan::Kind::ask_operator, s.cycle, s.operation,
             fmt::format("the job file changed since the interrupted run (stopped at cycle {}, operation {}, phase {}): answer "
                         "`parapick ctl ack skip` to start it afresh",
-                        s.cycle, s.operation, s.phase)};
+                        s.cycle, s.operation, to_string(s.phase))};
   }
   const bool crashed = s.ending.empty();  // not while an operator's stop, abort or pause was under way
-  if (s.phase == "started") return {ResumePlan::Kind::resume, s.cycle, s.operation, "", crashed};  // nothing was picked yet
-  if (s.phase == "placed") {
+  if (s.phase == P::started) return {ResumePlan::Kind::resume, s.cycle, s.operation, "", crashed};  // nothing was picked yet
+  if (s.phase == P::placed) {
     ResumePlan p = next_after(s, ops);
     p.after_crash = crashed && p.kind == ResumePlan::Kind::resume;
     return p;
   }
-  return {ResumePlan::Kind::ask_operator, s.cycle, s.operation,
-          fmt::format("unknown phase '{}' in the state file: answer `parapick ctl ack skip` to go on", s.phase)};
+  return {ResumePlan::Kind::ask_operator, s.cycle, s.operation, unknown_phase_note(to_string(s.phase))};
 }
 
 std::optional<ResumePlan> plan_after_ack(const RunState& s, const std::string& decision, std::uint64_t job_digest,

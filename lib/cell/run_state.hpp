@@ -21,10 +21,31 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+
+#include "lib/common/vocabulary.hpp"
 
 namespace parapick::cell {
 
 inline constexpr const char* kStateSchema = "parapick.state/1";
+
+/// The phases above; the strings are what state.json says ("phase", and `status`'s progress):
+/// never change one.
+enum class RunPhase { started, holding, placed, idle, done, stopped, aborted, failed, awaiting_operator };
+inline constexpr common::Vocabulary<RunPhase, 9> kRunPhases{{{
+    {RunPhase::started, "started"},
+    {RunPhase::holding, "holding"},
+    {RunPhase::placed, "placed"},
+    {RunPhase::idle, "idle"},
+    {RunPhase::done, "done"},
+    {RunPhase::stopped, "stopped"},
+    {RunPhase::aborted, "aborted"},
+    {RunPhase::failed, "failed"},
+    {RunPhase::awaiting_operator, "awaiting_operator"},
+}}};
+constexpr std::string_view to_string(RunPhase p) { return kRunPhases.name(p); }
+/// std::nullopt for a phase this version does not write (read_state asks the operator then).
+constexpr std::optional<RunPhase> run_phase_from_string(std::string_view s) { return kRunPhases.find(s); }
 
 struct RunState {
   std::string job;
@@ -33,7 +54,7 @@ struct RunState {
   int cycle = 0;
   int operation = 0;
   std::string part;
-  std::string phase = "idle";
+  RunPhase phase = RunPhase::idle;
   std::string note;  ///< for awaiting_operator: what the daemon knows
   /// An ending the operator asked for while the job ran (stop, abort, pause), written when asked:
   /// a restart that finds it knows the job did not crash, even if the job's own end never reached
@@ -46,7 +67,8 @@ std::uint64_t text_digest(const std::string& text);
 /// Writes atomically and durably (common::write_file_atomically, mode 0640 when new); throws
 /// common::FileError naming the path when it cannot.
 void write_state(const std::string& path, const RunState& state);
-/// std::nullopt when there is no file; throws ConfigError naming the file for a damaged one.
+/// std::nullopt when there is no file; throws ConfigError naming the file for a damaged one. A
+/// phase this version does not know is read as awaiting_operator, its note saying so.
 std::optional<RunState> read_state(const std::string& path);
 
 /// What a restart does with a state it finds.
@@ -62,7 +84,7 @@ struct ResumePlan {
 };
 
 /// True for the phases written when a job ends (done, stopped, aborted, failed, idle).
-bool is_terminal_phase(const std::string& phase);
+bool is_terminal_phase(RunPhase phase);
 
 /// The operation after the state's one (the next cycle's first after a cycle's last); Kind::fresh
 /// when that was the job's last.

@@ -125,7 +125,7 @@ std::optional<Sequencer::Failure> Sequencer::commit(const Event& e) {
     // What a restart would read is not what is about to happen: command nothing more.
     robot_.stop();
     return Failure{Outcome::state_not_saved,
-                   fmt::format("the state file could not record '{}' ({}); nothing more was commanded, STOP sent", e.kind, ex.what())};
+                   fmt::format("the state file could not record '{}' ({}); nothing more was commanded, STOP sent", to_string(e.kind), ex.what())};
   }
   return std::nullopt;
 }
@@ -264,7 +264,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   if (auto f = move_to(look_pose(station), lim.max_transfer_step_mm, lim.max_transfer_step_deg)) return f;
   control::AlignmentConfig config = cell_.alignment;
   const bool learning = learn && config.strategy == control::Strategy::fast;
-  const std::string key = correction_key(ev.phase, station, ev.part);
+  const std::string key = correction_key(ev.phase.value(), station, ev.part);
   const std::uint64_t context = learning ? correction_context(station) : 0;
   if (learning) config.first_move_correction = corrections_->correction(key, context);
   control::Alignment al(config, station.goal, cell_.camera);
@@ -290,8 +290,8 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
     const Observed& o = std::get<Observed>(seen);
     const double compute = compute_ms_ + ms_since(t_control);
     report.compute_ms.push_back(compute);
-    ev.kind = first ? "look" : "step";
-    ev.state = std::string(control::to_string(d.state));
+    ev.kind = first ? EventKind::look : EventKind::step;
+    ev.state = d.state;
     ev.errors = o.obs.errors;
     ev.quality = o.detection.quality;
     ev.corners_px = o.detection.corners_px;
@@ -320,7 +320,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
           report.truth = control::residual(correction.inverse() * *t, al.goal_pose(), marker.spec.symmetry_rad());
         }
       }
-      ev.kind = "aligned";
+      ev.kind = EventKind::aligned;
       ev.truth = report.truth;
       if (config.first_move_correction) {
         ev.correction = config.first_move_correction;
@@ -344,7 +344,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   }
 }
 
-std::optional<Sequencer::Failure> Sequencer::align(const Station& station, const std::string& phase, AlignmentReport& report,
+std::optional<Sequencer::Failure> Sequencer::align(const Station& station, OperationPhase phase, AlignmentReport& report,
                                                    Aligned& aligned, Event ev, bool learn,
                                                    std::optional<cv::Rect> first_region) {
   ev.phase = phase;
@@ -359,7 +359,7 @@ std::optional<Sequencer::Failure> Sequencer::align(const Station& station, const
     const Recovery& rec = cell_.recovery[f->outcome];
     if (rec.action == RecoveryAction::retry && attempt < rec.attempts && !stop_requested_ && !abort_requested_) {
       Event r = ev;
-      r.kind = "step";
+      r.kind = EventKind::step;
       r.outcome = std::string(to_string(f->outcome));
       r.message = fmt::format("{}; retry {} of {} from the look pose", f->detail, attempt + 1, rec.attempts);
       emit(r);
@@ -379,16 +379,16 @@ std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, do
     // Said, and recorded, before the gripper moves: from here on a part may be in the gripper (the
     // daemon's state file must never claim an empty gripper that is not).
     Event g = ev;
-    g.kind = "gripping";
-    g.phase = close ? "pick" : "place";
+    g.kind = EventKind::gripping;
+    g.phase = close ? OperationPhase::pick : OperationPhase::place;
     emit(g);
     if (auto f = commit(g)) return f;
   }
   if (close) holding_ = true;  // whether or not the close succeeds: it may have closed on the part
   if (auto f = gripper(close)) return f;
   holding_ = close;
-  ev.kind = close ? "pick" : "place";
-  ev.phase = ev.kind;
+  ev.kind = close ? EventKind::pick : EventKind::place;
+  ev.phase = close ? OperationPhase::pick : OperationPhase::place;
   emit(ev);
   return move_to(above, lim.max_coarse_step_mm, lim.max_coarse_step_deg);
 }
@@ -451,7 +451,7 @@ std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, c
   // its supply, so what the releases after a supply pick do is not what its release does (with
   // equal view it lands where it was seen: a learned 0.34 mm applied to one put it 0.32 mm off;
   // without, the view's own error stays). Its releases learn under a key of their own.
-  const std::string key = correction_key("place", target, part.name) + (repicked ? "/again" : "");
+  const std::string key = correction_key(OperationPhase::place, target, part.name) + (repicked ? "/again" : "");
   const bool learning = pl.verify && pl.learn.enabled;
   // Both stations: the place view follows the part's pick goal, and the part sits in the fingers
   // as its pick left it.
@@ -482,8 +482,8 @@ std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, c
   if (!pl.verify) return std::nullopt;
   auto looked = look_after_release(part, target, at_target);
   Event e = ev;
-  e.kind = "placed";
-  e.phase = "place";
+  e.kind = EventKind::placed;
+  e.phase = OperationPhase::place;
   e.placed_truth = report.truth_offset;
   e.placement_correction = applied;
   e.placement_samples = report.correction_samples;
@@ -524,14 +524,14 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
   ev.part = op.part;
   ev.target = op.target;
   Event start_event = ev;
-  start_event.kind = "operation_start";
+  start_event.kind = EventKind::operation_start;
   emit(start_event);
   auto finish = [&](Outcome o, std::string detail) {
     rep.outcome = o;
     rep.detail = std::move(detail);
     rep.duration_s = ms_since(t0) / 1000.0;
     Event e = ev;
-    e.kind = "operation_end";
+    e.kind = EventKind::operation_end;
     e.duration_s = rep.duration_s;
     e.outcome = std::string(to_string(o));
     e.message = rep.detail;
@@ -544,7 +544,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
 
     // Pick.
     Aligned at_part;
-    if (auto f = align(part, "pick", rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
+    if (auto f = align(part, OperationPhase::pick, rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
     if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev)) return finish(f->outcome, f->detail);
 
     // Place, and look.
@@ -557,7 +557,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
           g && std::abs(geometry::wrap_angle(g->angle_rad - target.goal.angle_rad)) < 1e-9)
         viewed.goal = *g;
     for (int attempt = 0;; ++attempt) {
-      if (auto f = align(viewed, "place", rep.place, at_target, ev)) return finish(f->outcome, f->detail);
+      if (auto f = align(viewed, OperationPhase::place, rep.place, at_target, ev)) return finish(f->outcome, f->detail);
       Placed placed;
       auto f = release_at(part, target, viewed, at_target, rep.place, ev, placed, attempt > 0);
       if (!f) break;
@@ -568,8 +568,8 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       // Pick it up from where it lies, seen from here, and place it again. Not learned: the look
       // pose is this one, not the part's station's.
       Event r = ev;
-      r.kind = "step";
-      r.phase = "place";
+      r.kind = EventKind::step;
+      r.phase = OperationPhase::place;
       r.outcome = std::string(to_string(f->outcome));
       r.message = fmt::format("{}; retry {} of {}: picking it up again", f->detail, attempt + 1, rec.attempts);
       emit(r);
@@ -581,7 +581,7 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       again.look.base_T_tool = robot_.base_T_tool();
       AlignmentReport repick;
       Aligned at_again;
-      if (auto g = align(again, "pick", repick, at_again, ev, false, placed.seen_px)) return finish(g->outcome, g->detail);
+      if (auto g = align(again, OperationPhase::pick, repick, at_again, ev, false, placed.seen_px)) return finish(g->outcome, g->detail);
       if (auto g = grip_at(at_again.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
         return finish(g->outcome, g->detail);
     }
@@ -641,7 +641,7 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
   JobReport job;
   {
     Event e;
-    e.kind = "job_start";
+    e.kind = EventKind::job_start;
     e.message = fmt::format("{} operations x {} cycles, strategy {}", job_.sequence.size(), total_cycles,
                             control::to_string(cell_.alignment.strategy));
     emit(e);
@@ -662,13 +662,13 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
       if (pause_requested_ && !stop_requested_) {  // between operations: nothing is held
         paused_ = true;
         Event p;
-        p.kind = "paused";
+        p.kind = EventKind::paused;
         emit(p);
         std::unique_lock lock(pause_mutex_);
         pause_cv_.wait(lock, [this] { return !pause_requested_ || stop_requested_; });
         paused_ = false;
         Event r;
-        r.kind = "resumed";
+        r.kind = EventKind::resumed;
         emit(r);
       }
       if (stop_requested_) {
@@ -704,7 +704,7 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
   job.part_maybe_held = holding_;
   job.duration_s = elapsed_s();
   Event e;
-  e.kind = "job_end";
+  e.kind = EventKind::job_end;
   e.outcome = job.stopped ? "stopped" : "done";
   e.message = job.stop_reason;
   emit(e);

@@ -168,14 +168,15 @@ class Sequencer {
   /// goal follows the part's pick goal, and two parts placed at one target would otherwise replace
   /// each other's entry), and a fingerprint of the calibration (camera, hand-eye) and the station
   /// (look pose, marker, goal).
-  static std::string correction_key(const std::string& phase, const Station& s, const std::string& part) {
-    return phase == "place" ? phase + "/" + s.name + "/" + part : phase + "/" + s.name;
+  static std::string correction_key(OperationPhase phase, const Station& s, const std::string& part) {
+    const std::string p(to_string(phase));
+    return phase == OperationPhase::place ? p + "/" + s.name + "/" + part : p + "/" + s.name;
   }
   std::uint64_t correction_context(const Station& s) const;
 
   /// The learned placement offsets (control/placement_offset.hpp) to use and add to, e.g. the
   /// daemon's; `on_learned` after each addition. Set before run(). Without one the sequencer
-  /// learns into its own, for this job only. Keys are correction_key("place", target, part), and
+  /// learns into its own, for this job only. Keys are correction_key(place, target, part), and
   /// that plus "/again" for the releases of placed_off retries.
   void set_placements(control::PlacementTable* table, std::function<void(const control::PlacementTable&)> on_learned = {});
   const control::PlacementTable& placements() const { return *placements_; }
@@ -234,7 +235,7 @@ class Sequencer {
   /// placed_off part lies: another look pose would drop the station's entry).
   /// `first_region`: where to search first at the first look of each attempt (a re-pick's part,
   /// where the look after release saw it beside its target).
-  std::optional<Failure> align(const Station& station, const std::string& phase, AlignmentReport& report,
+  std::optional<Failure> align(const Station& station, OperationPhase phase, AlignmentReport& report,
                                Aligned& aligned, Event base_event, bool learn = true,
                                std::optional<cv::Rect> first_region = std::nullopt);
   std::optional<Failure> align_once(const Station& station, AlignmentReport& report, Aligned& aligned, Event base_event,

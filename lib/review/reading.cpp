@@ -13,7 +13,9 @@
 #include <iterator>
 #include <thread>
 
+#include "lib/cell/event_vocabulary.hpp"
 #include "lib/common/json_read.hpp"
+#include "lib/control/align_state.hpp"
 #include "lib/review/calendar.hpp"
 
 namespace parapick::review {
@@ -165,8 +167,8 @@ class Reader {
       example(r, fmt::format("{}:{}: schema '{}' is not {}", path, number, schema, kSchema));
       return;
     }
-    const std::string_view kind = str(j_, o, "kind");
-    if (kind.empty()) {
+    const std::string_view kind_text = str(j_, o, "kind");
+    if (kind_text.empty()) {
       ++r.problems.bad_lines;
       example(r, fmt::format("{}:{}: no kind", path, number));
       return;
@@ -187,13 +189,18 @@ class Reader {
     const int cycle = static_cast<int>(num(j_, o, "cycle").value_or(0));
     const int op = static_cast<int>(num(j_, o, "operation").value_or(-1));
     const std::string_view phase = str(j_, o, "phase");
-    if (kind == "job_start") {
+    // A kind this version does not know (a later writer's, within version 1): nothing to count.
+    const auto kind = cell::event_kind_from_string(kind_text);
+    if (!kind) return;
+    using K = cell::EventKind;
+    if (kind == K::job_start) {
       ++r.jobs;
       open_ = {};
-    } else if (kind == "look" || kind == "step") {
+    } else if (kind == K::look || kind == K::step) {
       auto& a = slot(phase);
       if (const auto e = errors(o)) a.steps.push_back(*e);
-      if (!a.coarse_mm && str(j_, o, "state") == "coarse") {
+      if (!a.coarse_mm &&
+          control::align_state_from_string(str(j_, o, "state")) == control::AlignState::coarse) {
         if (const auto* m = j_.find(o, "move")) {
           const auto* t = j_.find(*m, "t_mm");
           if (t && t->type == Type::array && t->count == 3) {
@@ -205,7 +212,7 @@ class Reader {
           }
         }
       }
-    } else if (kind == "aligned") {
+    } else if (kind == K::aligned) {
       OpenAlignment a = std::move(slot(phase));
       slot(phase) = OpenAlignment{};
       Alignment done;
@@ -226,7 +233,7 @@ class Reader {
                 s2 += JsonReader::number(*x) * JsonReader::number(*x);
           return std::sqrt(s2);
         };
-        const std::string station(str(j_, o, phase == "place" ? "target" : "part"));
+        const std::string station(str(j_, o, is_place(phase) ? "target" : "part"));
         const std::string key = std::string(phase) + "/" + station;
         if (auto it = r.learned.find(key); it == r.learned.end() || ms >= it->second.time_ms)
           r.learned[key] = LearnedSeen{norm3("t_mm"), norm3("r_deg"),
@@ -237,7 +244,7 @@ class Reader {
                    fmt::format("{} {}, cycle {} op {}{}", str(j_, o, "part"), phase, cycle, op,
                                ms ? ", " + short_local(ms) : ""),
                    done.moves, std::move(a.steps));
-    } else if (kind == "placed") {
+    } else if (kind == K::placed) {
       Placement x;
       x.end_ms = ms;
       x.station = fmt::format("{}/{}", str(j_, o, "target"), str(j_, o, "part"));
@@ -253,9 +260,9 @@ class Reader {
         x.correction_samples = static_cast<int>(num(j_, *c, "samples").value_or(0));
       }
       r.placements.push_back(std::move(x));
-    } else if (kind == "operation_start") {
+    } else if (kind == K::operation_start) {
       open_ = {};
-    } else if (kind == "operation_end") {
+    } else if (kind == K::operation_end) {
       Operation x;
       x.end_ms = ms;
       x.cycle = cycle;
@@ -273,12 +280,17 @@ class Reader {
       r.operations.push_back(std::move(x));
       open_ = {};
     }
-    // Other kinds (gripping, pick, place, paused, job_end, and kinds added later within version 1)
-    // carry nothing the review counts.
+    // The other kinds (gripping, pick, place, paused, resumed, job_end) carry nothing the review
+    // counts.
   }
 
   // Two alignments can be open at once only across phases: one slot each, no map.
-  OpenAlignment& slot(std::string_view phase) { return phase == "place" ? open_[1] : open_[0]; }
+  // The phase as written (a key's text and a trace's label keep it); a missing or unknown one is
+  // counted with the picks.
+  static bool is_place(std::string_view phase) {
+    return cell::operation_phase_from_string(phase) == cell::OperationPhase::place;
+  }
+  OpenAlignment& slot(std::string_view phase) { return is_place(phase) ? open_[1] : open_[0]; }
   bool wanted(const Review& r, int moves) const {
     if (traces_kept_ == 0) return false;
     if (r.traces.size() < traces_kept_) return true;

@@ -22,7 +22,7 @@ class CollectingSink final : public cell::EventSink {
  public:
   void emit(const cell::Event& e) noexcept override { events.push_back(e); }
   std::vector<cell::Event> events;
-  int count(const std::string& kind, const std::string& outcome = "") const {
+  int count(cell::EventKind kind, const std::string& outcome = "") const {
     int n = 0;
     for (const auto& e : events) n += e.kind == kind && (outcome.empty() || e.outcome == outcome);
     return n;

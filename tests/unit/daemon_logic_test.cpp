@@ -11,6 +11,7 @@
 #include "lib/cell/control_request.hpp"
 #include "lib/cell/health.hpp"
 #include "lib/cell/run_state.hpp"
+#include "tests/support/vocabulary_checks.hpp"
 
 namespace parapick::cell {
 namespace {
@@ -18,7 +19,7 @@ namespace {
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
 
-RunState at(int cycle, int operation, const std::string& phase, int cycles = 2) {
+RunState at(int cycle, int operation, RunPhase phase, int cycles = 2) {
   RunState s;
   s.job = "demo.yaml";
   s.job_digest = 42;
@@ -31,46 +32,46 @@ RunState at(int cycle, int operation, const std::string& phase, int cycles = 2) 
 }
 
 TEST(ResumePlan, StartedResumesTheSameOperationPlacedTheNextHoldingAsks) {
-  auto p = plan_resume(at(1, 2, "started"), 42, 3);
+  auto p = plan_resume(at(1, 2, RunPhase::started), 42, 3);
   EXPECT_EQ(p.kind, ResumePlan::Kind::resume);
   EXPECT_EQ(p.cycle, 1);
   EXPECT_EQ(p.operation, 2);
-  p = plan_resume(at(0, 2, "placed"), 42, 3);  // the cycle's last operation: the next cycle
+  p = plan_resume(at(0, 2, RunPhase::placed), 42, 3);  // the cycle's last operation: the next cycle
   EXPECT_EQ(p.kind, ResumePlan::Kind::resume);
   EXPECT_EQ(p.cycle, 1);
   EXPECT_EQ(p.operation, 0);
-  EXPECT_EQ(plan_resume(at(1, 2, "placed"), 42, 3).kind, ResumePlan::Kind::fresh);  // that was the job's last
-  p = plan_resume(at(0, 1, "holding"), 42, 3);
+  EXPECT_EQ(plan_resume(at(1, 2, RunPhase::placed), 42, 3).kind, ResumePlan::Kind::fresh);  // that was the job's last
+  p = plan_resume(at(0, 1, RunPhase::holding), 42, 3);
   EXPECT_EQ(p.kind, ResumePlan::Kind::ask_operator);
   EXPECT_THAT(p.reason, HasSubstr("may hold part 'red_block'"));
   EXPECT_THAT(p.reason, HasSubstr("ack retry"));
-  EXPECT_EQ(plan_resume(at(0, 0, "done"), 42, 3).kind, ResumePlan::Kind::fresh);
-  EXPECT_EQ(plan_resume(at(0, 0, "idle"), 42, 3).kind, ResumePlan::Kind::fresh);
+  EXPECT_EQ(plan_resume(at(0, 0, RunPhase::done), 42, 3).kind, ResumePlan::Kind::fresh);
+  EXPECT_EQ(plan_resume(at(0, 0, RunPhase::idle), 42, 3).kind, ResumePlan::Kind::fresh);
 }
 
 TEST(ResumePlan, AnEndedJobIsNeverTakenForACrash) {
   // A crash while running: the only plan that an automatic resume may ever follow.
-  EXPECT_TRUE(plan_resume(at(1, 2, "started"), 42, 3).after_crash);
-  EXPECT_TRUE(plan_resume(at(0, 1, "placed"), 42, 3).after_crash);
+  EXPECT_TRUE(plan_resume(at(1, 2, RunPhase::started), 42, 3).after_crash);
+  EXPECT_TRUE(plan_resume(at(0, 1, RunPhase::placed), 42, 3).after_crash);
   // Stopped, aborted, failed: resume where the daemon wrote, by an operator's start only.
-  for (const char* phase : {"stopped", "aborted", "failed"}) {
+  for (const RunPhase phase : {RunPhase::stopped, RunPhase::aborted, RunPhase::failed}) {
     const auto p = plan_resume(at(1, 2, phase), 42, 3);
-    EXPECT_EQ(p.kind, ResumePlan::Kind::resume) << phase;
-    EXPECT_EQ(p.cycle, 1) << phase;
-    EXPECT_EQ(p.operation, 2) << phase;
-    EXPECT_FALSE(p.after_crash) << phase;
+    EXPECT_EQ(p.kind, ResumePlan::Kind::resume) << to_string(phase);
+    EXPECT_EQ(p.cycle, 1) << to_string(phase);
+    EXPECT_EQ(p.operation, 2) << to_string(phase);
+    EXPECT_FALSE(p.after_crash) << to_string(phase);
     EXPECT_TRUE(is_terminal_phase(phase));
-    EXPECT_EQ(plan_resume(at(1, 2, phase), 7, 3).kind, ResumePlan::Kind::fresh) << phase;  // another job: afresh
-    EXPECT_EQ(plan_resume(at(2, 0, phase), 42, 3).kind, ResumePlan::Kind::fresh) << phase;  // nothing left
+    EXPECT_EQ(plan_resume(at(1, 2, phase), 7, 3).kind, ResumePlan::Kind::fresh) << to_string(phase);  // another job: afresh
+    EXPECT_EQ(plan_resume(at(2, 0, phase), 42, 3).kind, ResumePlan::Kind::fresh) << to_string(phase);  // nothing left
   }
-  EXPECT_FALSE(is_terminal_phase("started"));
-  EXPECT_FALSE(is_terminal_phase("holding"));
+  EXPECT_FALSE(is_terminal_phase(RunPhase::started));
+  EXPECT_FALSE(is_terminal_phase(RunPhase::holding));
 }
 
 TEST(StateFile, AWriteThatCannotBeMadeThrowsNamingThePath) {
   const std::string path = ::testing::TempDir() + "/parapick-state-missing-dir/nope/state.json";
   try {
-    write_state(path, at(0, 0, "started"));
+    write_state(path, at(0, 0, RunPhase::started));
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr(path));
@@ -78,15 +79,14 @@ TEST(StateFile, AWriteThatCannotBeMadeThrowsNamingThePath) {
 }
 
 TEST(ResumePlan, AChangedJobIsNeverResumedAndAHeldPartIsAskedAboutEvenThen) {
-  auto p = plan_resume(at(0, 1, "started"), 7, 3);
+  auto p = plan_resume(at(0, 1, RunPhase::started), 7, 3);
   EXPECT_EQ(p.kind, ResumePlan::Kind::ask_operator);
   EXPECT_THAT(p.reason, HasSubstr("job file changed"));
-  EXPECT_EQ(plan_resume(at(0, 1, "holding"), 7, 3).kind, ResumePlan::Kind::ask_operator);
-  EXPECT_EQ(plan_resume(at(0, 1, "sideways"), 42, 3).kind, ResumePlan::Kind::ask_operator);
+  EXPECT_EQ(plan_resume(at(0, 1, RunPhase::holding), 7, 3).kind, ResumePlan::Kind::ask_operator);
 }
 
 TEST(OperatorDecision, RetryRedoesSkipGoesOnAndAChangedJobOnlySkips) {
-  const RunState held = at(0, 2, "awaiting_operator");
+  const RunState held = at(0, 2, RunPhase::awaiting_operator);
   auto p = plan_after_ack(held, "retry", 42, 3);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->operation, 2);
@@ -106,7 +106,7 @@ TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "state.json").string();
   EXPECT_FALSE(read_state(path));
-  RunState s = at(1, 2, "holding");
+  RunState s = at(1, 2, RunPhase::holding);
   s.job_digest = 0xfeedfacecafebeefull;
   write_state(path, s);
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);  // no temporary
@@ -114,7 +114,16 @@ TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
   ASSERT_TRUE(back);
   EXPECT_EQ(back->job_digest, s.job_digest);
   EXPECT_EQ(back->cycle, 1);
-  EXPECT_EQ(back->phase, "holding");
+  EXPECT_EQ(back->phase, RunPhase::holding);
+  // A phase this version does not write: the operator is asked, as for a part maybe held.
+  std::ofstream(path) << R"({"schema": "parapick.state/1", "job": "demo.yaml", "job_digest": "000000000000002a",
+    "cycles": 2, "cycle": 0, "operation": 1, "part": "red_block", "phase": "sideways"})";
+  const auto odd = read_state(path);
+  ASSERT_TRUE(odd);
+  EXPECT_EQ(odd->phase, RunPhase::awaiting_operator);
+  const auto plan = plan_resume(*odd, 42, 3);
+  EXPECT_EQ(plan.kind, ResumePlan::Kind::ask_operator);
+  EXPECT_THAT(plan.reason, HasSubstr("unknown phase 'sideways' in the state file"));
   std::ofstream(path) << "{\"schema\": \"parapick.state/1\", \"job\": ";
   try {
     read_state(path);
@@ -142,7 +151,7 @@ TEST(ControlRequest, EveryCommandParsesAndGarbageIsASentence) {
 }
 
 TEST(ControlRequest, OnlyStrictJsonWithTheKeysOfItsCommand) {
-  EXPECT_EQ(std::get<ControlRequest>(parse_control_request(R"({"cmd":"reset"})")).cmd, "reset");
+  EXPECT_EQ(std::get<ControlRequest>(parse_control_request(R"({"cmd":"reset"})")).cmd, ControlCommand::reset);
   const std::pair<const char*, const char*> corpus[] = {
       {"cmd: status", "not JSON"},                                  // YAML was accepted
       {R"({"cmd": "start", "cycles": 0x10})", "not JSON"},          // and so were hex numbers (16 cycles)
@@ -192,6 +201,36 @@ TEST(Health, AStaleFrameIsTenFramePeriodsAndTheLatencyButNeverUnderASecond) {
   EXPECT_EQ(stale_frame_limit(c), std::chrono::steady_clock::duration(1s));
   c.fps = 5;
   EXPECT_EQ(std::chrono::duration_cast<std::chrono::milliseconds>(stale_frame_limit(c)).count(), 2100);
+}
+
+TEST(Vocabulary, RunPhasesAndControlCommandsAreTheirWireStringsAndUnknownOnesAreNone) {
+  using P = RunPhase;
+  testing::expect_wire_strings(kRunPhases,
+                               {{P::started, "started"},
+                                {P::holding, "holding"},
+                                {P::placed, "placed"},
+                                {P::idle, "idle"},
+                                {P::done, "done"},
+                                {P::stopped, "stopped"},
+                                {P::aborted, "aborted"},
+                                {P::failed, "failed"},
+                                {P::awaiting_operator, "awaiting_operator"}},
+                               run_phase_from_string);
+  using C = ControlCommand;
+  testing::expect_wire_strings(kControlCommands,
+                               {{C::status, "status"},
+                                {C::load, "load"},
+                                {C::start, "start"},
+                                {C::pause, "pause"},
+                                {C::resume, "resume"},
+                                {C::stop, "stop"},
+                                {C::abort, "abort"},
+                                {C::reset, "reset"},
+                                {C::ack, "ack"}},
+                               control_command_from_string);
+  // A client's unknown command gets the answer it always got.
+  EXPECT_EQ(std::get<std::string>(parse_control_request(R"({"cmd": "dance"})")),
+            "unknown cmd 'dance': status, load, start, pause, resume, stop, abort, reset, ack");
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ TEST(LookAfterRelease, MeasuresThePlacedOffsetAsTheTruthDoes) {
     EXPECT_LT(std::abs(op.place.measured_offset->yaw_rad - op.place.truth_offset->yaw_rad), geometry::deg_to_rad(0.05));
     EXPECT_EQ(op.place.releases, 1);
   }
-  EXPECT_EQ(run.sink.count("placed", "ok"), 3);
+  EXPECT_EQ(run.sink.count(EventKind::placed, "ok"), 3);
   const std::string summary = to_json(r, "fast", 1).dump();
   EXPECT_NE(summary.find("\"measured_offset_mm\":"), std::string::npos);
   EXPECT_NE(summary.find("\"measured_offset_deg\":"), std::string::npos);
@@ -77,9 +77,9 @@ TEST(LookAfterRelease, APartThatSlippedIsPlacedOffAndTheRetryPlacesItAgain) {
   const auto& op = r.operations[0];
   EXPECT_EQ(op.outcome, Outcome::ok) << op.detail;
   EXPECT_EQ(op.place.releases, 2);
-  EXPECT_EQ(run.sink.count("placed", "placed_off"), 1);
-  EXPECT_EQ(run.sink.count("placed", "ok"), 1);
-  EXPECT_EQ(run.sink.count("gripping"), 4);  // pick, release, pick again, release
+  EXPECT_EQ(run.sink.count(EventKind::placed, "placed_off"), 1);
+  EXPECT_EQ(run.sink.count(EventKind::placed, "ok"), 1);
+  EXPECT_EQ(run.sink.count(EventKind::gripping), 4);  // pick, release, pick again, release
   ASSERT_TRUE(op.place.placed_error_mm);
   EXPECT_LT(*op.place.placed_error_mm, 0.3);
   EXPECT_FALSE(run.world->object("red_block")->held);
@@ -154,7 +154,7 @@ TEST(LookAfterRelease, APartNotSeenWhereItWasReleasedIsLost) {
   EXPECT_NE(r.operations[0].detail.find("20.0 mm deeper"), std::string::npos) << r.operations[0].detail;
   EXPECT_EQ(r.end, JobEnd::failed);
   EXPECT_FALSE(run.world->object("red_block"));
-  EXPECT_EQ(run.sink.count("placed", "part_lost"), 1);
+  EXPECT_EQ(run.sink.count(EventKind::placed, "part_lost"), 1);
 }
 
 // A place offset to the side: the target's own marker, of the part's kind and uncovered, is nearer
@@ -207,7 +207,7 @@ Cycles run_cycles(const CellConfig& cell, int cycles, control::PlacementTable& t
     s.set_before_cycle([&](int c) { resupply(*run.world, run.cell, run.job, c); });
   }));
   for (const auto& e : run.sink.events)
-    if (e.kind == "placed") out.placed.push_back(e);
+    if (e.kind == EventKind::placed) out.placed.push_back(e);
   return out;
 }
 

@@ -17,6 +17,7 @@
 #include "lib/common/json_read.hpp"
 #include "lib/review/review.hpp"
 #include "tests/support/file_size_limit.hpp"
+#include "tests/support/vocabulary_checks.hpp"
 
 namespace parapick::review {
 namespace {
@@ -249,6 +250,23 @@ TEST(Review, GarbledLinesUnknownSchemasAndMissingSnapshotsAreCountedAndTheRestRe
   EXPECT_THAT(to_text(r, s), HasSubstr("4 bad line(s), 0 over 1 MiB, 1 of an unknown schema, 1 missing snapshot file(s)"));
 }
 
+TEST(Review, AKindItDoesNotKnowIsSkippedWithoutCountingAsDamage) {
+  TempDir d;
+  std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
+  // A later writer's kind within version 1, and a step and a phase this version does not know.
+  log += ev("2026-12-12T06:01:30.000Z", R"("kind":"vacuum_check","cycle":0,"operation":1,"phase":"pick")");
+  log += ev("2026-12-12T06:01:31.000Z", R"("kind":"look","cycle":0,"operation":1,"phase":"hover","state":"fine_spiral")");
+  log += operation("2026-12-12T06:02:00.000Z", 1, "not_converged", 12.0, 5, 40);
+  d.file("events-2026-12-12.jsonl", log);
+  const Review r = read_logs({d.path.string()}, {});
+  const Summary s = summarize(r);
+  EXPECT_EQ(s.operations, 2);
+  EXPECT_EQ(s.failures_by_reason.at("not_converged"), 1);
+  EXPECT_EQ(r.problems.bad_lines + r.problems.unknown_schema, 0);
+  EXPECT_EQ(s.moves_per_alignment.n, 2);
+  EXPECT_DOUBLE_EQ(s.coarse_mm.mean, 40.0);
+}
+
 TEST(Review, ALineOverOneMebibyteIsSkippedAndReportedWithoutEndingTheFile) {
   TempDir d;
   std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
@@ -295,7 +313,7 @@ TEST(EventLog, TheOldestFilesGoFirstAndTheCurrentOneNever) {
   p.dir = (d.path / "logs").string();
   cell::RotatingEventLog log(p);
   cell::Event e;
-  e.kind = "job_start";
+  e.kind = cell::EventKind::job_start;
   e.time = std::chrono::system_clock::now();
   log.emit(e);
   std::ifstream in(log.path());
@@ -307,7 +325,7 @@ TEST(EventLog, TheOldestFilesGoFirstAndTheCurrentOneNever) {
 
 using testing::FileSizeLimit;
 
-cell::Event event(const std::string& kind) {
+cell::Event event(cell::EventKind kind) {
   cell::Event e;
   e.kind = kind;
   e.time = std::chrono::system_clock::now();
@@ -327,15 +345,15 @@ TEST(EventLog, WritingResumesWhenTheDiskHasRoomAgainAndStartsOnAFreshLine) {
   cell::LogPolicy p;
   p.dir = (d.path / "logs").string();
   cell::RotatingEventLog log(p);
-  log.emit(event("job_start"));
+  log.emit(event(cell::EventKind::job_start));
   const auto before = fs::file_size(log.path());
   {
     FileSizeLimit full(before + 40);  // the next line is cut after 40 bytes, then nothing fits
-    for (int k = 0; k < 5; ++k) log.emit(event("look"));
+    for (int k = 0; k < 5; ++k) log.emit(event(cell::EventKind::look));
   }
   EXPECT_EQ(log.lost(), 5u);
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // a failed log is opened again after a second
-  log.emit(event("operation_end"));
+  log.emit(event(cell::EventKind::operation_end));
   EXPECT_EQ(log.lost(), 5u);
   const auto lines = lines_of(log.path());
   ASSERT_EQ(lines.size(), 3u);
@@ -353,7 +371,7 @@ TEST(EventLog, TheFileBeingWrittenCountsAgainstTheCapAndNeverGrowsPastIt) {
   d.file("logs/events-2020-01-01.jsonl", std::string(2500, 'x') + "\n");
   d.file("logs/events-2020-01-02.jsonl", std::string(2500, 'x') + "\n");
   cell::RotatingEventLog log(p);
-  for (int k = 0; k < 100; ++k) log.emit(event("look"));
+  for (int k = 0; k < 100; ++k) log.emit(event(cell::EventKind::look));
   std::uint64_t total = 0;
   for (const auto& e : fs::directory_iterator(p.dir)) total += e.file_size();
   EXPECT_LE(total, p.max_total_bytes);
@@ -363,6 +381,39 @@ TEST(EventLog, TheFileBeingWrittenCountsAgainstTheCapAndNeverGrowsPastIt) {
   EXPECT_GT(log.lost(), 0u);
   EXPECT_GT(fs::file_size(log.path()), p.max_total_bytes - 300);  // filled up to the cap, not stopped early
   for (const auto& l : lines_of(log.path())) EXPECT_THAT(l, HasSubstr(R"("kind":"look")"));  // whole lines only
+}
+
+TEST(EventVocabulary, KindsAndPhasesAreWrittenAsEveryLogHasThemAndUnknownOnesAreNone) {
+  using K = cell::EventKind;
+  testing::expect_wire_strings(cell::kEventKinds,
+                               {{K::job_start, "job_start"},
+                                {K::operation_start, "operation_start"},
+                                {K::look, "look"},
+                                {K::step, "step"},
+                                {K::aligned, "aligned"},
+                                {K::gripping, "gripping"},
+                                {K::pick, "pick"},
+                                {K::place, "place"},
+                                {K::placed, "placed"},
+                                {K::operation_end, "operation_end"},
+                                {K::job_end, "job_end"},
+                                {K::paused, "paused"},
+                                {K::resumed, "resumed"}},
+                               cell::event_kind_from_string);
+  using P = cell::OperationPhase;
+  testing::expect_wire_strings(cell::kOperationPhases, {{P::pick, "pick"}, {P::place, "place"}},
+                               cell::operation_phase_from_string);
+  // As a line of the log: the same bytes as when the three were strings.
+  cell::Event e;
+  e.kind = K::step;
+  e.operation = 0;
+  e.phase = P::place;
+  e.state = control::AlignState::fine_pose;
+  EXPECT_EQ(cell::to_json(e).dump(),
+            R"({"schema":"parapick.events/1","t_s":0,"kind":"step","cycle":0,"operation":0,"phase":"place","state":"fine_pose"})");
+  e = cell::Event{};
+  e.kind = K::job_end;
+  EXPECT_EQ(cell::to_json(e).dump(), R"({"schema":"parapick.events/1","t_s":0,"kind":"job_end"})");
 }
 
 }  // namespace

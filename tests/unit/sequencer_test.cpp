@@ -102,10 +102,10 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
   }
   EXPECT_FALSE(run.world->gripper_closed());
   // Events: one start and one end per operation, every step with errors.
-  EXPECT_EQ(run.sink.count("operation_start"), 3);
-  EXPECT_EQ(run.sink.count("operation_end", "ok"), 3);
-  EXPECT_EQ(run.sink.count("aligned"), 6);
-  EXPECT_EQ(run.sink.count("job_end", "done"), 1);
+  EXPECT_EQ(run.sink.count(EventKind::operation_start), 3);
+  EXPECT_EQ(run.sink.count(EventKind::operation_end, "ok"), 3);
+  EXPECT_EQ(run.sink.count(EventKind::aligned), 6);
+  EXPECT_EQ(run.sink.count(EventKind::job_end, "done"), 1);
   const auto summary = to_json(r, "fast", 1).dump();
   EXPECT_NE(summary.find("\"succeeded\":3"), std::string::npos);
 }
@@ -259,7 +259,7 @@ LearnedCycles run_cycles(control::CorrectionTable& table, int cycles, const Cell
     out.reports.push_back(run.run([&](Sequencer& s) { s.set_corrections(&table); }));
     std::vector<Event> aligned;
     for (const auto& e : run.sink.events)
-      if (e.kind == "aligned") aligned.push_back(e);
+      if (e.kind == EventKind::aligned) aligned.push_back(e);
     out.aligned_events.push_back(aligned);
   }
   for (const auto& r : out.reports) {
@@ -287,7 +287,7 @@ TEST(LearnedCorrection, TheSecondCycleAppliesWhatTheFirstLearnedAndSaysSo) {
   for (const auto& e : r.aligned_events[0]) EXPECT_FALSE(e.correction) << "nothing learned yet";
   ASSERT_EQ(r.aligned_events[1].size(), 6u);
   for (const auto& e : r.aligned_events[1]) {
-    ASSERT_TRUE(e.correction) << e.part << " " << e.phase;
+    ASSERT_TRUE(e.correction) << e.part << " " << to_string(e.phase.value());
     EXPECT_EQ(e.correction_samples, 1);
     EXPECT_NE(to_json(e).dump().find("\"correction\":{\"t_mm\""), std::string::npos);
   }
@@ -330,7 +330,7 @@ TEST(LearnedCorrection, TwoPartsPlacedAtOneTargetKeepTheirOwnCorrections) {
     ASSERT_EQ(r.operations.size(), 1u);
     EXPECT_EQ(r.operations[0].outcome, Outcome::ok) << part << ": " << r.operations[0].detail;
     for (const auto& e : run.sink.events)
-      if (e.kind == "aligned" && e.phase == "place") places.push_back(e);
+      if (e.kind == EventKind::aligned && e.phase == OperationPhase::place) places.push_back(e);
   }
   ASSERT_EQ(places.size(), 4u);
   EXPECT_FALSE(places[0].correction);
@@ -352,7 +352,7 @@ TEST(LearnedCorrection, IsDroppedWhenTheCalibrationChangesAndNeverUsedByPaper) {
   CellConfig recalibrated = cell;
   recalibrated.tool_T_cam.translation().x() += 0.2;
   const auto r = run_cycles(table, 1, recalibrated);
-  for (const auto& e : r.aligned_events[0]) EXPECT_FALSE(e.correction) << e.part << " " << e.phase;
+  for (const auto& e : r.aligned_events[0]) EXPECT_FALSE(e.correction) << e.part << " " << to_string(e.phase.value());
   for (const auto& [key, c] : table.entries()) EXPECT_EQ(c.samples, 1) << key << ": relearned from scratch";
   // paper neither applies nor learns.
   const control::CorrectionTable before = table;
@@ -431,7 +431,7 @@ TEST(Observation, AStopNearToleranceTakesMoreFramesNotAMove) {
   EXPECT_EQ(asked_before_move[2] - asked_before_move[1], 6);
   EXPECT_EQ(camera.distinct, camera.asked);
   // A second look is no move and no extra step.
-  EXPECT_EQ(run.sink.count("step"),
+  EXPECT_EQ(run.sink.count(EventKind::step),
             r.operations[0].pick.moves_fine + r.operations[0].place.moves_fine);
 }
 
@@ -445,7 +445,7 @@ TEST(Failures, MarkerNotInViewIsRetriedThenSkipped) {
   ASSERT_EQ(r.operations.size(), 3u);
   EXPECT_EQ(r.operations[0].outcome, Outcome::marker_not_found);
   EXPECT_EQ(r.operations[0].pick.attempts, 3);  // recovery: retry twice, then skip
-  EXPECT_EQ(run.sink.count("step", "marker_not_found"), 2);
+  EXPECT_EQ(run.sink.count(EventKind::step, "marker_not_found"), 2);
   EXPECT_EQ(r.operations[1].outcome, Outcome::ok);  // the job went on
   EXPECT_EQ(r.operations[2].outcome, Outcome::ok);
   EXPECT_FALSE(r.stopped);
@@ -463,7 +463,7 @@ TEST(Failures, MarkerRemovedMidAlignmentIsLost) {
   });
   const JobReport r = run.run();
   EXPECT_EQ(r.operations[0].outcome, Outcome::marker_left_image) << r.operations[0].detail;
-  EXPECT_EQ(run.sink.count("operation_end", "marker_left_image"), 1);
+  EXPECT_EQ(run.sink.count(EventKind::operation_end, "marker_left_image"), 1);
 }
 
 TEST(Failures, AStepOverTheCapIsNotSent) {
@@ -513,7 +513,7 @@ TEST(Failures, ARobotFaultStopsTheJob) {
   EXPECT_TRUE(r.stopped);
   ASSERT_EQ(r.operations.size(), 1u);  // nothing after the fault
   EXPECT_EQ(r.operations[0].outcome, Outcome::robot_fault);
-  EXPECT_EQ(run.sink.count("job_end", "stopped"), 1);
+  EXPECT_EQ(run.sink.count(EventKind::job_end, "stopped"), 1);
 }
 
 TEST(Failures, AFailureWithAPartInTheGripperStopsInsteadOfSkipping) {
@@ -572,7 +572,7 @@ TEST(Stopping, TheHomeMoveIsCappedLikeEveryTransfer) {
   int moves_at_last_place = 0;
   run.robot.on_move([&](int n) {
     // Once the last part is placed and the tool has retreated, no transfer may exceed 1 mm.
-    if (run.sink.count("place") == 3 && !moves_at_last_place) {
+    if (run.sink.count(EventKind::place) == 3 && !moves_at_last_place) {
       moves_at_last_place = n;
       run.cell.limits.max_transfer_step_mm = 1.0;
     }
@@ -587,8 +587,8 @@ TEST(Stopping, TheHomeMoveIsCappedLikeEveryTransfer) {
 }
 
 struct FailingCheckpoint final : Checkpoint {
-  std::string fail_at;
-  std::vector<std::string> committed;
+  EventKind fail_at{};
+  std::vector<EventKind> committed;
   void commit(const Event& e) override {
     if (e.kind == fail_at) throw std::runtime_error("state.json: cannot write: No space left on device");
     committed.push_back(e.kind);
@@ -598,7 +598,7 @@ struct FailingCheckpoint final : Checkpoint {
 TEST(Stopping, AStateThatCannotBeRecordedBeforeGrippingCommandsNoGripper) {
   SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   FailingCheckpoint cp;
-  cp.fail_at = "gripping";
+  cp.fail_at = EventKind::gripping;
   const JobReport r = run.run([&](Sequencer& s) { s.set_checkpoint(&cp); });
   ASSERT_EQ(r.operations.size(), 1u);
   EXPECT_EQ(r.operations[0].outcome, Outcome::state_not_saved);
@@ -608,13 +608,13 @@ TEST(Stopping, AStateThatCannotBeRecordedBeforeGrippingCommandsNoGripper) {
   EXPECT_FALSE(r.part_maybe_held);
   EXPECT_TRUE(run.guard.latched());  // STOP went out, and nothing moved after it (no home)
   EXPECT_EQ(r.end, JobEnd::failed);
-  EXPECT_EQ(cp.committed, std::vector<std::string>{"operation_start"});
+  EXPECT_EQ(cp.committed, std::vector<EventKind>{EventKind::operation_start});
 }
 
 TEST(Stopping, AStateThatCannotBeRecordedAtTheStartMovesNothing) {
   SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
   FailingCheckpoint cp;
-  cp.fail_at = "operation_start";
+  cp.fail_at = EventKind::operation_start;
   const JobReport r = run.run([&](Sequencer& s) { s.set_checkpoint(&cp); });
   EXPECT_EQ(run.robot.moves(), 0);
   EXPECT_EQ(r.operations.at(0).outcome, Outcome::state_not_saved);

@@ -1,4 +1,4 @@
-#include "app/daemon/progress.hpp"
+#include "app/daemon/run_progress.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -6,28 +6,28 @@
 
 namespace parapick::app {
 
-Progress::Progress(std::string path, cell::RunState base, std::string fail_at)
+RunProgress::RunProgress(std::string path, cell::RunState base, std::optional<cell::EventKind> fail_at)
     : path_(std::move(path)), state_(std::move(base)), fail_at_(std::move(fail_at)) {}
 
-void Progress::emit(const cell::Event& e) noexcept {
+void RunProgress::emit(const cell::Event& e) noexcept {
   std::lock_guard write_lock(write_mutex_);
   std::unique_lock lock(mutex_);
   last_event_ = Clock::now();
   bool write = false;  // only for what no checkpoint records
-  if (e.kind == "operation_start") {
+  if (e.kind == cell::EventKind::operation_start) {
     state_.cycle = e.cycle;
     state_.operation = e.operation;
     state_.part = e.part;
-    state_.phase = "started";
-  } else if (e.kind == "gripping" && e.phase == "pick") {
-    state_.phase = "holding";  // the gripper is about to close: from now on a part may be held
-  } else if (e.kind == "pick") {
+    state_.phase = cell::RunPhase::started;
+  } else if (e.kind == cell::EventKind::gripping && e.phase == cell::OperationPhase::pick) {
+    state_.phase = cell::RunPhase::holding;  // the gripper is about to close: from now on a part may be held
+  } else if (e.kind == cell::EventKind::pick) {
     ++picks_;
-  } else if (e.kind == "place") {
-    state_.phase = "placed";
+  } else if (e.kind == cell::EventKind::place) {
+    state_.phase = cell::RunPhase::placed;
     write =
         true;  // best effort: if it fails the file says holding, and a restart asks the operator
-  } else if (e.kind == "operation_end") {
+  } else if (e.kind == cell::EventKind::operation_end) {
     ++(e.outcome == "ok" ? succeeded_ : failed_);
     last_outcome_ = e.outcome;
   }
@@ -41,15 +41,15 @@ void Progress::emit(const cell::Event& e) noexcept {
   }
 }
 
-void Progress::commit(const cell::Event& e) {
+void RunProgress::commit(const cell::Event& e) {
   std::lock_guard write_lock(write_mutex_);
   cell::RunState snap;
   bool fail = false;
   {
     std::lock_guard lock(mutex_);
     snap = state_;  // emit() has already taken the event in
-    if (!fail_at_.empty() && e.kind == fail_at_) {
-      fail_at_.clear();
+    if (fail_at_ && e.kind == *fail_at_) {
+      fail_at_.reset();
       fail = true;
     }
   }
@@ -59,24 +59,24 @@ void Progress::commit(const cell::Event& e) {
   cell::write_state(path_, snap);
 }
 
-common::Json Progress::status() const {
+common::Json RunProgress::status() const {
   std::lock_guard lock(mutex_);
   common::Json j = common::Json::object();
   j.set("cycle", state_.cycle)
       .set("operation", state_.operation)
       .set("part", state_.part)
-      .set("phase", state_.phase);
+      .set("phase", std::string(to_string(state_.phase)));
   j.set("succeeded", succeeded_).set("failed", failed_).set("picks", picks_);
   if (!last_outcome_.empty()) j.set("last_outcome", last_outcome_);
   return j;
 }
 
-cell::RunState Progress::snapshot() const {
+cell::RunState RunProgress::snapshot() const {
   std::lock_guard lock(mutex_);
   return state_;
 }
 
-void Progress::set_ending(const std::string& ending) {
+void RunProgress::set_ending(const std::string& ending) {
   std::lock_guard write_lock(write_mutex_);
   cell::RunState snap;
   {
@@ -91,13 +91,13 @@ void Progress::set_ending(const std::string& ending) {
   }
 }
 
-void Progress::job_changed(std::string job, std::uint64_t digest) {
+void RunProgress::job_changed(std::string job, std::uint64_t digest) {
   std::lock_guard lock(mutex_);
   state_.job = std::move(job);
   state_.job_digest = digest;
 }
 
-Progress::Clock::duration Progress::since_last_event() const {
+RunProgress::Clock::duration RunProgress::since_last_event() const {
   std::lock_guard lock(mutex_);
   return Clock::now() - last_event_;
 }

@@ -13,9 +13,9 @@ class logger;
 
 namespace parapick::app {
 
-class ProgressSink final : public cell::EventSink {
+class ConsoleProgress final : public cell::EventSink {
  public:
-  ProgressSink(std::size_t operations_per_cycle, int cycles, bool terminal);
+  ConsoleProgress(std::size_t operations_per_cycle, int cycles, bool terminal);
   void emit(const cell::Event& e) noexcept override;
 
  private:

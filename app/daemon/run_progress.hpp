@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "lib/cell/events.hpp"
@@ -16,11 +17,11 @@
 
 namespace parapick::app {
 
-class Progress final : public cell::EventSink, public cell::Checkpoint {
+class RunProgress final : public cell::EventSink, public cell::Checkpoint {
  public:
   using Clock = std::chrono::steady_clock;
   /// `fail_at`: a rehearsal (dry runs): the first commit of this event kind fails.
-  Progress(std::string path, cell::RunState base, std::string fail_at = "");
+  RunProgress(std::string path, cell::RunState base, std::optional<cell::EventKind> fail_at = std::nullopt);
 
   void emit(const cell::Event& e) noexcept override;
   void commit(const cell::Event& e) override;
@@ -41,7 +42,7 @@ class Progress final : public cell::EventSink, public cell::Checkpoint {
   std::mutex write_mutex_;  // keeps the writes in event order
   mutable std::mutex mutex_;
   cell::RunState state_;
-  std::string fail_at_;
+  std::optional<cell::EventKind> fail_at_;
   int succeeded_ = 0, failed_ = 0, picks_ = 0;
   std::string last_outcome_;
   Clock::time_point last_event_ = Clock::now();
