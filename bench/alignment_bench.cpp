@@ -2,9 +2,9 @@
 // degree (from the simulation's truth after every move), final true errors, and software time per
 // step (detection, pose, control; simulated motion and rendering excluded), frames per alignment.
 // Starts: the paper's two (Section 4, ten noise seeds each) and random ones. Prints Markdown.
-//   build/bin/parapick_alignment_bench [random_starts [frames_near_tolerance [band]]]
-// The last two override config/cell.yaml's strategy.frames_near_tolerance (0: off) and the
-// alignment's near_tolerance_band, to measure them.
+//   build/bin/parapick_alignment_bench [random_starts [frames_near_tolerance [band [coarse_turn_deg]]]]
+// The last three override config/cell.yaml's strategy.frames_near_tolerance (0: off), the
+// alignment's near_tolerance_band and its coarse_turn_deg (0: eq. 7 as is), to measure them.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   testing::LoopSetup base = testing::setup_from_cell(cell);
   if (argc > 2) base.config.frames_near_tolerance = std::max(0, std::atoi(argv[2]));
   if (argc > 3) base.config.near_tolerance_band = std::atof(argv[3]);
+  if (argc > 4) base.config.coarse_turn_deg = std::atof(argv[4]);
   base.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
   const vision::Detector detector(cell.camera, cell.detector);
 
@@ -106,8 +107,10 @@ int main(int argc, char** argv) {
       cell.source, cell.sim.kinematics.scale * 100, cell.sim.effects.noise_sigma,
       cell.sim.effects.blur_sigma_px);
   fmt::print(
-      "Frames a stop: {}; near the tolerances (fast, within {:.1f} times them): {} in all.\n\n",
-      base.frames_per_look, base.config.near_tolerance_band, base.config.frames_near_tolerance);
+      "Frames a stop: {}; near the tolerances (fast, within {:.1f} times them): {} in all; fast's "
+      "coarse move turned by {:.2f} deg.\n\n",
+      base.frames_per_look, base.config.near_tolerance_band, base.config.frames_near_tolerance,
+      base.config.coarse_turn_deg);
   fmt::print(
       "| start | strategy | aligned | moves to 1 mm / 1 deg | moves to 0.1 mm / 0.1 deg | moves in "
       "all | frames | "

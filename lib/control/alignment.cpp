@@ -181,12 +181,18 @@ Decision Alignment::decide_paper(const Observation& obs) {
   return {};
 }
 
+Pose Alignment::coarse_goal() const {
+  if (config_.strategy != Strategy::fast || config_.first_move_correction || config_.coarse_turn_deg == 0.0)
+    return cam_T_goal_;
+  return cam_T_goal_ * geometry::make_pose(geometry::rot_z(deg_to_rad(config_.coarse_turn_deg)), Eigen::Vector3d::Zero());
+}
+
 Decision Alignment::decide_fast(const Observation& obs) {
   if (state_ == AlignState::coarse) {
     state_ = AlignState::refine;
-    return move(AlignState::coarse, coarse_move(obs.cam_T_marker, cam_T_goal_) * applied_correction());
+    return move(AlignState::coarse, coarse_move(obs.cam_T_marker, coarse_goal()) * applied_correction());
   }
-  if (moves_fine_ == 0) first_residual_ = coarse_move(obs.cam_T_marker, cam_T_goal_);
+  if (moves_fine_ == 0) first_residual_ = coarse_move(obs.cam_T_marker, coarse_goal());
   // The marker's symmetry is already folded into the detector's corner order, so the measured
   // pose is compared with the goal directly.
   const PoseResidual r = residual(obs.cam_T_marker, cam_T_goal_, 2.0 * std::numbers::pi);

@@ -35,7 +35,8 @@
 // moves. With the marker at the goal's turn the sum is the marker's area term and far from zero;
 // it is undecided only when the marker's turn is some 45 degrees from the goal's.
 //
-// Strategy `fast` (ours): the coarse move from the IPPE pose, then full 6-DOF corrections
+// Strategy `fast` (ours): the coarse move from the IPPE pose (aimed at the goal turned by
+// coarse_turn_deg, see there), then full 6-DOF corrections
 // cam_T_cam' = cam_T_marker * inverse(cam_T_goal) from the measured pose until the measured
 // residual is inside the tolerances — each correction removes all but the robot's and the hand-eye
 // calibration's relative error (~1 %), so one or two suffice.
@@ -100,6 +101,19 @@ struct AlignmentConfig {
   int frames_near_tolerance = 0;
   /// fast: the band above, as a multiple of each tolerance (> 1). Not a cell-file key.
   double near_tolerance_band = 3.0;
+  /// fast: the coarse move aims at the goal turned by this much about the marker's normal, so that
+  /// the look after it (whose measured pose commands the second move) does not see the marker
+  /// within a few tenths of a degree of the goal's turn. There a side crosses a fraction of a
+  /// pixel row or column along its length, and the edges' MJPG bias (which depends on where an
+  /// edge lies in its pixel and its 8 x 8 block) changes along it and tilts the fitted line; along
+  /// the grid (the goal itself) the bias is the same all along, across a few pixels it averages
+  /// out. Near frontal the sides' slopes are the tilt: measured at a 0.1-0.2 degree turn, 0.07
+  /// degrees RMS of tilt error, at 0 or 0.5 degrees and more 0.02-0.04 (bench/RESULTS.md, "The
+  /// look after the coarse move"). The second move turns back; a larger turn costs accuracy there
+  /// (the hand-eye error turns a 1.5 degree turn into some 0.05 mm of lateral error). 0: eq. 7 as
+  /// is. Not applied with a learned correction, whose aim is a coarse move that lands within the
+  /// tolerances. Not a cell-file key.
+  double coarse_turn_deg = 0.75;
   /// fast: the learned correction L of this station's first move (learned_correction.hpp): the
   /// coarse move is commanded as eq. 7 times L. Not used by paper.
   std::optional<geometry::Pose> first_move_correction;
@@ -175,8 +189,12 @@ class Alignment {
   int moves_rotate() const { return moves_rotate_; }
   int moves() const { return moves_coarse_ + moves_fine_; }
   const geometry::Pose& goal_pose() const { return cam_T_goal_; }
+  /// Where the coarse move aims: the goal, turned by coarse_turn_deg about the marker's normal
+  /// (fast without a learned correction), else the goal.
+  geometry::Pose coarse_goal() const;
   /// fast: what the look after the coarse move measured, cam_T_marker * inverse(goal) (what the
   /// learned correction learns from); nullopt before that look, and for paper.
+  /// (With coarse_turn_deg the coarse move's aim is coarse_goal(), and the residual is against it.)
   const std::optional<geometry::Pose>& first_residual() const { return first_residual_; }
   /// The correction the coarse move was commanded with (identity when none).
   geometry::Pose applied_correction() const {

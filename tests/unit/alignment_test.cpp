@@ -120,6 +120,35 @@ TEST(FastStateMachine, CoarseThenPoseCorrectionsUntilWithinTolerance) {
   EXPECT_EQ(a.moves(), 2);
 }
 
+// The coarse move aims at the goal turned by coarse_turn_deg (the look after it then sees no side
+// within a few tenths of a degree of the pixel grid); the second move turns back. Not with a
+// learned correction, nor for paper.
+TEST(FastStateMachine, TheCoarseMoveAimsAtTheGoalTurnedAndTheNextMoveTurnsBack) {
+  const vision::AlignmentGoal g{0.0, 250.0};
+  AlignmentConfig c;
+  c.coarse_turn_deg = 0.75;
+  Alignment a(c, g, testing::paper_camera(false));
+  Observation o = with_errors(0, 0, 0, 0);
+  const Decision coarse = a.next(o);
+  ASSERT_EQ(coarse.kind, Decision::Kind::move);
+  const Pose aim = cam_T_goal(g) * geometry::make_pose(geometry::rot_z(deg_to_rad(0.75)), Eigen::Vector3d::Zero());
+  EXPECT_TRUE(a.coarse_goal().isApprox(aim, 1e-12));
+  EXPECT_TRUE((coarse.cam_T_camnext.inverse() * o.cam_T_marker).isApprox(aim, 1e-12));
+  // Seen where it aimed: 0.75 degrees of yaw is far outside the tolerances, so it moves to the goal.
+  o.cam_T_marker = aim;
+  const Decision back = a.next(o);
+  ASSERT_EQ(back.kind, Decision::Kind::move);
+  EXPECT_TRUE((back.cam_T_camnext.inverse() * o.cam_T_marker).isApprox(cam_T_goal(g), 1e-12));
+  ASSERT_TRUE(a.first_residual());
+  EXPECT_TRUE(a.first_residual()->isApprox(Pose::Identity(), 1e-12));  // against the aim
+  // With a learned correction, or turn 0: eq. 7 as is.
+  c.first_move_correction = Pose::Identity();
+  EXPECT_TRUE(Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
+  c.first_move_correction.reset();
+  c.coarse_turn_deg = 0.0;
+  EXPECT_TRUE(Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
+}
+
 // The marker at the goal's 250 mm, centred, tilted by `deg` about x.
 Pose tilted_at_goal(double deg) {
   return geometry::make_pose(geometry::rot_x(deg_to_rad(deg)), {0.0, 0.0, 250.0});
