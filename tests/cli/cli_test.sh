@@ -209,7 +209,10 @@ check "replay: identical" run 0 "$PARAPICK" replay "$TMP/rec" --json
 check "replay JSON" json "$TMP/out" "d['identical'] and d['differences'] == 0 and d['events_same'] == d['events_recorded'] > 20"
 sed 's/^  lateral_tol_mm: 0.08$/  lateral_tol_mm: 0.01/' "$TMP/rec/cell.yaml" >"$TMP/tight.yaml"
 check "replay with other settings: differences" run 1 "$PARAPICK" replay "$TMP/rec" --cell "$TMP/tight.yaml"
-check "replay says where" has "$TMP/out" "recorded: {\"schema\":\"parapick.events/1\",\"t_s\":0,\"kind\":\"aligned\""
+# Where depends on how the tighter tolerance first tells: an event that differs (an alignment that
+# now goes on), or an interaction today's code makes that the recording did not (more frames at a
+# stop near the tolerance, strategy.frames_near_tolerance).
+check "replay says where" grep -qE '^recorded: \{"schema":"parapick.events/1","t_s":0,"kind":"aligned"|^stopped: at interaction [0-9]+: today.s code asks for ' "$TMP/out"
 check "replay of a non-recording" run 2 "$PARAPICK" replay "$TMP"
 check "non-recording named" has "$TMP/err" "is this a recording directory"
 check "record never overwrites" run 2 "$PARAPICK" run --record "$TMP/rec"
