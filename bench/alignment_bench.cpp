@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <random>
 
-#include "lib/cell/cell_file.hpp"
+#include "lib/config/cell_file.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 #include "tests/support/closed_loop.hpp"
 #include "tests/support/paper_starts.hpp"
@@ -91,7 +91,7 @@ void print(const std::string& label, const Row& r) {
 int main(int argc, char** argv) {
   using namespace parapick;
   const int random_starts = argc > 1 ? std::max(1, std::atoi(argv[1])) : 50;
-  const auto cell = cell::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
+  const auto cell = config::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
   testing::LoopSetup base = testing::setup_from_cell(cell);
   if (argc > 2) base.config.frames_near_tolerance = std::max(0, std::atoi(argv[2]));
   if (argc > 3) base.config.near_tolerance_band = std::atof(argv[3]);

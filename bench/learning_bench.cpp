@@ -9,26 +9,26 @@
 #include <algorithm>
 #include <string>
 
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/job_file.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/job_file.hpp"
 #include "lib/control/learned_correction.hpp"
 #include "tests/support/sim_run.hpp"
 
 int main() {
   using namespace parapick;
-  const auto cell = cell::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
-  const auto job = cell::load_job_file(PARAPICK_SOURCE_DIR "/config/jobs/demo.yaml");
+  const auto cell = config::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
+  const auto job = config::load_job_file(PARAPICK_SOURCE_DIR "/config/jobs/demo.yaml");
   fmt::print("| parts restocked | learning | moves per alignment, cycles 1 to 6 | worst lateral mm | worst tilt deg |\n|---|---|---|---|---|\n");
   for (const bool same_places : {false, true})
     for (const bool learn : {false, true}) {
-      cell::CellConfig c = cell;
+      config::CellConfig c = cell;
       c.alignment.strategy = control::Strategy::fast;
       c.learn.enabled = learn;
       control::CorrectionTable table(c.learn);
       std::string moves;
       double lateral = 0, tilt = 0;
       for (int cycle = 0; cycle < 6; ++cycle) {
-        cell::CellConfig cc = c;
+        config::CellConfig cc = c;
         cc.sim.seed = 500 + static_cast<std::uint64_t>(same_places ? 0 : cycle);
         cc.sim.effects.noise_seed = 900 + static_cast<std::uint64_t>(cycle);
         testing::SimRun run(cc, job);

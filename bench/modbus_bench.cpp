@@ -61,9 +61,9 @@ void move_overhead(std::chrono::milliseconds poll) {
   drivers::FakeHiwinOptions o;
   o.time_scale = 1.0;
   o.speed_mm_s = 1000;  // at velocity 20 %: 200 mm/s, so 20 mm take 100 ms
-  drivers::FakeHiwinController fake(cell::HiwinConfig{}, o);
+  drivers::FakeHiwinController fake(config::HiwinConfig{}, o);
   fake.start();
-  cell::HiwinConfig map;
+  config::HiwinConfig map;
   map.host = "127.0.0.1";
   map.port = fake.port();
   map.poll_interval = poll;
@@ -85,7 +85,7 @@ void move_overhead(std::chrono::milliseconds poll) {
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 20000;
   {
-    drivers::FakeHiwinController fake(cell::HiwinConfig{}, {});
+    drivers::FakeHiwinController fake(config::HiwinConfig{}, {});
     fake.start();
     requests("fake HRSS controller (C++, Asio)", fake.port(), n);
   }

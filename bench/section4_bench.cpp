@@ -12,7 +12,7 @@
 #include <cstdlib>
 #include <random>
 
-#include "lib/cell/cell_file.hpp"
+#include "lib/config/cell_file.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 #include "tests/support/closed_loop.hpp"
 #include "tests/support/paper_starts.hpp"
@@ -76,7 +76,7 @@ double delta_as_degrees(const vision::CameraModel& cam, double side_mm, double d
 int main(int argc, char** argv) {
   using namespace parapick;
   const int seeds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
-  const auto cell = cell::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
+  const auto cell = config::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
   testing::LoopSetup base = testing::setup_from_cell(cell);
   base.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
   const geometry::Pose configured_error = cell.sim.hand_eye_error;

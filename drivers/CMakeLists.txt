@@ -37,7 +37,7 @@ target_link_libraries(parapick_record PUBLIC parapick_cell PRIVATE parapick_came
 parapick_target_defaults(parapick_record)
 
 # Running as a service: systemd's notify protocol.
-add_library(parapick_service STATIC service/systemd_notify.cpp)
-target_include_directories(parapick_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_service PRIVATE spdlog::spdlog)
-parapick_target_defaults(parapick_service)
+add_library(parapick_systemd STATIC service/systemd_notify.cpp)
+target_include_directories(parapick_systemd PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_systemd PRIVATE spdlog::spdlog)
+parapick_target_defaults(parapick_systemd)

@@ -1,5 +1,7 @@
-# lib/: the hardware-free core. One target per part; dependencies point one way
-# (cell -> sim -> vision -> geometry, common).
+# lib/: the hardware-free core. One target per part; dependencies point one way:
+#   service -> config;  cell -> config -> control, sim -> vision -> geometry, common.
+# ports/ is headers only: the interfaces that drivers/ implement. lib/config has a CMakeLists.txt
+# of its own: it is the only part that links the YAML library.
 
 add_library(parapick_common STATIC
   common/json.cpp common/json_read.cpp common/address.cpp common/file_io.cpp common/time.cpp)
@@ -35,31 +37,27 @@ target_link_libraries(parapick_sim PUBLIC parapick_vision PRIVATE opencv_imgproc
 parapick_target_defaults(parapick_sim)
 parapick_hot_code(parapick_sim SINGLE_THREADED sim/renderer.cpp sim/scene.cpp)
 
+add_subdirectory(config)
+
+# The job run: the sequencer, its events and the event log, the motion guard, the simulated cell's
+# set-up and the calibration check.
 add_library(parapick_cell STATIC
-  cell/config_error.cpp
-  cell/yaml_access.cpp
-  cell/yaml_sections.cpp
-  cell/cell_file.cpp
-  cell/cell_file_edit.cpp
-  cell/samples_file.cpp
-  cell/recording.cpp
   cell/calibration_check.cpp
-  cell/run_state.cpp
-  cell/corrections_file.cpp
-  cell/health.cpp
-  cell/control_request.cpp
-  cell/hiwin_section.cpp
-  cell/job_file.cpp
-  cell/scene_file.cpp
-  cell/outcome.cpp
   cell/events.cpp
   cell/event_log.cpp
   cell/motion_guard.cpp
   cell/sequencer.cpp
   cell/sim_cell.cpp
   cell/job_report_json.cpp)
-target_link_libraries(parapick_cell PUBLIC parapick_vision parapick_sim parapick_control PRIVATE yaml-cpp fmt::fmt opencv_imgproc)
+target_link_libraries(parapick_cell PUBLIC parapick_config parapick_vision parapick_sim parapick_control
+  PRIVATE parapick_common fmt::fmt opencv_imgproc)
 parapick_target_defaults(parapick_cell)
+
+# Running as a service: what a restart makes of the state file (the resume plan), the health
+# verdict behind the watchdog, the control socket's requests.
+add_library(parapick_service STATIC service/run_state.cpp service/health.cpp service/control_request.cpp)
+target_link_libraries(parapick_service PUBLIC parapick_config PRIVATE parapick_common fmt::fmt)
+parapick_target_defaults(parapick_service)
 
 add_library(parapick_control STATIC control/alignment.cpp control/learned_correction.cpp control/placement_offset.cpp)
 target_link_libraries(parapick_control PUBLIC parapick_vision PRIVATE fmt::fmt)

@@ -45,6 +45,7 @@ parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp unit/dete
 parapick_unit_test(sim_test unit/renderer_test.cpp)
 parapick_unit_test(cell_test unit/config_test.cpp)
 parapick_unit_test(daemon_logic_test unit/daemon_logic_test.cpp)
+target_link_libraries(daemon_logic_test PRIVATE parapick_service)
 parapick_unit_test(motion_guard_test unit/motion_guard_test.cpp)
 parapick_unit_test(control_test unit/alignment_test.cpp unit/learned_correction_test.cpp unit/placement_offset_test.cpp)
 target_link_libraries(control_test PRIVATE parapick_control)

@@ -13,10 +13,10 @@
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/calib/calibration.hpp"
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/cell_file_edit.hpp"
-#include "lib/cell/job_file.hpp"
-#include "lib/cell/samples_file.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/cell_file_edit.hpp"
+#include "lib/config/job_file.hpp"
+#include "lib/config/samples_file.hpp"
 #include "lib/common/json.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 
@@ -88,7 +88,7 @@ int calibrate_camera(const CalibrateOptions& opt) {
 
   if (!opt.write.empty()) {
     const std::string text =
-        cell::with_camera_calibration(opt.write, common::read_file(opt.write), r.camera, r.response.has_value());
+        config::with_camera_calibration(opt.write, common::read_file(opt.write), r.camera, r.response.has_value());
     common::write_file_atomically(opt.write, text);
   }
   if (opt.json) {
@@ -110,7 +110,7 @@ int calibrate_camera(const CalibrateOptions& opt) {
     if (r.response) {
       const auto& e = *r.response;
       if (e.response.kind == vision::Response::Kind::gamma) j.set("response", Json::object().set("gamma", e.response.gamma));
-      else j.set("response", cell::response_yaml(e.response));
+      else j.set("response", config::response_yaml(e.response));
       j.set("response_fit", Json::object()
                                 .set("gamma", e.gamma)
                                 .set("edges", e.edges)
@@ -129,7 +129,7 @@ int calibrate_camera(const CalibrateOptions& opt) {
     std::cout << fmt::format("]\n  coverage {:.0f} % of the image, tilt spread {:.1f} degrees\n", 100 * r.coverage, r.tilt_spread_deg);
     if (r.response)
       std::cout << fmt::format("  response: {} (best single gamma {:.2f}, from {} edges; read as linear they were {:+.3f} px off, now {:+.3f} px)\n",
-                               cell::response_yaml(r.response->response), r.response->gamma, r.response->edges,
+                               config::response_yaml(r.response->response), r.response->gamma, r.response->edges,
                                r.response->linear_offset_px, r.response->residual_px);
     for (std::size_t i = 0; i < views.size(); ++i) std::cout << fmt::format("  {:.3f} px  {}\n", r.view_rms_px[i], views[i].name);
     for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
@@ -140,16 +140,16 @@ int calibrate_camera(const CalibrateOptions& opt) {
 
 /// Drives the robot through the poses and stores an image and the controller's pose at each:
 /// DIR/NNN.png and DIR/samples.yaml. In a dry run the simulated cell gets a board on its table.
-std::vector<cell::PoseSample> collect(const cell::CellConfig& cell, const CalibrateOptions& opt, const calib::Chessboard& board,
+std::vector<config::PoseSample> collect(const config::CellConfig& cell, const CalibrateOptions& opt, const calib::Chessboard& board,
                                       std::shared_ptr<sim::SimWorld>& world_out) {
-  const auto poses = cell::load_poses_file(opt.collect);
+  const auto poses = config::load_poses_file(opt.collect);
   for (std::size_t i = 0; i < poses.size(); ++i) {  // every pose checked before the first move
     const auto& p = poses[i].translation();
     if (!cell.limits.in_workspace(p))
       throw std::invalid_argument(fmt::format("{}: poses[{}] at [{:.1f}, {:.1f}, {:.1f}] mm is outside the workspace box of {}",
                                               opt.collect, i, p.x(), p.y(), p.z(), cell.source));
   }
-  cell::JobConfig nothing;
+  config::JobConfig nothing;
   nothing.source = "(calibration)";
   CellWiring w = wire_cell(cell, nothing, opt.dry_run, "");
   if (w.world) {
@@ -160,7 +160,7 @@ std::vector<cell::PoseSample> collect(const cell::CellConfig& cell, const Calibr
     w.world->add_scenery(sim::chessboard_patches(board.cols, board.rows, board.square_mm, base_T_board));
   }
   std::filesystem::create_directories(opt.out);
-  std::vector<cell::PoseSample> samples;
+  std::vector<config::PoseSample> samples;
   for (const auto& pose : poses) {
     w.robot->move_ptp(pose, cell.robot.move_timeout);
     const auto frame = w.camera->frame_after(std::chrono::steady_clock::now() + cell.robot.settle, cell.limits.frame_timeout);
@@ -168,7 +168,7 @@ std::vector<cell::PoseSample> collect(const cell::CellConfig& cell, const Calibr
     drivers::write_image((std::filesystem::path(opt.out) / name).string(), frame.bgr);
     samples.push_back({name, w.robot->base_T_tool()});  // where the controller says it is
   }
-  common::write_file_atomically((std::filesystem::path(opt.out) / "samples.yaml").string(), cell::samples_file_text(samples));
+  common::write_file_atomically((std::filesystem::path(opt.out) / "samples.yaml").string(), config::samples_file_text(samples));
   for (auto& s : samples) s.image = (std::filesystem::path(opt.out) / s.image).string();
   world_out = w.world;
   return samples;
@@ -176,7 +176,7 @@ std::vector<cell::PoseSample> collect(const cell::CellConfig& cell, const Calibr
 
 int calibrate_hand_eye(const CalibrateOptions& opt) {
   const calib::Chessboard board = calib::parse_board(opt.board);
-  const cell::CellConfig cell = cell::load_cell_file(opt.cell);
+  const config::CellConfig cell = config::load_cell_file(opt.cell);
   if (opt.samples.empty() == opt.collect.empty()) {
     std::cerr << "parapick calibrate hand-eye: give --samples SAMPLES.yaml, or --collect POSES.yaml --out DIR\n";
     return kExitBadInput;
@@ -191,9 +191,9 @@ int calibrate_hand_eye(const CalibrateOptions& opt) {
       return kExitBadInput;
     }
   std::shared_ptr<sim::SimWorld> world;
-  cell::CellConfig run_cell = cell;
+  config::CellConfig run_cell = cell;
   if (opt.dry_run) run_cell.robot.settle = std::chrono::milliseconds(0);
-  const auto samples = opt.collect.empty() ? cell::load_samples_file(opt.samples) : collect(run_cell, opt, board, world);
+  const auto samples = opt.collect.empty() ? config::load_samples_file(opt.samples) : collect(run_cell, opt, board, world);
   std::vector<calib::HandEyeSample> found;
   std::vector<std::string> missed;
   for (const auto& s : samples) {
@@ -216,7 +216,7 @@ int calibrate_hand_eye(const CalibrateOptions& opt) {
     truth_error = std::make_pair((r.tool_T_cam.translation() - truth.translation()).norm(),
                                  geometry::rad_to_deg(geometry::rotation_angle_between(r.tool_T_cam.rotation(), truth.rotation())));
   }
-  if (opt.write_cell) common::write_file_atomically(opt.cell, cell::with_hand_eye(opt.cell, common::read_file(opt.cell), r.tool_T_cam));
+  if (opt.write_cell) common::write_file_atomically(opt.cell, config::with_hand_eye(opt.cell, common::read_file(opt.cell), r.tool_T_cam));
   if (opt.json) {
     Json j = Json::object();
     j.set("tool_T_cam", pose_json(r.tool_T_cam)).set("method", r.method);

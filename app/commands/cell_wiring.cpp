@@ -8,7 +8,7 @@
 
 namespace parapick::app {
 
-std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera) {
+std::string wiring_refusal(const config::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera) {
   const bool hiwin = cell.robot.driver == "hiwin";
   if (!dry_run && !hiwin)
     return fmt::format("{}: robot.driver: fake is the simulated cell: add --dry-run, or set robot.driver: hiwin for the real arm",
@@ -21,7 +21,7 @@ std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell
   return "";
 }
 
-CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera,
+CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run, const std::string& camera,
                      const sim::SimWorld* same_sim_as, std::shared_ptr<record::LastFrame> last_frame) {
   CellWiring w;
   if (dry_run) {
@@ -47,7 +47,7 @@ CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, b
     w.robot = w.rehearsal.get();
   }
   if (!dry_run) {
-    cell::CaptureConfig capture = cell.capture;
+    config::CaptureConfig capture = cell.capture;
     if (!camera.empty()) capture.source = camera;
     w.real_camera = drivers::open_camera(capture);
     w.camera = w.real_camera.get();

@@ -13,8 +13,8 @@
 #include "drivers/fake/sim_truth.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
 #include "drivers/record/snapshot.hpp"
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/job_file.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/job_file.hpp"
 
 namespace parapick::app {
 
@@ -35,13 +35,13 @@ struct CellWiring {
 /// Checks what may run (a dry run talks only to a controller whose hiwin.host is a loopback address,
 /// common::is_loopback_address; a real run needs robot.driver: hiwin) and returns the reason it may
 /// not, or "" when it may. Pure.
-std::string wiring_refusal(const cell::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera);
+std::string wiring_refusal(const config::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera);
 
 /// Connects everything (robot first: it is checked idle; then the camera), before anything
 /// moves. Throws ports::RobotError or ports::CameraError. `same_sim_as`: a dry run's world of
 /// this same cell whose renderer to share (see make_sim_world). `last_frame`: where the camera
 /// leaves each frame it delivers, for failure snapshots.
-CellWiring wire_cell(const cell::CellConfig& cell, const cell::JobConfig& job, bool dry_run, const std::string& camera,
+CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run, const std::string& camera,
                      const sim::SimWorld* same_sim_as = nullptr, std::shared_ptr<record::LastFrame> last_frame = nullptr);
 
 }  // namespace parapick::app

@@ -11,7 +11,7 @@
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "lib/cell/calibration_check.hpp"
-#include "lib/cell/cell_file_edit.hpp"
+#include "lib/config/cell_file_edit.hpp"
 #include "lib/common/json.hpp"
 
 namespace parapick::app {
@@ -28,7 +28,7 @@ struct CheckOptions {
 
 int run_check_command(const CheckOptions& opt) {
   return guard_command("parapick check", Blame::robot_and_camera, [&] {
-    cell::CellConfig cell = cell::load_cell_file(opt.cell);
+    config::CellConfig cell = config::load_cell_file(opt.cell);
     if (!cell.check) {
       std::cerr << fmt::format("parapick check: {}: no check: section (a reference marker and the pose to view it from; see the "
                                "README)\n",
@@ -52,13 +52,13 @@ int run_check_command(const CheckOptions& opt) {
       return kExitBadInput;
     }
     if (opt.dry_run) cell.robot.settle = std::chrono::milliseconds(0);
-    cell::JobConfig nothing;
+    config::JobConfig nothing;
     nothing.source = "(check)";
     CellWiring w = wire_cell(cell, nothing, opt.dry_run, opt.camera);
     const cell::CheckResult r = cell::run_check(cell, *cell.check, *w.robot, *w.camera);
     const bool seen = r.off_mm.has_value() || r.detail.rfind("no stored", 0) == 0;
     if (opt.store && seen) {
-      common::write_file_atomically(opt.cell, cell::with_check_observation(opt.cell, common::read_file(opt.cell), r.observed_cam_T_marker));
+      common::write_file_atomically(opt.cell, config::with_check_observation(opt.cell, common::read_file(opt.cell), r.observed_cam_T_marker));
     }
     if (opt.json) {
       common::Json j = common::Json::object();

@@ -8,8 +8,8 @@
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/camera/recorded_camera.hpp"
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/job_file.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/job_file.hpp"
 #include "lib/vision/overlay.hpp"
 #include "lib/vision/report.hpp"
 
@@ -52,9 +52,9 @@ void print_human(const vision::FrameReport& r) {
 int run_detect(const DetectOptions& opt) {
   // A recorded camera source that gives no frame is bad input, not an unreachable camera.
   return guard_command("parapick detect", Blame::input, [&] {
-    const cell::CellConfig cell = cell::load_cell_file(opt.cell);
-    const cell::JobConfig job = cell::load_job_file(opt.job);
-    const cell::MarkerEntry* entry = job.find_marker(opt.marker);
+    const config::CellConfig cell = config::load_cell_file(opt.cell);
+    const config::JobConfig job = config::load_job_file(opt.job);
+    const config::MarkerEntry* entry = job.find_marker(opt.marker);
     if (!entry) {
       std::cerr << fmt::format("parapick detect: {}: markers: '{}' is not defined: known are {}\n", opt.job, opt.marker,
                                job.marker_names());
@@ -68,7 +68,7 @@ int run_detect(const DetectOptions& opt) {
     const bool many = opt.frame.rfind("images:", 0) == 0 || opt.frame.rfind("video:", 0) == 0;
     std::unique_ptr<ports::Camera> source;
     if (many) {
-      cell::CaptureConfig capture = cell.capture;
+      config::CaptureConfig capture = cell.capture;
       capture.source = opt.frame;
       source = drivers::open_camera(capture);
       if (!opt.overlay.empty()) {

@@ -4,9 +4,9 @@
 
 namespace parapick::app {
 
-EventLogging open_event_logging(const cell::LogPolicy& policy, const std::string& dir) {
+EventLogging open_event_logging(const config::LogPolicy& policy, const std::string& dir) {
   EventLogging out;
-  cell::LogPolicy p = policy;
+  config::LogPolicy p = policy;
   if (!dir.empty()) p.dir = dir;
   if (p.dir.empty()) return out;
   out.log = std::make_unique<cell::RotatingEventLog>(p);

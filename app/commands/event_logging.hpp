@@ -18,6 +18,6 @@ struct EventLogging {
 
 /// The policy's directory, or `dir` when given; nothing (all null) when both are empty. Throws
 /// std::runtime_error naming the directory when it cannot be created or written.
-EventLogging open_event_logging(const cell::LogPolicy& policy, const std::string& dir);
+EventLogging open_event_logging(const config::LogPolicy& policy, const std::string& dir);
 
 }  // namespace parapick::app

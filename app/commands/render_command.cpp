@@ -9,7 +9,7 @@
 #include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
-#include "lib/cell/scene_file.hpp"
+#include "lib/config/scene_file.hpp"
 #include "lib/common/json.hpp"
 #include "lib/sim/renderer.hpp"
 #include "lib/vision/report.hpp"
@@ -24,7 +24,7 @@ struct RenderOptions {
   std::string truth;
 };
 
-common::Json truth_json(const cell::SceneConfig& cfg, const sim::Rendered& r, const std::string& image) {
+common::Json truth_json(const config::SceneConfig& cfg, const sim::Rendered& r, const std::string& image) {
   common::Json o = common::Json::object();
   o.set("schema", "parapick.truth/1");
   o.set("scene", cfg.source);
@@ -47,7 +47,7 @@ common::Json truth_json(const cell::SceneConfig& cfg, const sim::Rendered& r, co
 int run_render(const RenderOptions& opt) {
   return guard_command("parapick render", Blame::input, [&] {
     const auto t0 = std::chrono::steady_clock::now();
-    const cell::SceneConfig cfg = cell::load_scene_file(opt.scene);
+    const config::SceneConfig cfg = config::load_scene_file(opt.scene);
     const sim::Renderer renderer(cfg.camera, cfg.samples_per_axis);
     const sim::Rendered r = renderer.render(cfg.scene, cfg.world_T_cam, cfg.effects);
     drivers::write_image(opt.out, r.bgr);

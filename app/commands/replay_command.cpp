@@ -24,10 +24,10 @@ struct ReplayOptions {
 
 int run_replay(const ReplayOptions& opt) {
   return guard_command("parapick replay", Blame::input, [&] {
-    const cell::Recording rec = cell::load_recording(opt.dir);
+    const config::Recording rec = config::load_recording(opt.dir);
     const std::string recorded_cell = (std::filesystem::path(opt.dir) / "cell.yaml").string();
-    const cell::CellConfig cell = opt.cell.empty() ? cell::load_cell_text(recorded_cell, rec.cell_text) : cell::load_cell_file(opt.cell);
-    const cell::JobConfig job = cell::load_job_text((std::filesystem::path(opt.dir) / "job.yaml").string(), rec.job_text);
+    const config::CellConfig cell = opt.cell.empty() ? config::load_cell_text(recorded_cell, rec.cell_text) : config::load_cell_file(opt.cell);
+    const config::JobConfig job = config::load_job_text((std::filesystem::path(opt.dir) / "job.yaml").string(), rec.job_text);
     const record::ReplayReport r = record::replay(rec, cell, job);
     if (opt.json) {
       common::Json j = common::Json::object();

@@ -10,7 +10,7 @@
 #include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
-#include "lib/cell/cell_file.hpp"
+#include "lib/config/cell_file.hpp"
 #include "lib/common/json.hpp"
 
 namespace parapick::app {
@@ -75,7 +75,7 @@ int status(hiwin::HiwinRobot& robot, const RobotOptions& opt) {
   return kExitOk;
 }
 
-int move(hiwin::HiwinRobot& robot, const cell::CellConfig& cell, const RobotOptions& opt) {
+int move(hiwin::HiwinRobot& robot, const config::CellConfig& cell, const RobotOptions& opt) {
   const geometry::XyzAbc target{opt.to[0], opt.to[1], opt.to[2], opt.to[3], opt.to[4], opt.to[5]};
   const Eigen::Vector3d p(target.x_mm, target.y_mm, target.z_mm);
   if (!cell.limits.in_workspace(p)) {
@@ -143,7 +143,7 @@ int stop(hiwin::HiwinRobot& robot, const RobotOptions& opt) {
 
 int run_robot(const std::string& action, const RobotOptions& opt) {
   return guard_command("parapick robot " + action, Blame::robot, [&] {
-    cell::CellConfig cell = cell::load_cell_file(opt.cell);
+    config::CellConfig cell = config::load_cell_file(opt.cell);
     if (!opt.host.empty()) cell.hiwin.host = opt.host;
     if (opt.port != 0) cell.hiwin.port = static_cast<std::uint16_t>(opt.port);
     hiwin::HiwinRobot robot(cell.hiwin);

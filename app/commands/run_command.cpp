@@ -17,13 +17,13 @@
 #include "app/embedded/demo_config.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/record/recorder.hpp"
-#include "lib/cell/cell_file_edit.hpp"
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/job_file.hpp"
 #include "lib/cell/job_report_json.hpp"
 #include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/cell/sim_cell.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/cell_file_edit.hpp"
+#include "lib/config/job_file.hpp"
 
 namespace parapick::app {
 
@@ -53,8 +53,8 @@ int run_job(const RunOptions& opt) {
       std::cerr << "parapick run: --cell CELL.yaml is required with a job file\n";
       return kExitBadInput;
     }
-    cell::CellConfig cell = demo ? cell::load_cell_text(embedded::kDemoCellName, embedded::kDemoCell) : cell::load_cell_file(opt.cell);
-    const cell::JobConfig job = demo ? cell::load_job_text(embedded::kDemoJobName, embedded::kDemoJob) : cell::load_job_file(opt.job);
+    config::CellConfig cell = demo ? config::load_cell_text(embedded::kDemoCellName, embedded::kDemoCell) : config::load_cell_file(opt.cell);
+    const config::JobConfig job = demo ? config::load_job_text(embedded::kDemoJobName, embedded::kDemoJob) : config::load_job_file(opt.job);
     if (job.sequence.empty()) {
       std::cerr << fmt::format("parapick run: {}: sequence: the job has no operations (add sequence: [{{part, target}}])\n", opt.job);
       return kExitBadInput;
@@ -95,7 +95,7 @@ int run_job(const RunOptions& opt) {
     if (!opt.record.empty()) {
       const std::string cell_name = demo ? embedded::kDemoCellName : opt.cell;
       std::string cell_text = demo ? std::string(embedded::kDemoCell) : common::read_file(opt.cell);
-      if (!opt.strategy.empty()) cell_text = cell::with_strategy(cell_name, cell_text, opt.strategy);
+      if (!opt.strategy.empty()) cell_text = config::with_strategy(cell_name, cell_text, opt.strategy);
       recorder = std::make_unique<record::Recorder>(opt.record, cell_text,
                                                     demo ? std::string(embedded::kDemoJob) : common::read_file(opt.job));
       recording_robot = std::make_unique<record::RecordingRobot>(*robot, *recorder);
@@ -133,12 +133,12 @@ int run_job(const RunOptions& opt) {
     const auto summary = cell::to_json(report, std::string(control::to_string(cell.alignment.strategy)), cell.sim.seed);
     if (!opt.summary_json.empty()) common::write_file_atomically(opt.summary_json, summary.dump(2) + "\n");
     int ok = 0;
-    for (const auto& r : report.operations) ok += r.outcome == cell::Outcome::ok;
+    for (const auto& r : report.operations) ok += r.outcome == config::Outcome::ok;
     std::cout << fmt::format("{} of {} operations succeeded in {:.2f} s (strategy {}, seed {}){}\n", ok, report.operations.size(),
                              report.duration_s, control::to_string(cell.alignment.strategy), cell.sim.seed,
                              report.stopped ? "; stopped: " + report.stop_reason : "");
     for (const auto& r : report.operations) {
-      std::cout << fmt::format("  {:<14} -> {:<14} {:<18}", r.part, r.target, cell::to_string(r.outcome));
+      std::cout << fmt::format("  {:<14} -> {:<14} {:<18}", r.part, r.target, config::to_string(r.outcome));
       if (r.pick.done)
         std::cout << fmt::format(" pick {}+{} moves", r.pick.moves_coarse, r.pick.moves_fine);
       if (r.place.done) std::cout << fmt::format(", place {}+{} moves", r.place.moves_coarse, r.place.moves_fine);

@@ -15,7 +15,7 @@
 
 #include "app/commands/commands.hpp"
 #include "app/daemon/daemon.hpp"
-#include "lib/cell/control_request.hpp"
+#include "lib/service/control_request.hpp"
 #include "lib/common/json.hpp"
 #include "lib/common/json_read.hpp"
 
@@ -154,9 +154,9 @@ void add_serve_command(CLI::App& app, int& exit_code) {
       ->required()
       ->check([](const std::string& w) { return w.empty() ? std::string("empty") : std::string(); });
   ctl_cmd->callback([c, &exit_code] {
-    const auto& known = cell::kControlCommands;
+    const auto& known = service::kControlCommands;
     if (std::find(known.begin(), known.end(), c->words.front()) == known.end()) {
-      std::cerr << fmt::format("parapick ctl: '{}' is not a command: {}\n", c->words.front(), cell::control_command_list());
+      std::cerr << fmt::format("parapick ctl: '{}' is not a command: {}\n", c->words.front(), service::control_command_list());
       exit_code = kExitBadInput;
       return;
     }

@@ -12,7 +12,7 @@
 #include <cerrno>
 #include <variant>
 
-#include "lib/cell/control_request.hpp"
+#include "lib/service/control_request.hpp"
 
 namespace parapick::app {
 
@@ -26,7 +26,7 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
       : handler(h),
         socket(std::move(s)),
         idle_timer(socket.get_executor()),
-        buffer(cell::kMaxControlRequestBytes + 1),
+        buffer(service::kMaxControlRequestBytes + 1),
         open_count(std::move(open)),
         idle_timeout(idle) {
     ++*open_count;
@@ -43,7 +43,7 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
             self->reply(Json::object()
                             .set("ok", false)
                             .set("error", fmt::format("request too long (limit {} bytes)",
-                                                      cell::kMaxControlRequestBytes)),
+                                                      service::kMaxControlRequestBytes)),
                         false);
             return;
           }
@@ -56,8 +56,8 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
           if (line.empty()) return self->read();
           if (self->over_limit) {
             // Over the cap, one request is still read: an operator's abort or stop must get through.
-            const auto parsed = cell::parse_control_request(line);
-            const auto* r = std::get_if<cell::ControlRequest>(&parsed);
+            const auto parsed = service::parse_control_request(line);
+            const auto* r = std::get_if<service::ControlRequest>(&parsed);
             if (r && (r->cmd == "abort" || r->cmd == "stop")) return self->reply(self->handler(line), false);
             return self->reply(
                 Json::object().set("ok", false).set(

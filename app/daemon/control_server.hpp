@@ -1,5 +1,5 @@
 // The control socket of `parapick serve`: a Unix stream socket, one JSON request per line, one
-// JSON reply per line (lib/cell/control_request.hpp). Sessions stay open for more requests; a line
+// JSON reply per line (lib/service/control_request.hpp). Sessions stay open for more requests; a line
 // longer than the limit is answered with an error and the session closed. What a request does is
 // the handler's (the daemon's); this only moves lines.
 //

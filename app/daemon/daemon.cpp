@@ -26,17 +26,18 @@
 #include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
 #include "lib/common/file_io.hpp"
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/control_request.hpp"
-#include "lib/cell/corrections_file.hpp"
 #include "lib/cell/events.hpp"
-#include "lib/cell/health.hpp"
-#include "lib/cell/job_file.hpp"
 #include "lib/cell/motion_guard.hpp"
-#include "lib/cell/run_state.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/cell/sim_cell.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/corrections_file.hpp"
+#include "lib/config/job_file.hpp"
+#include "lib/config/state_file.hpp"
+#include "lib/service/control_request.hpp"
+#include "lib/service/health.hpp"
+#include "lib/service/run_state.hpp"
 #include "lib/common/json.hpp"
 
 namespace parapick::app {
@@ -49,8 +50,8 @@ using common::Json;
 /// The files a job runs with: the worker's own copy. A reload replaces the daemon's, and reaches
 /// the worker only at a cycle boundary, handed over through a promise.
 struct JobFiles {
-  std::shared_ptr<const cell::CellConfig> cell;
-  std::shared_ptr<const cell::JobConfig> job;
+  std::shared_ptr<const config::CellConfig> cell;
+  std::shared_ptr<const config::JobConfig> job;
   std::string job_path;
   std::uint64_t job_digest = 0;
   std::shared_ptr<const sim::SimWorld>
@@ -66,14 +67,14 @@ struct JobEnding {
 };
 
 // clang-format off
-std::string held_note(const cell::RunState& at, const std::string& why) {
+std::string held_note(const config::RunState& at, const std::string& why) {
   return fmt::format("the gripper may hold part '{}' (cycle {}, operation {}): the job ended with {}. Look, then answer: "
                      "`parapick ctl ack retry` (gripper empty, part back at its pick place: redo the operation) or "
                      "`parapick ctl ack skip` (part taken out by hand: go on with the next operation)",
                      at.part, at.cycle, at.operation, why);
 }
 
-std::string unsaved_note(const cell::RunState& at, const std::string& why) {
+std::string unsaved_note(const config::RunState& at, const std::string& why) {
   return fmt::format("the state file could not be written ({}): nothing more was commanded. Free the disk or fix the "
                      "directory, look at the cell, then `parapick ctl reset` and `parapick ctl ack retry` (redo "
                      "operation {} of cycle {}) or `parapick ctl ack skip`",
@@ -104,7 +105,7 @@ class Daemon {
       socket_lock_.emplace(opt_.socket + ".lock");
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
       logging_ = open_event_logging(cell_->logging, opt_.log_dir);
-      previous_ = cell::read_state(state_path_);
+      previous_ = config::read_state(state_path_);
       load_learned_tables(opt_.state_dir);
     } catch (const std::runtime_error& e) {  // ConfigError and files
       spdlog::error("{}", e.what());
@@ -148,23 +149,23 @@ class Daemon {
  private:
   // --- files and wiring (io thread only)
   void load_cell(const std::string& path) {
-    auto c = std::make_shared<cell::CellConfig>(cell::load_cell_file(path));
+    auto c = std::make_shared<config::CellConfig>(config::load_cell_file(path));
     if (opt_.dry_run) c->robot.settle = std::chrono::milliseconds(0);
     cell_ = std::move(c);
     sim_assets_.reset();  // the camera or the table may have changed
   }
   void load_job(const std::string& path) {
     const std::string text = common::read_file(path);
-    cell::JobConfig j = cell::load_job_text(path, text);
+    config::JobConfig j = config::load_job_text(path, text);
     if (j.sequence.empty())
-      throw cell::ConfigError(path, 0, 0, "sequence", "the job has no operations");
-    job_ = std::make_shared<const cell::JobConfig>(std::move(j));
+      throw config::ConfigError(path, 0, 0, "sequence", "the job has no operations");
+    job_ = std::make_shared<const config::JobConfig>(std::move(j));
     job_path_ = path;
-    job_digest_ = cell::text_digest(text);
+    job_digest_ = config::text_digest(text);
   }
   JobFiles files() const { return {cell_, job_, job_path_, job_digest_, sim_assets_}; }
   std::unique_ptr<CellWiring> make_wiring(const JobFiles& f) const {
-    cell::JobConfig none;
+    config::JobConfig none;
     none.source = "(none)";
     return std::make_unique<CellWiring>(wire_cell(*f.cell, f.job ? *f.job : none, opt_.dry_run, "",
                                                   f.sim_assets.get(), logging_.last_frame));
@@ -193,22 +194,22 @@ class Daemon {
     notifier_.notify(fmt::format("STATUS={}{}", to_string(m), detail.empty() ? "" : ": " + detail));
   }
 
-  void write_state(const cell::RunState& s) {
+  void write_state(const config::RunState& s) {
     try {
-      cell::write_state(state_path_, s);
+      config::write_state(state_path_, s);
     } catch (const std::exception& e) {
       spdlog::error("state: {}", e.what());
     }
   }
 
   /// Where `start` goes on, for the job loaded now (its digest) and that many cycles in all.
-  void set_plan(const cell::ResumePlan& plan, int cycles) {
+  void set_plan(const service::ResumePlan& plan, int cycles) {
     plan_ = plan;
     plan_digest_ = job_digest_;
     plan_cycles_ = cycles;
   }
 
-  std::string plan_text(const cell::ResumePlan& p) const {
+  std::string plan_text(const service::ResumePlan& p) const {
     return fmt::format("resume {} at cycle {}, operation {}: parapick ctl start", job_path_,
                        p.cycle, p.operation);
   }
@@ -217,8 +218,8 @@ class Daemon {
   void plan_startup() {
     if (previous_ && !job_ && (previous_->phase == "holding" || previous_->phase == "awaiting_operator")) {
       // No job given, but the gripper may hold a part: nothing starts before the operator's ack.
-      const auto plan = cell::plan_resume(*previous_, 0, 0);
-      cell::RunState s = *previous_;
+      const auto plan = service::plan_resume(*previous_, 0, 0);
+      config::RunState s = *previous_;
       s.phase = "awaiting_operator";
       s.note = plan.reason;
       write_state(s);
@@ -231,9 +232,9 @@ class Daemon {
       set_mode(job_ ? Mode::ready : Mode::idle);
       return;
     }
-    const auto plan = cell::plan_resume(*previous_, job_digest_, job_->sequence.size());
-    if (plan.kind == cell::ResumePlan::Kind::ask_operator) {
-      cell::RunState s = *previous_;
+    const auto plan = service::plan_resume(*previous_, job_digest_, job_->sequence.size());
+    if (plan.kind == service::ResumePlan::Kind::ask_operator) {
+      config::RunState s = *previous_;
       s.phase = "awaiting_operator";
       s.note = plan.reason;
       write_state(s);
@@ -241,7 +242,7 @@ class Daemon {
       spdlog::warn("{}", plan.reason);
       return;
     }
-    if (plan.kind != cell::ResumePlan::Kind::resume) {
+    if (plan.kind != service::ResumePlan::Kind::resume) {
       set_mode(Mode::ready);
       return;
     }
@@ -297,7 +298,7 @@ class Daemon {
       }
     }
     plan_.reset();
-    cell::RunState base;
+    config::RunState base;
     base.job = job_path_;
     base.job_digest = job_digest_;
     base.cycles = total;
@@ -330,9 +331,9 @@ class Daemon {
                                                  w.truth.get());
     seq->set_checkpoint(progress_.get());
     // Learned on the worker thread, saved there: nothing else touches the table during a job.
-    seq->set_corrections(corrections_.get(), saver<control::CorrectionTable>(corrections_path_, cell::write_corrections,
+    seq->set_corrections(corrections_.get(), saver<control::CorrectionTable>(corrections_path_, config::write_corrections,
                                                                               "learned corrections"));
-    seq->set_placements(placements_.get(), saver<control::PlacementTable>(placements_path_, cell::write_placements,
+    seq->set_placements(placements_.get(), saver<control::PlacementTable>(placements_path_, config::write_placements,
                                                                          "learned placement offsets"));
     return seq;
   }
@@ -357,9 +358,9 @@ class Daemon {
     corrections_path_ = (std::filesystem::path(state_dir) / "corrections.json").string();
     placements_path_ = (std::filesystem::path(state_dir) / "placements.json").string();
     corrections_ = load_learned(std::make_unique<control::CorrectionTable>(cell_->learn), corrections_path_,
-                                cell::read_corrections, "learned corrections");
+                                config::read_corrections, "learned corrections");
     placements_ = load_learned(std::make_unique<control::PlacementTable>(cell_->placement.learn), placements_path_,
-                               cell::read_placements, "learned placement offsets");
+                               config::read_placements, "learned placement offsets");
   }
 
   template <class Table>
@@ -389,7 +390,7 @@ class Daemon {
       ending.reason = r.stop_reason;
       ending.part_maybe_held = r.part_maybe_held;
       ending.state_not_saved =
-          !r.operations.empty() && r.operations.back().outcome == cell::Outcome::state_not_saved;
+          !r.operations.empty() && r.operations.back().outcome == config::Outcome::state_not_saved;
     } catch (const std::exception& e) {
       ending = unexpected_in_worker(e.what());
     } catch (...) {
@@ -469,14 +470,14 @@ class Daemon {
   /// On the io thread when the worker has ended: what the job's end leaves on disk, and the mode.
   void on_job_end(const JobEnding& ending) {
     join_worker();
-    const cell::RunState at = progress_ ? progress_->snapshot() : cell::RunState{};
+    const config::RunState at = progress_ ? progress_->snapshot() : config::RunState{};
     const std::string why = ending.end == cell::JobEnd::completed
                                 ? ""
                                 : fmt::format("{}: {}", to_string(ending.end), ending.reason);
     if (ending.part_maybe_held || ending.state_not_saved) {
       // The sequencer's own knowledge, not the file's: a part may be in the gripper, or the file
       // could not follow. Nothing moves before the operator has looked.
-      cell::RunState s = at;
+      config::RunState s = at;
       s.phase = "awaiting_operator";
       s.note = ending.part_maybe_held ? held_note(at, why) : unsaved_note(at, why);
       previous_ = s;
@@ -484,23 +485,23 @@ class Daemon {
       spdlog::warn("{}", s.note);
       set_mode(Mode::awaiting_operator, s.note);
     } else if (ending.end == cell::JobEnd::completed) {
-      cell::RunState s = at;
+      config::RunState s = at;
       s.phase = "done";
       write_state(s);
       set_mode(Mode::ready, "job done");
     } else {
       // Ended, not crashed: the phase says so, and cycle/operation say where `start` goes on.
-      cell::RunState s = at;
+      config::RunState s = at;
       if (at.phase == "placed") {  // that operation is done: go on with the next one
-        const auto next = cell::next_after(at, job_->sequence.size());
+        const auto next = service::next_after(at, job_->sequence.size());
         s.cycle = next.cycle;
         s.operation = next.operation;
       }
       s.phase = ending.end == cell::JobEnd::stopped   ? "stopped"
                 : ending.end == cell::JobEnd::aborted ? "aborted"
                                                       : "failed";
-      const auto plan = cell::plan_resume(s, job_digest_, job_->sequence.size());
-      if (plan.kind == cell::ResumePlan::Kind::resume) set_plan(plan, s.cycles);
+      const auto plan = service::plan_resume(s, job_digest_, job_->sequence.size());
+      if (plan.kind == service::ResumePlan::Kind::resume) set_plan(plan, s.cycles);
       else s.phase = "done";  // the stop came with the last operation: nothing is left to resume
       write_state(s);
       set_mode(job_ ? Mode::ready : Mode::idle,
@@ -615,12 +616,12 @@ class Daemon {
     });
   }
   std::string health() {
-    cell::HealthInputs in;
+    service::HealthInputs in;
     const Mode m = mode();
     in.job_running = (m == Mode::running || m == Mode::stopping) && progress_;
     if (in.job_running) in.sequencer_quiet = progress_->since_last_event();
     in.sequencer_limit = cell_->robot.move_timeout * 2 + std::chrono::seconds(10);
-    in.camera_limit = cell::stale_frame_limit(cell_->capture);
+    in.camera_limit = service::stale_frame_limit(cell_->capture);
     std::lock_guard lock(wiring_mutex_);
     if (wiring_ && wiring_->camera) in.camera_frame_age = wiring_->camera->newest_frame_age();
     if (wiring_ && wiring_->hiwin_robot && m != Mode::running) {
@@ -630,16 +631,16 @@ class Daemon {
         in.robot_link_error = e.what();
       }
     }
-    return cell::health_verdict(in);
+    return service::health_verdict(in);
   }
 
   // --- requests (io thread)
   Json error(const std::string& why) { return Json::object().set("ok", false).set("error", why); }
 
   Json handle(const std::string& line) {
-    auto parsed = cell::parse_control_request(line);
+    auto parsed = service::parse_control_request(line);
     if (auto* why = std::get_if<std::string>(&parsed)) return error(*why);
-    const auto& r = std::get<cell::ControlRequest>(parsed);
+    const auto& r = std::get<service::ControlRequest>(parsed);
     if (r.cmd == "status") return status();
     if (r.cmd == "load") {
       const Mode m = mode();
@@ -725,7 +726,7 @@ class Daemon {
     if (guard_.latched())
       return error(fmt::format("motion is latched after an abort ({}): parapick ctl reset first",
                                guard_.latch_reason()));
-    const auto plan = cell::plan_after_ack(*previous_, decision, job_ ? job_digest_ : 0,
+    const auto plan = service::plan_after_ack(*previous_, decision, job_ ? job_digest_ : 0,
                                            job_ ? job_->sequence.size() : 0);
     if (!plan)
       return error(fmt::format(
@@ -734,13 +735,13 @@ class Daemon {
                  previous_->operation);
     const int cycles = previous_->cycles;
     previous_.reset();
-    cell::RunState s;
+    config::RunState s;
     s.job = job_path_;
     s.job_digest = job_digest_;
     write_state(s);  // the decision is taken: nothing is awaited any more
     set_mode(Mode::ready, "operator decision: " + decision);
     plan_.reset();
-    if (plan->kind == cell::ResumePlan::Kind::resume) {
+    if (plan->kind == service::ResumePlan::Kind::resume) {
       set_plan(*plan, cycles);
       if (const std::string why = start(0); !why.empty()) return error(why);
     }
@@ -791,8 +792,8 @@ class Daemon {
   service::SystemdNotifier notifier_;
 
   // Files: replaced whole by a reload; a running sequencer keeps the ones it started with.
-  std::shared_ptr<const cell::CellConfig> cell_;
-  std::shared_ptr<const cell::JobConfig> job_;
+  std::shared_ptr<const config::CellConfig> cell_;
+  std::shared_ptr<const config::JobConfig> job_;
   std::string job_path_;
   std::uint64_t job_digest_ = 0;
   std::string state_path_;
@@ -800,8 +801,8 @@ class Daemon {
   std::unique_ptr<control::CorrectionTable> corrections_;  ///< used and saved by the worker only
   std::string placements_path_;
   std::unique_ptr<control::PlacementTable> placements_;  ///< the same
-  std::optional<cell::RunState> previous_;  ///< awaiting_operator: what the decision is about
-  std::optional<cell::ResumePlan> plan_;    ///< ready: where `start` goes on
+  std::optional<config::RunState> previous_;  ///< awaiting_operator: what the decision is about
+  std::optional<service::ResumePlan> plan_;    ///< ready: where `start` goes on
   std::uint64_t plan_digest_ = 0;
   int plan_cycles_ = 1;
   EventLogging logging_;

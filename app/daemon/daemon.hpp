@@ -1,7 +1,7 @@
 // parapick serve: one process that runs jobs for weeks. A Boost.Asio event loop owns the signals,
 // the control socket (control_server.hpp) and the watchdog; the sequencer runs on a worker thread
 // of its own, so image processing never stalls either. Progress goes to state.json at every step
-// that matters (progress.hpp, lib/cell/run_state.hpp), events to the log directory. The modes and
+// that matters (progress.hpp, lib/config/state_file.hpp), events to the log directory. The modes and
 // their transitions: mode.hpp.
 //
 // Stop categories (README, "Stop, abort, restart"):

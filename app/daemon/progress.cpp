@@ -6,7 +6,7 @@
 
 namespace parapick::app {
 
-Progress::Progress(std::string path, cell::RunState base, std::string fail_at)
+Progress::Progress(std::string path, config::RunState base, std::string fail_at)
     : path_(std::move(path)), state_(std::move(base)), fail_at_(std::move(fail_at)) {}
 
 void Progress::emit(const cell::Event& e) noexcept {
@@ -32,10 +32,10 @@ void Progress::emit(const cell::Event& e) noexcept {
     last_outcome_ = e.outcome;
   }
   if (!write) return;
-  const cell::RunState snap = state_;
+  const config::RunState snap = state_;
   lock.unlock();
   try {
-    cell::write_state(path_, snap);
+    config::write_state(path_, snap);
   } catch (const std::exception& ex) {
     spdlog::error("state: {}", ex.what());
   }
@@ -43,7 +43,7 @@ void Progress::emit(const cell::Event& e) noexcept {
 
 void Progress::commit(const cell::Event& e) {
   std::lock_guard write_lock(write_mutex_);
-  cell::RunState snap;
+  config::RunState snap;
   bool fail = false;
   {
     std::lock_guard lock(mutex_);
@@ -56,7 +56,7 @@ void Progress::commit(const cell::Event& e) {
   if (fail)
     throw std::runtime_error(
         path_ + ": cannot write: rehearsed failure (simulation: state_write_fails_at)");
-  cell::write_state(path_, snap);
+  config::write_state(path_, snap);
 }
 
 common::Json Progress::status() const {
@@ -71,21 +71,21 @@ common::Json Progress::status() const {
   return j;
 }
 
-cell::RunState Progress::snapshot() const {
+config::RunState Progress::snapshot() const {
   std::lock_guard lock(mutex_);
   return state_;
 }
 
 void Progress::set_ending(const std::string& ending) {
   std::lock_guard write_lock(write_mutex_);
-  cell::RunState snap;
+  config::RunState snap;
   {
     std::lock_guard lock(mutex_);
     state_.ending = ending;
     snap = state_;
   }
   try {
-    cell::write_state(path_, snap);
+    config::write_state(path_, snap);
   } catch (const std::exception& ex) {
     spdlog::error("state: {}", ex.what());
   }

@@ -8,7 +8,7 @@
 #include <iostream>
 
 #include "drivers/fake/hiwin_controller.hpp"
-#include "lib/cell/cell_file.hpp"
+#include "lib/config/cell_file.hpp"
 
 namespace {
 
@@ -63,8 +63,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    cell::HiwinConfig map;
-    if (!cell_path.empty()) map = cell::load_cell_file(cell_path).hiwin;
+    config::HiwinConfig map;
+    if (!cell_path.empty()) map = config::load_cell_file(cell_path).hiwin;
     options.port = port;
     if (!start.empty()) options.start = {start[0], start[1], start[2], start[3], start[4], start[5]};
     if (busy) options.motion_state_at_start = 2;

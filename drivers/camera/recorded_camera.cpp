@@ -8,8 +8,8 @@
 
 #include "drivers/camera/image_file.hpp"
 #include "drivers/camera/v4l2_camera.hpp"
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/samples_file.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/samples_file.hpp"
 
 namespace parapick::drivers {
 
@@ -21,11 +21,11 @@ ImageFolderCamera::ImageFolderCamera(const std::string& dir) : dir_(dir) {
   const fs::path index = fs::path(dir) / "samples.yaml";
   if (fs::exists(index)) {
     try {
-      for (const auto& s : cell::load_samples_file(index.string())) {
+      for (const auto& s : config::load_samples_file(index.string())) {
         files_.push_back(s.image);
         poses_.emplace_back(s.base_T_tool);
       }
-    } catch (const cell::ConfigError& e) {
+    } catch (const config::ConfigError& e) {
       throw ports::CameraError(std::string("images:") + e.what());
     }
   } else {
@@ -68,7 +68,7 @@ ports::Frame VideoFileCamera::frame_after(std::chrono::steady_clock::time_point,
   return {frame, std::chrono::steady_clock::now()};
 }
 
-std::unique_ptr<ports::Camera> open_camera(const cell::CaptureConfig& capture) {
+std::unique_ptr<ports::Camera> open_camera(const config::CaptureConfig& capture) {
   const std::string& s = capture.source;
   if (s.rfind("images:", 0) == 0) return std::make_unique<ImageFolderCamera>(s.substr(7));
   if (s.rfind("video:", 0) == 0) return std::make_unique<VideoFileCamera>(s.substr(6));

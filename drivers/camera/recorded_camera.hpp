@@ -1,6 +1,6 @@
 // Recorded frame sources behind the Camera port, selectable wherever a camera is:
 //   images:DIR   the images of DIR in name order, or in the order of DIR/samples.yaml (the
-//                samples file of lib/cell/samples_file.hpp), which also gives each frame's pose;
+//                samples file of lib/config/samples_file.hpp), which also gives each frame's pose;
 //   video:FILE   the frames of a video file, in order.
 // Each frame_after() returns the next frame, stamped "now"; when they are used up it throws
 // CameraError. open_camera() picks the source from a capture.source string.
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "lib/cell/capture_config.hpp"
+#include "lib/config/capture_config.hpp"
 #include "lib/geometry/pose.hpp"
 #include "lib/ports/camera.hpp"
 
@@ -56,6 +56,6 @@ class VideoFileCamera final : public ports::Camera {
 
 /// images:DIR, video:FILE, or a V4L2 device path (the capture section's other settings apply).
 /// Throws CameraError.
-std::unique_ptr<ports::Camera> open_camera(const cell::CaptureConfig& capture);
+std::unique_ptr<ports::Camera> open_camera(const config::CaptureConfig& capture);
 
 }  // namespace parapick::drivers

@@ -26,7 +26,7 @@ std::string fourcc_text(double v) {
 }
 
 /// Opens and configures; warnings for settings that did not take.
-void open_device(cv::VideoCapture& cap, const cell::CaptureConfig& c, std::vector<std::string>& warnings) {
+void open_device(cv::VideoCapture& cap, const config::CaptureConfig& c, std::vector<std::string>& warnings) {
   const std::string why = V4l2Camera::check_device_path(c.source);
   if (!why.empty()) throw ports::CameraError(why);
   if (!cap.open(c.source, cv::CAP_V4L2))
@@ -75,7 +75,7 @@ std::string V4l2Camera::check_device_path(const std::string& path) {
   return "";
 }
 
-V4l2Camera::V4l2Camera(cell::CaptureConfig config) : config_(std::move(config)), device_(std::make_unique<Device>()) {
+V4l2Camera::V4l2Camera(config::CaptureConfig config) : config_(std::move(config)), device_(std::make_unique<Device>()) {
   open_device(device_->cap, config_, warnings_);
   for (const auto& w : warnings_) spdlog::warn("camera {}: {}", config_.source, w);
   GrabberOptions g{config_.source, config_.latency, config_.backoff_initial, config_.backoff_max, config_.rotate_deg};

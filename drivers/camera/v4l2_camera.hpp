@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "drivers/camera/frame_grabber.hpp"
-#include "lib/cell/capture_config.hpp"
+#include "lib/config/capture_config.hpp"
 #include "lib/ports/camera.hpp"
 
 namespace parapick::drivers {
@@ -25,7 +25,7 @@ class V4l2Camera final : public ports::Camera {
  public:
   /// Opens the device and starts grabbing. Throws ports::CameraError naming the device and what is
   /// wrong (no such device, not a video device, cannot be opened, wrong size).
-  explicit V4l2Camera(cell::CaptureConfig config);
+  explicit V4l2Camera(config::CaptureConfig config);
   ~V4l2Camera() override;
 
   ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override;
@@ -40,7 +40,7 @@ class V4l2Camera final : public ports::Camera {
  private:
   struct Device;
 
-  cell::CaptureConfig config_;
+  config::CaptureConfig config_;
   std::unique_ptr<Device> device_;
   std::vector<std::string> warnings_;
   std::unique_ptr<FrameGrabber> grabber_;  // last: stopped first

@@ -48,7 +48,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     double duration_s = 0;
   };
 
-  cell::HiwinConfig map;
+  config::HiwinConfig map;
   FakeHiwinOptions options;
   asio::io_context io;
   tcp::acceptor acceptor{io};
@@ -70,7 +70,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   std::vector<std::shared_ptr<asio::steady_timer>> timers;
   bool stopped = false;
 
-  Impl(cell::HiwinConfig mp, FakeHiwinOptions o) : map(std::move(mp)), options(o), rest_pose(o.start), forced_state(o.motion_state_at_start) {}
+  Impl(config::HiwinConfig mp, FakeHiwinOptions o) : map(std::move(mp)), options(o), rest_pose(o.start), forced_state(o.motion_state_at_start) {}
 
   // --- the simulated arm (m held)
   geometry::XyzAbc pose_at(Clock::time_point now) const {
@@ -118,7 +118,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
       input_regs[kResultRegister] = 0;
       return;
     }
-    const std::span<const std::uint16_t> words(holding.data() + base + 2, cell::kPoseWords);
+    const std::span<const std::uint16_t> words(holding.data() + base + 2, config::kPoseWords);
     Motion mv;
     mv.from = pose_at(now);
     mv.to = hiwin::pose_from_words(words, map);
@@ -357,7 +357,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   }
 };
 
-FakeHiwinController::FakeHiwinController(cell::HiwinConfig map, FakeHiwinOptions options)
+FakeHiwinController::FakeHiwinController(config::HiwinConfig map, FakeHiwinOptions options)
     : impl_(std::make_shared<Impl>(std::move(map), options)) {}
 
 FakeHiwinController::~FakeHiwinController() { shutdown(); }

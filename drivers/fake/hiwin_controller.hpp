@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "lib/cell/hiwin_config.hpp"
+#include "lib/config/hiwin_config.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 
 namespace parapick::drivers {
@@ -72,7 +72,7 @@ struct LoggedRequest {
 
 class FakeHiwinController {
  public:
-  FakeHiwinController(cell::HiwinConfig map, FakeHiwinOptions options);
+  FakeHiwinController(config::HiwinConfig map, FakeHiwinOptions options);
   ~FakeHiwinController();
   FakeHiwinController(const FakeHiwinController&) = delete;
   FakeHiwinController& operator=(const FakeHiwinController&) = delete;

@@ -3,12 +3,12 @@
 
 #include <memory>
 
-#include "lib/cell/sequencer.hpp"
+#include "lib/ports/truth.hpp"
 #include "lib/sim/world.hpp"
 
 namespace parapick::drivers {
 
-class SimTruth final : public cell::Truth {
+class SimTruth final : public ports::Truth {
  public:
   explicit SimTruth(std::shared_ptr<const sim::SimWorld> world) : world_(std::move(world)) {}
   std::optional<geometry::Pose> cam_T_marker(const std::string& object) override {

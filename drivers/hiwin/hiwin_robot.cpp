@@ -28,8 +28,8 @@ std::pair<double, double> pose_error(const geometry::XyzAbc& a, const geometry::
 }
 
 // The pose block, in one request.
-geometry::XyzAbc read_pose(modbus::Client& c, const cell::HiwinConfig& map) {
-  return pose_from_words(c.read_input_registers(map.registers.pose, cell::kPoseWords), map);
+geometry::XyzAbc read_pose(modbus::Client& c, const config::HiwinConfig& map) {
+  return pose_from_words(c.read_input_registers(map.registers.pose, config::kPoseWords), map);
 }
 
 }  // namespace
@@ -45,7 +45,7 @@ std::string motion_state_name(int state, int idle_value) {
 }
 
 // The client takes the link part of the map as it is.
-HiwinRobot::HiwinRobot(cell::HiwinConfig map)
+HiwinRobot::HiwinRobot(config::HiwinConfig map)
     : map_(std::move(map)), client_(static_cast<const common::ModbusLink&>(map_)) {
   client_.on_connect([this](modbus::Client& raw, int connection) {
     if (connection == 1) return;  // the first connection: connect() checks the state instead
@@ -181,7 +181,7 @@ geometry::Pose HiwinRobot::base_T_tool() { return geometry::pose_from_xyzabc(xyz
 
 std::array<double, 6> HiwinRobot::joints_deg() {
   return guarded("read joints", [&] {
-    const auto words = client_.read_input_registers(map_.registers.joints, cell::kJointWords);
+    const auto words = client_.read_input_registers(map_.registers.joints, config::kJointWords);
     return joints_from_words(words, map_);
   });
 }

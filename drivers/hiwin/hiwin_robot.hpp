@@ -1,5 +1,5 @@
 // HiwinRobot: the Robot port on a HIWIN HRSS controller over Modbus TCP, using the register map of
-// the cell file's `hiwin:` section (lib/cell/hiwin_config.hpp, defaults from shared/HIWIN.md).
+// the cell file's `hiwin:` section (lib/config/hiwin_config.hpp, defaults from shared/HIWIN.md).
 //
 // Safety contract:
 //   - connect() reads the pose and the motion state and refuses (RobotError fault) unless idle.
@@ -33,7 +33,7 @@
 #include <thread>
 
 #include "drivers/modbus/client.hpp"
-#include "lib/cell/hiwin_config.hpp"
+#include "lib/config/hiwin_config.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 #include "lib/ports/robot.hpp"
 
@@ -44,7 +44,7 @@ std::string motion_state_name(int state, int idle_value = 1);
 
 class HiwinRobot final : public ports::Robot {
  public:
-  explicit HiwinRobot(cell::HiwinConfig map);
+  explicit HiwinRobot(config::HiwinConfig map);
   ~HiwinRobot() override;
 
   /// Connects and reads the pose and motion state; unless `require_idle` is false (status, stop),
@@ -76,7 +76,7 @@ class HiwinRobot final : public ports::Robot {
   std::string last_recovery() const;
   /// STOP commands sent so far (explicit, after failures, and after reconnecting).
   int stops_sent() const { return stops_sent_; }
-  const cell::HiwinConfig& map() const { return map_; }
+  const config::HiwinConfig& map() const { return map_; }
 
  private:
   template <typename F>
@@ -88,7 +88,7 @@ class HiwinRobot final : public ports::Robot {
   void wait_move(const geometry::XyzAbc& target, std::chrono::steady_clock::time_point finish_deadline,
                  std::chrono::milliseconds deadline);
 
-  cell::HiwinConfig map_;
+  config::HiwinConfig map_;
   modbus::Client client_;
   std::atomic<int> stops_sent_{0};
   std::atomic<bool> stop_requested_{false};

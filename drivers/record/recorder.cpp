@@ -25,9 +25,9 @@ Recorder::Recorder(const std::string& dir, const std::string& cell_text, const s
   if (!interactions_ || !events_) throw std::runtime_error(fmt::format("{}: cannot write the recording", dir));
 }
 
-void Recorder::log(const cell::Interaction& i) {
+void Recorder::log(const config::Interaction& i) {
   std::lock_guard lock(mutex_);
-  interactions_ << cell::to_line(i) << "\n";
+  interactions_ << config::to_line(i) << "\n";
   interactions_.flush();
 }
 
@@ -46,7 +46,7 @@ void Recorder::log_event(const cell::Event& e) {
 
 namespace {
 template <typename F>
-void logged(Recorder& rec, cell::Interaction i, F&& call) {
+void logged(Recorder& rec, config::Interaction i, F&& call) {
   try {
     call();
   } catch (const ports::RobotError& e) {
@@ -60,30 +60,30 @@ void logged(Recorder& rec, cell::Interaction i, F&& call) {
 }  // namespace
 
 geometry::Pose RecordingRobot::base_T_tool() {
-  cell::Interaction i;
-  i.call = cell::Interaction::Call::pose;
+  config::Interaction i;
+  i.call = config::Interaction::Call::pose;
   i.pose = inner().base_T_tool();
   rec_.log(i);
   return i.pose;
 }
 
 void RecordingRobot::move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) {
-  cell::Interaction i;
-  i.call = cell::Interaction::Call::move;
+  config::Interaction i;
+  i.call = config::Interaction::Call::move;
   i.pose = base_T_tool;
   logged(rec_, i, [&] { inner().move_ptp(base_T_tool, deadline); });
 }
 
 void RecordingRobot::set_gripper(bool closed, std::chrono::milliseconds deadline) {
-  cell::Interaction i;
-  i.call = cell::Interaction::Call::gripper;
+  config::Interaction i;
+  i.call = config::Interaction::Call::gripper;
   i.closed = closed;
   logged(rec_, i, [&] { inner().set_gripper(closed, deadline); });
 }
 
 ports::Frame RecordingCamera::frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) {
-  cell::Interaction i;
-  i.call = cell::Interaction::Call::frame;
+  config::Interaction i;
+  i.call = config::Interaction::Call::frame;
   try {
     ports::Frame f = inner_.frame_after(after, deadline);
     i.file = rec_.store_frame(f.bgr);

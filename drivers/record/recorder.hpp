@@ -1,5 +1,5 @@
-// Recording a run (lib/cell/recording.hpp): decorators around the robot and the camera that log
-// every call in order and keep every frame, and an event sink for the decisions. Everything is
+// Recording a run (lib/config/recording_file.hpp): decorators around the robot and the camera that
+// log every call in order and keep every frame, and an event sink for the decisions. Everything is
 // flushed line by line, so a run that dies leaves a usable recording up to that point.
 // Thread-safety: the Recorder locks; the decorators are as their ports.
 #pragma once
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "lib/cell/events.hpp"
-#include "lib/cell/recording.hpp"
+#include "lib/config/recording_file.hpp"
 #include "lib/ports/camera.hpp"
 #include "lib/ports/forwarding_robot.hpp"
 
@@ -21,7 +21,7 @@ class Recorder {
   /// the path when DIR cannot be written or already holds a recording.
   Recorder(const std::string& dir, const std::string& cell_text, const std::string& job_text);
 
-  void log(const cell::Interaction& i);
+  void log(const config::Interaction& i);
   /// Stores a frame; returns its file name relative to the recording.
   std::string store_frame(const cv::Mat& bgr);
   void log_event(const cell::Event& e);

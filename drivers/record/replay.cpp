@@ -5,13 +5,14 @@
 #include <filesystem>
 
 #include "drivers/camera/image_file.hpp"
+#include "lib/cell/events.hpp"
 #include "lib/cell/sequencer.hpp"
 
 namespace parapick::record {
 
 namespace {
 
-using cell::Interaction;
+using config::Interaction;
 
 /// Today's code asked for something the recording does not have next. Deliberately not a
 /// std::exception: the sequencer turns every std::exception into a halt (an unexpected error), and
@@ -33,7 +34,7 @@ const char* name(Interaction::Call c) {
 }
 
 struct Script {
-  const cell::Recording& rec;
+  const config::Recording& rec;
   ReplayReport& report;
   std::size_t next = 0;
 
@@ -124,7 +125,7 @@ class ComparingSink final : public cell::EventSink {
 
 }  // namespace
 
-ReplayReport replay(const cell::Recording& recording, cell::CellConfig cell, const cell::JobConfig& job) {
+ReplayReport replay(const config::Recording& recording, config::CellConfig cell, const config::JobConfig& job) {
   ReplayReport report;
   report.interactions = recording.interactions.size();
   report.events_recorded = recording.events.size();

@@ -1,6 +1,6 @@
-// Replaying a recording (lib/cell/recording.hpp) through today's sequencer, detector and control
-// law: the robot and the camera are played back from the recording, every commanded move and every
-// event is compared with what was recorded. Offline: nothing moves, no camera is opened.
+// Replaying a recording (lib/config/recording_file.hpp) through today's sequencer, detector and
+// control law: the robot and the camera are played back from the recording, every commanded move
+// and every event is compared with what was recorded. Offline: nothing moves, no camera is opened.
 //
 // A decision that differs (another move, another state, other errors) is a difference and the
 // replay goes on with the recorded frames and poses. A different order of calls (today's code asks
@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/job_file.hpp"
-#include "lib/cell/recording.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/job_file.hpp"
+#include "lib/config/recording_file.hpp"
 
 namespace parapick::record {
 
@@ -35,6 +35,6 @@ struct ReplayReport {
 };
 
 /// Runs `job` with `cell` against the recording. Throws ImageFileError for a missing frame.
-ReplayReport replay(const cell::Recording& recording, cell::CellConfig cell, const cell::JobConfig& job);
+ReplayReport replay(const config::Recording& recording, config::CellConfig cell, const config::JobConfig& job);
 
 }  // namespace parapick::record

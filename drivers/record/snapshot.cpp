@@ -22,7 +22,7 @@ ports::Frame SnapshotCamera::frame_after(std::chrono::steady_clock::time_point a
   return f;
 }
 
-SnapshotSink::SnapshotSink(std::string dir, cell::SnapshotPolicy policy, std::shared_ptr<const LastFrame> frames)
+SnapshotSink::SnapshotSink(std::string dir, config::SnapshotPolicy policy, std::shared_ptr<const LastFrame> frames)
     : dir_(std::move(dir)), policy_(policy), frames_(std::move(frames)) {}
 
 int SnapshotSink::written() const {

@@ -54,7 +54,7 @@ class SnapshotCamera final : public ports::Camera {
 class SnapshotSink final : public cell::EventSink {
  public:
   /// `dir` is the snapshots directory (created when the first snapshot is written).
-  SnapshotSink(std::string dir, cell::SnapshotPolicy policy, std::shared_ptr<const LastFrame> frames);
+  SnapshotSink(std::string dir, config::SnapshotPolicy policy, std::shared_ptr<const LastFrame> frames);
   void emit(const cell::Event& e) noexcept override;
   int written() const;
 
@@ -62,7 +62,7 @@ class SnapshotSink final : public cell::EventSink {
   void write(const cell::Event& end);
 
   std::string dir_;
-  cell::SnapshotPolicy policy_;
+  config::SnapshotPolicy policy_;
   std::shared_ptr<const LastFrame> frames_;
   mutable std::mutex mutex_;
   // The last events, kept as events: they are serialised only when a snapshot is written, not a

@@ -4,14 +4,15 @@
 
 #include <Eigen/Geometry>
 
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/cell_file_edit.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/cell_file_edit.hpp"
 #include "lib/vision/detector.hpp"
 #include "lib/vision/marker_pose.hpp"
 
 namespace parapick::cell {
 
-CheckResult run_check(const CellConfig& cell, const CheckConfig& check, ports::Robot& robot, ports::Camera& camera) {
+CheckResult run_check(const config::CellConfig& cell, const config::CheckConfig& check, ports::Robot& robot,
+                      ports::Camera& camera) {
   CheckResult r;
   robot.move_ptp(check.view_pose, cell.robot.move_timeout);
   const auto after = std::chrono::steady_clock::now() + cell.robot.settle;

@@ -18,6 +18,7 @@
 namespace parapick::cell {
 
 namespace fs = std::filesystem;
+using config::LogPolicy;
 
 std::string event_log_name(const LogPolicy& policy, const std::tm& local) {
   std::tm day = local;

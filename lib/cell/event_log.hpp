@@ -12,6 +12,8 @@
 // Thread-safety: emit() may be called from any thread. A failing disk is reported once on stderr
 // and the job goes on (events are lost, not the run); the file is opened again at most once a
 // second until writing works, and the recovery is reported with the number of events lost.
+//
+// What to keep and where (the cell file's `logging:` section): lib/config/log_policy.hpp.
 #pragma once
 
 #include <chrono>
@@ -22,26 +24,13 @@
 #include <vector>
 
 #include "lib/cell/events.hpp"
+#include "lib/config/log_policy.hpp"
 
 namespace parapick::cell {
 
-struct SnapshotPolicy {
-  int max_files = 200;                       ///< failure snapshots kept (the oldest go first)
-  std::uint64_t max_total_bytes = 200ull << 20;
-  int last_events = 50;                      ///< events saved with each snapshot
-};
-
-struct LogPolicy {
-  std::string dir;                           ///< empty: no event log unless a command names one
-  bool per_shift = false;                    ///< one file per shift instead of per day
-  std::vector<int> shift_starts_min{360, 840, 1320};  ///< local time of day, minutes, ascending
-  std::uint64_t max_total_bytes = 1000ull << 20;      ///< all events-*.jsonl files together
-  SnapshotPolicy snapshots;
-};
-
 /// The file name for local time `tm` under `policy` ("events-2026-12-12.jsonl"). Pure. A time
 /// before the day's first shift belongs to the previous day's last shift.
-std::string event_log_name(const LogPolicy& policy, const std::tm& local);
+std::string event_log_name(const config::LogPolicy& policy, const std::tm& local);
 
 /// Deletes the oldest files of `dir` whose names start with `prefix` until their total size is
 /// at most `max_bytes` (and, when max_files > 0, at most that many remain), never `keep`. Names
@@ -52,7 +41,7 @@ int enforce_cap(const std::string& dir, const std::string& prefix, std::uint64_t
 class RotatingEventLog final : public EventSink {
  public:
   /// Creates the directory if needed; throws std::runtime_error naming it when it cannot.
-  explicit RotatingEventLog(LogPolicy policy);
+  explicit RotatingEventLog(config::LogPolicy policy);
   ~RotatingEventLog() override;
   RotatingEventLog(const RotatingEventLog&) = delete;
   RotatingEventLog& operator=(const RotatingEventLog&) = delete;
@@ -69,7 +58,7 @@ class RotatingEventLog final : public EventSink {
   // leaves no room.
   bool make_room(std::uint64_t more);
 
-  LogPolicy policy_;
+  config::LogPolicy policy_;
   mutable std::mutex mutex_;
   std::string name_;
   int open_errno_ = 0;  ///< why the last open failed

@@ -87,4 +87,16 @@ Json to_json(const Event& e) {
   return o;
 }
 
+std::string canonical_event_line(const Event& e) {
+  Event c = e;
+  c.t_s = 0;
+  c.time = {};  // when, and how long, differ between any two runs
+  c.duration_s = -1;
+  c.compute_ms = -1;
+  c.truth.reset();
+  c.placed_truth.reset();
+  c.message.clear();
+  return to_json(c).dump();
+}
+
 }  // namespace parapick::cell

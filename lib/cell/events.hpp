@@ -62,6 +62,9 @@ struct Event {
 };
 
 common::Json to_json(const Event& e);
+/// The event as a recording keeps it and replay compares it (lib/config/recording_file.hpp,
+/// events.jsonl): without t_s, compute_ms, truth, placed_truth and message.
+std::string canonical_event_line(const Event& e);
 
 class EventSink {
  public:

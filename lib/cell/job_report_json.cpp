@@ -58,7 +58,7 @@ Json to_json(const JobReport& report, const std::string& strategy, std::uint64_t
     if (r.place.releases > 1) place.set("releases", r.place.releases);
     o.set("place", place);
     ops.push(o);
-    if (r.outcome == Outcome::ok) ++ok;
+    if (r.outcome == config::Outcome::ok) ++ok;
     else ++by_reason[std::string(to_string(r.outcome))];
     for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&r.pick), static_cast<const AlignmentReport*>(&r.place)})
       if (a->done) {

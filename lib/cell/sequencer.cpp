@@ -1,6 +1,6 @@
 #include "lib/cell/sequencer.hpp"
 
-#include "lib/cell/run_state.hpp"
+#include "lib/config/state_file.hpp"
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +14,18 @@
 
 namespace parapick::cell {
 
+using config::CellConfig;
+using config::JobConfig;
+using config::LookSpec;
+using config::MarkerEntry;
+using config::Operation;
+using config::Outcome;
+using config::PartEntry;
+using config::Recovery;
+using config::RecoveryAction;
+using config::Station;
+using config::TargetEntry;
+using config::text_digest;
 using geometry::Pose;
 using std::chrono::steady_clock;
 
@@ -63,12 +75,12 @@ std::string_view to_string(JobEnd e) {
 
 // Borrowed, not owned: shared_ptrs with no owner (the aliasing constructor) that never delete.
 Sequencer::Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot, ports::Camera& camera,
-                     EventSink& events, Truth* truth)
+                     EventSink& events, ports::Truth* truth)
     : Sequencer(std::shared_ptr<const CellConfig>(std::shared_ptr<void>(), &cell),
                 std::shared_ptr<const JobConfig>(std::shared_ptr<void>(), &job), robot, camera, events, truth) {}
 
 Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<const JobConfig> job, ports::Robot& robot,
-                     ports::Camera& camera, EventSink& events, Truth* truth)
+                     ports::Camera& camera, EventSink& events, ports::Truth* truth)
     : cell_owner_(std::move(cell)),
       job_owner_(std::move(job)),
       cell_(*cell_owner_),

@@ -28,9 +28,9 @@
 // `gripping` before the sequencer goes on; when it cannot, nothing more is commanded: STOP, and
 // the operation ends state_not_saved.
 //
-// A Truth, when given (the simulated cell), lets reports carry the real errors; the sequencer
-// never uses it to decide anything. Thread-safety: run() on one thread; request_stop(),
-// request_abort(), request_pause() and resume() from any.
+// A Truth (lib/ports/truth.hpp), when given (the simulated cell), lets reports carry the real
+// errors; the sequencer never uses it to decide anything. Thread-safety: run() on one thread;
+// request_stop(), request_abort(), request_pause() and resume() from any.
 #pragma once
 
 #include <atomic>
@@ -46,15 +46,16 @@
 #include <string_view>
 #include <vector>
 
-#include "lib/cell/cell_file.hpp"
 #include "lib/cell/events.hpp"
-#include "lib/cell/job_file.hpp"
-#include "lib/cell/outcome.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/job_file.hpp"
+#include "lib/config/recovery_policy.hpp"
 #include "lib/control/alignment.hpp"
 #include "lib/control/learned_correction.hpp"
 #include "lib/control/placement_offset.hpp"
 #include "lib/ports/camera.hpp"
 #include "lib/ports/robot.hpp"
+#include "lib/ports/truth.hpp"
 #include "lib/vision/detector.hpp"
 
 namespace parapick::cell {
@@ -66,15 +67,6 @@ namespace parapick::cell {
 /// (over 1 um) or tilted part, or a depth outside a job file's 10..5000 mm. The sequencer uses it
 /// only when its angle is the target's own goal angle (placement.equal_view).
 std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick, const geometry::Pose& marker_T_part_marker);
-
-/// What only a simulation knows. Poses of objects named as the job's parts and targets.
-class Truth {
- public:
-  virtual ~Truth() = default;
-  /// The marker's pose in the true frame of the camera as it is now.
-  virtual std::optional<geometry::Pose> cam_T_marker(const std::string& object) = 0;
-  virtual std::optional<geometry::Pose> base_T_marker(const std::string& object) = 0;
-};
 
 struct AlignmentReport {
   bool done = false;
@@ -114,7 +106,7 @@ struct OperationReport {
   int cycle = 0;
   int index = 0;
   std::string part, target;
-  Outcome outcome = Outcome::ok;
+  config::Outcome outcome = config::Outcome::ok;
   std::string detail;
   double duration_s = 0.0;
   AlignmentReport pick;
@@ -149,11 +141,11 @@ class Checkpoint {
 class Sequencer {
  public:
   /// Throws std::invalid_argument for a job without a sequence.
-  Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot, ports::Camera& camera, EventSink& events,
-            Truth* truth = nullptr);
+  Sequencer(const config::CellConfig& cell, const config::JobConfig& job, ports::Robot& robot, ports::Camera& camera,
+            EventSink& events, ports::Truth* truth = nullptr);
   /// The same on copies of its own: a reload of the files elsewhere never changes a running job.
-  Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<const JobConfig> job, ports::Robot& robot,
-            ports::Camera& camera, EventSink& events, Truth* truth = nullptr);
+  Sequencer(std::shared_ptr<const config::CellConfig> cell, std::shared_ptr<const config::JobConfig> job,
+            ports::Robot& robot, ports::Camera& camera, EventSink& events, ports::Truth* truth = nullptr);
 
   /// Set before run(); nullptr (the default) records nothing.
   void set_checkpoint(Checkpoint* checkpoint) { checkpoint_ = checkpoint; }
@@ -168,10 +160,10 @@ class Sequencer {
   /// goal follows the part's pick goal, and two parts placed at one target would otherwise replace
   /// each other's entry), and a fingerprint of the calibration (camera, hand-eye) and the station
   /// (look pose, marker, goal).
-  static std::string correction_key(const std::string& phase, const Station& s, const std::string& part) {
+  static std::string correction_key(const std::string& phase, const config::Station& s, const std::string& part) {
     return phase == "place" ? phase + "/" + s.name + "/" + part : phase + "/" + s.name;
   }
-  std::uint64_t correction_context(const Station& s) const;
+  std::uint64_t correction_context(const config::Station& s) const;
 
   /// The learned placement offsets (control/placement_offset.hpp) to use and add to, e.g. the
   /// daemon's; `on_learned` after each addition. Set before run(). Without one the sequencer
@@ -203,11 +195,11 @@ class Sequencer {
   bool paused() const { return paused_; }
 
   /// The tool pose from which the camera first looks at a station's marker.
-  geometry::Pose look_pose(const Station& s) const;
+  geometry::Pose look_pose(const config::Station& s) const;
 
  private:
   struct Failure {
-    Outcome outcome;
+    config::Outcome outcome;
     std::string detail;
   };
   struct Aligned {
@@ -229,22 +221,24 @@ class Sequencer {
     std::chrono::steady_clock::time_point next_after;
   };
 
-  OperationReport run_operation(int cycle, int index, const Operation& op);
+  OperationReport run_operation(int cycle, int index, const config::Operation& op);
   /// `learn`: use and add to the learned first-move corrections (not for a re-pick from where a
   /// placed_off part lies: another look pose would drop the station's entry).
   /// `first_region`: where to search first at the first look of each attempt (a re-pick's part,
   /// where the look after release saw it beside its target).
-  std::optional<Failure> align(const Station& station, const std::string& phase, AlignmentReport& report,
+  std::optional<Failure> align(const config::Station& station, const std::string& phase, AlignmentReport& report,
                                Aligned& aligned, Event base_event, bool learn = true,
                                std::optional<cv::Rect> first_region = std::nullopt);
-  std::optional<Failure> align_once(const Station& station, AlignmentReport& report, Aligned& aligned, Event base_event,
-                                    bool learn, std::optional<cv::Rect> first_region);
+  std::optional<Failure> align_once(const config::Station& station, AlignmentReport& report, Aligned& aligned,
+                                    Event base_event, bool learn, std::optional<cv::Rect> first_region);
   /// Releases the part at the target aligned to, looks after release, and learns the offset (a
   /// part `repicked` from the target by a placed_off retry under "<key>/again").
-  std::optional<Failure> release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
-                                    const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed, bool repicked);
+  std::optional<Failure> release_at(const config::PartEntry& part, const config::TargetEntry& target,
+                                    const config::Station& viewed, const Aligned& at_target, PlaceReport& report, Event ev,
+                                    Placed& placed, bool repicked);
   /// Back at the pose that aligned to the target: the part's marker against where it should be.
-  std::variant<Placed, Failure> look_after_release(const PartEntry& part, const TargetEntry& target, const Aligned& at_target);
+  std::variant<Placed, Failure> look_after_release(const config::PartEntry& part, const config::TargetEntry& target,
+                                                   const Aligned& at_target);
   /// One stop's look: frames_per_look frames averaged; or, given `so_far` (the alignment asked to
   /// look again), its frames and new ones up to `frames` in all. `region`: search there first
   /// (full-resolution pixels), the whole frame when nothing is found there.
@@ -262,15 +256,15 @@ class Sequencer {
 
   std::optional<Failure> commit(const Event& e);
 
-  std::shared_ptr<const CellConfig> cell_owner_;  // owns nothing when the caller owns them
-  std::shared_ptr<const JobConfig> job_owner_;
-  const CellConfig& cell_;
-  const JobConfig& job_;
+  std::shared_ptr<const config::CellConfig> cell_owner_;  // owns nothing when the caller owns them
+  std::shared_ptr<const config::JobConfig> job_owner_;
+  const config::CellConfig& cell_;
+  const config::JobConfig& job_;
   Checkpoint* checkpoint_ = nullptr;
   ports::Robot& robot_;
   ports::Camera& camera_;
   EventSink& events_;
-  Truth* truth_;
+  ports::Truth* truth_;
   vision::Detector detector_;
   control::CorrectionTable own_corrections_;
   control::CorrectionTable* corrections_ = &own_corrections_;

@@ -8,6 +8,11 @@
 
 namespace parapick::cell {
 
+using config::CellConfig;
+using config::JobConfig;
+using config::MarkerEntry;
+using config::PartEntry;
+
 std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const JobConfig& job, int cycle) {
   std::map<std::string, geometry::Pose> at;
   auto missing = [&](const std::string& name) {

@@ -1,5 +1,5 @@
 // How to reach a Modbus TCP server and how long to wait for it: the link settings that the cell
-// file's hiwin: section reads (cell::HiwinConfig is a ModbusLink plus the register map) and the
+// file's hiwin: section reads (config::HiwinConfig is a ModbusLink plus the register map) and the
 // Modbus client takes (modbus::ClientOptions is this struct), kept in one place so that a setting
 // added to one cannot be forgotten in the copy to the other. Pure data.
 #pragma once

@@ -13,7 +13,7 @@
 //
 // Corrections are per key (the phase and the station: "pick/part_a"; a place's names the part too:
 // "place/slot_a/part_a"). Pure and not thread-safe:
-// one table per sequencer; lib/cell/corrections_file.hpp keeps it on disk.
+// one table per sequencer; lib/config/corrections_file.hpp keeps it on disk.
 #pragma once
 
 #include <cstdint>

@@ -16,7 +16,7 @@
 //
 // Keys are "place/<target>/<part>" (the part's pick goal sets the place view under equal view, and
 // parts differ in how they sit in the fingers). Pure and not thread-safe: one table per sequencer;
-// lib/cell/corrections_file.hpp keeps it on disk.
+// lib/config/corrections_file.hpp keeps it on disk.
 #pragma once
 
 #include <cstdint>

@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "lib/cell/cell_file.hpp"
+#include "lib/config/cell_file.hpp"
 #include "lib/control/alignment.hpp"
 #include "lib/sim/world.hpp"
 #include "lib/vision/detector.hpp"
@@ -44,7 +44,7 @@ struct LoopSetup {
 
 /// The loop as the cell file configures it: the configured camera, hand-eye and strategy, and the
 /// `sim:` section's true camera, hand-eye error, kinematics, image effects and table.
-inline LoopSetup setup_from_cell(const cell::CellConfig& cell) {
+inline LoopSetup setup_from_cell(const config::CellConfig& cell) {
   LoopSetup s;
   s.camera = cell.camera;
   s.tool_T_cam = cell.tool_T_cam;

@@ -9,11 +9,11 @@
 #include "drivers/fake/fake_robot.hpp"
 #include "drivers/fake/sim_camera.hpp"
 #include "drivers/fake/sim_truth.hpp"
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/job_file.hpp"
 #include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/cell/sim_cell.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/job_file.hpp"
 
 namespace parapick::testing {
 
@@ -31,7 +31,7 @@ class CollectingSink final : public cell::EventSink {
 
 /// A simulated cell wired to a sequencer, through the motion guard as in the daemon.
 struct SimRun {
-  SimRun(const cell::CellConfig& c, const cell::JobConfig& j)
+  SimRun(const config::CellConfig& c, const config::JobConfig& j)
       : cell(c), job(j), world(cell::make_sim_world(cell, job)), robot(world, 0.0), guard(&robot), camera(world), truth(world) {
     cell.robot.settle = std::chrono::milliseconds(0);
   }
@@ -44,8 +44,8 @@ struct SimRun {
     sequencer = nullptr;
     return r;
   }
-  cell::CellConfig cell;
-  cell::JobConfig job;
+  config::CellConfig cell;
+  config::JobConfig job;
   std::shared_ptr<sim::SimWorld> world;
   drivers::FakeRobot robot;
   cell::MotionGuard guard;

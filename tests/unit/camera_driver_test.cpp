@@ -11,9 +11,9 @@
 
 #include "drivers/camera/recorded_camera.hpp"
 #include "drivers/camera/v4l2_camera.hpp"
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/samples_file.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/samples_file.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 
 namespace parapick::drivers {
@@ -32,7 +32,7 @@ struct TempDir {
 };
 
 std::string error_of(const std::string& source) {
-  cell::CaptureConfig c;
+  config::CaptureConfig c;
   c.source = source;
   try {
     V4l2Camera cam(c);
@@ -64,8 +64,8 @@ std::string cell_error(const std::string& capture) {
   const auto f = (d.path / "cell.yaml").string();
   std::ofstream(f) << kCamera << "capture:\n" << capture;
   try {
-    cell::load_cell_file(f);
-  } catch (const cell::ConfigError& e) {
+    config::load_cell_file(f);
+  } catch (const config::ConfigError& e) {
     return e.what();
   }
   return "(loaded)";
@@ -97,13 +97,13 @@ TEST(ImageFolder, FramesComeInNameOrderThenRunOut) {
 
 TEST(ImageFolder, ASamplesFileGivesTheOrderAndEachFramesPose) {
   TempDir d;
-  std::vector<cell::PoseSample> samples;
+  std::vector<config::PoseSample> samples;
   for (int i : {1, 0}) {
     const std::string name = fmt::format("{}.png", i);
     cv::imwrite((d.path / name).string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(i * 100, 0, 0)));
     samples.push_back({name, geometry::pose_from_xyzabc({400.0 + i, 0, 300, 180, 0, 0})});
   }
-  std::ofstream(d.path / "samples.yaml") << cell::samples_file_text(samples);
+  std::ofstream(d.path / "samples.yaml") << config::samples_file_text(samples);
   ImageFolderCamera cam(d.path.string());
   EXPECT_EQ(cam.frame_after({}, std::chrono::seconds(1)).bgr.at<cv::Vec3b>(0, 0)[0], 100);
   ASSERT_TRUE(cam.last_pose().has_value());
@@ -129,7 +129,7 @@ TEST(VideoFile, FramesAreReadInOrder) {
     ASSERT_TRUE(w.isOpened());
     for (int i = 0; i < 4; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 + 50 * i, 40 + 50 * i, 40 + 50 * i)));
   }
-  cell::CaptureConfig c;
+  config::CaptureConfig c;
   c.source = "video:" + path;
   auto cam = open_camera(c);
   int previous = -1;

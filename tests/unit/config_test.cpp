@@ -6,13 +6,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lib/cell/cell_file.hpp"
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/job_file.hpp"
-#include "lib/cell/scene_file.hpp"
+#include "lib/config/cell_file.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/job_file.hpp"
+#include "lib/config/scene_file.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 
-namespace parapick::cell {
+namespace parapick::config {
 namespace {
 
 using ::testing::AllOf;
@@ -453,9 +453,9 @@ TEST(CellFile, LoggingPerShiftWithItsCapsAndBadTimesNamed) {
 }
 
 }  // namespace
-}  // namespace parapick::cell
+}  // namespace parapick::config
 
-namespace parapick::cell {
+namespace parapick::config {
 namespace {
 
 TEST(HiwinSection, TheShippedFakeHiwinCellMatchesTheDefaults) {
@@ -498,11 +498,11 @@ TEST(HiwinSection, BadRegisterMapsAreRejectedWithFileAndLine) {
 }
 
 }  // namespace
-}  // namespace parapick::cell
+}  // namespace parapick::config
 
-#include "lib/cell/cell_file_edit.hpp"
+#include "lib/config/cell_file_edit.hpp"
 
-namespace parapick::cell {
+namespace parapick::config {
 namespace {
 
 TEST(CellFileEdit, CalibrationIsWrittenInPlaceAndEverythingElseKept) {
@@ -538,9 +538,9 @@ TEST(CellFileEdit, AMissingSectionIsAddedAndABrokenFileRefused) {
 }
 
 }  // namespace
-}  // namespace parapick::cell
+}  // namespace parapick::config
 
-namespace parapick::cell {
+namespace parapick::config {
 namespace {
 
 std::string camera_with_response(const std::string& response) {
@@ -619,4 +619,4 @@ TEST(CellFile, ABadCameraResponseNamesLineValueAndWhatIsAllowed) {
 }
 
 }  // namespace
-}  // namespace parapick::cell
+}  // namespace parapick::config

@@ -7,19 +7,20 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/control_request.hpp"
-#include "lib/cell/health.hpp"
-#include "lib/cell/run_state.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/state_file.hpp"
+#include "lib/service/control_request.hpp"
+#include "lib/service/health.hpp"
+#include "lib/service/run_state.hpp"
 
-namespace parapick::cell {
+namespace parapick::service {
 namespace {
 
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
 
-RunState at(int cycle, int operation, const std::string& phase, int cycles = 2) {
-  RunState s;
+config::RunState at(int cycle, int operation, const std::string& phase, int cycles = 2) {
+  config::RunState s;
   s.job = "demo.yaml";
   s.job_digest = 42;
   s.cycles = cycles;
@@ -70,7 +71,7 @@ TEST(ResumePlan, AnEndedJobIsNeverTakenForACrash) {
 TEST(StateFile, AWriteThatCannotBeMadeThrowsNamingThePath) {
   const std::string path = ::testing::TempDir() + "/parapick-state-missing-dir/nope/state.json";
   try {
-    write_state(path, at(0, 0, "started"));
+    config::write_state(path, at(0, 0, "started"));
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr(path));
@@ -86,7 +87,7 @@ TEST(ResumePlan, AChangedJobIsNeverResumedAndAHeldPartIsAskedAboutEvenThen) {
 }
 
 TEST(OperatorDecision, RetryRedoesSkipGoesOnAndAChangedJobOnlySkips) {
-  const RunState held = at(0, 2, "awaiting_operator");
+  const config::RunState held = at(0, 2, "awaiting_operator");
   auto p = plan_after_ack(held, "retry", 42, 3);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->operation, 2);
@@ -105,21 +106,21 @@ TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
   const auto dir = std::filesystem::temp_directory_path() / ("parapick-state-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "state.json").string();
-  EXPECT_FALSE(read_state(path));
-  RunState s = at(1, 2, "holding");
+  EXPECT_FALSE(config::read_state(path));
+  config::RunState s = at(1, 2, "holding");
   s.job_digest = 0xfeedfacecafebeefull;
-  write_state(path, s);
+  config::write_state(path, s);
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);  // no temporary
-  const auto back = read_state(path);
+  const auto back = config::read_state(path);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->job_digest, s.job_digest);
   EXPECT_EQ(back->cycle, 1);
   EXPECT_EQ(back->phase, "holding");
   std::ofstream(path) << "{\"schema\": \"parapick.state/1\", \"job\": ";
   try {
-    read_state(path);
+    config::read_state(path);
     FAIL() << "a truncated state file was read";
-  } catch (const ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr(path));
     EXPECT_THAT(e.what(), HasSubstr("damaged state file"));
   }
@@ -186,7 +187,7 @@ TEST(Health, EachFaultWithholdsTheWatchdogAndSaysWhich) {
 }
 
 TEST(Health, AStaleFrameIsTenFramePeriodsAndTheLatencyButNeverUnderASecond) {
-  CaptureConfig c;
+  config::CaptureConfig c;
   c.fps = 30;
   c.latency = 100ms;
   EXPECT_EQ(stale_frame_limit(c), std::chrono::steady_clock::duration(1s));
@@ -195,4 +196,4 @@ TEST(Health, AStaleFrameIsTenFramePeriodsAndTheLatencyButNeverUnderASecond) {
 }
 
 }  // namespace
-}  // namespace parapick::cell
+}  // namespace parapick::service

@@ -18,7 +18,7 @@ struct Figures {
 Figures figures(const cell::JobReport& report) {
   Figures f;
   for (const auto& op : report.operations) {
-    f.ok += op.outcome == cell::Outcome::ok;
+    f.ok += op.outcome == config::Outcome::ok;
     for (const cell::AlignmentReport* a : {static_cast<const cell::AlignmentReport*>(&op.pick), static_cast<const cell::AlignmentReport*>(&op.place)}) {
       if (!a->truth) continue;
       f.worst_lateral_mm = std::max(f.worst_lateral_mm, a->truth->lateral_mm);
@@ -31,8 +31,8 @@ Figures figures(const cell::JobReport& report) {
 }
 
 TEST(HiwinCell, TheDemoJobThroughTheHiwinDriverIsAsAccurateAsWithTheFakeRobot) {
-  const auto cell = cell::load_cell_file(source_path("config/cell.fake-hiwin.yaml"));
-  const auto job = cell::load_job_file(source_path("config/jobs/demo.yaml"));
+  const auto cell = config::load_cell_file(source_path("config/cell.fake-hiwin.yaml"));
+  const auto job = config::load_job_file(source_path("config/jobs/demo.yaml"));
 
   SimRun in_process(cell, job);
   const Figures reference = figures(in_process.run());
@@ -42,7 +42,7 @@ TEST(HiwinCell, TheDemoJobThroughTheHiwinDriverIsAsAccurateAsWithTheFakeRobot) {
   o.start = geometry::xyzabc_from_pose(cell.robot.base_T_tool_home);
   drivers::FakeHiwinController controller(cell.hiwin, o);
   controller.start();
-  cell::HiwinConfig map = cell.hiwin;
+  config::HiwinConfig map = cell.hiwin;
   map.port = controller.port();
   map.gripper_time = std::chrono::milliseconds(0);
   hiwin::HiwinRobot hiwin_robot(map);

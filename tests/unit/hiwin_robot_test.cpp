@@ -25,7 +25,7 @@ using ports::RobotError;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct Cell {
-  explicit Cell(double time_scale = 0.02) : fake(cell::HiwinConfig{}, options(time_scale)) {
+  explicit Cell(double time_scale = 0.02) : fake(config::HiwinConfig{}, options(time_scale)) {
     fake.start();
     map.host = "127.0.0.1";
     map.port = fake.port();
@@ -52,13 +52,13 @@ struct Cell {
     }));
   }
   FakeHiwinController fake;
-  cell::HiwinConfig map;
+  config::HiwinConfig map;
 };
 
 TEST(HiwinRegisters, Int32LowWordFirstAndRoundedScaling) {
   // Each int32 is two registers, low word at the lower address; 0.001 mm or degree units.
   using Words = std::vector<std::uint16_t>;
-  constexpr auto low_first = cell::WordOrder::low_first;
+  constexpr auto low_first = config::WordOrder::low_first;
   const auto scaled = [&](double value, double scale) {
     Words out;
     append_scaled(out, value, scale, low_first);
@@ -66,7 +66,7 @@ TEST(HiwinRegisters, Int32LowWordFirstAndRoundedScaling) {
   };
   EXPECT_EQ(int32_at(Words{0x86A0, 0x0001}, 0, low_first), 100000);   // 100.000 mm
   EXPECT_EQ(int32_at(Words{0x7960, 0xFFFE}, 0, low_first), -100000);  // -100.000 mm
-  EXPECT_EQ(int32_at(Words{0x0001, 0x86A0}, 0, cell::WordOrder::high_first), 100000);
+  EXPECT_EQ(int32_at(Words{0x0001, 0x86A0}, 0, config::WordOrder::high_first), 100000);
   EXPECT_EQ(scaled(100.0, 1000), (Words{0x86A0, 0x0001}));
   EXPECT_EQ(scaled(-100.0, 1000), (Words{0x7960, 0xFFFE}));
   // Rounded, not truncated (the community code truncates: 12.3456 mm would become 12.345).
@@ -76,7 +76,7 @@ TEST(HiwinRegisters, Int32LowWordFirstAndRoundedScaling) {
 }
 
 TEST(HiwinRegisters, PoseWordsAreLowWordFirstAndRounded) {
-  cell::HiwinConfig map;
+  config::HiwinConfig map;
   const auto w = words_from_pose({-0.0006, 1.0, 2.5, -180, 0, 90}, map);
   ASSERT_EQ(w.size(), 12u);
   EXPECT_EQ(w[0], 0xFFFF);  // -0.6 um rounds to -1 count: low word 0xFFFF, high 0xFFFF
@@ -88,14 +88,14 @@ TEST(HiwinRegisters, PoseWordsAreLowWordFirstAndRounded) {
   const auto back = pose_from_words(w, map);
   EXPECT_DOUBLE_EQ(back.x_mm, -0.001);
   EXPECT_DOUBLE_EQ(back.c_deg, 90);
-  map.word_order = cell::WordOrder::high_first;
+  map.word_order = config::WordOrder::high_first;
   const auto h = words_from_pose({0, 1.0, 0, 0, 0, 0}, map);
   EXPECT_EQ(h[2], 0);
   EXPECT_EQ(h[3], 1000);
 }
 
 TEST(HiwinRegisters, ThePtpBlockHasTheCommunityLayout) {
-  cell::HiwinConfig map;
+  config::HiwinConfig map;
   map.ptp_velocity = 30;
   map.ptp_acceleration = 40;
   map.tool_number = 2;
@@ -459,7 +459,7 @@ TEST(HiwinRobot, WhatTheMapCannotDoIsSaidSo) {
 }
 
 TEST(HiwinRobot, NoControllerIsALostLinkNamingTheAddress) {
-  cell::HiwinConfig map;
+  config::HiwinConfig map;
   {
     Cell gone;
     map = gone.map;

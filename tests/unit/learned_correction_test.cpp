@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/corrections_file.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/corrections_file.hpp"
 #include "lib/control/learned_correction.hpp"
 
 namespace parapick::control {
@@ -66,9 +66,9 @@ TEST(CorrectionsFile, RoundTripsAndADamagedFileIsNamed) {
   CorrectionTable t(kOn);
   t.learn("place/t1", 0xabcdef0123456789ull, Pose::Identity(), residual_after(Pose::Identity(), kError));
   t.learn("pick/a", 42, Pose::Identity(), residual_after(Pose::Identity(), kError.inverse()));
-  cell::write_corrections(path, t);
+  config::write_corrections(path, t);
   CorrectionTable back(kOn);
-  ASSERT_TRUE(cell::read_corrections(path, back));
+  ASSERT_TRUE(config::read_corrections(path, back));
   ASSERT_EQ(back.entries().size(), 2u);
   for (const auto& [key, c] : t.entries()) {
     const auto& b = back.entries().at(key);
@@ -78,12 +78,12 @@ TEST(CorrectionsFile, RoundTripsAndADamagedFileIsNamed) {
   }
   EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::others_read, std::filesystem::perms::none);
   CorrectionTable none(kOn);
-  EXPECT_FALSE(cell::read_corrections((dir / "absent.json").string(), none));
+  EXPECT_FALSE(config::read_corrections((dir / "absent.json").string(), none));
   std::ofstream(path) << "{\"schema\": \"parapick.corrections/1\", \"corrections\": {\"pick/a\": {\"context\": \"zz\"}}}\n";
   try {
-    cell::read_corrections(path, none);
+    config::read_corrections(path, none);
     ADD_FAILURE() << "a damaged file was read";
-  } catch (const cell::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr(path));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("damaged corrections file"));
   }
@@ -91,9 +91,9 @@ TEST(CorrectionsFile, RoundTripsAndADamagedFileIsNamed) {
   std::ofstream(path) << "{\"schema\": \"parapick.corrections/1\", \"corrections\": {\"pick/a\": {\"context\": \"2a\", "
                          "\"samples\": 3, \"t_mm\": [0, 0, 0], \"r_deg\": [1e200, 0, 0]}}}\n";
   try {
-    cell::read_corrections(path, none);
+    config::read_corrections(path, none);
     ADD_FAILURE() << "an absurd correction was read";
-  } catch (const cell::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("corrections.pick/a"));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("under 30 degrees"));
   }

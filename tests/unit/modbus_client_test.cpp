@@ -15,7 +15,7 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
 struct Peer {
-  Peer() : fake(cell::HiwinConfig{}, {}) { fake.start(); }
+  Peer() : fake(config::HiwinConfig{}, {}) { fake.start(); }
   ClientOptions options(std::chrono::milliseconds timeout = 300ms) const {
     ClientOptions o;
     o.port = fake.port();
@@ -41,8 +41,8 @@ TEST(ModbusClient, ReadsAndWritesWithEveryFunctionCode) {
   EXPECT_EQ(c.read_coils(300, 3), (std::vector<bool>{true, false, true}));  // 0x01
   peer.fake.set_discrete_input(309, true);
   EXPECT_EQ(c.read_discrete_inputs(300, 10).at(9), true);   // 0x02
-  const auto words = c.read_input_registers(400, cell::kPoseWords);  // 0x04
-  const auto pose = hiwin::pose_from_words(words, cell::HiwinConfig{});
+  const auto words = c.read_input_registers(400, config::kPoseWords);  // 0x04
+  const auto pose = hiwin::pose_from_words(words, config::HiwinConfig{});
   EXPECT_DOUBLE_EQ(pose.x_mm, 450);
   EXPECT_DOUBLE_EQ(pose.a_deg, 180);
   EXPECT_EQ(c.connections(), 1);
@@ -56,7 +56,7 @@ TEST(ModbusClient, AnExceptionAnswerIsTypedAndKeepsTheLink) {
   peer.fake.set_faults(f);
   Client c(peer.options());
   try {
-    c.read_input_registers(400, cell::kPoseWords);
+    c.read_input_registers(400, config::kPoseWords);
     FAIL() << "no exception";
   } catch (const ExceptionResponse& e) {
     EXPECT_EQ(e.function(), Function::read_input_registers);
@@ -65,7 +65,7 @@ TEST(ModbusClient, AnExceptionAnswerIsTypedAndKeepsTheLink) {
     EXPECT_NE(std::string(e.what()).find("illegal data address"), std::string::npos);
   }
   EXPECT_TRUE(c.connected());
-  EXPECT_NO_THROW(c.read_input_registers(400, cell::kPoseWords));
+  EXPECT_NO_THROW(c.read_input_registers(400, config::kPoseWords));
   EXPECT_EQ(c.connections(), 1);
 }
 
@@ -75,8 +75,8 @@ TEST(ModbusClient, ReassemblesAnswersThatArriveByteByByte) {
   f.fragment = true;
   peer.fake.set_faults(f);
   Client c(peer.options());
-  const auto words = c.read_input_registers(400, cell::kPoseWords);
-  EXPECT_DOUBLE_EQ(hiwin::pose_from_words(words, cell::HiwinConfig{}).z_mm, 400);
+  const auto words = c.read_input_registers(400, config::kPoseWords);
+  EXPECT_DOUBLE_EQ(hiwin::pose_from_words(words, config::HiwinConfig{}).z_mm, 400);
 }
 
 TEST(ModbusClient, ASlowPeerTimesOutWithinTheDeadlineAndTheNextCallReconnects) {

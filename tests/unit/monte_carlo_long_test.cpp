@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <random>
 
-#include "lib/cell/cell_file.hpp"
+#include "lib/config/cell_file.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 #include "tests/support/closed_loop.hpp"
 #include "tests/support/views.hpp"
@@ -17,7 +17,7 @@ namespace {
 using geometry::deg_to_rad;
 
 testing::LoopSetup setup(Strategy strategy) {
-  const auto cell = cell::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
+  const auto cell = config::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
   testing::LoopSetup s = testing::setup_from_cell(cell);
   s.spec = testing::square_spec();
   s.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});

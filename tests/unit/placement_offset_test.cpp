@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/corrections_file.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/corrections_file.hpp"
 #include "lib/control/placement_offset.hpp"
 #include "lib/geometry/pose.hpp"
 
@@ -86,9 +86,9 @@ TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
   t.learn("place/slot_red/red_block", 0xabcdef0123456789ull, {}, kPlacementError);
   t.learn("place/slot_red/red_block", 0xabcdef0123456789ull, {}, inverse(kPlacementError));
   t.learn("place/slot_blue/blue_block", 42, {}, kPlacementError);
-  cell::write_placements(path, t);
+  config::write_placements(path, t);
   PlacementTable back;
-  ASSERT_TRUE(cell::read_placements(path, back));
+  ASSERT_TRUE(config::read_placements(path, back));
   ASSERT_EQ(back.entries().size(), 2u);
   for (const auto& [key, p] : t.entries()) {
     const auto& b = back.entries().at(key);
@@ -102,18 +102,18 @@ TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
   }
   EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::others_read, std::filesystem::perms::none);
   PlacementTable none;
-  EXPECT_FALSE(cell::read_placements((dir / "absent.json").string(), none));
+  EXPECT_FALSE(config::read_placements((dir / "absent.json").string(), none));
   std::ofstream(path) << "{\"schema\": \"parapick.placements/1\", \"placements\": {\"place/t/a\": {\"context\": \"2a\", "
                          "\"errors\": [[0.1, 0.0, 1e9]]}}}\n";
   try {
-    cell::read_placements(path, none);
+    config::read_placements(path, none);
     ADD_FAILURE() << "an absurd offset was read";
-  } catch (const cell::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr(path));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("placements.place/t/a"));
   }
   std::ofstream(path) << "{\"schema\": \"parapick.corrections/1\", \"corrections\": {}}\n";
-  EXPECT_THROW(cell::read_placements(path, none), cell::ConfigError);  // the other file
+  EXPECT_THROW(config::read_placements(path, none), config::ConfigError);  // the other file
   std::filesystem::remove_all(dir);
 }
 

@@ -10,6 +10,12 @@
 namespace parapick::cell {
 namespace {
 
+using config::CellConfig;
+using config::JobConfig;
+using config::load_cell_file;
+using config::load_job_file;
+using config::Outcome;
+using config::RecoveryAction;
 using testing::SimRun;
 using testing::source_path;
 

@@ -43,8 +43,8 @@ class PyModbus : public ::testing::Test {
     o.request_timeout = 2000ms;  // python under the sanitizer build's load
     return o;
   }
-  static cell::HiwinConfig map() {
-    cell::HiwinConfig m;
+  static config::HiwinConfig map() {
+    config::HiwinConfig m;
     m.host = "127.0.0.1";
     m.port = peer_->port();
     m.request_timeout = 2000ms;

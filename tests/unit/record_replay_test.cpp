@@ -10,7 +10,7 @@
 
 #include "drivers/record/recorder.hpp"
 #include "drivers/record/replay.hpp"
-#include "lib/cell/config_error.hpp"
+#include "lib/config/config_error.hpp"
 #include "tests/support/sim_run.hpp"
 
 namespace parapick::testing {
@@ -37,8 +37,8 @@ struct Recorded {
     if (at == std::string::npos) throw std::runtime_error("config/cell.yaml: no 'frames_per_look: 3' to change");
     cell_text.replace(at, 18, "frames_per_look: 1");
     const std::string job_text = text_of(source_path("config/jobs/demo.yaml"));
-    cell = cell::load_cell_text("cell.yaml", cell_text);
-    job = cell::load_job_text("job.yaml", job_text);
+    cell = config::load_cell_text("cell.yaml", cell_text);
+    job = config::load_job_text("job.yaml", job_text);
     SimRun sim(cell, job);
     if (fault) sim.robot.on_move([&sim](int n) {
       if (n == 12) sim.robot.fail_next_move(ports::RobotError::Kind::fault);
@@ -52,15 +52,15 @@ struct Recorded {
   }
   ~Recorded() { fs::remove_all(dir); }
   std::string dir;
-  cell::CellConfig cell;
-  cell::JobConfig job;
+  config::CellConfig cell;
+  config::JobConfig job;
   cell::JobReport report;
 };
 
 TEST(Replay, ARecordedDryRunReplaysWithExactlyItsDecisions) {
   Recorded r("same");
   ASSERT_EQ(r.report.operations.size(), 3u);
-  const auto rec = cell::load_recording(r.dir);
+  const auto rec = config::load_recording(r.dir);
   EXPECT_GT(rec.interactions.size(), 50u);
   EXPECT_GT(rec.events.size(), 20u);
   EXPECT_TRUE(fs::exists(fs::path(r.dir) / "frames" / "000001.png"));
@@ -74,9 +74,9 @@ TEST(Replay, ARecordedDryRunReplaysWithExactlyItsDecisions) {
 
 TEST(Replay, OtherSettingsAreReportedWhereTheyDecideDifferently) {
   Recorded r("tight");
-  cell::CellConfig tight = r.cell;
+  config::CellConfig tight = r.cell;
   tight.alignment.lateral_tol_mm = 0.005;
-  const auto rep = record::replay(cell::load_recording(r.dir), tight, r.job);
+  const auto rep = record::replay(config::load_recording(r.dir), tight, r.job);
   EXPECT_FALSE(rep.identical());
   ASSERT_FALSE(rep.differences.empty());
   EXPECT_THAT(rep.differences.front().recorded, HasSubstr("\"kind\":\"aligned\""));
@@ -88,10 +88,10 @@ TEST(Replay, OtherSettingsAreReportedWhereTheyDecideDifferently) {
 TEST(Replay, ARecordedRobotFaultIsReplayedAsTheSameFault) {
   Recorded r("fault", true);
   ASSERT_TRUE(r.report.stopped);
-  const auto rep = record::replay(cell::load_recording(r.dir), r.cell, r.job);
+  const auto rep = record::replay(config::load_recording(r.dir), r.cell, r.job);
   EXPECT_TRUE(rep.identical()) << rep.diverged.value_or("");
   bool saw_fault = false;
-  for (const auto& e : cell::load_recording(r.dir).events) saw_fault |= e.find("robot_fault") != std::string::npos;
+  for (const auto& e : config::load_recording(r.dir).events) saw_fault |= e.find("robot_fault") != std::string::npos;
   EXPECT_TRUE(saw_fault);
 }
 
@@ -102,13 +102,13 @@ TEST(Replay, ADamagedRecordingIsNamedWithFileAndLine) {
     out << "{\"call\":\"teleport\"}\n";
   }
   try {
-    cell::load_recording(r.dir);
+    config::load_recording(r.dir);
     FAIL();
-  } catch (const cell::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("interactions.jsonl:"));
     EXPECT_THAT(e.what(), HasSubstr("call 'teleport' is not allowed: pose, move, gripper or frame"));
   }
-  EXPECT_THROW(cell::load_recording(r.dir + "-missing"), cell::ConfigError);
+  EXPECT_THROW(config::load_recording(r.dir + "-missing"), config::ConfigError);
   EXPECT_THROW(record::Recorder(r.dir, "", ""), std::runtime_error);  // never over an old recording
 }
 
@@ -119,15 +119,15 @@ TEST(Replay, AFramePathThatLeavesTheRecordingIsRefused) {
   for (const char* bad : {"../outside.png", "frames/../../outside.png", "/etc/passwd", "", "."}) {
     std::ofstream(lines) << recorded << "{\"call\":\"frame\",\"file\":\"" << bad << "\"}\n";
     try {
-      cell::load_recording(r.dir);
+      config::load_recording(r.dir);
       ADD_FAILURE() << bad;
-    } catch (const cell::ConfigError& e) {
+    } catch (const config::ConfigError& e) {
       EXPECT_THAT(e.what(), HasSubstr("interactions.jsonl:"));
       EXPECT_THAT(e.what(), HasSubstr("is not inside the recording directory")) << bad;
     }
   }
   std::ofstream(lines) << recorded << "{\"call\":\"frame\",\"file\":\"frames/./a/../b.png\"}\n";
-  EXPECT_NO_THROW(cell::load_recording(r.dir));
+  EXPECT_NO_THROW(config::load_recording(r.dir));
 }
 
 }  // namespace

@@ -270,7 +270,7 @@ TEST(Review, ALineOverOneMebibyteIsSkippedAndReportedWithoutEndingTheFile) {
 }
 
 TEST(EventLog, NamesPerDayAndPerShiftWithTheNightShiftBelongingToItsFirstDay) {
-  cell::LogPolicy p;
+  config::LogPolicy p;
   std::tm tm{};
   tm.tm_year = 126, tm.tm_mon = 11, tm.tm_mday = 12, tm.tm_hour = 3, tm.tm_min = 5, tm.tm_isdst = -1;
   EXPECT_EQ(cell::event_log_name(p, tm), "events-2026-12-12.jsonl");
@@ -291,7 +291,7 @@ TEST(EventLog, TheOldestFilesGoFirstAndTheCurrentOneNever) {
   EXPECT_TRUE(fs::exists(d.path / "events-2026-12-01.jsonl"));  // kept: it is being written
   EXPECT_FALSE(fs::exists(d.path / "events-2026-12-02.jsonl"));
   EXPECT_TRUE(fs::exists(d.path / "other.txt"));
-  cell::LogPolicy p;
+  config::LogPolicy p;
   p.dir = (d.path / "logs").string();
   cell::RotatingEventLog log(p);
   cell::Event e;
@@ -324,7 +324,7 @@ std::vector<std::string> lines_of(const std::string& path) {
 
 TEST(EventLog, WritingResumesWhenTheDiskHasRoomAgainAndStartsOnAFreshLine) {
   TempDir d;
-  cell::LogPolicy p;
+  config::LogPolicy p;
   p.dir = (d.path / "logs").string();
   cell::RotatingEventLog log(p);
   log.emit(event("job_start"));
@@ -347,7 +347,7 @@ TEST(EventLog, WritingResumesWhenTheDiskHasRoomAgainAndStartsOnAFreshLine) {
 
 TEST(EventLog, TheFileBeingWrittenCountsAgainstTheCapAndNeverGrowsPastIt) {
   TempDir d;
-  cell::LogPolicy p;
+  config::LogPolicy p;
   p.dir = (d.path / "logs").string();
   p.max_total_bytes = 6000;
   d.file("logs/events-2020-01-01.jsonl", std::string(2500, 'x') + "\n");

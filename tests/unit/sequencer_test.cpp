@@ -11,6 +11,14 @@
 namespace parapick::cell {
 namespace {
 
+using config::CellConfig;
+using config::JobConfig;
+using config::LookSpec;
+using config::load_cell_file;
+using config::load_job_file;
+using config::load_job_text;
+using config::Outcome;
+using config::RecoveryAction;
 using testing::SimRun;
 using testing::source_path;
 
