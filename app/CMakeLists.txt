@@ -11,14 +11,14 @@ add_executable(parapick main.cpp commands/render_command.cpp commands/detect_com
   commands/progress_sink.cpp commands/robot_command.cpp
   commands/calibrate_command.cpp commands/replay_command.cpp commands/command_guard.cpp
   commands/cell_wiring.cpp commands/abort_on_signal.cpp commands/event_logging.cpp commands/review_command.cpp commands/check_command.cpp commands/serve_command.cpp daemon/daemon.cpp daemon/progress.cpp daemon/control_server.cpp daemon/instance_lock.cpp)
-target_link_libraries(parapick PRIVATE parapick_cell parapick_service parapick_review parapick_camera_driver parapick_fake_driver
-  parapick_hiwin_driver parapick_calib parapick_record parapick_systemd CLI11::CLI11 spdlog::spdlog fmt::fmt)
+target_link_libraries(parapick PRIVATE parapick_config parapick_cell parapick_service parapick_review parapick_camera_driver
+  parapick_fake_driver parapick_hiwin_driver parapick_calib parapick_record parapick_systemd CLI11::CLI11 spdlog::spdlog fmt::fmt)
 target_compile_definitions(parapick PRIVATE PARAPICK_VERSION="${PROJECT_VERSION}")
 target_include_directories(parapick PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 parapick_target_defaults(parapick)
 install(TARGETS parapick RUNTIME DESTINATION bin)
 
 add_executable(parapick-fake-hiwin fake_hiwin/main.cpp)
-target_link_libraries(parapick-fake-hiwin PRIVATE parapick_fake_hiwin parapick_cell CLI11::CLI11 fmt::fmt)
+target_link_libraries(parapick-fake-hiwin PRIVATE parapick_fake_hiwin parapick_config CLI11::CLI11 fmt::fmt)
 parapick_target_defaults(parapick-fake-hiwin)
 install(TARGETS parapick-fake-hiwin RUNTIME DESTINATION bin)

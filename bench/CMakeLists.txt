@@ -10,7 +10,7 @@ target_link_libraries(parapick_accuracy PRIVATE parapick_test_support parapick_v
 parapick_target_defaults(parapick_accuracy)
 
 add_executable(parapick_alignment_bench alignment_bench.cpp)
-target_link_libraries(parapick_alignment_bench PRIVATE parapick_test_support parapick_control parapick_cell fmt::fmt)
+target_link_libraries(parapick_alignment_bench PRIVATE parapick_test_support parapick_control parapick_config fmt::fmt)
 target_compile_definitions(parapick_alignment_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 parapick_target_defaults(parapick_alignment_bench)
 
@@ -28,11 +28,11 @@ target_link_libraries(parapick_review_bench PRIVATE parapick_review parapick_cel
 parapick_target_defaults(parapick_review_bench)
 
 add_executable(parapick_section4_bench section4_bench.cpp)
-target_link_libraries(parapick_section4_bench PRIVATE parapick_test_support parapick_control parapick_cell fmt::fmt)
+target_link_libraries(parapick_section4_bench PRIVATE parapick_test_support parapick_control parapick_config fmt::fmt)
 target_compile_definitions(parapick_section4_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 parapick_target_defaults(parapick_section4_bench)
 
 add_executable(parapick_learning_bench learning_bench.cpp)
-target_link_libraries(parapick_learning_bench PRIVATE parapick_test_support parapick_cell parapick_fake_driver fmt::fmt)
+target_link_libraries(parapick_learning_bench PRIVATE parapick_test_support parapick_config parapick_cell parapick_fake_driver fmt::fmt)
 target_compile_definitions(parapick_learning_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 parapick_target_defaults(parapick_learning_bench)

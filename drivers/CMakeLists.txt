@@ -3,13 +3,13 @@
 add_library(parapick_camera_driver STATIC camera/image_file.cpp camera/v4l2_camera.cpp camera/recorded_camera.cpp
   camera/frame_grabber.cpp)
 target_include_directories(parapick_camera_driver PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_camera_driver PUBLIC opencv_core parapick_cell Threads::Threads
-  PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio spdlog::spdlog fmt::fmt)
+target_link_libraries(parapick_camera_driver PUBLIC opencv_core parapick_config Threads::Threads
+  PRIVATE parapick_common opencv_imgcodecs opencv_imgproc opencv_videoio spdlog::spdlog fmt::fmt)
 parapick_target_defaults(parapick_camera_driver)
 
 add_library(parapick_fake_driver STATIC fake/fake_robot.cpp fake/sim_camera.cpp fake/mirror_robot.cpp)
 target_include_directories(parapick_fake_driver PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_fake_driver PUBLIC parapick_sim parapick_cell PRIVATE fmt::fmt)
+target_link_libraries(parapick_fake_driver PUBLIC parapick_sim PRIVATE fmt::fmt)
 parapick_target_defaults(parapick_fake_driver)
 
 # Modbus TCP: the codec (pure, byte-exact) and the Asio client.
@@ -21,19 +21,22 @@ parapick_target_defaults(parapick_modbus)
 # The HIWIN HRSS controller behind the Robot port.
 add_library(parapick_hiwin_driver STATIC hiwin/register_codec.cpp hiwin/hiwin_robot.cpp)
 target_include_directories(parapick_hiwin_driver PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_hiwin_driver PUBLIC parapick_modbus parapick_geometry PRIVATE spdlog::spdlog fmt::fmt)
+target_link_libraries(parapick_hiwin_driver PUBLIC parapick_modbus parapick_config parapick_geometry
+  PRIVATE spdlog::spdlog fmt::fmt)
 parapick_target_defaults(parapick_hiwin_driver)
 
 # A fake HRSS controller on loopback, for tests, benchmarks and parapick-fake-hiwin.
 add_library(parapick_fake_hiwin STATIC fake/hiwin_controller.cpp)
 target_include_directories(parapick_fake_hiwin PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_fake_hiwin PUBLIC parapick_geometry PRIVATE parapick_hiwin_driver Boost::headers Threads::Threads fmt::fmt)
+target_link_libraries(parapick_fake_hiwin PUBLIC parapick_config parapick_geometry
+  PRIVATE parapick_hiwin_driver Boost::headers Threads::Threads fmt::fmt)
 parapick_target_defaults(parapick_fake_hiwin)
 
 # Record and replay: decorators around the ports, and today's sequencer on a recording.
 add_library(parapick_record STATIC record/recorder.cpp record/replay.cpp record/snapshot.cpp)
 target_include_directories(parapick_record PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_record PUBLIC parapick_cell PRIVATE parapick_camera_driver opencv_imgproc opencv_imgcodecs spdlog::spdlog fmt::fmt)
+target_link_libraries(parapick_record PUBLIC parapick_cell parapick_config
+  PRIVATE parapick_common parapick_camera_driver opencv_imgproc opencv_imgcodecs spdlog::spdlog fmt::fmt)
 parapick_target_defaults(parapick_record)
 
 # Running as a service: systemd's notify protocol.
