@@ -6,7 +6,7 @@
 
 namespace parapick::app {
 
-RunProgress::RunProgress(std::string path, cell::RunState base, std::optional<cell::EventKind> fail_at)
+RunProgress::RunProgress(std::string path, config::RunState base, std::optional<cell::EventKind> fail_at)
     : path_(std::move(path)), state_(std::move(base)), fail_at_(std::move(fail_at)) {}
 
 void RunProgress::emit(const cell::Event& e) noexcept {
@@ -18,13 +18,13 @@ void RunProgress::emit(const cell::Event& e) noexcept {
     state_.cycle = e.cycle;
     state_.operation = e.operation;
     state_.part = e.part;
-    state_.phase = cell::RunPhase::started;
+    state_.phase = config::RunPhase::started;
   } else if (e.kind == cell::EventKind::gripping && e.phase == cell::OperationPhase::pick) {
-    state_.phase = cell::RunPhase::holding;  // the gripper is about to close: from now on a part may be held
+    state_.phase = config::RunPhase::holding;  // the gripper is about to close: from now on a part may be held
   } else if (e.kind == cell::EventKind::pick) {
     ++picks_;
   } else if (e.kind == cell::EventKind::place) {
-    state_.phase = cell::RunPhase::placed;
+    state_.phase = config::RunPhase::placed;
     write =
         true;  // best effort: if it fails the file says holding, and a restart asks the operator
   } else if (e.kind == cell::EventKind::operation_end) {
@@ -32,10 +32,10 @@ void RunProgress::emit(const cell::Event& e) noexcept {
     last_outcome_ = e.outcome;
   }
   if (!write) return;
-  const cell::RunState snap = state_;
+  const config::RunState snap = state_;
   lock.unlock();
   try {
-    cell::write_state(path_, snap);
+    config::write_state(path_, snap);
   } catch (const std::exception& ex) {
     spdlog::error("state: {}", ex.what());
   }
@@ -43,7 +43,7 @@ void RunProgress::emit(const cell::Event& e) noexcept {
 
 void RunProgress::commit(const cell::Event& e) {
   std::lock_guard write_lock(write_mutex_);
-  cell::RunState snap;
+  config::RunState snap;
   bool fail = false;
   {
     std::lock_guard lock(mutex_);
@@ -56,7 +56,7 @@ void RunProgress::commit(const cell::Event& e) {
   if (fail)
     throw std::runtime_error(
         path_ + ": cannot write: rehearsed failure (simulation: state_write_fails_at)");
-  cell::write_state(path_, snap);
+  config::write_state(path_, snap);
 }
 
 common::Json RunProgress::status() const {
@@ -71,21 +71,21 @@ common::Json RunProgress::status() const {
   return j;
 }
 
-cell::RunState RunProgress::snapshot() const {
+config::RunState RunProgress::snapshot() const {
   std::lock_guard lock(mutex_);
   return state_;
 }
 
 void RunProgress::set_ending(const std::string& ending) {
   std::lock_guard write_lock(write_mutex_);
-  cell::RunState snap;
+  config::RunState snap;
   {
     std::lock_guard lock(mutex_);
     state_.ending = ending;
     snap = state_;
   }
   try {
-    cell::write_state(path_, snap);
+    config::write_state(path_, snap);
   } catch (const std::exception& ex) {
     spdlog::error("state: {}", ex.what());
   }

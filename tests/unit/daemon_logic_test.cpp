@@ -7,17 +7,24 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lib/cell/config_error.hpp"
-#include "lib/cell/control_request.hpp"
-#include "lib/cell/health.hpp"
-#include "lib/cell/run_state.hpp"
+#include "lib/config/config_error.hpp"
+#include "lib/config/state_file.hpp"
+#include "lib/service/control_request.hpp"
+#include "lib/service/health.hpp"
+#include "lib/service/run_state.hpp"
 #include "tests/support/vocabulary_checks.hpp"
 
-namespace parapick::cell {
+namespace parapick::service {
 namespace {
 
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
+using config::kRunPhases;
+using config::read_state;
+using config::run_phase_from_string;
+using config::RunPhase;
+using config::RunState;
+using config::write_state;
 
 RunState at(int cycle, int operation, RunPhase phase, int cycles = 2) {
   RunState s;
@@ -108,9 +115,9 @@ TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
   EXPECT_FALSE(read_state(path));
   RunState s = at(1, 2, RunPhase::holding);
   s.job_digest = 0xfeedfacecafebeefull;
-  write_state(path, s);
+  config::write_state(path, s);
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);  // no temporary
-  const auto back = read_state(path);
+  const auto back = config::read_state(path);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->job_digest, s.job_digest);
   EXPECT_EQ(back->cycle, 1);
@@ -126,9 +133,9 @@ TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
   EXPECT_THAT(plan.reason, HasSubstr("unknown phase 'sideways' in the state file"));
   std::ofstream(path) << "{\"schema\": \"parapick.state/1\", \"job\": ";
   try {
-    read_state(path);
+    config::read_state(path);
     FAIL() << "a truncated state file was read";
-  } catch (const ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr(path));
     EXPECT_THAT(e.what(), HasSubstr("damaged state file"));
   }
@@ -195,7 +202,7 @@ TEST(Health, EachFaultWithholdsTheWatchdogAndSaysWhich) {
 }
 
 TEST(Health, AStaleFrameIsTenFramePeriodsAndTheLatencyButNeverUnderASecond) {
-  CaptureConfig c;
+  config::CaptureConfig c;
   c.fps = 30;
   c.latency = 100ms;
   EXPECT_EQ(stale_frame_limit(c), std::chrono::steady_clock::duration(1s));
@@ -234,4 +241,4 @@ TEST(Vocabulary, RunPhasesAndControlCommandsAreTheirWireStringsAndUnknownOnesAre
 }
 
 }  // namespace
-}  // namespace parapick::cell
+}  // namespace parapick::service
