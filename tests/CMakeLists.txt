@@ -13,14 +13,24 @@ target_compile_definitions(parapick_test_pch PRIVATE PARAPICK_SOURCE_DIR="${PROJ
 parapick_target_defaults(parapick_test_pch)
 parapick_precompile(parapick_test_pch <gtest/gtest.h> <gmock/gmock.h>)
 
-# One executable per part of lib/, named after it. Tests labelled "long" are the exhaustive grids:
+# One executable per part of lib/, named after it or after its one source. Tests labelled "long" are the exhaustive grids:
 # still run by CI (scripts/test.sh), skipped with `ctest -LE long` while iterating. "unit-threads"
 # marks the multi-threaded parts: scripts/test.sh runs them under ThreadSanitizer (-L threads), and
 # `-L unit` still selects them (labels are matched as regular expressions).
+#
+# INTEGRATION marks the tests of several parts together (tests/integration/: whole jobs against the
+# simulated cell, the HIWIN driver against the fake controller, record and replay, the pymodbus
+# peer, the Monte Carlo): "-integration" appended to their label, so every selection by "unit",
+# "threads" or "long" still runs them, and `ctest -LE integration` leaves them out.
 function(parapick_unit_test name)
-  cmake_parse_arguments(T "" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(T "INTEGRATION" "LABEL" "" ${ARGN})
   if(NOT T_LABEL)
     set(T_LABEL unit)
+  endif()
+  if(T_INTEGRATION)
+    # One label (gtest_discover_tests passes a list on as separate words): "unit-integration",
+    # "unit-threads-integration", "long-integration", matched by each part as a regex.
+    set(T_LABEL "${T_LABEL}-integration")
   endif()
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE parapick_test_support parapick_config parapick_cell GTest::gtest_main GTest::gmock)
@@ -29,7 +39,7 @@ function(parapick_unit_test name)
   if(PARAPICK_PCH)
     target_precompile_headers(${name} REUSE_FROM parapick_test_pch)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")
 endfunction()
 
 parapick_unit_test(geometry_test unit/geometry_test.cpp)
@@ -42,23 +52,23 @@ parapick_unit_test(vision_test
   unit/response_test.cpp)
 parapick_unit_test(detector_test unit/detector_test.cpp unit/bordered_marker_test.cpp)
 parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp unit/detector_yaw_long_test.cpp LABEL long)
-parapick_unit_test(sim_test unit/renderer_test.cpp)
-parapick_unit_test(cell_test unit/config_test.cpp)
-parapick_unit_test(daemon_logic_test unit/daemon_logic_test.cpp)
-target_link_libraries(daemon_logic_test PRIVATE parapick_service)
+parapick_unit_test(renderer_test unit/renderer_test.cpp)
+parapick_unit_test(config_test unit/config_test.cpp)
+parapick_unit_test(service_test unit/service_test.cpp)
+target_link_libraries(service_test PRIVATE parapick_service)
 parapick_unit_test(motion_guard_test unit/motion_guard_test.cpp)
 parapick_unit_test(control_test unit/alignment_test.cpp unit/learned_correction_test.cpp unit/placement_offset_test.cpp)
 target_link_libraries(control_test PRIVATE parapick_control)
-parapick_unit_test(sequencer_test unit/sequencer_test.cpp unit/placement_test.cpp)
+parapick_unit_test(sequencer_test integration/sequencer_test.cpp integration/placement_test.cpp INTEGRATION)
 target_link_libraries(sequencer_test PRIVATE parapick_fake_driver)
-parapick_unit_test(fake_cell_test unit/fake_cell_test.cpp)
+parapick_unit_test(fake_cell_test integration/fake_cell_test.cpp INTEGRATION)
 target_link_libraries(fake_cell_test PRIVATE parapick_fake_driver)
 parapick_unit_test(modbus_codec_test unit/modbus_codec_test.cpp)
 target_link_libraries(modbus_codec_test PRIVATE parapick_modbus)
-parapick_unit_test(monte_carlo_long_test unit/monte_carlo_long_test.cpp LABEL long)
+parapick_unit_test(monte_carlo_long_test integration/monte_carlo_long_test.cpp LABEL long INTEGRATION)
 target_link_libraries(monte_carlo_long_test PRIVATE parapick_control)
-target_link_libraries(sim_test PRIVATE opencv_imgproc opencv_imgcodecs)
-parapick_checked_copy(sim_test lib/sim/renderer.cpp)  # the renderer's own tests check it under ASan
+target_link_libraries(renderer_test PRIVATE opencv_imgproc opencv_imgcodecs)
+parapick_checked_copy(renderer_test lib/sim/renderer.cpp)  # the renderer's own tests check it under ASan
 
 # The CLI as a user runs it: real files in a temporary directory, exit codes and messages.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
@@ -71,17 +81,17 @@ parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp LABEL unit-thr
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
 parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp LABEL unit-threads)
 target_link_libraries(hiwin_robot_test PRIVATE parapick_hiwin_driver parapick_fake_hiwin)
-parapick_unit_test(hiwin_cell_test unit/hiwin_cell_test.cpp LABEL unit-threads)
+parapick_unit_test(hiwin_cell_test integration/hiwin_cell_test.cpp LABEL unit-threads INTEGRATION)
 target_link_libraries(hiwin_cell_test PRIVATE parapick_fake_driver parapick_hiwin_driver parapick_fake_hiwin)
 # Against Debian's python3-pymodbus (scripts/install-deps.sh installs it).
-parapick_unit_test(pymodbus_peer_test unit/pymodbus_peer_test.cpp)
+parapick_unit_test(pymodbus_peer_test integration/pymodbus_peer_test.cpp INTEGRATION)
 target_link_libraries(pymodbus_peer_test PRIVATE parapick_hiwin_driver)
 add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.sh $<TARGET_FILE:parapick>
   $<TARGET_FILE:parapick-fake-hiwin> ${PROJECT_SOURCE_DIR})
 set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 600 COST 60)
 parapick_unit_test(calibration_test unit/calibration_test.cpp)
 target_link_libraries(calibration_test PRIVATE parapick_calib)
-parapick_unit_test(record_replay_test unit/record_replay_test.cpp)
+parapick_unit_test(record_replay_test integration/record_replay_test.cpp INTEGRATION)
 target_link_libraries(record_replay_test PRIVATE parapick_record parapick_fake_driver)
 parapick_unit_test(camera_driver_test unit/camera_driver_test.cpp)
 target_link_libraries(camera_driver_test PRIVATE parapick_camera_driver opencv_imgcodecs opencv_videoio fmt::fmt)
