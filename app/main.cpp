@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "parapick " PARAPICK_VERSION
       " - eye-in-hand pick and place on parallelogram markers (Shih & Lee, Sensors 2018).\n"
-      "Exit status: 0 done, 1 marker not found or an operation failed, 2 bad input (file, key or option),\n"
+      "Exit status: 0 done, 1 marker not found or an operation failed, 2 bad input (file, key or "
+      "option),\n"
       "3 the robot could not be reached or refused."};
   app.set_version_flag("--version", "parapick " PARAPICK_VERSION);
   app.require_subcommand(1);
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("parapick");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %n: %v");
-  app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn); });
+  app.parse_complete_callback(
+      [&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn); });
 
   try {
     app.parse(argc, argv);

@@ -59,7 +59,8 @@ geometry::Pose matched_truth(const vision::Corners& found, const sim::MarkerTrut
     for (int i = 0; i < 4; ++i) e += (found[i] - t.corners_px[(i + s) % 4]).squaredNorm();
     if (e < best) best = e, best_shift = s;
   }
-  return t.cam_T_marker * geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90.0 * best_shift)), {0, 0, 0});
+  return t.cam_T_marker *
+         geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90.0 * best_shift)), {0, 0, 0});
 }
 
 double corner_error_sq(const vision::Corners& found, const vision::Corners& truth) {
@@ -74,8 +75,10 @@ double corner_error_sq(const vision::Corners& found, const vision::Corners& trut
 
 // A random view: distance in [lo, hi], tilt in [0, tilt_max] about any axis, any yaw, the centre
 // within +-150 px (u) and +-250 px (v) of the principal point unless `centred`.
-testing::ViewParams random_view(std::mt19937& rng, double lo, double hi, double tilt_max, bool centred) {
-  std::uniform_real_distribution<double> dist(lo, hi), tilt(0, tilt_max), angle(-180, 180), du(-150, 150), dv(-250, 250);
+testing::ViewParams random_view(std::mt19937& rng, double lo, double hi, double tilt_max,
+                                bool centred) {
+  std::uniform_real_distribution<double> dist(lo, hi), tilt(0, tilt_max), angle(-180, 180),
+      du(-150, 150), dv(-250, 250);
   testing::ViewParams v;
   v.distance_mm = dist(rng);
   v.tilt_deg = tilt(rng);
@@ -98,10 +101,10 @@ void add_corner_errors(Stats& corner, const vision::Corners& found, const vision
   for (int i = 0; i < 4; ++i) corner.add((found[i] - truth[(i + bs) % 4]).norm());
 }
 
-// One row's sweep: `frames` random views at 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px
-// (noise seeds from `noise_seed`, then `adjust`ed), rendered by `renderer` and measured as `spec`
-// by `detector`, whose camera model is `model`. Views with a corner within 8 px of the border are
-// not counted.
+// One row's sweep: `frames` random views at 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8
+// px (noise seeds from `noise_seed`, then `adjust`ed), rendered by `renderer` and measured as
+// `spec` by `detector`, whose camera model is `model`. Views with a corner within 8 px of the
+// border are not counted.
 struct Sweep {
   Stats corner, depth_abs;
   double depth_sum = 0;
@@ -109,8 +112,9 @@ struct Sweep {
   double depth_bias() const { return found ? depth_sum / found : NAN; }
 };
 
-Sweep sweep(const sim::Renderer& renderer, const vision::Detector& detector, const vision::CameraModel& model,
-            const sim::Scene& scene, const vision::MarkerSpec& spec, int frames, std::uint32_t view_seed,
+Sweep sweep(const sim::Renderer& renderer, const vision::Detector& detector,
+            const vision::CameraModel& model, const sim::Scene& scene,
+            const vision::MarkerSpec& spec, int frames, std::uint32_t view_seed,
             std::uint64_t noise_seed, const std::function<void(sim::ImageEffects&)>& adjust) {
   const auto& true_camera = renderer.camera();
   std::mt19937 rng(view_seed);
@@ -130,7 +134,8 @@ Sweep sweep(const sim::Renderer& renderer, const vision::Detector& detector, con
     ++out.found;
     const auto& d = r.markers[0];
     add_corner_errors(out.corner, d.corners_px, truth.corners_px);
-    const auto est = vision::estimate_pose(d.corners_undistorted_px, spec, model, vision::PoseMethod::ippe);
+    const auto est =
+        vision::estimate_pose(d.corners_undistorted_px, spec, model, vision::PoseMethod::ippe);
     const double dz = est.translation().z() - truth.cam_T_marker.translation().z();
     out.depth_sum += dz;
     out.depth_abs.add(std::abs(dz));
@@ -142,8 +147,8 @@ Sweep sweep(const sim::Renderer& renderer, const vision::Detector& detector, con
 // defocus; measured by a detector that knows the response or does not. 200-300 mm, tilt to 45
 // degrees, read noise 2 (grey levels of light), blur 0.8 px.
 void response_table(int frames) {
-  using vision::Response;
   using vision::EdgeChannel;
+  using vision::Response;
   struct Row {
     const char* label;
     Response truth, configured;
@@ -155,21 +160,31 @@ void response_table(int frames) {
   constexpr auto colour = EdgeChannel::colour, luma = EdgeChannel::luma;
   const std::vector<Row> rows = {
       {"linear frames, linear model, colour", Response::linear(), Response::linear(), colour},
-      {"sRGB frames, linear model, colour (before issue 14)", Response::srgb(), Response::linear(), colour},
+      {"sRGB frames, linear model, colour (before issue 14)", Response::srgb(), Response::linear(),
+       colour},
       {"sRGB frames, sRGB model, colour", Response::srgb(), Response::srgb(), colour},
       {"sRGB frames, sRGB model, luma", Response::srgb(), Response::srgb(), luma},
       {"gamma 2.2 frames, gamma 2.2 model, luma", Response::power(2.2), Response::power(2.2), luma},
-      {"gamma 2.2 frames, sRGB model (response not calibrated), luma", Response::power(2.2), Response::srgb(), luma},
+      {"gamma 2.2 frames, sRGB model (response not calibrated), luma", Response::power(2.2),
+       Response::srgb(), luma},
       {"sRGB + JPEG 90, sRGB model, colour", Response::srgb(), Response::srgb(), colour, 90},
       {"sRGB + JPEG 90, sRGB model, luma", Response::srgb(), Response::srgb(), luma, 90},
       {"sRGB + JPEG 85, sRGB model, colour", Response::srgb(), Response::srgb(), colour, 85},
       {"sRGB + JPEG 85, sRGB model, luma", Response::srgb(), Response::srgb(), luma, 85},
-      {"sRGB + JPEG 85 + focus at 250 mm (f/2), sRGB model, luma (the shipped cell)", Response::srgb(), Response::srgb(), luma, 85, 250},
-      {"sRGB + YUYV (chroma halved across), sRGB model, colour", Response::srgb(), Response::srgb(), colour, 0, 0, true},
-      {"sRGB + YUYV (chroma halved across), sRGB model, luma", Response::srgb(), Response::srgb(), luma, 0, 0, true},
+      {"sRGB + JPEG 85 + focus at 250 mm (f/2), sRGB model, luma (the shipped cell)",
+       Response::srgb(), Response::srgb(), luma, 85, 250},
+      {"sRGB + YUYV (chroma halved across), sRGB model, colour", Response::srgb(), Response::srgb(),
+       colour, 0, 0, true},
+      {"sRGB + YUYV (chroma halved across), sRGB model, luma", Response::srgb(), Response::srgb(),
+       luma, 0, 0, true},
   };
-  fmt::print("\nCamera response: {} frames per row, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px.\n\n", frames);
-  fmt::print("| frames, detector | found / in view | corner RMS px | corner p95 px | depth bias mm | depth p95 mm |\n");
+  fmt::print(
+      "\nCamera response: {} frames per row, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 "
+      "px.\n\n",
+      frames);
+  fmt::print(
+      "| frames, detector | found / in view | corner RMS px | corner p95 px | depth bias mm | "
+      "depth p95 mm |\n");
   fmt::print("|---|---|---|---|---|---|\n");
   const auto spec = testing::square_spec();
   const auto scene = testing::single_marker_scene(spec);
@@ -182,13 +197,14 @@ void response_table(int frames) {
     vision::DetectorOptions options;
     options.edge_channel = row.channel;
     const vision::Detector detector(model, options);
-    const Sweep w = sweep(renderer, detector, model, scene, spec, frames, 2019, 9000, [&](sim::ImageEffects& fx) {
-      fx.jpeg_quality = row.jpeg;
-      fx.focus_mm = row.focus_mm;
-      fx.yuyv_chroma = row.yuyv;
-    });
-    fmt::print("| {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} | {:.3f} |\n", row.label, w.found, w.in_view, w.corner.rms(),
-               w.corner.p95(), w.depth_bias(), w.depth_abs.p95());
+    const Sweep w = sweep(renderer, detector, model, scene, spec, frames, 2019, 9000,
+                          [&](sim::ImageEffects& fx) {
+                            fx.jpeg_quality = row.jpeg;
+                            fx.focus_mm = row.focus_mm;
+                            fx.yuyv_chroma = row.yuyv;
+                          });
+    fmt::print("| {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} | {:.3f} |\n", row.label, w.found,
+               w.in_view, w.corner.rms(), w.corner.p95(), w.depth_bias(), w.depth_abs.p95());
     std::fflush(stdout);
   }
 }
@@ -229,8 +245,13 @@ cv::Mat chroma_halved(const cv::Mat& bgr) {
 }
 
 void mjpg_parts_table(int frames) {
-  fmt::print("\nMJPG 85 taken apart: {} frames per row, sRGB, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px.\n\n", frames);
-  fmt::print("| frames | colour: corner RMS px | colour: depth bias mm | luma: corner RMS px | luma: depth bias mm |\n|---|---|---|---|---|\n");
+  fmt::print(
+      "\nMJPG 85 taken apart: {} frames per row, sRGB, 200-300 mm, tilt 0-45 degrees, read noise "
+      "2, blur 0.8 px.\n\n",
+      frames);
+  fmt::print(
+      "| frames | colour: corner RMS px | colour: depth bias mm | luma: corner RMS px | luma: "
+      "depth bias mm |\n|---|---|---|---|---|\n");
   const auto spec = testing::square_spec();
   const auto scene = testing::single_marker_scene(spec);
   const auto camera = testing::paper_camera();  // sRGB, as configured
@@ -238,7 +259,8 @@ void mjpg_parts_table(int frames) {
   vision::DetectorOptions on_colour;
   on_colour.edge_channel = vision::EdgeChannel::colour;
   const vision::Detector colour(camera, on_colour), luma(camera);
-  const char* labels[] = {"uncompressed", "JPEG 85", "JPEG 85's luma, uncompressed chroma", "uncompressed luma, JPEG 85's chroma",
+  const char* labels[] = {"uncompressed", "JPEG 85", "JPEG 85's luma, uncompressed chroma",
+                          "uncompressed luma, JPEG 85's chroma",
                           "chroma halved and restored, nothing quantised"};
   for (int mode = 0; mode < 5; ++mode) {
     std::mt19937 rng(2019);
@@ -246,7 +268,9 @@ void mjpg_parts_table(int frames) {
     double depth[2] = {0, 0};
     for (int k = 0; k < frames; ++k) {
       const testing::ViewParams v = random_view(rng, 200, 300, 45, false);
-      const auto out = renderer.render(scene, testing::view_pose(v, camera), testing::effects(2.0, 0.8, 9000 + static_cast<std::uint64_t>(k)));
+      const auto out =
+          renderer.render(scene, testing::view_pose(v, camera),
+                          testing::effects(2.0, 0.8, 9000 + static_cast<std::uint64_t>(k)));
       const auto& truth = out.markers[0];
       bool clear = truth.in_view;
       for (const auto& p : truth.corners_px) clear = clear && camera.contains(p, 8.0);
@@ -262,19 +286,21 @@ void mjpg_parts_table(int frames) {
         const auto r = (c == 0 ? colour : luma).detect(img, spec);
         if (!r.found()) continue;
         add_corner_errors(corner[c], r.markers[0].corners_px, truth.corners_px);
-        const auto est = vision::estimate_pose(r.markers[0].corners_undistorted_px, spec, camera, vision::PoseMethod::ippe);
+        const auto est = vision::estimate_pose(r.markers[0].corners_undistorted_px, spec, camera,
+                                               vision::PoseMethod::ippe);
         depth[c] += est.translation().z() - truth.cam_T_marker.translation().z();
       }
     }
-    fmt::print("| {} | {:.4f} | {:+.3f} | {:.4f} | {:+.3f} |\n", labels[mode], corner[0].rms(), 4 * depth[0] / std::max<double>(1, corner[0].v.size()),
-               corner[1].rms(), 4 * depth[1] / std::max<double>(1, corner[1].v.size()));
+    fmt::print("| {} | {:.4f} | {:+.3f} | {:.4f} | {:+.3f} |\n", labels[mode], corner[0].rms(),
+               4 * depth[0] / std::max<double>(1, corner[0].v.size()), corner[1].rms(),
+               4 * depth[1] / std::max<double>(1, corner[1].v.size()));
     std::fflush(stdout);
   }
 }
 
 // Printed markers (issue 14, item 4): a band along the outline around content (lines of text and
-// a code block, sim::marker_patches), on the shipped cell's frames (sRGB, MJPG 85, focus at 250 mm),
-// measured as the job file states them (border_mm) and as if they were solid.
+// a code block, sim::marker_patches), on the shipped cell's frames (sRGB, MJPG 85, focus at 250
+// mm), measured as the job file states them (border_mm) and as if they were solid.
 void bordered_table(int frames) {
   struct Row {
     const char* label;
@@ -295,10 +321,14 @@ void bordered_table(int frames) {
   const std::vector<Row> rows = {{"black 5 mm band on a 50 mm white label", label, {45, 45, 45}},
                                  {"the same, key (a 3 mm dot) in the content", keyed, {45, 45, 45}},
                                  {"red 5 mm band on 50 mm, dark content", red, {40, 40, 200}}};
-  fmt::print("\nPrinted markers: {} frames per row, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 px, sRGB, "
-             "MJPG 85, focus at 250 mm.\n\n",
-             frames);
-  fmt::print("| marker | measured as | found / in view | corner RMS px | corner p95 px | depth bias mm |\n");
+  fmt::print(
+      "\nPrinted markers: {} frames per row, 200-300 mm, tilt 0-45 degrees, read noise 2, blur 0.8 "
+      "px, sRGB, "
+      "MJPG 85, focus at 250 mm.\n\n",
+      frames);
+  fmt::print(
+      "| marker | measured as | found / in view | corner RMS px | corner p95 px | depth bias mm "
+      "|\n");
   fmt::print("|---|---|---|---|---|---|\n");
   auto camera = testing::paper_camera();
   camera.response = vision::Response::srgb();
@@ -314,14 +344,17 @@ void bordered_table(int frames) {
       solid.key.reset();
       solid.symmetry_deg = 90;
     }
-    for (const vision::MarkerSpec* as : {&row.spec, static_cast<const vision::MarkerSpec*>(&solid)}) {
-      const Sweep w = sweep(renderer, detector, camera, scene, *as, frames, 2020, 11000, [](sim::ImageEffects& fx) {
-        fx.jpeg_quality = 85;
-        fx.focus_mm = 250;
-      });
+    for (const vision::MarkerSpec* as :
+         {&row.spec, static_cast<const vision::MarkerSpec*>(&solid)}) {
+      const Sweep w = sweep(renderer, detector, camera, scene, *as, frames, 2020, 11000,
+                            [](sim::ImageEffects& fx) {
+                              fx.jpeg_quality = 85;
+                              fx.focus_mm = 250;
+                            });
       fmt::print("| {} | {} | {}/{} | {:.4f} | {:.4f} | {:+.3f} |\n", row.label,
-                 as->border_mm > 0 ? fmt::format("bordered (border_mm: {:g})", as->border_mm) : std::string("solid"), w.found,
-                 w.in_view, w.corner.rms(), w.corner.p95(), w.depth_bias());
+                 as->border_mm > 0 ? fmt::format("bordered (border_mm: {:g})", as->border_mm)
+                                   : std::string("solid"),
+                 w.found, w.in_view, w.corner.rms(), w.corner.p95(), w.depth_bias());
       std::fflush(stdout);
     }
   }
@@ -353,12 +386,17 @@ int main(int argc, char** argv) {
       {"200-300 mm, noise 2, blur 1.5", 200, 300, 45, 2, 1.5},
   };
 
-  fmt::print("{} frames per row; tilt uniform in [0, max], tilt axis and yaw uniform, centre within +-150 px (u) "
-             "and +-250 px (v) of the principal point unless centred.\n\n",
-             frames);
-  fmt::print("| condition | found / in view | corner RMS px | corner p95 px | paper pipeline (detector.method: paper) RMS px | IPPE tilt mean / p95 deg | "
-             "IPPE depth mean / p95 mm | paper tilt mean / p95 deg | paper depth mean / p95 mm | SVD tilt mean deg | "
-             "eq. 3 depth mean mm |\n");
+  fmt::print(
+      "{} frames per row; tilt uniform in [0, max], tilt axis and yaw uniform, centre within +-150 "
+      "px (u) "
+      "and +-250 px (v) of the principal point unless centred.\n\n",
+      frames);
+  fmt::print(
+      "| condition | found / in view | corner RMS px | corner p95 px | paper pipeline "
+      "(detector.method: paper) RMS px | IPPE tilt mean / p95 deg | "
+      "IPPE depth mean / p95 mm | paper tilt mean / p95 deg | paper depth mean / p95 mm | SVD tilt "
+      "mean deg | "
+      "eq. 3 depth mean mm |\n");
   fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::mt19937 rng(2018);
   for (const auto& c : conditions) {
@@ -367,10 +405,12 @@ int main(int argc, char** argv) {
     int in_view = 0;
     for (int k = 0; k < frames; ++k) {
       const testing::ViewParams v = random_view(rng, c.dist_lo, c.dist_hi, c.tilt_max, c.centred);
-      const auto out = renderer.render(scene, testing::view_pose(v, camera), testing::effects(c.noise, c.blur, 7000 + k));
+      const auto out = renderer.render(scene, testing::view_pose(v, camera),
+                                       testing::effects(c.noise, c.blur, 7000 + k));
       const auto& truth = out.markers[0];
       bool clear_of_border = truth.in_view;
-      for (const auto& p : truth.corners_px) clear_of_border = clear_of_border && camera.contains(p, 8.0);
+      for (const auto& p : truth.corners_px)
+        clear_of_border = clear_of_border && camera.contains(p, 8.0);
       if (!clear_of_border) continue;  // partly outside the image: rightly not found, not counted
       ++in_view;
       if (const auto p = paper_detector.detect(out.bgr, spec); p.found())
@@ -381,20 +421,24 @@ int main(int argc, char** argv) {
       const auto& d = r.markers[0];
       add_corner_errors(corner, d.corners_px, truth.corners_px);
       const auto t = matched_truth(d.corners_px, truth);
-      for (auto [method, tilt_s, depth_s] : {std::tuple{vision::PoseMethod::ippe, &ippe_tilt, &ippe_depth},
-                                             std::tuple{vision::PoseMethod::paper, &paper_tilt, &paper_depth},
-                                             std::tuple{vision::PoseMethod::svd, &svd_tilt, static_cast<Stats*>(nullptr)}}) {
+      for (auto [method, tilt_s, depth_s] :
+           {std::tuple{vision::PoseMethod::ippe, &ippe_tilt, &ippe_depth},
+            std::tuple{vision::PoseMethod::paper, &paper_tilt, &paper_depth},
+            std::tuple{vision::PoseMethod::svd, &svd_tilt, static_cast<Stats*>(nullptr)}}) {
         const auto est = vision::estimate_pose(d.corners_undistorted_px, spec, camera, method);
         tilt_s->add(rad_to_deg(geometry::z_axis_angle_between(est.linear(), t.linear())));
         if (depth_s) depth_s->add(std::abs(est.translation().z() - t.translation().z()));
       }
-      eq3_depth.add(std::abs(vision::depth_from_area_mm(d.corners_undistorted_px, spec, camera) - t.translation().z()));
+      eq3_depth.add(std::abs(vision::depth_from_area_mm(d.corners_undistorted_px, spec, camera) -
+                             t.translation().z()));
     }
-    fmt::print("| {} | {}/{} | {:.4f} | {:.4f} | {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | "
-               "{:.3f} | {:.2f} |\n",
-               c.label, found, in_view, corner.rms(), corner.p95(), plain.rms(), ippe_tilt.mean(), ippe_tilt.p95(),
-               ippe_depth.mean(), ippe_depth.p95(), paper_tilt.mean(), paper_tilt.p95(), paper_depth.mean(),
-               paper_depth.p95(), svd_tilt.mean(), eq3_depth.mean());
+    fmt::print(
+        "| {} | {}/{} | {:.4f} | {:.4f} | {:.3f} | {:.3f} / {:.3f} | {:.3f} / {:.3f} | {:.3f} / "
+        "{:.3f} | {:.3f} / {:.3f} | "
+        "{:.3f} | {:.2f} |\n",
+        c.label, found, in_view, corner.rms(), corner.p95(), plain.rms(), ippe_tilt.mean(),
+        ippe_tilt.p95(), ippe_depth.mean(), ippe_depth.p95(), paper_tilt.mean(), paper_tilt.p95(),
+        paper_depth.mean(), paper_depth.p95(), svd_tilt.mean(), eq3_depth.mean());
     std::fflush(stdout);
   }
   response_table(frames);

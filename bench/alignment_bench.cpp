@@ -2,7 +2,8 @@
 // degree (from the simulation's truth after every move), final true errors, and software time per
 // step (detection, pose, control; simulated motion and rendering excluded), frames per alignment.
 // Starts: the paper's two (Section 4, ten noise seeds each) and random ones. Prints Markdown.
-//   build/bin/parapick_alignment_bench [random_starts [frames_near_tolerance [band [coarse_turn_deg]]]]
+//   build/bin/parapick_alignment_bench [random_starts [frames_near_tolerance [band
+//   [coarse_turn_deg]]]]
 // The last three override config/cell.yaml's strategy.frames_near_tolerance (0: off), the
 // alignment's near_tolerance_band and its coarse_turn_deg (0: eq. 7 as is), to measure them.
 #include <fmt/format.h>
@@ -24,7 +25,8 @@ using control::PoseResidual;
 using control::Strategy;
 
 bool within(const PoseResidual& r, double mm, double deg) {
-  return r.lateral_mm <= mm && std::abs(r.depth_mm) <= mm && r.tilt_deg <= deg && std::abs(r.yaw_deg) <= deg;
+  return r.lateral_mm <= mm && std::abs(r.depth_mm) <= mm && r.tilt_deg <= deg &&
+         std::abs(r.yaw_deg) <= deg;
 }
 
 struct Row {
@@ -139,17 +141,20 @@ int main(int argc, char** argv) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     Row row;
     for (int i = 0; i < random_starts; ++i) {
-      const double dist = 200 + 250 * u(rng), tilt = geometry::deg_to_rad(35 * u(rng)), axis = 2 * std::numbers::pi * u(rng);
-      const double yaw = 2 * std::numbers::pi * u(rng) - std::numbers::pi, du = (u(rng) - 0.5) * 240, dv = (u(rng) - 0.5) * 400;
+      const double dist = 200 + 250 * u(rng), tilt = geometry::deg_to_rad(35 * u(rng)),
+                   axis = 2 * std::numbers::pi * u(rng);
+      const double yaw = 2 * std::numbers::pi * u(rng) - std::numbers::pi,
+                   du = (u(rng) - 0.5) * 240, dv = (u(rng) - 0.5) * 400;
       const auto start = geometry::make_pose(
-          geometry::rot_z(yaw) * Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(axis), std::sin(axis), 0)).matrix(),
+          geometry::rot_z(yaw) *
+              Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(axis), std::sin(axis), 0)).matrix(),
           {du / s.camera.ku * dist, dv / s.camera.kv * dist, dist});
       s.sim.seed = 3000 + static_cast<std::uint64_t>(i);
       s.sim.effects.noise_seed = 7000 + static_cast<std::uint64_t>(i);
       add(row, testing::run_alignment(s, start, detector));
     }
-    print(fmt::format("{} random starts (200-450 mm, tilt <= 35 deg, any yaw, h_g 250 mm) | {}", random_starts,
-                      control::to_string(strategy)),
+    print(fmt::format("{} random starts (200-450 mm, tilt <= 35 deg, any yaw, h_g 250 mm) | {}",
+                      random_starts, control::to_string(strategy)),
           row);
   }
   return 0;

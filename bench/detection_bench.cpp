@@ -21,7 +21,8 @@ Fixture& fixture() {
 }
 
 // A typical look: 60 mm marker at 250 mm, tilted 20 degrees, turned, off-centre, sigma 2, blur 0.7.
-cv::Mat typical_frame(const vision::MarkerSpec& spec, const cv::Vec3d& colour, double distance = 250) {
+cv::Mat typical_frame(const vision::MarkerSpec& spec, const cv::Vec3d& colour,
+                      double distance = 250) {
   testing::ViewParams v;
   v.distance_mm = distance;
   v.tilt_deg = 20;
@@ -29,8 +30,11 @@ cv::Mat typical_frame(const vision::MarkerSpec& spec, const cv::Vec3d& colour, d
   v.yaw_deg = 17;
   v.offset_u_px = 60;
   v.offset_v_px = -90;
-  return fixture().renderer.render(testing::single_marker_scene(spec, colour), testing::view_pose(v, fixture().camera),
-                                   testing::effects(2.0, 0.7)).bgr;
+  return fixture()
+      .renderer
+      .render(testing::single_marker_scene(spec, colour), testing::view_pose(v, fixture().camera),
+              testing::effects(2.0, 0.7))
+      .bgr;
 }
 
 void BM_DetectFullFrame(benchmark::State& state) {
@@ -42,7 +46,13 @@ void BM_DetectFullFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(r);
   }
 }
-BENCHMARK(BM_DetectFullFrame)->ArgName("distance_mm")->Arg(150)->Arg(250)->Arg(400)->Arg(600)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectFullFrame)
+    ->ArgName("distance_mm")
+    ->Arg(150)
+    ->Arg(250)
+    ->Arg(400)
+    ->Arg(600)
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_DetectWithRegionHint(benchmark::State& state) {
   const auto spec = testing::square_spec();
@@ -79,7 +89,8 @@ void BM_Pose(benchmark::State& state) {
   const auto corners = fixture().detector.detect(frame, spec).markers.at(0).corners_undistorted_px;
   const auto method = static_cast<vision::PoseMethod>(state.range(0));
   state.SetLabel(std::string(vision::to_string(method)));
-  for (auto _ : state) benchmark::DoNotOptimize(vision::estimate_pose(corners, spec, fixture().camera, method));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(vision::estimate_pose(corners, spec, fixture().camera, method));
 }
 BENCHMARK(BM_Pose)->ArgName("method")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
@@ -87,7 +98,8 @@ void BM_ImageErrors(benchmark::State& state) {
   const auto spec = testing::square_spec();
   const cv::Mat frame = typical_frame(spec, {40, 40, 200});
   const auto corners = fixture().detector.detect(frame, spec).markers.at(0).corners_undistorted_px;
-  for (auto _ : state) benchmark::DoNotOptimize(vision::image_errors(corners, spec, fixture().camera, {0.0, 250}));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(vision::image_errors(corners, spec, fixture().camera, {0.0, 250}));
 }
 BENCHMARK(BM_ImageErrors)->Unit(benchmark::kNanosecond);
 
@@ -97,7 +109,8 @@ void BM_RenderFrame(benchmark::State& state) {
   testing::ViewParams v;
   v.tilt_deg = 20;
   const auto pose = testing::view_pose(v, fixture().camera);
-  for (auto _ : state) benchmark::DoNotOptimize(fixture().renderer.render(scene, pose, testing::effects(2.0, 0.7)));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(fixture().renderer.render(scene, pose, testing::effects(2.0, 0.7)));
 }
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
 

@@ -18,7 +18,9 @@ int main() {
   using namespace parapick;
   const auto cell = config::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
   const auto job = config::load_job_file(PARAPICK_SOURCE_DIR "/config/jobs/demo.yaml");
-  fmt::print("| parts restocked | learning | moves per alignment, cycles 1 to 6 | worst lateral mm | worst tilt deg |\n|---|---|---|---|---|\n");
+  fmt::print(
+      "| parts restocked | learning | moves per alignment, cycles 1 to 6 | worst lateral mm | "
+      "worst tilt deg |\n|---|---|---|---|---|\n");
   for (const bool same_places : {false, true})
     for (const bool learn : {false, true}) {
       config::CellConfig c = cell;
@@ -35,13 +37,17 @@ int main() {
         const auto report = run.run([&](cell::Sequencer& s) { s.set_corrections(&table); });
         moves += cycle ? " / " : "";
         for (const auto& op : report.operations)
-          for (const cell::AlignmentReport* a : {static_cast<const cell::AlignmentReport*>(&op.pick),
-                                                 static_cast<const cell::AlignmentReport*>(&op.place)}) {
+          for (const cell::AlignmentReport* a :
+               {static_cast<const cell::AlignmentReport*>(&op.pick),
+                static_cast<const cell::AlignmentReport*>(&op.place)}) {
             moves += std::to_string(a->moves_coarse + a->moves_fine);
-            if (a->truth) lateral = std::max(lateral, a->truth->lateral_mm), tilt = std::max(tilt, a->truth->tilt_deg);
+            if (a->truth)
+              lateral = std::max(lateral, a->truth->lateral_mm),
+              tilt = std::max(tilt, a->truth->tilt_deg);
           }
       }
-      fmt::print("| {} | {} | {} | {:.3f} | {:.3f} |\n", same_places ? "in the same places" : "where each cycle's seed puts them",
+      fmt::print("| {} | {} | {} | {:.3f} | {:.3f} |\n",
+                 same_places ? "in the same places" : "where each cycle's seed puts them",
                  learn ? "on" : "off", moves, lateral, tilt);
     }
   return 0;

@@ -42,7 +42,8 @@ Stats time_each(int n, F&& f) {
 }
 
 void print(const char* what, const Stats& s) {
-  fmt::print("  {:<50} median {:7.3f} ms   p99 {:7.3f} ms   max {:7.3f} ms\n", what, s.median_ms, s.p99_ms, s.max_ms);
+  fmt::print("  {:<50} median {:7.3f} ms   p99 {:7.3f} ms   max {:7.3f} ms\n", what, s.median_ms,
+             s.p99_ms, s.max_ms);
 }
 
 void requests(const char* peer, std::uint16_t port, int n) {
@@ -51,10 +52,12 @@ void requests(const char* peer, std::uint16_t port, int n) {
   o.request_timeout = std::chrono::milliseconds(2000);
   modbus::Client c(o);
   fmt::print("{} (127.0.0.1:{}), {} requests each:\n", peer, port, n);
-  print("round trip: FC 0x04, 1 register (motion state)", time_each(n, [&] { c.read_input_registers(524, 1); }));
+  print("round trip: FC 0x04, 1 register (motion state)",
+        time_each(n, [&] { c.read_input_registers(524, 1); }));
   print("pose read: FC 0x04, 12 registers", time_each(n, [&] { c.read_input_registers(400, 12); }));
   print("write: FC 0x06, 1 register", time_each(n, [&] { c.write_register(1500, 7); }));
-  print("write: FC 0x10, 26 registers (PTP block)", time_each(n, [&] { c.write_registers(1500, std::vector<std::uint16_t>(26, 1)); }));
+  print("write: FC 0x10, 26 registers (PTP block)",
+        time_each(n, [&] { c.write_registers(1500, std::vector<std::uint16_t>(26, 1)); }));
 }
 
 void move_overhead(std::chrono::milliseconds poll) {
@@ -75,9 +78,12 @@ void move_overhead(std::chrono::milliseconds poll) {
     const double z = i % 2 ? 400 : 380;
     const auto t = Clock::now();
     robot.move_ptp(geometry::pose_from_xyzabc({450, 0, z, 180, 0, 0}), std::chrono::seconds(5));
-    overhead.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t).count() - motion_ms);
+    overhead.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t).count() -
+                       motion_ms);
   }
-  print(fmt::format("move overhead beyond {:.0f} ms of motion, poll {} ms", motion_ms, poll.count()).c_str(), stats(overhead));
+  print(fmt::format("move overhead beyond {:.0f} ms of motion, poll {} ms", motion_ms, poll.count())
+            .c_str(),
+        stats(overhead));
 }
 
 }  // namespace
@@ -90,11 +96,15 @@ int main(int argc, char** argv) {
     requests("fake HRSS controller (C++, Asio)", fake.port(), n);
   }
   try {
-    testing::PeerProcess py({"/usr/bin/python3", "-u", PARAPICK_SOURCE_DIR "/tests/peers/pymodbus_hiwin.py"});
+    testing::PeerProcess py(
+        {"/usr/bin/python3", "-u", PARAPICK_SOURCE_DIR "/tests/peers/pymodbus_hiwin.py"});
     requests("pymodbus 3.0 (python3-pymodbus)", py.port(), std::max(1000, n / 10));
   } catch (const std::exception& e) {
     fmt::print("pymodbus: not measured: {}\n", e.what());
   }
-  fmt::print("the full PTP sequence (trigger 0, block, trigger 1, polls, trigger 0, pose read back), 30 moves:\n");
-  for (auto poll : {std::chrono::milliseconds(5), std::chrono::milliseconds(1)}) move_overhead(poll);
+  fmt::print(
+      "the full PTP sequence (trigger 0, block, trigger 1, polls, trigger 0, pose read back), 30 "
+      "moves:\n");
+  for (auto poll : {std::chrono::milliseconds(5), std::chrono::milliseconds(1)})
+    move_overhead(poll);
 }

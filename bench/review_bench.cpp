@@ -21,7 +21,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 void generate(const fs::path& dir, int operations) {
   fs::create_directories(dir / "snapshots");
@@ -32,9 +34,11 @@ void generate(const fs::path& dir, int operations) {
   int written = 0;
   for (int day = 0; day < 7 && written < operations; ++day) {
     const auto date = std::chrono::year_month_day{week_start + std::chrono::days{day}};
-    std::ofstream out(dir / fmt::format("events-{:04d}-{:02d}-{:02d}.jsonl", static_cast<int>(date.year()),
-                                        static_cast<unsigned>(date.month()), static_cast<unsigned>(date.day())));
-    auto t = std::chrono::system_clock::time_point(week_start + std::chrono::days{day} + std::chrono::hours{6});
+    std::ofstream out(
+        dir / fmt::format("events-{:04d}-{:02d}-{:02d}.jsonl", static_cast<int>(date.year()),
+                          static_cast<unsigned>(date.month()), static_cast<unsigned>(date.day())));
+    auto t = std::chrono::system_clock::time_point(week_start + std::chrono::days{day} +
+                                                   std::chrono::hours{6});
     cell::Event job;
     job.kind = cell::EventKind::job_start;
     job.time = t;
@@ -49,19 +53,23 @@ void generate(const fs::path& dir, int operations) {
       e.kind = cell::EventKind::operation_start;
       out << cell::to_json(e).dump() << "\n";
       const bool fails = rng() % 50 == 0;
-      for (const cell::OperationPhase phase : {cell::OperationPhase::pick, cell::OperationPhase::place}) {
+      for (const cell::OperationPhase phase :
+           {cell::OperationPhase::pick, cell::OperationPhase::place}) {
         e.phase = phase;
         for (int step = 0; step < 3; ++step) {
           e.kind = step == 0 ? cell::EventKind::look : cell::EventKind::step;
           e.state = step == 0 ? control::AlignState::coarse : control::AlignState::fine_pose;
           const double scale = step == 0 ? 20.0 : 0.5;
-          e.errors = vision::ImageErrors{scale * n(rng), scale * n(rng), 0.1 * scale * n(rng), 0.1 * scale * n(rng), 0.01 * n(rng),
-                                         scale * n(rng)};
+          e.errors = vision::ImageErrors{scale * n(rng),       scale * n(rng), 0.1 * scale * n(rng),
+                                         0.1 * scale * n(rng), 0.01 * n(rng),  scale * n(rng)};
           e.move = geometry::Pose::Identity();
-          e.move->translation() = Eigen::Vector3d(scale * n(rng), scale * n(rng), 2 * scale * n(rng));
+          e.move->translation() =
+              Eigen::Vector3d(scale * n(rng), scale * n(rng), 2 * scale * n(rng));
           e.quality = vision::DetectionQuality{};
           vision::Corners corners;
-          for (int k = 0; k < 4; ++k) corners[static_cast<std::size_t>(k)] = Eigen::Vector2d(300 + 100 * (k % 2), 500 + 100 * (k / 2));
+          for (int k = 0; k < 4; ++k)
+            corners[static_cast<std::size_t>(k)] =
+                Eigen::Vector2d(300 + 100 * (k % 2), 500 + 100 * (k / 2));
           e.corners_px = corners;
           e.moves = step;
           e.compute_ms = 1.2;
@@ -82,7 +90,8 @@ void generate(const fs::path& dir, int operations) {
         e.state.reset();
         e.kind = cell::EventKind::gripping;
         out << cell::to_json(e).dump() << "\n";
-        e.kind = phase == cell::OperationPhase::pick ? cell::EventKind::pick : cell::EventKind::place;
+        e.kind =
+            phase == cell::OperationPhase::pick ? cell::EventKind::pick : cell::EventKind::place;
         out << cell::to_json(e).dump() << "\n";
       }
       e.phase.reset();
@@ -97,11 +106,13 @@ void generate(const fs::path& dir, int operations) {
       e.outcome.clear();
       e.message.clear();
       if (fails && written % 5 == 0) {  // snapshots are capped: one failure in five keeps one
-        const std::string base = fmt::format("snap-{}-c{}-o{}-marker_not_found", written, e.cycle, e.operation);
+        const std::string base =
+            fmt::format("snap-{}-c{}-o{}-marker_not_found", written, e.cycle, e.operation);
         e.kind = cell::EventKind::operation_end;
         e.outcome = "marker_not_found";
         std::ofstream(dir / "snapshots" / (base + ".jsonl")) << cell::to_json(e).dump() << "\n";
-        std::ofstream(dir / "snapshots" / (base + ".jpg")) << std::string(60000, '\xff');  // the size of a real one
+        std::ofstream(dir / "snapshots" / (base + ".jpg"))
+            << std::string(60000, '\xff');  // the size of a real one
         e.outcome.clear();
       }
     }
@@ -113,14 +124,16 @@ void generate(const fs::path& dir, int operations) {
 int main(int argc, char** argv) {
   const int operations = argc > 1 ? std::atoi(argv[1]) : 100000;
   const bool keep = argc > 2;
-  const fs::path dir = keep ? fs::path(argv[2]) : fs::temp_directory_path() / fmt::format("parapick-review-bench-{}", ::getpid());
+  const fs::path dir =
+      keep ? fs::path(argv[2])
+           : fs::temp_directory_path() / fmt::format("parapick-review-bench-{}", ::getpid());
   auto t0 = Clock::now();
   generate(dir, operations);
   std::uintmax_t bytes = 0;
   for (const auto& f : fs::recursive_directory_iterator(dir))
     if (f.is_regular_file()) bytes += f.file_size();
-  fmt::print("generated {} operations in {:.1f} s: {:.0f} MB of logs and snapshots in {}\n", operations, seconds_since(t0),
-             bytes / 1048576.0, dir.string());
+  fmt::print("generated {} operations in {:.1f} s: {:.0f} MB of logs and snapshots in {}\n",
+             operations, seconds_since(t0), bytes / 1048576.0, dir.string());
   rusage before{};
   getrusage(RUSAGE_SELF, &before);
   t0 = Clock::now();
@@ -133,12 +146,14 @@ int main(int argc, char** argv) {
   const double total_s = seconds_since(t0);
   rusage after{};
   getrusage(RUSAGE_SELF, &after);
-  fmt::print("reviewed {} lines, {} operations ({} failed), {} alignments, {} snapshots\n", r.lines, s.operations, s.failed,
-             r.alignments.size(), r.snapshots.size());
-  fmt::print("time: read {:.2f} s, + summary {:.2f} s, + JSON and HTML ({:.1f} MB) {:.2f} s in all\n", read_s, summary_s,
-             html.size() / 1048576.0, total_s);
-  fmt::print("peak resident memory: {:.0f} MB (the generator's share before reviewing: {:.0f} MB)\n", after.ru_maxrss / 1024.0,
-             before.ru_maxrss / 1024.0);
+  fmt::print("reviewed {} lines, {} operations ({} failed), {} alignments, {} snapshots\n", r.lines,
+             s.operations, s.failed, r.alignments.size(), r.snapshots.size());
+  fmt::print(
+      "time: read {:.2f} s, + summary {:.2f} s, + JSON and HTML ({:.1f} MB) {:.2f} s in all\n",
+      read_s, summary_s, html.size() / 1048576.0, total_s);
+  fmt::print(
+      "peak resident memory: {:.0f} MB (the generator's share before reviewing: {:.0f} MB)\n",
+      after.ru_maxrss / 1024.0, before.ru_maxrss / 1024.0);
   if (!keep) fs::remove_all(dir);
   return 0;
 }

@@ -30,7 +30,9 @@ double mean(const std::vector<double>& v) {
   for (double x : v) s += x;
   return v.empty() ? NAN : s / static_cast<double>(v.size());
 }
-double max_of(const std::vector<double>& v) { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
+double max_of(const std::vector<double>& v) {
+  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
+}
 
 struct Row {
   int runs = 0, aligned = 0;
@@ -57,13 +59,17 @@ void add(Row& row, const testing::LoopResult& r) {
 
 // The tilt (degrees, about the marker's x axis) at which max(|e3|, |e4|) reaches delta_px for a
 // centred square of `side_mm` at `depth_mm`: what the paper's delta means as an angle.
-double delta_as_degrees(const vision::CameraModel& cam, double side_mm, double depth_mm, double delta_px) {
+double delta_as_degrees(const vision::CameraModel& cam, double side_mm, double depth_mm,
+                        double delta_px) {
   const auto spec = testing::square_spec(side_mm);
   for (double deg = 0.01; deg < 30; deg += 0.01) {
-    const auto pose = geometry::make_pose(geometry::rot_x(geometry::deg_to_rad(deg)), {0, 0, depth_mm});
+    const auto pose =
+        geometry::make_pose(geometry::rot_x(geometry::deg_to_rad(deg)), {0, 0, depth_mm});
     vision::Corners c;
     for (int i = 0; i < 4; ++i)
-      c[i] = (cam.intrinsic_matrix() * (pose * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0))).hnormalized();
+      c[i] = (cam.intrinsic_matrix() *
+              (pose * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0)))
+                 .hnormalized();
     const auto e = vision::image_errors(c, spec, cam, {0.0, depth_mm});
     if (std::max(std::abs(e.e3), std::abs(e.e4)) >= delta_px) return deg;
   }
@@ -111,7 +117,8 @@ int main(int argc, char** argv) {
     Row row;
     for (int seed = 0; seed < seeds; ++seed) {
       const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-      const geometry::Pose mount = geometry::make_pose(Eigen::AngleAxisd(geometry::deg_to_rad(mount_deg), axis).matrix(), {0, 0, 0});
+      const geometry::Pose mount = geometry::make_pose(
+          Eigen::AngleAxisd(geometry::deg_to_rad(mount_deg), axis).matrix(), {0, 0, 0});
       s.sim.tool_T_cam_true = s.tool_T_cam * configured_error * mount;
       s.sim.seed = 100 + static_cast<std::uint64_t>(seed);
       s.sim.effects.noise_seed = 900 + static_cast<std::uint64_t>(seed);
@@ -120,35 +127,54 @@ int main(int argc, char** argv) {
     return row;
   };
 
-  fmt::print("Sim: {}, plus a 1 deg hand-eye rotation error about a random axis per seed; {} seeds per row.\n", cell.source, seeds);
+  fmt::print(
+      "Sim: {}, plus a 1 deg hand-eye rotation error about a random axis per seed; {} seeds per "
+      "row.\n",
+      cell.source, seeds);
   for (const auto& st : starts)
     fmt::print("delta = {:.1f} px is {:.2f} deg of tilt for the {}.\n", base.config.delta_px,
-               delta_as_degrees(base.camera, st.side_mm, st.goal_mm, base.config.delta_px), st.label);
-  fmt::print("\n| start | strategy | detector | gains | aligned | fine moves mean (max) | of which 2.1 / 2.2 | lateral mm mean / max | "
-             "depth mm | tilt deg | yaw deg |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+               delta_as_degrees(base.camera, st.side_mm, st.goal_mm, base.config.delta_px),
+               st.label);
+  fmt::print(
+      "\n| start | strategy | detector | gains | aligned | fine moves mean (max) | of which 2.1 / "
+      "2.2 | lateral mm mean / max | "
+      "depth mm | tilt deg | yaw deg |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& st : starts) {
-    fmt::print("| {} | the paper (Table 3, 4) | contour vertices | ? | 1/1 | {} | ? | <= 1.2 | | <= 1.0 | |\n", st.label,
-               st.paper_fine_moves);
+    fmt::print(
+        "| {} | the paper (Table 3, 4) | contour vertices | ? | 1/1 | {} | ? | <= 1.2 | | <= 1.0 | "
+        "|\n",
+        st.label, st.paper_fine_moves);
     for (const auto& v : variants) {
       const Row row = run_row(st, v, 1.0);
-      fmt::print("| {} | {} | {} | {} | {}/{}{} | {:.2f} ({:.0f}) | {:.2f} / {:.2f} | {:.3f} / {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", st.label,
-                 control::to_string(v.strategy), v.method == DetectionMethod::paper ? "paper (contour vertices)" : "subpixel",
-                 v.strategy == Strategy::paper ? std::string(control::to_string(v.units)) : std::string("-"), row.aligned, row.runs,
-                 row.first_failure.empty() ? "" : " (" + row.first_failure + ")", mean(row.fine), max_of(row.fine), mean(row.translate),
-                 mean(row.rotate), mean(row.lateral), max_of(row.lateral), mean(row.depth), mean(row.tilt), mean(row.yaw));
+      fmt::print(
+          "| {} | {} | {} | {} | {}/{}{} | {:.2f} ({:.0f}) | {:.2f} / {:.2f} | {:.3f} / {:.3f} | "
+          "{:.3f} | {:.3f} | {:.3f} |\n",
+          st.label, control::to_string(v.strategy),
+          v.method == DetectionMethod::paper ? "paper (contour vertices)" : "subpixel",
+          v.strategy == Strategy::paper ? std::string(control::to_string(v.units))
+                                        : std::string("-"),
+          row.aligned, row.runs, row.first_failure.empty() ? "" : " (" + row.first_failure + ")",
+          mean(row.fine), max_of(row.fine), mean(row.translate), mean(row.rotate),
+          mean(row.lateral), max_of(row.lateral), mean(row.depth), mean(row.tilt), mean(row.yaw));
     }
   }
   // How the count depends on the coarse error: the paper's pipeline and gains, mounting errors
   // from none to 2 degrees.
-  fmt::print("\nThe paper's pipeline (paper detector, mm_per_px), by the size of the hand-eye rotation error:\n\n"
-             "| start | mounting error deg | aligned | fine moves mean (max) | of which 2.1 / 2.2 | lateral mm | depth mm | tilt deg |\n"
-             "|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "\nThe paper's pipeline (paper detector, mm_per_px), by the size of the hand-eye rotation "
+      "error:\n\n"
+      "| start | mounting error deg | aligned | fine moves mean (max) | of which 2.1 / 2.2 | "
+      "lateral mm | depth mm | tilt deg |\n"
+      "|---|---|---|---|---|---|---|---|\n");
   for (const auto& st : starts)
     for (const double mount : {0.0, 0.5, 1.0, 2.0}) {
       const Row row = run_row(st, variants[0], mount);
-      fmt::print("| {} | {:.1f} | {}/{} | {:.2f} ({:.0f}) | {:.2f} / {:.2f} | {:.3f} | {:.3f} | {:.3f} |\n", st.label, mount, row.aligned,
-                 row.runs, mean(row.fine), max_of(row.fine), mean(row.translate), mean(row.rotate), mean(row.lateral), mean(row.depth),
-                 mean(row.tilt));
+      fmt::print(
+          "| {} | {:.1f} | {}/{} | {:.2f} ({:.0f}) | {:.2f} / {:.2f} | {:.3f} | {:.3f} | {:.3f} "
+          "|\n",
+          st.label, mount, row.aligned, row.runs, mean(row.fine), max_of(row.fine),
+          mean(row.translate), mean(row.rotate), mean(row.lateral), mean(row.depth),
+          mean(row.tilt));
     }
   return 0;
 }

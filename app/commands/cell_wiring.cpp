@@ -3,26 +3,33 @@
 #include <fmt/format.h>
 
 #include "drivers/camera/recorded_camera.hpp"
-#include "lib/common/address.hpp"
 #include "lib/cell/sim_cell.hpp"
+#include "lib/common/address.hpp"
 
 namespace parapick::app {
 
-std::string wiring_refusal(const config::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera) {
+std::string wiring_refusal(const config::CellConfig& cell, const std::string& cell_name,
+                           bool dry_run, const std::string& camera) {
   const bool hiwin = cell.robot.driver == "hiwin";
   if (!dry_run && !hiwin)
-    return fmt::format("{}: robot.driver: fake is the simulated cell: add --dry-run, or set robot.driver: hiwin for the real arm",
-                       cell_name);
+    return fmt::format(
+        "{}: robot.driver: fake is the simulated cell: add --dry-run, or set robot.driver: hiwin "
+        "for the real arm",
+        cell_name);
   if (dry_run && hiwin && !common::is_loopback_address(cell.hiwin.host))
-    return fmt::format("{}: hiwin.host is {}: a dry run with robot.driver: hiwin talks only to a fake controller on a loopback "
-                       "address (127.0.0.0/8, ::1 or localhost), never to a real arm",
-                       cell_name, cell.hiwin.host);
-  if (dry_run && !camera.empty()) return "--camera is for the real cell; a dry run renders its frames";
+    return fmt::format(
+        "{}: hiwin.host is {}: a dry run with robot.driver: hiwin talks only to a fake controller "
+        "on a loopback "
+        "address (127.0.0.0/8, ::1 or localhost), never to a real arm",
+        cell_name, cell.hiwin.host);
+  if (dry_run && !camera.empty())
+    return "--camera is for the real cell; a dry run renders its frames";
   return "";
 }
 
-CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run, const std::string& camera,
-                     const sim::SimWorld* same_sim_as, std::shared_ptr<record::LastFrame> last_frame) {
+CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run,
+                     const std::string& camera, const sim::SimWorld* same_sim_as,
+                     std::shared_ptr<record::LastFrame> last_frame) {
   CellWiring w;
   if (dry_run) {
     w.world = cell::make_sim_world(cell, job, same_sim_as);
@@ -43,7 +50,8 @@ CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& jo
     }
   }
   if (dry_run && (!job.sim_robot_fault_moves.empty() || !job.sim_robot_error_moves.empty())) {
-    w.rehearsal = std::make_unique<drivers::RehearsalRobot>(*w.robot, job.sim_robot_fault_moves, job.sim_robot_error_moves);
+    w.rehearsal = std::make_unique<drivers::RehearsalRobot>(*w.robot, job.sim_robot_fault_moves,
+                                                            job.sim_robot_error_moves);
     w.robot = w.rehearsal.get();
   }
   if (!dry_run) {

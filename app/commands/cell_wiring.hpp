@@ -26,22 +26,24 @@ struct CellWiring {
   std::unique_ptr<drivers::RehearsalRobot> rehearsal;  ///< dry runs with rehearsed robot failures
   std::unique_ptr<drivers::SimCamera> sim_camera;
   std::unique_ptr<ports::Camera> real_camera;
-  std::unique_ptr<drivers::SimTruth> truth;  ///< dry runs only
+  std::unique_ptr<drivers::SimTruth> truth;     ///< dry runs only
   std::unique_ptr<record::SnapshotCamera> tap;  ///< keeps the newest frame for failure snapshots
   ports::Robot* robot = nullptr;
   ports::Camera* camera = nullptr;
 };
 
-/// Checks what may run (a dry run talks only to a controller whose hiwin.host is a loopback address,
-/// common::is_loopback_address; a real run needs robot.driver: hiwin) and returns the reason it may
-/// not, or "" when it may. Pure.
-std::string wiring_refusal(const config::CellConfig& cell, const std::string& cell_name, bool dry_run, const std::string& camera);
+/// Checks what may run (a dry run talks only to a controller whose hiwin.host is a loopback
+/// address, common::is_loopback_address; a real run needs robot.driver: hiwin) and returns the
+/// reason it may not, or "" when it may. Pure.
+std::string wiring_refusal(const config::CellConfig& cell, const std::string& cell_name,
+                           bool dry_run, const std::string& camera);
 
 /// Connects everything (robot first: it is checked idle; then the camera), before anything
 /// moves. Throws ports::RobotError or ports::CameraError. `same_sim_as`: a dry run's world of
 /// this same cell whose renderer to share (see make_sim_world). `last_frame`: where the camera
 /// leaves each frame it delivers, for failure snapshots.
-CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run, const std::string& camera,
-                     const sim::SimWorld* same_sim_as = nullptr, std::shared_ptr<record::LastFrame> last_frame = nullptr);
+CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run,
+                     const std::string& camera, const sim::SimWorld* same_sim_as = nullptr,
+                     std::shared_ptr<record::LastFrame> last_frame = nullptr);
 
 }  // namespace parapick::app

@@ -11,8 +11,8 @@ EventLogging open_event_logging(const config::LogPolicy& policy, const std::stri
   if (p.dir.empty()) return out;
   out.log = std::make_unique<cell::RotatingEventLog>(p);
   out.last_frame = std::make_shared<record::LastFrame>();
-  out.snapshots = std::make_unique<record::SnapshotSink>((std::filesystem::path(p.dir) / "snapshots").string(), p.snapshots,
-                                                         out.last_frame);
+  out.snapshots = std::make_unique<record::SnapshotSink>(
+      (std::filesystem::path(p.dir) / "snapshots").string(), p.snapshots, out.last_frame);
   return out;
 }
 

@@ -5,12 +5,12 @@
 #include <chrono>
 #include <iostream>
 
-#include "lib/common/file_io.hpp"
 #include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
-#include "lib/config/scene_file.hpp"
+#include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
+#include "lib/config/scene_file.hpp"
 #include "lib/sim/renderer.hpp"
 #include "lib/vision/report.hpp"
 
@@ -24,12 +24,14 @@ struct RenderOptions {
   std::string truth;
 };
 
-common::Json truth_json(const config::SceneConfig& cfg, const sim::Rendered& r, const std::string& image) {
+common::Json truth_json(const config::SceneConfig& cfg, const sim::Rendered& r,
+                        const std::string& image) {
   common::Json o = common::Json::object();
   o.set("schema", "parapick.truth/1");
   o.set("scene", cfg.source);
   o.set("image", image);
-  o.set("image_size_px", common::Json::array({static_cast<double>(cfg.camera.width_px), static_cast<double>(cfg.camera.height_px)}));
+  o.set("image_size_px", common::Json::array({static_cast<double>(cfg.camera.width_px),
+                                              static_cast<double>(cfg.camera.height_px)}));
   o.set("world_T_cam", vision::pose_json(cfg.world_T_cam));
   common::Json ms = common::Json::array();
   for (const auto& m : r.markers) {
@@ -51,13 +53,16 @@ int run_render(const RenderOptions& opt) {
     const sim::Renderer renderer(cfg.camera, cfg.samples_per_axis);
     const sim::Rendered r = renderer.render(cfg.scene, cfg.world_T_cam, cfg.effects);
     drivers::write_image(opt.out, r.bgr);
-    if (!opt.truth.empty()) common::write_file_atomically(opt.truth, truth_json(cfg, r, opt.out).dump(2) + "\n");
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << fmt::format("rendered {} ({}x{} px, {} markers) in {:.0f} ms\n", opt.out, cfg.camera.width_px,
-                             cfg.camera.height_px, r.markers.size(), ms);
+    if (!opt.truth.empty())
+      common::write_file_atomically(opt.truth, truth_json(cfg, r, opt.out).dump(2) + "\n");
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << fmt::format("rendered {} ({}x{} px, {} markers) in {:.0f} ms\n", opt.out,
+                             cfg.camera.width_px, cfg.camera.height_px, r.markers.size(), ms);
     for (const auto& m : r.markers) {
       std::cout << fmt::format("  {:<12} {}", m.name, m.in_view ? "in view " : "OUT OF VIEW");
-      for (const auto& c : m.corners_px) std::cout << fmt::format(" ({:.3f}, {:.3f})", c.x(), c.y());
+      for (const auto& c : m.corners_px)
+        std::cout << fmt::format(" ({:.3f}, {:.3f})", c.x(), c.y());
       std::cout << "\n";
     }
     return kExitOk;
@@ -69,12 +74,15 @@ int run_render(const RenderOptions& opt) {
 void add_render_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "render", "Render a simulated camera frame from a scene file, with its ground truth.\n"
-                "Example: parapick render config/scenes/demo.yaml --out frame.png --truth truth.json");
-  cmd->add_option("scene", opt->scene, "Scene file (YAML): camera, camera_pose, table, effects, objects")
+      "render",
+      "Render a simulated camera frame from a scene file, with its ground truth.\n"
+      "Example: parapick render config/scenes/demo.yaml --out frame.png --truth truth.json");
+  cmd->add_option("scene", opt->scene,
+                  "Scene file (YAML): camera, camera_pose, table, effects, objects")
       ->required();
   cmd->add_option("--out", opt->out, "Image to write (PNG recommended)")->required();
-  cmd->add_option("--truth", opt->truth, "Ground truth to write (JSON): markers' corners_px and cam_T_marker");
+  cmd->add_option("--truth", opt->truth,
+                  "Ground truth to write (JSON): markers' corners_px and cam_T_marker");
   cmd->callback([opt, &exit_code] { exit_code = run_render(*opt); });
 }
 

@@ -55,15 +55,20 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
           while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
           if (line.empty()) return self->read();
           if (self->over_limit) {
-            // Over the cap, one request is still read: an operator's abort or stop must get through.
+            // Over the cap, one request is still read: an operator's abort or stop must get
+            // through.
             const auto parsed = service::parse_control_request(line);
             const auto* r = std::get_if<service::ControlRequest>(&parsed);
-            if (r && (r->cmd == service::ControlCommand::abort || r->cmd == service::ControlCommand::stop)) return self->reply(self->handler(line), false);
+            if (r && (r->cmd == service::ControlCommand::abort ||
+                      r->cmd == service::ControlCommand::stop))
+              return self->reply(self->handler(line), false);
             return self->reply(
-                Json::object().set("ok", false).set(
-                    "error", fmt::format("too many control sessions (at most {}): only abort and stop are taken now; "
-                                         "close a session and retry",
-                                         kMaxSessions)),
+                Json::object()
+                    .set("ok", false)
+                    .set("error", fmt::format("too many control sessions (at most {}): only abort "
+                                              "and stop are taken now; "
+                                              "close a session and retry",
+                                              kMaxSessions)),
                 false);
           }
           self->reply(self->handler(line), true);
@@ -120,8 +125,9 @@ bool ControlServer::listen() {
   ::chmod(path_.c_str(), 0660);
   // Only when the group differs: under the unit it is already the daemon's own, and the unit's
   // system call filter refuses chown (EPERM) even for a no-op.
-  struct stat st{};
-  if (const group* g = ::getgrnam("parapick"); g && ::stat(path_.c_str(), &st) == 0 && st.st_gid != g->gr_gid) {
+  struct stat st {};
+  if (const group* g = ::getgrnam("parapick");
+      g && ::stat(path_.c_str(), &st) == 0 && st.st_gid != g->gr_gid) {
     if (::chown(path_.c_str(), static_cast<uid_t>(-1), g->gr_gid) != 0)
       spdlog::warn("control socket: cannot chown to group parapick");
   }
@@ -157,8 +163,8 @@ void ControlServer::accept() {
       spdlog::warn("control socket: accepting again after {} failed accepts", accept_errors_);
     accept_errors_ = 0;
     const bool over = *open_ >= kMaxSessions;
-    auto session = std::make_shared<Session>(handler_, std::move(s), open_,
-                                             over ? std::chrono::milliseconds(2000) : idle_timeout_);
+    auto session = std::make_shared<Session>(
+        handler_, std::move(s), open_, over ? std::chrono::milliseconds(2000) : idle_timeout_);
     session->over_limit = over;
     session->read();
     accept();

@@ -1,7 +1,7 @@
 // The control socket of `parapick serve`: a Unix stream socket, one JSON request per line, one
-// JSON reply per line (lib/service/control_request.hpp). Sessions stay open for more requests; a line
-// longer than the limit is answered with an error and the session closed. What a request does is
-// the handler's (the daemon's); this only moves lines.
+// JSON reply per line (lib/service/control_request.hpp). Sessions stay open for more requests; a
+// line longer than the limit is answered with an error and the session closed. What a request does
+// is the handler's (the daemon's); this only moves lines.
 //
 // It must never go deaf, or `stop` and `abort` become unreachable: accept is re-armed after every
 // error (after a short pause when descriptors run out), at most kMaxSessions are open at once (one

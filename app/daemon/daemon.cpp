@@ -25,11 +25,12 @@
 #include "app/daemon/run_progress.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
-#include "lib/common/file_io.hpp"
 #include "lib/cell/events.hpp"
 #include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/cell/sim_cell.hpp"
+#include "lib/common/file_io.hpp"
+#include "lib/common/json.hpp"
 #include "lib/config/cell_file.hpp"
 #include "lib/config/config_error.hpp"
 #include "lib/config/corrections_file.hpp"
@@ -38,7 +39,6 @@
 #include "lib/service/control_request.hpp"
 #include "lib/service/health.hpp"
 #include "lib/service/run_state.hpp"
-#include "lib/common/json.hpp"
 
 namespace parapick::app {
 
@@ -87,7 +87,9 @@ class Daemon {
   explicit Daemon(DaemonOptions o)
       : opt_(std::move(o)),
         signals_(io_, SIGTERM, SIGINT, SIGHUP),
-        control_(io_, opt_.socket, [this](const std::string& line) { return handle(line); }, opt_.session_idle),
+        control_(
+            io_, opt_.socket, [this](const std::string& line) { return handle(line); },
+            opt_.session_idle),
         watchdog_(io_) {}
 
   int run() {
@@ -216,7 +218,9 @@ class Daemon {
 
   /// After a restart: never a motion unless the cell opted in and it is a crash with nothing held.
   void plan_startup() {
-    if (previous_ && !job_ && (previous_->phase == config::RunPhase::holding || previous_->phase == config::RunPhase::awaiting_operator)) {
+    if (previous_ && !job_ &&
+        (previous_->phase == config::RunPhase::holding ||
+         previous_->phase == config::RunPhase::awaiting_operator)) {
       // No job given, but the gripper may hold a part: nothing starts before the operator's ack.
       const auto plan = service::plan_resume(*previous_, 0, 0);
       config::RunState s = *previous_;
@@ -257,9 +261,12 @@ class Daemon {
           spdlog::warn("not resuming by itself: {}", why);
           return;
         }
-        spdlog::warn("resuming {} at cycle {}, operation {} after a crash (service.resume_after_crash: automatic)",
-                     job_path_, plan_->cycle, plan_->operation);
-        if (const std::string refused = start(0); !refused.empty()) spdlog::warn("not resuming: {}", refused);
+        spdlog::warn(
+            "resuming {} at cycle {}, operation {} after a crash (service.resume_after_crash: "
+            "automatic)",
+            job_path_, plan_->cycle, plan_->operation);
+        if (const std::string refused = start(0); !refused.empty())
+          spdlog::warn("not resuming: {}", refused);
       });
     }
   }
@@ -332,15 +339,18 @@ class Daemon {
                                                  w.truth.get());
     seq->set_checkpoint(progress_.get());
     // Learned on the worker thread, saved there: nothing else touches the table during a job.
-    seq->set_corrections(corrections_.get(), saver<control::CorrectionTable>(corrections_path_, config::write_corrections,
-                                                                              "learned corrections"));
-    seq->set_placements(placements_.get(), saver<control::PlacementTable>(placements_path_, config::write_placements,
-                                                                         "learned placement offsets"));
+    seq->set_corrections(corrections_.get(),
+                         saver<control::CorrectionTable>(
+                             corrections_path_, config::write_corrections, "learned corrections"));
+    seq->set_placements(placements_.get(),
+                        saver<control::PlacementTable>(placements_path_, config::write_placements,
+                                                       "learned placement offsets"));
     return seq;
   }
 
   template <class Table>
-  static std::function<void(const Table&)> saver(const std::string& path, void (*write)(const std::string&, const Table&),
+  static std::function<void(const Table&)> saver(const std::string& path,
+                                                 void (*write)(const std::string&, const Table&),
                                                  const char* what) {
     return [path, write, what](const Table& t) {
       try {
@@ -358,17 +368,20 @@ class Daemon {
   void load_learned_tables(const std::string& state_dir) {
     corrections_path_ = (std::filesystem::path(state_dir) / "corrections.json").string();
     placements_path_ = (std::filesystem::path(state_dir) / "placements.json").string();
-    corrections_ = load_learned(std::make_unique<control::CorrectionTable>(cell_->learn), corrections_path_,
-                                config::read_corrections, "learned corrections");
-    placements_ = load_learned(std::make_unique<control::PlacementTable>(cell_->placement.learn), placements_path_,
-                               config::read_placements, "learned placement offsets");
+    corrections_ = load_learned(std::make_unique<control::CorrectionTable>(cell_->learn),
+                                corrections_path_, config::read_corrections, "learned corrections");
+    placements_ =
+        load_learned(std::make_unique<control::PlacementTable>(cell_->placement.learn),
+                     placements_path_, config::read_placements, "learned placement offsets");
   }
 
   template <class Table>
   static std::unique_ptr<Table> load_learned(std::unique_ptr<Table> table, const std::string& path,
-                                             bool (*read)(const std::string&, Table&), const char* what) {
+                                             bool (*read)(const std::string&, Table&),
+                                             const char* what) {
     try {
-      if (read(path, *table)) spdlog::info("{}: {} station(s) from {}", what, table->entries().size(), path);
+      if (read(path, *table))
+        spdlog::info("{}: {} station(s) from {}", what, table->entries().size(), path);
     } catch (const std::exception& e) {
       table->clear();
       spdlog::warn("{} not read, starting without them: {}", what, e.what());
@@ -424,12 +437,14 @@ class Daemon {
     try {
       if (opt_.dry_run) {
         fresh = make_wiring(files);
-        if (fresh->world && files.job) cell::resupply(*fresh->world, *files.cell, *files.job, cycle);
+        if (fresh->world && files.job)
+          cell::resupply(*fresh->world, *files.cell, *files.job, cycle);
       }
     } catch (const std::exception& e) {
       r.stopped = true;
       r.end = cell::JobEnd::failed;
-      r.stop_reason = std::string("cannot set up the simulated cell for the next cycle: ") + e.what();
+      r.stop_reason =
+          std::string("cannot set up the simulated cell for the next cycle: ") + e.what();
       spdlog::error("{}", r.stop_reason);
       return false;
     }
@@ -493,7 +508,8 @@ class Daemon {
     } else {
       // Ended, not crashed: the phase says so, and cycle/operation say where `start` goes on.
       config::RunState s = at;
-      if (at.phase == config::RunPhase::placed) {  // that operation is done: go on with the next one
+      if (at.phase ==
+          config::RunPhase::placed) {  // that operation is done: go on with the next one
         const auto next = service::next_after(at, job_->sequence.size());
         s.cycle = next.cycle;
         s.operation = next.operation;
@@ -502,8 +518,11 @@ class Daemon {
                 : ending.end == cell::JobEnd::aborted ? config::RunPhase::aborted
                                                       : config::RunPhase::failed;
       const auto plan = service::plan_resume(s, job_digest_, job_->sequence.size());
-      if (plan.kind == service::ResumePlan::Kind::resume) set_plan(plan, s.cycles);
-      else s.phase = config::RunPhase::done;  // the stop came with the last operation: nothing is left to resume
+      if (plan.kind == service::ResumePlan::Kind::resume)
+        set_plan(plan, s.cycles);
+      else
+        s.phase = config::RunPhase::done;  // the stop came with the last operation: nothing is left
+                                           // to resume
       write_state(s);
       set_mode(job_ ? Mode::ready : Mode::idle,
                why + (plan_ ? "; " + plan_text(*plan_) : "") +
@@ -553,7 +572,8 @@ class Daemon {
         reload_pending_ = true;
         spdlog::info("SIGHUP: reloading at the next cycle boundary (or when the job ends)");
         // Also for systemd's status line: an operator who sent it sees it was taken.
-        notifier_.notify("STATUS=reload pending: at the next cycle boundary (or when the job ends)");
+        notifier_.notify(
+            "STATUS=reload pending: at the next cycle boundary (or when the job ends)");
       } else {
         reload();
       }
@@ -583,7 +603,8 @@ class Daemon {
       load_cell(opt_.cell);
       try {
         // A dry run rewires its simulated cell every cycle from these files: never to a real arm.
-        if (const std::string why = wiring_refusal(*cell_, opt_.cell, opt_.dry_run, ""); !why.empty())
+        if (const std::string why = wiring_refusal(*cell_, opt_.cell, opt_.dry_run, "");
+            !why.empty())
           throw std::runtime_error(why);
         if (!job_path_.empty()) load_job(job_path_);
       } catch (...) {
@@ -729,7 +750,7 @@ class Daemon {
       return error(fmt::format("motion is latched after an abort ({}): parapick ctl reset first",
                                guard_.latch_reason()));
     const auto plan = service::plan_after_ack(*previous_, decision, job_ ? job_digest_ : 0,
-                                           job_ ? job_->sequence.size() : 0);
+                                              job_ ? job_->sequence.size() : 0);
     if (!plan)
       return error(fmt::format(
           "'{}' does not apply here: the job changed, only skip (start afresh) does", decision));
@@ -804,7 +825,7 @@ class Daemon {
   std::string placements_path_;
   std::unique_ptr<control::PlacementTable> placements_;  ///< the same
   std::optional<config::RunState> previous_;  ///< awaiting_operator: what the decision is about
-  std::optional<service::ResumePlan> plan_;    ///< ready: where `start` goes on
+  std::optional<service::ResumePlan> plan_;   ///< ready: where `start` goes on
   std::uint64_t plan_digest_ = 0;
   int plan_cycles_ = 1;
   EventLogging logging_;

@@ -1,8 +1,8 @@
 // parapick serve: one process that runs jobs for weeks. A Boost.Asio event loop owns the signals,
 // the control socket (control_server.hpp) and the watchdog; the sequencer runs on a worker thread
 // of its own, so image processing never stalls either. Progress goes to state.json at every step
-// that matters (run_progress.hpp, lib/config/state_file.hpp), events to the log directory. The modes and
-// their transitions: mode.hpp.
+// that matters (run_progress.hpp, lib/config/state_file.hpp), events to the log directory. The
+// modes and their transitions: mode.hpp.
 //
 // Stop categories (README, "Stop, abort, restart"):
 //   - ctl stop: the operation under way finishes at its next safe boundary, the arm parks at home

@@ -6,7 +6,8 @@
 
 namespace parapick::app {
 
-RunProgress::RunProgress(std::string path, config::RunState base, std::optional<cell::EventKind> fail_at)
+RunProgress::RunProgress(std::string path, config::RunState base,
+                         std::optional<cell::EventKind> fail_at)
     : path_(std::move(path)), state_(std::move(base)), fail_at_(std::move(fail_at)) {}
 
 void RunProgress::emit(const cell::Event& e) noexcept {
@@ -20,7 +21,8 @@ void RunProgress::emit(const cell::Event& e) noexcept {
     state_.part = e.part;
     state_.phase = config::RunPhase::started;
   } else if (e.kind == cell::EventKind::gripping && e.phase == cell::OperationPhase::pick) {
-    state_.phase = config::RunPhase::holding;  // the gripper is about to close: from now on a part may be held
+    state_.phase =
+        config::RunPhase::holding;  // the gripper is about to close: from now on a part may be held
   } else if (e.kind == cell::EventKind::pick) {
     ++picks_;
   } else if (e.kind == cell::EventKind::place) {

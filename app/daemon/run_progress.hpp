@@ -21,7 +21,8 @@ class RunProgress final : public cell::EventSink, public cell::Checkpoint {
  public:
   using Clock = std::chrono::steady_clock;
   /// `fail_at`: a rehearsal (dry runs): the first commit of this event kind fails.
-  RunProgress(std::string path, config::RunState base, std::optional<cell::EventKind> fail_at = std::nullopt);
+  RunProgress(std::string path, config::RunState base,
+              std::optional<cell::EventKind> fail_at = std::nullopt);
 
   void emit(const cell::Event& e) noexcept override;
   void commit(const cell::Event& e) override;

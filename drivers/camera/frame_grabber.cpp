@@ -9,7 +9,8 @@ namespace parapick::drivers {
 
 using Clock = std::chrono::steady_clock;
 
-FrameGrabber::FrameGrabber(GrabberOptions options, std::function<bool(cv::Mat&)> read, std::function<void()> reopen)
+FrameGrabber::FrameGrabber(GrabberOptions options, std::function<bool(cv::Mat&)> read,
+                           std::function<void()> reopen)
     : options_(std::move(options)), read_(std::move(read)), reopen_(std::move(reopen)) {
   thread_ = std::thread([this] { loop(); });
 }
@@ -60,7 +61,8 @@ void FrameGrabber::loop() {
         std::lock_guard lock(mutex_);
         ++reopen_attempts_;
         backoff = std::min(backoff * 2, options_.backoff_max);
-        spdlog::warn("camera {}: reopening (attempt {}): {}", options_.name, reopen_attempts_, e.what());
+        spdlog::warn("camera {}: reopening (attempt {}): {}", options_.name, reopen_attempts_,
+                     e.what());
       }
       continue;
     }
@@ -74,10 +76,17 @@ void FrameGrabber::loop() {
     const auto delivered = Clock::now();
     ports::Frame f;
     switch (options_.rotate_deg) {
-      case 90: cv::rotate(raw, f.bgr, cv::ROTATE_90_CLOCKWISE); break;
-      case 180: cv::rotate(raw, f.bgr, cv::ROTATE_180); break;
-      case 270: cv::rotate(raw, f.bgr, cv::ROTATE_90_COUNTERCLOCKWISE); break;
-      default: f.bgr = raw.clone();
+      case 90:
+        cv::rotate(raw, f.bgr, cv::ROTATE_90_CLOCKWISE);
+        break;
+      case 180:
+        cv::rotate(raw, f.bgr, cv::ROTATE_180);
+        break;
+      case 270:
+        cv::rotate(raw, f.bgr, cv::ROTATE_90_COUNTERCLOCKWISE);
+        break;
+      default:
+        f.bgr = raw.clone();
     }
     f.exposed_at = delivered - options_.latency;
     {
@@ -90,14 +99,19 @@ void FrameGrabber::loop() {
   }
 }
 
-ports::Frame FrameGrabber::frame_after(Clock::time_point after, std::chrono::milliseconds deadline) {
+ports::Frame FrameGrabber::frame_after(Clock::time_point after,
+                                       std::chrono::milliseconds deadline) {
   std::unique_lock lock(mutex_);
-  const bool ok = fresh_.wait_until(lock, Clock::now() + deadline, [&] { return have_frame_ && newest_.exposed_at >= after; });
+  const bool ok = fresh_.wait_until(lock, Clock::now() + deadline,
+                                    [&] { return have_frame_ && newest_.exposed_at >= after; });
   if (!ok) {
     if (lost_)
-      throw ports::CameraError(fmt::format("camera {} lost: reopening (attempt {}); no frame within {} ms", options_.name,
-                                           reopen_attempts_, deadline.count()));
-    throw ports::CameraError(fmt::format("camera {}: no frame exposed after the request within {} ms", options_.name, deadline.count()));
+      throw ports::CameraError(
+          fmt::format("camera {} lost: reopening (attempt {}); no frame within {} ms",
+                      options_.name, reopen_attempts_, deadline.count()));
+    throw ports::CameraError(
+        fmt::format("camera {}: no frame exposed after the request within {} ms", options_.name,
+                    deadline.count()));
   }
   return {newest_.bgr.clone(), newest_.exposed_at};
 }

@@ -19,25 +19,28 @@
 namespace parapick::drivers {
 
 struct GrabberOptions {
-  std::string name;                            ///< the source, for messages
-  std::chrono::milliseconds latency{100};      ///< delivery - exposure start, at most
+  std::string name;                        ///< the source, for messages
+  std::chrono::milliseconds latency{100};  ///< delivery - exposure start, at most
   std::chrono::milliseconds backoff_initial{200}, backoff_max{5000};
-  int rotate_deg = 0;                          ///< clockwise, applied to every frame
+  int rotate_deg = 0;  ///< clockwise, applied to every frame
 };
 
 class FrameGrabber {
  public:
   /// `read` blocks until the next frame (false: the source failed); `reopen` reopens the source
   /// after a failure (throws ports::CameraError when it cannot). Both run on the grabber thread.
-  FrameGrabber(GrabberOptions options, std::function<bool(cv::Mat&)> read, std::function<void()> reopen);
+  FrameGrabber(GrabberOptions options, std::function<bool(cv::Mat&)> read,
+               std::function<void()> reopen);
   ~FrameGrabber();
   FrameGrabber(const FrameGrabber&) = delete;
   FrameGrabber& operator=(const FrameGrabber&) = delete;
 
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline);
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline);
   int reopen_attempts() const;
   bool lost() const;
-  /// Time since the source last delivered a frame (since construction before the first). Any thread.
+  /// Time since the source last delivered a frame (since construction before the first). Any
+  /// thread.
   std::chrono::steady_clock::duration newest_frame_age() const;
 
  private:

@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 ImageFolderCamera::ImageFolderCamera(const std::string& dir) : dir_(dir) {
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw ports::CameraError(fmt::format("images:{}: no such directory", dir));
+  if (!fs::is_directory(dir, ec))
+    throw ports::CameraError(fmt::format("images:{}: no such directory", dir));
   const fs::path index = fs::path(dir) / "samples.yaml";
   if (fs::exists(index)) {
     try {
@@ -31,18 +32,24 @@ ImageFolderCamera::ImageFolderCamera(const std::string& dir) : dir_(dir) {
   } else {
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       std::string ext = entry.path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-      if (entry.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff"))
+      std::transform(ext.begin(), ext.end(), ext.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      if (entry.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" ||
+                                      ext == ".bmp" || ext == ".tif" || ext == ".tiff"))
         files_.push_back(entry.path().string());
     }
     std::sort(files_.begin(), files_.end());
     poses_.resize(files_.size());
   }
-  if (files_.empty()) throw ports::CameraError(fmt::format("images:{}: no images (png, jpg, bmp, tif) in it", dir));
+  if (files_.empty())
+    throw ports::CameraError(fmt::format("images:{}: no images (png, jpg, bmp, tif) in it", dir));
 }
 
-ports::Frame ImageFolderCamera::frame_after(std::chrono::steady_clock::time_point, std::chrono::milliseconds) {
-  if (next_ >= files_.size()) throw ports::CameraError(fmt::format("images:{}: no more frames ({} used)", dir_, files_.size()));
+ports::Frame ImageFolderCamera::frame_after(std::chrono::steady_clock::time_point,
+                                            std::chrono::milliseconds) {
+  if (next_ >= files_.size())
+    throw ports::CameraError(
+        fmt::format("images:{}: no more frames ({} used)", dir_, files_.size()));
   try {
     ports::Frame f{read_frame(files_[next_]), std::chrono::steady_clock::now()};
     last_pose_ = poses_[next_];
@@ -53,17 +60,23 @@ ports::Frame ImageFolderCamera::frame_after(std::chrono::steady_clock::time_poin
   }
 }
 
-VideoFileCamera::VideoFileCamera(const std::string& path) : path_(path), cap_(std::make_unique<cv::VideoCapture>()) {
+VideoFileCamera::VideoFileCamera(const std::string& path)
+    : path_(path), cap_(std::make_unique<cv::VideoCapture>()) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw ports::CameraError(fmt::format("video:{}: no such file", path));
-  if (!cap_->open(path)) throw ports::CameraError(fmt::format("video:{}: cannot be read as a video (format or codec?)", path));
+  if (!fs::is_regular_file(path, ec))
+    throw ports::CameraError(fmt::format("video:{}: no such file", path));
+  if (!cap_->open(path))
+    throw ports::CameraError(
+        fmt::format("video:{}: cannot be read as a video (format or codec?)", path));
 }
 
 VideoFileCamera::~VideoFileCamera() = default;
 
-ports::Frame VideoFileCamera::frame_after(std::chrono::steady_clock::time_point, std::chrono::milliseconds) {
+ports::Frame VideoFileCamera::frame_after(std::chrono::steady_clock::time_point,
+                                          std::chrono::milliseconds) {
   cv::Mat frame;
-  if (!cap_->read(frame) || frame.empty()) throw ports::CameraError(fmt::format("video:{}: no more frames ({} read)", path_, read_));
+  if (!cap_->read(frame) || frame.empty())
+    throw ports::CameraError(fmt::format("video:{}: no more frames ({} read)", path_, read_));
   ++read_;
   return {frame, std::chrono::steady_clock::now()};
 }

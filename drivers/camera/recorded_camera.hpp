@@ -26,7 +26,8 @@ class ImageFolderCamera final : public ports::Camera {
  public:
   /// Throws CameraError for a missing directory or one without images.
   explicit ImageFolderCamera(const std::string& dir);
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override;
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override;
   std::size_t size() const { return files_.size(); }
   const std::vector<std::string>& files() const { return files_; }
   /// The robot pose of the frame last returned, when DIR/samples.yaml gives it.
@@ -45,7 +46,8 @@ class VideoFileCamera final : public ports::Camera {
   /// Throws CameraError when the file cannot be opened as a video.
   explicit VideoFileCamera(const std::string& path);
   ~VideoFileCamera() override;
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override;
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override;
   int frames_read() const { return read_; }
 
  private:

@@ -28,8 +28,11 @@ class V4l2Camera final : public ports::Camera {
   explicit V4l2Camera(config::CaptureConfig config);
   ~V4l2Camera() override;
 
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override;
-  std::optional<std::chrono::steady_clock::duration> newest_frame_age() const override { return grabber_->newest_frame_age(); }
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override;
+  std::optional<std::chrono::steady_clock::duration> newest_frame_age() const override {
+    return grabber_->newest_frame_age();
+  }
 
   /// Settings the device did not take, one sentence each ("exposure: set 156, reads 250").
   const std::vector<std::string>& warnings() const { return warnings_; }

@@ -57,8 +57,10 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
 
   mutable std::mutex m;
   FakeHiwinFaults faults;
-  std::vector<std::uint8_t> coils = std::vector<std::uint8_t>(65536, 0), inputs = std::vector<std::uint8_t>(65536, 0);
-  std::vector<std::uint16_t> holding = std::vector<std::uint16_t>(65536, 0), input_regs = std::vector<std::uint16_t>(65536, 0);
+  std::vector<std::uint8_t> coils = std::vector<std::uint8_t>(65536, 0),
+                            inputs = std::vector<std::uint8_t>(65536, 0);
+  std::vector<std::uint16_t> holding = std::vector<std::uint16_t>(65536, 0),
+                             input_regs = std::vector<std::uint16_t>(65536, 0);
   geometry::XyzAbc rest_pose;
   std::optional<Motion> motion;
   int forced_state = 1;
@@ -70,16 +72,24 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   std::vector<std::shared_ptr<asio::steady_timer>> timers;
   bool stopped = false;
 
-  Impl(config::HiwinConfig mp, FakeHiwinOptions o) : map(std::move(mp)), options(o), rest_pose(o.start), forced_state(o.motion_state_at_start) {}
+  Impl(config::HiwinConfig mp, FakeHiwinOptions o)
+      : map(std::move(mp)), options(o), rest_pose(o.start), forced_state(o.motion_state_at_start) {}
 
   // --- the simulated arm (m held)
   geometry::XyzAbc pose_at(Clock::time_point now) const {
     if (!motion) return rest_pose;
-    const double f = motion->duration_s <= 0 ? 1.0 : std::clamp(std::chrono::duration<double>(now - motion->t0).count() / motion->duration_s, 0.0, 1.0);
-    const geometry::Pose a = geometry::pose_from_xyzabc(motion->from), b = geometry::pose_from_xyzabc(motion->to);
+    const double f = motion->duration_s <= 0
+                         ? 1.0
+                         : std::clamp(std::chrono::duration<double>(now - motion->t0).count() /
+                                          motion->duration_s,
+                                      0.0, 1.0);
+    const geometry::Pose a = geometry::pose_from_xyzabc(motion->from),
+                         b = geometry::pose_from_xyzabc(motion->to);
     geometry::Pose p = geometry::Pose::Identity();
     p.translation() = a.translation() + f * (b.translation() - a.translation());
-    p.linear() = Eigen::Quaterniond(a.rotation()).slerp(f, Eigen::Quaterniond(b.rotation())).toRotationMatrix();
+    p.linear() = Eigen::Quaterniond(a.rotation())
+                     .slerp(f, Eigen::Quaterniond(b.rotation()))
+                     .toRotationMatrix();
     if (f >= 1.0) return motion->to;  // exactly what was commanded, as a controller reports it
     return geometry::xyzabc_from_pose(p);
   }
@@ -97,7 +107,8 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     const auto pw = hiwin::words_from_pose(p, map);
     std::copy(pw.begin(), pw.end(), input_regs.begin() + map.registers.pose);
     const double j1 = geometry::rad_to_deg(std::atan2(p.y_mm, p.x_mm));
-    const auto jw = hiwin::words_from_joints({j1, p.z_mm / 10.0, 0.0, p.a_deg, p.b_deg, p.c_deg}, map);
+    const auto jw =
+        hiwin::words_from_joints({j1, p.z_mm / 10.0, 0.0, p.a_deg, p.b_deg, p.c_deg}, map);
     std::copy(jw.begin(), jw.end(), input_regs.begin() + map.registers.joints);
     input_regs[map.registers.motion_state] = static_cast<std::uint16_t>(state());
   }
@@ -114,7 +125,8 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
       input_regs[kResultRegister] = 1;
       return;
     }
-    if (command != map.commands.ptp || holding[base + 1] != map.commands.cartesian_target || motion) {
+    if (command != map.commands.ptp || holding[base + 1] != map.commands.cartesian_target ||
+        motion) {
       input_regs[kResultRegister] = 0;
       return;
     }
@@ -123,11 +135,14 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     mv.from = pose_at(now);
     mv.to = hiwin::pose_from_words(words, map);
     mv.t0 = now;
-    const geometry::Pose a = geometry::pose_from_xyzabc(mv.from), b = geometry::pose_from_xyzabc(mv.to);
+    const geometry::Pose a = geometry::pose_from_xyzabc(mv.from),
+                         b = geometry::pose_from_xyzabc(mv.to);
     const double mm = (a.translation() - b.translation()).norm();
-    const double deg = geometry::rad_to_deg(geometry::rotation_angle_between(a.rotation(), b.rotation()));
+    const double deg =
+        geometry::rad_to_deg(geometry::rotation_angle_between(a.rotation(), b.rotation()));
     const double velocity = std::clamp<double>(holding[base + 14], 1, 100) / 100.0;
-    mv.duration_s = std::max(mm / options.speed_mm_s, deg / options.speed_deg_s) / velocity * options.time_scale;
+    mv.duration_s = std::max(mm / options.speed_mm_s, deg / options.speed_deg_s) / velocity *
+                    options.time_scale;
     motion = mv;
     ++motions;
     input_regs[kResultRegister] = 1;
@@ -149,7 +164,8 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     if (!command_log) command_log.reset(std::fopen(options.command_log.c_str(), "a"));
     if (!command_log) return;
     // Wall-clock seconds, as a test in another process reads its own clock (Python time.time()).
-    const double t = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    const double t =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     std::fprintf(command_log.get(), "{\"t\": %.6f, %s}\n", t, json_fields.c_str());
     std::fflush(command_log.get());
   }
@@ -158,7 +174,9 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     holding[address] = value;
     if (address == map.registers.trigger && old == 0 && value == 1) {
       const std::uint16_t command = holding[map.registers.command];
-      const char* name = command == map.commands.ptp ? "ptp" : command == map.commands.stop ? "stop" : "other";
+      const char* name = command == map.commands.ptp    ? "ptp"
+                         : command == map.commands.stop ? "stop"
+                                                        : "other";
       log_command(fmt::format("\"event\": \"{}\", \"command\": {}, \"executed\": {}", name, command,
                               faults.ignore_trigger ? "false" : "true"));
       if (!faults.ignore_trigger) execute(command, now);
@@ -166,7 +184,8 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   }
 
   // --- the protocol (m held). Returns the answer frame, or nothing for a silent fault.
-  std::optional<std::vector<std::uint8_t>> answer(const std::vector<std::uint8_t>& frame, int connection) {
+  std::optional<std::vector<std::uint8_t>> answer(const std::vector<std::uint8_t>& frame,
+                                                  int connection) {
     const auto now = Clock::now();
     const std::uint16_t tid = get16(frame, 0);
     const std::uint8_t unit = frame[6];
@@ -174,41 +193,55 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     const std::uint16_t address = frame.size() >= 10 ? get16(frame, 8) : 0;
     const std::uint16_t qty = frame.size() >= 12 ? get16(frame, 10) : 0;
     LoggedRequest logged{connection, fc, address, qty, {}};
-    if (fc == 0x05 || fc == 0x06) logged.values = {static_cast<std::uint16_t>(fc == 0x05 ? qty == 0xFF00 : qty)};
+    if (fc == 0x05 || fc == 0x06)
+      logged.values = {static_cast<std::uint16_t>(fc == 0x05 ? qty == 0xFF00 : qty)};
     if (fc == 0x10)
-      for (std::size_t i = 0; i < qty && 13 + 2 * i + 1 < frame.size(); ++i) logged.values.push_back(get16(frame, 13 + 2 * i));
+      for (std::size_t i = 0; i < qty && 13 + 2 * i + 1 < frame.size(); ++i)
+        logged.values.push_back(get16(frame, 13 + 2 * i));
     if (fc == 0x06) logged.quantity = 1;
     request_log.push_back(logged);
     if (request_log.size() > kLogLimit) request_log.pop_front();
     if (faults.silent) return std::nullopt;
 
     std::vector<std::uint8_t> pdu;
-    auto exception = [&](std::uint8_t code) {
-      pdu = {static_cast<std::uint8_t>(fc | 0x80), code};
-    };
+    auto exception = [&](std::uint8_t code) { pdu = {static_cast<std::uint8_t>(fc | 0x80), code}; };
     const auto& ex = faults.exception;
-    if (ex && (ex->function == 0 || ex->function == fc) && ex->address == address && ex->count != 0) {
+    if (ex && (ex->function == 0 || ex->function == fc) && ex->address == address &&
+        ex->count != 0) {
       if (faults.exception->count > 0) --faults.exception->count;
       exception(ex->code);
     } else {
       switch (fc) {
         case 0x01:
         case 0x02: {
-          if (qty < 1 || qty > 2000) { exception(3); break; }
-          if (address + qty > 65536) { exception(2); break; }
+          if (qty < 1 || qty > 2000) {
+            exception(3);
+            break;
+          }
+          if (address + qty > 65536) {
+            exception(2);
+            break;
+          }
           const auto& bank = fc == 0x01 ? coils : inputs;
           pdu = {fc, static_cast<std::uint8_t>((qty + 7) / 8)};
           for (int i = 0; i < (qty + 7) / 8; ++i) {
             std::uint8_t byte = 0;
-            for (int b = 0; b < 8 && i * 8 + b < qty; ++b) byte |= static_cast<std::uint8_t>(bank[address + i * 8 + b] << b);
+            for (int b = 0; b < 8 && i * 8 + b < qty; ++b)
+              byte |= static_cast<std::uint8_t>(bank[address + i * 8 + b] << b);
             pdu.push_back(byte);
           }
           break;
         }
         case 0x03:
         case 0x04: {
-          if (qty < 1 || qty > 125) { exception(3); break; }
-          if (address + qty > 65536) { exception(2); break; }
+          if (qty < 1 || qty > 125) {
+            exception(3);
+            break;
+          }
+          if (address + qty > 65536) {
+            exception(2);
+            break;
+          }
           if (fc == 0x04) refresh_inputs(now);
           const auto& bank = fc == 0x03 ? holding : input_regs;
           pdu = {fc, static_cast<std::uint8_t>(2 * qty)};
@@ -216,9 +249,13 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
           break;
         }
         case 0x05:
-          if (qty != 0xFF00 && qty != 0x0000) { exception(3); break; }
+          if (qty != 0xFF00 && qty != 0x0000) {
+            exception(3);
+            break;
+          }
           coils[address] = qty == 0xFF00;
-          log_command(fmt::format("\"event\": \"coil\", \"address\": {}, \"on\": {}", address, qty == 0xFF00 ? "true" : "false"));
+          log_command(fmt::format("\"event\": \"coil\", \"address\": {}, \"on\": {}", address,
+                                  qty == 0xFF00 ? "true" : "false"));
           pdu.assign(frame.begin() + 7, frame.begin() + 12);
           break;
         case 0x06:
@@ -226,17 +263,26 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
           pdu.assign(frame.begin() + 7, frame.begin() + 12);
           break;
         case 0x10: {
-          if (qty < 1 || qty > 123 || frame.size() != 13u + 2u * qty || frame[12] != 2 * qty) { exception(3); break; }
-          if (address + qty > 65536) { exception(2); break; }
+          if (qty < 1 || qty > 123 || frame.size() != 13u + 2u * qty || frame[12] != 2 * qty) {
+            exception(3);
+            break;
+          }
+          if (address + qty > 65536) {
+            exception(2);
+            break;
+          }
           // The block first, then any trigger in it, as a controller applying one write would.
           for (int i = 0; i < qty; ++i)
-            if (address + i != map.registers.trigger) holding[address + i] = get16(frame, 13 + 2 * i);
+            if (address + i != map.registers.trigger)
+              holding[address + i] = get16(frame, 13 + 2 * i);
           for (int i = 0; i < qty; ++i)
-            if (address + i == map.registers.trigger) write_holding(map.registers.trigger, get16(frame, 13 + 2 * i), now);
+            if (address + i == map.registers.trigger)
+              write_holding(map.registers.trigger, get16(frame, 13 + 2 * i), now);
           pdu.assign(frame.begin() + 7, frame.begin() + 12);
           break;
         }
-        default: exception(1);
+        default:
+          exception(1);
       }
     }
     std::vector<std::uint8_t> out;
@@ -262,16 +308,18 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
 
     void read_header() {
       in.assign(7, 0);
-      asio::async_read(socket, asio::buffer(in), [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
-        if (ec) return;
-        const std::size_t length = get16(self->in, 4);
-        if (length < 2 || length > 254) return self->close();
-        self->in.resize(6 + length);
-        asio::async_read(self->socket, asio::buffer(self->in.data() + 7, self->in.size() - 7),
-                         [self](const boost::system::error_code& e, std::size_t) {
-                           if (!e) self->handle();
-                         });
-      });
+      asio::async_read(
+          socket, asio::buffer(in),
+          [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
+            if (ec) return;
+            const std::size_t length = get16(self->in, 4);
+            if (length < 2 || length > 254) return self->close();
+            self->in.resize(6 + length);
+            asio::async_read(self->socket, asio::buffer(self->in.data() + 7, self->in.size() - 7),
+                             [self](const boost::system::error_code& e, std::size_t) {
+                               if (!e) self->handle();
+                             });
+          });
     }
     void handle() {
       std::chrono::milliseconds delay;
@@ -288,22 +336,26 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
       timer.async_wait([self = shared_from_this(), fragment](const boost::system::error_code& ec) {
         if (ec) return;
         self->sent = 0;
-        if (fragment) self->send_byte();
+        if (fragment)
+          self->send_byte();
         else
-          asio::async_write(self->socket, asio::buffer(self->out), [self](const boost::system::error_code& e, std::size_t) {
-            if (!e) self->read_header();
-          });
+          asio::async_write(self->socket, asio::buffer(self->out),
+                            [self](const boost::system::error_code& e, std::size_t) {
+                              if (!e) self->read_header();
+                            });
       });
     }
     void send_byte() {
-      asio::async_write(socket, asio::buffer(out.data() + sent, 1), [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
-        if (ec) return;
-        if (++self->sent == self->out.size()) return self->read_header();
-        self->timer.expires_after(std::chrono::microseconds(300));
-        self->timer.async_wait([self](const boost::system::error_code& e) {
-          if (!e) self->send_byte();
-        });
-      });
+      asio::async_write(
+          socket, asio::buffer(out.data() + sent, 1),
+          [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
+            if (ec) return;
+            if (++self->sent == self->out.size()) return self->read_header();
+            self->timer.expires_after(std::chrono::microseconds(300));
+            self->timer.async_wait([self](const boost::system::error_code& e) {
+              if (!e) self->send_byte();
+            });
+          });
     }
     void close() {
       boost::system::error_code ignored;
@@ -320,24 +372,25 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   }
 
   void accept() {
-    acceptor.async_accept([self = shared_from_this()](const boost::system::error_code& ec, tcp::socket socket) {
-      if (ec) return;
-      std::shared_ptr<Session> session;
-      {
-        std::lock_guard lock(self->m);
-        if (Clock::now() < self->refuse_until) {
-          boost::system::error_code ignored;
-          socket.close(ignored);
-        } else {
-          socket.set_option(tcp::no_delay(true), ignored_error());
-          session = std::make_shared<Session>(self, std::move(socket), ++self->accepted);
-          self->sessions.remove_if([](const std::weak_ptr<Session>& w) { return w.expired(); });
-          self->sessions.push_back(session);
-        }
-      }
-      if (session) session->read_header();
-      self->accept();
-    });
+    acceptor.async_accept(
+        [self = shared_from_this()](const boost::system::error_code& ec, tcp::socket socket) {
+          if (ec) return;
+          std::shared_ptr<Session> session;
+          {
+            std::lock_guard lock(self->m);
+            if (Clock::now() < self->refuse_until) {
+              boost::system::error_code ignored;
+              socket.close(ignored);
+            } else {
+              socket.set_option(tcp::no_delay(true), ignored_error());
+              session = std::make_shared<Session>(self, std::move(socket), ++self->accepted);
+              self->sessions.remove_if([](const std::weak_ptr<Session>& w) { return w.expired(); });
+              self->sessions.push_back(session);
+            }
+          }
+          if (session) session->read_header();
+          self->accept();
+        });
   }
   static boost::system::error_code& ignored_error() {
     static thread_local boost::system::error_code ec;
@@ -351,7 +404,9 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
     if (!ec) acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
     if (!ec) acceptor.bind(endpoint, ec);
     if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
-    if (ec) throw std::runtime_error(fmt::format("fake HIWIN controller: cannot listen on 127.0.0.1:{}: {}", options.port, ec.message()));
+    if (ec)
+      throw std::runtime_error(fmt::format(
+          "fake HIWIN controller: cannot listen on 127.0.0.1:{}: {}", options.port, ec.message()));
     bound_port = acceptor.local_endpoint().port();
     accept();
   }
@@ -360,7 +415,9 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
 FakeHiwinController::FakeHiwinController(config::HiwinConfig map, FakeHiwinOptions options)
     : impl_(std::make_shared<Impl>(std::move(map), options)) {}
 
-FakeHiwinController::~FakeHiwinController() { shutdown(); }
+FakeHiwinController::~FakeHiwinController() {
+  shutdown();
+}
 
 void FakeHiwinController::start() {
   impl_->listen();
@@ -396,7 +453,9 @@ void FakeHiwinController::request_shutdown() {
   asio::post(impl_->io, [impl = impl_] { impl->io.stop(); });
 }
 
-std::uint16_t FakeHiwinController::port() const { return impl_->bound_port; }
+std::uint16_t FakeHiwinController::port() const {
+  return impl_->bound_port;
+}
 
 void FakeHiwinController::set_faults(const FakeHiwinFaults& faults) {
   std::lock_guard lock(impl_->m);

@@ -5,7 +5,9 @@ namespace parapick::drivers {
 MirrorRobot::MirrorRobot(ports::Robot& inner, std::shared_ptr<sim::SimWorld> world)
     : ForwardingRobot(inner), world_(std::move(world)) {}
 
-void MirrorRobot::sync() { world_->command_move(inner().base_T_tool()); }
+void MirrorRobot::sync() {
+  world_->command_move(inner().base_T_tool());
+}
 
 void MirrorRobot::move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) {
   try {
@@ -22,8 +24,10 @@ void MirrorRobot::move_ptp(const geometry::Pose& base_T_tool, std::chrono::milli
 
 void MirrorRobot::set_gripper(bool closed, std::chrono::milliseconds deadline) {
   inner().set_gripper(closed, deadline);
-  if (closed) world_->close_gripper();
-  else world_->open_gripper();
+  if (closed)
+    world_->close_gripper();
+  else
+    world_->open_gripper();
 }
 
 }  // namespace parapick::drivers

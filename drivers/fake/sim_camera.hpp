@@ -13,12 +13,12 @@ class SimCamera final : public ports::Camera {
  public:
   explicit SimCamera(std::shared_ptr<const sim::SimWorld> world) : world_(std::move(world)) {}
 
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override;
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override;
 
   /// The renderer's truth for the last frame (markers' true corners and poses).
   const sim::Rendered& last() const { return last_; }
   int frames() const { return frames_; }  ///< frames sent so far
-
 
  private:
   std::shared_ptr<const sim::SimWorld> world_;

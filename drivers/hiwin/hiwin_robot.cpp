@@ -16,8 +16,8 @@ using std::chrono::milliseconds;
 namespace {
 
 std::string describe(const geometry::XyzAbc& p) {
-  return fmt::format("[{:.3f}, {:.3f}, {:.3f} mm; {:.3f}, {:.3f}, {:.3f} deg]", p.x_mm, p.y_mm, p.z_mm, p.a_deg, p.b_deg,
-                     p.c_deg);
+  return fmt::format("[{:.3f}, {:.3f}, {:.3f} mm; {:.3f}, {:.3f}, {:.3f} deg]", p.x_mm, p.y_mm,
+                     p.z_mm, p.a_deg, p.b_deg, p.c_deg);
 }
 
 /// Position (mm) and rotation angle (degrees) between two controller poses.
@@ -37,10 +37,14 @@ geometry::XyzAbc read_pose(modbus::Client& c, const config::HiwinConfig& map) {
 std::string motion_state_name(int state, int idle_value) {
   if (state == idle_value) return "idle";
   switch (state) {
-    case 2: return "running";
-    case 3: return "hold";
-    case 4: return "delay";
-    default: return "busy";
+    case 2:
+      return "running";
+    case 3:
+      return "hold";
+    case 4:
+      return "delay";
+    default:
+      return "busy";
   }
 }
 
@@ -53,9 +57,10 @@ HiwinRobot::HiwinRobot(config::HiwinConfig map)
     send_stop(raw);
     const int state = raw.read_input_registers(map_.registers.motion_state, 1).at(0);
     const auto pose = read_pose(raw, map_);
-    const std::string report =
-        fmt::format("reconnected to {}:{} (connection {}): STOP sent first; motion state {} ({}); pose {}", map_.host,
-                    map_.port, connection, state, motion_state_name(state, map_.motion_idle), describe(pose));
+    const std::string report = fmt::format(
+        "reconnected to {}:{} (connection {}): STOP sent first; motion state {} ({}); pose {}",
+        map_.host, map_.port, connection, state, motion_state_name(state, map_.motion_idle),
+        describe(pose));
     spdlog::warn("hiwin: {}", report);
     // Its own mutex: this runs under the client's lock, and nothing may take the client's lock
     // while holding this one.
@@ -85,7 +90,8 @@ auto HiwinRobot::guarded(const std::string& what, F&& f) -> decltype(f()) {
   } catch (const modbus::LinkError& e) {
     link_fault(what, e);
   } catch (const modbus::ExceptionResponse& e) {
-    throw RobotError(RobotError::Kind::fault, fmt::format("{}: the controller refused: {}", what, e.what()));
+    throw RobotError(RobotError::Kind::fault,
+                     fmt::format("{}: the controller refused: {}", what, e.what()));
   }
 }
 
@@ -99,9 +105,10 @@ void HiwinRobot::link_fault(const std::string& what, const modbus::LinkError& e)
       recovery_thread_ = std::thread([this] { recovery_loop(); });
     }
   }
-  throw RobotError(RobotError::Kind::link_lost,
-                   fmt::format("{}: link to the controller lost: {}{}", what, e.what(),
-                               had_link ? "; reconnecting, and STOP will be the first request sent" : ""));
+  throw RobotError(
+      RobotError::Kind::link_lost,
+      fmt::format("{}: link to the controller lost: {}{}", what, e.what(),
+                  had_link ? "; reconnecting, and STOP will be the first request sent" : ""));
 }
 
 void HiwinRobot::recovery_loop() {
@@ -119,13 +126,17 @@ void HiwinRobot::recovery_loop() {
     }
     try {
       client_.connect();  // the connect hook sends STOP and re-reads the state
-      if (quiet_failures > 0) spdlog::warn("hiwin: reconnected after {} more failed attempts", quiet_failures);
+      if (quiet_failures > 0)
+        spdlog::warn("hiwin: reconnected after {} more failed attempts", quiet_failures);
       break;
     } catch (const std::exception& e) {
       const auto now = Clock::now();
       if (last_warning == Clock::time_point{} || now - last_warning >= kWarnEvery) {
-        if (quiet_failures > 0) spdlog::warn("hiwin: reconnecting: {} more failed attempts; the last: {}", quiet_failures, e.what());
-        else spdlog::warn("hiwin: reconnecting: {}", e.what());
+        if (quiet_failures > 0)
+          spdlog::warn("hiwin: reconnecting: {} more failed attempts; the last: {}", quiet_failures,
+                       e.what());
+        else
+          spdlog::warn("hiwin: reconnecting: {}", e.what());
         quiet_failures = 0;
         last_warning = now;
       } else {
@@ -160,24 +171,30 @@ void HiwinRobot::connect(bool require_idle) {
     client_.connect();
     const int state = client_.read_input_registers(map_.registers.motion_state, 1).at(0);
     const auto pose = read_pose(client_, map_);
-    spdlog::info("hiwin: connected to {}:{}; motion state {}; pose {}", map_.host, map_.port, state, describe(pose));
+    spdlog::info("hiwin: connected to {}:{}; motion state {}; pose {}", map_.host, map_.port, state,
+                 describe(pose));
     if (require_idle && state != map_.motion_idle)
       throw RobotError(RobotError::Kind::fault,
-                       fmt::format("the arm is not idle at connect (motion state {}: {}); parapick starts only from idle: "
+                       fmt::format("the arm is not idle at connect (motion state {}: {}); parapick "
+                                   "starts only from idle: "
                                    "let it finish or send `parapick robot stop`",
                                    state, motion_state_name(state, map_.motion_idle)));
   });
 }
 
 int HiwinRobot::motion_state() {
-  return guarded("read motion state", [&] { return int(client_.read_input_registers(map_.registers.motion_state, 1).at(0)); });
+  return guarded("read motion state", [&] {
+    return int(client_.read_input_registers(map_.registers.motion_state, 1).at(0));
+  });
 }
 
 geometry::XyzAbc HiwinRobot::xyzabc() {
   return guarded("read pose", [&] { return read_pose(client_, map_); });
 }
 
-geometry::Pose HiwinRobot::base_T_tool() { return geometry::pose_from_xyzabc(xyzabc()); }
+geometry::Pose HiwinRobot::base_T_tool() {
+  return geometry::pose_from_xyzabc(xyzabc());
+}
 
 std::array<double, 6> HiwinRobot::joints_deg() {
   return guarded("read joints", [&] {
@@ -188,7 +205,9 @@ std::array<double, 6> HiwinRobot::joints_deg() {
 
 bool HiwinRobot::digital_input(int n) {
   return guarded(fmt::format("read DI{}", n), [&] {
-    return bool(client_.read_discrete_inputs(static_cast<std::uint16_t>(map_.registers.di_base + n - 1), 1).at(0));
+    return bool(
+        client_.read_discrete_inputs(static_cast<std::uint16_t>(map_.registers.di_base + n - 1), 1)
+            .at(0));
   });
 }
 
@@ -196,27 +215,36 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
   const geometry::XyzAbc target = geometry::xyzabc_from_pose(base_T_tool);
   const std::string what = "move to " + describe(target);
   if (!base_T_tool.matrix().allFinite() ||
-      !std::isfinite(target.x_mm + target.y_mm + target.z_mm + target.a_deg + target.b_deg + target.c_deg))
-    throw RobotError(RobotError::Kind::fault, what + ": refused: the target is not a finite pose; nothing sent");
-  if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
+      !std::isfinite(target.x_mm + target.y_mm + target.z_mm + target.a_deg + target.b_deg +
+                     target.c_deg))
+    throw RobotError(RobotError::Kind::fault,
+                     what + ": refused: the target is not a finite pose; nothing sent");
+  if (stop_requested_)
+    throw RobotError(RobotError::Kind::stopped,
+                     what + ": refused: STOP was requested and not released");
   bool writing = false;  // from the first mailbox write on, any failure sends STOP
   try {
     guarded(what, [&] {
       const auto t0 = Clock::now();
       const int state = client_.read_input_registers(map_.registers.motion_state, 1).at(0);
       if (state != map_.motion_idle)
-        throw RobotError(RobotError::Kind::fault, fmt::format("{}: refused: the arm is not idle (motion state {}: {})", what,
-                                                              state, motion_state_name(state, map_.motion_idle)));
+        throw RobotError(RobotError::Kind::fault,
+                         fmt::format("{}: refused: the arm is not idle (motion state {}: {})", what,
+                                     state, motion_state_name(state, map_.motion_idle)));
       const auto from = read_pose(client_, map_);
       const auto [mm, deg] = pose_error(from, target);
-      const double expected_s = std::max(mm / map_.expected_speed_mm_s, deg / map_.expected_speed_deg_s);
-      const auto allowed = std::min(deadline, std::chrono::ceil<milliseconds>(std::chrono::duration<double>(expected_s)) +
-                                                  map_.finish_margin);
+      const double expected_s =
+          std::max(mm / map_.expected_speed_mm_s, deg / map_.expected_speed_deg_s);
+      const auto allowed = std::min(
+          deadline, std::chrono::ceil<milliseconds>(std::chrono::duration<double>(expected_s)) +
+                        map_.finish_margin);
       {
         // The check and the three mailbox writes as one step against stop(): its STOP can neither
         // be overwritten by our block nor have its trigger edge start our PTP.
         std::lock_guard command(command_mutex_);
-        if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
+        if (stop_requested_)
+          throw RobotError(RobotError::Kind::stopped,
+                           what + ": refused: STOP was requested and not released");
         writing = true;
         client_.write_register(map_.registers.trigger, 0);
         client_.write_registers(map_.registers.command, ptp_block(target, map_));
@@ -233,10 +261,13 @@ void HiwinRobot::move_ptp(const geometry::Pose& base_T_tool, milliseconds deadli
   }
 }
 
-void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point finish_deadline, milliseconds allowed) {
+void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point finish_deadline,
+                           milliseconds allowed) {
   const std::string what = "move to " + describe(target);
   const auto start_deadline = Clock::now() + map_.start_timeout;
-  auto state = [&] { return int(client_.read_input_registers(map_.registers.motion_state, 1).at(0)); };
+  auto state = [&] {
+    return int(client_.read_input_registers(map_.registers.motion_state, 1).at(0));
+  };
   bool started = false;
   int s = map_.motion_idle;
   for (;;) {
@@ -253,9 +284,10 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
   }
   while (started && s != map_.motion_idle && !stop_requested_) {
     if (Clock::now() >= finish_deadline)
-      throw RobotError(RobotError::Kind::timeout,
-                       fmt::format("{}: still moving after {} ms (motion state {}: {}); STOP sent", what, allowed.count(), s,
-                                   motion_state_name(s, map_.motion_idle)));
+      throw RobotError(
+          RobotError::Kind::timeout,
+          fmt::format("{}: still moving after {} ms (motion state {}: {}); STOP sent", what,
+                      allowed.count(), s, motion_state_name(s, map_.motion_idle)));
     std::this_thread::sleep_for(map_.poll_interval);
     s = state();
   }
@@ -266,40 +298,51 @@ void HiwinRobot::wait_move(const geometry::XyzAbc& target, Clock::time_point fin
   if (mm > map_.arrive_tolerance_mm || deg > map_.arrive_tolerance_deg) {
     if (!started)
       throw RobotError(RobotError::Kind::fault,
-                       fmt::format("{}: the motion did not start within {} ms (trigger ignored?) and the tool is {:.3f} mm, "
+                       fmt::format("{}: the motion did not start within {} ms (trigger ignored?) "
+                                   "and the tool is {:.3f} mm, "
                                    "{:.3f} deg from the target at {}; STOP sent",
                                    what, map_.start_timeout.count(), mm, deg, describe(actual)));
     // Halted short of the target without our STOP: the pendant, an emergency stop or another
     // program (parapick robot stop). Treated as a stop, never as something to retry.
     throw RobotError(RobotError::Kind::stopped,
-                     fmt::format("{}: the arm stopped {:.3f} mm, {:.3f} deg from the target (tolerance {} mm, {} deg) at {}; "
+                     fmt::format("{}: the arm stopped {:.3f} mm, {:.3f} deg from the target "
+                                 "(tolerance {} mm, {} deg) at {}; "
                                  "STOP sent",
-                                 what, mm, deg, map_.arrive_tolerance_mm, map_.arrive_tolerance_deg, describe(actual)));
+                                 what, mm, deg, map_.arrive_tolerance_mm, map_.arrive_tolerance_deg,
+                                 describe(actual)));
   }
 }
 
 void HiwinRobot::set_gripper(bool closed, milliseconds deadline) {
   const int n = map_.gripper_do;
   const std::string what = fmt::format("{} the gripper (DO{})", closed ? "close" : "open", n);
-  if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
-  // Only the coil: writing the trigger here would re-run the last mailbox command (shared/HIWIN.md).
+  if (stop_requested_)
+    throw RobotError(RobotError::Kind::stopped,
+                     what + ": refused: STOP was requested and not released");
+  // Only the coil: writing the trigger here would re-run the last mailbox command
+  // (shared/HIWIN.md).
   guarded(what, [&] {
     std::lock_guard command(command_mutex_);  // never after a STOP that came first
-    if (stop_requested_) throw RobotError(RobotError::Kind::stopped, what + ": refused: STOP was requested and not released");
-    client_.write_coil(static_cast<std::uint16_t>(map_.registers.do_base + n - 1), closed == map_.gripper_closed_when_on);
+    if (stop_requested_)
+      throw RobotError(RobotError::Kind::stopped,
+                       what + ": refused: STOP was requested and not released");
+    client_.write_coil(static_cast<std::uint16_t>(map_.registers.do_base + n - 1),
+                       closed == map_.gripper_closed_when_on);
   });
   gripper_closed_ = closed;
   if (map_.gripper_time > deadline) {
     std::this_thread::sleep_for(deadline);
-    throw RobotError(RobotError::Kind::timeout, fmt::format("{}: the gripper needs {} ms, more than the deadline of {} ms", what,
-                                                            map_.gripper_time.count(), deadline.count()));
+    throw RobotError(RobotError::Kind::timeout,
+                     fmt::format("{}: the gripper needs {} ms, more than the deadline of {} ms",
+                                 what, map_.gripper_time.count(), deadline.count()));
   }
   std::this_thread::sleep_for(map_.gripper_time);
   if (map_.part_present_di) {
     const bool present = digital_input(*map_.part_present_di);
     if (!closed && present)
-      throw RobotError(RobotError::Kind::fault,
-                       fmt::format("{}: DI{} still reports a part after opening", what, *map_.part_present_di));
+      throw RobotError(
+          RobotError::Kind::fault,
+          fmt::format("{}: DI{} still reports a part after opening", what, *map_.part_present_di));
   }
 }
 
@@ -310,7 +353,9 @@ void HiwinRobot::stop() noexcept {
   stop_quietly();
 }
 
-void HiwinRobot::release() noexcept { stop_requested_ = false; }
+void HiwinRobot::release() noexcept {
+  stop_requested_ = false;
+}
 
 ports::RobotStatus HiwinRobot::status() {
   ports::RobotStatus st;
@@ -322,13 +367,21 @@ ports::RobotStatus HiwinRobot::status() {
 namespace {
 [[noreturn]] void unsupported(const std::string& what) {
   throw RobotError(RobotError::Kind::not_supported,
-                   what + ": not supported by this register map (no public HRSS address; shared/HIWIN.md). Use the teach "
-                          "pendant.");
+                   what +
+                       ": not supported by this register map (no public HRSS address; "
+                       "shared/HIWIN.md). Use the teach "
+                       "pendant.");
 }
 }  // namespace
 
-void HiwinRobot::set_servo(bool on) { unsupported(on ? "servo on" : "servo off"); }
-void HiwinRobot::set_speed_override(int percent) { unsupported(fmt::format("speed override {} %", percent)); }
-std::string HiwinRobot::alarms() { unsupported("reading alarms"); }
+void HiwinRobot::set_servo(bool on) {
+  unsupported(on ? "servo on" : "servo off");
+}
+void HiwinRobot::set_speed_override(int percent) {
+  unsupported(fmt::format("speed override {} %", percent));
+}
+std::string HiwinRobot::alarms() {
+  unsupported("reading alarms");
+}
 
 }  // namespace parapick::hiwin

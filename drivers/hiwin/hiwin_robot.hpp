@@ -9,14 +9,14 @@
 //     Any failure once the mailbox is written sends STOP before the error is thrown.
 //   - The trigger register is written only by a move and by STOP; the gripper writes only its coil.
 //   - stop() is sticky (the port's contract): a move or gripper command after it is refused before
-//     any write until release(); a command's check and writes and stop()'s STOP never interleave. A target that
-//     is not finite is refused before any register is written. An arm that halts short of its
-//     target without our STOP (pendant, emergency stop, `parapick robot stop`) throws
+//     any write until release(); a command's check and writes and stop()'s STOP never interleave. A
+//     target that is not finite is refused before any register is written. An arm that halts short
+//     of its target without our STOP (pendant, emergency stop, `parapick robot stop`) throws
 //     RobotError(stopped).
 //   - On any link fault the call throws RobotError(link_lost) as soon as the fault is seen (within
-//     request_timeout). The driver then reconnects in the background with a capped backoff; on every
-//     reconnection STOP is the first request sent, then the motion state is re-read and reported
-//     (last_recovery()). A move is never resumed: the caller decides what to do next.
+//     request_timeout). The driver then reconnects in the background with a capped backoff; on
+//     every reconnection STOP is the first request sent, then the motion state is re-read and
+//     reported (last_recovery()). A move is never resumed: the caller decides what to do next.
 //   - What the map has no address for (servo, speed override, alarms) throws
 //     RobotError(not_supported) with "not supported by this register map".
 // Units: mm and radians in Pose; degrees only in XyzAbc and joints_deg (the controller's units).
@@ -85,7 +85,8 @@ class HiwinRobot final : public ports::Robot {
   void stop_quietly() noexcept;
   [[noreturn]] void link_fault(const std::string& what, const modbus::LinkError& e);
   void recovery_loop();
-  void wait_move(const geometry::XyzAbc& target, std::chrono::steady_clock::time_point finish_deadline,
+  void wait_move(const geometry::XyzAbc& target,
+                 std::chrono::steady_clock::time_point finish_deadline,
                  std::chrono::milliseconds deadline);
 
   config::HiwinConfig map_;

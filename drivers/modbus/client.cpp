@@ -54,8 +54,11 @@ struct Client::Impl {
   }
 };
 
-Client::Client(ClientOptions options) : options_(std::move(options)), impl_(std::make_unique<Impl>()) {}
-Client::~Client() { impl_->close(); }
+Client::Client(ClientOptions options)
+    : options_(std::move(options)), impl_(std::make_unique<Impl>()) {}
+Client::~Client() {
+  impl_->close();
+}
 
 void Client::on_connect(ConnectHook hook) {
   std::lock_guard lock(mutex_);
@@ -98,7 +101,8 @@ void Client::connect() {
 std::chrono::milliseconds Client::reconnect_wait() const {
   std::lock_guard lock(mutex_);
   const auto left = impl_->next_attempt - Clock::now();
-  return left.count() > 0 ? std::chrono::ceil<std::chrono::milliseconds>(left) : std::chrono::milliseconds{0};
+  return left.count() > 0 ? std::chrono::ceil<std::chrono::milliseconds>(left)
+                          : std::chrono::milliseconds{0};
 }
 
 void Client::connect_locked() {
@@ -110,11 +114,13 @@ void Client::connect_locked() {
   auto fail = [&](const std::string& why) {
     s.close();
     ++s.failures;
-    s.backoff = s.backoff.count() == 0 ? options_.backoff_initial : std::min(s.backoff * 2, options_.backoff_max);
+    s.backoff = s.backoff.count() == 0 ? options_.backoff_initial
+                                       : std::min(s.backoff * 2, options_.backoff_max);
     s.next_attempt = Clock::now() + s.backoff;
-    throw LinkError(LinkError::Kind::connect_failed,
-                    fmt::format("cannot connect to the controller at {}: {} (attempt {}; next in {} ms)", where, why,
-                                s.failures, s.backoff.count()));
+    throw LinkError(
+        LinkError::Kind::connect_failed,
+        fmt::format("cannot connect to the controller at {}: {} (attempt {}; next in {} ms)", where,
+                    why, s.failures, s.backoff.count()));
   };
 
   bool done = false;
@@ -131,22 +137,24 @@ void Client::connect_locked() {
     std::thread resolving;
     try {
       resolving = std::thread([result, host = options_.host, port = options_.port] {
-      try {
-        asio::io_context io;
-        tcp::resolver resolver(io);
-        std::vector<tcp::endpoint> found;
-        for (const auto& r : resolver.resolve(host, std::to_string(port))) found.push_back(r.endpoint());
-        result->set_value(std::move(found));
-      } catch (...) {
-        result->set_exception(std::current_exception());
-      }
+        try {
+          asio::io_context io;
+          tcp::resolver resolver(io);
+          std::vector<tcp::endpoint> found;
+          for (const auto& r : resolver.resolve(host, std::to_string(port)))
+            found.push_back(r.endpoint());
+          result->set_value(std::move(found));
+        } catch (...) {
+          result->set_exception(std::current_exception());
+        }
       });
     } catch (const std::system_error& e) {  // no thread to be had: a failed attempt, not a crash
       fail(std::string("cannot start name resolution: ") + e.what());
     }
     resolving.detach();
     if (answer.wait_until(deadline) != std::future_status::ready)
-      fail(fmt::format("name resolution of '{}' took longer than {} ms", options_.host, options_.connect_timeout.count()));
+      fail(fmt::format("name resolution of '{}' took longer than {} ms", options_.host,
+                       options_.connect_timeout.count()));
     try {
       endpoints = answer.get();
     } catch (const std::exception& e) {
@@ -155,18 +163,22 @@ void Client::connect_locked() {
   }
 
   done = false;
-  asio::async_connect(s.socket, endpoints, [&](const boost::system::error_code& e, const tcp::endpoint&) {
-    ec = e;
-    done = true;
-  });
-  if (!s.run_until(deadline, done)) fail(fmt::format("no answer within {} ms", options_.connect_timeout.count()));
+  asio::async_connect(s.socket, endpoints,
+                      [&](const boost::system::error_code& e, const tcp::endpoint&) {
+                        ec = e;
+                        done = true;
+                      });
+  if (!s.run_until(deadline, done))
+    fail(fmt::format("no answer within {} ms", options_.connect_timeout.count()));
   // EPERM on connect is no network error: a firewall or the unit's IPAddressDeny refused it here.
   if (ec == boost::system::errc::operation_not_permitted)
-    fail(ec.message() + " (refused on this host: parapick.service allows loopback only until a drop-in adds "
-                        "IPAddressAllow= for the controller, README \"Running as a service\")");
+    fail(ec.message() +
+         " (refused on this host: parapick.service allows loopback only until a drop-in adds "
+         "IPAddressAllow= for the controller, README \"Running as a service\")");
   if (ec) fail(ec.message());
 
-  s.socket.set_option(tcp::no_delay(true), ec);  // a request is one small frame: never wait for Nagle
+  s.socket.set_option(tcp::no_delay(true),
+                      ec);  // a request is one small frame: never wait for Nagle
   s.is_connected = true;
   ++s.connections;
   if (s.hook) {
@@ -185,21 +197,26 @@ void Client::connect_locked() {
 
 Response Client::transact(Request request, std::chrono::milliseconds timeout) {
   std::lock_guard lock(mutex_);
-  return transact_locked(std::move(request), timeout.count() > 0 ? timeout : options_.request_timeout);
+  return transact_locked(std::move(request),
+                         timeout.count() > 0 ? timeout : options_.request_timeout);
 }
 
 Response Client::transact_locked(Request request, std::chrono::milliseconds timeout) {
   Impl& s = *impl_;
   const auto start = Clock::now();
   const auto deadline = start + timeout;
-  const std::string what = fmt::format("{} at address {}", to_string(request.function), request.address);
+  const std::string what =
+      fmt::format("{} at address {}", to_string(request.function), request.address);
   if (!s.is_connected) {
     if (start < s.next_attempt) {
       if (s.next_attempt >= deadline)
-        throw LinkError(LinkError::Kind::connect_failed,
-                        fmt::format("{}: not connected to {}:{}; the next reconnect attempt is in {} ms", what, options_.host,
-                                    options_.port,
-                                    std::chrono::duration_cast<std::chrono::milliseconds>(s.next_attempt - start).count()));
+        throw LinkError(
+            LinkError::Kind::connect_failed,
+            fmt::format(
+                "{}: not connected to {}:{}; the next reconnect attempt is in {} ms", what,
+                options_.host, options_.port,
+                std::chrono::duration_cast<std::chrono::milliseconds>(s.next_attempt - start)
+                    .count()));
       std::this_thread::sleep_until(s.next_attempt);
     }
     connect_locked();
@@ -217,26 +234,31 @@ Response Client::transact_locked(Request request, std::chrono::milliseconds time
 
   bool done = false;
   boost::system::error_code ec;
-  asio::async_write(s.socket, asio::buffer(frame), [&](const boost::system::error_code& e, std::size_t) {
-    ec = e;
-    done = true;
-  });
-  if (!s.run_until(deadline, done)) lost(LinkError::Kind::timeout, fmt::format("no answer within {} ms", timeout.count()));
+  asio::async_write(s.socket, asio::buffer(frame),
+                    [&](const boost::system::error_code& e, std::size_t) {
+                      ec = e;
+                      done = true;
+                    });
+  if (!s.run_until(deadline, done))
+    lost(LinkError::Kind::timeout, fmt::format("no answer within {} ms", timeout.count()));
   if (ec) lost(LinkError::Kind::closed, "sending failed: " + ec.message());
 
   // The MBAP header says how long the rest is; read exactly that, however the bytes are split.
   std::vector<std::uint8_t> answer(kMbapSize);
   done = false;
-  asio::async_read(s.socket, asio::buffer(answer), [&](const boost::system::error_code& e, std::size_t) {
-    ec = e;
-    done = true;
-  });
-  if (!s.run_until(deadline, done)) lost(LinkError::Kind::timeout, fmt::format("no answer within {} ms", timeout.count()));
+  asio::async_read(s.socket, asio::buffer(answer),
+                   [&](const boost::system::error_code& e, std::size_t) {
+                     ec = e;
+                     done = true;
+                   });
+  if (!s.run_until(deadline, done))
+    lost(LinkError::Kind::timeout, fmt::format("no answer within {} ms", timeout.count()));
   if (ec == asio::error::eof) lost(LinkError::Kind::closed, "the controller closed the connection");
   if (ec) lost(LinkError::Kind::closed, "receiving failed: " + ec.message());
   const MbapHeader header = *parse_mbap(answer);
   if (header.length < 2 || header.length > 254)
-    lost(LinkError::Kind::protocol, fmt::format("the answer's MBAP length is {} (allowed 2 to 254)", header.length));
+    lost(LinkError::Kind::protocol,
+         fmt::format("the answer's MBAP length is {} (allowed 2 to 254)", header.length));
   answer.resize(header.frame_size());
   done = false;
   asio::async_read(s.socket, asio::buffer(answer.data() + kMbapSize, answer.size() - kMbapSize),
@@ -245,7 +267,8 @@ Response Client::transact_locked(Request request, std::chrono::milliseconds time
                      done = true;
                    });
   if (!s.run_until(deadline, done))
-    lost(LinkError::Kind::timeout, fmt::format("the answer was incomplete after {} ms", timeout.count()));
+    lost(LinkError::Kind::timeout,
+         fmt::format("the answer was incomplete after {} ms", timeout.count()));
   if (ec) lost(LinkError::Kind::closed, "receiving failed: " + ec.message());
 
   try {
@@ -274,10 +297,12 @@ std::vector<bool> Client::read_coils(std::uint16_t address, std::uint16_t count)
 std::vector<bool> Client::read_discrete_inputs(std::uint16_t address, std::uint16_t count) {
   return transact(make(Function::read_discrete_inputs, address, count)).bits;
 }
-std::vector<std::uint16_t> Client::read_holding_registers(std::uint16_t address, std::uint16_t count) {
+std::vector<std::uint16_t> Client::read_holding_registers(std::uint16_t address,
+                                                          std::uint16_t count) {
   return transact(make(Function::read_holding_registers, address, count)).registers;
 }
-std::vector<std::uint16_t> Client::read_input_registers(std::uint16_t address, std::uint16_t count) {
+std::vector<std::uint16_t> Client::read_input_registers(std::uint16_t address,
+                                                        std::uint16_t count) {
   return transact(make(Function::read_input_registers, address, count)).registers;
 }
 void Client::write_coil(std::uint16_t address, bool on) {
@@ -291,7 +316,8 @@ void Client::write_register(std::uint16_t address, std::uint16_t value) {
   transact(std::move(r));
 }
 void Client::write_registers(std::uint16_t address, const std::vector<std::uint16_t>& values) {
-  Request r = make(Function::write_multiple_registers, address, static_cast<std::uint16_t>(values.size()));
+  Request r =
+      make(Function::write_multiple_registers, address, static_cast<std::uint16_t>(values.size()));
   r.values = values;
   transact(std::move(r));
 }

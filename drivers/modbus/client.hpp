@@ -73,7 +73,8 @@ class Client {
   void write_registers(std::uint16_t address, const std::vector<std::uint16_t>& values);
 
   /// Any request, with its own deadline (default: options.request_timeout).
-  Response transact(Request request, std::chrono::milliseconds timeout = std::chrono::milliseconds::zero());
+  Response transact(Request request,
+                    std::chrono::milliseconds timeout = std::chrono::milliseconds::zero());
 
   const ClientOptions& options() const { return options_; }
   /// Round-trip time of the last successful request.

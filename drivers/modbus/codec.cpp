@@ -17,43 +17,60 @@ std::uint16_t get16(std::span<const std::uint8_t> b, std::size_t at) {
 
 void check_quantity(const Request& r, int lo, int hi) {
   if (r.quantity < lo || r.quantity > hi)
-    throw std::invalid_argument(fmt::format("{} of {} at address {}: quantity must be {} to {}", to_string(r.function),
-                                            r.quantity, r.address, lo, hi));
+    throw std::invalid_argument(fmt::format("{} of {} at address {}: quantity must be {} to {}",
+                                            to_string(r.function), r.quantity, r.address, lo, hi));
 }
 
 }  // namespace
 
 std::string to_string(Function f) {
   switch (f) {
-    case Function::read_coils: return "read coils (0x01)";
-    case Function::read_discrete_inputs: return "read discrete inputs (0x02)";
-    case Function::read_holding_registers: return "read holding registers (0x03)";
-    case Function::read_input_registers: return "read input registers (0x04)";
-    case Function::write_single_coil: return "write single coil (0x05)";
-    case Function::write_single_register: return "write single register (0x06)";
-    case Function::write_multiple_registers: return "write multiple registers (0x10)";
+    case Function::read_coils:
+      return "read coils (0x01)";
+    case Function::read_discrete_inputs:
+      return "read discrete inputs (0x02)";
+    case Function::read_holding_registers:
+      return "read holding registers (0x03)";
+    case Function::read_input_registers:
+      return "read input registers (0x04)";
+    case Function::write_single_coil:
+      return "write single coil (0x05)";
+    case Function::write_single_register:
+      return "write single register (0x06)";
+    case Function::write_multiple_registers:
+      return "write multiple registers (0x10)";
   }
   return fmt::format("function 0x{:02x}", static_cast<int>(f));
 }
 
 std::string exception_name(std::uint8_t code) {
   switch (code) {
-    case 1: return "illegal function";
-    case 2: return "illegal data address";
-    case 3: return "illegal data value";
-    case 4: return "server device failure";
-    case 5: return "acknowledge";
-    case 6: return "server device busy";
-    case 8: return "memory parity error";
-    case 10: return "gateway path unavailable";
-    case 11: return "gateway target device failed to respond";
-    default: return "unknown exception";
+    case 1:
+      return "illegal function";
+    case 2:
+      return "illegal data address";
+    case 3:
+      return "illegal data value";
+    case 4:
+      return "server device failure";
+    case 5:
+      return "acknowledge";
+    case 6:
+      return "server device busy";
+    case 8:
+      return "memory parity error";
+    case 10:
+      return "gateway path unavailable";
+    case 11:
+      return "gateway target device failed to respond";
+    default:
+      return "unknown exception";
   }
 }
 
 ExceptionResponse::ExceptionResponse(Function function, std::uint16_t address, std::uint8_t code)
-    : std::runtime_error(fmt::format("{} at address {}: exception {} ({})", to_string(function), address, code,
-                                     exception_name(code))),
+    : std::runtime_error(fmt::format("{} at address {}: exception {} ({})", to_string(function),
+                                     address, code, exception_name(code))),
       function_(function),
       address_(address),
       code_(code) {}
@@ -77,7 +94,8 @@ std::vector<std::uint8_t> encode_request(const Request& r) {
       put16(pdu, r.coil ? 0xFF00 : 0x0000);
       break;
     case Function::write_single_register:
-      if (r.values.size() != 1) throw std::invalid_argument("write single register: exactly one value");
+      if (r.values.size() != 1)
+        throw std::invalid_argument("write single register: exactly one value");
       put16(pdu, r.values[0]);
       break;
     case Function::write_multiple_registers: {
@@ -107,37 +125,50 @@ std::optional<MbapHeader> parse_mbap(std::span<const std::uint8_t> b) {
 
 Response decode_response(const Request& req, std::span<const std::uint8_t> frame) {
   const auto h = parse_mbap(frame);
-  if (!h) throw ProtocolError(fmt::format("response of {} bytes is shorter than the 7-byte MBAP header", frame.size()));
+  if (!h)
+    throw ProtocolError(
+        fmt::format("response of {} bytes is shorter than the 7-byte MBAP header", frame.size()));
   const std::string what = fmt::format("{} at address {}", to_string(req.function), req.address);
-  if (h->protocol != 0) throw ProtocolError(fmt::format("{}: protocol id {} in the response, expected 0", what, h->protocol));
+  if (h->protocol != 0)
+    throw ProtocolError(
+        fmt::format("{}: protocol id {} in the response, expected 0", what, h->protocol));
   if (h->length < 2 || h->frame_size() != frame.size())
-    throw ProtocolError(fmt::format("{}: MBAP length {} does not match the {} bytes received", what, h->length, frame.size()));
+    throw ProtocolError(fmt::format("{}: MBAP length {} does not match the {} bytes received", what,
+                                    h->length, frame.size()));
   if (h->transaction != req.transaction)
-    throw ProtocolError(fmt::format("{}: transaction id {} in the response, expected {}", what, h->transaction, req.transaction));
-  if (h->unit != req.unit) throw ProtocolError(fmt::format("{}: unit id {} in the response, expected {}", what, h->unit, req.unit));
+    throw ProtocolError(fmt::format("{}: transaction id {} in the response, expected {}", what,
+                                    h->transaction, req.transaction));
+  if (h->unit != req.unit)
+    throw ProtocolError(
+        fmt::format("{}: unit id {} in the response, expected {}", what, h->unit, req.unit));
   const auto pdu = frame.subspan(kMbapSize);
   const std::uint8_t fc = pdu[0];
   const auto expected = static_cast<std::uint8_t>(req.function);
   if (fc == (expected | 0x80)) {
-    if (pdu.size() != 2) throw ProtocolError(fmt::format("{}: exception response of {} bytes, expected 2", what, pdu.size()));
+    if (pdu.size() != 2)
+      throw ProtocolError(
+          fmt::format("{}: exception response of {} bytes, expected 2", what, pdu.size()));
     throw ExceptionResponse(req.function, req.address, pdu[1]);
   }
-  if (fc != expected) throw ProtocolError(fmt::format("{}: function code 0x{:02x} in the response", what, fc));
+  if (fc != expected)
+    throw ProtocolError(fmt::format("{}: function code 0x{:02x} in the response", what, fc));
   Response out;
   switch (req.function) {
     case Function::read_coils:
     case Function::read_discrete_inputs: {
       const std::size_t bytes = (req.quantity + 7u) / 8u;
       if (pdu.size() != 2 + bytes || pdu[1] != bytes)
-        throw ProtocolError(fmt::format("{}: {} data bytes for {} bits, expected {}", what, pdu.size() - 1, req.quantity, bytes));
-      for (std::size_t i = 0; i < req.quantity; ++i) out.bits.push_back(((pdu[2 + i / 8] >> (i % 8)) & 1) != 0);
+        throw ProtocolError(fmt::format("{}: {} data bytes for {} bits, expected {}", what,
+                                        pdu.size() - 1, req.quantity, bytes));
+      for (std::size_t i = 0; i < req.quantity; ++i)
+        out.bits.push_back(((pdu[2 + i / 8] >> (i % 8)) & 1) != 0);
       break;
     }
     case Function::read_holding_registers:
     case Function::read_input_registers:
       if (pdu.size() != 2u + 2u * req.quantity || pdu[1] != 2 * req.quantity)
-        throw ProtocolError(fmt::format("{}: {} data bytes for {} registers, expected {}", what, pdu.size() - 2, req.quantity,
-                                        2 * req.quantity));
+        throw ProtocolError(fmt::format("{}: {} data bytes for {} registers, expected {}", what,
+                                        pdu.size() - 2, req.quantity, 2 * req.quantity));
       for (std::size_t i = 0; i < req.quantity; ++i) out.registers.push_back(get16(pdu, 2 + 2 * i));
       break;
     case Function::write_single_coil:
@@ -150,8 +181,9 @@ Response decode_response(const Request& req, std::span<const std::uint8_t> frame
     }
     case Function::write_multiple_registers:
       if (pdu.size() != 5 || get16(pdu, 1) != req.address || get16(pdu, 3) != req.values.size())
-        throw ProtocolError(fmt::format("{}: the response does not confirm address {} and {} registers", what, req.address,
-                                        req.values.size()));
+        throw ProtocolError(
+            fmt::format("{}: the response does not confirm address {} and {} registers", what,
+                        req.address, req.values.size()));
       break;
   }
   return out;

@@ -34,9 +34,9 @@ struct Request {
   std::uint8_t unit = 0xFF;
   Function function = Function::read_input_registers;
   std::uint16_t address = 0;
-  std::uint16_t quantity = 1;          ///< reads: how many; write_multiple: values.size()
-  std::vector<std::uint16_t> values;   ///< write_single_register (one) and write_multiple_registers
-  bool coil = false;                   ///< write_single_coil
+  std::uint16_t quantity = 1;         ///< reads: how many; write_multiple: values.size()
+  std::vector<std::uint16_t> values;  ///< write_single_register (one) and write_multiple_registers
+  bool coil = false;                  ///< write_single_coil
 };
 
 /// The whole frame (MBAP header + PDU). Throws std::invalid_argument for a quantity outside what

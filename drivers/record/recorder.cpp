@@ -5,24 +5,30 @@
 
 #include <filesystem>
 
-#include "lib/common/file_io.hpp"
 #include "drivers/camera/image_file.hpp"
+#include "lib/common/file_io.hpp"
 
 namespace parapick::record {
 
 namespace fs = std::filesystem;
 
-Recorder::Recorder(const std::string& dir, const std::string& cell_text, const std::string& job_text) : dir_(dir) {
+Recorder::Recorder(const std::string& dir, const std::string& cell_text,
+                   const std::string& job_text)
+    : dir_(dir) {
   std::error_code ec;
   if (fs::exists(fs::path(dir) / "interactions.jsonl"))
-    throw std::runtime_error(fmt::format("{}: already holds a recording; give a new directory", dir));
+    throw std::runtime_error(
+        fmt::format("{}: already holds a recording; give a new directory", dir));
   fs::create_directories(fs::path(dir) / "frames", ec);
-  if (ec) throw std::runtime_error(fmt::format("{}: cannot create the recording directory: {}", dir, ec.message()));
+  if (ec)
+    throw std::runtime_error(
+        fmt::format("{}: cannot create the recording directory: {}", dir, ec.message()));
   common::write_file_atomically((fs::path(dir) / "cell.yaml").string(), cell_text);
   common::write_file_atomically((fs::path(dir) / "job.yaml").string(), job_text);
   interactions_.open(fs::path(dir) / "interactions.jsonl");
   events_.open(fs::path(dir) / "events.jsonl");
-  if (!interactions_ || !events_) throw std::runtime_error(fmt::format("{}: cannot write the recording", dir));
+  if (!interactions_ || !events_)
+    throw std::runtime_error(fmt::format("{}: cannot write the recording", dir));
 }
 
 void Recorder::log(const config::Interaction& i) {
@@ -67,7 +73,8 @@ geometry::Pose RecordingRobot::base_T_tool() {
   return i.pose;
 }
 
-void RecordingRobot::move_ptp(const geometry::Pose& base_T_tool, std::chrono::milliseconds deadline) {
+void RecordingRobot::move_ptp(const geometry::Pose& base_T_tool,
+                              std::chrono::milliseconds deadline) {
   config::Interaction i;
   i.call = config::Interaction::Call::move;
   i.pose = base_T_tool;
@@ -81,7 +88,8 @@ void RecordingRobot::set_gripper(bool closed, std::chrono::milliseconds deadline
   logged(rec_, i, [&] { inner().set_gripper(closed, deadline); });
 }
 
-ports::Frame RecordingCamera::frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) {
+ports::Frame RecordingCamera::frame_after(std::chrono::steady_clock::time_point after,
+                                          std::chrono::milliseconds deadline) {
   config::Interaction i;
   i.call = config::Interaction::Call::frame;
   try {

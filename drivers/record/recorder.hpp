@@ -49,7 +49,8 @@ class RecordingRobot final : public ports::ForwardingRobot {
 class RecordingCamera final : public ports::Camera {
  public:
   RecordingCamera(ports::Camera& inner, Recorder& rec) : inner_(inner), rec_(rec) {}
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override;
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override;
 
  private:
   ports::Camera& inner_;

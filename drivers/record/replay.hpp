@@ -31,10 +31,13 @@ struct ReplayReport {
   std::vector<Difference> differences;  ///< the first 100
   std::size_t difference_count = 0;
   std::optional<std::string> diverged;  ///< why the replay stopped early
-  bool identical() const { return difference_count == 0 && !diverged && events_recorded == events_today; }
+  bool identical() const {
+    return difference_count == 0 && !diverged && events_recorded == events_today;
+  }
 };
 
 /// Runs `job` with `cell` against the recording. Throws ImageFileError for a missing frame.
-ReplayReport replay(const config::Recording& recording, config::CellConfig cell, const config::JobConfig& job);
+ReplayReport replay(const config::Recording& recording, config::CellConfig cell,
+                    const config::JobConfig& job);
 
 }  // namespace parapick::record

@@ -7,7 +7,8 @@
 //
 // Disk use is bounded by the policy (files and bytes; the oldest go first). The JSON-lines file is
 // written last, through a temporary name: a snapshot whose .jsonl exists is complete.
-// Thread-safety: SnapshotCamera as the Camera port (one caller); SnapshotSink::emit from any thread.
+// Thread-safety: SnapshotCamera as the Camera port (one caller); SnapshotSink::emit from any
+// thread.
 #pragma once
 
 #include <deque>
@@ -42,9 +43,13 @@ class LastFrame {
 /// Passes frames through and keeps the newest in a LastFrame.
 class SnapshotCamera final : public ports::Camera {
  public:
-  SnapshotCamera(ports::Camera& inner, std::shared_ptr<LastFrame> last) : inner_(inner), last_(std::move(last)) {}
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override;
-  std::optional<std::chrono::steady_clock::duration> newest_frame_age() const override { return inner_.newest_frame_age(); }
+  SnapshotCamera(ports::Camera& inner, std::shared_ptr<LastFrame> last)
+      : inner_(inner), last_(std::move(last)) {}
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override;
+  std::optional<std::chrono::steady_clock::duration> newest_frame_age() const override {
+    return inner_.newest_frame_age();
+  }
 
  private:
   ports::Camera& inner_;
@@ -54,7 +59,8 @@ class SnapshotCamera final : public ports::Camera {
 class SnapshotSink final : public cell::EventSink {
  public:
   /// `dir` is the snapshots directory (created when the first snapshot is written).
-  SnapshotSink(std::string dir, config::SnapshotPolicy policy, std::shared_ptr<const LastFrame> frames);
+  SnapshotSink(std::string dir, config::SnapshotPolicy policy,
+               std::shared_ptr<const LastFrame> frames);
   void emit(const cell::Event& e) noexcept override;
   int written() const;
 

@@ -15,7 +15,8 @@ SystemdNotifier::SystemdNotifier() {
   const char* socket_name = std::getenv("NOTIFY_SOCKET");
   if (socket_name && *socket_name && (socket_name[0] == '/' || socket_name[0] == '@')) {
     address_ = socket_name;
-    if (address_.size() < sizeof(sockaddr_un::sun_path)) fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (address_.size() < sizeof(sockaddr_un::sun_path))
+      fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   }
   const char* usec = std::getenv("WATCHDOG_USEC");
   const char* pid = std::getenv("WATCHDOG_PID");
@@ -38,7 +39,8 @@ bool SystemdNotifier::notify(const std::string& state) {
   const socklen_t len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + address_.size());
   std::lock_guard lock(mutex_);
   // Never block: a notification lost is better than a daemon stuck behind a full socket queue.
-  if (::sendto(fd_, state.data(), state.size(), MSG_NOSIGNAL | MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&addr), len) < 0) {
+  if (::sendto(fd_, state.data(), state.size(), MSG_NOSIGNAL | MSG_DONTWAIT,
+               reinterpret_cast<const sockaddr*>(&addr), len) < 0) {
     if (!warned_) spdlog::warn("systemd notify to {} failed: {}", address_, std::strerror(errno));
     warned_ = true;
     return false;

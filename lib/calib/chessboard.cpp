@@ -26,15 +26,17 @@ Chessboard parse_board(const std::string& text) {
   char tail = 0;
   const std::string prefix = "chessboard:";
   const auto bad = [&] {
-    return std::invalid_argument(fmt::format(
-        "--board '{}' is not allowed: chessboard:COLSxROWS:SQUARE_MM, inner corners 2 to 40 each, square 1 to 200 mm, "
-        "e.g. chessboard:9x6:20",
-        text));
+    return std::invalid_argument(
+        fmt::format("--board '{}' is not allowed: chessboard:COLSxROWS:SQUARE_MM, inner corners 2 "
+                    "to 40 each, square 1 to 200 mm, "
+                    "e.g. chessboard:9x6:20",
+                    text));
   };
   if (text.rfind(prefix, 0) != 0) throw bad();
-  if (std::sscanf(text.c_str() + prefix.size(), "%d%c%d%c%lf%c", &b.cols, &x, &b.rows, &colon, &b.square_mm, &tail) != 5 ||
-      (x != 'x' && x != 'X') || colon != ':' || b.cols < 2 || b.cols > 40 || b.rows < 2 || b.rows > 40 || b.square_mm < 1 ||
-      b.square_mm > 200)
+  if (std::sscanf(text.c_str() + prefix.size(), "%d%c%d%c%lf%c", &b.cols, &x, &b.rows, &colon,
+                  &b.square_mm, &tail) != 5 ||
+      (x != 'x' && x != 'X') || colon != ':' || b.cols < 2 || b.cols > 40 || b.rows < 2 ||
+      b.rows > 40 || b.square_mm < 1 || b.square_mm > 200)
     throw bad();
   return b;
 }
@@ -43,19 +45,22 @@ cv::Mat camera_matrix(const vision::CameraModel& c) {
   return (cv::Mat_<double>(3, 3) << c.ku, c.gamma, c.u0, 0, c.kv, c.v0, 0, 0, 1);
 }
 
-std::optional<std::vector<cv::Point2f>> find_chessboard(const cv::Mat& bgr, const Chessboard& board) {
+std::optional<std::vector<cv::Point2f>> find_chessboard(const cv::Mat& bgr,
+                                                        const Chessboard& board) {
   cv::Mat grey;
   cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
   std::vector<cv::Point2f> corners;
   const cv::Size size(board.cols, board.rows);
-  if (!cv::findChessboardCorners(grey, size, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+  if (!cv::findChessboardCorners(grey, size, corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
     return std::nullopt;
   // The refinement window: a third of the smallest spacing between neighbouring corners, so it
   // never reaches the next corner.
   double spacing = 1e9;
   for (int j = 0; j < board.rows; ++j)
     for (int i = 0; i + 1 < board.cols; ++i)
-      spacing = std::min(spacing, static_cast<double>(cv::norm(corners[j * board.cols + i + 1] - corners[j * board.cols + i])));
+      spacing = std::min(spacing, static_cast<double>(cv::norm(corners[j * board.cols + i + 1] -
+                                                               corners[j * board.cols + i])));
   const int win = std::clamp(static_cast<int>(spacing / 3), 2, 11);
   cv::cornerSubPix(grey, corners, cv::Size(win, win), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 60, 0.001));
@@ -79,10 +84,11 @@ std::optional<std::vector<cv::Point2f>> find_chessboard(const cv::Mat& bgr, cons
   return corners;
 }
 
-geometry::Pose board_pose(const std::vector<cv::Point2f>& corners_px, const Chessboard& board, const vision::CameraModel& camera) {
+geometry::Pose board_pose(const std::vector<cv::Point2f>& corners_px, const Chessboard& board,
+                          const vision::CameraModel& camera) {
   cv::Mat rvec, tvec;
-  cv::solvePnP(board.object_points(), corners_px, camera_matrix(camera), cv::Mat(camera.distortion), rvec, tvec, false,
-               cv::SOLVEPNP_ITERATIVE);
+  cv::solvePnP(board.object_points(), corners_px, camera_matrix(camera), cv::Mat(camera.distortion),
+               rvec, tvec, false, cv::SOLVEPNP_ITERATIVE);
   cv::Mat r;
   cv::Rodrigues(rvec, r);
   geometry::Pose p = geometry::Pose::Identity();
@@ -97,12 +103,14 @@ namespace {
 
 #ifdef PARAPICK_HAVE_ARUCO
 const std::map<std::string, cv::aruco::PREDEFINED_DICTIONARY_NAME> kDictionaries = {
-    {"4X4_50", cv::aruco::DICT_4X4_50},   {"4X4_100", cv::aruco::DICT_4X4_100}, {"5X5_50", cv::aruco::DICT_5X5_50},
-    {"5X5_100", cv::aruco::DICT_5X5_100}, {"6X6_50", cv::aruco::DICT_6X6_50},   {"6X6_250", cv::aruco::DICT_6X6_250}};
+    {"4X4_50", cv::aruco::DICT_4X4_50}, {"4X4_100", cv::aruco::DICT_4X4_100},
+    {"5X5_50", cv::aruco::DICT_5X5_50}, {"5X5_100", cv::aruco::DICT_5X5_100},
+    {"6X6_50", cv::aruco::DICT_6X6_50}, {"6X6_250", cv::aruco::DICT_6X6_250}};
 
 cv::Ptr<cv::aruco::CharucoBoard> make_board(const Charuco& b) {
-  return cv::aruco::CharucoBoard::create(b.cols, b.rows, static_cast<float>(b.square_mm), static_cast<float>(b.marker_mm),
-                                         cv::aruco::getPredefinedDictionary(kDictionaries.at(b.dictionary)));
+  return cv::aruco::CharucoBoard::create(
+      b.cols, b.rows, static_cast<float>(b.square_mm), static_cast<float>(b.marker_mm),
+      cv::aruco::getPredefinedDictionary(kDictionaries.at(b.dictionary)));
 }
 #endif
 
@@ -118,21 +126,24 @@ bool have_charuco() {
 
 Charuco parse_charuco(const std::string& text) {
   const auto bad = [&](const std::string& extra = "") {
-    return std::invalid_argument(fmt::format("--board '{}' is not allowed: charuco:COLSxROWS:SQUARE_MM:MARKER_MM[:DICT], squares "
-                                             "3 to 40 each, the marker smaller than the square, DICT one of 4X4_50 4X4_100 "
-                                             "5X5_50 5X5_100 6X6_50 6X6_250, e.g. charuco:5x7:30:22:4X4_50{}",
-                                             text, extra));
+    return std::invalid_argument(fmt::format(
+        "--board '{}' is not allowed: charuco:COLSxROWS:SQUARE_MM:MARKER_MM[:DICT], squares "
+        "3 to 40 each, the marker smaller than the square, DICT one of 4X4_50 4X4_100 "
+        "5X5_50 5X5_100 6X6_50 6X6_250, e.g. charuco:5x7:30:22:4X4_50{}",
+        text, extra));
   };
   if (!have_charuco())
-    throw std::invalid_argument("ChArUco boards need OpenCV's contrib aruco module (Debian: libopencv-contrib-dev), which this "
-                                "build does not have; use a chessboard");
+    throw std::invalid_argument(
+        "ChArUco boards need OpenCV's contrib aruco module (Debian: libopencv-contrib-dev), which "
+        "this "
+        "build does not have; use a chessboard");
   Charuco b;
   const std::string prefix = "charuco:";
   if (text.rfind(prefix, 0) != 0) throw bad();
   char x = 0, c1 = 0, c2 = 0;
   int used = 0;
-  if (std::sscanf(text.c_str() + prefix.size(), "%d%c%d%c%lf%c%lf%n", &b.cols, &x, &b.rows, &c1, &b.square_mm, &c2, &b.marker_mm,
-                  &used) != 7 ||
+  if (std::sscanf(text.c_str() + prefix.size(), "%d%c%d%c%lf%c%lf%n", &b.cols, &x, &b.rows, &c1,
+                  &b.square_mm, &c2, &b.marker_mm, &used) != 7 ||
       (x != 'x' && x != 'X') || c1 != ':' || c2 != ':')
     throw bad();
   const std::string rest = text.substr(prefix.size() + static_cast<std::size_t>(used));
@@ -140,13 +151,15 @@ Charuco parse_charuco(const std::string& text) {
     if (rest[0] != ':') throw bad();
     b.dictionary = rest.substr(1);
   }
-  if (b.cols < 3 || b.rows < 3 || b.cols > 40 || b.rows > 40 || b.square_mm < 2 || b.square_mm > 200 || b.marker_mm <= 0 ||
-      b.marker_mm >= b.square_mm)
+  if (b.cols < 3 || b.rows < 3 || b.cols > 40 || b.rows > 40 || b.square_mm < 2 ||
+      b.square_mm > 200 || b.marker_mm <= 0 || b.marker_mm >= b.square_mm)
     throw bad();
 #ifdef PARAPICK_HAVE_ARUCO
   if (!kDictionaries.count(b.dictionary)) throw bad();
-  if ((b.cols * b.rows) / 2 > cv::aruco::getPredefinedDictionary(kDictionaries.at(b.dictionary))->bytesList.rows)
-    throw bad(fmt::format(" (dictionary {} has too few markers for {}x{} squares)", b.dictionary, b.cols, b.rows));
+  if ((b.cols * b.rows) / 2 >
+      cv::aruco::getPredefinedDictionary(kDictionaries.at(b.dictionary))->bytesList.rows)
+    throw bad(fmt::format(" (dictionary {} has too few markers for {}x{} squares)", b.dictionary,
+                          b.cols, b.rows));
 #endif
   return b;
 }
@@ -185,22 +198,26 @@ std::vector<BoardRect> charuco_drawing(const Charuco& b) {
   // A square with a marker is white; the others black (OpenCV's layout: square (0, 0) is black).
   std::vector<bool> has_marker(static_cast<std::size_t>(b.cols * b.rows), false);
   for (const auto& m : board->objPoints) {
-    const int cx = static_cast<int>((m[0].x + m[2].x) / 2 / s), cy = static_cast<int>((m[0].y + m[2].y) / 2 / s);
+    const int cx = static_cast<int>((m[0].x + m[2].x) / 2 / s),
+              cy = static_cast<int>((m[0].y + m[2].y) / 2 / s);
     has_marker[static_cast<std::size_t>(cy * b.cols + cx)] = true;
   }
   for (int y = 0; y < b.rows; ++y)
     for (int x = 0; x < b.cols; ++x)
-      if (!has_marker[static_cast<std::size_t>(y * b.cols + x)]) out.push_back({x * s, y * s, (x + 1) * s, (y + 1) * s, true});
+      if (!has_marker[static_cast<std::size_t>(y * b.cols + x)])
+        out.push_back({x * s, y * s, (x + 1) * s, (y + 1) * s, true});
   const int n = board->dictionary->markerSize;
   for (std::size_t i = 0; i < board->objPoints.size(); ++i) {
     const auto& m = board->objPoints[i];
     const double x0 = m[0].x, y0 = m[0].y, cell = (m[2].x - m[0].x) / (n + 2);
     out.push_back({x0, y0, m[2].x, m[2].y, true});  // the black field with its one-cell border
-    const cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(board->dictionary->bytesList.rowRange(board->ids[i], board->ids[i] + 1), n);
+    const cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(
+        board->dictionary->bytesList.rowRange(board->ids[i], board->ids[i] + 1), n);
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c)
         if (bits.at<unsigned char>(r, c))
-          out.push_back({x0 + (c + 1) * cell, y0 + (r + 1) * cell, x0 + (c + 2) * cell, y0 + (r + 2) * cell, false});
+          out.push_back({x0 + (c + 1) * cell, y0 + (r + 1) * cell, x0 + (c + 2) * cell,
+                         y0 + (r + 2) * cell, false});
   }
 #else
   (void)b;

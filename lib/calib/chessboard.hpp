@@ -13,9 +13,10 @@
 
 namespace parapick::calib {
 
-/// A chessboard with cols x rows inner corners (as OpenCV counts them) square_mm apart. Board frame:
-/// origin at the first inner corner, x along a row, y along a column, z into the board; the square
-/// diagonally outside the first corner is black (lib/sim chessboard_patches draws exactly this).
+/// A chessboard with cols x rows inner corners (as OpenCV counts them) square_mm apart. Board
+/// frame: origin at the first inner corner, x along a row, y along a column, z into the board; the
+/// square diagonally outside the first corner is black (lib/sim chessboard_patches draws exactly
+/// this).
 struct Chessboard {
   int cols = 9;
   int rows = 6;
@@ -63,7 +64,8 @@ std::vector<BoardRect> charuco_drawing(const Charuco& board);
 /// The inner corners in raw (distorted) pixels, row by row from the board frame's origin, refined
 /// to sub-pixel; std::nullopt when the whole board is not found. The 180-degree ambiguity of a
 /// chessboard is resolved by the black square at the first corner.
-std::optional<std::vector<cv::Point2f>> find_chessboard(const cv::Mat& bgr, const Chessboard& board);
+std::optional<std::vector<cv::Point2f>> find_chessboard(const cv::Mat& bgr,
+                                                        const Chessboard& board);
 
 /// cam_T_board from corners (raw pixels) through the camera model (iterative PnP).
 geometry::Pose board_pose(const std::vector<cv::Point2f>& corners_px, const Chessboard& board,

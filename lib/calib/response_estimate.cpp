@@ -83,11 +83,16 @@ bool has_contrast(const Profile& p) {
 }
 
 int add_profiles(const ResponseView& view, double square, std::vector<Profile>& out) {
-  if (view.image.empty() || view.image.depth() != CV_8U || view.corners.size() != view.object.size()) return 0;
+  if (view.image.empty() || view.image.depth() != CV_8U ||
+      view.corners.size() != view.object.size())
+    return 0;
   cv::Mat grey;
-  if (view.image.channels() == 3) cv::cvtColor(view.image, grey, cv::COLOR_BGR2GRAY);
-  else if (view.image.channels() == 1) grey = view.image;
-  else return 0;
+  if (view.image.channels() == 3)
+    cv::cvtColor(view.image, grey, cv::COLOR_BGR2GRAY);
+  else if (view.image.channels() == 1)
+    grey = view.image;
+  else
+    return 0;
   const std::size_t n = view.corners.size();
   int edges = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -113,8 +118,8 @@ int add_profiles(const ResponseView& view, double square, std::vector<Profile>& 
             break;
           }
           Sample s;
-          s.v = {grey.at<std::uint8_t>(y, x), grey.at<std::uint8_t>(y, x + 1), grey.at<std::uint8_t>(y + 1, x),
-                 grey.at<std::uint8_t>(y + 1, x + 1)};
+          s.v = {grey.at<std::uint8_t>(y, x), grey.at<std::uint8_t>(y, x + 1),
+                 grey.at<std::uint8_t>(y + 1, x), grey.at<std::uint8_t>(y + 1, x + 1)};
           s.fx = static_cast<float>(at.x - x);
           s.fy = static_cast<float>(at.y - y);
           prof.samples.push_back(s);
@@ -139,7 +144,8 @@ std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView
   for (const auto& v : views)
     for (std::size_t i = 0; i < v.object.size(); ++i)
       for (std::size_t j = i + 1; j < v.object.size(); ++j)
-        if (const double d = cv::norm(v.object[i] - v.object[j]); d > 1e-6) square = std::min(square, d);
+        if (const double d = cv::norm(v.object[i] - v.object[j]); d > 1e-6)
+          square = std::min(square, d);
   if (square > 1e17) return std::nullopt;
   for (const auto& v : views) edges += add_profiles(v, square, profiles);
   if (edges < kMinEdges) return std::nullopt;
@@ -157,8 +163,10 @@ std::optional<ResponseEstimate> estimate_response(const std::vector<ResponseView
   } else {
     for (int it = 0; it < 30; ++it) {
       const double mid = (lo + hi) / 2, f = offset_at(mid);
-      if ((f < 0) == (f_lo < 0)) lo = mid, f_lo = f;
-      else hi = mid, f_hi = f;
+      if ((f < 0) == (f_lo < 0))
+        lo = mid, f_lo = f;
+      else
+        hi = mid, f_hi = f;
     }
     gamma = (lo + hi) / 2;
   }

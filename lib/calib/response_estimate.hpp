@@ -32,9 +32,9 @@ struct ResponseView {
 };
 
 struct ResponseEstimate {
-  vision::Response response;   ///< what to configure: linear, srgb or {gamma: G}
-  double gamma = 1.0;          ///< the single gamma that fits best, 1.0..3.0
-  int edges = 0;               ///< edge profiles used
+  vision::Response response;  ///< what to configure: linear, srgb or {gamma: G}
+  double gamma = 1.0;         ///< the single gamma that fits best, 1.0..3.0
+  int edges = 0;              ///< edge profiles used
   /// The median edge offset (px, towards the bright side positive) the area rule leaves under
   /// the chosen response, and under the linear response: how much the estimate corrects.
   double residual_px = 0.0;

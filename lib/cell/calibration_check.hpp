@@ -25,12 +25,12 @@ struct CheckResult {
   geometry::Pose observed_cam_T_marker = geometry::Pose::Identity();
   std::optional<double> off_mm, off_deg;  ///< against the stored observation
   bool within = false;
-  std::string detail;                     ///< a sentence for the operator
+  std::string detail;  ///< a sentence for the operator
 };
 
 /// Moves to the view pose, takes a frame after the settle time, finds the marker and compares.
 /// Throws ports::RobotError or ports::CameraError; a marker not found is a result with detail.
-CheckResult run_check(const config::CellConfig& cell, const config::CheckConfig& check, ports::Robot& robot,
-                      ports::Camera& camera);
+CheckResult run_check(const config::CellConfig& cell, const config::CheckConfig& check,
+                      ports::Robot& robot, ports::Camera& camera);
 
 }  // namespace parapick::cell

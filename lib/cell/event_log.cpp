@@ -23,7 +23,8 @@ using config::LogPolicy;
 std::string event_log_name(const LogPolicy& policy, const std::tm& local) {
   std::tm day = local;
   if (!policy.per_shift || policy.shift_starts_min.empty())
-    return fmt::format("events-{:04d}-{:02d}-{:02d}.jsonl", day.tm_year + 1900, day.tm_mon + 1, day.tm_mday);
+    return fmt::format("events-{:04d}-{:02d}-{:02d}.jsonl", day.tm_year + 1900, day.tm_mon + 1,
+                       day.tm_mday);
   const int now = local.tm_hour * 60 + local.tm_min;
   int start = policy.shift_starts_min.back();
   bool yesterday = true;
@@ -38,11 +39,12 @@ std::string event_log_name(const LogPolicy& policy, const std::tm& local) {
     const std::time_t t = std::mktime(&day);
     localtime_r(&t, &day);
   }
-  return fmt::format("events-{:04d}-{:02d}-{:02d}-{:02d}{:02d}.jsonl", day.tm_year + 1900, day.tm_mon + 1, day.tm_mday, start / 60,
-                     start % 60);
+  return fmt::format("events-{:04d}-{:02d}-{:02d}-{:02d}{:02d}.jsonl", day.tm_year + 1900,
+                     day.tm_mon + 1, day.tm_mday, start / 60, start % 60);
 }
 
-int enforce_cap(const std::string& dir, const std::string& prefix, std::uint64_t max_bytes, int max_files, const std::string& keep) {
+int enforce_cap(const std::string& dir, const std::string& prefix, std::uint64_t max_bytes,
+                int max_files, const std::string& keep) {
   std::error_code ec;
   std::vector<std::pair<std::string, std::uint64_t>> files;
   std::uint64_t total = 0;
@@ -71,7 +73,8 @@ int enforce_cap(const std::string& dir, const std::string& prefix, std::uint64_t
 
 namespace {
 
-std::uint64_t total_size(const std::string& dir, const std::string& prefix, const std::string& except) {
+std::uint64_t total_size(const std::string& dir, const std::string& prefix,
+                         const std::string& except) {
   std::error_code ec;
   std::uint64_t total = 0;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
@@ -88,10 +91,14 @@ std::uint64_t total_size(const std::string& dir, const std::string& prefix, cons
 RotatingEventLog::RotatingEventLog(LogPolicy policy) : policy_(std::move(policy)) {
   std::error_code ec;
   fs::create_directories(policy_.dir, ec);
-  if (ec || !fs::is_directory(policy_.dir)) throw std::runtime_error(policy_.dir + ": cannot create the log directory: " + ec.message());
+  if (ec || !fs::is_directory(policy_.dir))
+    throw std::runtime_error(policy_.dir + ": cannot create the log directory: " + ec.message());
   std::lock_guard lock(mutex_);
   open_for(event_log_name(policy_, common::local_now()));
-  if (fd_ < 0) throw std::runtime_error((fs::path(policy_.dir) / name_).string() + ": cannot open the event log for appending: " + std::strerror(open_errno_));
+  if (fd_ < 0)
+    throw std::runtime_error(
+        (fs::path(policy_.dir) / name_).string() +
+        ": cannot open the event log for appending: " + std::strerror(open_errno_));
 }
 
 RotatingEventLog::~RotatingEventLog() {
@@ -113,16 +120,19 @@ void RotatingEventLog::open_for(const std::string& name) {
   name_ = name;
   const std::string file = (fs::path(policy_.dir) / name_).string();
   // Read-write only to look at the last byte; O_APPEND puts every write at the end.
-  fd_ = ::open(file.c_str(), O_RDWR | O_APPEND | O_CREAT | O_CLOEXEC, 0666);  // the umask decides (the unit's: 0640)
+  fd_ = ::open(file.c_str(), O_RDWR | O_APPEND | O_CREAT | O_CLOEXEC,
+               0666);  // the umask decides (the unit's: 0640)
   open_errno_ = fd_ < 0 ? errno : 0;
   current_bytes_ = 0;
   if (fd_ >= 0) {
-    struct stat st{};
+    struct stat st {};
     if (::fstat(fd_, &st) == 0) current_bytes_ = static_cast<std::uint64_t>(st.st_size);
     // A line cut short by a full disk would glue itself to the next one: start on a fresh line.
     char last = '\n';
-    if (current_bytes_ > 0 && ::pread(fd_, &last, 1, static_cast<off_t>(current_bytes_ - 1)) == 1 && last != '\n') {
-      if (common::write_fully(fd_, "\n")) ++current_bytes_;
+    if (current_bytes_ > 0 && ::pread(fd_, &last, 1, static_cast<off_t>(current_bytes_ - 1)) == 1 &&
+        last != '\n') {
+      if (common::write_fully(fd_, "\n"))
+        ++current_bytes_;
       else {
         ::close(fd_);
         fd_ = -1;
@@ -145,7 +155,8 @@ bool RotatingEventLog::make_room(std::uint64_t more) {
 void RotatingEventLog::note_loss(const char* why) {
   ++lost_;
   if (lost_in_episode_++ == 0)
-    std::fprintf(stderr, "parapick: %s/%s: %s; events are being lost\n", policy_.dir.c_str(), name_.c_str(), why);
+    std::fprintf(stderr, "parapick: %s/%s: %s; events are being lost\n", policy_.dir.c_str(),
+                 name_.c_str(), why);
 }
 
 void RotatingEventLog::emit(const Event& e) noexcept {
@@ -175,7 +186,8 @@ void RotatingEventLog::emit(const Event& e) noexcept {
     }
     current_bytes_ += line.size();
     if (lost_in_episode_ > 0) {
-      std::fprintf(stderr, "parapick: %s/%s: writing the event log again; %llu events were lost\n", policy_.dir.c_str(), name_.c_str(),
+      std::fprintf(stderr, "parapick: %s/%s: writing the event log again; %llu events were lost\n",
+                   policy_.dir.c_str(), name_.c_str(),
                    static_cast<unsigned long long>(lost_in_episode_));
       lost_in_episode_ = 0;
     }

@@ -35,8 +35,8 @@ std::string event_log_name(const config::LogPolicy& policy, const std::tm& local
 /// Deletes the oldest files of `dir` whose names start with `prefix` until their total size is
 /// at most `max_bytes` (and, when max_files > 0, at most that many remain), never `keep`. Names
 /// sort by time, so the oldest is the first. Returns the number deleted.
-int enforce_cap(const std::string& dir, const std::string& prefix, std::uint64_t max_bytes, int max_files = 0,
-                const std::string& keep = "");
+int enforce_cap(const std::string& dir, const std::string& prefix, std::uint64_t max_bytes,
+                int max_files = 0, const std::string& keep = "");
 
 class RotatingEventLog final : public EventSink {
  public:
@@ -62,7 +62,8 @@ class RotatingEventLog final : public EventSink {
   mutable std::mutex mutex_;
   std::string name_;
   int open_errno_ = 0;  ///< why the last open failed
-  int fd_ = -1;  ///< O_APPEND, one write per line: nothing buffered that a failure could leave half-sent
+  int fd_ =
+      -1;  ///< O_APPEND, one write per line: nothing buffered that a failure could leave half-sent
   std::uint64_t current_bytes_ = 0;  ///< the current file's size, as written
   std::uint64_t other_bytes_ = 0;    ///< the other events-* files, at the last listing
   std::uint64_t lost_ = 0;

@@ -44,7 +44,9 @@ inline constexpr common::Vocabulary<EventKind, 13> kEventKinds{{{
     {EventKind::resumed, "resumed"},
 }}};
 
-constexpr std::string_view to_string(EventKind k) { return kEventKinds.name(k); }
+constexpr std::string_view to_string(EventKind k) {
+  return kEventKinds.name(k);
+}
 /// std::nullopt for a kind this version does not know (a later writer's, within version 1).
 constexpr std::optional<EventKind> event_kind_from_string(std::string_view s) {
   return kEventKinds.find(s);
@@ -59,7 +61,9 @@ inline constexpr common::Vocabulary<OperationPhase, 2> kOperationPhases{{{
     {OperationPhase::place, "place"},
 }}};
 
-constexpr std::string_view to_string(OperationPhase p) { return kOperationPhases.name(p); }
+constexpr std::string_view to_string(OperationPhase p) {
+  return kOperationPhases.name(p);
+}
 constexpr std::optional<OperationPhase> operation_phase_from_string(std::string_view s) {
   return kOperationPhases.find(s);
 }

@@ -24,7 +24,9 @@ Json move_json(const geometry::Pose& p) {
 
 Json planar_json(const control::PlanarOffset& p) {
   Json j = Json::object();
-  j.set("t_mm", Json::array({p.x_mm, p.y_mm})).set("mm", p.mm()).set("deg", geometry::rad_to_deg(p.yaw_rad));
+  j.set("t_mm", Json::array({p.x_mm, p.y_mm}))
+      .set("mm", p.mm())
+      .set("deg", geometry::rad_to_deg(p.yaw_rad));
   return j;
 }
 
@@ -46,12 +48,16 @@ Json to_json(const Event& e) {
   if (e.state) o.set("state", std::string(control::to_string(*e.state)));
   if (e.errors) {
     Json x = Json::object();
-    x.set("e1", e.errors->e1).set("e2", e.errors->e2).set("e3", e.errors->e3).set("e4", e.errors->e4);
+    x.set("e1", e.errors->e1)
+        .set("e2", e.errors->e2)
+        .set("e3", e.errors->e3)
+        .set("e4", e.errors->e4);
     x.set("e5", e.errors->e5).set("e6", e.errors->e6);
     o.set("errors", x);
   }
   if (e.move) o.set("move", move_json(*e.move));
-  if (e.correction) o.set("correction", move_json(*e.correction).set("samples", e.correction_samples));
+  if (e.correction)
+    o.set("correction", move_json(*e.correction).set("samples", e.correction_samples));
   if (e.placed) {
     Json p = planar_json(*e.placed);
     p.set("t_mm", Json::array({e.placed->x_mm, e.placed->y_mm, e.placed_dz_mm}));
@@ -65,7 +71,9 @@ Json to_json(const Event& e) {
   }
   if (e.quality) {
     Json q = Json::object();
-    q.set("line_rms_px", e.quality->line_rms_px).set("shape_residual", e.quality->shape_residual).set("area_px2", e.quality->area_px2);
+    q.set("line_rms_px", e.quality->line_rms_px)
+        .set("shape_residual", e.quality->shape_residual)
+        .set("area_px2", e.quality->area_px2);
     o.set("quality", q);
   }
   if (e.corners_px) {

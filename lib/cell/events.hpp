@@ -1,19 +1,22 @@
 // Structured events: every step of a job, for people (console) and for programs (JSON lines).
 //
 // JSON-lines schema "parapick.events/1", one object per line, keys omitted when not applicable:
-//   schema, time (UTC wall clock, ISO 8601 with milliseconds: what `parapick review --since` reads),
-//   t_s (since the job started), kind (job_start | operation_start | look | step | aligned |
-//   gripping | pick | place | placed | operation_end | job_end | paused | resumed), cycle, operation (0-based index in the sequence), part,
-//   target, phase (pick | place), state (the alignment step: coarse, fine_translate, fine_rotate,
-//   fine_pose, aligned), errors {e1..e4 px, e5 rad, e6 mm}, move {t_mm [x,y,z], r_deg [rx,ry,rz]}
-//   (the commanded camera move, rotation vector in degrees), quality {line_rms_px, shape_residual,
-//   area_px2}, corners_px [[u, v] x 4] (the detection, raw pixels), moves (alignment moves so far), compute_ms (detection and control time of this
-//   step), correction {t_mm, r_deg, samples} (aligned, fast: the learned correction of the first move), duration_s (operation_end: the operation's cycle time), outcome, message, truth {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only),
-//   placed {t_mm [x, y, z], mm, deg} (placed: the look after release, the part's marker against
-//   where it should be, in the target marker's frame; mm is the distance in the target's plane,
-//   deg the turn about its normal), placed_truth {t_mm [x, y], mm, deg} (placed, simulation only:
-//   the same by the truth), placement_correction {t_mm [x, y], deg, samples} (placed: the learned
-//   offset the release was commanded with).
+//   schema, time (UTC wall clock, ISO 8601 with milliseconds: what `parapick review --since`
+//   reads), t_s (since the job started), kind (job_start | operation_start | look | step | aligned
+//   | gripping | pick | place | placed | operation_end | job_end | paused | resumed), cycle,
+//   operation (0-based index in the sequence), part, target, phase (pick | place), state (the
+//   alignment step: coarse, fine_translate, fine_rotate, fine_pose, aligned), errors {e1..e4 px, e5
+//   rad, e6 mm}, move {t_mm [x,y,z], r_deg [rx,ry,rz]} (the commanded camera move, rotation vector
+//   in degrees), quality {line_rms_px, shape_residual, area_px2}, corners_px [[u, v] x 4] (the
+//   detection, raw pixels), moves (alignment moves so far), compute_ms (detection and control time
+//   of this step), correction {t_mm, r_deg, samples} (aligned, fast: the learned correction of the
+//   first move), duration_s (operation_end: the operation's cycle time), outcome, message, truth
+//   {lateral_mm, depth_mm, tilt_deg, yaw_deg} (simulation only), placed {t_mm [x, y, z], mm, deg}
+//   (placed: the look after release, the part's marker against where it should be, in the target
+//   marker's frame; mm is the distance in the target's plane, deg the turn about its normal),
+//   placed_truth {t_mm [x, y], mm, deg} (placed, simulation only: the same by the truth),
+//   placement_correction {t_mm [x, y], deg, samples} (placed: the learned offset the release was
+//   commanded with).
 // New keys may be added within version 1; a key's meaning never changes without a new version.
 // The strings of kind, phase and state: one table each, event_vocabulary.hpp and
 // lib/control/align_state.hpp.

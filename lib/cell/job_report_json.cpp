@@ -46,10 +46,12 @@ Json to_json(const JobReport& report, const std::string& strategy, std::uint64_t
     if (r.place.placed_error_mm) place.set("placed_error_mm", *r.place.placed_error_mm);
     if (r.place.placed_yaw_deg) place.set("placed_yaw_deg", *r.place.placed_yaw_deg);
     if (const auto& m = r.place.measured_offset) {
-      place.set("measured_offset_mm", m->mm()).set("measured_offset_deg", geometry::rad_to_deg(m->yaw_rad));
+      place.set("measured_offset_mm", m->mm())
+          .set("measured_offset_deg", geometry::rad_to_deg(m->yaw_rad));
       place.set("measured_offset_xy_mm", Json::array({m->x_mm, m->y_mm}));
     }
-    if (const auto& t = r.place.truth_offset) place.set("placed_offset_xy_mm", Json::array({t->x_mm, t->y_mm}));
+    if (const auto& t = r.place.truth_offset)
+      place.set("placed_offset_xy_mm", Json::array({t->x_mm, t->y_mm}));
     if (const auto& c = r.place.correction) {
       Json j = Json::object();
       j.set("t_mm", Json::array({c->x_mm, c->y_mm})).set("deg", geometry::rad_to_deg(c->yaw_rad));
@@ -58,9 +60,12 @@ Json to_json(const JobReport& report, const std::string& strategy, std::uint64_t
     if (r.place.releases > 1) place.set("releases", r.place.releases);
     o.set("place", place);
     ops.push(o);
-    if (r.outcome == config::Outcome::ok) ++ok;
-    else ++by_reason[std::string(to_string(r.outcome))];
-    for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&r.pick), static_cast<const AlignmentReport*>(&r.place)})
+    if (r.outcome == config::Outcome::ok)
+      ++ok;
+    else
+      ++by_reason[std::string(to_string(r.outcome))];
+    for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&r.pick),
+                                     static_cast<const AlignmentReport*>(&r.place)})
       if (a->done) {
         moves += a->moves_coarse + a->moves_fine;
         ++alignments;

@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <variant>
 
@@ -35,8 +35,9 @@ double ms_since(steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
 }
 
-
-Pose along_tool_z(double mm) { return geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, mm}); }
+Pose along_tool_z(double mm) {
+  return geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, mm});
+}
 
 // A planar offset in a marker's frame as a pose: the turn about the marker's normal, the shift in
 // its plane.
@@ -46,7 +47,8 @@ Pose planar_pose(const control::PlanarOffset& o) {
 
 // The part's marker at `placed` against `want`, in want's frame; the turn wrapped by the marker's
 // symmetry (a square placed a quarter-turn round is where it belongs).
-control::PlanarOffset planar_offset(const Pose& want, const Pose& placed, double symmetry_rad, double* dz_mm = nullptr) {
+control::PlanarOffset planar_offset(const Pose& want, const Pose& placed, double symmetry_rad,
+                                    double* dz_mm = nullptr) {
   const Pose rel = want.inverse() * placed;
   if (dz_mm) *dz_mm = rel.translation().z();
   const double yaw = std::atan2(rel.linear()(1, 0), rel.linear()(0, 0));
@@ -55,9 +57,12 @@ control::PlanarOffset planar_offset(const Pose& want, const Pose& placed, double
 
 Outcome outcome_of(const ports::RobotError& e) {
   switch (e.kind()) {
-    case ports::RobotError::Kind::link_lost: return Outcome::link_lost;
-    case ports::RobotError::Kind::stopped: return Outcome::aborted;
-    default: return Outcome::robot_fault;
+    case ports::RobotError::Kind::link_lost:
+      return Outcome::link_lost;
+    case ports::RobotError::Kind::stopped:
+      return Outcome::aborted;
+    default:
+      return Outcome::robot_fault;
   }
 }
 
@@ -65,22 +70,28 @@ Outcome outcome_of(const ports::RobotError& e) {
 
 std::string_view to_string(JobEnd e) {
   switch (e) {
-    case JobEnd::completed: return "completed";
-    case JobEnd::stopped: return "stopped";
-    case JobEnd::aborted: return "aborted";
-    case JobEnd::failed: return "failed";
+    case JobEnd::completed:
+      return "completed";
+    case JobEnd::stopped:
+      return "stopped";
+    case JobEnd::aborted:
+      return "aborted";
+    case JobEnd::failed:
+      return "failed";
   }
   return "?";
 }
 
 // Borrowed, not owned: shared_ptrs with no owner (the aliasing constructor) that never delete.
-Sequencer::Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot, ports::Camera& camera,
-                     EventSink& events, ports::Truth* truth)
-    : Sequencer(std::shared_ptr<const CellConfig>(std::shared_ptr<void>(), &cell),
-                std::shared_ptr<const JobConfig>(std::shared_ptr<void>(), &job), robot, camera, events, truth) {}
-
-Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<const JobConfig> job, ports::Robot& robot,
+Sequencer::Sequencer(const CellConfig& cell, const JobConfig& job, ports::Robot& robot,
                      ports::Camera& camera, EventSink& events, ports::Truth* truth)
+    : Sequencer(std::shared_ptr<const CellConfig>(std::shared_ptr<void>(), &cell),
+                std::shared_ptr<const JobConfig>(std::shared_ptr<void>(), &job), robot, camera,
+                events, truth) {}
+
+Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<const JobConfig> job,
+                     ports::Robot& robot, ports::Camera& camera, EventSink& events,
+                     ports::Truth* truth)
     : cell_owner_(std::move(cell)),
       job_owner_(std::move(job)),
       cell_(*cell_owner_),
@@ -92,15 +103,18 @@ Sequencer::Sequencer(std::shared_ptr<const CellConfig> cell, std::shared_ptr<con
       detector_(cell_.camera, cell_.detector),
       own_corrections_(cell_.learn),
       own_placements_(cell_.placement.learn) {
-  if (job_.sequence.empty()) throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
+  if (job_.sequence.empty())
+    throw std::invalid_argument(job_.source + ": sequence: the job has no operations to run");
 }
 
-void Sequencer::set_corrections(control::CorrectionTable* table, std::function<void(const control::CorrectionTable&)> on_learned) {
+void Sequencer::set_corrections(control::CorrectionTable* table,
+                                std::function<void(const control::CorrectionTable&)> on_learned) {
   corrections_ = table ? table : &own_corrections_;
   on_learned_ = std::move(on_learned);
 }
 
-void Sequencer::set_placements(control::PlacementTable* table, std::function<void(const control::PlacementTable&)> on_learned) {
+void Sequencer::set_placements(control::PlacementTable* table,
+                               std::function<void(const control::PlacementTable&)> on_learned) {
   placements_ = table ? table : &own_placements_;
   on_placement_learned_ = std::move(on_learned);
 }
@@ -136,13 +150,18 @@ std::optional<Sequencer::Failure> Sequencer::commit(const Event& e) {
   } catch (const std::exception& ex) {
     // What a restart would read is not what is about to happen: command nothing more.
     robot_.stop();
-    return Failure{Outcome::state_not_saved,
-                   fmt::format("the state file could not record '{}' ({}); nothing more was commanded, STOP sent", to_string(e.kind), ex.what())};
+    return Failure{
+        Outcome::state_not_saved,
+        fmt::format(
+            "the state file could not record '{}' ({}); nothing more was commanded, STOP sent",
+            to_string(e.kind), ex.what())};
   }
   return std::nullopt;
 }
 
-double Sequencer::elapsed_s() const { return std::chrono::duration<double>(steady_clock::now() - start_).count(); }
+double Sequencer::elapsed_s() const {
+  return std::chrono::duration<double>(steady_clock::now() - start_).count();
+}
 
 void Sequencer::emit(Event e) {
   e.t_s = elapsed_s();
@@ -152,35 +171,43 @@ void Sequencer::emit(Event e) {
 
 Pose Sequencer::look_pose(const Station& s) const {
   switch (s.look.kind) {
-    case LookSpec::Kind::tool_pose: return s.look.base_T_tool;
+    case LookSpec::Kind::tool_pose:
+      return s.look.base_T_tool;
     case LookSpec::Kind::height: {
       // Straight above the expected marker, camera axes along the marker's: the upright view.
       const Pose base_T_cam = s.base_T_marker * along_tool_z(-s.look.height_mm);
       return base_T_cam * cell_.tool_T_cam.inverse();
     }
-    case LookSpec::Kind::cam_T_marker: return s.base_T_marker * s.look.cam_T_marker.inverse() * cell_.tool_T_cam.inverse();
+    case LookSpec::Kind::cam_T_marker:
+      return s.base_T_marker * s.look.cam_T_marker.inverse() * cell_.tool_T_cam.inverse();
   }
   return s.base_T_marker;
 }
 
-std::optional<Sequencer::Failure> Sequencer::move_to(const Pose& target, double max_step_mm, double max_step_deg) {
+std::optional<Sequencer::Failure> Sequencer::move_to(const Pose& target, double max_step_mm,
+                                                     double max_step_deg) {
   const Eigen::Vector3d& p = target.translation();
   const auto& lim = cell_.limits;
   if (!lim.in_workspace(p))
-    return Failure{Outcome::outside_workspace,
-                     fmt::format("tool position ({:.1f}, {:.1f}, {:.1f}) mm is outside the workspace box [{:.0f}, {:.0f}] x "
-                                 "[{:.0f}, {:.0f}] x [{:.0f}, {:.0f}] mm; not sent",
-                                 p.x(), p.y(), p.z(), lim.workspace_min_mm.x(), lim.workspace_max_mm.x(),
-                                 lim.workspace_min_mm.y(), lim.workspace_max_mm.y(), lim.workspace_min_mm.z(),
-                                 lim.workspace_max_mm.z())};
+    return Failure{
+        Outcome::outside_workspace,
+        fmt::format("tool position ({:.1f}, {:.1f}, {:.1f}) mm is outside the workspace box "
+                    "[{:.0f}, {:.0f}] x "
+                    "[{:.0f}, {:.0f}] x [{:.0f}, {:.0f}] mm; not sent",
+                    p.x(), p.y(), p.z(), lim.workspace_min_mm.x(), lim.workspace_max_mm.x(),
+                    lim.workspace_min_mm.y(), lim.workspace_max_mm.y(), lim.workspace_min_mm.z(),
+                    lim.workspace_max_mm.z())};
   try {
     const Pose now = robot_.base_T_tool();
     const double step_mm = (target.translation() - now.translation()).norm();
-    const double step_deg = geometry::rad_to_deg(geometry::rotation_angle_between(now.linear(), target.linear()));
+    const double step_deg =
+        geometry::rad_to_deg(geometry::rotation_angle_between(now.linear(), target.linear()));
     if (step_mm > max_step_mm || step_deg > max_step_deg)
-      return Failure{Outcome::step_too_large, fmt::format("move of {:.1f} mm and {:.1f} degrees exceeds the cap of {:.1f} mm "
-                                                          "and {:.1f} degrees; not sent",
-                                                          step_mm, step_deg, max_step_mm, max_step_deg)};
+      return Failure{
+          Outcome::step_too_large,
+          fmt::format("move of {:.1f} mm and {:.1f} degrees exceeds the cap of {:.1f} mm "
+                      "and {:.1f} degrees; not sent",
+                      step_mm, step_deg, max_step_mm, max_step_deg)};
     robot_.move_ptp(target, cell_.robot.move_timeout);
   } catch (const ports::RobotError& e) {
     return Failure{outcome_of(e), e.what()};
@@ -201,8 +228,8 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
     const vision::MarkerSpec& spec, const vision::AlignmentGoal& goal,
     const vision::MarkerDetection* previous, bool first_look, const Observed* so_far, int frames,
     std::optional<cv::Rect> region) {
-  // Frames taken after the arm has settled; averaged over frames_per_look when several are asked for.
-  // Each later frame must be exposed after the one before: a streaming camera answers with its
+  // Frames taken after the arm has settled; averaged over frames_per_look when several are asked
+  // for. Each later frame must be exposed after the one before: a streaming camera answers with its
   // newest frame as soon as it is new enough, and averaging one frame thrice averages no noise.
   auto after = so_far ? so_far->next_after : steady_clock::now() + cell_.robot.settle;
   std::vector<vision::MarkerDetection> seen =
@@ -236,9 +263,10 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
         auto centre = [](const vision::MarkerDetection& m) {
           return (m.corners_px[0] + m.corners_px[1] + m.corners_px[2] + m.corners_px[3]) / 4.0;
         };
-        best = std::min_element(last.markers.begin(), last.markers.end(), [&](const auto& a, const auto& b) {
-          return (centre(a) - at).squaredNorm() < (centre(b) - at).squaredNorm();
-        });
+        best = std::min_element(
+            last.markers.begin(), last.markers.end(), [&](const auto& a, const auto& b) {
+              return (centre(a) - at).squaredNorm() < (centre(b) - at).squaredNorm();
+            });
       }
       seen.push_back(*best);
       hints.previous = &seen.front();
@@ -247,7 +275,8 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
   if (seen.empty()) {
     Outcome o = first_look ? Outcome::marker_not_found : Outcome::marker_left_image;
     if (last.failure == vision::DetectionFailure::ambiguous) o = Outcome::ambiguous;
-    return Failure{o, fmt::format("marker '{}' {}: {} ({})", spec.name, first_look ? "not found at the look pose" : "lost",
+    return Failure{o, fmt::format("marker '{}' {}: {} ({})", spec.name,
+                                  first_look ? "not found at the look pose" : "lost",
                                   vision::to_string(last.failure), last.detail)};
   }
   const auto t0 = steady_clock::now();
@@ -260,7 +289,8 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
   obs.corners_undistorted_px = mean;
   obs.errors = vision::image_errors(mean, spec, cell_.camera, goal);
   obs.cam_T_marker = vision::estimate_pose(mean, spec, cell_.camera, vision::PoseMethod::ippe);
-  obs.cam_T_marker_paper = vision::estimate_pose(mean, spec, cell_.camera, vision::PoseMethod::paper);
+  obs.cam_T_marker_paper =
+      vision::estimate_pose(mean, spec, cell_.camera, vision::PoseMethod::paper);
   obs.frames = static_cast<int>(seen.size());
   out.frames = std::move(seen);
   out.next_after = after;
@@ -268,12 +298,15 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
   return out;
 }
 
-std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, AlignmentReport& report, Aligned& aligned,
-                                                        Event ev, bool learn, std::optional<cv::Rect> first_region) {
+std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station,
+                                                        AlignmentReport& report, Aligned& aligned,
+                                                        Event ev, bool learn,
+                                                        std::optional<cv::Rect> first_region) {
   const MarkerEntry& marker = *job_.find_marker(station.marker);
   const auto& lim = cell_.limits;
   // The look pose is the first move of every attempt; it is a transfer, not an alignment move.
-  if (auto f = move_to(look_pose(station), lim.max_transfer_step_mm, lim.max_transfer_step_deg)) return f;
+  if (auto f = move_to(look_pose(station), lim.max_transfer_step_mm, lim.max_transfer_step_deg))
+    return f;
   control::AlignmentConfig config = cell_.alignment;
   const bool learning = learn && config.strategy == control::Strategy::fast;
   const std::string key = correction_key(ev.phase.value(), station, ev.part);
@@ -284,8 +317,8 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   bool first = true;
   while (true) {
     compute_ms_ = 0.0;  // detection, pose and control: the software's share of a step
-    auto seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first, nullptr, 0,
-                        first ? first_region : std::nullopt);
+    auto seen = observe(marker.spec, station.goal, previous ? &*previous : nullptr, first, nullptr,
+                        0, first ? first_region : std::nullopt);
     if (auto* f = std::get_if<Failure>(&seen)) return *f;
     auto t_control = steady_clock::now();
     control::Decision d = al.next(std::get<Observed>(seen).obs);
@@ -329,7 +362,8 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
           // The frame the grasp is computed in: the camera moved by the correction the controller
           // still believes in (none for a perfect alignment).
           const Pose correction = d.cam_T_marker * al.goal_pose().inverse();
-          report.truth = control::residual(correction.inverse() * *t, al.goal_pose(), marker.spec.symmetry_rad());
+          report.truth = control::residual(correction.inverse() * *t, al.goal_pose(),
+                                           marker.spec.symmetry_rad());
         }
       }
       ev.kind = EventKind::aligned;
@@ -338,7 +372,8 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
         ev.correction = config.first_move_correction;
         ev.correction_samples = corrections_->entries().at(key).samples;
       }
-      if (learning && al.first_residual() && corrections_->learn(key, context, al.applied_correction(), *al.first_residual()) &&
+      if (learning && al.first_residual() &&
+          corrections_->learn(key, context, al.applied_correction(), *al.first_residual()) &&
           on_learned_)
         on_learned_(*corrections_);
       emit(ev);
@@ -347,7 +382,8 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
     ev.move = d.cam_T_camnext;
     emit(ev);
     const Pose base_T_tool = robot_.base_T_tool();
-    const Pose target = base_T_tool * cell_.tool_T_cam * d.cam_T_camnext * cell_.tool_T_cam.inverse();
+    const Pose target =
+        base_T_tool * cell_.tool_T_cam * d.cam_T_camnext * cell_.tool_T_cam.inverse();
     const bool coarse = d.state == control::AlignState::coarse;
     if (auto f = move_to(target, coarse ? lim.max_coarse_step_mm : lim.max_fine_step_mm,
                          coarse ? lim.max_coarse_step_deg : lim.max_fine_step_deg))
@@ -356,8 +392,9 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station, 
   }
 }
 
-std::optional<Sequencer::Failure> Sequencer::align(const Station& station, OperationPhase phase, AlignmentReport& report,
-                                                   Aligned& aligned, Event ev, bool learn,
+std::optional<Sequencer::Failure> Sequencer::align(const Station& station, OperationPhase phase,
+                                                   AlignmentReport& report, Aligned& aligned,
+                                                   Event ev, bool learn,
                                                    std::optional<cv::Rect> first_region) {
   ev.phase = phase;
   for (int attempt = 0;; ++attempt) {
@@ -369,11 +406,13 @@ std::optional<Sequencer::Failure> Sequencer::align(const Station& station, Opera
       return std::nullopt;
     }
     const Recovery& rec = cell_.recovery[f->outcome];
-    if (rec.action == RecoveryAction::retry && attempt < rec.attempts && !stop_requested_ && !abort_requested_) {
+    if (rec.action == RecoveryAction::retry && attempt < rec.attempts && !stop_requested_ &&
+        !abort_requested_) {
       Event r = ev;
       r.kind = EventKind::step;
       r.outcome = std::string(to_string(f->outcome));
-      r.message = fmt::format("{}; retry {} of {} from the look pose", f->detail, attempt + 1, rec.attempts);
+      r.message = fmt::format("{}; retry {} of {} from the look pose", f->detail, attempt + 1,
+                              rec.attempts);
       emit(r);
       continue;
     }
@@ -381,7 +420,8 @@ std::optional<Sequencer::Failure> Sequencer::align(const Station& station, Opera
   }
 }
 
-std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, double approach_mm, bool close, Event ev) {
+std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, double approach_mm,
+                                                     bool close, Event ev) {
   // Straight down the tool's axis from the approach pose, grip, and back up the same way.
   const Pose above = base_T_tool * along_tool_z(-approach_mm);
   const auto& lim = cell_.limits;
@@ -405,12 +445,13 @@ std::optional<Sequencer::Failure> Sequencer::grip_at(const Pose& base_T_tool, do
   return move_to(above, lim.max_coarse_step_mm, lim.max_coarse_step_deg);
 }
 
-std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_release(const PartEntry& part, const TargetEntry& target,
-                                                                                  const Aligned& at_target) {
+std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_release(
+    const PartEntry& part, const TargetEntry& target, const Aligned& at_target) {
   const auto& lim = cell_.limits;
   // The pose that aligned to the target: seen from it again, the part's marker and the target's
   // (seen before release) share one camera pose, so the hand-eye calibration's error drops out.
-  if (auto f = move_to(at_target.base_T_tool, lim.max_coarse_step_mm, lim.max_coarse_step_deg)) return *f;
+  if (auto f = move_to(at_target.base_T_tool, lim.max_coarse_step_mm, lim.max_coarse_step_deg))
+    return *f;
   const MarkerEntry& marker = *job_.find_marker(part.marker);
   const Pose cam_T_want = at_target.cam_T_marker * target.marker_T_part_marker;
   vision::AlignmentGoal expected;
@@ -431,53 +472,65 @@ std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_releas
   auto seen = observe(marker.spec, expected, nullptr, true, nullptr, 0, region);
   if (auto* f = std::get_if<Failure>(&seen)) {
     if (f->outcome == Outcome::camera_fault) return *f;
-    return Failure{Outcome::part_lost, fmt::format("part '{}' not seen where it was released at '{}' (it may have fallen, or "
-                                                   "stuck to the gripper: check the cell): {}",
-                                                   part.name, target.name, f->detail)};
+    return Failure{
+        Outcome::part_lost,
+        fmt::format("part '{}' not seen where it was released at '{}' (it may have fallen, or "
+                    "stuck to the gripper: check the cell): {}",
+                    part.name, target.name, f->detail)};
   }
   const Observed& o = std::get<Observed>(seen);
   Placed p;
   p.offset = planar_offset(cam_T_want, o.obs.cam_T_marker, marker.spec.symmetry_rad(), &p.dz_mm);
   p.base_T_part_marker = at_target.base_T_tool * cell_.tool_T_cam * o.obs.cam_T_marker;
   std::vector<cv::Point2f> corners;
-  for (const auto& c : o.detection.corners_px) corners.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+  for (const auto& c : o.detection.corners_px)
+    corners.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
   p.seen_px = cv::boundingRect(corners);
   // Not the part: a marker of its kind at another height (the target's own, uncovered, lies the
   // part's height deeper) or well away from the release (a neighbour's).
-  const double depth_limit = std::clamp(0.5 * std::abs(target.marker_T_part_marker.translation().z()), 0.5, 5.0);
+  const double depth_limit =
+      std::clamp(0.5 * std::abs(target.marker_T_part_marker.translation().z()), 0.5, 5.0);
   const double reach = 0.5 * vision::smaller_width_mm(marker.spec);
   if (std::abs(p.dz_mm) > depth_limit || p.offset.mm() > reach)
-    return Failure{Outcome::part_lost,
-                   fmt::format("part '{}' not seen where it was released at '{}': a '{}' marker {:.1f} mm from there in the "
-                               "target's plane and {:.1f} mm {} is not it (within {:.1f} mm and {:.1f} mm would be)",
-                               part.name, target.name, part.marker, p.offset.mm(), std::abs(p.dz_mm),
-                               p.dz_mm > 0 ? "deeper" : "higher", reach, depth_limit)};
+    return Failure{
+        Outcome::part_lost,
+        fmt::format(
+            "part '{}' not seen where it was released at '{}': a '{}' marker {:.1f} mm from there "
+            "in the "
+            "target's plane and {:.1f} mm {} is not it (within {:.1f} mm and {:.1f} mm would be)",
+            part.name, target.name, part.marker, p.offset.mm(), std::abs(p.dz_mm),
+            p.dz_mm > 0 ? "deeper" : "higher", reach, depth_limit)};
   return p;
 }
 
-std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, const TargetEntry& target, const Station& viewed,
-                                                        const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed,
-                                                        bool repicked) {
+std::optional<Sequencer::Failure> Sequencer::release_at(
+    const PartEntry& part, const TargetEntry& target, const Station& viewed,
+    const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed, bool repicked) {
   const auto& pl = cell_.placement;
   // A part picked up again from the target by a placed_off retry is carried a few mm, not from
   // its supply, so what the releases after a supply pick do is not what its release does (with
   // equal view it lands where it was seen: a learned 0.34 mm applied to one put it 0.32 mm off;
   // without, the view's own error stays). Its releases learn under a key of their own.
-  const std::string key = correction_key(OperationPhase::place, target, part.name) + (repicked ? "/again" : "");
+  const std::string key =
+      correction_key(OperationPhase::place, target, part.name) + (repicked ? "/again" : "");
   const bool learning = pl.verify && pl.learn.enabled;
   // Both stations: the place view follows the part's pick goal, and the part sits in the fingers
   // as its pick left it.
   const std::uint64_t context =
-      learning ? text_digest(fmt::format("{:016x}/{:016x}", correction_context(viewed), correction_context(part))) : 0;
+      learning ? text_digest(fmt::format("{:016x}/{:016x}", correction_context(viewed),
+                                         correction_context(part)))
+               : 0;
   const auto applied = learning ? placements_->correction(key, context) : std::nullopt;
   // Nothing of an earlier release stays in the report: a retry that fails before its release
   // leaves no figure of where the part lay before it was picked up again.
   report.clear_placed();
   report.correction = applied;
-  report.correction_samples = applied ? static_cast<int>(placements_->entries().at(key).errors.size()) : 0;
+  report.correction_samples =
+      applied ? static_cast<int>(placements_->entries().at(key).errors.size()) : 0;
   ++report.releases;
   const Pose want = at_target.base_T_marker * target.marker_T_part_marker;
-  const Pose release = want * planar_pose(applied.value_or(control::PlanarOffset{})) * part.marker_T_grasp;
+  const Pose release =
+      want * planar_pose(applied.value_or(control::PlanarOffset{})) * part.marker_T_grasp;
   if (auto f = grip_at(release, target.approach_mm, false, ev)) return f;
   const auto* pm = job_.find_marker(part.marker);
   const double symmetry = pm ? pm->spec.symmetry_rad() : 2 * std::numbers::pi;
@@ -511,14 +564,17 @@ std::optional<Sequencer::Failure> Sequencer::release_at(const PartEntry& part, c
   e.placed_dz_mm = placed.dz_mm;
   const bool off = placed.offset.mm() > pl.tolerance_mm || placed.offset.deg() > pl.tolerance_deg;
   e.outcome = off ? "placed_off" : "ok";
-  if (learning && placements_->learn(key, context, applied.value_or(control::PlanarOffset{}), placed.offset) &&
+  if (learning &&
+      placements_->learn(key, context, applied.value_or(control::PlanarOffset{}), placed.offset) &&
       on_placement_learned_)
     on_placement_learned_(*placements_);
   emit(e);
   if (!off) return std::nullopt;
   return Failure{Outcome::placed_off,
-                 fmt::format("part '{}' placed {:.2f} mm and {:.2f} degrees off its place at '{}' (tolerance {:.2f} mm, {:.2f} degrees)",
-                             part.name, placed.offset.mm(), placed.offset.deg(), target.name, pl.tolerance_mm, pl.tolerance_deg)};
+                 fmt::format("part '{}' placed {:.2f} mm and {:.2f} degrees off its place at '{}' "
+                             "(tolerance {:.2f} mm, {:.2f} degrees)",
+                             part.name, placed.offset.mm(), placed.offset.deg(), target.name,
+                             pl.tolerance_mm, pl.tolerance_deg)};
 }
 
 OperationReport Sequencer::run_operation(int cycle, int index, const Operation& op) {
@@ -556,8 +612,10 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
 
     // Pick.
     Aligned at_part;
-    if (auto f = align(part, OperationPhase::pick, rep.pick, at_part, ev)) return finish(f->outcome, f->detail);
-    if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev)) return finish(f->outcome, f->detail);
+    if (auto f = align(part, OperationPhase::pick, rep.pick, at_part, ev))
+      return finish(f->outcome, f->detail);
+    if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
+      return finish(f->outcome, f->detail);
 
     // Place, and look.
     Aligned at_target;
@@ -569,13 +627,14 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
           g && std::abs(geometry::wrap_angle(g->angle_rad - target.goal.angle_rad)) < 1e-9)
         viewed.goal = *g;
     for (int attempt = 0;; ++attempt) {
-      if (auto f = align(viewed, OperationPhase::place, rep.place, at_target, ev)) return finish(f->outcome, f->detail);
+      if (auto f = align(viewed, OperationPhase::place, rep.place, at_target, ev))
+        return finish(f->outcome, f->detail);
       Placed placed;
       auto f = release_at(part, target, viewed, at_target, rep.place, ev, placed, attempt > 0);
       if (!f) break;
       const Recovery& rec = cell_.recovery[f->outcome];
-      if (f->outcome != Outcome::placed_off || rec.action != RecoveryAction::retry || attempt >= rec.attempts ||
-          stop_requested_ || abort_requested_)
+      if (f->outcome != Outcome::placed_off || rec.action != RecoveryAction::retry ||
+          attempt >= rec.attempts || stop_requested_ || abort_requested_)
         return finish(f->outcome, f->detail);
       // Pick it up from where it lies, seen from here, and place it again. Not learned: the look
       // pose is this one, not the part's station's.
@@ -583,7 +642,8 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       r.kind = EventKind::step;
       r.phase = OperationPhase::place;
       r.outcome = std::string(to_string(f->outcome));
-      r.message = fmt::format("{}; retry {} of {}: picking it up again", f->detail, attempt + 1, rec.attempts);
+      r.message = fmt::format("{}; retry {} of {}: picking it up again", f->detail, attempt + 1,
+                              rec.attempts);
       emit(r);
       // From here the part is being picked up again: where it lay says nothing about the outcome.
       rep.place.clear_placed();
@@ -593,22 +653,27 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       again.look.base_T_tool = robot_.base_T_tool();
       AlignmentReport repick;
       Aligned at_again;
-      if (auto g = align(again, OperationPhase::pick, repick, at_again, ev, false, placed.seen_px)) return finish(g->outcome, g->detail);
-      if (auto g = grip_at(at_again.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
+      if (auto g = align(again, OperationPhase::pick, repick, at_again, ev, false, placed.seen_px))
+        return finish(g->outcome, g->detail);
+      if (auto g =
+              grip_at(at_again.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
         return finish(g->outcome, g->detail);
     }
     return finish(Outcome::ok, "");
   } catch (const std::exception& e) {
     // Nothing planned for this (a bug, memory, OpenCV): halt as for an abort, keep the record.
     robot_.stop();
-    return finish(Outcome::aborted, fmt::format("unexpected error: {}; STOP sent, motion latched", e.what()));
+    return finish(Outcome::aborted,
+                  fmt::format("unexpected error: {}; STOP sent, motion latched", e.what()));
   }
 }
 
-std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick, const geometry::Pose& marker_T_part_marker) {
+std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick,
+                                                     const geometry::Pose& marker_T_part_marker) {
   const Pose place = control::cam_T_goal(pick) * marker_T_part_marker.inverse();
   const Eigen::Vector3d t = place.translation();
-  if (std::hypot(t.x(), t.y()) > 1e-3 || place.linear()(2, 2) < 1.0 - 1e-9 || t.z() < 10.0 || t.z() > 5000.0)
+  if (std::hypot(t.x(), t.y()) > 1e-3 || place.linear()(2, 2) < 1.0 - 1e-9 || t.z() < 10.0 ||
+      t.z() > 5000.0)
     return std::nullopt;
   vision::AlignmentGoal g;
   g.depth_mm = t.z();
@@ -616,7 +681,9 @@ std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal
   return g;
 }
 
-JobReport Sequencer::run() { return run_from(0, 0); }
+JobReport Sequencer::run() {
+  return run_from(0, 0);
+}
 
 // The flags change under pause_mutex_: a waiter between its predicate check and its sleep would
 // otherwise miss the wake-up and stay paused through a stop or an abort.
@@ -637,7 +704,9 @@ void Sequencer::request_abort() {
   pause_cv_.notify_all();
 }
 
-void Sequencer::request_pause() { pause_requested_ = true; }
+void Sequencer::request_pause() {
+  pause_requested_ = true;
+}
 
 void Sequencer::resume() {
   {
@@ -654,8 +723,8 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
   {
     Event e;
     e.kind = EventKind::job_start;
-    e.message = fmt::format("{} operations x {} cycles, strategy {}", job_.sequence.size(), total_cycles,
-                            control::to_string(cell_.alignment.strategy));
+    e.message = fmt::format("{} operations x {} cycles, strategy {}", job_.sequence.size(),
+                            total_cycles, control::to_string(cell_.alignment.strategy));
     emit(e);
   }
   for (int cycle = first_cycle; cycle < total_cycles && !job.stopped; ++cycle) {
@@ -690,14 +759,18 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
         break;
       }
       OperationReport r = run_operation(cycle, static_cast<int>(i), job_.sequence[i]);
-      const bool holding = holding_;  // a failure between close and open leaves the part in the gripper
+      const bool holding =
+          holding_;  // a failure between close and open leaves the part in the gripper
       const Recovery& rec = cell_.recovery[r.outcome];
       if (r.outcome != Outcome::ok && (rec.action == RecoveryAction::stop || holding)) {
         job.stopped = true;
-        job.end = r.outcome == Outcome::aborted || abort_requested_ ? JobEnd::aborted : JobEnd::failed;
-        job.stop_reason = holding && rec.action != RecoveryAction::stop
-                              ? fmt::format("{} with part '{}' in the gripper: stopping instead of skipping", to_string(r.outcome), r.part)
-                              : fmt::format("{}: {}", to_string(r.outcome), r.detail);
+        job.end =
+            r.outcome == Outcome::aborted || abort_requested_ ? JobEnd::aborted : JobEnd::failed;
+        job.stop_reason =
+            holding && rec.action != RecoveryAction::stop
+                ? fmt::format("{} with part '{}' in the gripper: stopping instead of skipping",
+                              to_string(r.outcome), r.part)
+                : fmt::format("{}: {}", to_string(r.outcome), r.detail);
       }
       job.operations.push_back(std::move(r));
     }
@@ -707,7 +780,8 @@ JobReport Sequencer::run_from(int first_cycle, int first_operation, int cycles) 
     // starts from a known pose. Not after a failure (the cause is not known to be gone), never
     // after an abort, and never with a part maybe held.
     const auto& lim = cell_.limits;
-    if (auto f = move_to(cell_.robot.base_T_tool_home, lim.max_transfer_step_mm, lim.max_transfer_step_deg)) {
+    if (auto f = move_to(cell_.robot.base_T_tool_home, lim.max_transfer_step_mm,
+                         lim.max_transfer_step_deg)) {
       job.stopped = true;
       job.end = f->outcome == Outcome::aborted ? JobEnd::aborted : JobEnd::failed;
       job.stop_reason = "returning home: " + f->detail;

@@ -8,9 +8,9 @@
 // alignment from the look pose, skips the operation, or stops the job. With a part in the gripper
 // "skip" becomes "stop" (it cannot start the next pick while holding one). The look after release
 // ends a placement beyond placement.tolerance as placed_off (its retry aligns to the part where it
-// lies, picks it up and places it again) and one whose part is not seen as part_lost. Every commanded pose is
-// checked against the workspace box and the step cap before it is sent; a failed check sends
-// nothing.
+// lies, picks it up and places it again) and one whose part is not seen as part_lost. Every
+// commanded pose is checked against the workspace box and the step cap before it is sent; a failed
+// check sends nothing.
 //
 // Ending (what the daemon's stop categories rest on):
 //   - request_stop(): the operation under way finishes at its next safe boundary, then the arm
@@ -40,10 +40,10 @@
 #include <functional>
 #include <memory>
 #include <mutex>
-#include <variant>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include "lib/cell/events.hpp"
@@ -66,7 +66,8 @@ namespace parapick::cell {
 /// std::nullopt when that view is not a goal (depth and turn only): a place offset with a lateral
 /// (over 1 um) or tilted part, or a depth outside a job file's 10..5000 mm. The sequencer uses it
 /// only when its angle is the target's own goal angle (placement.equal_view).
-std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick, const geometry::Pose& marker_T_part_marker);
+std::optional<vision::AlignmentGoal> equal_view_goal(const vision::AlignmentGoal& pick,
+                                                     const geometry::Pose& marker_T_part_marker);
 
 struct AlignmentReport {
   bool done = false;
@@ -141,11 +142,12 @@ class Checkpoint {
 class Sequencer {
  public:
   /// Throws std::invalid_argument for a job without a sequence.
-  Sequencer(const config::CellConfig& cell, const config::JobConfig& job, ports::Robot& robot, ports::Camera& camera,
-            EventSink& events, ports::Truth* truth = nullptr);
+  Sequencer(const config::CellConfig& cell, const config::JobConfig& job, ports::Robot& robot,
+            ports::Camera& camera, EventSink& events, ports::Truth* truth = nullptr);
   /// The same on copies of its own: a reload of the files elsewhere never changes a running job.
-  Sequencer(std::shared_ptr<const config::CellConfig> cell, std::shared_ptr<const config::JobConfig> job,
-            ports::Robot& robot, ports::Camera& camera, EventSink& events, ports::Truth* truth = nullptr);
+  Sequencer(std::shared_ptr<const config::CellConfig> cell,
+            std::shared_ptr<const config::JobConfig> job, ports::Robot& robot,
+            ports::Camera& camera, EventSink& events, ports::Truth* truth = nullptr);
 
   /// Set before run(); nullptr (the default) records nothing.
   void set_checkpoint(Checkpoint* checkpoint) { checkpoint_ = checkpoint; }
@@ -153,14 +155,16 @@ class Sequencer {
   /// The learned first-move corrections (strategy fast, control/learned_correction.hpp) to use and
   /// add to, e.g. the daemon's, kept across jobs; `on_learned` is called after each addition (to
   /// save it). Set before run(). Without one the sequencer learns into its own, for this job only.
-  void set_corrections(control::CorrectionTable* table, std::function<void(const control::CorrectionTable&)> on_learned = {});
+  void set_corrections(control::CorrectionTable* table,
+                       std::function<void(const control::CorrectionTable&)> on_learned = {});
   const control::CorrectionTable& corrections() const { return *corrections_; }
   /// The key and context a station's correction is kept under: the phase and station name (and,
   /// for a place, the part placed: "place/slot_red/red_block", since with equal view the place
   /// goal follows the part's pick goal, and two parts placed at one target would otherwise replace
   /// each other's entry), and a fingerprint of the calibration (camera, hand-eye) and the station
   /// (look pose, marker, goal).
-  static std::string correction_key(OperationPhase phase, const config::Station& s, const std::string& part) {
+  static std::string correction_key(OperationPhase phase, const config::Station& s,
+                                    const std::string& part) {
     const std::string p(to_string(phase));
     return phase == OperationPhase::place ? p + "/" + s.name + "/" + part : p + "/" + s.name;
   }
@@ -170,13 +174,16 @@ class Sequencer {
   /// daemon's; `on_learned` after each addition. Set before run(). Without one the sequencer
   /// learns into its own, for this job only. Keys are correction_key(place, target, part), and
   /// that plus "/again" for the releases of placed_off retries.
-  void set_placements(control::PlacementTable* table, std::function<void(const control::PlacementTable&)> on_learned = {});
+  void set_placements(control::PlacementTable* table,
+                      std::function<void(const control::PlacementTable&)> on_learned = {});
   const control::PlacementTable& placements() const { return *placements_; }
 
   /// Called on run()'s thread at the start of each cycle but the first it runs, before anything of
   /// that cycle moves, with the cycle's number: a dry run restocks its simulated cell there
   /// (cell/sim_cell.hpp, resupply). Set before run(); an exception from it ends the job as failed.
-  void set_before_cycle(std::function<void(int cycle)> before_cycle) { before_cycle_ = std::move(before_cycle); }
+  void set_before_cycle(std::function<void(int cycle)> before_cycle) {
+    before_cycle_ = std::move(before_cycle);
+  }
 
   JobReport run();
   /// Runs from operation `operation` of cycle `cycle` (a resumed job); earlier ones are not run.
@@ -227,18 +234,22 @@ class Sequencer {
   /// placed_off part lies: another look pose would drop the station's entry).
   /// `first_region`: where to search first at the first look of each attempt (a re-pick's part,
   /// where the look after release saw it beside its target).
-  std::optional<Failure> align(const config::Station& station, OperationPhase phase, AlignmentReport& report,
-                               Aligned& aligned, Event base_event, bool learn = true,
+  std::optional<Failure> align(const config::Station& station, OperationPhase phase,
+                               AlignmentReport& report, Aligned& aligned, Event base_event,
+                               bool learn = true,
                                std::optional<cv::Rect> first_region = std::nullopt);
-  std::optional<Failure> align_once(const config::Station& station, AlignmentReport& report, Aligned& aligned,
-                                    Event base_event, bool learn, std::optional<cv::Rect> first_region);
+  std::optional<Failure> align_once(const config::Station& station, AlignmentReport& report,
+                                    Aligned& aligned, Event base_event, bool learn,
+                                    std::optional<cv::Rect> first_region);
   /// Releases the part at the target aligned to, looks after release, and learns the offset (a
   /// part `repicked` from the target by a placed_off retry under "<key>/again").
-  std::optional<Failure> release_at(const config::PartEntry& part, const config::TargetEntry& target,
-                                    const config::Station& viewed, const Aligned& at_target, PlaceReport& report, Event ev,
-                                    Placed& placed, bool repicked);
+  std::optional<Failure> release_at(const config::PartEntry& part,
+                                    const config::TargetEntry& target,
+                                    const config::Station& viewed, const Aligned& at_target,
+                                    PlaceReport& report, Event ev, Placed& placed, bool repicked);
   /// Back at the pose that aligned to the target: the part's marker against where it should be.
-  std::variant<Placed, Failure> look_after_release(const config::PartEntry& part, const config::TargetEntry& target,
+  std::variant<Placed, Failure> look_after_release(const config::PartEntry& part,
+                                                   const config::TargetEntry& target,
                                                    const Aligned& at_target);
   /// One stop's look: frames_per_look frames averaged; or, given `so_far` (the alignment asked to
   /// look again), its frames and new ones up to `frames` in all. `region`: search there first
@@ -248,10 +259,12 @@ class Sequencer {
                                           const vision::MarkerDetection* previous, bool first_look,
                                           const Observed* so_far = nullptr, int frames = 0,
                                           std::optional<cv::Rect> region = std::nullopt);
-  std::optional<Failure> move_to(const geometry::Pose& base_T_tool, double max_step_mm, double max_step_deg);
+  std::optional<Failure> move_to(const geometry::Pose& base_T_tool, double max_step_mm,
+                                 double max_step_deg);
   std::optional<Failure> gripper(bool closed);
   /// Approach `base_T_tool` along the tool axis from `approach_mm` away, close or open, retreat.
-  std::optional<Failure> grip_at(const geometry::Pose& base_T_tool, double approach_mm, bool close, Event ev);
+  std::optional<Failure> grip_at(const geometry::Pose& base_T_tool, double approach_mm, bool close,
+                                 Event ev);
   void emit(Event e);
   double elapsed_s() const;
 

@@ -13,7 +13,8 @@ using config::JobConfig;
 using config::MarkerEntry;
 using config::PartEntry;
 
-std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const JobConfig& job, int cycle) {
+std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const JobConfig& job,
+                                                   int cycle) {
   std::map<std::string, geometry::Pose> at;
   auto missing = [&](const std::string& name) {
     return std::find(job.sim_missing.begin(), job.sim_missing.end(), name) != job.sim_missing.end();
@@ -41,7 +42,8 @@ std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const
   for (const auto& target : job.targets)
     if (!missing(target.name)) at[target.name] = scattered(target.base_T_marker);
   if (cycle > 0) {
-    std::mt19937_64 again(cell.sim.seed ^ 0x7e5a99170ull ^ (static_cast<std::uint64_t>(cycle) * 0x9e3779b97f4a7c15ull));
+    std::mt19937_64 again(cell.sim.seed ^ 0x7e5a99170ull ^
+                          (static_cast<std::uint64_t>(cycle) * 0x9e3779b97f4a7c15ull));
     auto rescattered = scatter_from(again);
     for (const auto& part : job.parts)
       if (!missing(part.name)) at[part.name] = rescattered(part.base_T_marker);
@@ -51,7 +53,8 @@ std::map<std::string, geometry::Pose> supply_poses(const CellConfig& cell, const
 
 namespace {
 
-sim::SimObject part_object(const JobConfig& job, const PartEntry& part, const geometry::Pose& base_T_marker) {
+sim::SimObject part_object(const JobConfig& job, const PartEntry& part,
+                           const geometry::Pose& base_T_marker) {
   sim::SimObject o;
   o.name = part.name;
   o.is_part = true;
@@ -90,7 +93,8 @@ int resupply(sim::SimWorld& world, const CellConfig& cell, const JobConfig& job,
   return moved;
 }
 
-std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job, const sim::SimWorld* same_cell_as) {
+std::shared_ptr<sim::SimWorld> make_sim_world(const CellConfig& cell, const JobConfig& job,
+                                              const sim::SimWorld* same_cell_as) {
   sim::SimParams p;
   p.true_camera = cell.sim.true_camera.value_or(cell.camera);
   p.tool_T_cam_true = cell.tool_T_cam * cell.sim.hand_eye_error;

@@ -6,8 +6,8 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <optional>
@@ -62,8 +62,8 @@ class TempFile {
 std::string temp_name(const fs::path& target) {
   static std::atomic<unsigned> counter{0};
   const auto salt = std::chrono::steady_clock::now().time_since_epoch().count() & 0xffffff;
-  return (target.parent_path() /
-          fmt::format(".{}.tmp-{}-{}-{:06x}", target.filename().string(), ::getpid(), counter.fetch_add(1), salt))
+  return (target.parent_path() / fmt::format(".{}.tmp-{}-{}-{:06x}", target.filename().string(),
+                                             ::getpid(), counter.fetch_add(1), salt))
       .string();
 }
 
@@ -100,8 +100,9 @@ std::string read_file(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) fail(path, "cannot open for reading", errno);
   Fd in(fd);
-  struct stat st{};
-  if (::fstat(in.get(), &st) == 0 && S_ISDIR(st.st_mode)) throw FileError(path + ": is a directory, expected a file");
+  struct stat st {};
+  if (::fstat(in.get(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw FileError(path + ": is a directory, expected a file");
   std::string text;
   char buf[1 << 16];
   while (true) {
@@ -120,7 +121,8 @@ std::string resolve_symlinks(const std::string& path) {
     std::error_code ec;
     if (!fs::is_symlink(fs::symlink_status(p, ec))) return p.string();
     const fs::path to = fs::read_symlink(p, ec);
-    if (ec) throw FileError(fmt::format("{}: cannot read the symlink: {}", p.string(), ec.message()));
+    if (ec)
+      throw FileError(fmt::format("{}: cannot read the symlink: {}", p.string(), ec.message()));
     p = to.is_absolute() ? to : p.parent_path() / to;
   }
   throw FileError(path + ": too many levels of symbolic links (a loop?)");
@@ -128,7 +130,8 @@ std::string resolve_symlinks(const std::string& path) {
 
 bool stays_inside(std::string_view relative) {
   const fs::path p{std::string(relative)};
-  if (relative.empty() || p.is_absolute() || p.has_root_name() || p.has_root_directory()) return false;
+  if (relative.empty() || p.is_absolute() || p.has_root_name() || p.has_root_directory())
+    return false;
   int depth = 0;
   for (const auto& part : p) {
     if (part == "..") {
@@ -140,11 +143,13 @@ bool stays_inside(std::string_view relative) {
   return depth > 0;
 }
 
-void write_file_atomically(const std::string& path, std::string_view bytes, const WriteOptions& options) {
+void write_file_atomically(const std::string& path, std::string_view bytes,
+                           const WriteOptions& options) {
   // What the path finally names decides: a device or a pipe cannot be replaced, only written.
-  struct stat old{};
+  struct stat old {};
   if (::stat(path.c_str(), &old) == 0 && !S_ISREG(old.st_mode)) {
-    if (S_ISDIR(old.st_mode)) throw FileError(path + ": is a directory, cannot be replaced by a file");
+    if (S_ISDIR(old.st_mode))
+      throw FileError(path + ": is a directory, cannot be replaced by a file");
     return write_in_place(path, bytes);
   }
   const fs::path target(resolve_symlinks(path));
@@ -153,8 +158,9 @@ void write_file_atomically(const std::string& path, std::string_view bytes, cons
     existing = old;
     // A rename would get past a read-only file whose directory is writable: honour the mode.
     if (::access(target.c_str(), W_OK) != 0)
-      throw FileError(fmt::format("{}: is read-only (mode {:04o}); make it writable to let parapick change it", path,
-                                  old.st_mode & 07777));
+      throw FileError(
+          fmt::format("{}: is read-only (mode {:04o}); make it writable to let parapick change it",
+                      path, old.st_mode & 07777));
   } else if (errno != ENOENT) {
     fail(path, "cannot write", errno);
   }
@@ -165,35 +171,50 @@ void write_file_atomically(const std::string& path, std::string_view bytes, cons
   int fd = -1;
   for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
     std::string name = temp_name(target);
-    fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, existing ? 0600 : options.new_file_mode);
-    if (fd >= 0) tmp.emplace(std::move(name));
-    else if (errno != EEXIST) break;
+    fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC,
+                existing ? 0600 : options.new_file_mode);
+    if (fd >= 0)
+      tmp.emplace(std::move(name));
+    else if (errno != EEXIST)
+      break;
   }
   if (fd < 0)
-    fail(path, fmt::format("cannot create a file in {}", target.parent_path().empty() ? "." : target.parent_path().string()), errno);
+    fail(path,
+         fmt::format("cannot create a file in {}",
+                     target.parent_path().empty() ? "." : target.parent_path().string()),
+         errno);
   Fd out(fd);
   write_all(out.get(), bytes, path);
   if (existing) {
-    struct stat now{};
+    struct stat now {};
     if (::fstat(out.get(), &now) != 0) fail(path, "cannot write", errno);
     // Owner first: chown clears set-id bits, the chmod after it puts the mode back whole.
     if ((now.st_uid != existing->st_uid || now.st_gid != existing->st_gid) &&
         ::fchown(out.get(), existing->st_uid, existing->st_gid) != 0 && options.owner_required)
-      throw FileError(fmt::format("{}: cannot keep its owner {}:{} (this process is {}:{}; write it as its owner or as root; "
-                                  "under parapick.service, chown is not allowed at all): {}",
-                                  path, existing->st_uid, existing->st_gid, ::geteuid(), ::getegid(), std::strerror(errno)));
-    if (::fchmod(out.get(), existing->st_mode & 07777) != 0) fail(path, "cannot keep its mode", errno);
+      throw FileError(
+          fmt::format("{}: cannot keep its owner {}:{} (this process is {}:{}; write it as its "
+                      "owner or as root; "
+                      "under parapick.service, chown is not allowed at all): {}",
+                      path, existing->st_uid, existing->st_gid, ::geteuid(), ::getegid(),
+                      std::strerror(errno)));
+    if (::fchmod(out.get(), existing->st_mode & 07777) != 0)
+      fail(path, "cannot keep its mode", errno);
   }
   if (::fsync(out.get()) != 0) fail(path, "cannot write (fsync)", errno);
   if (const int e = out.close()) fail(path, "cannot write (close)", e);
   if (::rename(tmp->path().c_str(), target.c_str()) != 0) fail(path, "cannot replace", errno);
   tmp->committed();
 
-  const std::string dir = target.parent_path().empty() ? std::string(".") : target.parent_path().string();
+  const std::string dir =
+      target.parent_path().empty() ? std::string(".") : target.parent_path().string();
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) fail(path, "written, but its directory cannot be opened to make the rename durable", errno);
+  if (dfd < 0)
+    fail(path, "written, but its directory cannot be opened to make the rename durable", errno);
   Fd d(dfd);
-  if (::fsync(d.get()) != 0) fail(path, "written, but its directory cannot be synced (the rename may not survive a power cut)", errno);
+  if (::fsync(d.get()) != 0)
+    fail(path,
+         "written, but its directory cannot be synced (the rename may not survive a power cut)",
+         errno);
 }
 
 }  // namespace parapick::common

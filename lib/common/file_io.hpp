@@ -6,10 +6,10 @@
 // produce a whole file, the later rename wins.
 #pragma once
 
+#include <sys/types.h>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <sys/types.h>
 
 namespace parapick::common {
 
@@ -45,7 +45,8 @@ struct WriteOptions {
 /// has no write bit for this process), the disk is full, the owner cannot be kept (only root may
 /// give a file away; see owner_required), a symlink loop. A failure of the final directory
 /// sync is reported too: the new content is in place, its durability is not certain.
-void write_file_atomically(const std::string& path, std::string_view bytes, const WriteOptions& options = {});
+void write_file_atomically(const std::string& path, std::string_view bytes,
+                           const WriteOptions& options = {});
 
 /// Writes all of `bytes` to `fd`, through partial writes and EINTR. False on failure, with errno
 /// set (a full disk: ENOSPC or EFBIG); what was written before the failure stays written.

@@ -37,14 +37,26 @@ std::string json_escape(const std::string& s) {
   out.reserve(s.size() + 2);
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
-        if (c < 0x20) out += fmt::format("\\u{:04x}", c);
-        else out += static_cast<char>(c);
+        if (c < 0x20)
+          out += fmt::format("\\u{:04x}", c);
+        else
+          out += static_cast<char>(c);
     }
   }
   return out;
@@ -62,15 +74,20 @@ void Json::write(std::string& out, int indent, int level) const {
   } else if (const bool* b = std::get_if<bool>(&v_)) {
     out += *b ? "true" : "false";
   } else if (const double* d = std::get_if<double>(&v_)) {
-    if (!std::isfinite(*d)) out += "null";
-    else if (*d == std::floor(*d) && std::abs(*d) < 1e15) out += fmt::format("{}", static_cast<std::int64_t>(*d));
-    else out += fmt::format("{}", *d);  // shortest round-trip form
+    if (!std::isfinite(*d))
+      out += "null";
+    else if (*d == std::floor(*d) && std::abs(*d) < 1e15)
+      out += fmt::format("{}", static_cast<std::int64_t>(*d));
+    else
+      out += fmt::format("{}", *d);  // shortest round-trip form
   } else if (const std::string* s = std::get_if<std::string>(&v_)) {
     out += '"' + json_escape(*s) + '"';
   } else if (const Array* a = std::get_if<Array>(&v_)) {
     // Arrays of numbers stay on one line: corners and matrices read better that way.
     bool flat = true;
-    for (const auto& e : *a) flat = flat && (std::holds_alternative<double>(e.v_) || std::holds_alternative<std::nullptr_t>(e.v_));
+    for (const auto& e : *a)
+      flat = flat &&
+             (std::holds_alternative<double>(e.v_) || std::holds_alternative<std::nullptr_t>(e.v_));
     out += '[';
     for (std::size_t i = 0; i < a->size(); ++i) {
       if (i) out += flat && indent >= 0 ? ", " : ",";

@@ -18,7 +18,8 @@ bool JsonReader::fail(const char* expected) {
 }
 
 void JsonReader::skip_ws() {
-  while (p_ < s_.size() && (s_[p_] == ' ' || s_[p_] == '\t' || s_[p_] == '\n' || s_[p_] == '\r')) ++p_;
+  while (p_ < s_.size() && (s_[p_] == ' ' || s_[p_] == '\t' || s_[p_] == '\n' || s_[p_] == '\r'))
+    ++p_;
 }
 
 bool JsonReader::parse(std::string_view line) {
@@ -68,11 +69,21 @@ std::string_view JsonReader::string() {
     }
     const char c = raw[++i];
     switch (c) {
-      case 'n': out += '\n'; break;
-      case 't': out += '\t'; break;
-      case 'r': out += '\r'; break;
-      case 'b': out += '\b'; break;
-      case 'f': out += '\f'; break;
+      case 'n':
+        out += '\n';
+        break;
+      case 't':
+        out += '\t';
+        break;
+      case 'r':
+        out += '\r';
+        break;
+      case 'b':
+        out += '\b';
+        break;
+      case 'f':
+        out += '\f';
+        break;
       case 'u': {
         if (i + 4 >= raw.size()) {
           fail("four hex digits");
@@ -85,7 +96,8 @@ std::string_view JsonReader::string() {
           return {};
         }
         i += 4;
-        if (cp < 0x80) out += static_cast<char>(cp);
+        if (cp < 0x80)
+          out += static_cast<char>(cp);
         else if (cp < 0x800) {
           out += static_cast<char>(0xC0 | (cp >> 6));
           out += static_cast<char>(0x80 | (cp & 0x3F));
@@ -96,8 +108,14 @@ std::string_view JsonReader::string() {
         }
         break;
       }
-      case '"': case '\\': case '/': out += c; break;
-      default: fail("a valid escape"); return {};
+      case '"':
+      case '\\':
+      case '/':
+        out += c;
+        break;
+      default:
+        fail("a valid escape");
+        return {};
     }
   }
   decoded_.push_back(std::move(out));
@@ -136,8 +154,10 @@ std::uint32_t JsonReader::value(std::size_t depth) {
       value(depth + 1);
       if (failed_) return index;
       if (obj) pool_[child].key = key;
-      if (prev) pool_[prev].next = child;
-      else v().first = child;
+      if (prev)
+        pool_[prev].next = child;
+      else
+        v().first = child;
       prev = child;
       ++v().count;
       skip_ws();
@@ -183,8 +203,10 @@ std::uint32_t JsonReader::value(std::size_t depth) {
     return p_ > from;
   };
   if (p_ < s_.size() && s_[p_] == '-') ++p_;
-  if (p_ < s_.size() && s_[p_] == '0') ++p_;
-  else if (!digits()) return fail("a value"), index;
+  if (p_ < s_.size() && s_[p_] == '0')
+    ++p_;
+  else if (!digits())
+    return fail("a value"), index;
   if (p_ < s_.size() && s_[p_] == '.') {
     ++p_;
     if (!digits()) return fail("digits after '.'"), index;
@@ -202,13 +224,15 @@ std::uint32_t JsonReader::value(std::size_t depth) {
 double JsonReader::number(const Value& v) {
   if (v.type != Type::number) return 0.0;
   double d = 0.0;
-  std::from_chars(v.text.data(), v.text.data() + v.text.size(), d);  // the grammar was checked when parsed
+  std::from_chars(v.text.data(), v.text.data() + v.text.size(),
+                  d);  // the grammar was checked when parsed
   return d;
 }
 
 const JsonReader::Value* JsonReader::find(const Value& object, std::string_view key) const {
   if (object.type != Type::object) return nullptr;
-  for (std::uint32_t i = object.count ? object.first : 0, n = 0; n < object.count; ++n, i = pool_[i].next)
+  for (std::uint32_t i = object.count ? object.first : 0, n = 0; n < object.count;
+       ++n, i = pool_[i].next)
     if (pool_[i].key == key) return &pool_[i];
   return nullptr;
 }

@@ -18,11 +18,11 @@ class JsonReader {
   struct Value {
     Type type = Type::null;
     bool boolean = false;
-    std::string_view text;        ///< string value; a number's digits (number() converts)
-    std::string_view key;         ///< object members: the key
-    std::uint32_t first = 0;      ///< arrays and objects: index of the first child in the pool
-    std::uint32_t count = 0;      ///< children
-    std::uint32_t next = 0;       ///< the next sibling (0: none)
+    std::string_view text;    ///< string value; a number's digits (number() converts)
+    std::string_view key;     ///< object members: the key
+    std::uint32_t first = 0;  ///< arrays and objects: index of the first child in the pool
+    std::uint32_t count = 0;  ///< children
+    std::uint32_t next = 0;   ///< the next sibling (0: none)
   };
 
   /// Parses `line`; the views returned stay valid until the next parse() and while `line` lives.

@@ -14,20 +14,20 @@
 #include "lib/config/log_policy.hpp"
 #include "lib/config/recovery_policy.hpp"
 #include "lib/control/alignment.hpp"
+#include "lib/control/learned_correction.hpp"
 #include "lib/control/placement_offset.hpp"
 #include "lib/geometry/pose.hpp"
 #include "lib/sim/world.hpp"
 #include "lib/vision/camera_model.hpp"
-#include "lib/control/learned_correction.hpp"
 #include "lib/vision/detector.hpp"
 
 namespace parapick::config {
 
 struct RobotConfig {
   std::string driver = "fake";  ///< "fake" (the simulated cell) or "hiwin" (the `hiwin:` section)
-  std::chrono::milliseconds move_timeout{30000};     ///< longest a single move may take
+  std::chrono::milliseconds move_timeout{30000};  ///< longest a single move may take
   std::chrono::milliseconds gripper_timeout{3000};
-  std::chrono::milliseconds settle{150};            ///< wait after a move before using a frame
+  std::chrono::milliseconds settle{150};  ///< wait after a move before using a frame
   geometry::Pose base_T_tool_home = geometry::Pose::Identity();  ///< where a job starts and ends
 };
 
@@ -42,14 +42,16 @@ struct Limits {
   std::chrono::milliseconds frame_timeout{2000};
 
   bool in_workspace(const Eigen::Vector3d& p_mm) const {
-    return (p_mm.array() >= workspace_min_mm.array()).all() && (p_mm.array() <= workspace_max_mm.array()).all();
+    return (p_mm.array() >= workspace_min_mm.array()).all() &&
+           (p_mm.array() <= workspace_max_mm.array()).all();
   }
 };
 
 /// The simulated cell's truth: how the real cell differs from this configuration.
 struct SimConfig {
   std::optional<vision::CameraModel> true_camera;  ///< default: exactly the configured camera
-  geometry::Pose hand_eye_error = geometry::Pose::Identity();  ///< true tool_T_cam = configured * this
+  geometry::Pose hand_eye_error =
+      geometry::Pose::Identity();  ///< true tool_T_cam = configured * this
   sim::KinematicError kinematics;
   sim::MotionTime motion;
   double time_scale = 0.0;  ///< 0: moves take no wall time; 1: real time
@@ -91,18 +93,18 @@ struct PlacementConfig {
 struct CellConfig {
   std::string source;
   vision::CameraModel camera;
-  CaptureConfig capture;         ///< where frames come from on the real cell
+  CaptureConfig capture;  ///< where frames come from on the real cell
   vision::DetectorOptions detector;
   geometry::Pose tool_T_cam = geometry::Pose::Identity();  ///< hand-eye calibration
   RobotConfig robot;
-  HiwinConfig hiwin;             ///< used when robot.driver is "hiwin"
+  HiwinConfig hiwin;  ///< used when robot.driver is "hiwin"
   control::AlignmentConfig alignment;
-  control::LearnConfig learn;    ///< strategy.learn: the fast strategy's steady-state correction
-  int frames_per_look = 1;       ///< frames averaged at each stop (fast strategy)
-  int detection_attempts = 3;    ///< new frames tried before "not found" at one stop
+  control::LearnConfig learn;  ///< strategy.learn: the fast strategy's steady-state correction
+  int frames_per_look = 1;     ///< frames averaged at each stop (fast strategy)
+  int detection_attempts = 3;  ///< new frames tried before "not found" at one stop
   Limits limits;
   RecoveryPolicy recovery;
-  LogPolicy logging;             ///< the event log and failure snapshots (log_policy.hpp)
+  LogPolicy logging;                 ///< the event log and failure snapshots (log_policy.hpp)
   std::optional<CheckConfig> check;  ///< the calibration check (parapick check)
   ServiceConfig service;
   PlacementConfig placement;

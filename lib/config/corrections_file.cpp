@@ -5,15 +5,15 @@
 
 #include <cerrno>
 #include <cmath>
-#include <optional>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
-#include "lib/config/config_error.hpp"
 #include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
+#include "lib/config/config_error.hpp"
 
 namespace parapick::config {
 
@@ -27,28 +27,34 @@ void write_corrections(const std::string& path, const control::CorrectionTable& 
     const Eigen::Vector3d& t = c.cam_T_correction.translation();
     Json e = Json::object();
     e.set("context", fmt::format("{:016x}", c.context)).set("samples", c.samples);
-    e.set("t_mm", Json::array({t.x(), t.y(), t.z()})).set("r_deg", Json::array({r.x(), r.y(), r.z()}));
+    e.set("t_mm", Json::array({t.x(), t.y(), t.z()}))
+        .set("r_deg", Json::array({r.x(), r.y(), r.z()}));
     all.set(key, e);
   }
   Json j = Json::object();
   j.set("schema", kCorrectionsSchema).set("corrections", all);
-  common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640, .owner_required = false});
+  common::write_file_atomically(path, j.dump(2) + "\n",
+                                {.new_file_mode = 0640, .owner_required = false});
 }
 
 namespace {
 
 // The file's YAML (JSON is YAML) once its schema is checked; nullopt when there is no file.
-std::optional<YAML::Node> load_learned(const std::string& path, const char* schema, const char* what) {
+std::optional<YAML::Node> load_learned(const std::string& path, const char* schema,
+                                       const char* what) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec) && !ec) return std::nullopt;
   std::ifstream in(path);
-  if (!in) throw ConfigError(path, 0, 0, "", fmt::format("cannot read the {} file: {}", what, std::strerror(errno)));
+  if (!in)
+    throw ConfigError(path, 0, 0, "",
+                      fmt::format("cannot read the {} file: {}", what, std::strerror(errno)));
   std::stringstream text;
   text << in.rdbuf();
   try {
     YAML::Node n = YAML::Load(text.str());
     if (!n["schema"] || n["schema"].as<std::string>() != schema)
-      throw ConfigError(path, 0, 0, "schema", fmt::format("not {}: written by another version?", schema));
+      throw ConfigError(path, 0, 0, "schema",
+                        fmt::format("not {}: written by another version?", schema));
     return n;
   } catch (const YAML::Exception& e) {
     throw ConfigError(path, 0, 0, "", fmt::format("damaged {} file: {}", what, e.what()));
@@ -67,16 +73,20 @@ bool read_corrections(const std::string& path, control::CorrectionTable& table) 
       control::LearnedCorrection c;
       c.context = std::stoull(e["context"].as<std::string>(), nullptr, 16);
       c.samples = e["samples"].as<int>();
-      const Eigen::Vector3d t(e["t_mm"][0].as<double>(), e["t_mm"][1].as<double>(), e["t_mm"][2].as<double>());
-      const Eigen::Vector3d r(e["r_deg"][0].as<double>(), e["r_deg"][1].as<double>(), e["r_deg"][2].as<double>());
+      const Eigen::Vector3d t(e["t_mm"][0].as<double>(), e["t_mm"][1].as<double>(),
+                              e["t_mm"][2].as<double>());
+      const Eigen::Vector3d r(e["r_deg"][0].as<double>(), e["r_deg"][1].as<double>(),
+                              e["r_deg"][2].as<double>());
       // A correction is small (the learner rejects residuals over a few mm and degrees): anything
       // large is damage, not a correction to apply to a move.
       if (!t.allFinite() || !r.allFinite() || c.samples < 0 || t.norm() > 100.0 || r.norm() > 30.0)
-        throw ConfigError(path, 0, 0, "corrections." + key,
-                          "damaged: t_mm must be finite and under 100 mm, r_deg under 30 degrees, samples >= 0");
+        throw ConfigError(
+            path, 0, 0, "corrections." + key,
+            "damaged: t_mm must be finite and under 100 mm, r_deg under 30 degrees, samples >= 0");
       const double angle = geometry::deg_to_rad(r.norm());
-      const Eigen::Matrix3d rot =
-          angle > 0 ? Eigen::AngleAxisd(angle, r.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d rot = angle > 0
+                                      ? Eigen::AngleAxisd(angle, r.normalized()).toRotationMatrix()
+                                      : Eigen::Matrix3d::Identity();
       c.cam_T_correction = geometry::make_pose(rot, t);
       table.set(key, c);
     }
@@ -92,14 +102,16 @@ void write_placements(const std::string& path, const control::PlacementTable& ta
   Json all = Json::object();
   for (const auto& [key, p] : table.entries()) {
     Json errors = Json::array();
-    for (const auto& e : p.errors) errors.push(Json::array({e.x_mm, e.y_mm, geometry::rad_to_deg(e.yaw_rad)}));
+    for (const auto& e : p.errors)
+      errors.push(Json::array({e.x_mm, e.y_mm, geometry::rad_to_deg(e.yaw_rad)}));
     Json e = Json::object();
     e.set("context", fmt::format("{:016x}", p.context)).set("errors", errors);
     all.set(key, e);
   }
   Json j = Json::object();
   j.set("schema", kPlacementsSchema).set("placements", all);
-  common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640, .owner_required = false});
+  common::write_file_atomically(path, j.dump(2) + "\n",
+                                {.new_file_mode = 0640, .owner_required = false});
 }
 
 bool read_placements(const std::string& path, control::PlacementTable& table) {
@@ -111,10 +123,13 @@ bool read_placements(const std::string& path, control::PlacementTable& table) {
       control::LearnedPlacement p;
       p.context = std::stoull(kv.second["context"].as<std::string>(), nullptr, 16);
       for (const auto& e : kv.second["errors"]) {
-        const control::PlanarOffset o{e[0].as<double>(), e[1].as<double>(), geometry::deg_to_rad(e[2].as<double>())};
+        const control::PlanarOffset o{e[0].as<double>(), e[1].as<double>(),
+                                      geometry::deg_to_rad(e[2].as<double>())};
         // The learner keeps samples of a few mm and degrees at most: anything large is damage.
-        if (!std::isfinite(o.x_mm) || !std::isfinite(o.y_mm) || !std::isfinite(o.yaw_rad) || o.mm() > 100.0 || o.deg() > 30.0)
-          throw ConfigError(path, 0, 0, "placements." + key, "damaged: errors must be finite, under 100 mm and 30 degrees");
+        if (!std::isfinite(o.x_mm) || !std::isfinite(o.y_mm) || !std::isfinite(o.yaw_rad) ||
+            o.mm() > 100.0 || o.deg() > 30.0)
+          throw ConfigError(path, 0, 0, "placements." + key,
+                            "damaged: errors must be finite, under 100 mm and 30 degrees");
         p.errors.push_back(o);
       }
       table.set(key, std::move(p));

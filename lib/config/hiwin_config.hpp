@@ -69,15 +69,15 @@ struct HiwinConfig : common::ModbusLink {
   int gripper_do = 1;
   bool gripper_closed_when_on = true;
   std::chrono::milliseconds gripper_time{300};  ///< the gripper's own actuation time
-  std::optional<int> part_present_di;            ///< DIn that reads 1 while a part is held
+  std::optional<int> part_present_di;           ///< DIn that reads 1 while a part is held
 
   // The hardened move sequence (shared/HIWIN.md).
-  std::chrono::milliseconds start_timeout{300};   ///< motion state must leave idle this soon
+  std::chrono::milliseconds start_timeout{300};  ///< motion state must leave idle this soon
   std::chrono::milliseconds poll_interval{5};
-  double expected_speed_mm_s = 100.0;   ///< the finish deadline is length / speed + margin,
-  double expected_speed_deg_s = 30.0;   ///< capped by the caller's deadline
+  double expected_speed_mm_s = 100.0;  ///< the finish deadline is length / speed + margin,
+  double expected_speed_deg_s = 30.0;  ///< capped by the caller's deadline
   std::chrono::milliseconds finish_margin{2000};
-  double arrive_tolerance_mm = 0.05;    ///< pose read back vs target
+  double arrive_tolerance_mm = 0.05;  ///< pose read back vs target
   double arrive_tolerance_deg = 0.05;
 };
 

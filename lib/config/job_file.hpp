@@ -17,7 +17,7 @@ namespace parapick::config {
 
 struct MarkerEntry {
   vision::MarkerSpec spec;
-  vision::AlignmentGoal goal;  ///< default goal for this marker (theta_g, h_g)
+  vision::AlignmentGoal goal;         ///< default goal for this marker (theta_g, h_g)
   cv::Vec3d colour_bgr{40, 40, 200};  ///< how the simulated cell paints it (from the appearance)
 };
 
@@ -41,8 +41,9 @@ struct Station {  ///< what parts and targets share
 };
 
 struct PartEntry : Station {
-  geometry::Pose marker_T_grasp = geometry::Pose::Identity();  ///< the tool at the grasp, in the marker frame
-  double height_mm = 20.0;  ///< the marker is on the part's top, this far above the table
+  geometry::Pose marker_T_grasp =
+      geometry::Pose::Identity();  ///< the tool at the grasp, in the marker frame
+  double height_mm = 20.0;         ///< the marker is on the part's top, this far above the table
 };
 
 struct TargetEntry : Station {
@@ -67,8 +68,8 @@ struct JobConfig {
   /// e.g. to start from the paper's published views.
   bool sim_exact_positions = false;
   /// Simulation only, to rehearse failures: parts or targets whose markers are not in the
-  /// simulated cell (a removed marker), and moves (1-based, counted per simulated cell) at which the
-  /// fake robot reports a fault instead of moving.
+  /// simulated cell (a removed marker), and moves (1-based, counted per simulated cell) at which
+  /// the fake robot reports a fault instead of moving.
   std::vector<std::string> sim_missing;
   std::vector<int> sim_robot_fault_moves;
   /// Moves at which the fake robot throws an error that is not a RobotError (a bug's stand-in).

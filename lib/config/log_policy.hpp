@@ -10,14 +10,14 @@
 namespace parapick::config {
 
 struct SnapshotPolicy {
-  int max_files = 200;                       ///< failure snapshots kept (the oldest go first)
+  int max_files = 200;  ///< failure snapshots kept (the oldest go first)
   std::uint64_t max_total_bytes = 200ull << 20;
-  int last_events = 50;                      ///< events saved with each snapshot
+  int last_events = 50;  ///< events saved with each snapshot
 };
 
 struct LogPolicy {
-  std::string dir;                           ///< empty: no event log unless a command names one
-  bool per_shift = false;                    ///< one file per shift instead of per day
+  std::string dir;         ///< empty: no event log unless a command names one
+  bool per_shift = false;  ///< one file per shift instead of per day
   std::vector<int> shift_starts_min{360, 840, 1320};  ///< local time of day, minutes, ascending
   std::uint64_t max_total_bytes = 1000ull << 20;      ///< all events-*.jsonl files together
   SnapshotPolicy snapshots;

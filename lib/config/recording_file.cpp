@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "lib/config/config_error.hpp"
 #include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
+#include "lib/config/config_error.hpp"
 
 namespace parapick::config {
 
@@ -29,7 +29,9 @@ Json pose_json(const geometry::Pose& p) {
 
 std::string read_all(const std::filesystem::path& p) {
   std::ifstream in(p);
-  if (!in) throw ConfigError(p.string(), 0, 0, "", "cannot open: is this a recording directory (parapick run --record DIR)?");
+  if (!in)
+    throw ConfigError(p.string(), 0, 0, "",
+                      "cannot open: is this a recording directory (parapick run --record DIR)?");
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
@@ -37,10 +39,14 @@ std::string read_all(const std::filesystem::path& p) {
 
 const char* call_name(Interaction::Call c) {
   switch (c) {
-    case Interaction::Call::pose: return "pose";
-    case Interaction::Call::move: return "move";
-    case Interaction::Call::gripper: return "gripper";
-    case Interaction::Call::frame: return "frame";
+    case Interaction::Call::pose:
+      return "pose";
+    case Interaction::Call::move:
+      return "move";
+    case Interaction::Call::gripper:
+      return "gripper";
+    case Interaction::Call::frame:
+      return "frame";
   }
   return "?";
 }
@@ -51,10 +57,18 @@ std::string to_line(const Interaction& i) {
   Json o = Json::object();
   o.set("call", call_name(i.call));
   switch (i.call) {
-    case Interaction::Call::pose: o.set("pose", pose_json(i.pose)); break;
-    case Interaction::Call::move: o.set("target", pose_json(i.pose)); break;
-    case Interaction::Call::gripper: o.set("closed", i.closed); break;
-    case Interaction::Call::frame: o.set("file", i.file); break;
+    case Interaction::Call::pose:
+      o.set("pose", pose_json(i.pose));
+      break;
+    case Interaction::Call::move:
+      o.set("target", pose_json(i.pose));
+      break;
+    case Interaction::Call::gripper:
+      o.set("closed", i.closed);
+      break;
+    case Interaction::Call::frame:
+      o.set("file", i.file);
+      break;
   }
   if (i.error_kind) {
     Json e = Json::object();
@@ -76,7 +90,9 @@ Recording load_recording(const std::string& dir) {
   for (std::string line; std::getline(in, line);) {
     ++line_no;
     if (line.empty()) continue;
-    auto fail = [&](const std::string& why) { throw ConfigError(ip.string(), line_no, 1, "", why); };
+    auto fail = [&](const std::string& why) {
+      throw ConfigError(ip.string(), line_no, 1, "", why);
+    };
     YAML::Node n;
     try {
       n = YAML::Load(line);
@@ -87,7 +103,8 @@ Recording load_recording(const std::string& dir) {
     const std::string call = n["call"] ? n["call"].as<std::string>() : "";
     auto pose = [&](const char* key) {
       const YAML::Node m = n[key]["m"];
-      if (!m || !m.IsSequence() || m.size() != 12) fail(fmt::format("{}: expected {{\"m\": [12 numbers]}}", key));
+      if (!m || !m.IsSequence() || m.size() != 12)
+        fail(fmt::format("{}: expected {{\"m\": [12 numbers]}}", key));
       geometry::Pose p = geometry::Pose::Identity();
       for (int k = 0; k < 9; ++k) p.linear()(k / 3, k % 3) = m[k].as<double>();
       for (int k = 0; k < 3; ++k) p.translation()(k) = m[9 + k].as<double>();
@@ -109,7 +126,9 @@ Recording load_recording(const std::string& dir) {
         // A recording names its frames relative to itself; a path that climbs out of it would make
         // replay read whatever file the line names.
         if (!common::stays_inside(i.file))
-          fail(fmt::format("file '{}' is not inside the recording directory (a relative path without '..' is)", i.file));
+          fail(fmt::format(
+              "file '{}' is not inside the recording directory (a relative path without '..' is)",
+              i.file));
       } else {
         fail(fmt::format("call '{}' is not allowed: pose, move, gripper or frame", call));
       }

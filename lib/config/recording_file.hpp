@@ -9,7 +9,8 @@
 //       {"call":"move","target":P[,"error":E]}          move_ptp() and how it ended
 //       {"call":"gripper","closed":B[,"error":E]}       set_gripper()
 //       {"call":"frame","file":"frames/000001.png"[,"error":"..."]}
-//     P = {"m":[12 numbers: rotation rows, then translation mm]} (exact); E = {"kind":K,"message":M}
+//     P = {"m":[12 numbers: rotation rows, then translation mm]} (exact); E =
+//     {"kind":K,"message":M}
 //   frames/NNNNNN.png        every frame the controller was given (lossless)
 //   events.jsonl             the events, without their timing and the simulation's truth
 //                            (lib/cell/events.hpp, canonical_event_line)
@@ -30,9 +31,9 @@ struct Interaction {
   enum class Call { pose, move, gripper, frame };
   Call call = Call::pose;
   geometry::Pose pose = geometry::Pose::Identity();  ///< pose: the result; move: the target
-  bool closed = false;                                ///< gripper
-  std::string file;                                   ///< frame, relative to the recording
-  std::optional<int> error_kind;                      ///< RobotError::Kind as int; frames: 0
+  bool closed = false;                               ///< gripper
+  std::string file;                                  ///< frame, relative to the recording
+  std::optional<int> error_kind;                     ///< RobotError::Kind as int; frames: 0
   std::string error_message;
 };
 

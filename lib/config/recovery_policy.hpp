@@ -20,12 +20,14 @@ enum class Outcome {
   robot_fault,
   camera_fault,
   link_lost,
-  part_not_gripped,   ///< the gripper closed on nothing
-  placed_off,         ///< the look after release saw the part beyond placement.tolerance
-  part_lost,          ///< the look after release did not see the part where it was released
+  part_not_gripped,  ///< the gripper closed on nothing
+  placed_off,        ///< the look after release saw the part beyond placement.tolerance
+  part_lost,         ///< the look after release did not see the part where it was released
   // Not in the cell file's recovery: these always stop the job.
-  aborted,            ///< halted by a STOP (ctl abort, a signal, the pendant) or an unexpected error; motion latched
-  state_not_saved,    ///< the state file could not record a step a restart depends on: nothing more was commanded
+  aborted,  ///< halted by a STOP (ctl abort, a signal, the pendant) or an unexpected error; motion
+            ///< latched
+  state_not_saved,  ///< the state file could not record a step a restart depends on: nothing more
+                    ///< was commanded
 };
 inline constexpr std::size_t kOutcomeCount = 15;
 /// The outcomes the cell file's recovery may configure (1 .. this - 1).

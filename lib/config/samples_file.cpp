@@ -29,12 +29,16 @@ std::vector<PoseSample> load_samples_file(const std::string& path) {
 }
 
 std::string samples_file_text(const std::vector<PoseSample>& samples) {
-  std::string out = "# parapick hand-eye samples: the robot's pose (as the controller reported it) and the image\n"
-                    "# taken there of a board that stayed put. Images are relative to this file.\nsamples:\n";
+  std::string out =
+      "# parapick hand-eye samples: the robot's pose (as the controller reported it) and the "
+      "image\n"
+      "# taken there of a board that stayed put. Images are relative to this file.\nsamples:\n";
   for (const auto& s : samples) {
     const auto p = geometry::xyzabc_from_pose(s.base_T_tool);
-    out += fmt::format("  - {{image: {}, base_T_tool: {{xyz_mm: [{:.4f}, {:.4f}, {:.4f}], abc_deg: [{:.5f}, {:.5f}, {:.5f}]}}}}\n",
-                       s.image, p.x_mm, p.y_mm, p.z_mm, p.a_deg, p.b_deg, p.c_deg);
+    out += fmt::format(
+        "  - {{image: {}, base_T_tool: {{xyz_mm: [{:.4f}, {:.4f}, {:.4f}], abc_deg: [{:.5f}, "
+        "{:.5f}, {:.5f}]}}}}\n",
+        s.image, p.x_mm, p.y_mm, p.z_mm, p.a_deg, p.b_deg, p.c_deg);
   }
   return out;
 }
@@ -44,7 +48,8 @@ std::vector<geometry::Pose> load_poses_file(const std::string& path) {
   root.only_keys({"poses"});
   const auto list = root.at("poses");
   list.require_sequence();
-  if (list.size() < 3) list.fail(fmt::format("{} poses: at least 3 are needed, 10 or more recommended", list.size()));
+  if (list.size() < 3)
+    list.fail(fmt::format("{} poses: at least 3 are needed, 10 or more recommended", list.size()));
   std::vector<geometry::Pose> out;
   for (std::size_t i = 0; i < list.size(); ++i) out.push_back(detail::read_pose(list.at(i)));
   return out;

@@ -8,15 +8,16 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "lib/config/config_error.hpp"
 #include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
 #include "lib/common/time.hpp"
+#include "lib/config/config_error.hpp"
 
 namespace parapick::config {
 
 std::string unknown_phase_note(std::string_view phase) {
-  return fmt::format("unknown phase '{}' in the state file: answer `parapick ctl ack skip` to go on", phase);
+  return fmt::format(
+      "unknown phase '{}' in the state file: answer `parapick ctl ack skip` to go on", phase);
 }
 
 std::uint64_t text_digest(const std::string& text) {
@@ -30,7 +31,9 @@ std::uint64_t text_digest(const std::string& text) {
 
 void write_state(const std::string& path, const RunState& s) {
   common::Json j = common::Json::object();
-  j.set("schema", kStateSchema).set("job", s.job).set("job_digest", fmt::format("{:016x}", s.job_digest));
+  j.set("schema", kStateSchema)
+      .set("job", s.job)
+      .set("job_digest", fmt::format("{:016x}", s.job_digest));
   j.set("cycles", s.cycles).set("cycle", s.cycle).set("operation", s.operation).set("part", s.part);
   j.set("phase", std::string(to_string(s.phase)));
   if (!s.note.empty()) j.set("note", s.note);
@@ -38,7 +41,8 @@ void write_state(const std::string& path, const RunState& s) {
   j.set("updated", common::iso_utc_s(common::utc_ms(std::chrono::system_clock::now())));
   // 0640: the service group may read where a job stands; nobody else. The daemon owns its state
   // file: one left by a run as root is taken over, not a reason to stop the job.
-  common::write_file_atomically(path, j.dump(2) + "\n", {.new_file_mode = 0640, .owner_required = false});
+  common::write_file_atomically(path, j.dump(2) + "\n",
+                                {.new_file_mode = 0640, .owner_required = false});
 }
 
 std::optional<RunState> read_state(const std::string& path) {
@@ -50,7 +54,8 @@ std::optional<RunState> read_state(const std::string& path) {
   try {
     const YAML::Node n = YAML::Load(text.str());
     if (!n["schema"] || n["schema"].as<std::string>() != kStateSchema)
-      throw ConfigError(path, 0, 0, "schema", fmt::format("not {}: written by another version?", kStateSchema));
+      throw ConfigError(path, 0, 0, "schema",
+                        fmt::format("not {}: written by another version?", kStateSchema));
     s.job = n["job"].as<std::string>();
     s.job_digest = std::stoull(n["job_digest"].as<std::string>(), nullptr, 16);
     s.cycles = n["cycles"].as<int>();

@@ -32,7 +32,17 @@ inline constexpr const char* kStateSchema = "parapick.state/1";
 
 /// The phases above; the strings are what state.json says ("phase", and `status`'s progress):
 /// never change one.
-enum class RunPhase { started, holding, placed, idle, done, stopped, aborted, failed, awaiting_operator };
+enum class RunPhase {
+  started,
+  holding,
+  placed,
+  idle,
+  done,
+  stopped,
+  aborted,
+  failed,
+  awaiting_operator
+};
 inline constexpr common::Vocabulary<RunPhase, 9> kRunPhases{{{
     {RunPhase::started, "started"},
     {RunPhase::holding, "holding"},
@@ -44,9 +54,13 @@ inline constexpr common::Vocabulary<RunPhase, 9> kRunPhases{{{
     {RunPhase::failed, "failed"},
     {RunPhase::awaiting_operator, "awaiting_operator"},
 }}};
-constexpr std::string_view to_string(RunPhase p) { return kRunPhases.name(p); }
+constexpr std::string_view to_string(RunPhase p) {
+  return kRunPhases.name(p);
+}
 /// std::nullopt for a phase this version does not write (read_state asks the operator then).
-constexpr std::optional<RunPhase> run_phase_from_string(std::string_view s) { return kRunPhases.find(s); }
+constexpr std::optional<RunPhase> run_phase_from_string(std::string_view s) {
+  return kRunPhases.find(s);
+}
 
 struct RunState {
   std::string job;

@@ -10,7 +10,9 @@
 namespace parapick::config::detail {
 
 namespace {
-std::string join_path(const std::string& base, const std::string& key) { return base.empty() ? key : base + "." + key; }
+std::string join_path(const std::string& base, const std::string& key) {
+  return base.empty() ? key : base + "." + key;
+}
 }  // namespace
 
 Node::Node(YAML::Node node, std::string file, std::string path, YAML::Mark fallback)
@@ -32,18 +34,21 @@ void refuse_repeated_keys(const YAML::Node& n, const std::string& name, const st
   if (n.IsMap()) {
     std::map<std::string, YAML::Mark> seen;
     for (const auto& kv : n) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("(a non-scalar key)");
+      const std::string key =
+          kv.first.IsScalar() ? kv.first.Scalar() : std::string("(a non-scalar key)");
       const std::string here = join_path(path, key);
       const auto [first, fresh] = seen.emplace(key, kv.first.Mark());
       if (!fresh) {
         const YAML::Mark m = kv.first.Mark();
         throw ConfigError(name, m.line + 1, m.column + 1, here,
-                          fmt::format("given twice: the first is at line {}; remove one", first->second.line + 1));
+                          fmt::format("given twice: the first is at line {}; remove one",
+                                      first->second.line + 1));
       }
       refuse_repeated_keys(kv.second, name, here);
     }
   } else if (n.IsSequence()) {
-    for (std::size_t i = 0; i < n.size(); ++i) refuse_repeated_keys(n[i], name, fmt::format("{}[{}]", path, i));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      refuse_repeated_keys(n[i], name, fmt::format("{}[{}]", path, i));
   }
 }
 
@@ -68,7 +73,8 @@ Node Node::load_text(const std::string& name, const std::string& text) {
   throw ConfigError(file_, line, col, path_, message);
 }
 
-[[noreturn]] void Node::fail_at_key(const std::string& relative_key, const std::string& message) const {
+[[noreturn]] void Node::fail_at_key(const std::string& relative_key,
+                                    const std::string& message) const {
   // Walk down as far as the key exists so the position is as close as possible.
   Node n = *this;
   std::string rest = relative_key;
@@ -81,10 +87,14 @@ Node Node::load_text(const std::string& name, const std::string& text) {
     if (!n.is_map() || !n.has(head)) break;
     n = n.at(head);
   }
-  Node(n.node_, file_, join_path(path_, relative_key), n.node_.IsDefined() ? n.node_.Mark() : fallback_).fail(message);
+  Node(n.node_, file_, join_path(path_, relative_key),
+       n.node_.IsDefined() ? n.node_.Mark() : fallback_)
+      .fail(message);
 }
 
-bool Node::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
+bool Node::has(const std::string& key) const {
+  return node_.IsMap() && node_[key].IsDefined();
+}
 
 Node Node::at(const std::string& key) const {
   require_map();
@@ -122,7 +132,8 @@ void Node::only_keys(std::initializer_list<const char*> allowed) const {
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-      Node(kv.first, file_, join_path(path_, key), node_.Mark()).fail("unknown key: allowed here are " + list);
+      Node(kv.first, file_, join_path(path_, key), node_.Mark())
+          .fail("unknown key: allowed here are " + list);
     }
   }
 }
@@ -144,7 +155,8 @@ double Node::as_double() const {
   if (!node_.IsScalar()) fail(fmt::format("'{}' is not allowed: expected a number", text()));
   try {
     const double v = node_.as<double>();
-    if (!std::isfinite(v)) fail(fmt::format("'{}' is not allowed: expected a finite number", text()));
+    if (!std::isfinite(v))
+      fail(fmt::format("'{}' is not allowed: expected a finite number", text()));
     return v;
   } catch (const YAML::Exception&) {
     fail(fmt::format("'{}' is not allowed: expected a number", text()));
@@ -153,7 +165,8 @@ double Node::as_double() const {
 
 int Node::as_int() const {
   const double v = as_double();
-  if (v != std::floor(v) || std::abs(v) > 2e9) fail(fmt::format("'{}' is not allowed: expected a whole number", text()));
+  if (v != std::floor(v) || std::abs(v) > 2e9)
+    fail(fmt::format("'{}' is not allowed: expected a whole number", text()));
   return static_cast<int>(v);
 }
 
@@ -168,22 +181,27 @@ bool Node::as_bool() const {
 double Node::number_in(double lo, double hi, const std::string& what) const {
   const double v = as_double();
   if (v < lo || v > hi)
-    fail(fmt::format("{} is not allowed: {} to {}{}", text(), lo, hi, what.empty() ? "" : " " + what));
+    fail(fmt::format("{} is not allowed: {} to {}{}", text(), lo, hi,
+                     what.empty() ? "" : " " + what));
   return v;
 }
 
 int Node::int_in(int lo, int hi) const {
   const int v = as_int();
-  if (v < lo || v > hi) fail(fmt::format("{} is not allowed: a whole number {} to {}", text(), lo, hi));
+  if (v < lo || v > hi)
+    fail(fmt::format("{} is not allowed: a whole number {} to {}", text(), lo, hi));
   return v;
 }
 
-std::vector<double> Node::numbers(std::size_t n) const { return numbers_any_of({n}); }
+std::vector<double> Node::numbers(std::size_t n) const {
+  return numbers_any_of({n});
+}
 
 std::vector<double> Node::numbers_any_of(std::initializer_list<std::size_t> allowed_sizes) const {
   std::string sizes;
   for (auto s : allowed_sizes) sizes += (sizes.empty() ? "" : " or ") + std::to_string(s);
-  if (!node_.IsSequence()) fail(fmt::format("'{}' is not allowed: expected a list of {} numbers", text(), sizes));
+  if (!node_.IsSequence())
+    fail(fmt::format("'{}' is not allowed: expected a list of {} numbers", text(), sizes));
   bool ok = false;
   for (auto s : allowed_sizes) ok = ok || node_.size() == s;
   if (!ok) fail(fmt::format("{} has {} values: expected {}", text(), node_.size(), sizes));

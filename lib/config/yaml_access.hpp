@@ -16,7 +16,8 @@ namespace parapick::config::detail {
 
 class Node {
  public:
-  Node(YAML::Node node, std::string file, std::string path, YAML::Mark fallback = YAML::Mark::null_mark());
+  Node(YAML::Node node, std::string file, std::string path,
+       YAML::Mark fallback = YAML::Mark::null_mark());
 
   /// Parses a whole file; throws ConfigError for a missing, unreadable or malformed file.
   static Node load_file(const std::string& file);
@@ -31,9 +32,9 @@ class Node {
   std::size_t size() const { return node_.size(); }
 
   bool has(const std::string& key) const;
-  Node at(const std::string& key) const;                     ///< required member
-  std::optional<Node> find(const std::string& key) const;    ///< optional member
-  Node at(std::size_t index) const;                          ///< sequence element
+  Node at(const std::string& key) const;                   ///< required member
+  std::optional<Node> find(const std::string& key) const;  ///< optional member
+  Node at(std::size_t index) const;                        ///< sequence element
 
   /// Fails for any member not in `allowed`, naming the allowed ones.
   void only_keys(std::initializer_list<const char*> allowed) const;

@@ -86,18 +86,22 @@ vision::ColourRange read_colour_range(const Node& n) {
 }  // namespace
 
 MarkerEntry read_marker(const Node& n) {
-  n.only_keys({"name", "corners_mm", "size_mm", "appearance", "symmetry_deg", "key", "border_mm", "goal", "colour_bgr"});
+  n.only_keys({"name", "corners_mm", "size_mm", "appearance", "symmetry_deg", "key", "border_mm",
+               "goal", "colour_bgr"});
   MarkerEntry e;
   auto& s = e.spec;
   s.name = n.at("name").as_string();
   if (s.name.empty()) n.at("name").fail("an empty name is not allowed");
   const bool corners = n.has("corners_mm");
   const bool size = n.has("size_mm");
-  if (corners == size) n.fail("give exactly one of corners_mm (four [x, y] in mm) or size_mm {width, height, skew_deg}");
+  if (corners == size)
+    n.fail(
+        "give exactly one of corners_mm (four [x, y] in mm) or size_mm {width, height, skew_deg}");
   if (corners) {
     const Node c = n.at("corners_mm");
     c.require_sequence();
-    if (c.size() != 4) c.fail(fmt::format("{} has {} corners: expected 4, p1..p4", c.text(), c.size()));
+    if (c.size() != 4)
+      c.fail(fmt::format("{} has {} corners: expected 4, p1..p4", c.text(), c.size()));
     for (std::size_t i = 0; i < 4; ++i) {
       const auto xy = c.at(i).numbers(2);
       s.corners_mm[i] = {xy[0], xy[1]};
@@ -107,17 +111,25 @@ MarkerEntry read_marker(const Node& n) {
     z.only_keys({"width", "height", "skew_deg"});
     const double w = z.at("width").as_double();
     const double h = z.at("height").as_double();
-    if (!(w > 0)) z.at("width").fail(fmt::format("{} is not allowed: must be > 0 mm", z.at("width").text()));
-    if (!(h > 0)) z.at("height").fail(fmt::format("{} is not allowed: must be > 0 mm", z.at("height").text()));
+    if (!(w > 0))
+      z.at("width").fail(fmt::format("{} is not allowed: must be > 0 mm", z.at("width").text()));
+    if (!(h > 0))
+      z.at("height").fail(fmt::format("{} is not allowed: must be > 0 mm", z.at("height").text()));
     const double skew = z.find("skew_deg") ? z.at("skew_deg").number_in(-75, 75, "degrees") : 0.0;
     s.corners_mm = vision::MarkerSpec::corners_from_size(w, h, skew);
   }
   const Node a = n.at("appearance");
   if (a.is_scalar()) {
     const std::string kind = a.as_string();
-    if (kind == "dark_on_light") s.appearance = vision::Appearance::dark_on_light;
-    else if (kind == "light_on_dark") s.appearance = vision::Appearance::light_on_dark;
-    else a.fail(fmt::format("'{}' is not allowed: dark_on_light, light_on_dark, or {{colour: {{hue_deg, saturation, value}}}}", kind));
+    if (kind == "dark_on_light")
+      s.appearance = vision::Appearance::dark_on_light;
+    else if (kind == "light_on_dark")
+      s.appearance = vision::Appearance::light_on_dark;
+    else
+      a.fail(
+          fmt::format("'{}' is not allowed: dark_on_light, light_on_dark, or {{colour: {{hue_deg, "
+                      "saturation, value}}}}",
+                      kind));
   } else {
     a.only_keys({"colour"});
     s.appearance = vision::Appearance::colour_range;
@@ -131,12 +143,16 @@ MarkerEntry read_marker(const Node& n) {
   }
   if (const auto b = n.find("border_mm")) {
     s.border_mm = b->as_double();
-    if (!(s.border_mm > 0)) b->fail(fmt::format("{} is not allowed: a border is > 0 mm wide (leave border_mm out for a solid marker)", b->text()));
+    if (!(s.border_mm > 0))
+      b->fail(fmt::format(
+          "{} is not allowed: a border is > 0 mm wide (leave border_mm out for a solid marker)",
+          b->text()));
   }
   if (const auto g = n.find("goal")) {
     g->only_keys({"depth_mm", "angle_deg"});
     if (g->has("depth_mm")) e.goal.depth_mm = g->at("depth_mm").number_in(10, 5000, "mm");
-    if (g->has("angle_deg")) e.goal.angle_rad = geometry::deg_to_rad(g->at("angle_deg").number_in(-180, 180, "degrees"));
+    if (g->has("angle_deg"))
+      e.goal.angle_rad = geometry::deg_to_rad(g->at("angle_deg").number_in(-180, 180, "degrees"));
   }
   const auto problems = vision::validate(s);
   if (!problems.empty()) n.fail_at_key(problems.front().key, problems.front().message);
@@ -149,7 +165,8 @@ MarkerEntry read_marker(const Node& n) {
     double lo = s.colour.hue_lo_deg, hi = s.colour.hue_hi_deg;
     if (lo > hi) hi += 360.0;
     const double hue = std::fmod((lo + hi) / 2.0, 360.0);
-    const double sat = std::clamp((s.colour.saturation_lo + s.colour.saturation_hi) / 2.0, 0.55, 0.85);
+    const double sat =
+        std::clamp((s.colour.saturation_lo + s.colour.saturation_hi) / 2.0, 0.55, 0.85);
     const double val = std::clamp((s.colour.value_lo + s.colour.value_hi) / 2.0, 0.6, 0.8);
     cv::Mat hsv(1, 1, CV_32FC3, cv::Scalar(hue, sat, val)), bgr;
     cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
@@ -161,19 +178,25 @@ MarkerEntry read_marker(const Node& n) {
 }
 
 sim::ImageEffects read_effects(const Node& e) {
-  e.only_keys({"blur_sigma_px", "noise_sigma", "shot_noise", "exposure_drift", "jpeg_quality", "focus_mm", "f_number",
-               "focal_length_mm", "gain", "gradient_u", "gradient_v", "vignetting", "seed"});
+  e.only_keys({"blur_sigma_px", "noise_sigma", "shot_noise", "exposure_drift", "jpeg_quality",
+               "focus_mm", "f_number", "focal_length_mm", "gain", "gradient_u", "gradient_v",
+               "vignetting", "seed"});
   sim::ImageEffects fx;
   if (e.has("blur_sigma_px")) fx.blur_sigma_px = e.at("blur_sigma_px").number_in(0, 20, "px");
   if (e.has("noise_sigma")) fx.noise_sigma = e.at("noise_sigma").number_in(0, 64, "grey levels");
-  if (e.has("shot_noise")) fx.shot_noise = e.at("shot_noise").number_in(0, 10, "grey levels (variance per level of light)");
-  if (e.has("exposure_drift")) fx.exposure_drift = e.at("exposure_drift").number_in(0, 0.5, "(relative sigma per frame)");
+  if (e.has("shot_noise"))
+    fx.shot_noise =
+        e.at("shot_noise").number_in(0, 10, "grey levels (variance per level of light)");
+  if (e.has("exposure_drift"))
+    fx.exposure_drift = e.at("exposure_drift").number_in(0, 0.5, "(relative sigma per frame)");
   if (e.has("jpeg_quality")) fx.jpeg_quality = e.at("jpeg_quality").int_in(0, 100);
-  if (e.has("focal_length_mm")) fx.focal_length_mm = e.at("focal_length_mm").number_in(0.5, 100, "mm");
+  if (e.has("focal_length_mm"))
+    fx.focal_length_mm = e.at("focal_length_mm").number_in(0.5, 100, "mm");
   if (e.has("focus_mm")) fx.focus_mm = e.at("focus_mm").number_in(0, 1e5, "mm (0: no defocus)");
   if (fx.focus_mm > 0 && fx.focus_mm <= fx.focal_length_mm)
-    e.at("focus_mm").fail(fmt::format("{} is not allowed: 0 (no defocus) or more than focal_length_mm ({} mm)", fx.focus_mm,
-                                      fx.focal_length_mm));
+    e.at("focus_mm")
+        .fail(fmt::format("{} is not allowed: 0 (no defocus) or more than focal_length_mm ({} mm)",
+                          fx.focus_mm, fx.focal_length_mm));
   if (e.has("f_number")) fx.f_number = e.at("f_number").number_in(0.7, 32);
   if (e.has("gain")) fx.gain = e.at("gain").number_in(0.05, 5);
   if (e.has("gradient_u")) fx.gradient_u = e.at("gradient_u").number_in(-1, 1);
@@ -187,9 +210,12 @@ sim::Table read_table(const Node& t) {
   t.only_keys({"colour_bgr", "texture", "texture_scale_mm", "seed", "pose"});
   sim::Table table;
   if (t.has("colour_bgr")) table.colour_bgr = read_colour_bgr(t.at("colour_bgr"));
-  if (t.has("texture")) table.texture_amplitude = t.at("texture").number_in(0, 1, "(relative brightness)");
-  if (t.has("texture_scale_mm")) table.texture_scale_mm = t.at("texture_scale_mm").number_in(0.5, 1e5, "mm");
-  if (t.has("seed")) table.texture_seed = static_cast<std::uint32_t>(t.at("seed").int_in(0, 1 << 30));
+  if (t.has("texture"))
+    table.texture_amplitude = t.at("texture").number_in(0, 1, "(relative brightness)");
+  if (t.has("texture_scale_mm"))
+    table.texture_scale_mm = t.at("texture_scale_mm").number_in(0.5, 1e5, "mm");
+  if (t.has("seed"))
+    table.texture_seed = static_cast<std::uint32_t>(t.at("seed").int_in(0, 1 << 30));
   if (t.has("pose")) table.world_T_table = read_pose(t.at("pose"));
   return table;
 }
@@ -216,9 +242,10 @@ geometry::Pose read_matrix_pose(const Node& n) {
   }
   const double off = (m * m.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (off > 1e-3 || m.determinant() < 0)
-    r.fail(fmt::format("is not a rotation (|R R^T - I| = {:.2g}, det {:.4g}): rows must be orthonormal to 1e-3 "
-                       "and det = +1",
-                       off, m.determinant()));
+    r.fail(fmt::format(
+        "is not a rotation (|R R^T - I| = {:.2g}, det {:.4g}): rows must be orthonormal to 1e-3 "
+        "and det = +1",
+        off, m.determinant()));
   return geometry::make_pose(geometry::nearest_rotation(m), read_vec3(n.at("t_mm")));
 }
 

@@ -19,7 +19,8 @@ namespace parapick::config::detail {
 vision::Response read_response(const Node& n);
 /// A `camera` section; `response` when the section gives none (the simulated cell's true camera
 /// takes the configured camera's).
-vision::CameraModel read_camera(const Node& n, const vision::Response& response = vision::Response::srgb());
+vision::CameraModel read_camera(const Node& n,
+                                const vision::Response& response = vision::Response::srgb());
 /// {xyz_mm: [x, y, z], abc_deg: [A, B, C]} (HIWIN convention, R = Rz(C) Ry(B) Rx(A)).
 geometry::Pose read_pose(const Node& n);
 cv::Vec3d read_colour_bgr(const Node& n);

@@ -23,7 +23,9 @@ inline constexpr common::Vocabulary<AlignState, 6> kAlignStates{{{
     {AlignState::failed, "failed"},
 }}};
 
-constexpr std::string_view to_string(AlignState s) { return kAlignStates.name(s); }
+constexpr std::string_view to_string(AlignState s) {
+  return kAlignStates.name(s);
+}
 constexpr std::optional<AlignState> align_state_from_string(std::string_view s) {
   return kAlignStates.find(s);
 }

@@ -162,16 +162,18 @@ struct RotationGains {
   double sum_px2 = 0, margin_px2 = 0;
   bool decided() const { return k3 != 0.0; }
 };
-RotationGains rotation_gains(const vision::Corners& undistorted_px, const vision::CameraModel& camera, double k,
+RotationGains rotation_gains(const vision::Corners& undistorted_px,
+                             const vision::CameraModel& camera, double k,
                              double goal_angle_rad = 0.0, double margin_px = 0.0);
 
 /// Eq. 9 and 10 as camera moves. rotate_law takes e3, e4 in the axes turned by `goal_angle_rad`
 /// and turns the Rx(K3 e3') Ry(K4 e4') command back to the camera's axes.
 /// `depth_mm` is the eq. 3 depth, used only by GainUnits::depth_normalised; `camera` gives ku, kv.
 /// depth_normalised without a camera or with depth_mm <= 0 throws std::invalid_argument.
-geometry::Pose translate_law(const vision::ImageErrors& e, const PaperGains& g, double depth_mm = 0.0,
-                             const vision::CameraModel* camera = nullptr);
-geometry::Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g, double goal_angle_rad = 0.0);
+geometry::Pose translate_law(const vision::ImageErrors& e, const PaperGains& g,
+                             double depth_mm = 0.0, const vision::CameraModel* camera = nullptr);
+geometry::Pose rotate_law(const vision::ImageErrors& e, const RotationGains& g,
+                          double goal_angle_rad = 0.0);
 
 class Alignment {
  public:
@@ -198,8 +200,9 @@ class Alignment {
   const std::optional<geometry::Pose>& first_residual() const { return first_residual_; }
   /// The correction the coarse move was commanded with (identity when none).
   geometry::Pose applied_correction() const {
-    return config_.strategy == Strategy::fast && config_.first_move_correction ? *config_.first_move_correction
-                                                                              : geometry::Pose::Identity();
+    return config_.strategy == Strategy::fast && config_.first_move_correction
+               ? *config_.first_move_correction
+               : geometry::Pose::Identity();
   }
 
  private:
@@ -230,6 +233,7 @@ class Alignment {
 struct PoseResidual {
   double lateral_mm = 0, depth_mm = 0, tilt_deg = 0, yaw_deg = 0;
 };
-PoseResidual residual(const geometry::Pose& cam_T_marker, const geometry::Pose& cam_T_goal, double symmetry_rad);
+PoseResidual residual(const geometry::Pose& cam_T_marker, const geometry::Pose& cam_T_goal,
+                      double symmetry_rad);
 
 }  // namespace parapick::control

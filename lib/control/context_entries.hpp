@@ -10,7 +10,8 @@ namespace parapick::control {
 /// The entry at `key` learned under `context`, or nullptr; an entry of another context is erased
 /// (it says nothing about this calibration or station).
 template <class Map>
-typename Map::mapped_type* entry_in_context(Map& entries, const std::string& key, std::uint64_t context) {
+typename Map::mapped_type* entry_in_context(Map& entries, const std::string& key,
+                                            std::uint64_t context) {
   const auto it = entries.find(key);
   if (it == entries.end()) return nullptr;
   if (it->second.context != context) {

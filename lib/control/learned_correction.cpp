@@ -10,15 +10,16 @@ MoveSize size_of(const geometry::Pose& p) {
   return {p.translation().norm(), geometry::rad_to_deg(Eigen::AngleAxisd(p.linear()).angle())};
 }
 
-std::optional<geometry::Pose> CorrectionTable::correction(const std::string& key, std::uint64_t context) {
+std::optional<geometry::Pose> CorrectionTable::correction(const std::string& key,
+                                                          std::uint64_t context) {
   if (!config_.enabled) return std::nullopt;
   const LearnedCorrection* e = entry_in_context(entries_, key, context);
   if (!e || e->samples == 0) return std::nullopt;
   return e->cam_T_correction;
 }
 
-bool CorrectionTable::learn(const std::string& key, std::uint64_t context, const geometry::Pose& applied,
-                            const geometry::Pose& residual) {
+bool CorrectionTable::learn(const std::string& key, std::uint64_t context,
+                            const geometry::Pose& applied, const geometry::Pose& residual) {
   if (!config_.enabled) return false;
   const MoveSize r = size_of(residual);
   if (!(r.mm <= config_.max_residual_mm) || !(r.deg <= config_.max_residual_deg)) return false;

@@ -35,8 +35,9 @@ struct LearnConfig {
 };
 
 struct LearnedCorrection {
-  geometry::Pose cam_T_correction = geometry::Pose::Identity();  ///< L, right-multiplied on the first move
-  int samples = 0;                                              ///< alignments learned from
+  geometry::Pose cam_T_correction =
+      geometry::Pose::Identity();  ///< L, right-multiplied on the first move
+  int samples = 0;                 ///< alignments learned from
   /// What it was learned under (the calibration and the station, as the caller fingerprints them):
   /// a correction is used, and added to, only under the same context; another drops it.
   std::uint64_t context = 0;
@@ -54,7 +55,8 @@ class CorrectionTable {
   /// (identity when none) and after which the camera saw `residual` = cam_T_marker * inverse(goal).
   /// Returns false (and learns nothing) when disabled or the residual is an outlier. An entry of
   /// another context is replaced.
-  bool learn(const std::string& key, std::uint64_t context, const geometry::Pose& applied, const geometry::Pose& residual);
+  bool learn(const std::string& key, std::uint64_t context, const geometry::Pose& applied,
+             const geometry::Pose& residual);
 
   void clear() { entries_.clear(); }
   const std::map<std::string, LearnedCorrection>& entries() const { return entries_; }

@@ -39,10 +39,10 @@ PlanarOffset inverse(const PlanarOffset& a);
 
 struct PlacementLearnConfig {
   bool enabled = true;
-  int window = 7;                ///< samples kept per key (the median's span)
-  double max_sample_mm = 1.0;    ///< a larger E is a slip or a knock: not learned
+  int window = 7;              ///< samples kept per key (the median's span)
+  double max_sample_mm = 1.0;  ///< a larger E is a slip or a knock: not learned
   double max_sample_deg = 1.0;
-  double cap_mm = 1.0;           ///< the largest correction ever applied
+  double cap_mm = 1.0;  ///< the largest correction ever applied
   double cap_deg = 1.0;
 };
 
@@ -63,7 +63,8 @@ class PlacementTable {
   /// Learns E = applied^-1 * measured from one release commanded with `applied` (zero when none)
   /// after which the part was measured at `measured`. False (nothing learned) when disabled or
   /// E is over the learn limits. An entry of another context is replaced.
-  bool learn(const std::string& key, std::uint64_t context, const PlanarOffset& applied, const PlanarOffset& measured);
+  bool learn(const std::string& key, std::uint64_t context, const PlanarOffset& applied,
+             const PlanarOffset& measured);
 
   void clear() { entries_.clear(); }
   const std::map<std::string, LearnedPlacement>& entries() const { return entries_; }

@@ -7,9 +7,15 @@
 
 namespace parapick::geometry {
 
-Matrix3d rot_x(double angle_rad) { return Eigen::AngleAxisd(angle_rad, Vector3d::UnitX()).matrix(); }
-Matrix3d rot_y(double angle_rad) { return Eigen::AngleAxisd(angle_rad, Vector3d::UnitY()).matrix(); }
-Matrix3d rot_z(double angle_rad) { return Eigen::AngleAxisd(angle_rad, Vector3d::UnitZ()).matrix(); }
+Matrix3d rot_x(double angle_rad) {
+  return Eigen::AngleAxisd(angle_rad, Vector3d::UnitX()).matrix();
+}
+Matrix3d rot_y(double angle_rad) {
+  return Eigen::AngleAxisd(angle_rad, Vector3d::UnitY()).matrix();
+}
+Matrix3d rot_z(double angle_rad) {
+  return Eigen::AngleAxisd(angle_rad, Vector3d::UnitZ()).matrix();
+}
 
 Pose make_pose(const Matrix3d& rotation, const Vector3d& translation_mm) {
   Pose pose = Pose::Identity();

@@ -16,8 +16,12 @@ using Eigen::Matrix3d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-constexpr double deg_to_rad(double deg) { return deg * std::numbers::pi / 180.0; }
-constexpr double rad_to_deg(double rad) { return rad * 180.0 / std::numbers::pi; }
+constexpr double deg_to_rad(double deg) {
+  return deg * std::numbers::pi / 180.0;
+}
+constexpr double rad_to_deg(double rad) {
+  return rad * 180.0 / std::numbers::pi;
+}
 
 /// Basic rotations about the x, y and z axes (right-handed, angle in radians).
 Matrix3d rot_x(double angle_rad);

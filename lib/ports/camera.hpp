@@ -26,12 +26,15 @@ struct Frame {
 class Camera {
  public:
   virtual ~Camera() = default;
-  virtual Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) = 0;
+  virtual Frame frame_after(std::chrono::steady_clock::time_point after,
+                            std::chrono::milliseconds deadline) = 0;
 
   /// For a health check: how long ago a streaming camera last delivered a frame (since it was
   /// opened, if it never has). nullopt for sources that make frames on request (the simulation,
   /// recorded images): nothing there can go stale. Callable from any thread.
-  virtual std::optional<std::chrono::steady_clock::duration> newest_frame_age() const { return std::nullopt; }
+  virtual std::optional<std::chrono::steady_clock::duration> newest_frame_age() const {
+    return std::nullopt;
+  }
 };
 
 }  // namespace parapick::ports

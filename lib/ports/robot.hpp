@@ -1,4 +1,5 @@
-// The Robot port: what the core needs from an arm. The HIWIN driver and the fake robot implement it.
+// The Robot port: what the core needs from an arm. The HIWIN driver and the fake robot implement
+// it.
 //
 // Poses are the tool (flange/TCP) frame in the robot base frame, mm and radians, as the controller
 // believes them (its forward kinematics); the real arm may differ by its calibration error.
@@ -20,11 +21,11 @@ namespace parapick::ports {
 class RobotError : public std::runtime_error {
  public:
   enum class Kind {
-    fault,      ///< the controller reports an alarm or refused the command
-    timeout,    ///< a deadline passed (the message names it)
-    link_lost,  ///< the connection to the controller failed
+    fault,          ///< the controller reports an alarm or refused the command
+    timeout,        ///< a deadline passed (the message names it)
+    link_lost,      ///< the connection to the controller failed
     not_supported,  ///< the driver cannot do this (the HIWIN register map has no address for it)
-    stopped,    ///< refused or halted by a STOP: ours (stop()) or the arm's own (pendant, e-stop)
+    stopped,  ///< refused or halted by a STOP: ours (stop()) or the arm's own (pendant, e-stop)
   };
   RobotError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
   Kind kind() const { return kind_; }
@@ -34,7 +35,7 @@ class RobotError : public std::runtime_error {
 };
 
 struct RobotStatus {
-  bool idle = true;             ///< not moving
+  bool idle = true;  ///< not moving
   bool gripper_closed = false;
   bool fault = false;
   std::string fault_text;

@@ -45,10 +45,10 @@ struct Alignment {
 /// One look after release (the `placed` event): where the part was seen against its place.
 struct Placement {
   std::int64_t end_ms = 0;
-  std::string station;  ///< "target/part"
-  std::string outcome;  ///< ok, placed_off or part_lost
-  std::optional<double> mm, deg;  ///< measured (absent for part_lost)
-  std::optional<double> truth_mm;  ///< simulation only
+  std::string station;                  ///< "target/part"
+  std::string outcome;                  ///< ok, placed_off or part_lost
+  std::optional<double> mm, deg;        ///< measured (absent for part_lost)
+  std::optional<double> truth_mm;       ///< simulation only
   std::optional<double> correction_mm;  ///< the learned offset the release was commanded with
   int correction_samples = 0;
 };

@@ -95,7 +95,8 @@ Summary summarize(const Review& r) {
     if (p.mm) v[0].push_back(*p.mm);
     if (p.deg) v[1].push_back(std::abs(*p.deg));
     if (p.truth_mm) v[2].push_back(*p.truth_mm);
-    if (p.correction_mm) at.correction_mm = p.correction_mm, at.correction_samples = p.correction_samples;
+    if (p.correction_mm)
+      at.correction_mm = p.correction_mm, at.correction_samples = p.correction_samples;
   }
   for (auto& [station, at] : s.placed) {
     const auto& v = seen[station];
@@ -109,8 +110,8 @@ Summary summarize(const Review& r) {
 std::string placed_line(const std::string& station, const PlacedAt& p) {
   std::string o = fmt::format("placed  {}: ", station);
   if (p.mm.n)
-    o += fmt::format("seen p50 {:.3f} mm, p95 {:.3f} mm, max {:.3f} mm, p95 {:.3f} deg ({} look{})", p.mm.p50,
-                     p.mm.p95, p.mm.max, p.deg.p95, p.mm.n, p.mm.n == 1 ? "" : "s");
+    o += fmt::format("seen p50 {:.3f} mm, p95 {:.3f} mm, max {:.3f} mm, p95 {:.3f} deg ({} look{})",
+                     p.mm.p50, p.mm.p95, p.mm.max, p.deg.p95, p.mm.n, p.mm.n == 1 ? "" : "s");
   else
     o += "never seen";
   o += fmt::format("; {} placed_off, {} part_lost", p.off, p.lost);

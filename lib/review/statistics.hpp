@@ -24,8 +24,8 @@ inline constexpr int kTrendMinimum = 8;
 
 /// The looks after release at one target for one part ("target/part").
 struct PlacedAt {
-  Percentiles mm, deg;   ///< measured, |deg|
-  int off = 0, lost = 0;  ///< placed_off, part_lost
+  Percentiles mm, deg;                  ///< measured, |deg|
+  int off = 0, lost = 0;                ///< placed_off, part_lost
   std::optional<double> truth_mean_mm;  ///< simulation only
   std::optional<double> correction_mm;  ///< the latest learned offset applied
   int correction_samples = 0;
@@ -39,8 +39,8 @@ struct Summary {
   Percentiles coarse_mm;
   double coarse_first_quarter_mm = 0, coarse_last_quarter_mm = 0;
   std::optional<double>
-      coarse_slope_mm_per_h;  ///< least squares; only over half an hour of log or more
-  std::string drift_warning;  ///< empty when the coarse correction did not grow
+      coarse_slope_mm_per_h;               ///< least squares; only over half an hour of log or more
+  std::string drift_warning;               ///< empty when the coarse correction did not grow
   std::map<std::string, PlacedAt> placed;  ///< by "target/part"
 };
 Summary summarize(const Review& r);

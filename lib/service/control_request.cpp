@@ -16,7 +16,9 @@ using common::JsonReader;
 /// The keys each command takes besides "cmd".
 const std::set<std::string>& keys_of(ControlCommand c) {
   static const std::map<ControlCommand, std::set<std::string>> keys{
-      {ControlCommand::load, {"job"}}, {ControlCommand::start, {"cycles"}}, {ControlCommand::ack, {"decision"}}};
+      {ControlCommand::load, {"job"}},
+      {ControlCommand::start, {"cycles"}},
+      {ControlCommand::ack, {"decision"}}};
   static const std::set<std::string> none;
   const auto k = keys.find(c);
   return k == keys.end() ? none : k->second;
@@ -30,7 +32,8 @@ std::string clip(std::string_view s) {
 
 std::string control_command_list() {
   std::string list;
-  for (const auto& entry : kControlCommands.entries) list += (list.empty() ? "" : ", ") + std::string(entry.second);
+  for (const auto& entry : kControlCommands.entries)
+    list += (list.empty() ? "" : ", ") + std::string(entry.second);
   return list;
 }
 

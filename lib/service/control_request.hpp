@@ -1,5 +1,6 @@
 // The control socket's requests: one JSON object per line, e.g.
-//   {"cmd": "status"}  {"cmd": "load", "job": "/etc/parapick/jobs/a.yaml"}  {"cmd": "start", "cycles": 3}
+//   {"cmd": "status"}  {"cmd": "load", "job": "/etc/parapick/jobs/a.yaml"}  {"cmd": "start",
+//   "cycles": 3}
 //   {"cmd": "pause"}  {"cmd": "resume"}  {"cmd": "stop"}  {"cmd": "abort"}  {"cmd": "reset"}
 //   {"cmd": "ack", "decision": "retry"}
 // Replies are one JSON object per line with "ok" and either the result or "error". Pure.
@@ -31,7 +32,9 @@ inline constexpr common::Vocabulary<ControlCommand, 9> kControlCommands{{{
     {ControlCommand::reset, "reset"},
     {ControlCommand::ack, "ack"},
 }}};
-constexpr std::string_view to_string(ControlCommand c) { return kControlCommands.name(c); }
+constexpr std::string_view to_string(ControlCommand c) {
+  return kControlCommands.name(c);
+}
 /// std::nullopt for a word that is no command (parse_control_request says which ones are).
 constexpr std::optional<ControlCommand> control_command_from_string(std::string_view s) {
   return kControlCommands.find(s);

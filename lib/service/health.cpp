@@ -11,7 +11,8 @@ using std::chrono::milliseconds;
 
 std::chrono::steady_clock::duration stale_frame_limit(const config::CaptureConfig& capture) {
   const double periods_s = capture.fps > 0 ? 10.0 / capture.fps : 1.0;
-  const auto limit = duration_cast<milliseconds>(std::chrono::duration<double>(periods_s)) + capture.latency;
+  const auto limit =
+      duration_cast<milliseconds>(std::chrono::duration<double>(periods_s)) + capture.latency;
   return std::max<std::chrono::steady_clock::duration>(limit, std::chrono::seconds(1));
 }
 
@@ -21,7 +22,8 @@ std::string health_verdict(const HealthInputs& in) {
                        duration_cast<std::chrono::seconds>(in.sequencer_quiet).count(),
                        duration_cast<std::chrono::seconds>(in.sequencer_limit).count());
   if (in.camera_frame_age && *in.camera_frame_age > in.camera_limit)
-    return fmt::format("the camera's newest frame is {} ms old (limit {} ms)", duration_cast<milliseconds>(*in.camera_frame_age).count(),
+    return fmt::format("the camera's newest frame is {} ms old (limit {} ms)",
+                       duration_cast<milliseconds>(*in.camera_frame_age).count(),
                        duration_cast<milliseconds>(in.camera_limit).count());
   if (!in.robot_link_error.empty()) return "robot link: " + in.robot_link_error;
   return "";

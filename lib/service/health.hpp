@@ -15,9 +15,10 @@ namespace parapick::service {
 
 struct HealthInputs {
   using duration = std::chrono::steady_clock::duration;
-  bool job_running = false;  ///< running or stopping: only then must the sequencer speak
+  bool job_running = false;    ///< running or stopping: only then must the sequencer speak
   duration sequencer_quiet{};  ///< since its last event
-  duration sequencer_limit{};  ///< longest silence that is still alive (a move's timeout, twice, and some)
+  duration sequencer_limit{};  ///< longest silence that is still alive (a move's timeout, twice,
+                               ///< and some)
   std::optional<duration> camera_frame_age;  ///< nullopt: a source that makes frames on request
   duration camera_limit{};
   std::string robot_link_error;  ///< "" when the link answered (or was not asked)

@@ -32,13 +32,15 @@ bool is_terminal_phase(config::RunPhase phase);
 ResumePlan next_after(const config::RunState& state, std::size_t operations_per_cycle);
 
 /// From the state left behind and the job now loaded (its digest must match to resume).
-ResumePlan plan_resume(const config::RunState& state, std::uint64_t job_digest, std::size_t operations_per_cycle);
+ResumePlan plan_resume(const config::RunState& state, std::uint64_t job_digest,
+                       std::size_t operations_per_cycle);
 
 /// The operator's answer to ask_operator: "retry" (the gripper is empty and the part is back at its
 /// pick place: redo the operation) or "skip" (the part was taken out by hand: go on with the next).
 /// When the job changed since (another digest), only "skip" is allowed and starts it afresh.
 /// Returns the plan, or std::nullopt for a decision that does not apply.
 std::optional<ResumePlan> plan_after_ack(const config::RunState& state, const std::string& decision,
-                                         std::uint64_t job_digest, std::size_t operations_per_cycle);
+                                         std::uint64_t job_digest,
+                                         std::size_t operations_per_cycle);
 
 }  // namespace parapick::service

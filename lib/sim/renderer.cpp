@@ -16,7 +16,8 @@ using geometry::Pose;
 namespace {
 
 std::uint32_t hash3(std::int64_t x, std::int64_t y, std::uint32_t seed) {
-  auto h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full ^
+  auto h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^
+           static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full ^
            (static_cast<std::uint64_t>(seed) << 32);
   h ^= h >> 29;
   h *= 0xBF58476D1CE4E5B9ull;
@@ -57,7 +58,8 @@ double table_texture(double x_mm, double y_mm, const Table& t) {
       const double ax = fx - ix, ay = fy - iy;
       const std::int16_t* r0 = m.ptr<std::int16_t>(iy);
       const std::int16_t* r1 = m.ptr<std::int16_t>(iy + 1);
-      return ((1 - ay) * ((1 - ax) * r0[ix] + ax * r0[ix + 1]) + ay * ((1 - ax) * r1[ix] + ax * r1[ix + 1])) /
+      return ((1 - ay) * ((1 - ax) * r0[ix] + ax * r0[ix + 1]) +
+              ay * ((1 - ax) * r1[ix] + ax * r1[ix + 1])) /
              kBakedTextureScale;
     }
   }
@@ -73,7 +75,8 @@ void bake_texture(Table& table, double half_extent_mm, double mm_per_texel) {
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
       m->at<std::int16_t>(j, i) = static_cast<std::int16_t>(std::lround(
-          kBakedTextureScale * procedural_texture((i - (n - 1) / 2.0) * mm_per_texel, (j - (n - 1) / 2.0) * mm_per_texel, table)));
+          kBakedTextureScale * procedural_texture((i - (n - 1) / 2.0) * mm_per_texel,
+                                                  (j - (n - 1) / 2.0) * mm_per_texel, table)));
   table.baked = std::move(m);
   table.baked_mm_per_texel = mm_per_texel;
 }
@@ -83,8 +86,8 @@ namespace {
 // A patch seen from the camera: maps a normalised ray to the patch's label there.
 struct PatchView {
   Eigen::Matrix3d patch_R_cam;
-  Vector3d n_cam;     // plane normal in the camera frame
-  Vector3d c_cam;     // plane origin in the camera frame
+  Vector3d n_cam;  // plane normal in the camera frame
+  Vector3d c_cam;  // plane origin in the camera frame
   double n_dot_c;
   std::vector<Vector2d> poly;
   std::vector<Vector2d> edge;  // poly[i+1] - poly[i]
@@ -96,7 +99,8 @@ struct PatchView {
     c_cam = cam_T_patch.translation();
     n_dot_c = n_cam.dot(c_cam);
     poly = p.polygon_mm;
-    for (std::size_t i = 0; i < poly.size(); ++i) edge.push_back(poly[(i + 1) % poly.size()] - poly[i]);
+    for (std::size_t i = 0; i < poly.size(); ++i)
+      edge.push_back(poly[(i + 1) % poly.size()] - poly[i]);
   }
 
   // 0: not on the patch, 1: patch, 2: key.
@@ -122,10 +126,12 @@ struct PatchView {
 
 }  // namespace
 
-Renderer::Renderer(vision::CameraModel camera, int samples_per_axis) : camera_(std::move(camera)), samples_(samples_per_axis) {
+Renderer::Renderer(vision::CameraModel camera, int samples_per_axis)
+    : camera_(std::move(camera)), samples_(samples_per_axis) {
   const auto problems = camera_.problems();
   if (!problems.empty()) throw std::invalid_argument("camera: " + problems.front());
-  if (samples_ < 1 || samples_ > 32) throw std::invalid_argument("renderer: samples_per_axis must be 1..32");
+  if (samples_ < 1 || samples_ > 32)
+    throw std::invalid_argument("renderer: samples_per_axis must be 1..32");
   const int w = camera_.width_px + 1;
   const int h = camera_.height_px + 1;
   corner_rays_.resize(static_cast<std::size_t>(w) * h);
@@ -136,40 +142,49 @@ Renderer::Renderer(vision::CameraModel camera, int samples_per_axis) : camera_(s
   cv::Mat unit(camera_.height_px + kNoiseMargin, camera_.width_px + kNoiseMargin, CV_32FC3);
   cv::RNG rng(0x6e6f697365ull);
   rng.fill(unit, cv::RNG::NORMAL, 0.0, 1.0);
-  unit.convertTo(noise_, CV_16SC3, kNoiseSteps);  // saturates at +-32767: the normal clipped at 8 sigma
+  unit.convertTo(noise_, CV_16SC3,
+                 kNoiseSteps);  // saturates at +-32767: the normal clipped at 8 sigma
   if (camera_.response.kind != vision::Response::Kind::linear) {
     encode_table_.resize(kEncodeSteps + 2);
     for (int t = 0; t <= kEncodeSteps + 1; ++t)
-      encode_table_[static_cast<std::size_t>(t)] = static_cast<float>(camera_.response.to_encoded(t * 255.0 / kEncodeSteps));
+      encode_table_[static_cast<std::size_t>(t)] =
+          static_cast<float>(camera_.response.to_encoded(t * 255.0 / kEncodeSteps));
   }
 }
 
 double defocus_sigma_px(const ImageEffects& fx, double ku_px, double depth_mm) {
   // Nothing is imaged nearer than the focal length; far beyond the lens's reach the blur is capped
   // (30 px: more than any marker survives) so a degenerate view cannot ask for a huge kernel.
-  if (fx.focus_mm <= 0 || depth_mm <= fx.focal_length_mm || fx.focus_mm <= fx.focal_length_mm) return 0.0;
+  if (fx.focus_mm <= 0 || depth_mm <= fx.focal_length_mm || fx.focus_mm <= fx.focal_length_mm)
+    return 0.0;
   const double aperture_mm = fx.focal_length_mm / fx.f_number;
-  const double diameter_px =
-      ku_px * aperture_mm * std::abs(depth_mm - fx.focus_mm) / (depth_mm * (fx.focus_mm - fx.focal_length_mm));
+  const double diameter_px = ku_px * aperture_mm * std::abs(depth_mm - fx.focus_mm) /
+                             (depth_mm * (fx.focus_mm - fx.focal_length_mm));
   return std::min(diameter_px / 4.0, 30.0);
 }
 
-Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
+Rendered Renderer::render(const Scene& scene, const Pose& world_T_cam,
+                          const ImageEffects& fx) const {
   return develop(expose(scene, world_T_cam, fx), fx);
 }
 
-Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const ImageEffects& fx) const {
-  // The scene's colours are what the true camera would report for them: light is their decoded value.
+Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam,
+                          const ImageEffects& fx) const {
+  // The scene's colours are what the true camera would report for them: light is their decoded
+  // value.
   const vision::Response& response = camera_.response;
   auto light = [&](const cv::Vec3d& c) {
-    return cv::Vec3f(static_cast<float>(response.to_linear(c[0])), static_cast<float>(response.to_linear(c[1])),
+    return cv::Vec3f(static_cast<float>(response.to_linear(c[0])),
+                     static_cast<float>(response.to_linear(c[1])),
                      static_cast<float>(response.to_linear(c[2])));
   };
   const int width = camera_.width_px;
   const int height = camera_.height_px;
   const int gw = width + 1;
   const Pose cam_T_world = world_T_cam.inverse();
-  auto ray = [&](int ci, int cj) -> Vector2d { return corner_rays_[static_cast<std::size_t>(cj) * gw + ci].cast<double>(); };
+  auto ray = [&](int ci, int cj) -> Vector2d {
+    return corner_rays_[static_cast<std::size_t>(cj) * gw + ci].cast<double>();
+  };
 
   cv::Mat img(height, width, CV_32FC3);
   // The table's plane in the camera frame, n . p = n . c: a ray (x, y, 1) meets it at depth
@@ -195,7 +210,8 @@ Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const Ima
           continue;
         }
         const Vector3d q = table_R_cam * (t * d - table_c);
-        const double f = 1.0 + scene.table.texture_amplitude * table_texture(q.x(), q.y(), scene.table);
+        const double f =
+            1.0 + scene.table.texture_amplitude * table_texture(q.x(), q.y(), scene.table);
         row[i] = tc * static_cast<float>(f);
       }
     }
@@ -203,9 +219,11 @@ Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const Ima
 
   // Patches, farthest first, so nearer ones cover them.
   std::vector<std::pair<double, const Patch*>> order;
-  for (const auto& p : scene.patches) order.emplace_back((cam_T_world * p.world_T_patch).translation().norm(), &p);
+  for (const auto& p : scene.patches)
+    order.emplace_back((cam_T_world * p.world_T_patch).translation().norm(), &p);
   std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
-    return a.second->layer != b.second->layer ? a.second->layer < b.second->layer : a.first > b.first;
+    return a.second->layer != b.second->layer ? a.second->layer < b.second->layer
+                                              : a.first > b.first;
   });
 
   std::vector<int> labels;
@@ -229,7 +247,9 @@ Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const Ima
         const Vector2d px = camera_.project(pc);
         minx = std::min(minx, px.x()), maxx = std::max(maxx, px.x());
         miny = std::min(miny, px.y()), maxy = std::max(maxy, px.y());
-        if (s == 0) vertex_pixels.emplace_back(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())));
+        if (s == 0)
+          vertex_pixels.emplace_back(static_cast<int>(std::lround(px.x())),
+                                     static_cast<int>(std::lround(px.y())));
       }
     }
     if (all_in_front) {
@@ -260,7 +280,8 @@ Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const Ima
       auto* row = img.ptr<cv::Vec3f>(j);
       for (int i = x0; i <= x1; ++i) {
         const std::size_t li = static_cast<std::size_t>(j - y0) * bw + (i - x0);
-        const int l00 = labels[li], l10 = labels[li + 1], l01 = labels[li + bw], l11 = labels[li + bw + 1];
+        const int l00 = labels[li], l10 = labels[li + 1], l01 = labels[li + bw],
+                  l11 = labels[li + bw + 1];
         float cover[3] = {0, 0, 0};
         if (l00 == l10 && l00 == l01 && l00 == l11 && !has_vertex(i, j)) {
           if (l00 == 0) continue;
@@ -276,7 +297,8 @@ Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const Ima
               const std::uint32_t h = hash3(i * 64 + a, j * 64 + b, 0x5eed);
               const double sx = (a + (h & 0xffff) / 65536.0) * inv_n;
               const double sy = (b + (h >> 16) / 65536.0) * inv_n;
-              const Vector2d r = (1 - sy) * ((1 - sx) * r00 + sx * r10) + sy * ((1 - sx) * r01 + sx * r11);
+              const Vector2d r =
+                  (1 - sy) * ((1 - sx) * r00 + sx * r10) + sy * ((1 - sx) * r01 + sx * r11);
               ++counts[view.label(r.x(), r.y())];
             }
           const float total = static_cast<float>(n * n);
@@ -288,14 +310,16 @@ Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const Ima
   }
 
   // The lighting's shape, then the optics' blur, in linear light; the gain (which drifts from frame
-  // to frame) scales the blurred light in develop(): the blur is linear, so the order is immaterial.
-  const double half_diag2 = 0.25 * (static_cast<double>(width) * width + static_cast<double>(height) * height);
+  // to frame) scales the blurred light in develop(): the blur is linear, so the order is
+  // immaterial.
+  const double half_diag2 =
+      0.25 * (static_cast<double>(width) * width + static_cast<double>(height) * height);
   for (int j = 0; j < height; ++j) {
     auto* row = img.ptr<cv::Vec3f>(j);
     for (int i = 0; i < width; ++i) {
       const double du = i - width / 2.0, dv = j - height / 2.0;
       const double l = (1.0 + fx.gradient_u * (i / static_cast<double>(width) - 0.5) +
-                                  fx.gradient_v * (j / static_cast<double>(height) - 0.5)) *
+                        fx.gradient_v * (j / static_cast<double>(height) - 0.5)) *
                        (1.0 - fx.vignetting * (du * du + dv * dv) / half_diag2);
       row[i] *= static_cast<float>(l);
     }
@@ -331,8 +355,10 @@ Exposure Renderer::expose(const Scene& scene, const Pose& world_T_cam, const Ima
 Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) const {
   const int width = camera_.width_px;
   const int height = camera_.height_px;
-  if (exposure.light.type() != CV_32FC3 || exposure.light.cols != width || exposure.light.rows != height)
-    throw std::invalid_argument("renderer: the exposure is not a CV_32FC3 image of the camera's size");
+  if (exposure.light.type() != CV_32FC3 || exposure.light.cols != width ||
+      exposure.light.rows != height)
+    throw std::invalid_argument(
+        "renderer: the exposure is not a CV_32FC3 image of the camera's size");
   double gain = fx.gain;
   if (fx.exposure_drift > 0) {
     cv::RNG drift(fx.noise_seed ^ 0x6472696674ull);
@@ -350,8 +376,10 @@ Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) con
     const auto shot = static_cast<float>(fx.shot_noise);
     for (int j = 0; j < height; ++j) {
       float* out = &img.ptr<cv::Vec3f>(j)[0][0];
-      const std::int16_t* q = noise_.ptr<std::int16_t>(camera_.height_px + kNoiseMargin - 1 - oy - j) + 3 * ox;
-      for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i] * std::sqrt(shot * std::max(out[i], 0.0f));
+      const std::int16_t* q =
+          noise_.ptr<std::int16_t>(camera_.height_px + kNoiseMargin - 1 - oy - j) + 3 * ox;
+      for (int i = 0; i < 3 * width; ++i)
+        out[i] += k * q[i] * std::sqrt(shot * std::max(out[i], 0.0f));
     }
   }
   if (fx.noise_sigma > 0) {
@@ -372,11 +400,13 @@ Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) con
     for (int j = 0; j < height; ++j) {
       float* v = &img.ptr<cv::Vec3f>(j)[0][0];
       for (int i = 0; i < 3 * width; ++i) {
-        // NaN-safe: a NaN (from a degenerate pose) becomes black, as convertTo makes it on the linear path.
+        // NaN-safe: a NaN (from a degenerate pose) becomes black, as convertTo makes it on the
+        // linear path.
         const float x = (v[i] > 0.0f ? std::min(v[i], 255.0f) : 0.0f) * kScale;
         const int t = static_cast<int>(x);
         const float f = x - static_cast<float>(t);
-        v[i] = table[static_cast<std::size_t>(t)] + f * (table[static_cast<std::size_t>(t) + 1] - table[static_cast<std::size_t>(t)]);
+        v[i] = table[static_cast<std::size_t>(t)] +
+               f * (table[static_cast<std::size_t>(t) + 1] - table[static_cast<std::size_t>(t)]);
       }
     }
   }
@@ -384,7 +414,8 @@ Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) con
   img.convertTo(out.bgr, CV_8UC3);  // rounds and saturates
   if (fx.jpeg_quality > 0) {
     std::vector<std::uint8_t> jpeg;
-    cv::imencode(".jpg", out.bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, std::clamp(fx.jpeg_quality, 1, 100)});
+    cv::imencode(".jpg", out.bgr, jpeg,
+                 {cv::IMWRITE_JPEG_QUALITY, std::clamp(fx.jpeg_quality, 1, 100)});
     out.bgr = cv::imdecode(jpeg, cv::IMREAD_COLOR);
   }
   if (fx.yuyv_chroma) {
@@ -394,7 +425,8 @@ Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) con
     for (int j = 0; j < ycc.rows; ++j) {
       auto* row = ycc.ptr<cv::Vec3b>(j);
       for (int i = 0; i + 1 < ycc.cols; i += 2)
-        for (int c = 1; c < 3; ++c) row[i][c] = row[i + 1][c] = static_cast<uchar>((row[i][c] + row[i + 1][c] + 1) / 2);
+        for (int c = 1; c < 3; ++c)
+          row[i][c] = row[i + 1][c] = static_cast<uchar>((row[i][c] + row[i + 1][c] + 1) / 2);
     }
     cv::cvtColor(ycc, out.bgr, cv::COLOR_YCrCb2BGR);
   }

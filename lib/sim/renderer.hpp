@@ -25,7 +25,7 @@ struct MarkerTruth {
   std::string name;
   vision::Corners corners_px;  ///< raw (distorted) pixels, as the detector reports them
   geometry::Pose cam_T_marker = geometry::Pose::Identity();
-  bool in_view = false;        ///< all four corners in front of the camera and inside the image
+  bool in_view = false;  ///< all four corners in front of the camera and inside the image
 };
 
 struct Rendered {
@@ -56,9 +56,11 @@ class Renderer {
   explicit Renderer(vision::CameraModel camera, int samples_per_axis = 16);
 
   /// develop(expose(...)): one frame.
-  Rendered render(const Scene& scene, const geometry::Pose& world_T_cam, const ImageEffects& fx) const;
+  Rendered render(const Scene& scene, const geometry::Pose& world_T_cam,
+                  const ImageEffects& fx) const;
   /// Uses fx's blur, focus, lens and lighting-shape fields; ignores the rest.
-  Exposure expose(const Scene& scene, const geometry::Pose& world_T_cam, const ImageEffects& fx) const;
+  Exposure expose(const Scene& scene, const geometry::Pose& world_T_cam,
+                  const ImageEffects& fx) const;
   /// One frame of an exposure: fx's gain and exposure drift, shot and read noise (both seeded by
   /// fx.noise_seed), the tone curve, JPEG or YUYV. Throws std::invalid_argument if the exposure's
   /// size is not the camera's.

@@ -17,8 +17,9 @@ Patch marker_patch(const vision::MarkerSpec& spec, const geometry::Pose& world_T
   return p;
 }
 
-std::vector<Patch> marker_patches(const vision::MarkerSpec& spec, const geometry::Pose& world_T_marker,
-                                  const cv::Vec3d& colour_bgr, const cv::Vec3d& key_colour_bgr, const cv::Vec3d& paper_bgr,
+std::vector<Patch> marker_patches(const vision::MarkerSpec& spec,
+                                  const geometry::Pose& world_T_marker, const cv::Vec3d& colour_bgr,
+                                  const cv::Vec3d& key_colour_bgr, const cv::Vec3d& paper_bgr,
                                   const cv::Vec3d& ink_bgr) {
   std::vector<Patch> out{marker_patch(spec, world_T_marker, colour_bgr)};
   out[0].key_colour_bgr = key_colour_bgr;
@@ -26,7 +27,9 @@ std::vector<Patch> marker_patches(const vision::MarkerSpec& spec, const geometry
   out[0].key.reset();  // a bordered marker's key is in its content
   // Nearer the camera (the marker's -z) by a hair: drawn over the band's inside. 0.02 mm is far
   // below anything the camera resolves.
-  auto lifted = [&](double mm) { return world_T_marker * geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -mm}); };
+  auto lifted = [&](double mm) {
+    return world_T_marker * geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -mm});
+  };
   const auto inner = vision::content_corners_mm(spec);
   Patch ground;
   ground.name = spec.name + ".content";
@@ -63,7 +66,10 @@ std::vector<Patch> marker_patches(const vision::MarkerSpec& spec, const geometry
   // Three lines of "words" whose lengths follow the name, then a 5 x 5 block of code squares.
   std::uint32_t h = 2166136261u;
   for (char ch : spec.name) h = (h ^ static_cast<unsigned char>(ch)) * 16777619u;
-  auto next = [&] { h = h * 1664525u + 1013904223u; return (h >> 8) / 16777216.0; };
+  auto next = [&] {
+    h = h * 1664525u + 1013904223u;
+    return (h >> 8) / 16777216.0;
+  };
   for (int line = 0; line < 3; ++line) {
     const double v0 = 0.14 + 0.13 * line, v1 = v0 + 0.08;
     double u = 0.14;
@@ -83,7 +89,8 @@ std::vector<Patch> marker_patches(const vision::MarkerSpec& spec, const geometry
 
 namespace parapick::sim {
 
-std::vector<Patch> chessboard_patches(int cols, int rows, double square_mm, const geometry::Pose& world_T_board,
+std::vector<Patch> chessboard_patches(int cols, int rows, double square_mm,
+                                      const geometry::Pose& world_T_board,
                                       const std::string& name) {
   std::vector<Patch> out;
   const double s = square_mm;

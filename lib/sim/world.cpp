@@ -4,12 +4,13 @@
 
 namespace parapick::sim {
 
-using geometry::Pose;
 using Eigen::Vector3d;
+using geometry::Pose;
 
 SimWorld::SimWorld(SimParams params, const Pose& base_T_tool_start)
     : params_(std::move(params)),
-      renderer_(params_.renderer ? params_.renderer : std::make_shared<const Renderer>(params_.true_camera)),
+      renderer_(params_.renderer ? params_.renderer
+                                 : std::make_shared<const Renderer>(params_.true_camera)),
       rng_(params_.seed),
       nominal_tool_(base_T_tool_start),
       true_tool_(base_T_tool_start) {
@@ -53,10 +54,12 @@ Pose SimWorld::executed(const Pose& commanded) {
   const Vector3d jitter = k.repeat_mm * Vector3d(n(rng_), n(rng_), n(rng_));
   const Vector3d position = k.origin_mm + (1.0 + k.scale) * d + jitter;
   // A smooth, pose-dependent orientation error, as joint offsets would give.
-  const Vector3d axis_err = k.rotation_rad_per_mm * d.cross(Vector3d(0.3, 0.5, 0.8).normalized()) +
-                            geometry::deg_to_rad(k.repeat_deg) * Vector3d(n(rng_), n(rng_), n(rng_));
+  const Vector3d axis_err =
+      k.rotation_rad_per_mm * d.cross(Vector3d(0.3, 0.5, 0.8).normalized()) +
+      geometry::deg_to_rad(k.repeat_deg) * Vector3d(n(rng_), n(rng_), n(rng_));
   const Eigen::Matrix3d r_err =
-      axis_err.norm() > 0 ? Eigen::AngleAxisd(axis_err.norm(), axis_err.normalized()).matrix() : Eigen::Matrix3d::Identity();
+      axis_err.norm() > 0 ? Eigen::AngleAxisd(axis_err.norm(), axis_err.normalized()).matrix()
+                          : Eigen::Matrix3d::Identity();
   return geometry::make_pose(r_err * commanded.linear(), position);
 }
 
@@ -79,7 +82,8 @@ double SimWorld::command_move(const Pose& target) {
   std::lock_guard lock(mutex_);
   ++generation_;
   const double dist = (target.translation() - nominal_tool_.translation()).norm();
-  const double angle = geometry::rad_to_deg(geometry::rotation_angle_between(target.linear(), nominal_tool_.linear()));
+  const double angle = geometry::rad_to_deg(
+      geometry::rotation_angle_between(target.linear(), nominal_tool_.linear()));
   const auto& m = params_.motion;
   const double duration = std::max(dist / m.speed_mm_s, angle / m.speed_deg_s) + m.settle_s;
   nominal_tool_ = target;
@@ -88,7 +92,9 @@ double SimWorld::command_move(const Pose& target) {
   return duration;
 }
 
-Pose SimWorld::held_marker_pose(const SimObject& o) const { return true_tool_ * o.tool_T_marker; }
+Pose SimWorld::held_marker_pose(const SimObject& o) const {
+  return true_tool_ * o.tool_T_marker;
+}
 
 std::optional<std::string> SimWorld::close_gripper() {
   std::lock_guard lock(mutex_);
@@ -132,12 +138,16 @@ void SimWorld::open_gripper() {
     const double yaw = std::atan2(r(1, 0), r(0, 0));
     // Face up: the marker's z points down into the part (abc 180, 0, C).
     const Eigen::Matrix3d flat = geometry::rot_z(yaw) * geometry::rot_x(std::numbers::pi);
-    o.base_T_marker = geometry::make_pose(flat, {p.translation().x(), p.translation().y(), o.height_mm});
+    o.base_T_marker =
+        geometry::make_pose(flat, {p.translation().x(), p.translation().y(), o.height_mm});
   }
-  std::erase_if(objects_, [&](const SimObject& o) { return o.name == released && losses_.erase(o.name) > 0; });
+  std::erase_if(objects_, [&](const SimObject& o) {
+    return o.name == released && losses_.erase(o.name) > 0;
+  });
 }
 
-void SimWorld::slip_at_next_release(const std::string& part, double x_mm, double y_mm, double yaw_rad) {
+void SimWorld::slip_at_next_release(const std::string& part, double x_mm, double y_mm,
+                                    double yaw_rad) {
   std::lock_guard lock(mutex_);
   slips_[part] = geometry::make_pose(geometry::rot_z(yaw_rad), {x_mm, y_mm, 0.0});
 }
@@ -190,7 +200,8 @@ Scene SimWorld::scene_locked() const {
         top.polygon_mm.push_back(c + margin * std::sqrt(2.0) * dir);
       }
       top.colour_bgr = {150, 175, 195};
-      top.world_T_patch = base_T_marker * geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 0.3});
+      top.world_T_patch =
+          base_T_marker * geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 0.3});
       scene.patches.push_back(top);
     }
     auto patches = marker_patches(o.spec, base_T_marker, o.colour_bgr,
@@ -217,7 +228,8 @@ Rendered SimWorld::render() const {
       world_T_cam = true_tool_ * params_.tool_T_cam_true;
     }
     // New sensor noise for every frame, reproducible from the seed and the simulated clock.
-    fx.noise_seed = params_.effects.noise_seed + static_cast<std::uint64_t>(time_s_ * 1000.0) + frames_++;
+    fx.noise_seed =
+        params_.effects.noise_seed + static_cast<std::uint64_t>(time_s_ * 1000.0) + frames_++;
   }
   if (!exposure) {
     // Outside the lock: the robot's side must not wait for the camera's.

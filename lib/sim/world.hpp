@@ -65,7 +65,8 @@ struct SimObject {
   double height_mm = 0.0;  ///< parts: the marker is on top, this high above the table
   geometry::Pose base_T_marker = geometry::Pose::Identity();  ///< truth
   bool held = false;
-  geometry::Pose tool_T_marker = geometry::Pose::Identity();  ///< while held, in the true tool frame
+  geometry::Pose tool_T_marker =
+      geometry::Pose::Identity();  ///< while held, in the true tool frame
 };
 
 class SimWorld {
@@ -132,7 +133,8 @@ class SimWorld {
   mutable std::uint64_t frames_ = 0;
   std::uint64_t generation_ = 0;  ///< bumped by every change to what the camera sees
   mutable std::uint64_t exposure_generation_ = 0;
-  mutable std::shared_ptr<const Exposure> exposure_;  ///< the last one made, of exposure_generation_
+  mutable std::shared_ptr<const Exposure>
+      exposure_;  ///< the last one made, of exposure_generation_
 };
 
 }  // namespace parapick::sim

@@ -56,7 +56,8 @@ Eigen::Vector2d CameraModel::distort_normalised(const Eigen::Vector2d& xy) const
   return distort_normalised(xy, nullptr);
 }
 
-Eigen::Vector2d CameraModel::distort_normalised(const Eigen::Vector2d& xy, Eigen::Matrix2d* jacobian) const {
+Eigen::Vector2d CameraModel::distort_normalised(const Eigen::Vector2d& xy,
+                                                Eigen::Matrix2d* jacobian) const {
   const double x = xy.x();
   const double y = xy.y();
   double xd = x;
@@ -75,7 +76,7 @@ Eigen::Vector2d CameraModel::distort_normalised(const Eigen::Vector2d& xy, Eigen
     if (jacobian) {
       const double dnum = k(0) + 2.0 * k(1) * r2 + 3.0 * k(4) * r4;  // d num / d r2
       const double dden = k(5) + 2.0 * k(6) * r2 + 3.0 * k(7) * r4;
-      const double drad = (dnum * den - num * dden) / (den * den);   // d radial / d r2
+      const double drad = (dnum * den - num * dden) / (den * den);  // d radial / d r2
       jd(0, 0) = radial + x * drad * 2 * x + 2 * k(2) * y + k(3) * 6 * x;
       jd(0, 1) = x * drad * 2 * y + 2 * k(2) * x + k(3) * 2 * y;
       jd(1, 0) = y * drad * 2 * x + k(2) * 2 * x + 2 * k(3) * y;
@@ -98,7 +99,8 @@ Eigen::Vector2d CameraModel::undistort_to_normalised(const Eigen::Vector2d& raw_
   return undistort_to_normalised(raw_px, Eigen::Vector2d(xd, yd));
 }
 
-Eigen::Vector2d CameraModel::undistort_to_normalised(const Eigen::Vector2d& raw_px, const Eigen::Vector2d& guess) const {
+Eigen::Vector2d CameraModel::undistort_to_normalised(const Eigen::Vector2d& raw_px,
+                                                     const Eigen::Vector2d& guess) const {
   Eigen::Vector2d xy = guess;
   if (!has_distortion()) {
     const double y = (raw_px.y() - v0) / kv;

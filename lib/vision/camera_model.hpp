@@ -22,13 +22,13 @@ namespace parapick::vision {
 struct CameraModel {
   int width_px = 720;
   int height_px = 1280;
-  double ku = 985.03;   ///< focal length along u, px (paper Table 1)
-  double kv = 984.62;   ///< focal length along v, px
-  double gamma = 0.0;   ///< skew, px
-  double u0 = 378.33;   ///< principal point u, px
-  double v0 = 619.76;   ///< principal point v, px
+  double ku = 985.03;              ///< focal length along u, px (paper Table 1)
+  double kv = 984.62;              ///< focal length along v, px
+  double gamma = 0.0;              ///< skew, px
+  double u0 = 378.33;              ///< principal point u, px
+  double v0 = 619.76;              ///< principal point v, px
   std::vector<double> distortion;  ///< OpenCV order; empty means none
-  Response response;    ///< the tone curve of the frames it delivers (default sRGB)
+  Response response;               ///< the tone curve of the frames it delivers (default sRGB)
 
   /// The intrinsic matrix A of the paper (eq. 2).
   Eigen::Matrix3d intrinsic_matrix() const;
@@ -45,12 +45,13 @@ struct CameraModel {
   /// The same, and the 2x2 Jacobian d(raw px)/d(xy) when `jacobian` is not null.
   Eigen::Vector2d distort_normalised(const Eigen::Vector2d& xy, Eigen::Matrix2d* jacobian) const;
 
-  /// Raw pixels to undistorted normalised coordinates; Newton's method to 1e-10 px, so round trips with
-  /// distort_normalised hold to far below 1e-6 px for any distortion a real lens has.
+  /// Raw pixels to undistorted normalised coordinates; Newton's method to 1e-10 px, so round trips
+  /// with distort_normalised hold to far below 1e-6 px for any distortion a real lens has.
   Eigen::Vector2d undistort_to_normalised(const Eigen::Vector2d& raw_px) const;
-  /// The same, starting Newton's method from `guess` (normalised coordinates), e.g. the solution for
-  /// a neighbouring pixel: one or two iterations instead of four.
-  Eigen::Vector2d undistort_to_normalised(const Eigen::Vector2d& raw_px, const Eigen::Vector2d& guess) const;
+  /// The same, starting Newton's method from `guess` (normalised coordinates), e.g. the solution
+  /// for a neighbouring pixel: one or two iterations instead of four.
+  Eigen::Vector2d undistort_to_normalised(const Eigen::Vector2d& raw_px,
+                                          const Eigen::Vector2d& guess) const;
 
   /// Raw pixels to undistorted pixels, and back.
   Eigen::Vector2d undistort(const Eigen::Vector2d& raw_px) const;

@@ -17,8 +17,8 @@
 // Thread-safety: a Detector is immutable after construction; detect() may run concurrently.
 #pragma once
 
-#include <array>
 #include <Eigen/Core>
+#include <array>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -43,12 +43,12 @@ enum class DetectionFailure {
 std::string_view to_string(DetectionFailure f);
 
 struct DetectionQuality {
-  double area_px2 = 0.0;         ///< undistorted image area of the quadrilateral
-  double shape_residual = 0.0;   ///< rigid-view consistency with the spec (marker_pose.hpp)
-  double parallelism_px = 0.0;   ///< max(|e3|, |e4|): 0 for an affine (parallel) view
-  double edge_contrast = 0.0;    ///< marker minus background in the contrast channel, grey levels
-  double line_rms_px = 0.0;      ///< RMS distance of the edge points from their fitted lines
-  int edge_points = 0;           ///< edge points used in the four line fits
+  double area_px2 = 0.0;        ///< undistorted image area of the quadrilateral
+  double shape_residual = 0.0;  ///< rigid-view consistency with the spec (marker_pose.hpp)
+  double parallelism_px = 0.0;  ///< max(|e3|, |e4|): 0 for an affine (parallel) view
+  double edge_contrast = 0.0;   ///< marker minus background in the contrast channel, grey levels
+  double line_rms_px = 0.0;     ///< RMS distance of the edge points from their fitted lines
+  int edge_points = 0;          ///< edge points used in the four line fits
   // (method paper: edge_contrast, line_rms_px and edge_points are 0, not measured)
 };
 
@@ -56,7 +56,7 @@ struct MarkerDetection {
   Corners corners_px;              ///< raw image pixels
   Corners corners_undistorted_px;  ///< the same corners with lens distortion removed
   DetectionQuality quality;
-  double centre_offset_px = 0.0;   ///< |(e1, e2)|: distance of the centroid from (u0, v0)
+  double centre_offset_px = 0.0;  ///< |(e1, e2)|: distance of the centroid from (u0, v0)
 };
 
 /// The mean of each undistorted corner over detections of one marker in the same corner order
@@ -79,21 +79,22 @@ std::string_view to_string(DetectionMethod m);
 
 /// What the sub-pixel edges are measured on. `luma` (the default): the full-resolution luma every
 /// webcam sends, linearised per marker; `colour`: all three decoded channels along the marker's
-/// colour difference, better only where chroma is at full resolution (a raw sensor, a PNG). A marker
-/// whose luma differs too little from its background's (less than half of min_contrast, or than a
-/// 0.15 of their colour difference) uses `colour`.
+/// colour difference, better only where chroma is at full resolution (a raw sensor, a PNG). A
+/// marker whose luma differs too little from its background's (less than half of min_contrast, or
+/// than a 0.15 of their colour difference) uses `colour`.
 enum class EdgeChannel { luma, colour };
 
 struct DetectorOptions {
   DetectionMethod method = DetectionMethod::subpixel;
-  int decimation = 4;                ///< coarse search on every n-th pixel (2..8)
-  double min_area_px2 = 600.0;       ///< smaller markers are "too_small", px^2
-  double max_shape_residual = 0.1;   ///< see shape_residual(), dimensionless
-  double max_line_rms_px = 0.6;      ///< a side that is not straight to this is not an edge, px
-  double min_solidity = 0.9;         ///< blob area / convex hull area; lower means partly hidden
-  double min_contrast = 20.0;        ///< grey levels between marker and background
-  double border_margin_px = 2.0;     ///< corners closer than this to the border are "touching"
-  double ambiguity_margin_px = 10.0; ///< two candidates nearer than this in centre offset: ambiguous
+  int decimation = 4;               ///< coarse search on every n-th pixel (2..8)
+  double min_area_px2 = 600.0;      ///< smaller markers are "too_small", px^2
+  double max_shape_residual = 0.1;  ///< see shape_residual(), dimensionless
+  double max_line_rms_px = 0.6;     ///< a side that is not straight to this is not an edge, px
+  double min_solidity = 0.9;        ///< blob area / convex hull area; lower means partly hidden
+  double min_contrast = 20.0;       ///< grey levels between marker and background
+  double border_margin_px = 2.0;    ///< corners closer than this to the border are "touching"
+  double ambiguity_margin_px =
+      10.0;  ///< two candidates nearer than this in centre offset: ambiguous
   /// Half-length of the fine edge profile in px; 0 = measure each side's blur in the coarse pass
   /// and use 3 sigma + 2 (recommended), otherwise a fixed 2..30.
   int edge_half_window_px = 0;
@@ -113,8 +114,8 @@ struct DetectionHints {
 struct DetectionResult {
   std::vector<MarkerDetection> markers;  ///< ranked: nearest the principal point first
   DetectionFailure failure = DetectionFailure::no_marker;
-  std::string detail;                    ///< a sentence for people when failure != none
-  std::vector<Rejection> rejected;       ///< candidates that were not accepted, and why
+  std::string detail;               ///< a sentence for people when failure != none
+  std::vector<Rejection> rejected;  ///< candidates that were not accepted, and why
   bool used_region_hint = false;
 
   bool found() const { return failure == DetectionFailure::none && !markers.empty(); }
@@ -134,8 +135,8 @@ class Detector {
   const DetectorOptions& options() const { return options_; }
 
  private:
-  DetectionResult detect_paper_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
-                                  const cv::Rect& roi) const;
+  DetectionResult detect_paper_in(const cv::Mat& bgr, const MarkerSpec& spec,
+                                  const DetectionHints& hints, const cv::Rect& roi) const;
   DetectionResult detect_in(const cv::Mat& bgr, const MarkerSpec& spec, const DetectionHints& hints,
                             const cv::Rect& roi) const;
 

@@ -49,20 +49,26 @@ cv::Mat appearance_mask(const cv::Mat& img, const MarkerSpec& spec, double min_c
         const int mn = std::min(b, std::min(g, r));
         const int c = mx - mn;
         m[i] = 0;
-        if (mx < v_lo || mx > v_hi || c * 255 < s_lo * mx || c * 255 > s_hi * mx || c == 0) continue;
+        if (mx < v_lo || mx > v_hi || c * 255 < s_lo * mx || c * 255 > s_hi * mx || c == 0)
+          continue;
         double h;
-        if (mx == r) h = 60.0 * (g - b) / c;
-        else if (mx == g) h = 120.0 + 60.0 * (b - r) / c;
-        else h = 240.0 + 60.0 * (r - g) / c;
+        if (mx == r)
+          h = 60.0 * (g - b) / c;
+        else if (mx == g)
+          h = 120.0 + 60.0 * (b - r) / c;
+        else
+          h = 240.0 + 60.0 * (r - g) / c;
         if (h < 0) h += 360.0;
-        const bool in = wraps ? (h >= cr.hue_lo_deg || h <= cr.hue_hi_deg) : (h >= cr.hue_lo_deg && h <= cr.hue_hi_deg);
+        const bool in = wraps ? (h >= cr.hue_lo_deg || h <= cr.hue_hi_deg)
+                              : (h >= cr.hue_lo_deg && h <= cr.hue_hi_deg);
         m[i] = in ? 255 : 0;
       }
     }
   } else {
     cv::Mat grey;
     cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
-    const int type = spec.appearance == Appearance::dark_on_light ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
+    const int type =
+        spec.appearance == Appearance::dark_on_light ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY;
     double t = cv::threshold(grey, mask, 0, 255, type | cv::THRESH_OTSU);
     if (spec.border_mm > 0) {
       // A printed label has three levels: the band, the background and the label's ground (white
@@ -81,7 +87,8 @@ cv::Mat appearance_mask(const cv::Mat& img, const MarkerSpec& spec, double min_c
             if (m[i]) values.push_back(g[i]);
         }
         cv::Mat sub;
-        t = cv::threshold(cv::Mat(values).reshape(1, 1), sub, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+        t = cv::threshold(cv::Mat(values).reshape(1, 1), sub, 0, 255,
+                          cv::THRESH_BINARY | cv::THRESH_OTSU);
         cv::threshold(grey, mask, t, 255, type);
       }
     }
@@ -94,8 +101,9 @@ cv::Mat appearance_mask(const cv::Mat& img, const MarkerSpec& spec, double min_c
   return mask;
 }
 
-std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spec, const cv::Rect& roi,
-                                       const DetectorOptions& options, std::vector<Rejection>& rejected) {
+std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spec,
+                                       const cv::Rect& roi, const DetectorOptions& options,
+                                       std::vector<Rejection>& rejected) {
   const int dec = options.decimation;
   const int sw = roi.width / dec;
   const int sh = roi.height / dec;
@@ -147,7 +155,8 @@ std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spe
     }
     if (area < options.min_area_px2) {
       reject(DetectionFailure::too_small,
-             fmt::format("area {:.0f} px^2, smaller than the minimum {:.0f} px^2", area, options.min_area_px2),
+             fmt::format("area {:.0f} px^2, smaller than the minimum {:.0f} px^2", area,
+                         options.min_area_px2),
              centre);
       continue;
     }
@@ -157,8 +166,8 @@ std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spe
     const double solidity = hull_area > 0 ? area / hull_area : 0;
     if (solidity < options.min_solidity) {
       reject(DetectionFailure::not_a_parallelogram,
-             fmt::format("blob is not convex (solidity {:.2f}, minimum {:.2f}): partly hidden?", solidity,
-                         options.min_solidity),
+             fmt::format("blob is not convex (solidity {:.2f}, minimum {:.2f}): partly hidden?",
+                         solidity, options.min_solidity),
              centre);
       continue;
     }
@@ -168,7 +177,8 @@ std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spe
       std::vector<cv::Point> approx;
       cv::approxPolyDP(hull, approx, eps * perimeter, true);
       if (approx.size() == 4) {
-        for (const auto& p : approx) quad.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+        for (const auto& p : approx)
+          quad.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
         break;
       }
     }

@@ -41,7 +41,8 @@ class ContrastChannel {
   static ContrastChannel colour(const cv::Vec3f& weights, const std::array<float, 256>& linear) {
     ContrastChannel ch;
     for (std::size_t i = 0; i < 256; ++i)
-      ch.blue_[i] = weights[0] * linear[i], ch.green_[i] = weights[1] * linear[i], ch.red_[i] = weights[2] * linear[i];
+      ch.blue_[i] = weights[0] * linear[i], ch.green_[i] = weights[1] * linear[i],
+      ch.red_[i] = weights[2] * linear[i];
     return ch;
   }
   // The luma form for an edge between `lin_in` and `lin_out` (BGR, linear light); the output is
@@ -49,7 +50,8 @@ class ContrastChannel {
   // than `min_step` (encoded levels) or not monotonically in c: then only the colour form sees the
   // edge well (a saturated colour of about the background's brightness, say).
   static std::optional<ContrastChannel> luma(const cv::Vec3f& lin_in, const cv::Vec3f& lin_out,
-                                             const Response& response, double contrast, double min_step) {
+                                             const Response& response, double contrast,
+                                             double min_step) {
     constexpr std::array<double, 3> w = {0.114, 0.587, 0.299};  // BT.601, as JPEG and YUYV
     // Y' over c in [-0.5, 1.5]: profiles' ends carry noise beyond the two sides' means.
     constexpr int n = 801;
@@ -57,7 +59,8 @@ class ContrastChannel {
     for (int i = 0; i < n; ++i) {
       c[i] = -0.5 + 2.0 * i / (n - 1);
       double v = 0;
-      for (int k = 0; k < 3; ++k) v += w[k] * response.to_encoded(lin_out[k] + c[i] * (lin_in[k] - lin_out[k]));
+      for (int k = 0; k < 3; ++k)
+        v += w[k] * response.to_encoded(lin_out[k] + c[i] * (lin_in[k] - lin_out[k]));
       y[i] = v;
     }
     const int i0 = n / 4, i1 = 3 * n / 4;  // c = 0 and c = 1
@@ -97,7 +100,8 @@ class ContrastChannel {
     const cv::Vec3b& p = img.ptr<cv::Vec3b>(y)[x];
     const float v = blue_[p[0]] + green_[p[1]] + red_[p[2]];
     if (!luma_) return v;
-    const float f = std::clamp(v * static_cast<float>(kStepsPerLevel), 0.0f, static_cast<float>(to_c_.size() - 1));
+    const float f = std::clamp(v * static_cast<float>(kStepsPerLevel), 0.0f,
+                               static_cast<float>(to_c_.size() - 1));
     const auto i = std::min(static_cast<std::size_t>(f), to_c_.size() - 2);
     const float t = f - static_cast<float>(i);
     return to_c_[i] + t * (to_c_[i + 1] - to_c_[i]);
@@ -130,7 +134,9 @@ const cv::Vec3b& bgr_at(const cv::Mat& img, const Vector2d& p) {
 cv::Vec3f encoded(const cv::Vec3b& v) {
   return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
 }
-cv::Vec3f decoded(const cv::Vec3b& v, const float* linear) { return {linear[v[0]], linear[v[1]], linear[v[2]]}; }
+cv::Vec3f decoded(const cv::Vec3b& v, const float* linear) {
+  return {linear[v[0]], linear[v[1]], linear[v[2]]};
+}
 
 struct Line {  // n . p = c, |n| = 1, in undistorted pixels
   Vector2d n{0, 1};
@@ -201,8 +207,9 @@ struct SideSamples {
 // area-weighted mix of marker and background, the sum of the normalised profile is the distance
 // from the profile's inner end to the edge: exact, for any blur, as long as the profile's two ends
 // are pure marker and pure background.
-SideSamples sample_side(const cv::Mat& img, const ContrastChannel& ch, const std::vector<Vector2d>& curve,
-                        const Vector2d& inside, int half, double skip_a_px, double skip_b_px, double min_step) {
+SideSamples sample_side(const cv::Mat& img, const ContrastChannel& ch,
+                        const std::vector<Vector2d>& curve, const Vector2d& inside, int half,
+                        double skip_a_px, double skip_b_px, double min_step) {
   SideSamples out;
   const Vector2d a = curve.front();
   const Vector2d b = curve.back();
@@ -239,7 +246,8 @@ SideSamples sample_side(const cv::Mat& img, const ContrastChannel& ch, const std
     const int first = c - half;
     const int last = c + half;
     if (first < 0 || last >= limit_across) continue;
-    for (int j = first; j <= last; ++j) prof[j - first] = horizontal ? ch.at(img, k, j) : ch.at(img, j, k);
+    for (int j = first; j <= last; ++j)
+      prof[j - first] = horizontal ? ch.at(img, k, j) : ch.at(img, j, k);
     const float end_lo = 0.5f * (prof[0] + prof[1]);
     const float end_hi = 0.5f * (prof[n - 1] + prof[n - 2]);
     const float in_level = inside_positive ? end_hi : end_lo;
@@ -300,7 +308,8 @@ Band band_across_sides(const Corners& coarse, const MarkerSpec& spec, int dec) {
     }
   }
   for (int s = 0; s < 4; ++s)
-    band.half[s] = std::isfinite(band.px[s]) ? static_cast<int>(std::floor(band.px[s])) - dec - 1 : 1 << 20;
+    band.half[s] =
+        std::isfinite(band.px[s]) ? static_cast<int>(std::floor(band.px[s])) - dec - 1 : 1 << 20;
   return band;
 }
 
@@ -313,8 +322,8 @@ struct SideColours {
   int samples = 0;
 };
 
-SideColours side_colours(const cv::Mat& bgr, const Corners& coarse, const Vector2d& centre, const Band& band,
-                         int dec, const std::array<float, 256>& linear) {
+SideColours side_colours(const cv::Mat& bgr, const Corners& coarse, const Vector2d& centre,
+                         const Band& band, int dec, const std::array<float, 256>& linear) {
   SideColours sc;
   for (int s = 0; s < 4; ++s) {
     const Vector2d a = coarse[s];
@@ -338,7 +347,8 @@ SideColours side_colours(const cv::Mat& bgr, const Corners& coarse, const Vector
 // A profile near a corner must not reach the adjacent side: the sharper the corner, the more to
 // skip. Profiles run along pixel columns or rows, so count their full length (`half` per side).
 // `corner_error_px`: how far the corners `raw` may be from the true ones.
-std::array<double, 4> corner_skips(const Corners& raw, const std::array<int, 4>& half, double corner_error_px) {
+std::array<double, 4> corner_skips(const Corners& raw, const std::array<int, 4>& half,
+                                   double corner_error_px) {
   std::array<double, 4> skip;
   for (int i = 0; i < 4; ++i) {
     const double ang = std::min(corner_angle(raw, i), std::numbers::pi / 2);
@@ -350,16 +360,19 @@ std::array<double, 4> corner_skips(const Corners& raw, const std::array<int, 4>&
 
 // Edge points (raw px) to undistorted px. Neighbouring edge points are a pixel apart: each one's
 // solution starts the next one's.
-std::vector<Vector2d> undistort_points(const CameraModel& camera, const std::vector<Vector2d>& raw) {
+std::vector<Vector2d> undistort_points(const CameraModel& camera,
+                                       const std::vector<Vector2d>& raw) {
   std::vector<Vector2d> und;
   und.reserve(raw.size());
   Vector2d guess(0, 0);
   bool have_guess = false;
   for (const auto& p : raw) {
-    const Vector2d n = have_guess ? camera.undistort_to_normalised(p, guess) : camera.undistort_to_normalised(p);
+    const Vector2d n =
+        have_guess ? camera.undistort_to_normalised(p, guess) : camera.undistort_to_normalised(p);
     guess = n;
     have_guess = true;
-    und.emplace_back(camera.ku * n.x() + camera.gamma * n.y() + camera.u0, camera.kv * n.y() + camera.v0);
+    und.emplace_back(camera.ku * n.x() + camera.gamma * n.y() + camera.u0,
+                     camera.kv * n.y() + camera.v0);
   }
   return und;
 }
@@ -374,9 +387,11 @@ struct FittedSides {
 // first pass profiles the straight sides between them with long profiles; the second profiles the
 // first pass's lines as the lens curves them, with profiles just long enough for the edge's blur.
 // nullopt with `why` when a side is not a clean straight edge or two adjacent sides do not meet.
-std::optional<FittedSides> fit_sides(const cv::Mat& bgr, const ContrastChannel& ch, const Corners& coarse,
-                                     const Vector2d& centre, const Band& band, double edge_contrast,
-                                     const CameraModel& camera, const DetectorOptions& options, std::string& why) {
+std::optional<FittedSides> fit_sides(const cv::Mat& bgr, const ContrastChannel& ch,
+                                     const Corners& coarse, const Vector2d& centre,
+                                     const Band& band, double edge_contrast,
+                                     const CameraModel& camera, const DetectorOptions& options,
+                                     std::string& why) {
   const int dec = options.decimation;
   FittedSides f;
   f.raw = coarse;
@@ -387,8 +402,11 @@ std::optional<FittedSides> fit_sides(const cv::Mat& bgr, const ContrastChannel& 
   // side in the coarse pass (so a soft lens or a slanted edge gets a longer profile).
   std::array<int, 4> fine_half;
   for (int s = 0; s < 4; ++s) {
-    const int in_band = std::isfinite(band.px[s]) ? std::max(2, static_cast<int>(std::floor(band.px[s])) - 2) : 1 << 20;
-    fine_half[s] = std::min(options.edge_half_window_px > 0 ? options.edge_half_window_px : 5, in_band);
+    const int in_band = std::isfinite(band.px[s])
+                            ? std::max(2, static_cast<int>(std::floor(band.px[s])) - 2)
+                            : 1 << 20;
+    fine_half[s] =
+        std::min(options.edge_half_window_px > 0 ? options.edge_half_window_px : 5, in_band);
   }
   for (int pass = 0; pass < kPasses; ++pass) {
     const std::array<int, 4>& half = pass == 0 ? coarse_half : fine_half;
@@ -402,12 +420,14 @@ std::optional<FittedSides> fit_sides(const cv::Mat& bgr, const ContrastChannel& 
         curve = {f.raw[s], f.raw[e]};
       } else {
         // Follow the lens-curved edge: the last pass's straight line, distorted.
-        for (int k = 0; k <= 16; ++k) curve.push_back(camera.distort(f.und[s] + (f.und[e] - f.und[s]) * (k / 16.0)));
+        for (int k = 0; k <= 16; ++k)
+          curve.push_back(camera.distort(f.und[s] + (f.und[e] - f.und[s]) * (k / 16.0)));
       }
-      SideSamples ss = sample_side(bgr, ch, curve, centre, half[s], skip[s], skip[e], 0.5 * edge_contrast);
+      SideSamples ss =
+          sample_side(bgr, ch, curve, centre, half[s], skip[s], skip[e], 0.5 * edge_contrast);
       if (pass == 0 && options.edge_half_window_px == 0)
-        fine_half[s] = std::clamp(static_cast<int>(std::ceil(3.0 * ss.sigma_px() + 2.0)), std::min(3, coarse_half[s]),
-                                  coarse_half[s]);
+        fine_half[s] = std::clamp(static_cast<int>(std::ceil(3.0 * ss.sigma_px() + 2.0)),
+                                  std::min(3, coarse_half[s]), coarse_half[s]);
       const int min_points = std::max(6, static_cast<int>(0.1 * len));
       const auto line = fit_line(undistort_points(camera, ss.raw_points), min_points);
       if (!line) {
@@ -415,8 +435,8 @@ std::optional<FittedSides> fit_sides(const cv::Mat& bgr, const ContrastChannel& 
         return std::nullopt;
       }
       if (line->rms > options.max_line_rms_px) {
-        why = fmt::format("side p{}-p{} is not straight (RMS {:.2f} px, allowed {:.2f} px)", s + 1, e + 1, line->rms,
-                          options.max_line_rms_px);
+        why = fmt::format("side p{}-p{} is not straight (RMS {:.2f} px, allowed {:.2f} px)", s + 1,
+                          e + 1, line->rms, options.max_line_rms_px);
         return std::nullopt;
       }
       new_lines[s] = *line;
@@ -437,8 +457,9 @@ std::optional<FittedSides> fit_sides(const cv::Mat& bgr, const ContrastChannel& 
 
 }  // namespace
 
-std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& cand, const MarkerSpec& spec,
-                                         const CameraModel& camera, const std::array<float, 256>& linear,
+std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& cand,
+                                         const MarkerSpec& spec, const CameraModel& camera,
+                                         const std::array<float, 256>& linear,
                                          const DetectorOptions& options, Rejection& why) {
   auto reject = [&](DetectionFailure reason, std::string detail) {
     why = {reason, std::move(detail), cand.centre};
@@ -447,12 +468,15 @@ std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& ca
   const int dec = options.decimation;
   const Vector2d centre = (cand.coarse[0] + cand.coarse[1] + cand.coarse[2] + cand.coarse[3]) / 4.0;
   const Band band = band_across_sides(cand.coarse, spec, dec);
-  if (const int thinnest = static_cast<int>(std::min_element(band.half.begin(), band.half.end()) - band.half.begin());
+  if (const int thinnest = static_cast<int>(std::min_element(band.half.begin(), band.half.end()) -
+                                            band.half.begin());
       band.half[thinnest] < 2) {
-    return reject(DetectionFailure::too_small,
-                  fmt::format("the border is {:.1f} px wide here, too thin to measure (at least {:.1f} px): come "
-                              "nearer, or print a wider band",
-                              band.px[thinnest] / 0.9, (dec + 3) / 0.9));
+    return reject(
+        DetectionFailure::too_small,
+        fmt::format(
+            "the border is {:.1f} px wide here, too thin to measure (at least {:.1f} px): come "
+            "nearer, or print a wider band",
+            band.px[thinnest] / 0.9, (dec + 3) / 0.9));
   }
   // The contrast channel from colours just inside and just outside each side's middle half.
   const SideColours sc = side_colours(bgr, cand.coarse, centre, band, dec, linear);
@@ -460,8 +484,8 @@ std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& ca
   const double contrast = cv::norm(diff);
   if (contrast < options.min_contrast) {
     return reject(DetectionFailure::not_a_parallelogram,
-                  fmt::format("edge contrast {:.1f} grey levels, below the minimum {:.1f}", contrast,
-                              options.min_contrast));
+                  fmt::format("edge contrast {:.1f} grey levels, below the minimum {:.1f}",
+                              contrast, options.min_contrast));
   }
   // The threshold above is on encoded levels (as the job's colours are); the edges are measured
   // in linear light, along the colour difference there.
@@ -469,19 +493,21 @@ std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& ca
   const double lin_contrast = std::max(cv::norm(lin_diff), 1e-6);
   std::optional<ContrastChannel> luma;
   if (options.edge_channel == EdgeChannel::luma)
-    luma = ContrastChannel::luma(sc.in_lin / static_cast<float>(sc.samples),
-                                 sc.out_lin / static_cast<float>(sc.samples), camera.response, lin_contrast,
-                                 std::max(0.5 * options.min_contrast, 0.15 * contrast));
+    luma = ContrastChannel::luma(
+        sc.in_lin / static_cast<float>(sc.samples), sc.out_lin / static_cast<float>(sc.samples),
+        camera.response, lin_contrast, std::max(0.5 * options.min_contrast, 0.15 * contrast));
   const ContrastChannel ch =
       luma ? *luma : ContrastChannel::colour(lin_diff / static_cast<float>(lin_contrast), linear);
   const double edge_contrast = lin_contrast;
 
   std::string failure;
-  const auto fitted = fit_sides(bgr, ch, cand.coarse, centre, band, edge_contrast, camera, options, failure);
+  const auto fitted =
+      fit_sides(bgr, ch, cand.coarse, centre, band, edge_contrast, camera, options, failure);
   if (!fitted) return reject(DetectionFailure::not_a_parallelogram, std::move(failure));
   bool inside = true;
   for (const auto& p : fitted->raw) inside = inside && camera.contains(p, options.border_margin_px);
-  if (!inside) return reject(DetectionFailure::touching_border, "a corner lies on or beyond the image border");
+  if (!inside)
+    return reject(DetectionFailure::touching_border, "a corner lies on or beyond the image border");
 
   RefinedSides out;
   out.raw_px = fitted->raw;

@@ -7,8 +7,8 @@
 // Thread-safety: pure functions of their arguments; none keeps state between calls.
 #pragma once
 
-#include <array>
 #include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -42,8 +42,9 @@ cv::Mat appearance_mask(const cv::Mat& img, const MarkerSpec& spec, double min_c
 /// four-vertex polygon). Specks smaller than 4 cells and a quarter of min_area_px2 are neither.
 /// `roi` must lie in `bgr` and span at least 4 x 4 cells (detect_in checks: "search region too
 /// small").
-std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spec, const cv::Rect& roi,
-                                       const DetectorOptions& options, std::vector<Rejection>& rejected);
+std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spec,
+                                       const cv::Rect& roi, const DetectorOptions& options,
+                                       std::vector<Rejection>& rejected);
 
 /// A candidate's four sides located to sub-pixel and fitted with straight lines (in undistorted px,
 /// where a lens-curved edge is straight).
@@ -67,8 +68,9 @@ struct RefinedSides {
 /// not_a_parallelogram (edge contrast below options.min_contrast, a side with too few clean
 /// edge points or less straight than options.max_line_rms_px, adjacent sides parallel) or
 /// touching_border (a refined corner within options.border_margin_px of the image border).
-std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& cand, const MarkerSpec& spec,
-                                         const CameraModel& camera, const std::array<float, 256>& linear,
+std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& cand,
+                                         const MarkerSpec& spec, const CameraModel& camera,
+                                         const std::array<float, 256>& linear,
                                          const DetectorOptions& options, Rejection& why);
 
 /// Step 3 and the checks after it, the same for both methods: which corner is p1, among the
@@ -79,16 +81,16 @@ std::optional<RefinedSides> refine_sides(const cv::Mat& bgr, const Candidate& ca
 /// line_rms_px and edge_points are the caller's), or nullopt with `why`'s reason and detail set
 /// (not its centre): not_a_parallelogram (folded over, or no rigid view), ambiguous (the key not
 /// seen clearly) or too_small (undistorted area below options.min_area_px2).
-std::optional<MarkerDetection> order_and_check(const Corners& raw, const Corners& und, const MarkerSpec& spec,
-                                               const DetectionHints& hints, const CameraModel& camera,
-                                               const DetectorOptions& options,
-                                               const std::function<double(const Eigen::Vector2d&)>& marker_level,
-                                               Rejection& why);
+std::optional<MarkerDetection> order_and_check(
+    const Corners& raw, const Corners& und, const MarkerSpec& spec, const DetectionHints& hints,
+    const CameraModel& camera, const DetectorOptions& options,
+    const std::function<double(const Eigen::Vector2d&)>& marker_level, Rejection& why);
 
 /// Sorts result.markers nearest the principal point first and sets result.failure and
 /// result.detail from them and result.rejected: none, ambiguous (two markers within
 /// options.ambiguity_margin_px of centre offset), the rejection nearest the principal point, or
 /// no_marker when there was nothing at all.
-void rank(DetectionResult& result, const MarkerSpec& spec, const CameraModel& camera, const DetectorOptions& options);
+void rank(DetectionResult& result, const MarkerSpec& spec, const CameraModel& camera,
+          const DetectorOptions& options);
 
 }  // namespace parapick::vision::detail

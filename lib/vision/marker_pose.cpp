@@ -29,9 +29,12 @@ Eigen::Matrix3d normaliser(const Corners& pts) {
 
 std::string_view to_string(PoseMethod m) {
   switch (m) {
-    case PoseMethod::paper: return "paper";
-    case PoseMethod::svd: return "svd";
-    case PoseMethod::ippe: return "ippe";
+    case PoseMethod::paper:
+      return "paper";
+    case PoseMethod::svd:
+      return "svd";
+    case PoseMethod::ippe:
+      return "ippe";
   }
   return "?";
 }
@@ -112,7 +115,8 @@ Pose estimate_pose(const Corners& undistorted_px, const MarkerSpec& spec, const 
   const Eigen::Matrix3d b = a.inverse() * h;
   const Eigen::Vector3d b1 = b.col(0);
   const Eigen::Vector3d b2 = b.col(1);
-  // Scale and sign: the paper normalises the first column; the sign makes t_z > 0 (marker in front).
+  // Scale and sign: the paper normalises the first column; the sign makes t_z > 0 (marker in
+  // front).
   double scale = method == PoseMethod::paper ? 1.0 / b1.norm() : 2.0 / (b1.norm() + b2.norm());
   if (b(2, 2) < 0) scale = -scale;
   const Eigen::Vector3d r1b = scale * b1;

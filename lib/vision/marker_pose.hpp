@@ -28,7 +28,8 @@ Eigen::Matrix3d homography_from_corners(const Corners& marker_mm, const Corners&
 double shape_residual(const Eigen::Matrix3d& homography, const Eigen::Matrix3d& intrinsic);
 
 enum class PoseMethod {
-  paper,  ///< eq. 4-6: B = A^-1 H, first column scaled to unit length, the paper's re-orthonormalisation
+  paper,  ///< eq. 4-6: B = A^-1 H, first column scaled to unit length, the paper's
+          ///< re-orthonormalisation
   svd,    ///< B = A^-1 H scaled by the mean column norm, [r1 r2 r1 x r2] projected onto SO(3)
   ippe,   ///< OpenCV's IPPE planar solver refined by Levenberg-Marquardt on the reprojection error
 };

@@ -84,8 +84,8 @@ Eigen::Vector2d key_place_mm(const MarkerSpec& spec, int shift);
 double smaller_width_mm(const MarkerSpec& spec);
 
 /// All problems with `spec`; empty when it is usable. Checks: the parallelogram property
-/// x1 - x2 + x3 - x4 = 0 and y1 - y2 + y3 - y4 = 0 (within 0.05 mm or 0.1 % of the size), the corner
-/// order (positive area in the marker frame), sane sizes (1 mm to 2 m sides, angles 15..165
+/// x1 - x2 + x3 - x4 = 0 and y1 - y2 + y3 - y4 = 0 (within 0.05 mm or 0.1 % of the size), the
+/// corner order (positive area in the marker frame), sane sizes (1 mm to 2 m sides, angles 15..165
 /// degrees), centred corners, a non-empty colour range, a symmetry that matches the shape, and a
 /// key that lies well inside the marker (inside the content, for a bordered one), and a border
 /// under half the smaller width.

@@ -21,7 +21,8 @@ FrameReport analyse_frame(const Detector& detector, const cv::Mat& bgr, const Ma
     r.depth_mm = depth_from_area_mm(c, spec, detector.camera());
     r.errors = image_errors(c, spec, detector.camera(), goal);
   }
-  r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  r.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
@@ -33,7 +34,8 @@ Json corners_json(const Corners& corners) {
 
 Json pose_json(const geometry::Pose& pose) {
   Json r = Json::array();
-  for (int i = 0; i < 3; ++i) r.push(Json::array({pose.linear()(i, 0), pose.linear()(i, 1), pose.linear()(i, 2)}));
+  for (int i = 0; i < 3; ++i)
+    r.push(Json::array({pose.linear()(i, 0), pose.linear()(i, 1), pose.linear()(i, 2)}));
   const auto& t = pose.translation();
   Json o = Json::object();
   o.set("R", r);

@@ -11,7 +11,8 @@ namespace {
 
 using geometry::pose_from_xyzabc;
 
-std::shared_ptr<sim::SimWorld> world_with_part(double scale = 0.005, sim::ImageEffects effects = {}) {
+std::shared_ptr<sim::SimWorld> world_with_part(double scale = 0.005,
+                                               sim::ImageEffects effects = {}) {
   sim::SimParams p;
   p.true_camera = testing::paper_camera();
   p.kinematics.scale = scale;
@@ -91,7 +92,8 @@ TEST(SimCamera, SeesThePartFromAbove) {
   EXPECT_EQ(f.bgr.cols, 720);
   ASSERT_FALSE(cam.last().markers.empty());
   EXPECT_TRUE(cam.last().markers[0].in_view);
-  EXPECT_THROW(cam.frame_after(std::chrono::steady_clock::now() + std::chrono::seconds(5), std::chrono::milliseconds(10)),
+  EXPECT_THROW(cam.frame_after(std::chrono::steady_clock::now() + std::chrono::seconds(5),
+                               std::chrono::milliseconds(10)),
                ports::CameraError);
 }
 
@@ -110,7 +112,7 @@ TEST(SimCamera, FramesAtAStopDifferByTheirNoiseOnlyAndAnyChangeIsSeen) {
   ASSERT_TRUE(a.markers[0].in_view);
   cv::Mat diff;
   cv::absdiff(a.bgr, b.bgr, diff);
-  EXPECT_GT(cv::countNonZero(diff.reshape(1)), diff.total());  // new noise in most pixels
+  EXPECT_GT(cv::countNonZero(diff.reshape(1)), diff.total());         // new noise in most pixels
   EXPECT_LT(std::abs(cv::mean(a.bgr)[1] - cv::mean(b.bgr)[1]), 0.1);  // and nothing else
   EXPECT_EQ(a.markers[0].corners_px[0], b.markers[0].corners_px[0]);
 

@@ -19,13 +19,15 @@ Figures figures(const cell::JobReport& report) {
   Figures f;
   for (const auto& op : report.operations) {
     f.ok += op.outcome == config::Outcome::ok;
-    for (const cell::AlignmentReport* a : {static_cast<const cell::AlignmentReport*>(&op.pick), static_cast<const cell::AlignmentReport*>(&op.place)}) {
+    for (const cell::AlignmentReport* a : {static_cast<const cell::AlignmentReport*>(&op.pick),
+                                           static_cast<const cell::AlignmentReport*>(&op.place)}) {
       if (!a->truth) continue;
       f.worst_lateral_mm = std::max(f.worst_lateral_mm, a->truth->lateral_mm);
       f.worst_depth_mm = std::max(f.worst_depth_mm, std::abs(a->truth->depth_mm));
       f.worst_yaw_deg = std::max(f.worst_yaw_deg, std::abs(a->truth->yaw_deg));
     }
-    if (op.place.placed_error_mm) f.worst_placed_mm = std::max(f.worst_placed_mm, *op.place.placed_error_mm);
+    if (op.place.placed_error_mm)
+      f.worst_placed_mm = std::max(f.worst_placed_mm, *op.place.placed_error_mm);
   }
   return f;
 }
@@ -50,7 +52,8 @@ TEST(HiwinCell, TheDemoJobThroughTheHiwinDriverIsAsAccurateAsWithTheFakeRobot) {
   SimRun through(cell, job);
   drivers::MirrorRobot robot(hiwin_robot, through.world);
   robot.sync();
-  cell::Sequencer sequencer(through.cell, through.job, robot, through.camera, through.sink, &through.truth);
+  cell::Sequencer sequencer(through.cell, through.job, robot, through.camera, through.sink,
+                            &through.truth);
   const Figures hiwin = figures(sequencer.run());
 
   ASSERT_EQ(reference.ok, 3);

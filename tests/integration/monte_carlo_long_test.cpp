@@ -35,7 +35,9 @@ geometry::Pose random_start(std::mt19937_64& rng, const vision::CameraModel& cam
   const double axis = 2 * std::numbers::pi * u(rng);
   const double yaw = 2 * std::numbers::pi * u(rng) - std::numbers::pi;
   const double du = (u(rng) - 0.5) * 240, dv = (u(rng) - 0.5) * 400;
-  const Eigen::Matrix3d r = geometry::rot_z(yaw) * Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(axis), std::sin(axis), 0)).matrix();
+  const Eigen::Matrix3d r =
+      geometry::rot_z(yaw) *
+      Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(axis), std::sin(axis), 0)).matrix();
   return geometry::make_pose(r, {du / cam.ku * dist, dv / cam.kv * dist, dist});
 }
 
@@ -57,7 +59,8 @@ Tally monte_carlo(Strategy strategy, int runs, double lateral, double depth, dou
     ++t.aligned;
     t.moves += r.moves;
     const auto& e = r.truth.back();
-    t.within += e.lateral_mm <= lateral && std::abs(e.depth_mm) <= depth && e.tilt_deg <= angle && std::abs(e.yaw_deg) <= angle;
+    t.within += e.lateral_mm <= lateral && std::abs(e.depth_mm) <= depth && e.tilt_deg <= angle &&
+                std::abs(e.yaw_deg) <= angle;
   }
   return t;
 }
@@ -66,9 +69,11 @@ TEST(MonteCarlo, FastAlignsFrom200RandomStarts) {
   const Tally t = monte_carlo(Strategy::fast, 200, 0.1, 0.2, 0.1);
   RecordProperty("aligned", t.aligned);
   RecordProperty("within_0.1mm_0.1deg", t.within);
-  RecordProperty("mean_moves", std::to_string(static_cast<double>(t.moves) / std::max(t.aligned, 1)));
-  std::printf("fast: %d of %d aligned, %d within 0.1 mm / 0.2 mm / 0.1 deg, %.2f moves on average\n", t.aligned, t.runs, t.within,
-              static_cast<double>(t.moves) / std::max(t.aligned, 1));
+  RecordProperty("mean_moves",
+                 std::to_string(static_cast<double>(t.moves) / std::max(t.aligned, 1)));
+  std::printf(
+      "fast: %d of %d aligned, %d within 0.1 mm / 0.2 mm / 0.1 deg, %.2f moves on average\n",
+      t.aligned, t.runs, t.within, static_cast<double>(t.moves) / std::max(t.aligned, 1));
   EXPECT_GE(t.aligned, 198) << "of " << t.runs;
   EXPECT_GE(t.within, 190) << "of " << t.aligned << " aligned";
   EXPECT_LE(static_cast<double>(t.moves) / t.aligned, 3.0);
@@ -79,8 +84,8 @@ TEST(MonteCarlo, PaperAlignsFrom200RandomStarts) {
   const Tally t = monte_carlo(Strategy::paper, 200, 1.5, 1.5, 1.0);
   RecordProperty("aligned", t.aligned);
   RecordProperty("within_1.5mm_1deg", t.within);
-  std::printf("paper: %d of %d aligned, %d within 1.5 mm / 1.5 mm / 1 deg, %.2f moves on average\n", t.aligned, t.runs, t.within,
-              static_cast<double>(t.moves) / std::max(t.aligned, 1));
+  std::printf("paper: %d of %d aligned, %d within 1.5 mm / 1.5 mm / 1 deg, %.2f moves on average\n",
+              t.aligned, t.runs, t.within, static_cast<double>(t.moves) / std::max(t.aligned, 1));
   EXPECT_GE(t.aligned, 190) << "of " << t.runs;
   EXPECT_GE(t.within, 180) << "of " << t.aligned << " aligned";
 }
@@ -104,14 +109,19 @@ TEST_P(PaperAtGoalAngle, ConvergesWithStep22FromThePapersPipeline) {
   int rotated = 0;
   for (int i = 0; i < 6; ++i) {
     const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-    s.sim.tool_T_cam_true = s.tool_T_cam * geometry::make_pose(Eigen::AngleAxisd(deg_to_rad(1.5), axis).matrix(), {0, 0, 0});
+    s.sim.tool_T_cam_true =
+        s.tool_T_cam *
+        geometry::make_pose(Eigen::AngleAxisd(deg_to_rad(1.5), axis).matrix(), {0, 0, 0});
     s.sim.seed = 40 + static_cast<std::uint64_t>(i);
     s.sim.effects.noise_seed = 80 + static_cast<std::uint64_t>(i);
     // Seen from 400 mm, tilted 25 degrees, turned well away from the goal.
-    const geometry::Pose start = geometry::make_pose(
-        geometry::rot_z(deg_to_rad(goal_deg + 70.0 * (i % 2 ? 1 : -1))) * geometry::rot_x(deg_to_rad(25.0)), {20, -30, 400});
+    const geometry::Pose start =
+        geometry::make_pose(geometry::rot_z(deg_to_rad(goal_deg + 70.0 * (i % 2 ? 1 : -1))) *
+                                geometry::rot_x(deg_to_rad(25.0)),
+                            {20, -30, 400});
     const auto r = testing::run_alignment(s, start, detector);
-    ASSERT_TRUE(r.aligned) << "goal " << goal_deg << " seed " << i << ": " << r.failure << " after " << r.moves << " moves";
+    ASSERT_TRUE(r.aligned) << "goal " << goal_deg << " seed " << i << ": " << r.failure << " after "
+                           << r.moves << " moves";
     EXPECT_LE(r.moves, 20);
     rotated += r.moves_rotate > 0;
     const auto& e = r.truth.back();
@@ -122,7 +132,8 @@ TEST_P(PaperAtGoalAngle, ConvergesWithStep22FromThePapersPipeline) {
   EXPECT_GE(rotated, 3) << "of 6: the starts should need Step 2.2";
 }
 
-INSTANTIATE_TEST_SUITE_P(GoalAngles, PaperAtGoalAngle, ::testing::Values(0.0, 30.0, 45.0, 60.0, 90.0));
+INSTANTIATE_TEST_SUITE_P(GoalAngles, PaperAtGoalAngle,
+                         ::testing::Values(0.0, 30.0, 45.0, 60.0, 90.0));
 
 }  // namespace
 }  // namespace parapick::control

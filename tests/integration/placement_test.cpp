@@ -31,7 +31,9 @@ JobConfig demo(int operations = 3) {
   return j;
 }
 
-double apart_mm(const control::PlanarOffset& a, const control::PlanarOffset& b) { return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm); }
+double apart_mm(const control::PlanarOffset& a, const control::PlanarOffset& b) {
+  return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
+}
 
 // The shipped cell (3 frames a look): what the look after release measures is what the truth
 // says, to the arm's repeatability (bench/RESULTS.md); the events and the summary carry it.
@@ -43,7 +45,8 @@ TEST(LookAfterRelease, MeasuresThePlacedOffsetAsTheTruthDoes) {
     ASSERT_EQ(op.outcome, Outcome::ok) << op.part << ": " << op.detail;
     ASSERT_TRUE(op.place.measured_offset && op.place.truth_offset) << op.part;
     EXPECT_LT(apart_mm(*op.place.measured_offset, *op.place.truth_offset), 0.08) << op.part;
-    EXPECT_LT(std::abs(op.place.measured_offset->yaw_rad - op.place.truth_offset->yaw_rad), geometry::deg_to_rad(0.05));
+    EXPECT_LT(std::abs(op.place.measured_offset->yaw_rad - op.place.truth_offset->yaw_rad),
+              geometry::deg_to_rad(0.05));
     EXPECT_EQ(op.place.releases, 1);
   }
   EXPECT_EQ(run.sink.count(EventKind::placed, "ok"), 3);
@@ -134,7 +137,8 @@ TEST(LookAfterRelease, PlacedOffWithSkipGoesOnAndWithStopEndsTheJob) {
     const JobReport r = run.run();
     ASSERT_FALSE(r.operations.empty());
     EXPECT_EQ(r.operations[0].outcome, Outcome::placed_off);
-    EXPECT_NE(r.operations[0].detail.find("tolerance 0.30 mm"), std::string::npos) << r.operations[0].detail;
+    EXPECT_NE(r.operations[0].detail.find("tolerance 0.30 mm"), std::string::npos)
+        << r.operations[0].detail;
     EXPECT_EQ(r.operations[0].place.releases, 1);
     EXPECT_FALSE(r.part_maybe_held);
     if (action == RecoveryAction::skip) {
@@ -157,7 +161,8 @@ TEST(LookAfterRelease, APartNotSeenWhereItWasReleasedIsLost) {
   const JobReport r = run.run();
   ASSERT_EQ(r.operations.size(), 1u);
   EXPECT_EQ(r.operations[0].outcome, Outcome::part_lost);
-  EXPECT_NE(r.operations[0].detail.find("20.0 mm deeper"), std::string::npos) << r.operations[0].detail;
+  EXPECT_NE(r.operations[0].detail.find("20.0 mm deeper"), std::string::npos)
+      << r.operations[0].detail;
   EXPECT_EQ(r.end, JobEnd::failed);
   EXPECT_FALSE(run.world->object("red_block"));
   EXPECT_EQ(run.sink.count(EventKind::placed, "part_lost"), 1);
@@ -167,15 +172,18 @@ TEST(LookAfterRelease, APartNotSeenWhereItWasReleasedIsLost) {
 // the image centre than the part. The look searches where the part should be first.
 TEST(LookAfterRelease, APartPlacedBesideItsTargetsMarkerIsFoundThere) {
   JobConfig job = demo(1);
-  job.targets[0].marker_T_part_marker = geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 60, -20});
+  job.targets[0].marker_T_part_marker =
+      geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 60, -20});
   CellConfig cell = placing_cell();
-  cell.placement.tolerance_mm = 1.0;  // no equal view with an offset to the side: 0.6-0.75 mm off at first
+  cell.placement.tolerance_mm =
+      1.0;  // no equal view with an offset to the side: 0.6-0.75 mm off at first
   SimRun run(cell, job);
   const JobReport r = run.run();
   ASSERT_EQ(r.operations.size(), 1u);
   EXPECT_EQ(r.operations[0].outcome, Outcome::ok) << r.operations[0].detail;
   ASSERT_TRUE(r.operations[0].place.measured_offset && r.operations[0].place.truth_offset);
-  EXPECT_LT(apart_mm(*r.operations[0].place.measured_offset, *r.operations[0].place.truth_offset), 0.1);
+  EXPECT_LT(apart_mm(*r.operations[0].place.measured_offset, *r.operations[0].place.truth_offset),
+            0.1);
 }
 
 // A part lost in one cycle comes back with the next tray, and the rehearsal applies again: a run
@@ -187,9 +195,12 @@ TEST(LookAfterRelease, ALostPartIsResuppliedAndTheRehearsalRepeatsEachCycle) {
   CellConfig cell = placing_cell();
   cell.recovery[Outcome::placed_off] = {RecoveryAction::skip, 0};
   SimRun run(cell, job);
-  const JobReport r = run.run([&](Sequencer& s) { s.set_before_cycle([&](int c) { resupply(*run.world, run.cell, run.job, c); }); });
+  const JobReport r = run.run([&](Sequencer& s) {
+    s.set_before_cycle([&](int c) { resupply(*run.world, run.cell, run.job, c); });
+  });
   ASSERT_EQ(r.operations.size(), 2u);
-  for (const auto& op : r.operations) EXPECT_EQ(op.outcome, Outcome::placed_off) << op.cycle << ": " << op.detail;
+  for (const auto& op : r.operations)
+    EXPECT_EQ(op.outcome, Outcome::placed_off) << op.cycle << ": " << op.detail;
   run.world->remove_object("red_block");
   EXPECT_EQ(resupply(*run.world, run.cell, run.job, 2), 3);
   EXPECT_TRUE(run.world->object("red_block"));
@@ -203,7 +214,8 @@ struct Cycles {
 };
 
 // The demo job's cycles as one run with a restocked cell each cycle, and one table across them.
-Cycles run_cycles(const CellConfig& cell, int cycles, control::PlacementTable& table, int operations = 3) {
+Cycles run_cycles(const CellConfig& cell, int cycles, control::PlacementTable& table,
+                  int operations = 3) {
   JobConfig job = demo(operations);
   job.cycles = cycles;
   SimRun run(cell, job);
@@ -244,9 +256,11 @@ TEST(LearnedPlacement, ConvergesOnTheCellsOwnOffsetAndIsDroppedWhenTheCalibratio
   EXPECT_EQ(table.entries().size(), 3u);
   // A new hand-eye calibration: the offsets said nothing about it, and are not applied.
   CellConfig recalibrated = cell;
-  recalibrated.tool_T_cam = recalibrated.tool_T_cam * geometry::make_pose(Eigen::Matrix3d::Identity(), {0.2, 0, 0});
+  recalibrated.tool_T_cam =
+      recalibrated.tool_T_cam * geometry::make_pose(Eigen::Matrix3d::Identity(), {0.2, 0, 0});
   const Cycles after = run_cycles(recalibrated, 1, table, 1);
-  for (const auto& op : after.reports.at(0).operations) EXPECT_FALSE(op.place.correction) << op.part;
+  for (const auto& op : after.reports.at(0).operations)
+    EXPECT_FALSE(op.place.correction) << op.part;
   ASSERT_EQ(table.entries().count("place/slot_red/red_block"), 1u);
   EXPECT_EQ(table.entries().at("place/slot_red/red_block").errors.size(), 1u);  // learned afresh
   EXPECT_EQ(table.entries().size(), 3u);  // the others, not asked for yet: dropped when they are

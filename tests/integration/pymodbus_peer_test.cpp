@@ -22,8 +22,8 @@ class PyModbus : public ::testing::Test {
   // One server for the suite: python starts in about a second.
   static void SetUpTestSuite() {
     try {
-      peer_ = std::make_unique<PeerProcess>(
-          std::vector<std::string>{"/usr/bin/python3", "-u", PARAPICK_SOURCE_DIR "/tests/peers/pymodbus_hiwin.py"});
+      peer_ = std::make_unique<PeerProcess>(std::vector<std::string>{
+          "/usr/bin/python3", "-u", PARAPICK_SOURCE_DIR "/tests/peers/pymodbus_hiwin.py"});
     } catch (const std::exception& e) {
       why_not_ = e.what();
     }
@@ -33,7 +33,8 @@ class PyModbus : public ::testing::Test {
   void SetUp() override {
     if (peer_) return;
     const char* ci = std::getenv("CI");
-    if (ci && std::string(ci) == "true") FAIL() << "the pymodbus peer did not start (CI=true): " << why_not_;
+    if (ci && std::string(ci) == "true")
+      FAIL() << "the pymodbus peer did not start (CI=true): " << why_not_;
     GTEST_SKIP() << "the pymodbus peer did not start (outside CI, skipped): " << why_not_;
   }
   static inline std::string why_not_;
@@ -58,14 +59,16 @@ std::unique_ptr<PeerProcess> PyModbus::peer_;
 
 TEST_F(PyModbus, EveryFunctionCodeRoundTrips) {
   modbus::Client c(options());
-  c.write_register(1000, 0xBEEF);                                    // 0x06
-  c.write_registers(1001, {1, 2, 65535});                            // 0x10
-  EXPECT_EQ(c.read_holding_registers(1000, 4), (std::vector<std::uint16_t>{0xBEEF, 1, 2, 65535}));  // 0x03
-  c.write_coil(300, true);                                           // 0x05
+  c.write_register(1000, 0xBEEF);          // 0x06
+  c.write_registers(1001, {1, 2, 65535});  // 0x10
+  EXPECT_EQ(c.read_holding_registers(1000, 4),
+            (std::vector<std::uint16_t>{0xBEEF, 1, 2, 65535}));  // 0x03
+  c.write_coil(300, true);                                       // 0x05
   c.write_coil(302, true);
   EXPECT_EQ(c.read_coils(300, 3), (std::vector<bool>{true, false, true}));  // 0x01
-  const auto di = c.read_discrete_inputs(300, 10);                   // 0x02
-  EXPECT_EQ(di, (std::vector<bool>{false, false, false, false, false, false, false, false, false, true}));
+  const auto di = c.read_discrete_inputs(300, 10);                          // 0x02
+  EXPECT_EQ(
+      di, (std::vector<bool>{false, false, false, false, false, false, false, false, false, true}));
   EXPECT_EQ(c.read_input_registers(524, 1), std::vector<std::uint16_t>{1});  // 0x04
   c.write_coil(300, false);
   c.write_coil(302, false);

@@ -28,21 +28,25 @@ std::string text_of(const std::string& path) {
 
 struct Recorded {
   explicit Recorded(const std::string& name, bool fault = false)
-      : dir((fs::temp_directory_path() / ("parapick-record-" + name + "-" + std::to_string(::getpid()))).string()) {
+      : dir((fs::temp_directory_path() /
+             ("parapick-record-" + name + "-" + std::to_string(::getpid())))
+                .string()) {
     fs::remove_all(dir);
     // One frame per stop: what is recorded and replayed does not depend on how many, and the
     // shipped average over several makes every recording two to three times longer to make.
     std::string cell_text = text_of(source_path("config/cell.yaml"));
     const auto at = cell_text.find("frames_per_look: 3");
-    if (at == std::string::npos) throw std::runtime_error("config/cell.yaml: no 'frames_per_look: 3' to change");
+    if (at == std::string::npos)
+      throw std::runtime_error("config/cell.yaml: no 'frames_per_look: 3' to change");
     cell_text.replace(at, 18, "frames_per_look: 1");
     const std::string job_text = text_of(source_path("config/jobs/demo.yaml"));
     cell = config::load_cell_text("cell.yaml", cell_text);
     job = config::load_job_text("job.yaml", job_text);
     SimRun sim(cell, job);
-    if (fault) sim.robot.on_move([&sim](int n) {
-      if (n == 12) sim.robot.fail_next_move(ports::RobotError::Kind::fault);
-    });
+    if (fault)
+      sim.robot.on_move([&sim](int n) {
+        if (n == 12) sim.robot.fail_next_move(ports::RobotError::Kind::fault);
+      });
     record::Recorder rec(dir, cell_text, job_text);
     record::RecordingRobot robot(sim.robot, rec);
     record::RecordingCamera camera(sim.camera, rec);
@@ -65,7 +69,8 @@ TEST(Replay, ARecordedDryRunReplaysWithExactlyItsDecisions) {
   EXPECT_GT(rec.events.size(), 20u);
   EXPECT_TRUE(fs::exists(fs::path(r.dir) / "frames" / "000001.png"));
   const auto rep = record::replay(rec, r.cell, r.job);
-  EXPECT_TRUE(rep.identical()) << (rep.differences.empty() ? rep.diverged.value_or("") : rep.differences.front().what);
+  EXPECT_TRUE(rep.identical()) << (rep.differences.empty() ? rep.diverged.value_or("")
+                                                           : rep.differences.front().what);
   EXPECT_EQ(rep.replayed, rec.interactions.size());
   EXPECT_EQ(rep.events_same, rec.events.size());
   EXPECT_GT(rep.frames, 10u);
@@ -91,7 +96,8 @@ TEST(Replay, ARecordedRobotFaultIsReplayedAsTheSameFault) {
   const auto rep = record::replay(config::load_recording(r.dir), r.cell, r.job);
   EXPECT_TRUE(rep.identical()) << rep.diverged.value_or("");
   bool saw_fault = false;
-  for (const auto& e : config::load_recording(r.dir).events) saw_fault |= e.find("robot_fault") != std::string::npos;
+  for (const auto& e : config::load_recording(r.dir).events)
+    saw_fault |= e.find("robot_fault") != std::string::npos;
   EXPECT_TRUE(saw_fault);
 }
 
@@ -106,7 +112,8 @@ TEST(Replay, ADamagedRecordingIsNamedWithFileAndLine) {
     FAIL();
   } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("interactions.jsonl:"));
-    EXPECT_THAT(e.what(), HasSubstr("call 'teleport' is not allowed: pose, move, gripper or frame"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("call 'teleport' is not allowed: pose, move, gripper or frame"));
   }
   EXPECT_THROW(config::load_recording(r.dir + "-missing"), config::ConfigError);
   EXPECT_THROW(record::Recorder(r.dir, "", ""), std::runtime_error);  // never over an old recording

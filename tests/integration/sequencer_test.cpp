@@ -13,10 +13,10 @@ namespace {
 
 using config::CellConfig;
 using config::JobConfig;
-using config::LookSpec;
 using config::load_cell_file;
 using config::load_job_file;
 using config::load_job_text;
+using config::LookSpec;
 using config::Outcome;
 using config::RecoveryAction;
 using testing::SimRun;
@@ -58,7 +58,8 @@ TEST_P(PaperStarts, ConvergeAndPlace) {
   ASSERT_EQ(r.operations.size(), 1u);
   const auto& op = r.operations[0];
   ASSERT_EQ(op.outcome, Outcome::ok) << op.detail;
-  for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&op.pick), static_cast<const AlignmentReport*>(&op.place)}) {
+  for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&op.pick),
+                                   static_cast<const AlignmentReport*>(&op.place)}) {
     ASSERT_TRUE(a->done);
     ASSERT_TRUE(a->truth);
     EXPECT_EQ(a->moves_coarse, 1);
@@ -78,22 +79,25 @@ TEST_P(PaperStarts, ConvergeAndPlace) {
     }
   }
   ASSERT_TRUE(op.place.placed_error_mm);
-  EXPECT_LT(*op.place.placed_error_mm, 2.0);  // mostly the hand-eye error, which no camera move can see
+  EXPECT_LT(*op.place.placed_error_mm,
+            2.0);  // mostly the hand-eye error, which no camera move can see
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, PaperStarts,
-                         ::testing::Values(Start{"config/scenarios/paper-exp1.yaml", control::Strategy::paper},
-                                           Start{"config/scenarios/paper-exp1.yaml", control::Strategy::fast},
-                                           Start{"config/scenarios/paper-exp2.yaml", control::Strategy::paper},
-                                           Start{"config/scenarios/paper-exp2.yaml", control::Strategy::fast}),
-                         [](const auto& param_info) {
-                           const std::string s = param_info.param.scenario;
-                           return std::string(s.find("exp1") != std::string::npos ? "exp1_" : "exp2_") +
-                                  std::string(control::to_string(param_info.param.strategy));
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Scenarios, PaperStarts,
+    ::testing::Values(Start{"config/scenarios/paper-exp1.yaml", control::Strategy::paper},
+                      Start{"config/scenarios/paper-exp1.yaml", control::Strategy::fast},
+                      Start{"config/scenarios/paper-exp2.yaml", control::Strategy::paper},
+                      Start{"config/scenarios/paper-exp2.yaml", control::Strategy::fast}),
+    [](const auto& param_info) {
+      const std::string s = param_info.param.scenario;
+      return std::string(s.find("exp1") != std::string::npos ? "exp1_" : "exp2_") +
+             std::string(control::to_string(param_info.param.strategy));
+    });
 
 TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
-  SimRun run(shipped_cell(control::Strategy::fast), load_job_file(source_path("config/jobs/demo.yaml")));
+  SimRun run(shipped_cell(control::Strategy::fast),
+             load_job_file(source_path("config/jobs/demo.yaml")));
   const JobReport r = run.run();
   ASSERT_EQ(r.operations.size(), 3u);
   EXPECT_FALSE(r.stopped);
@@ -105,7 +109,9 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
     const auto part = run.world->object(op.part);
     const auto target = run.world->object(op.target);
     ASSERT_TRUE(part && target);
-    EXPECT_LT((part->base_T_marker.translation() - target->base_T_marker.translation()).head<2>().norm(), 2.0);
+    EXPECT_LT(
+        (part->base_T_marker.translation() - target->base_T_marker.translation()).head<2>().norm(),
+        2.0);
     EXPECT_FALSE(part->held);
   }
   EXPECT_FALSE(run.world->gripper_closed());
@@ -123,7 +129,8 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
 // Printed labels (a band around content) on parts and targets, one with its key in the content:
 // the job runs as the demo does, every part within a millimetre of its place, the right way round.
 TEST(LabelledJob, PartsAndTargetsWithPrintedLabelsArePickedAndPlaced) {
-  SimRun run(shipped_cell(control::Strategy::fast), load_job_file(source_path("config/jobs/labelled.yaml")));
+  SimRun run(shipped_cell(control::Strategy::fast),
+             load_job_file(source_path("config/jobs/labelled.yaml")));
   const JobReport r = run.run();
   ASSERT_EQ(r.operations.size(), 2u);
   for (const auto& op : r.operations) {
@@ -137,7 +144,8 @@ TEST(LabelledJob, PartsAndTargetsWithPrintedLabelsArePickedAndPlaced) {
   const auto housing = run.world->object("housing");
   const auto tray = run.world->object("tray_b");
   ASSERT_TRUE(housing && tray);
-  const Eigen::Matrix3d rel = tray->base_T_marker.linear().transpose() * housing->base_T_marker.linear();
+  const Eigen::Matrix3d rel =
+      tray->base_T_marker.linear().transpose() * housing->base_T_marker.linear();
   EXPECT_LT(std::abs(geometry::rad_to_deg(std::atan2(rel(1, 0), rel(0, 0)))), 0.5);
 }
 
@@ -149,7 +157,8 @@ TEST(Resupply, EachCycleHasANewScatterOfPartsAndTheSameTargets) {
   ASSERT_EQ(c0.size(), job.parts.size() + job.targets.size());
   for (const auto& [name, pose] : c0) {  // cycle 0 is the world as built
     ASSERT_TRUE(world->object(name)) << name;
-    EXPECT_LT((world->object(name)->base_T_marker.translation() - pose.translation()).norm(), 1e-9) << name;
+    EXPECT_LT((world->object(name)->base_T_marker.translation() - pose.translation()).norm(), 1e-9)
+        << name;
   }
   const auto c1 = supply_poses(cell, job, 1);
   const auto c2 = supply_poses(cell, job, 2);
@@ -159,11 +168,14 @@ TEST(Resupply, EachCycleHasANewScatterOfPartsAndTheSameTargets) {
     EXPECT_GT(d01, 0.01) << part.name;
     EXPECT_GT(d12, 0.01) << part.name;
     // Within the scatter of the job's nominal position, as in cycle 0.
-    EXPECT_LE((c1.at(part.name).translation() - part.base_T_marker.translation()).norm(), cell.sim.scatter_mm + 1e-9);
+    EXPECT_LE((c1.at(part.name).translation() - part.base_T_marker.translation()).norm(),
+              cell.sim.scatter_mm + 1e-9);
   }
   for (const auto& target : job.targets)  // fixtures: where they were
-    EXPECT_LT((c1.at(target.name).translation() - c0.at(target.name).translation()).norm(), 1e-12) << target.name;
-  EXPECT_EQ(supply_poses(cell, job, 1).at("red_block").translation(), c1.at("red_block").translation());  // deterministic
+    EXPECT_LT((c1.at(target.name).translation() - c0.at(target.name).translation()).norm(), 1e-12)
+        << target.name;
+  EXPECT_EQ(supply_poses(cell, job, 1).at("red_block").translation(),
+            c1.at("red_block").translation());  // deterministic
 }
 
 TEST(Resupply, ASecondCycleFindsItsPartsOnlyWhenTheCellIsRestocked) {
@@ -181,7 +193,8 @@ TEST(Resupply, ASecondCycleFindsItsPartsOnlyWhenTheCellIsRestocked) {
     s.set_before_cycle([&](int c) { restocked += resupply(*run.world, run.cell, run.job, c); });
   });
   ASSERT_EQ(r.operations.size(), 6u);
-  for (const auto& op : r.operations) EXPECT_EQ(op.outcome, Outcome::ok) << op.cycle << " " << op.part << ": " << op.detail;
+  for (const auto& op : r.operations)
+    EXPECT_EQ(op.outcome, Outcome::ok) << op.cycle << " " << op.part << ": " << op.detail;
   EXPECT_EQ(restocked, static_cast<int>(job.parts.size()));  // once, before cycle 1
   for (const auto& part : job.parts)  // the world's parts lie where the job placed them in cycle 1
     EXPECT_TRUE(run.world->object(part.name));
@@ -209,18 +222,23 @@ TEST(EqualView, ThePlaceGoalIsThePickGoalDeeperByThePartsHeight) {
   vision::AlignmentGoal pick;
   pick.depth_mm = 200;
   pick.angle_rad = geometry::deg_to_rad(30);
-  const auto g = equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -20}));
+  const auto g =
+      equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -20}));
   ASSERT_TRUE(g);
   EXPECT_NEAR(g->depth_mm, 220, 1e-9);
   EXPECT_NEAR(g->angle_rad, pick.angle_rad, 1e-12);
   // A part placed turned by 90 degrees: the view turns with it.
-  const auto turned = equal_view_goal(pick, geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90)), {0, 0, -20}));
+  const auto turned = equal_view_goal(
+      pick, geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90)), {0, 0, -20}));
   ASSERT_TRUE(turned);
   EXPECT_NEAR(geometry::rad_to_deg(turned->angle_rad), 30 - 90, 1e-9);
   // A lateral offset or a tilt has no such view.
-  EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {5, 0, -20})));
-  EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(geometry::rot_x(geometry::deg_to_rad(3)), {0, 0, -20})));
-  EXPECT_FALSE(equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 195})));  // 5 mm deep
+  EXPECT_FALSE(
+      equal_view_goal(pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {5, 0, -20})));
+  EXPECT_FALSE(equal_view_goal(
+      pick, geometry::make_pose(geometry::rot_x(geometry::deg_to_rad(3)), {0, 0, -20})));
+  EXPECT_FALSE(equal_view_goal(
+      pick, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 195})));  // 5 mm deep
 }
 
 TEST(EqualView, AHandEyeRotationErrorCancelsBetweenPickAndPlace) {
@@ -323,7 +341,8 @@ TEST(LearnedCorrection, TwoPartsPlacedAtOneTargetKeepTheirOwnCorrections) {
   demo.replace(blue_goal, goal.size(), "goal: {depth_mm: 220}");
   const std::string head = demo.substr(0, demo.find("sequence:"));
   auto job = [&](const std::string& part) {
-    return load_job_text(part, head + "sequence:\n  - {part: " + part + ", target: slot_red}\ncycles: 1\n");
+    return load_job_text(
+        part, head + "sequence:\n  - {part: " + part + ", target: slot_red}\ncycles: 1\n");
   };
   const CellConfig cell = learning_cell();
   control::CorrectionTable table(cell.learn);
@@ -344,7 +363,8 @@ TEST(LearnedCorrection, TwoPartsPlacedAtOneTargetKeepTheirOwnCorrections) {
   EXPECT_FALSE(places[0].correction);
   EXPECT_FALSE(places[1].correction);
   for (int i : {2, 3}) {
-    ASSERT_TRUE(places[i].correction) << places[i].part << ": what its first job learned at slot_red was dropped";
+    ASSERT_TRUE(places[i].correction)
+        << places[i].part << ": what its first job learned at slot_red was dropped";
     EXPECT_EQ(places[i].correction_samples, 1);
   }
   EXPECT_EQ(table.entries().count("place/slot_red/red_block"), 1u);
@@ -360,13 +380,16 @@ TEST(LearnedCorrection, IsDroppedWhenTheCalibrationChangesAndNeverUsedByPaper) {
   CellConfig recalibrated = cell;
   recalibrated.tool_T_cam.translation().x() += 0.2;
   const auto r = run_cycles(table, 1, recalibrated);
-  for (const auto& e : r.aligned_events[0]) EXPECT_FALSE(e.correction) << e.part << " " << to_string(e.phase.value());
-  for (const auto& [key, c] : table.entries()) EXPECT_EQ(c.samples, 1) << key << ": relearned from scratch";
+  for (const auto& e : r.aligned_events[0])
+    EXPECT_FALSE(e.correction) << e.part << " " << to_string(e.phase.value());
+  for (const auto& [key, c] : table.entries())
+    EXPECT_EQ(c.samples, 1) << key << ": relearned from scratch";
   // paper neither applies nor learns.
   const control::CorrectionTable before = table;
   const auto p = run_cycles(table, 1, learning_cell(control::Strategy::paper));
   for (const auto& e : p.aligned_events[0]) EXPECT_FALSE(e.correction);
-  for (const auto& [key, c] : table.entries()) EXPECT_EQ(c.samples, before.entries().at(key).samples) << key;
+  for (const auto& [key, c] : table.entries())
+    EXPECT_EQ(c.samples, before.entries().at(key).samples) << key;
 }
 
 TEST(LearnedCorrection, OffInTheShippedCellNothingIsLearnedOrApplied) {
@@ -380,7 +403,9 @@ TEST(LearnedCorrection, OffInTheShippedCellNothingIsLearnedOrApplied) {
 
 // --- Failure outcomes, each with its recovery ----------------------------------------------
 
-JobConfig demo_job() { return load_job_file(source_path("config/jobs/demo.yaml")); }
+JobConfig demo_job() {
+  return load_job_file(source_path("config/jobs/demo.yaml"));
+}
 
 // A streaming camera (drivers/camera/frame_grabber) answers frame_after(t) with its newest frame
 // as soon as that one is new enough, without waiting for another. This one does the same around
@@ -388,7 +413,8 @@ JobConfig demo_job() { return load_job_file(source_path("config/jobs/demo.yaml")
 class NewestFrameCamera final : public ports::Camera {
  public:
   explicit NewestFrameCamera(ports::Camera& inner) : inner_(inner) {}
-  ports::Frame frame_after(std::chrono::steady_clock::time_point after, std::chrono::milliseconds deadline) override {
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override {
     ++asked;
     if (newest_ && newest_->exposed_at >= after) return *newest_;
     newest_ = inner_.frame_after(after, deadline);
@@ -447,7 +473,8 @@ TEST(Failures, MarkerNotInViewIsRetriedThenSkipped) {
   JobConfig job = demo_job();
   // Look at an empty corner of the table: nothing of the marker's colour in view.
   job.parts[0].look.kind = LookSpec::Kind::tool_pose;
-  job.parts[0].look.base_T_tool = geometry::make_pose(geometry::rot_x(std::numbers::pi), {700, -420, 300});
+  job.parts[0].look.base_T_tool =
+      geometry::make_pose(geometry::rot_x(std::numbers::pi), {700, -420, 300});
   SimRun run(behaviour_cell(control::Strategy::fast), job);
   const JobReport r = run.run();
   ASSERT_EQ(r.operations.size(), 3u);
@@ -483,7 +510,8 @@ TEST(Failures, AStepOverTheCapIsNotSent) {
   const JobReport r = run.run();
   EXPECT_EQ(r.operations[0].outcome, Outcome::step_too_large);
   EXPECT_NE(r.operations[0].detail.find("exceeds the cap of 5.0 mm"), std::string::npos);
-  EXPECT_EQ(run.robot.moves(), 2);  // the look pose and the way home; the capped move never went out
+  EXPECT_EQ(run.robot.moves(),
+            2);  // the look pose and the way home; the capped move never went out
 }
 
 TEST(Failures, APoseOutsideTheWorkspaceIsNotSent) {
@@ -541,7 +569,9 @@ TEST(Failures, AFailureWithAPartInTheGripperStopsInsteadOfSkipping) {
 
 // --- Stopping: stop parks, abort commands nothing more, the state is a precondition -------
 
-geometry::Pose tool_pose(const SimRun& run) { return run.world->nominal_base_T_tool(); }
+geometry::Pose tool_pose(const SimRun& run) {
+  return run.world->nominal_base_T_tool();
+}
 
 TEST(Stopping, AnAbortDuringAMoveCommandsNothingMoreNotEvenHome) {
   SimRun run(behaviour_cell(control::Strategy::fast), demo_job());
@@ -598,7 +628,8 @@ struct FailingCheckpoint final : Checkpoint {
   EventKind fail_at{};
   std::vector<EventKind> committed;
   void commit(const Event& e) override {
-    if (e.kind == fail_at) throw std::runtime_error("state.json: cannot write: No space left on device");
+    if (e.kind == fail_at)
+      throw std::runtime_error("state.json: cannot write: No space left on device");
     committed.push_back(e.kind);
   }
 };
@@ -610,7 +641,8 @@ TEST(Stopping, AStateThatCannotBeRecordedBeforeGrippingCommandsNoGripper) {
   const JobReport r = run.run([&](Sequencer& s) { s.set_checkpoint(&cp); });
   ASSERT_EQ(r.operations.size(), 1u);
   EXPECT_EQ(r.operations[0].outcome, Outcome::state_not_saved);
-  EXPECT_NE(r.operations[0].detail.find("No space left"), std::string::npos) << r.operations[0].detail;
+  EXPECT_NE(r.operations[0].detail.find("No space left"), std::string::npos)
+      << r.operations[0].detail;
   EXPECT_FALSE(run.world->gripper_closed());  // never told to close
   EXPECT_FALSE(run.world->object("red_block")->held);
   EXPECT_FALSE(r.part_maybe_held);
@@ -637,7 +669,8 @@ TEST(Stopping, AnUnexpectedErrorInAMoveHaltsAndLatches) {
   EXPECT_EQ(run.robot.moves(), 2);
   EXPECT_EQ(r.end, JobEnd::aborted);
   EXPECT_EQ(r.operations.at(0).outcome, Outcome::aborted);
-  EXPECT_NE(r.operations[0].detail.find("unexpected error"), std::string::npos) << r.operations[0].detail;
+  EXPECT_NE(r.operations[0].detail.find("unexpected error"), std::string::npos)
+      << r.operations[0].detail;
   EXPECT_TRUE(run.guard.latched());
 }
 

@@ -16,19 +16,23 @@ namespace parapick::testing {
 /// world_T_board for a board whose centre is at the world origin.
 inline geometry::Pose centred_board(const calib::Chessboard& b) {
   geometry::Pose p = geometry::Pose::Identity();
-  p.translation() = Eigen::Vector3d(-(b.cols - 1) * b.square_mm / 2, -(b.rows - 1) * b.square_mm / 2, 0);
+  p.translation() =
+      Eigen::Vector3d(-(b.cols - 1) * b.square_mm / 2, -(b.rows - 1) * b.square_mm / 2, 0);
   return p;
 }
 
-inline sim::Scene chessboard_scene(const calib::Chessboard& b, const geometry::Pose& world_T_board) {
+inline sim::Scene chessboard_scene(const calib::Chessboard& b,
+                                   const geometry::Pose& world_T_board) {
   sim::Scene scene = single_marker_scene(square_spec());
   scene.patches.clear();
   scene.table.colour_bgr = {120, 124, 122};
-  for (auto& p : sim::chessboard_patches(b.cols, b.rows, b.square_mm, world_T_board)) scene.patches.push_back(std::move(p));
+  for (auto& p : sim::chessboard_patches(b.cols, b.rows, b.square_mm, world_T_board))
+    scene.patches.push_back(std::move(p));
   return scene;
 }
 
-/// A ChArUco board centred on the world origin, drawn as flat rectangles (lib/calib charuco_drawing).
+/// A ChArUco board centred on the world origin, drawn as flat rectangles (lib/calib
+/// charuco_drawing).
 inline geometry::Pose centred_charuco(const calib::Charuco& b) {
   geometry::Pose p = geometry::Pose::Identity();
   p.translation() = Eigen::Vector3d(-b.cols * b.square_mm / 2, -b.rows * b.square_mm / 2, 0);
@@ -53,16 +57,17 @@ inline sim::Scene charuco_scene(const calib::Charuco& b, const geometry::Pose& w
   };
   const double m = b.square_mm / 2;  // white margin
   patch(-m, -m, b.cols * b.square_mm + m, b.rows * b.square_mm + m, 0, 235);
-  for (const auto& r : calib::charuco_drawing(b)) patch(r.x0, r.y0, r.x1, r.y1, r.black ? 1 : 2, r.black ? 25 : 235);
+  for (const auto& r : calib::charuco_drawing(b))
+    patch(r.x0, r.y0, r.x1, r.y1, r.black ? 1 : 2, r.black ? 25 : 235);
   return scene;
 }
 
 /// n views (up to 15) covering the image and tilting 15 to 35 degrees in different directions.
 inline std::vector<ViewParams> calibration_views(int n = 15) {
   std::vector<ViewParams> v;
-  const double offsets[][2] = {{0, 0},      {-130, -330}, {130, -330}, {-130, 330}, {130, 330},
-                               {0, -360},   {0, 360},     {-150, 0},   {150, 0},    {-100, -180},
-                               {100, 180},  {-100, 200},  {100, -200}, {60, 40},    {-60, -60}};
+  const double offsets[][2] = {{0, 0},     {-130, -330}, {130, -330}, {-130, 330}, {130, 330},
+                               {0, -360},  {0, 360},     {-150, 0},   {150, 0},    {-100, -180},
+                               {100, 180}, {-100, 200},  {100, -200}, {60, 40},    {-60, -60}};
   for (int i = 0; i < n && i < 15; ++i) {
     ViewParams p;
     p.distance_mm = 380 + 20 * (i % 5);
@@ -78,8 +83,11 @@ inline std::vector<ViewParams> calibration_views(int n = 15) {
 
 /// Ten robot poses around a board fixed on the table, the camera on the flange: the corners each
 /// sample sees, projected exactly through the true camera and then given Gaussian noise.
-inline std::vector<calib::HandEyeSample> hand_eye_samples(const calib::Chessboard& b, const geometry::Pose& base_T_board, const geometry::Pose& tool_T_cam,
-                                            const vision::CameraModel& camera, double noise_px, std::uint64_t seed) {
+inline std::vector<calib::HandEyeSample> hand_eye_samples(const calib::Chessboard& b,
+                                                          const geometry::Pose& base_T_board,
+                                                          const geometry::Pose& tool_T_cam,
+                                                          const vision::CameraModel& camera,
+                                                          double noise_px, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, noise_px);
   std::vector<calib::HandEyeSample> samples;
@@ -99,7 +107,8 @@ inline std::vector<calib::HandEyeSample> hand_eye_samples(const calib::Chessboar
     const geometry::Pose cam_T_board = base_T_cam.inverse() * base_T_board;
     for (const auto& p : object) {
       const Eigen::Vector2d px = camera.project(cam_T_board * Eigen::Vector3d(p.x, p.y, p.z));
-      s.corners.emplace_back(static_cast<float>(px.x() + noise(rng)), static_cast<float>(px.y() + noise(rng)));
+      s.corners.emplace_back(static_cast<float>(px.x() + noise(rng)),
+                             static_cast<float>(px.y() + noise(rng)));
     }
     samples.push_back(s);
   }

@@ -30,7 +30,7 @@ struct LoopResult {
 struct LoopSetup {
   sim::SimParams sim;
   geometry::Pose tool_T_cam = geometry::Pose::Identity();  ///< as configured (calibrated)
-  vision::CameraModel camera;                                ///< as configured
+  vision::CameraModel camera;                              ///< as configured
   vision::MarkerSpec spec;
   geometry::Pose base_T_marker = geometry::Pose::Identity();
   vision::AlignmentGoal goal;
@@ -60,8 +60,10 @@ inline LoopSetup setup_from_cell(const config::CellConfig& cell) {
   return s;
 }
 
-inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_cam_T_marker, const vision::Detector& detector) {
-  const geometry::Pose start_tool = s.base_T_marker * start_cam_T_marker.inverse() * s.tool_T_cam.inverse();
+inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_cam_T_marker,
+                                const vision::Detector& detector) {
+  const geometry::Pose start_tool =
+      s.base_T_marker * start_cam_T_marker.inverse() * s.tool_T_cam.inverse();
   sim::SimWorld world(s.sim, start_tool);
   sim::SimObject o;
   o.name = "m";
@@ -112,7 +114,8 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
       obs.cam_T_marker_paper = vision::estimate_pose(obs.corners_undistorted_px, s.spec, s.camera,
                                                      vision::PoseMethod::paper);
       d = al.next(obs);
-      detect_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      detect_ms +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (d.kind != control::Decision::Kind::look_again) break;
       if (!look(d.frames)) return r;
     }
@@ -127,7 +130,8 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
     r.moves_rotate = al.moves_rotate();
     if (d.kind == control::Decision::Kind::aligned) {
       const geometry::Pose correction = d.cam_T_marker * al.goal_pose().inverse();
-      r.truth.push_back(control::residual(correction.inverse() * true_cam_T_marker, al.goal_pose(), s.spec.symmetry_rad()));
+      r.truth.push_back(control::residual(correction.inverse() * true_cam_T_marker, al.goal_pose(),
+                                          s.spec.symmetry_rad()));
       r.aligned = true;
       return r;
     }
@@ -137,7 +141,8 @@ inline LoopResult run_alignment(const LoopSetup& s, const geometry::Pose& start_
       return r;
     }
     previous = d.state == control::AlignState::coarse ? std::nullopt : std::optional(det_mean);
-    world.command_move(world.nominal_base_T_tool() * s.tool_T_cam * d.cam_T_camnext * s.tool_T_cam.inverse());
+    world.command_move(world.nominal_base_T_tool() * s.tool_T_cam * d.cam_T_camnext *
+                       s.tool_T_cam.inverse());
   }
   r.failure = "loop limit";
   return r;

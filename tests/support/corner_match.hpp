@@ -10,7 +10,8 @@ namespace parapick::testing {
 
 /// The smallest RMS corner error over the cyclic orderings that the symmetry makes equivalent;
 /// `shift` receives which one (0 = the truth's own order).
-inline double corner_rms(const vision::Corners& found, const vision::Corners& truth, int symmetry_deg, int* shift = nullptr) {
+inline double corner_rms(const vision::Corners& found, const vision::Corners& truth,
+                         int symmetry_deg, int* shift = nullptr) {
   const int step = symmetry_deg / 90;
   double best = 1e18;
   for (int s = 0; s < 4; s += step) {
@@ -34,11 +35,14 @@ inline int truth_index_of_p1(const vision::Corners& found, const vision::Corners
 
 /// The truth pose turned by the symmetry step matching the detected order.
 inline geometry::Pose matched_truth_pose(const geometry::Pose& cam_T_marker, int shift) {
-  return cam_T_marker * geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90.0 * shift)), {0, 0, 0});
+  return cam_T_marker *
+         geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(90.0 * shift)), {0, 0, 0});
 }
 
 /// Tilt error bound for a 60 mm marker: tilt is the weakest-determined part of a planar pose and
 /// worsens with the square of the distance (the marker shrinks and its perspective flattens).
-inline double tilt_bound_deg(double distance_mm) { return 0.1 + 0.1 * (distance_mm / 200.0) * (distance_mm / 200.0); }
+inline double tilt_bound_deg(double distance_mm) {
+  return 0.1 + 0.1 * (distance_mm / 200.0) * (distance_mm / 200.0);
+}
 
 }  // namespace parapick::testing

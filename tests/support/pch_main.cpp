@@ -1,2 +1,4 @@
 // The owner of the test executables' precompiled header (tests/CMakeLists.txt): built, never run.
-int main() { return 0; }
+int main() {
+  return 0;
+}

@@ -22,7 +22,8 @@ class PeerProcess {
  public:
   /// Starts `argv` and waits up to `ready_timeout` for its "ready PORT" line. Throws
   /// std::runtime_error naming the program and what it printed when it does not come.
-  explicit PeerProcess(std::vector<std::string> argv, std::chrono::milliseconds ready_timeout = std::chrono::seconds(20)) {
+  explicit PeerProcess(std::vector<std::string> argv,
+                       std::chrono::milliseconds ready_timeout = std::chrono::seconds(20)) {
     int fds[2];
     if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
     posix_spawn_file_actions_t actions;
@@ -57,7 +58,8 @@ class PeerProcess {
       }
     }
     stop();
-    throw std::runtime_error(argv[0] + " " + (argv.size() > 1 ? argv[1] : "") + " did not become ready; it printed: " + text);
+    throw std::runtime_error(argv[0] + " " + (argv.size() > 1 ? argv[1] : "") +
+                             " did not become ready; it printed: " + text);
   }
   ~PeerProcess() { stop(); }
   PeerProcess(const PeerProcess&) = delete;

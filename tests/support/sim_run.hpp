@@ -32,7 +32,13 @@ class CollectingSink final : public cell::EventSink {
 /// A simulated cell wired to a sequencer, through the motion guard as in the daemon.
 struct SimRun {
   SimRun(const config::CellConfig& c, const config::JobConfig& j)
-      : cell(c), job(j), world(cell::make_sim_world(cell, job)), robot(world, 0.0), guard(&robot), camera(world), truth(world) {
+      : cell(c),
+        job(j),
+        world(cell::make_sim_world(cell, job)),
+        robot(world, 0.0),
+        guard(&robot),
+        camera(world),
+        truth(world) {
     cell.robot.settle = std::chrono::milliseconds(0);
   }
   /// `setup` sees the sequencer before it runs (a checkpoint, a hook that stops it).

@@ -57,12 +57,13 @@ geometry::Pose view_pose(const ViewParams& v, const vision::CameraModel& camera)
   // Start from the goal view (camera axes = marker axes turned by yaw, marker straight ahead), turn
   // the camera about the marker's centre by the tilt, then shift it sideways so the marker lands at
   // the requested pixel offset.
-  const Eigen::Vector3d axis(std::cos(deg_to_rad(v.tilt_axis_deg)), std::sin(deg_to_rad(v.tilt_axis_deg)), 0.0);
+  const Eigen::Vector3d axis(std::cos(deg_to_rad(v.tilt_axis_deg)),
+                             std::sin(deg_to_rad(v.tilt_axis_deg)), 0.0);
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(deg_to_rad(v.tilt_deg), axis).matrix();
   // In the camera frame the marker should appear turned by +yaw, so the camera turns by -yaw.
   const Eigen::Matrix3d world_R_cam = tilt * geometry::rot_z(-deg_to_rad(v.yaw_deg));
-  const Eigen::Vector3d marker_in_cam(v.offset_u_px / camera.ku * v.distance_mm, v.offset_v_px / camera.kv * v.distance_mm,
-                                      v.distance_mm);
+  const Eigen::Vector3d marker_in_cam(v.offset_u_px / camera.ku * v.distance_mm,
+                                      v.offset_v_px / camera.kv * v.distance_mm, v.distance_mm);
   const Eigen::Vector3d t = -(world_R_cam * marker_in_cam);
   return geometry::make_pose(world_R_cam, t);
 }
@@ -77,7 +78,8 @@ sim::Scene single_marker_scene(const vision::MarkerSpec& spec, const cv::Vec3d& 
   }();
   scene.table = table;
   // A bordered marker comes with its printed content.
-  for (auto& p : sim::marker_patches(spec, geometry::Pose::Identity(), colour_bgr, scene.table.colour_bgr))
+  for (auto& p :
+       sim::marker_patches(spec, geometry::Pose::Identity(), colour_bgr, scene.table.colour_bgr))
     scene.patches.push_back(std::move(p));
   return scene;
 }

@@ -34,7 +34,8 @@ struct ViewParams {
 geometry::Pose view_pose(const ViewParams& v, const vision::CameraModel& camera);
 
 /// A scene with the table in the marker's plane and the one marker on it.
-sim::Scene single_marker_scene(const vision::MarkerSpec& spec, const cv::Vec3d& colour_bgr = {40, 40, 200});
+sim::Scene single_marker_scene(const vision::MarkerSpec& spec,
+                               const cv::Vec3d& colour_bgr = {40, 40, 200});
 
 sim::ImageEffects effects(double noise_sigma, double blur_sigma_px, std::uint64_t seed = 1);
 

@@ -19,9 +19,11 @@ namespace parapick::testing {
 /// `from_string`: the vocabulary's parser (e.g. cell::event_kind_from_string); to_string is found
 /// by argument-dependent lookup, as callers find it. The enumerators must be 0 .. N-1.
 template <class E, std::size_t N, class FromString>
-void expect_wire_strings(const common::Vocabulary<E, N>& table, const std::vector<std::pair<E, std::string_view>>& pinned,
+void expect_wire_strings(const common::Vocabulary<E, N>& table,
+                         const std::vector<std::pair<E, std::string_view>>& pinned,
                          FromString from_string) {
-  ASSERT_EQ(pinned.size(), table.entries.size()) << "an enumerator was added or dropped: pin its string here";
+  ASSERT_EQ(pinned.size(), table.entries.size())
+      << "an enumerator was added or dropped: pin its string here";
   for (const auto& [e, text] : pinned) {
     EXPECT_EQ(to_string(e), text);
     EXPECT_TRUE(from_string(text) == e) << text;

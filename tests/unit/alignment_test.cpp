@@ -20,8 +20,9 @@ Observation with_errors(double e1, double e2, double e3, double e4, double e5 = 
   o.errors = {e1, e2, e3, e4, e5, e6};
   // A square centred on the principal point: sum u_i v_i alternating > 0, so K3 = -K.
   const auto cam = testing::paper_camera(false);
-  o.corners_undistorted_px = {Eigen::Vector2d(cam.u0 - 100, cam.v0 - 100), Eigen::Vector2d(cam.u0 + 100, cam.v0 - 100),
-                              Eigen::Vector2d(cam.u0 + 100, cam.v0 + 100), Eigen::Vector2d(cam.u0 - 100, cam.v0 + 100)};
+  o.corners_undistorted_px = {
+      Eigen::Vector2d(cam.u0 - 100, cam.v0 - 100), Eigen::Vector2d(cam.u0 + 100, cam.v0 - 100),
+      Eigen::Vector2d(cam.u0 + 100, cam.v0 + 100), Eigen::Vector2d(cam.u0 - 100, cam.v0 + 100)};
   o.cam_T_marker = o.cam_T_marker_paper = geometry::make_pose(geometry::rot_z(0.1), {10, -5, 260});
   return o;
 }
@@ -38,7 +39,8 @@ TEST(PaperStateMachine, StartsWithTheCoarseMoveOfEquation7) {
   const Decision d = a.next(o);
   ASSERT_EQ(d.kind, Decision::Kind::move);
   EXPECT_EQ(d.state, AlignState::coarse);
-  EXPECT_TRUE(d.cam_T_camnext.isApprox(o.cam_T_marker_paper * cam_T_goal({0.0, 200.0}).inverse(), 1e-12));
+  EXPECT_TRUE(
+      d.cam_T_camnext.isApprox(o.cam_T_marker_paper * cam_T_goal({0.0, 200.0}).inverse(), 1e-12));
   EXPECT_EQ(a.state(), AlignState::fine_translate);
   EXPECT_EQ(a.moves_coarse(), 1);
 }
@@ -64,16 +66,18 @@ TEST(PaperStateMachine, Step21GoesToStep22WhenCentredButTilted) {
   EXPECT_EQ(d.state, AlignState::fine_rotate);
   EXPECT_EQ(a.state(), AlignState::fine_rotate);
   // K3 = -sgn(S) K with S > 0 for this square: K3 = -0.3175 deg/px, K4 = +0.3175.
-  const Pose expected = geometry::make_pose(geometry::rot_x(deg_to_rad(-0.3175 * 5)) * geometry::rot_y(deg_to_rad(0.3175 * -3)),
-                                            Eigen::Vector3d::Zero());
+  const Pose expected = geometry::make_pose(
+      geometry::rot_x(deg_to_rad(-0.3175 * 5)) * geometry::rot_y(deg_to_rad(0.3175 * -3)),
+      Eigen::Vector3d::Zero());
   EXPECT_TRUE(d.cam_T_camnext.isApprox(expected, 1e-12));
 }
 
 TEST(PaperStateMachine, Step22RepeatsThenReturnsTo21) {
   Alignment a(paper_config(), {0.0, 200.0}, testing::paper_camera(false));
   a.next(with_errors(50, 40, 10, 10));
-  a.next(with_errors(1, 1, 5, 5));                       // -> 2.2
-  EXPECT_EQ(a.next(with_errors(1, 1, 3, 0)).state, AlignState::fine_rotate);  // still tilted: 2.2 again
+  a.next(with_errors(1, 1, 5, 5));  // -> 2.2
+  EXPECT_EQ(a.next(with_errors(1, 1, 3, 0)).state,
+            AlignState::fine_rotate);                     // still tilted: 2.2 again
   const Decision back = a.next(with_errors(9, 0, 1, 1));  // level but off-centre: back to 2.1
   EXPECT_EQ(back.state, AlignState::fine_translate);
   EXPECT_EQ(a.state(), AlignState::fine_translate);
@@ -86,7 +90,8 @@ TEST(PaperStateMachine, Step3WhenCentredAndLevel) {
   const Decision d = a.next(with_errors(3.9, -3.9, 1.9, -1.9, deg_to_rad(2.0), 1.5));
   ASSERT_EQ(d.kind, Decision::Kind::aligned);
   // Step 3's correction: Rz(K5 e5) and dz = K6 e6, applied to the goal.
-  const Pose expected = geometry::make_pose(geometry::rot_z(deg_to_rad(2.0)), {0, 0, 1.5}) * cam_T_goal({0.0, 200.0});
+  const Pose expected =
+      geometry::make_pose(geometry::rot_z(deg_to_rad(2.0)), {0, 0, 1.5}) * cam_T_goal({0.0, 200.0});
   EXPECT_TRUE(d.cam_T_marker.isApprox(expected, 1e-12));
   EXPECT_EQ(a.state(), AlignState::aligned);
   EXPECT_EQ(a.next(with_errors(0, 0, 0, 0)).kind, Decision::Kind::failed);  // finished is finished
@@ -132,10 +137,12 @@ TEST(FastStateMachine, TheCoarseMoveAimsAtTheGoalTurnedAndTheNextMoveTurnsBack) 
   Observation o = with_errors(0, 0, 0, 0);
   const Decision coarse = a.next(o);
   ASSERT_EQ(coarse.kind, Decision::Kind::move);
-  const Pose aim = cam_T_goal(g) * geometry::make_pose(geometry::rot_z(deg_to_rad(0.75)), Eigen::Vector3d::Zero());
+  const Pose aim = cam_T_goal(g) *
+                   geometry::make_pose(geometry::rot_z(deg_to_rad(0.75)), Eigen::Vector3d::Zero());
   EXPECT_TRUE(a.coarse_goal().isApprox(aim, 1e-12));
   EXPECT_TRUE((coarse.cam_T_camnext.inverse() * o.cam_T_marker).isApprox(aim, 1e-12));
-  // Seen where it aimed: 0.75 degrees of yaw is far outside the tolerances, so it moves to the goal.
+  // Seen where it aimed: 0.75 degrees of yaw is far outside the tolerances, so it moves to the
+  // goal.
   o.cam_T_marker = aim;
   const Decision back = a.next(o);
   ASSERT_EQ(back.kind, Decision::Kind::move);
@@ -144,10 +151,12 @@ TEST(FastStateMachine, TheCoarseMoveAimsAtTheGoalTurnedAndTheNextMoveTurnsBack) 
   EXPECT_TRUE(a.first_residual()->isApprox(Pose::Identity(), 1e-12));  // against the aim
   // With a learned correction, or turn 0: eq. 7 as is.
   c.first_move_correction = Pose::Identity();
-  EXPECT_TRUE(Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
+  EXPECT_TRUE(
+      Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
   c.first_move_correction.reset();
   c.coarse_turn_deg = 0.0;
-  EXPECT_TRUE(Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
+  EXPECT_TRUE(
+      Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
 }
 
 // The marker at the goal's 250 mm, centred, tilted by `deg` about x.
@@ -216,18 +225,21 @@ TEST(FastStateMachine, FarOutsideToleranceOrWithoutTheSettingMovesAtOnce) {
 
 // --- The paper's laws on exact projections -------------------------------------------------
 
-vision::Corners project(const vision::MarkerSpec& spec, const Pose& cam_T_marker, const vision::CameraModel& cam) {
+vision::Corners project(const vision::MarkerSpec& spec, const Pose& cam_T_marker,
+                        const vision::CameraModel& cam) {
   vision::Corners c;
   for (int i = 0; i < 4; ++i)
-    c[i] = (cam.intrinsic_matrix() * (cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0))).hnormalized();
+    c[i] = (cam.intrinsic_matrix() *
+            (cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0)))
+               .hnormalized();
   return c;
 }
 
 // Runs Steps 2.1/2.2 on exact corners; returns the final max(|e3|, |e4|) after `steps` moves.
 // `rule_angle_rad` is the turn of the axes the K3 rule works in (the goal's, as the controller
 // does; 0 for the raw image axes).
-double run_fine(Pose cam_T_marker, double k_sign, int steps, int* moves_used = nullptr, double goal_angle_rad = 0.0,
-                std::optional<double> rule_angle_rad = std::nullopt) {
+double run_fine(Pose cam_T_marker, double k_sign, int steps, int* moves_used = nullptr,
+                double goal_angle_rad = 0.0, std::optional<double> rule_angle_rad = std::nullopt) {
   const double rule_angle = rule_angle_rad.value_or(goal_angle_rad);
   const auto cam = testing::paper_camera(false);
   const auto spec = testing::rectangle_spec();
@@ -262,29 +274,35 @@ class K3Rule : public ::testing::TestWithParam<std::tuple<double, double, double
 TEST_P(K3Rule, DrivesE3AndE4ToZeroFromBothSigns) {
   const auto [yaw_deg, tilt_x_deg, tilt_y_deg] = GetParam();
   // Centred, at 250 mm, tilted; a yaw of 90 degrees flips the sign of sum(u v) and so of K3.
-  const Pose start = geometry::make_pose(
-      geometry::rot_z(deg_to_rad(yaw_deg)) * geometry::rot_x(deg_to_rad(tilt_x_deg)) * geometry::rot_y(deg_to_rad(tilt_y_deg)),
-      {0, 0, 250});
+  const Pose start = geometry::make_pose(geometry::rot_z(deg_to_rad(yaw_deg)) *
+                                             geometry::rot_x(deg_to_rad(tilt_x_deg)) *
+                                             geometry::rot_y(deg_to_rad(tilt_y_deg)),
+                                         {0, 0, 250});
   const auto cam = testing::paper_camera(false);
   const auto c0 = project(testing::rectangle_spec(), start, cam);
   const double s = rotation_gains(c0, cam, 1.0).k3;
   EXPECT_NE(s, 0.0);
   int moves = 0;
-  EXPECT_LE(run_fine(start, +1.0, 60, &moves), 2.0) << "K3 = " << s << " after " << moves << " moves";
+  EXPECT_LE(run_fine(start, +1.0, 60, &moves), 2.0)
+      << "K3 = " << s << " after " << moves << " moves";
   // With the sign the other way round it does not converge: the rule is what makes it stable.
   EXPECT_GT(run_fine(start, -1.0, 60), 2.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(SignsAndTilts, K3Rule,
-                         ::testing::Values(std::tuple{0.0, 4.0, 0.0}, std::tuple{0.0, -4.0, 0.0}, std::tuple{0.0, 0.0, 4.0},
-                                           std::tuple{0.0, 0.0, -4.0}, std::tuple{90.0, 4.0, 0.0}, std::tuple{90.0, -4.0, 0.0},
-                                           std::tuple{90.0, 0.0, 4.0}, std::tuple{90.0, 3.0, -3.0}));
+                         ::testing::Values(std::tuple{0.0, 4.0, 0.0}, std::tuple{0.0, -4.0, 0.0},
+                                           std::tuple{0.0, 0.0, 4.0}, std::tuple{0.0, 0.0, -4.0},
+                                           std::tuple{90.0, 4.0, 0.0}, std::tuple{90.0, -4.0, 0.0},
+                                           std::tuple{90.0, 0.0, 4.0},
+                                           std::tuple{90.0, 3.0, -3.0}));
 
 TEST(K3Rule, SignFollowsTheAlternatingSum) {
   const auto cam = testing::paper_camera(false);
   const auto spec = testing::rectangle_spec();
-  const auto upright = project(spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 250}), cam);
-  const auto turned = project(spec, geometry::make_pose(geometry::rot_z(deg_to_rad(90)), {0, 0, 250}), cam);
+  const auto upright =
+      project(spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 250}), cam);
+  const auto turned =
+      project(spec, geometry::make_pose(geometry::rot_z(deg_to_rad(90)), {0, 0, 250}), cam);
   EXPECT_DOUBLE_EQ(rotation_gains(upright, cam, 0.3175).k3, -0.3175);  // Table 2's sign
   EXPECT_DOUBLE_EQ(rotation_gains(upright, cam, 0.3175).k4, 0.3175);
   EXPECT_DOUBLE_EQ(rotation_gains(turned, cam, 0.3175).k3, 0.3175);
@@ -300,9 +318,10 @@ TEST_P(TurnedK3Rule, ConvergesAtTheGoalAngleFromTiltsAboutFourAxes) {
   const auto cam = testing::paper_camera(false);
   for (const double axis_deg : {0.0, 45.0, 90.0, 160.0}) {
     const Eigen::Vector3d axis(std::cos(deg_to_rad(axis_deg)), std::sin(deg_to_rad(axis_deg)), 0.0);
-    const Pose start = geometry::make_pose(Eigen::AngleAxisd(deg_to_rad(4.0), axis).toRotationMatrix() *
-                                               geometry::rot_z(deg_to_rad(goal_deg)),
-                                           {0, 0, 250});
+    const Pose start =
+        geometry::make_pose(Eigen::AngleAxisd(deg_to_rad(4.0), axis).toRotationMatrix() *
+                                geometry::rot_z(deg_to_rad(goal_deg)),
+                            {0, 0, 250});
     const auto c0 = project(testing::rectangle_spec(), start, cam);
     const RotationGains r = rotation_gains(c0, cam, 1.0, deg_to_rad(goal_deg), 1.0);
     EXPECT_TRUE(r.decided()) << "sum " << r.sum_px2 << " margin " << r.margin_px2;
@@ -313,13 +332,15 @@ TEST_P(TurnedK3Rule, ConvergesAtTheGoalAngleFromTiltsAboutFourAxes) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(GoalAngles, TurnedK3Rule, ::testing::Values(0.0, 30.0, 45.0, 60.0, 90.0, 135.0, -60.0));
+INSTANTIATE_TEST_SUITE_P(GoalAngles, TurnedK3Rule,
+                         ::testing::Values(0.0, 30.0, 45.0, 60.0, 90.0, 135.0, -60.0));
 
 TEST(TurnedK3Rule, InTheRawImageAxesARectangleAt45DegreesDoesNotConverge) {
   // What the rule did before it was turned: the sign sum of the rectangle at 45 degrees is zero
   // but for the tilt, so the sign is the tilt's, not the law's.
   const auto cam = testing::paper_camera(false);
-  const Pose start = geometry::make_pose(geometry::rot_x(deg_to_rad(4.0)) * geometry::rot_z(deg_to_rad(45.0)), {0, 0, 250});
+  const Pose start = geometry::make_pose(
+      geometry::rot_x(deg_to_rad(4.0)) * geometry::rot_z(deg_to_rad(45.0)), {0, 0, 250});
   EXPECT_GT(run_fine(start, +1.0, 60, nullptr, deg_to_rad(45.0), 0.0), 2.0);
   EXPECT_LE(run_fine(start, +1.0, 60, nullptr, deg_to_rad(45.0)), 2.0);
 }
@@ -345,8 +366,9 @@ TEST(PaperStateMachine, AnUndecidedK3SignIsNotConvergedNotANullMove) {
   Alignment a(paper_config(), {0.0, 250.0}, cam);
   a.next(with_errors(50, 40, 10, 10));  // coarse
   Observation o = with_errors(1, 1, 6, 0);
-  o.corners_undistorted_px = {Eigen::Vector2d(cam.u0, cam.v0 - 140), Eigen::Vector2d(cam.u0 + 140, cam.v0),
-                              Eigen::Vector2d(cam.u0, cam.v0 + 140), Eigen::Vector2d(cam.u0 - 140, cam.v0)};
+  o.corners_undistorted_px = {
+      Eigen::Vector2d(cam.u0, cam.v0 - 140), Eigen::Vector2d(cam.u0 + 140, cam.v0),
+      Eigen::Vector2d(cam.u0, cam.v0 + 140), Eigen::Vector2d(cam.u0 - 140, cam.v0)};
   const Decision d = a.next(o);
   ASSERT_EQ(d.kind, Decision::Kind::failed);
   EXPECT_EQ(d.state, AlignState::fine_rotate);
@@ -397,7 +419,8 @@ TEST(TranslateLaw, DepthNormalisedGainsTurnPixelsIntoMillimetresAtTheEq3Depth) {
 }
 
 TEST(CoarseMove, BringsTheMarkerToTheGoalExactly) {
-  const Pose cam_T_marker = geometry::make_pose(geometry::rot_x(0.3) * geometry::rot_z(-0.7), {40, -60, 470});
+  const Pose cam_T_marker =
+      geometry::make_pose(geometry::rot_x(0.3) * geometry::rot_z(-0.7), {40, -60, 470});
   const Pose goal = cam_T_goal({deg_to_rad(15), 200});
   const Pose move = coarse_move(cam_T_marker, goal);
   // After the camera moves by `move`, the marker is seen at the goal.
@@ -406,13 +429,17 @@ TEST(CoarseMove, BringsTheMarkerToTheGoalExactly) {
 
 TEST(Residual, MeasuresLateralDepthTiltAndYaw) {
   const Pose goal = cam_T_goal({0.0, 200});
-  const Pose m = geometry::make_pose(geometry::rot_z(deg_to_rad(3)) * geometry::rot_x(deg_to_rad(0.5)), {0.3, -0.4, 201});
+  const Pose m = geometry::make_pose(
+      geometry::rot_z(deg_to_rad(3)) * geometry::rot_x(deg_to_rad(0.5)), {0.3, -0.4, 201});
   const PoseResidual r = residual(m, goal, 2 * std::numbers::pi);
   EXPECT_NEAR(r.lateral_mm, 0.5, 1e-12);
   EXPECT_NEAR(r.depth_mm, 1.0, 1e-12);
   EXPECT_NEAR(r.tilt_deg, 0.5, 1e-9);
   EXPECT_NEAR(r.yaw_deg, 3.0, 1e-3);
-  EXPECT_NEAR(residual(geometry::make_pose(geometry::rot_z(deg_to_rad(93)), {0, 0, 200}), goal, deg_to_rad(90)).yaw_deg, 3.0, 1e-9);
+  EXPECT_NEAR(residual(geometry::make_pose(geometry::rot_z(deg_to_rad(93)), {0, 0, 200}), goal,
+                       deg_to_rad(90))
+                  .yaw_deg,
+              3.0, 1e-9);
 }
 
 TEST(AlignState, EachStepIsLoggedUnderItsOwnNameAndAnUnknownNameIsNone) {

@@ -15,7 +15,8 @@
 namespace parapick::vision {
 namespace {
 
-double distance_to_line(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double distance_to_line(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
   const Eigen::Vector2d d = (b - a).normalized();
   return std::abs(d.x() * (p - a).y() - d.y() * (p - a).x());
 }
@@ -37,7 +38,8 @@ MarkerSpec printed_label() {
 }
 
 TEST(BorderedSpec, TheContentIsTheBandsWidthInsideEverySide) {
-  for (MarkerSpec spec : {testing::square_spec(50), testing::skewed_spec(), testing::rectangle_spec()}) {
+  for (MarkerSpec spec :
+       {testing::square_spec(50), testing::skewed_spec(), testing::rectangle_spec()}) {
     SCOPED_TRACE(spec.name);
     spec.border_mm = 4;
     ASSERT_TRUE(validate(spec).empty()) << validate(spec).front().message;
@@ -50,14 +52,16 @@ TEST(BorderedSpec, TheContentIsTheBandsWidthInsideEverySide) {
     // Still a parallelogram, the same way round.
     EXPECT_NEAR((inner[0] - inner[1] + inner[2] - inner[3]).norm(), 0.0, 1e-9);
   }
-  EXPECT_EQ(content_corners_mm(testing::square_spec(50))[0], testing::square_spec(50).corners_mm[0]);
+  EXPECT_EQ(content_corners_mm(testing::square_spec(50))[0],
+            testing::square_spec(50).corners_mm[0]);
 }
 
 TEST(BorderedSpec, ABandOfHalfTheWidthOrMoreOrAKeyInTheBandIsRefused) {
   auto spec = bordered(testing::square_spec(50), 25);
   ASSERT_FALSE(validate(spec).empty());
   EXPECT_EQ(validate(spec).front().key, "border_mm");
-  EXPECT_NE(validate(spec).front().message.find("25 is not allowed: 0 < border_mm < 25 mm"), std::string::npos)
+  EXPECT_NE(validate(spec).front().message.find("25 is not allowed: 0 < border_mm < 25 mm"),
+            std::string::npos)
       << validate(spec).front().message;
   spec.border_mm = -1;
   EXPECT_EQ(validate(spec).front().key, "border_mm");
@@ -70,7 +74,8 @@ TEST(BorderedSpec, ABandOfHalfTheWidthOrMoreOrAKeyInTheBandIsRefused) {
   keyed.border_mm = 7;  // the key must clear the band by 1.5 radii: 7 + 7.5 > 13
   ASSERT_FALSE(validate(keyed).empty());
   EXPECT_EQ(validate(keyed).front().key, "key.centre_mm");
-  EXPECT_NE(validate(keyed).front().message.find("the border plus 1.5 times its radius"), std::string::npos);
+  EXPECT_NE(validate(keyed).front().message.find("the border plus 1.5 times its radius"),
+            std::string::npos);
 }
 
 // On a rectangle the key's other places are not its turns: the detector compares the key's place
@@ -79,11 +84,13 @@ TEST(BorderedSpec, OnARectangleEveryPlaceTheKeyIsComparedAtMustClearTheBand) {
   MarkerSpec spec = printed_label();  // its 5 mm band, on a 60 x 30 mm rectangle with a key
   spec.corners_mm = MarkerSpec::corners_from_size(60, 30, 0);
   spec.symmetry_deg = 360;
-  spec.key = OrientationKey{{-20.5, 0}, 3};  // 9.5 mm from the short side: its own place clears 5 + 4.5
+  spec.key =
+      OrientationKey{{-20.5, 0}, 3};  // 9.5 mm from the short side: its own place clears 5 + 4.5
   EXPECT_NEAR(key_place_mm(spec, 1).y(), -10.25, 1e-9);  // 4.75 mm from a long side: in the band
   ASSERT_FALSE(validate(spec).empty());
   EXPECT_EQ(validate(spec).front().key, "key.centre_mm");
-  EXPECT_NE(validate(spec).front().message.find("at its nearest place in any orientation"), std::string::npos)
+  EXPECT_NE(validate(spec).front().message.find("at its nearest place in any orientation"),
+            std::string::npos)
       << validate(spec).front().message;
   spec.key = OrientationKey{{-12, -4}, 2};
   EXPECT_TRUE(validate(spec).empty()) << validate(spec).front().message;
@@ -107,7 +114,8 @@ struct Tally {
 
 // 12 views at 200-300 mm, tilts to 20 degrees, any yaw, through an sRGB camera with MJPG 85,
 // noise 2 and blur 0.8 px: the realistic camera of the shipped cell.
-Tally measure(const MarkerSpec& rendered, const MarkerSpec& detected, cv::Vec3d colour = {45, 45, 45}) {
+Tally measure(const MarkerSpec& rendered, const MarkerSpec& detected,
+              cv::Vec3d colour = {45, 45, 45}) {
   CameraModel camera = testing::paper_camera();
   camera.response = Response::srgb();
   const sim::Renderer renderer(camera, 8);
@@ -133,7 +141,9 @@ Tally measure(const MarkerSpec& rendered, const MarkerSpec& detected, cv::Vec3d 
       continue;
     }
     ++t.found;
-    sq += std::pow(testing::corner_rms(r.markers[0].corners_px, image.markers[0].corners_px, detected.symmetry_deg), 2);
+    sq += std::pow(testing::corner_rms(r.markers[0].corners_px, image.markers[0].corners_px,
+                                       detected.symmetry_deg),
+                   2);
   }
   if (t.found > 0) t.corner_rms_px = std::sqrt(sq / t.found);
   return t;
@@ -143,8 +153,8 @@ TEST(BorderedMarker, APrintedLabelIsMeasuredOnItsBandWithinPointOnePixel) {
   const Tally t = measure(printed_label(), printed_label());
   EXPECT_EQ(t.found, t.views) << t.last_failure;
   EXPECT_LE(t.corner_rms_px, 0.1);
-  std::printf("printed label, 5 mm band on 50 mm, 200-300 mm: %d of %d found, corner RMS %.3f px\n", t.found, t.views,
-              t.corner_rms_px);
+  std::printf("printed label, 5 mm band on 50 mm, 200-300 mm: %d of %d found, corner RMS %.3f px\n",
+              t.found, t.views, t.corner_rms_px);
 }
 
 TEST(BorderedMarker, AColouredBandAroundDarkContentToo) {
@@ -169,25 +179,30 @@ TEST(BorderedMarker, TheOverlayShowsTheBandsInnerEdge) {
   camera.response = Response::srgb();
   const sim::Renderer renderer(camera, 8);
   testing::ViewParams v;
-  const auto image = renderer.render(testing::single_marker_scene(spec), testing::view_pose(v, camera), testing::effects(2.0, 0.8));
+  const auto image = renderer.render(testing::single_marker_scene(spec),
+                                     testing::view_pose(v, camera), testing::effects(2.0, 0.8));
   const Detector detector(camera);
   const auto report = analyse_frame(detector, image.bgr, spec, {});
   ASSERT_TRUE(report.result.found());
   const cv::Mat overlay = draw_overlay(image.bgr, report, camera, spec);
   // A quarter along each inner edge (the axes cross their middles): the overlay's light blue within
   // a pixel.
-  const Eigen::Matrix3d h = homography_from_corners(spec.corners_mm, report.result.markers[0].corners_undistorted_px);
+  const Eigen::Matrix3d h =
+      homography_from_corners(spec.corners_mm, report.result.markers[0].corners_undistorted_px);
   const auto inner = content_corners_mm(spec);
   for (int s = 0; s < 4; ++s) {
-    const Eigen::Vector2d mid = camera.distort((h * (0.75 * inner[s] + 0.25 * inner[(s + 1) % 4]).homogeneous()).hnormalized());
+    const Eigen::Vector2d mid = camera.distort(
+        (h * (0.75 * inner[s] + 0.25 * inner[(s + 1) % 4]).homogeneous()).hnormalized());
     bool blue = false;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
-        const auto& px = overlay.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())) + dy, static_cast<int>(std::lround(mid.x())) + dx);
+        const auto& px = overlay.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())) + dy,
+                                               static_cast<int>(std::lround(mid.x())) + dx);
         blue = blue || (px[0] > 180 && px[2] < 110 && px[0] - px[2] > 100);
       }
     EXPECT_TRUE(blue) << "side " << s << " at " << mid.transpose() << ": "
-                      << overlay.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())), static_cast<int>(std::lround(mid.x())));
+                      << overlay.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())),
+                                               static_cast<int>(std::lround(mid.x())));
   }
 }
 

@@ -3,7 +3,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-
 #include "lib/calib/calibration.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
 #include "tests/support/calibration_views.hpp"
@@ -18,12 +17,14 @@ TEST(Board, ParsesTheCommandLineForm) {
   EXPECT_EQ(b.cols, 9);
   EXPECT_EQ(b.rows, 6);
   EXPECT_DOUBLE_EQ(b.square_mm, 25.4);
-  for (const char* bad : {"chess:9x6:20", "chessboard:9x6", "chessboard:1x6:20", "chessboard:9x6:20mm", "chessboard:9*6:20"})
+  for (const char* bad : {"chess:9x6:20", "chessboard:9x6", "chessboard:1x6:20",
+                          "chessboard:9x6:20mm", "chessboard:9*6:20"})
     EXPECT_THROW(parse_board(bad), std::invalid_argument) << bad;
   try {
     parse_board("chessboard:9x6");
   } catch (const std::invalid_argument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("'chessboard:9x6' is not allowed: chessboard:COLSxROWS:SQUARE_MM"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("'chessboard:9x6' is not allowed: chessboard:COLSxROWS:SQUARE_MM"));
   }
 }
 
@@ -37,13 +38,15 @@ TEST(Board, CornersAreFoundInTheBoardFramesOrderWhicheverWayItIsSeen) {
     v.tilt_deg = 10;
     v.yaw_deg = yaw;
     const auto world_T_board = testing::centred_board(b);
-    const auto shot = renderer.render(testing::chessboard_scene(b, world_T_board), testing::view_pose(v, camera), testing::effects(2, 0.7));
+    const auto shot = renderer.render(testing::chessboard_scene(b, world_T_board),
+                                      testing::view_pose(v, camera), testing::effects(2, 0.7));
     const auto corners = find_chessboard(shot.bgr, b);
     ASSERT_TRUE(corners.has_value()) << "yaw " << yaw;
     // The first corner is where the board frame's origin projects.
     const geometry::Pose cam_T_board = testing::view_pose(v, camera).inverse() * world_T_board;
     const Eigen::Vector2d origin = camera.project(cam_T_board.translation());
-    EXPECT_LT((Eigen::Vector2d((*corners)[0].x, (*corners)[0].y) - origin).norm(), 0.5) << "yaw " << yaw;
+    EXPECT_LT((Eigen::Vector2d((*corners)[0].x, (*corners)[0].y) - origin).norm(), 0.5)
+        << "yaw " << yaw;
     const geometry::Pose estimated = board_pose(*corners, b, camera);
     EXPECT_LT((estimated.translation() - cam_T_board.translation()).norm(), 0.5);
   }
@@ -56,7 +59,8 @@ TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
   std::vector<View> views;
   int i = 0;
   for (const auto& v : testing::calibration_views(15)) {
-    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
+    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)),
+                                      testing::view_pose(v, truth),
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
     const auto corners = find_chessboard(shot.bgr, b);
     ASSERT_TRUE(corners.has_value()) << "view " << i;
@@ -76,7 +80,8 @@ TEST(Intrinsics, FifteenRenderedViewsRecoverTheCameraWithinTheTargets) {
 }
 
 // The tone response from the board's own edges (issue 14, item 3): ten views, noise 2, blur 0.7.
-std::optional<ResponseEstimate> response_from_views(const vision::Response& truth_response, bool jpeg = false) {
+std::optional<ResponseEstimate> response_from_views(const vision::Response& truth_response,
+                                                    bool jpeg = false) {
   const Chessboard b{9, 6, 20};
   auto truth = testing::paper_camera();
   truth.response = truth_response;
@@ -86,7 +91,8 @@ std::optional<ResponseEstimate> response_from_views(const vision::Response& trut
   for (const auto& v : testing::calibration_views(10)) {
     auto fx = testing::effects(2, 0.7, static_cast<std::uint64_t>(++i) + 40);
     if (jpeg) fx.jpeg_quality = 85;
-    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth), fx);
+    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)),
+                                      testing::view_pose(v, truth), fx);
     const auto corners = find_chessboard(shot.bgr, b);
     if (!corners) continue;
     views.push_back({"view" + std::to_string(i), *corners, {}, shot.bgr, 0.3});
@@ -102,7 +108,8 @@ std::optional<ResponseEstimate> response_from_views(const vision::Response& trut
 TEST(ResponseEstimate, ALinearCameraIsNamedLinear) {
   const auto e = response_from_views(vision::Response::linear());
   ASSERT_TRUE(e);
-  EXPECT_EQ(e->response, vision::Response::linear()) << e->response.describe() << ", best gamma " << e->gamma;
+  EXPECT_EQ(e->response, vision::Response::linear())
+      << e->response.describe() << ", best gamma " << e->gamma;
   EXPECT_NEAR(e->gamma, 1.0, 0.15);
   EXPECT_GT(e->edges, 500);
 }
@@ -111,8 +118,10 @@ TEST(ResponseEstimate, AnSrgbCameraIsNamedSrgbWithAndWithoutJpeg) {
   for (const bool jpeg : {false, true}) {
     const auto e = response_from_views(vision::Response::srgb(), jpeg);
     ASSERT_TRUE(e) << jpeg;
-    EXPECT_EQ(e->response, vision::Response::srgb()) << "jpeg " << jpeg << ": " << e->response.describe() << ", best gamma " << e->gamma;
-    // Read as linear, the sides lay off by a visible fraction of a pixel; decoded, by almost nothing.
+    EXPECT_EQ(e->response, vision::Response::srgb())
+        << "jpeg " << jpeg << ": " << e->response.describe() << ", best gamma " << e->gamma;
+    // Read as linear, the sides lay off by a visible fraction of a pixel; decoded, by almost
+    // nothing.
     EXPECT_GT(std::abs(e->linear_offset_px), 0.05);
     EXPECT_LT(std::abs(e->residual_px), 0.02);
   }
@@ -123,7 +132,8 @@ TEST(ResponseEstimate, GammaCurvesAreMeasuredWithinPointFifteen) {
     const auto e = response_from_views(vision::Response::power(g));
     ASSERT_TRUE(e) << g;
     EXPECT_NEAR(e->gamma, g, 0.15);
-    EXPECT_EQ(e->response.kind, vision::Response::Kind::gamma) << g << ": " << e->response.describe();
+    EXPECT_EQ(e->response.kind, vision::Response::Kind::gamma)
+        << g << ": " << e->response.describe();
     EXPECT_NEAR(e->response.gamma, g, 0.15);
   }
 }
@@ -146,13 +156,15 @@ TEST(Intrinsics, ACharucoBoardCalibratesWithinTheTargetsToo) {
   int i = 0;
   for (auto v : testing::calibration_views(15)) {
     v.distance_mm += 60;
-    const auto shot = renderer.render(testing::charuco_scene(b, testing::centred_charuco(b)), testing::view_pose(v, truth),
+    const auto shot = renderer.render(testing::charuco_scene(b, testing::centred_charuco(b)),
+                                      testing::view_pose(v, truth),
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(++i)));
     const auto found = find_charuco(shot.bgr, b);
     ASSERT_TRUE(found.has_value()) << "view " << i;
     views.push_back({"view" + std::to_string(i), found->corners, found->object, shot.bgr, 0.0});
   }
-  const IntrinsicsResult r = calibrate_intrinsics(views, Chessboard{}, truth.width_px, truth.height_px);
+  const IntrinsicsResult r =
+      calibrate_intrinsics(views, Chessboard{}, truth.width_px, truth.height_px);
   EXPECT_LT(std::abs(r.camera.ku / truth.ku - 1), 0.002) << r.camera.ku;
   EXPECT_LT(std::abs(r.camera.kv / truth.kv - 1), 0.002) << r.camera.kv;
   EXPECT_LT(std::abs(r.camera.u0 - truth.u0), 1.0) << r.camera.u0;
@@ -168,7 +180,8 @@ TEST(Board, CharucoTextIsChecked) {
   const Charuco b = parse_charuco("charuco:5x7:30:22");
   EXPECT_EQ(b.dictionary, "4X4_50");
   EXPECT_EQ(parse_charuco("charuco:8x11:20:15:6X6_250").cols, 8);
-  for (const char* bad : {"charuco:5x7:30", "charuco:5x7:30:31", "charuco:5x7:30:22:7X7_9", "charuco:12x12:20:15:4X4_50"})
+  for (const char* bad : {"charuco:5x7:30", "charuco:5x7:30:31", "charuco:5x7:30:22:7X7_9",
+                          "charuco:12x12:20:15:4X4_50"})
     EXPECT_THROW(parse_charuco(bad), std::invalid_argument) << bad;
 }
 
@@ -183,7 +196,8 @@ TEST(Intrinsics, FewSimilarViewsAreWarnedAbout) {
     v.tilt_deg = 3 + i;
     v.tilt_axis_deg = 90.0 * i;
     v.yaw_deg = 90;
-    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)), testing::view_pose(v, truth),
+    const auto shot = renderer.render(testing::chessboard_scene(b, testing::centred_board(b)),
+                                      testing::view_pose(v, truth),
                                       testing::effects(2, 0.7, static_cast<std::uint64_t>(i + 1)));
     views.push_back({"v", find_chessboard(shot.bgr, b).value(), {}, shot.bgr, 0.3});
   }
@@ -199,12 +213,14 @@ TEST(HandEye, TenSamplesWithHalfAPixelOfNoiseRecoverToolTCamWithinTheTargets) {
   const Chessboard b{9, 6, 20};
   const auto camera = testing::paper_camera();
   const geometry::Pose base_T_board = geometry::pose_from_xyzabc({480, -30, 0, 180, 0, 20});
-  const geometry::Pose tool_T_cam = geometry::pose_from_xyzabc({98.5, 1.2, -111.0, 0.8, -0.6, 90.4});
+  const geometry::Pose tool_T_cam =
+      geometry::pose_from_xyzabc({98.5, 1.2, -111.0, 0.8, -0.6, 90.4});
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const auto samples = testing::hand_eye_samples(b, base_T_board, tool_T_cam, camera, 0.5, seed);
     const HandEyeResult r = calibrate_hand_eye(samples, b, camera);
     const double mm = (r.tool_T_cam.translation() - tool_T_cam.translation()).norm();
-    const double deg = geometry::rad_to_deg(Eigen::AngleAxisd(r.tool_T_cam.rotation().transpose() * tool_T_cam.rotation()).angle());
+    const double deg = geometry::rad_to_deg(
+        Eigen::AngleAxisd(r.tool_T_cam.rotation().transpose() * tool_T_cam.rotation()).angle());
     EXPECT_LT(mm, 0.5) << "seed " << seed << " " << r.method;
     EXPECT_LT(deg, 0.1) << "seed " << seed << " " << r.method;
     EXPECT_EQ(r.solutions.size(), 5u);
@@ -217,8 +233,9 @@ TEST(HandEye, TenSamplesWithHalfAPixelOfNoiseRecoverToolTCamWithinTheTargets) {
 TEST(HandEye, ASymmetricBoardAndTooFewSamplesAreRefused) {
   const auto camera = testing::paper_camera();
   const Chessboard b{9, 6, 20};
-  const auto samples = testing::hand_eye_samples(b, geometry::pose_from_xyzabc({480, 0, 0, 180, 0, 0}),
-                                        geometry::pose_from_xyzabc({100, 0, -110, 0, 0, 90}), camera, 0.0, 1);
+  const auto samples = testing::hand_eye_samples(
+      b, geometry::pose_from_xyzabc({480, 0, 0, 180, 0, 0}),
+      geometry::pose_from_xyzabc({100, 0, -110, 0, 0, 90}), camera, 0.0, 1);
   EXPECT_THROW(calibrate_hand_eye({samples[0], samples[1]}, b, camera), std::invalid_argument);
   try {
     calibrate_hand_eye(samples, Chessboard{8, 6, 20}, camera);

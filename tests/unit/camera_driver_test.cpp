@@ -23,7 +23,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 struct TempDir {
-  TempDir() : path(fs::temp_directory_path() / ("parapick-camera-test-" + std::to_string(::getpid()) + "-" + std::to_string(n++))) {
+  TempDir()
+      : path(fs::temp_directory_path() /
+             ("parapick-camera-test-" + std::to_string(::getpid()) + "-" + std::to_string(n++))) {
     fs::create_directories(path);
   }
   ~TempDir() { fs::remove_all(path); }
@@ -43,8 +45,10 @@ std::string error_of(const std::string& source) {
 }
 
 TEST(V4l2Camera, AMissingDeviceIsNamed) {
-  EXPECT_THAT(error_of("/dev/video-parapick-missing"), HasSubstr("/dev/video-parapick-missing: no such device"));
-  EXPECT_THAT(error_of("/dev/v4l/by-id/usb-Missing_Camera-video-index0"), HasSubstr("no such device (is the camera plugged in?"));
+  EXPECT_THAT(error_of("/dev/video-parapick-missing"),
+              HasSubstr("/dev/video-parapick-missing: no such device"));
+  EXPECT_THAT(error_of("/dev/v4l/by-id/usb-Missing_Camera-video-index0"),
+              HasSubstr("no such device (is the camera plugged in?"));
 }
 
 TEST(V4l2Camera, AFileOrANonCameraDeviceIsRefused) {
@@ -54,10 +58,12 @@ TEST(V4l2Camera, AFileOrANonCameraDeviceIsRefused) {
   EXPECT_THAT(error_of(file.string()), HasSubstr("not a video device"));
   fs::create_symlink(file, d.path / "by-id-link");
   EXPECT_THAT(error_of((d.path / "by-id-link").string()), HasSubstr("is not a character device"));
-  EXPECT_THAT(error_of("/dev/null"), HasSubstr("/dev/null: cannot be opened as a V4L2 capture device"));
+  EXPECT_THAT(error_of("/dev/null"),
+              HasSubstr("/dev/null: cannot be opened as a V4L2 capture device"));
 }
 
-const char* kCamera = "camera:\n  image_size_px: [720, 1280]\n  intrinsics: {ku: 985, kv: 985, u0: 360, v0: 640}\n";
+const char* kCamera =
+    "camera:\n  image_size_px: [720, 1280]\n  intrinsics: {ku: 985, kv: 985, u0: 360, v0: 640}\n";
 
 std::string cell_error(const std::string& capture) {
   TempDir d;
@@ -72,20 +78,27 @@ std::string cell_error(const std::string& capture) {
 }
 
 TEST(CaptureSection, UnsupportedFormatsAndSizesAreRejected) {
-  EXPECT_THAT(cell_error("  pixel_format: H264\n"), HasSubstr(":5:17: capture.pixel_format: 'H264' is not allowed: MJPG or YUYV"));
+  EXPECT_THAT(cell_error("  pixel_format: H264\n"),
+              HasSubstr(":5:17: capture.pixel_format: 'H264' is not allowed: MJPG or YUYV"));
   EXPECT_THAT(cell_error("  size_px: [1920, 1080]\n"),
-              HasSubstr("capture: size_px [1920, 1080] turned by 90 degrees gives 1080x1920 px, but camera.image_size_px is [720, 1280]"));
-  EXPECT_THAT(cell_error("  rotate_deg: 45\n"), HasSubstr("capture.rotate_deg: 45 is not allowed: 0, 90, 180 or 270"));
-  EXPECT_EQ(cell_error("  source: /dev/v4l/by-id/usb-cam\n  exposure: 156\n  focus: 0\n"), "(loaded)");
+              HasSubstr("capture: size_px [1920, 1080] turned by 90 degrees gives 1080x1920 px, "
+                        "but camera.image_size_px is [720, 1280]"));
+  EXPECT_THAT(cell_error("  rotate_deg: 45\n"),
+              HasSubstr("capture.rotate_deg: 45 is not allowed: 0, 90, 180 or 270"));
+  EXPECT_EQ(cell_error("  source: /dev/v4l/by-id/usb-cam\n  exposure: 156\n  focus: 0\n"),
+            "(loaded)");
 }
 
 TEST(ImageFolder, FramesComeInNameOrderThenRunOut) {
   TempDir d;
-  for (int i : {2, 0, 1}) cv::imwrite((d.path / fmt::format("f{}.png", i)).string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(i * 50, 0, 0)));
+  for (int i : {2, 0, 1})
+    cv::imwrite((d.path / fmt::format("f{}.png", i)).string(),
+                cv::Mat(8, 8, CV_8UC3, cv::Scalar(i * 50, 0, 0)));
   std::ofstream(d.path / "notes.txt") << "ignored";
   ImageFolderCamera cam(d.path.string());
   ASSERT_EQ(cam.size(), 3u);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(cam.frame_after({}, std::chrono::seconds(1)).bgr.at<cv::Vec3b>(0, 0)[0], i * 50);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(cam.frame_after({}, std::chrono::seconds(1)).bgr.at<cv::Vec3b>(0, 0)[0], i * 50);
   EXPECT_FALSE(cam.last_pose().has_value());
   try {
     cam.frame_after({}, std::chrono::seconds(1));
@@ -125,9 +138,11 @@ TEST(VideoFile, FramesAreReadInOrder) {
   TempDir d;
   const std::string path = (d.path / "clip.avi").string();
   {
-    cv::VideoWriter w(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(64, 48));
+    cv::VideoWriter w(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                      cv::Size(64, 48));
     ASSERT_TRUE(w.isOpened());
-    for (int i = 0; i < 4; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 + 50 * i, 40 + 50 * i, 40 + 50 * i)));
+    for (int i = 0; i < 4; ++i)
+      w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 + 50 * i, 40 + 50 * i, 40 + 50 * i)));
   }
   config::CaptureConfig c;
   c.source = "video:" + path;

@@ -46,9 +46,11 @@ TEST_P(LongGrid, EveryTiltYawAndBlur) {
         v.yaw_deg = yaw + 7;
         v.offset_u_px = 0.2 * yaw - 30;
         v.offset_v_px = 100 - 0.5 * yaw;
-        const auto out = renderer.render(scene, testing::view_pose(v, renderer.camera()),
-                                         testing::effects(noise, blur, static_cast<std::uint64_t>(yaw * 7 + tilt)));
-        SCOPED_TRACE(::testing::Message() << "tilt " << tilt << " yaw " << v.yaw_deg << " blur " << blur);
+        const auto out = renderer.render(
+            scene, testing::view_pose(v, renderer.camera()),
+            testing::effects(noise, blur, static_cast<std::uint64_t>(yaw * 7 + tilt)));
+        SCOPED_TRACE(::testing::Message()
+                     << "tilt " << tilt << " yaw " << v.yaw_deg << " blur " << blur);
         for (const bool luma : {false, true}) {
           if (luma && noise > 2) continue;
           SCOPED_TRACE(luma ? "edges on luma" : "edges on colour");
@@ -57,14 +59,18 @@ TEST_P(LongGrid, EveryTiltYawAndBlur) {
           const auto r = detector.detect(out.bgr, spec);
           ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
           int shift = 0;
-          const double rms = testing::corner_rms(r.markers[0].corners_px, out.markers[0].corners_px, 90, &shift);
+          const double rms =
+              testing::corner_rms(r.markers[0].corners_px, out.markers[0].corners_px, 90, &shift);
           if (!luma) worst = std::max(worst, rms);
-          // A few hundredths of a pixel in the working range; the far, steep, soft corner of the grid
-          // (600 mm, 45 degrees, blur 1.5, noise 4: a 70 x 50 px quadrilateral) reaches about 0.2 px.
+          // A few hundredths of a pixel in the working range; the far, steep, soft corner of the
+          // grid (600 mm, 45 degrees, blur 1.5, noise 4: a 70 x 50 px quadrilateral) reaches about
+          // 0.2 px.
           EXPECT_LT(rms, (0.05 + 0.05 * (distance / 200.0) * blur) * widen);
           const auto truth = testing::matched_truth_pose(out.markers[0].cam_T_marker, shift);
-          const auto est = estimate_pose(r.markers[0].corners_undistorted_px, spec, detector.camera(), PoseMethod::ippe);
-          EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())), testing::tilt_bound_deg(distance) * widen);
+          const auto est = estimate_pose(r.markers[0].corners_undistorted_px, spec,
+                                         detector.camera(), PoseMethod::ippe);
+          EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())),
+                    testing::tilt_bound_deg(distance) * widen);
           EXPECT_LT(std::abs(est.translation().z() - truth.translation().z()), 0.002 * distance);
         }
       }
@@ -72,10 +78,13 @@ TEST_P(LongGrid, EveryTiltYawAndBlur) {
 }
 
 INSTANTIATE_TEST_SUITE_P(DistanceNoise, LongGrid,
-                         ::testing::Values(Case{150, 0}, Case{150, 2}, Case{150, 4}, Case{250, 0}, Case{250, 2}, Case{250, 4},
-                                           Case{400, 0}, Case{400, 2}, Case{400, 4}, Case{600, 0}, Case{600, 2}, Case{600, 4}),
+                         ::testing::Values(Case{150, 0}, Case{150, 2}, Case{150, 4}, Case{250, 0},
+                                           Case{250, 2}, Case{250, 4}, Case{400, 0}, Case{400, 2},
+                                           Case{400, 4}, Case{600, 0}, Case{600, 2}, Case{600, 4}),
                          [](const auto& param_info) {
-                           return "d" + std::to_string(static_cast<int>(param_info.param.distance)) + "_noise" +
+                           return "d" +
+                                  std::to_string(static_cast<int>(param_info.param.distance)) +
+                                  "_noise" +
                                   std::to_string(static_cast<int>(param_info.param.noise));
                          });
 

@@ -44,17 +44,17 @@ constexpr double kLumaNoiseFactor = 1.6;
 
 using testing::corner_rms;
 
-
 struct Frame {
   sim::Rendered image;
   geometry::Pose cam_T_marker;
 };
 
-Frame render(const MarkerSpec& spec, const ViewParams& v, double noise, double blur, std::uint64_t seed,
-             const cv::Vec3d& colour = {40, 40, 200}) {
+Frame render(const MarkerSpec& spec, const ViewParams& v, double noise, double blur,
+             std::uint64_t seed, const cv::Vec3d& colour = {40, 40, 200}) {
   const auto scene = testing::single_marker_scene(spec, colour);
   Frame f;
-  f.image = renderer().render(scene, testing::view_pose(v, renderer().camera()), testing::effects(noise, blur, seed));
+  f.image = renderer().render(scene, testing::view_pose(v, renderer().camera()),
+                              testing::effects(noise, blur, seed));
   f.cam_T_marker = f.image.markers.at(0).cam_T_marker;
   return f;
 }
@@ -82,8 +82,8 @@ TEST_P(DetectorGrid, CornersAndPoseMatchTheTruth) {
     const double noise = noises[k % 3];
     const double blur = blurs[k % 2];
     const Frame f = render(spec, v, noise, blur, 100 + k);
-    SCOPED_TRACE(::testing::Message() << "distance " << distance << " tilt " << tilt << " yaw " << v.yaw_deg
-                                      << " noise " << noise << " blur " << blur);
+    SCOPED_TRACE(::testing::Message() << "distance " << distance << " tilt " << tilt << " yaw "
+                                      << v.yaw_deg << " noise " << noise << " blur " << blur);
     ASSERT_TRUE(f.image.markers[0].in_view);
     for (const bool luma : {false, true}) {
       SCOPED_TRACE(luma ? "edges on luma" : "edges on colour");
@@ -91,14 +91,18 @@ TEST_P(DetectorGrid, CornersAndPoseMatchTheTruth) {
       const DetectionResult r = (luma ? detector() : colour_detector()).detect(f.image.bgr, spec);
       ASSERT_TRUE(r.found()) << to_string(r.failure) << ": " << r.detail;
       const auto& d = r.markers.front();
-      // Corner accuracy: a few hundredths of a pixel; the bound leaves room for sigma = 4 at 600 mm.
-      EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg), 0.08 * widen);
+      // Corner accuracy: a few hundredths of a pixel; the bound leaves room for sigma = 4 at 600
+      // mm.
+      EXPECT_LT(corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg),
+                0.08 * widen);
       // Pose from the better estimator, compared modulo the square's symmetry.
       int shift = 0;
       corner_rms(d.corners_px, f.image.markers[0].corners_px, spec.symmetry_deg, &shift);
       const geometry::Pose truth = testing::matched_truth_pose(f.cam_T_marker, shift);
-      const geometry::Pose est = estimate_pose(d.corners_undistorted_px, spec, detector().camera(), PoseMethod::ippe);
-      EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())), testing::tilt_bound_deg(distance) * widen);
+      const geometry::Pose est =
+          estimate_pose(d.corners_undistorted_px, spec, detector().camera(), PoseMethod::ippe);
+      EXPECT_LT(rad_to_deg(geometry::z_axis_angle_between(est.linear(), truth.linear())),
+                testing::tilt_bound_deg(distance) * widen);
       EXPECT_LT(std::abs(est.translation().z() - truth.translation().z()), 0.002 * distance);
       EXPECT_LT((est.translation() - truth.translation()).norm(), 0.003 * distance);
     }
@@ -106,17 +110,21 @@ TEST_P(DetectorGrid, CornersAndPoseMatchTheTruth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(DistanceTilt, DetectorGrid,
-                         ::testing::Values(GridCase{150, 0}, GridCase{150, 25}, GridCase{150, 45}, GridCase{250, 0},
-                                           GridCase{250, 25}, GridCase{250, 45}, GridCase{400, 0}, GridCase{400, 25},
-                                           GridCase{400, 45}, GridCase{600, 0}, GridCase{600, 25}, GridCase{600, 45}),
+                         ::testing::Values(GridCase{150, 0}, GridCase{150, 25}, GridCase{150, 45},
+                                           GridCase{250, 0}, GridCase{250, 25}, GridCase{250, 45},
+                                           GridCase{400, 0}, GridCase{400, 25}, GridCase{400, 45},
+                                           GridCase{600, 0}, GridCase{600, 25}, GridCase{600, 45}),
                          [](const auto& param_info) {
-                           return "d" + std::to_string(static_cast<int>(param_info.param.distance)) + "_tilt" +
-                                  std::to_string(static_cast<int>(param_info.param.tilt));
+                           return "d" +
+                                  std::to_string(static_cast<int>(param_info.param.distance)) +
+                                  "_tilt" + std::to_string(static_cast<int>(param_info.param.tilt));
                          });
 
 // Every yaw for every shape: tests/unit/detector_yaw_long_test.cpp (label "long").
 
-MarkerSpec square60() { return testing::square_spec(); }
+MarkerSpec square60() {
+  return testing::square_spec();
+}
 
 TEST(DetectorOrder, NeverFlipsBetweenFramesWithThePreviousDetection) {
   // A square turned by 45 degrees sits exactly between two equivalent orderings: without memory
@@ -135,7 +143,8 @@ TEST(DetectorOrder, NeverFlipsBetweenFramesWithThePreviousDetection) {
     if (have_previous) hints.previous = &previous;
     const DetectionResult r = detector().detect(f.image.bgr, spec, hints);
     ASSERT_TRUE(r.found());
-    const int idx = testing::truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
+    const int idx =
+        testing::truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
     if (first_index < 0) first_index = idx;
     EXPECT_EQ(idx, first_index) << "frame " << k;
     previous = r.markers.front();
@@ -153,7 +162,8 @@ TEST(DetectorOrder, IsTheSameOnRepeatedFramesWithoutMemory) {
     const Frame f = render(spec, v, 4.0, 1.0, 50 + k, {200, 95, 30});
     const DetectionResult r = detector().detect(f.image.bgr, spec);
     ASSERT_TRUE(r.found());
-    const int idx = testing::truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
+    const int idx =
+        testing::truth_index_of_p1(r.markers.front().corners_px, f.image.markers[0].corners_px);
     if (first_index < 0) first_index = idx;
     EXPECT_EQ(idx, first_index);
   }
@@ -162,8 +172,10 @@ TEST(DetectorOrder, IsTheSameOnRepeatedFramesWithoutMemory) {
 sim::Scene two_squares(double x1, double x2) {
   const MarkerSpec spec = testing::square_spec(40);
   sim::Scene scene;
-  scene.patches.push_back(sim::marker_patch(spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {x1, 0, 0}), {40, 40, 200}));
-  scene.patches.push_back(sim::marker_patch(spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {x2, 0, 0}), {40, 40, 200}));
+  scene.patches.push_back(sim::marker_patch(
+      spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {x1, 0, 0}), {40, 40, 200}));
+  scene.patches.push_back(sim::marker_patch(
+      spec, geometry::make_pose(Eigen::Matrix3d::Identity(), {x2, 0, 0}), {40, 40, 200}));
   return scene;
 }
 
@@ -182,7 +194,8 @@ TEST(DetectorSeveral, ReturnsAllRankedNearestTheCentreFirst) {
 
 TEST(DetectorSeveral, TwoEquallyNearAreAmbiguous) {
   const auto& cam = renderer().camera();
-  const auto img = renderer().render(two_squares(-45, 45), testing::view_pose({}, cam), testing::effects(2, 0.7));
+  const auto img = renderer().render(two_squares(-45, 45), testing::view_pose({}, cam),
+                                     testing::effects(2, 0.7));
   const DetectionResult r = detector().detect(img.bgr, testing::square_spec(40));
   EXPECT_FALSE(r.found());
   EXPECT_EQ(r.failure, DetectionFailure::ambiguous);
@@ -196,13 +209,15 @@ Frame render_with_occluder(const std::vector<Eigen::Vector2d>& polygon) {
   occ.name = "hand";
   occ.polygon_mm = polygon;
   occ.colour_bgr = {120, 140, 150};
-  occ.world_T_patch = geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -20});  // 20 mm nearer the camera
+  occ.world_T_patch =
+      geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, -20});  // 20 mm nearer the camera
   scene.patches.push_back(occ);
   Frame f;
   ViewParams v;
   v.yaw_deg = 10;
   v.tilt_deg = 10;
-  f.image = renderer().render(scene, testing::view_pose(v, renderer().camera()), testing::effects(2, 0.7));
+  f.image = renderer().render(scene, testing::view_pose(v, renderer().camera()),
+                              testing::effects(2, 0.7));
   return f;
 }
 
@@ -250,7 +265,8 @@ TEST(DetectorFailures, FarAndTinyIsTooSmall) {
 }
 
 TEST(DetectorFailures, NothingInViewIsNoMarker) {
-  const auto img = renderer().render(sim::Scene{}, testing::view_pose({}, renderer().camera()), testing::effects(4, 0.7));
+  const auto img = renderer().render(sim::Scene{}, testing::view_pose({}, renderer().camera()),
+                                     testing::effects(4, 0.7));
   for (const auto& spec : {testing::square_spec(), testing::keyed_spec()}) {
     const DetectionResult r = detector().detect(img.bgr, spec);
     EXPECT_FALSE(r.found());
@@ -298,8 +314,12 @@ TEST(DetectorHints, ARegionHintGivesTheSameCornersAndAWrongOneFallsBack) {
 }
 
 TEST(DetectorInput, RejectsAFrameOfTheWrongSizeOrType) {
-  EXPECT_THROW(detector().detect(cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)), testing::square_spec()), std::invalid_argument);
-  EXPECT_THROW(detector().detect(cv::Mat(1280, 720, CV_8UC1, cv::Scalar::all(0)), testing::square_spec()), std::invalid_argument);
+  EXPECT_THROW(
+      detector().detect(cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)), testing::square_spec()),
+      std::invalid_argument);
+  EXPECT_THROW(
+      detector().detect(cv::Mat(1280, 720, CV_8UC1, cv::Scalar::all(0)), testing::square_spec()),
+      std::invalid_argument);
 }
 
 TEST(DetectorInput, WorksWithoutLensDistortion) {
@@ -405,14 +425,17 @@ TEST(EdgeChannel, ALightMarkerOnADarkTableIsMeasuredOnLuma) {
     v.tilt_deg = 10 * k;
     v.tilt_axis_deg = 70 * k;
     v.yaw_deg = -40 + 33 * k;
-    const auto out = renderer().render(scene, testing::view_pose(v, renderer().camera()), testing::effects(2.0, 0.7, 60 + k));
+    const auto out = renderer().render(scene, testing::view_pose(v, renderer().camera()),
+                                       testing::effects(2.0, 0.7, 60 + k));
     SCOPED_TRACE(::testing::Message() << "view " << k);
     const auto on_luma = detector().detect(out.bgr, spec);
     const auto on_colour = colour_detector().detect(out.bgr, spec);
     ASSERT_TRUE(on_luma.found()) << on_luma.detail;
     ASSERT_TRUE(on_colour.found()) << on_colour.detail;
     EXPECT_FALSE(same_corners(on_luma.markers[0], on_colour.markers[0]));
-    EXPECT_LT(corner_rms(on_luma.markers[0].corners_px, out.markers[0].corners_px, spec.symmetry_deg), 0.05);
+    EXPECT_LT(
+        corner_rms(on_luma.markers[0].corners_px, out.markers[0].corners_px, spec.symmetry_deg),
+        0.05);
   }
 }
 

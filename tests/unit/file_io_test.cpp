@@ -21,8 +21,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("parapick-file-io-" + std::to_string(::getpid()) + "-" +
-                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::path path =
+      fs::temp_directory_path() / ("parapick-file-io-" + std::to_string(::getpid()) + "-" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   TempDir() {
     fs::remove_all(path);
     fs::create_directories(path);
@@ -40,7 +41,7 @@ struct TempDir {
 using testing::FileSizeLimit;
 
 mode_t mode_of(const std::string& p) {
-  struct stat st{};
+  struct stat st {};
   ::stat(p.c_str(), &st);
   return st.st_mode & 07777;
 }
@@ -80,7 +81,7 @@ TEST(AtomicWrite, AnExistingFileKeepsItsOwnerAndGroup) {
   write_file_atomically(d.at("cell.yaml"), "a");
   ASSERT_EQ(::chown(d.at("cell.yaml").c_str(), 4321, 4322), 0);
   write_file_atomically(d.at("cell.yaml"), "b");
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat(d.at("cell.yaml").c_str(), &st), 0);
   EXPECT_EQ(st.st_uid, 4321u);
   EXPECT_EQ(st.st_gid, 4322u);
@@ -92,8 +93,10 @@ TEST(AtomicWrite, ASymlinkIsFollowedAndStaysALink) {
   fs::create_directories(d.path / "etc" / "parapick");
   fs::create_directories(d.path / "conf");
   write_file_atomically(d.at("conf/cell-7.yaml"), "old");
-  fs::create_symlink("../../conf/cell-7.yaml", d.path / "etc" / "parapick" / "cell.yaml");  // relative to its own directory
-  fs::create_symlink(d.path / "etc" / "parapick" / "cell.yaml", d.path / "current");          // a link to a link
+  fs::create_symlink("../../conf/cell-7.yaml",
+                     d.path / "etc" / "parapick" / "cell.yaml");  // relative to its own directory
+  fs::create_symlink(d.path / "etc" / "parapick" / "cell.yaml",
+                     d.path / "current");  // a link to a link
   write_file_atomically(d.at("current"), "new");
   EXPECT_TRUE(fs::is_symlink(d.path / "current"));
   EXPECT_TRUE(fs::is_symlink(d.path / "etc" / "parapick" / "cell.yaml"));
@@ -127,13 +130,16 @@ TEST(AtomicWrite, AFailedWriteLeavesTheOldContentAndNoTemporary) {
 TEST(AtomicWrite, WhereItCannotWriteItSaysWhereAndWhy) {
   TempDir d;
   EXPECT_THAT([&] { write_file_atomically(d.at("no-such-dir/cell.yaml"), "x"); },
-              ::testing::ThrowsMessage<FileError>(HasSubstr("no-such-dir/cell.yaml: cannot create a file in")));
+              ::testing::ThrowsMessage<FileError>(
+                  HasSubstr("no-such-dir/cell.yaml: cannot create a file in")));
   fs::create_directories(d.path / "a-directory");
   EXPECT_THAT([&] { write_file_atomically(d.at("a-directory"), "x"); },
               ::testing::ThrowsMessage<FileError>(HasSubstr("is a directory")));
   EXPECT_THAT([&] { read_file(d.at("missing.yaml")); },
-              ::testing::ThrowsMessage<FileError>(HasSubstr("missing.yaml: cannot open for reading: No such file or directory")));
-  EXPECT_THAT([&] { read_file(d.at("a-directory")); }, ::testing::ThrowsMessage<FileError>(HasSubstr("is a directory")));
+              ::testing::ThrowsMessage<FileError>(
+                  HasSubstr("missing.yaml: cannot open for reading: No such file or directory")));
+  EXPECT_THAT([&] { read_file(d.at("a-directory")); },
+              ::testing::ThrowsMessage<FileError>(HasSubstr("is a directory")));
   EXPECT_EQ(d.names(), std::vector<std::string>{"a-directory"});
 }
 
@@ -142,7 +148,7 @@ TEST(AtomicWrite, ADeviceOrALinkToOneIsWrittenThroughNotReplaced) {
   write_file_atomically("/dev/null", "report\n");
   fs::create_symlink("/dev/null", d.path / "out.html");
   write_file_atomically(d.at("out.html"), "report\n");
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat("/dev/null", &st), 0);
   EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/null was replaced by a regular file";
   EXPECT_TRUE(fs::is_symlink(d.path / "out.html"));
@@ -165,7 +171,8 @@ TEST(AtomicWrite, AReadOnlyFileIsRefusedUnlessThisProcessMayWriteIt) {
 }
 
 TEST(StaysInside, RelativePathsThatNeverClimbOut) {
-  for (const char* yes : {"frame-0001.png", "frames/0001.png", "./a.png", "a/../b.png", "a/./b/../c.png"})
+  for (const char* yes :
+       {"frame-0001.png", "frames/0001.png", "./a.png", "a/../b.png", "a/./b/../c.png"})
     EXPECT_TRUE(stays_inside(yes)) << yes;
   for (const char* no : {"", ".", "..", "../a.png", "a/../../b.png", "/etc/passwd", "a/..", "./.."})
     EXPECT_FALSE(stays_inside(no)) << no;

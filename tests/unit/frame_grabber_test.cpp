@@ -45,7 +45,8 @@ GrabberOptions options(std::chrono::milliseconds latency = 20ms) {
 
 TEST(FrameGrabber, OnlyAFrameExposedAfterTheRequestIsReturned) {
   Source s;
-  FrameGrabber g(options(30ms), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
+  FrameGrabber g(
+      options(30ms), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
   for (int i = 0; i < 5; ++i) {
     const auto after = Clock::now();
     const int before = s.counter;
@@ -61,7 +62,8 @@ TEST(FrameGrabber, RotatesFramesToTheCameraModel) {
   Source s;
   GrabberOptions o = options();
   o.rotate_deg = 90;
-  FrameGrabber g(o, [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
+  FrameGrabber g(
+      o, [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
   const auto f = g.frame_after(Clock::now(), 1s);
   EXPECT_EQ(f.bgr.cols, 4);
   EXPECT_EQ(f.bgr.rows, 6);
@@ -70,7 +72,8 @@ TEST(FrameGrabber, RotatesFramesToTheCameraModel) {
 TEST(FrameGrabber, ALostSourceIsReportedWithinTheDeadlineAndReopenedWithBackoff) {
   Source s;
   s.reopen_works = false;
-  FrameGrabber g(options(), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
+  FrameGrabber g(
+      options(), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
   g.frame_after(Clock::now(), 1s);
   s.failing = true;
   std::this_thread::sleep_for(30ms);
@@ -96,7 +99,8 @@ TEST(FrameGrabber, ALostSourceIsReportedWithinTheDeadlineAndReopenedWithBackoff)
 
 TEST(FrameGrabber, NoFrameInTimeIsAnErrorNotAHang) {
   Source s;
-  FrameGrabber g(options(), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
+  FrameGrabber g(
+      options(), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
   // A request for frames exposed an hour from now: the deadline ends it.
   try {
     g.frame_after(Clock::now() + std::chrono::hours(1), 50ms);
@@ -109,7 +113,8 @@ TEST(FrameGrabber, NoFrameInTimeIsAnErrorNotAHang) {
 TEST(FrameGrabber, TheNewestFrameAgeGrowsWhileTheSourceIsSilentAndResetsWhenItDelivers) {
   Source s;
   s.reopen_works = false;
-  FrameGrabber g(options(), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
+  FrameGrabber g(
+      options(), [&](cv::Mat& m) { return s.read(m); }, [&] { s.reopen(); });
   g.frame_after(Clock::now(), 1s);
   EXPECT_LT(g.newest_frame_age(), 100ms);  // 200 Hz: a frame every 5 ms
   s.failing = true;

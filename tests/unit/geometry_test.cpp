@@ -12,7 +12,9 @@ TEST(HiwinAbc, IsFixedAxisXyzInDegrees) {
   // R = Rz(C) Ry(B) Rx(A): turning A alone turns about base X.
   const Matrix3d r = rotation_from_abc_deg(30, 0, 0);
   EXPECT_TRUE(r.isApprox(rot_x(deg_to_rad(30)), 1e-12));
-  EXPECT_TRUE(rotation_from_abc_deg(10, 20, 30).isApprox(rot_z(deg_to_rad(30)) * rot_y(deg_to_rad(20)) * rot_x(deg_to_rad(10)), 1e-12));
+  EXPECT_TRUE(
+      rotation_from_abc_deg(10, 20, 30)
+          .isApprox(rot_z(deg_to_rad(30)) * rot_y(deg_to_rad(20)) * rot_x(deg_to_rad(10)), 1e-12));
 }
 
 TEST(HiwinAbc, TopDownToolIsKnownMatrix) {
@@ -43,7 +45,8 @@ TEST_P(GimbalLock, RotationRoundTripsAtBPlusMinus90) {
       const Matrix3d r = rotation_from_abc_deg(a, b, c);
       const Vector3d abc = abc_deg_from_rotation(r);
       EXPECT_NEAR(abc.y(), b, 1e-6);
-      EXPECT_TRUE(rotation_from_abc_deg(abc.x(), abc.y(), abc.z()).isApprox(r, 1e-9)) << a << " " << b << " " << c;
+      EXPECT_TRUE(rotation_from_abc_deg(abc.x(), abc.y(), abc.z()).isApprox(r, 1e-9))
+          << a << " " << b << " " << c;
     }
 }
 

@@ -22,7 +22,9 @@ using drivers::LoggedRequest;
 using geometry::pose_from_xyzabc;
 using ports::RobotError;
 
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 struct Cell {
   explicit Cell(double time_scale = 0.02) : fake(config::HiwinConfig{}, options(time_scale)) {
@@ -40,7 +42,9 @@ struct Cell {
     o.time_scale = time_scale;
     return o;
   }
-  static bool is_stop_command(const LoggedRequest& r) { return r.function == 0x06 && r.address == 201 && r.values == std::vector<std::uint16_t>{6}; }
+  static bool is_stop_command(const LoggedRequest& r) {
+    return r.function == 0x06 && r.address == 201 && r.values == std::vector<std::uint16_t>{6};
+  }
   int stop_commands() const {
     const auto log = fake.log();
     return static_cast<int>(std::count_if(log.begin(), log.end(), is_stop_command));
@@ -48,7 +52,8 @@ struct Cell {
   int trigger_writes() const {
     const auto log = fake.log();
     return static_cast<int>(std::count_if(log.begin(), log.end(), [](const LoggedRequest& r) {
-      return (r.function == 0x06 && r.address == 200) || (r.function == 0x10 && r.address <= 200 && r.address + r.quantity > 200);
+      return (r.function == 0x06 && r.address == 200) ||
+             (r.function == 0x10 && r.address <= 200 && r.address + r.quantity > 200);
     }));
   }
   FakeHiwinController fake;
@@ -101,15 +106,15 @@ TEST(HiwinRegisters, ThePtpBlockHasTheCommunityLayout) {
   map.tool_number = 2;
   map.base_number = 3;
   const auto b = ptp_block({100, 200, 300, 180, 0, 90}, map);
-  ASSERT_EQ(b.size(), 26u);               // HR201..226
-  EXPECT_EQ(b[0], 0);                     // HR201 PTP
-  EXPECT_EQ(b[1], 1);                     // HR202 Cartesian
-  EXPECT_EQ(b[2], 100000 & 0xFFFF);       // HR203 X low
-  EXPECT_EQ(b[3], 100000 >> 16);          // HR204 X high
-  EXPECT_EQ(b[14], 30);                   // HR215 velocity
-  EXPECT_EQ(b[15], 40);                   // HR216 acceleration
-  EXPECT_EQ(b[16], 2);                    // HR217 tool
-  EXPECT_EQ(b[17], 3);                    // HR218 base
+  ASSERT_EQ(b.size(), 26u);          // HR201..226
+  EXPECT_EQ(b[0], 0);                // HR201 PTP
+  EXPECT_EQ(b[1], 1);                // HR202 Cartesian
+  EXPECT_EQ(b[2], 100000 & 0xFFFF);  // HR203 X low
+  EXPECT_EQ(b[3], 100000 >> 16);     // HR204 X high
+  EXPECT_EQ(b[14], 30);              // HR215 velocity
+  EXPECT_EQ(b[15], 40);              // HR216 acceleration
+  EXPECT_EQ(b[16], 2);               // HR217 tool
+  EXPECT_EQ(b[17], 3);               // HR218 base
   EXPECT_TRUE(std::all_of(b.begin() + 18, b.end(), [](std::uint16_t v) { return v == 0; }));
 }
 
@@ -129,7 +134,9 @@ TEST(HiwinRobot, ConnectReadsThePoseAndRefusesABusyArm) {
     FAIL() << "connected to a busy arm";
   } catch (const RobotError& e) {
     EXPECT_EQ(e.kind(), RobotError::Kind::fault);
-    EXPECT_NE(std::string(e.what()).find("not idle at connect (motion state 2: running)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not idle at connect (motion state 2: running)"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(c.fake.motions_started(), 0);
 }
@@ -161,7 +168,9 @@ TEST(HiwinRobot, AMoveRunsTheHardenedMailboxSequence) {
   EXPECT_EQ(writes[3].address, 200);
   EXPECT_EQ(writes[3].values, std::vector<std::uint16_t>{0});
   const auto log = c.fake.log();
-  const auto polls = std::count_if(log.begin(), log.end(), [](const LoggedRequest& r) { return r.function == 0x04 && r.address == 524; });
+  const auto polls = std::count_if(log.begin(), log.end(), [](const LoggedRequest& r) {
+    return r.function == 0x04 && r.address == 524;
+  });
   EXPECT_GE(polls, 3);  // saw it start, saw it run, saw it end
 }
 
@@ -186,7 +195,8 @@ TEST(HiwinRobot, AnIgnoredTriggerIsAFaultAndSendsStop) {
     FAIL() << "no fault";
   } catch (const RobotError& e) {
     EXPECT_EQ(e.kind(), RobotError::Kind::fault);
-    EXPECT_NE(std::string(e.what()).find("did not start within 300 ms"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("did not start within 300 ms"), std::string::npos)
+        << e.what();
   }
   EXPECT_LT(ms_since(t), 300 + 500);
   EXPECT_EQ(c.stop_commands(), 1);
@@ -205,7 +215,8 @@ TEST(HiwinRobot, AMotionThatNeverEndsTimesOutAtItsDeadlineAndIsStopped) {
     FAIL() << "no timeout";
   } catch (const RobotError& e) {
     EXPECT_EQ(e.kind(), RobotError::Kind::timeout);
-    EXPECT_NE(std::string(e.what()).find("still moving after 400 ms"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("still moving after 400 ms"), std::string::npos)
+        << e.what();
   }
   EXPECT_GE(ms_since(t), 399);
   EXPECT_LT(ms_since(t), 400 + 400);
@@ -225,7 +236,8 @@ TEST(HiwinRobot, AnExceptionDuringAMoveIsAFaultAndSendsStop) {
     FAIL() << "no fault";
   } catch (const RobotError& e) {
     EXPECT_EQ(e.kind(), RobotError::Kind::fault);
-    EXPECT_NE(std::string(e.what()).find("refused: write multiple registers (0x10) at address 201: exception 4 (server device failure)"),
+    EXPECT_NE(std::string(e.what()).find("refused: write multiple registers (0x10) at address 201: "
+                                         "exception 4 (server device failure)"),
               std::string::npos)
         << e.what();
   }
@@ -256,7 +268,8 @@ TEST(HiwinRobot, ASlowControllerMidMoveIsALostLinkAndStopFollowsOnceItAnswersAga
   EXPECT_EQ(c.fake.stops_executed(), 0);  // no STOP gets through while it is slow
   c.fake.set_faults({});
   for (int i = 0; i < 300 && robot.last_recovery().empty(); ++i) std::this_thread::sleep_for(10ms);
-  EXPECT_NE(robot.last_recovery().find("STOP sent first"), std::string::npos) << robot.last_recovery();
+  EXPECT_NE(robot.last_recovery().find("STOP sent first"), std::string::npos)
+      << robot.last_recovery();
   EXPECT_GE(c.fake.stops_executed(), 1);
   EXPECT_EQ(c.fake.motion_state(), 1);
 }
@@ -275,17 +288,22 @@ TEST(HiwinRobot, ALinkLostMidMoveIsReportedAtOnceThenStopIsTheFirstRequestAfterR
     FAIL() << "the drop went unnoticed";
   } catch (const RobotError& e) {
     EXPECT_EQ(e.kind(), RobotError::Kind::link_lost);
-    EXPECT_NE(std::string(e.what()).find("STOP will be the first request"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("STOP will be the first request"), std::string::npos)
+        << e.what();
   }
-  EXPECT_LT(ms_since(t), 50 + 200 + 300);  // the drop + at most one request timeout, with slack for load
+  EXPECT_LT(ms_since(t),
+            50 + 200 + 300);  // the drop + at most one request timeout, with slack for load
   // The background recovery: reconnect (refused for 100 ms), STOP first, state re-read.
   for (int i = 0; i < 300 && robot.last_recovery().empty(); ++i) std::this_thread::sleep_for(10ms);
   ASSERT_FALSE(robot.last_recovery().empty());
-  EXPECT_NE(robot.last_recovery().find("STOP sent first; motion state 1 (idle)"), std::string::npos) << robot.last_recovery();
+  EXPECT_NE(robot.last_recovery().find("STOP sent first; motion state 1 (idle)"), std::string::npos)
+      << robot.last_recovery();
   const auto log = c.fake.log();
   const int last_connection = c.fake.connections_accepted();
   EXPECT_GE(last_connection, 2);
-  const auto first = std::find_if(log.begin(), log.end(), [&](const LoggedRequest& r) { return r.connection == last_connection; });
+  const auto first = std::find_if(log.begin(), log.end(), [&](const LoggedRequest& r) {
+    return r.connection == last_connection;
+  });
   ASSERT_NE(first, log.end());
   EXPECT_TRUE(Cell::is_stop_command(*first));
   EXPECT_EQ(c.fake.stops_executed(), 1);
@@ -446,14 +464,16 @@ TEST(HiwinRobot, AnArmHaltedFromOutsideIsAStopNotAFault) {
 TEST(HiwinRobot, WhatTheMapCannotDoIsSaidSo) {
   Cell c;
   HiwinRobot robot(c.map);
-  for (auto call : {+[](HiwinRobot& r) { r.set_servo(true); }, +[](HiwinRobot& r) { r.set_speed_override(50); },
-                    +[](HiwinRobot& r) { (void)r.alarms(); }}) {
+  for (auto call :
+       {+[](HiwinRobot& r) { r.set_servo(true); }, +[](HiwinRobot& r) { r.set_speed_override(50); },
+        +[](HiwinRobot& r) { (void)r.alarms(); }}) {
     try {
       call(robot);
       FAIL();
     } catch (const RobotError& e) {
       EXPECT_EQ(e.kind(), RobotError::Kind::not_supported);
-      EXPECT_NE(std::string(e.what()).find("not supported by this register map"), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find("not supported by this register map"),
+                std::string::npos);
     }
   }
 }
@@ -470,7 +490,9 @@ TEST(HiwinRobot, NoControllerIsALostLinkNamingTheAddress) {
     FAIL();
   } catch (const RobotError& e) {
     EXPECT_EQ(e.kind(), RobotError::Kind::link_lost);
-    EXPECT_NE(std::string(e.what()).find("cannot connect to the controller at 127.0.0.1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot connect to the controller at 127.0.0.1:"),
+              std::string::npos)
+        << e.what();
   }
 }
 

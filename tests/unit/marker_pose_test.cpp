@@ -16,12 +16,15 @@ Corners project_exact(const MarkerSpec& spec, const Pose& cam_T_marker, const Ca
   Corners c;
   const Eigen::Matrix3d a = cam.intrinsic_matrix();
   for (int i = 0; i < 4; ++i)
-    c[i] = (a * (cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0))).hnormalized();
+    c[i] = (a * (cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0)))
+               .hnormalized();
   return c;
 }
 
 Pose view(double tilt_deg, double yaw_deg, double depth) {
-  return geometry::make_pose(geometry::rot_z(deg_to_rad(yaw_deg)) * geometry::rot_x(deg_to_rad(tilt_deg)), {12, -7, depth});
+  return geometry::make_pose(
+      geometry::rot_z(deg_to_rad(yaw_deg)) * geometry::rot_x(deg_to_rad(tilt_deg)),
+      {12, -7, depth});
 }
 
 TEST(Homography, MapsTheFourCornersExactly) {
@@ -29,7 +32,8 @@ TEST(Homography, MapsTheFourCornersExactly) {
   const MarkerSpec s = testing::skewed_spec();
   const Corners img = project_exact(s, view(30, 40, 300), cam);
   const Eigen::Matrix3d h = homography_from_corners(s.corners_mm, img);
-  for (int i = 0; i < 4; ++i) EXPECT_LT(((h * s.corners_mm[i].homogeneous()).hnormalized() - img[i]).norm(), 1e-9);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_LT(((h * s.corners_mm[i].homogeneous()).hnormalized() - img[i]).norm(), 1e-9);
   EXPECT_LT(shape_residual(h, cam.intrinsic_matrix()), 1e-9);
 }
 
@@ -38,9 +42,13 @@ TEST(Homography, ShapeResidualRejectsAWrongCyclicOrder) {
   const MarkerSpec s = testing::rectangle_spec();
   const Corners img = project_exact(s, view(20, 10, 250), cam);
   const Corners shifted{img[1], img[2], img[3], img[0]};
-  EXPECT_GT(shape_residual(homography_from_corners(s.corners_mm, shifted), cam.intrinsic_matrix()), 0.5);
-  const Corners half_turn{img[2], img[3], img[0], img[1]};  // 180 degrees: equivalent for a rectangle
-  EXPECT_LT(shape_residual(homography_from_corners(s.corners_mm, half_turn), cam.intrinsic_matrix()), 1e-9);
+  EXPECT_GT(shape_residual(homography_from_corners(s.corners_mm, shifted), cam.intrinsic_matrix()),
+            0.5);
+  const Corners half_turn{img[2], img[3], img[0],
+                          img[1]};  // 180 degrees: equivalent for a rectangle
+  EXPECT_LT(
+      shape_residual(homography_from_corners(s.corners_mm, half_turn), cam.intrinsic_matrix()),
+      1e-9);
 }
 
 class PoseMethods : public ::testing::TestWithParam<PoseMethod> {};
@@ -52,13 +60,17 @@ TEST_P(PoseMethods, RecoverExactPoseFromExactCorners) {
     for (double yaw : {-170.0, 0.0, 33.0}) {
       const Pose truth = view(tilt, yaw, 280);
       const Pose est = estimate_pose(project_exact(s, truth, cam), s, cam, GetParam());
-      EXPECT_LT(geometry::rotation_angle_between(est.linear(), truth.linear()), 1e-6) << tilt << " " << yaw;
+      EXPECT_LT(geometry::rotation_angle_between(est.linear(), truth.linear()), 1e-6)
+          << tilt << " " << yaw;
       EXPECT_LT((est.translation() - truth.translation()).norm(), 1e-6);
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(All, PoseMethods, ::testing::Values(PoseMethod::paper, PoseMethod::svd, PoseMethod::ippe),
-                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
+INSTANTIATE_TEST_SUITE_P(All, PoseMethods,
+                         ::testing::Values(PoseMethod::paper, PoseMethod::svd, PoseMethod::ippe),
+                         [](const auto& param_info) {
+                           return std::string(to_string(param_info.param));
+                         });
 
 TEST(PoseMethods, IppeIsNoWorseThanThePaperUnderNoise) {
   const CameraModel cam = testing::paper_camera(false);
@@ -70,8 +82,10 @@ TEST(PoseMethods, IppeIsNoWorseThanThePaperUnderNoise) {
     const Pose truth = view(10 + (i % 30), i * 7.0, 250);
     Corners c = project_exact(s, truth, cam);
     for (auto& p : c) p += Eigen::Vector2d(noise(rng), noise(rng));
-    paper += geometry::rotation_angle_between(estimate_pose(c, s, cam, PoseMethod::paper).linear(), truth.linear());
-    ippe += geometry::rotation_angle_between(estimate_pose(c, s, cam, PoseMethod::ippe).linear(), truth.linear());
+    paper += geometry::rotation_angle_between(estimate_pose(c, s, cam, PoseMethod::paper).linear(),
+                                              truth.linear());
+    ippe += geometry::rotation_angle_between(estimate_pose(c, s, cam, PoseMethod::ippe).linear(),
+                                             truth.linear());
   }
   EXPECT_LT(ippe, paper);
 }
@@ -85,7 +99,8 @@ TEST(DepthFromArea, IsExactForAnAffineView) {
     EXPECT_NEAR(depth_from_area_mm(project_exact(s, p, cam), s, cam), depth, 1e-3 * depth * 0.01);
   }
   // Tilted: no longer exact, which is why the paper only trusts it after e3 = e4 = 0.
-  EXPECT_GT(std::abs(depth_from_area_mm(project_exact(s, view(40, 0, 250), cam), s, cam) - 250), 1.0);
+  EXPECT_GT(std::abs(depth_from_area_mm(project_exact(s, view(40, 0, 250), cam), s, cam) - 250),
+            1.0);
 }
 
 TEST(ImageErrors, AreZeroInTheGoalView) {
@@ -93,7 +108,8 @@ TEST(ImageErrors, AreZeroInTheGoalView) {
   const MarkerSpec s = testing::rectangle_spec();
   const AlignmentGoal goal{deg_to_rad(0), 200};
   // Goal view: the marker centred on the principal point, upright, at h_g.
-  const Corners c = project_exact(s, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 200}), cam);
+  const Corners c =
+      project_exact(s, geometry::make_pose(Eigen::Matrix3d::Identity(), {0, 0, 200}), cam);
   const ImageErrors e = image_errors(c, s, cam, goal);
   EXPECT_NEAR(e.e1, 0, 1e-9);
   EXPECT_NEAR(e.e2, 0, 1e-9);
@@ -106,7 +122,8 @@ TEST(ImageErrors, AreZeroInTheGoalView) {
 TEST(ImageErrors, FollowTheirDefinitions) {
   const CameraModel cam = testing::paper_camera(false);
   const MarkerSpec s = testing::rectangle_spec();
-  const Corners c{Eigen::Vector2d(100, 200), Eigen::Vector2d(300, 210), Eigen::Vector2d(310, 330), Eigen::Vector2d(95, 300)};
+  const Corners c{Eigen::Vector2d(100, 200), Eigen::Vector2d(300, 210), Eigen::Vector2d(310, 330),
+                  Eigen::Vector2d(95, 300)};
   const ImageErrors e = image_errors(c, s, cam, {0.0, 250});
   EXPECT_NEAR(e.e1, (100 + 300 + 310 + 95) / 4.0 - cam.u0, 1e-12);
   EXPECT_NEAR(e.e2, (200 + 210 + 330 + 300) / 4.0 - cam.v0, 1e-12);
@@ -118,7 +135,8 @@ TEST(ImageErrors, FollowTheirDefinitions) {
 TEST(ImageErrors, E5WrapsBySymmetry) {
   const CameraModel cam = testing::paper_camera(false);
   auto e5_for = [&](const MarkerSpec& s, double yaw_deg) {
-    const Corners c = project_exact(s, geometry::make_pose(geometry::rot_z(deg_to_rad(yaw_deg)), {0, 0, 250}), cam);
+    const Corners c = project_exact(
+        s, geometry::make_pose(geometry::rot_z(deg_to_rad(yaw_deg)), {0, 0, 250}), cam);
     return geometry::rad_to_deg(image_errors(c, s, cam, {0.0, 250}).e5);
   };
   // ku != kv makes the image angle differ from the turn by a few thousandths of a degree.

@@ -15,7 +15,8 @@ std::string first_problem(const MarkerSpec& s) {
 }
 
 TEST(MarkerSpec, ShippedShapesAreValid) {
-  for (const auto& s : {testing::square_spec(), testing::rectangle_spec(), testing::skewed_spec(), testing::keyed_spec()})
+  for (const auto& s : {testing::square_spec(), testing::rectangle_spec(), testing::skewed_spec(),
+                        testing::keyed_spec()})
     EXPECT_EQ(first_problem(s), "") << s.name;
 }
 

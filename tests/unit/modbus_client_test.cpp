@@ -27,20 +27,23 @@ struct Peer {
   drivers::FakeHiwinController fake;
 };
 
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 TEST(ModbusClient, ReadsAndWritesWithEveryFunctionCode) {
   Peer peer;
   Client c(peer.options());
-  c.write_register(1000, 0xBEEF);                            // 0x06
-  c.write_registers(1001, {1, 2, 65535});                    // 0x10
-  EXPECT_EQ(c.read_holding_registers(1000, 4), (std::vector<std::uint16_t>{0xBEEF, 1, 2, 65535}));  // 0x03
-  c.write_coil(300, true);                                   // 0x05
+  c.write_register(1000, 0xBEEF);          // 0x06
+  c.write_registers(1001, {1, 2, 65535});  // 0x10
+  EXPECT_EQ(c.read_holding_registers(1000, 4),
+            (std::vector<std::uint16_t>{0xBEEF, 1, 2, 65535}));  // 0x03
+  c.write_coil(300, true);                                       // 0x05
   c.write_coil(302, true);
   EXPECT_TRUE(peer.fake.coil(300));
   EXPECT_EQ(c.read_coils(300, 3), (std::vector<bool>{true, false, true}));  // 0x01
   peer.fake.set_discrete_input(309, true);
-  EXPECT_EQ(c.read_discrete_inputs(300, 10).at(9), true);   // 0x02
+  EXPECT_EQ(c.read_discrete_inputs(300, 10).at(9), true);              // 0x02
   const auto words = c.read_input_registers(400, config::kPoseWords);  // 0x04
   const auto pose = hiwin::pose_from_words(words, config::HiwinConfig{});
   EXPECT_DOUBLE_EQ(pose.x_mm, 450);
@@ -95,7 +98,7 @@ TEST(ModbusClient, ASlowPeerTimesOutWithinTheDeadlineAndTheNextCallReconnects) {
   }
   EXPECT_GE(ms_since(t), 99);
   EXPECT_LT(ms_since(t), 100 + 400);  // generous: the sanitizer build on a loaded machine
-  EXPECT_FALSE(c.connected());  // a late answer can never be taken for the next request's
+  EXPECT_FALSE(c.connected());        // a late answer can never be taken for the next request's
   peer.fake.set_faults({});
   EXPECT_EQ(c.read_input_registers(524, 1).at(0), 1);
   EXPECT_EQ(c.connections(), 2);
@@ -123,7 +126,8 @@ TEST(ModbusClient, WrongTransactionOrUnitIdIsAProtocolErrorThatClosesTheLink) {
       FAIL() << "accepted a wrong answer";
     } catch (const LinkError& e) {
       EXPECT_EQ(e.kind(), LinkError::Kind::protocol);
-      EXPECT_NE(std::string(e.what()).find(which == 0 ? "transaction" : "unit"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(which == 0 ? "transaction" : "unit"), std::string::npos)
+          << e.what();
     }
     EXPECT_FALSE(c.connected());
   }
@@ -167,8 +171,8 @@ TEST(ModbusClient, ReconnectAttemptsBackOffUpToTheCap) {
       waits.push_back(w.substr(w.rfind("next in ")));
     }
   }
-  EXPECT_EQ(waits, (std::vector<std::string>{"next in 10 ms)", "next in 20 ms)", "next in 40 ms)", "next in 40 ms)",
-                                             "next in 40 ms)"}));
+  EXPECT_EQ(waits, (std::vector<std::string>{"next in 10 ms)", "next in 20 ms)", "next in 40 ms)",
+                                             "next in 40 ms)", "next in 40 ms)"}));
   // A request whose deadline ends before the backoff does not wait for it.
   ClientOptions quick = o;
   quick.backoff_initial = 5000ms;
@@ -183,7 +187,8 @@ TEST(ModbusClient, ReconnectAttemptsBackOffUpToTheCap) {
 TEST(ModbusClient, ConcurrentCallersGetTheirOwnAnswers) {
   Peer peer;
   Client c(peer.options());
-  for (std::uint16_t i = 0; i < 4; ++i) c.write_register(static_cast<std::uint16_t>(2000 + i), static_cast<std::uint16_t>(7000 + i));
+  for (std::uint16_t i = 0; i < 4; ++i)
+    c.write_register(static_cast<std::uint16_t>(2000 + i), static_cast<std::uint16_t>(7000 + i));
   std::vector<std::thread> threads;
   std::atomic<int> wrong{0}, done{0};
   for (std::uint16_t i = 0; i < 4; ++i)
@@ -216,7 +221,9 @@ TEST(ModbusClient, TheConnectHookRunsBeforeAnyOtherRequestOnEveryConnection) {
   EXPECT_EQ(seen, (std::vector<int>{1, 2}));
   const auto log = peer.fake.log();
   for (int conn = 1; conn <= 2; ++conn) {
-    const auto first = std::find_if(log.begin(), log.end(), [&](const drivers::LoggedRequest& r) { return r.connection == conn; });
+    const auto first = std::find_if(log.begin(), log.end(), [&](const drivers::LoggedRequest& r) {
+      return r.connection == conn;
+    });
     ASSERT_NE(first, log.end());
     EXPECT_EQ(first->function, 0x06);
     EXPECT_EQ(first->address, 201);

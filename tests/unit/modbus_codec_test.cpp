@@ -18,7 +18,8 @@ TEST(ModbusCodec, ReadsTheHiwinPoseInOneRequest) {
   r.function = Function::read_input_registers;
   r.address = 400;
   r.quantity = 12;
-  EXPECT_EQ(encode_request(r), (Bytes{0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0xFF, 0x04, 0x01, 0x90, 0x00, 0x0C}));
+  EXPECT_EQ(encode_request(r),
+            (Bytes{0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0xFF, 0x04, 0x01, 0x90, 0x00, 0x0C}));
 }
 
 TEST(ModbusCodec, EncodesEveryFunction) {
@@ -46,7 +47,8 @@ TEST(ModbusCodec, EncodesEveryFunction) {
   r.function = Function::write_multiple_registers;
   r.address = 201;
   r.values = {0x0000, 0x0001, 0xABCD};
-  EXPECT_EQ(encode_request(r), (Bytes{0x12, 0x34, 0, 0, 0, 13, 1, 0x10, 0x00, 0xC9, 0x00, 0x03, 0x06, 0x00, 0x00, 0x00, 0x01, 0xAB, 0xCD}));
+  EXPECT_EQ(encode_request(r), (Bytes{0x12, 0x34, 0, 0, 0, 13, 1, 0x10, 0x00, 0xC9, 0x00, 0x03,
+                                      0x06, 0x00, 0x00, 0x00, 0x01, 0xAB, 0xCD}));
 }
 
 TEST(ModbusCodec, RejectsQuantitiesTheProtocolForbids) {
@@ -100,7 +102,8 @@ TEST(ModbusCodec, DecodesBitsLeastSignificantFirst) {
   q.quantity = 10;
   const Bytes resp{0x00, 0x03, 0, 0, 0x00, 0x05, 0x01, 0x02, 0x02, 0b1010'0101, 0b0000'0010};
   const Response r = decode_response(q, resp);
-  EXPECT_EQ(r.bits, (std::vector<bool>{true, false, true, false, false, true, false, true, false, true}));
+  EXPECT_EQ(r.bits,
+            (std::vector<bool>{true, false, true, false, false, true, false, true, false, true}));
 }
 
 TEST(ModbusCodec, ExceptionResponsesNameFunctionAddressAndCode) {
@@ -111,7 +114,10 @@ TEST(ModbusCodec, ExceptionResponsesNameFunctionAddressAndCode) {
   } catch (const ExceptionResponse& e) {
     EXPECT_EQ(e.code(), 2);
     EXPECT_EQ(e.address(), 524);
-    EXPECT_THAT(e.what(), HasSubstr("read input registers (0x04) at address 524: exception 2 (illegal data address)"));
+    EXPECT_THAT(
+        e.what(),
+        HasSubstr(
+            "read input registers (0x04) at address 524: exception 2 (illegal data address)"));
   }
 }
 
@@ -123,11 +129,16 @@ TEST(ModbusCodec, RejectsResponsesThatDoNotAnswerTheRequest) {
     b[at] = v;
     return b;
   };
-  EXPECT_THAT([&] { decode_response(read_ir(1), with(1, 0x0A)); }, ::testing::ThrowsMessage<ProtocolError>(HasSubstr("transaction id 10")));
-  EXPECT_THAT([&] { decode_response(read_ir(1), with(6, 0x01)); }, ::testing::ThrowsMessage<ProtocolError>(HasSubstr("unit id 1")));
-  EXPECT_THAT([&] { decode_response(read_ir(1), with(3, 0x01)); }, ::testing::ThrowsMessage<ProtocolError>(HasSubstr("protocol id 1")));
-  EXPECT_THAT([&] { decode_response(read_ir(1), with(7, 0x03)); }, ::testing::ThrowsMessage<ProtocolError>(HasSubstr("function code 0x03")));
-  EXPECT_THAT([&] { decode_response(read_ir(2), good); }, ::testing::ThrowsMessage<ProtocolError>(HasSubstr("for 2 registers")));
+  EXPECT_THAT([&] { decode_response(read_ir(1), with(1, 0x0A)); },
+              ::testing::ThrowsMessage<ProtocolError>(HasSubstr("transaction id 10")));
+  EXPECT_THAT([&] { decode_response(read_ir(1), with(6, 0x01)); },
+              ::testing::ThrowsMessage<ProtocolError>(HasSubstr("unit id 1")));
+  EXPECT_THAT([&] { decode_response(read_ir(1), with(3, 0x01)); },
+              ::testing::ThrowsMessage<ProtocolError>(HasSubstr("protocol id 1")));
+  EXPECT_THAT([&] { decode_response(read_ir(1), with(7, 0x03)); },
+              ::testing::ThrowsMessage<ProtocolError>(HasSubstr("function code 0x03")));
+  EXPECT_THAT([&] { decode_response(read_ir(2), good); },
+              ::testing::ThrowsMessage<ProtocolError>(HasSubstr("for 2 registers")));
   EXPECT_THAT([&] { decode_response(read_ir(1), std::span(good).first(10)); },
               ::testing::ThrowsMessage<ProtocolError>(HasSubstr("does not match the 10 bytes")));
 }

@@ -19,7 +19,9 @@ namespace {
 using geometry::deg_to_rad;
 
 // What the look after release sees when a release commanded with C lands E further on.
-PlanarOffset seen_after(const PlanarOffset& c, const PlanarOffset& e) { return compose(c, e); }
+PlanarOffset seen_after(const PlanarOffset& c, const PlanarOffset& e) {
+  return compose(c, e);
+}
 
 const PlanarOffset kPlacementError{0.18, -0.12, deg_to_rad(0.05)};
 
@@ -58,7 +60,7 @@ TEST(PlacementTable, TheNextReleaseCancelsTheErrorAndAKnockDoesNotMoveTheMedian)
 
 TEST(PlacementTable, ASlipIsNotLearnedTheCorrectionIsCappedAndAnotherContextStartsAfresh) {
   PlacementTable t;
-  EXPECT_FALSE(t.learn("k", 1, {}, {1.2, 0.0, 0.0}));             // 1.2 mm > 1 mm: a slip
+  EXPECT_FALSE(t.learn("k", 1, {}, {1.2, 0.0, 0.0}));              // 1.2 mm > 1 mm: a slip
   EXPECT_FALSE(t.learn("k", 1, {}, {0.0, 0.0, deg_to_rad(1.5)}));  // 1.5 degrees > 1
   EXPECT_TRUE(t.entries().empty());
   // Learned with a correction already applied, a measured 0.3 mm is an error of 1.2 mm: a slip.
@@ -79,7 +81,8 @@ TEST(PlacementTable, ASlipIsNotLearnedTheCorrectionIsCappedAndAnotherContextStar
 }
 
 TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
-  const auto dir = std::filesystem::temp_directory_path() / ("parapick-placements-" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("parapick-placements-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "placements.json").string();
   PlacementTable t;
@@ -100,10 +103,12 @@ TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
       EXPECT_NEAR(b.errors[i].yaw_rad, p.errors[i].yaw_rad, 1e-12);
     }
   }
-  EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::others_read, std::filesystem::perms::none);
+  EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::others_read,
+            std::filesystem::perms::none);
   PlacementTable none;
   EXPECT_FALSE(config::read_placements((dir / "absent.json").string(), none));
-  std::ofstream(path) << "{\"schema\": \"parapick.placements/1\", \"placements\": {\"place/t/a\": {\"context\": \"2a\", "
+  std::ofstream(path) << "{\"schema\": \"parapick.placements/1\", \"placements\": {\"place/t/a\": "
+                         "{\"context\": \"2a\", "
                          "\"errors\": [[0.1, 0.0, 1e9]]}}}\n";
   try {
     config::read_placements(path, none);

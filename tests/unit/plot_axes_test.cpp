@@ -170,8 +170,8 @@ TEST_F(TimeAxis, ANightShiftShowsTheDateWhereTheDayChanges) {
   // HH:MM by hand: std::regex trips GCC 12's maybe-uninitialized under the sanitizers (-Werror).
   auto hhmm = [](const std::string& l) {
     auto digit = [](char c) { return c >= '0' && c <= '9'; };
-    return l.size() == 5 && digit(l[0]) && digit(l[1]) && l[2] == ':' && digit(l[3]) && digit(l[4]) &&
-           std::stoi(l.substr(0, 2)) < 24 && std::stoi(l.substr(3, 2)) < 60;
+    return l.size() == 5 && digit(l[0]) && digit(l[1]) && l[2] == ':' && digit(l[3]) &&
+           digit(l[4]) && std::stoi(l.substr(0, 2)) < 24 && std::stoi(l.substr(3, 2)) < 60;
   };
   for (const auto& t : week.ticks) EXPECT_TRUE(hhmm(t.label)) << t.label;
   EXPECT_LE(week.ticks.size(), 7u);

@@ -36,7 +36,8 @@ TEST(Renderer, TruthIsTheProjectionOfTheMarkersCorners) {
   EXPECT_TRUE(t.in_view);
   EXPECT_TRUE(t.cam_T_marker.isApprox(world_T_cam.inverse(), 1e-12));
   for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d p = t.cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0);
+    const Eigen::Vector3d p =
+        t.cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0);
     EXPECT_LT((t.corners_px[i] - cam.project(p)).norm(), 1e-9);
   }
   EXPECT_EQ(out.bgr.type(), CV_8UC3);
@@ -49,42 +50,43 @@ TEST(Renderer, EdgesAreAntiAliasedWithoutBias) {
   // the sum across an edge gives its sub-pixel position.
   // In light: through the camera's response, decoded, the grey levels are the covered area again.
   for (const auto response : {vision::Response::linear(), vision::Response::srgb()}) {
-  SCOPED_TRACE(response.describe());
-  auto cam = testing::paper_camera(false);
-  cam.response = response;
-  const Renderer r(cam, 16);
-  Scene scene;
-  scene.table.colour_bgr = {250, 250, 250};
-  scene.table.texture_amplitude = 0;
-  Patch p;
-  p.is_marker = true;
-  p.name = "m";
-  p.polygon_mm = {{-30, -30}, {30, -30}, {30, 30}, {-30, 30}};
-  p.colour_bgr = {0, 0, 0};
-  scene.patches.push_back(p);
-  for (double shift_px : {0.0, 0.137, 0.5, 0.81}) {
-    // Slide the marker sideways by a fraction of a pixel at 300 mm.
-    const double dx = shift_px * 300.0 / cam.ku;
-    const auto world_T_cam = make_pose(Eigen::Matrix3d::Identity(), {-dx, 0, -300});
-    const Rendered out = r.render(scene, world_T_cam, ImageEffects{});
-    const double left_edge = out.markers[0].corners_px[0].x();
-    cv::Mat grey;
-    cv::cvtColor(out.bgr, grey, cv::COLOR_BGR2GRAY);
-    double mean_err = 0;
-    int rows = 0;
-    for (int row = 560; row < 680; row += 7) {
-      const int c0 = static_cast<int>(left_edge) - 6;
-      double dark = 0;  // covered area from column c0 - 0.5 to c0 + 12.5
-      const double white = response.to_linear(250.0);
-      for (int c = c0; c <= c0 + 12; ++c) dark += (white - response.to_linear(grey.at<uchar>(row, c))) / white;
-      const double edge = (c0 + 12.5) - dark;
-      mean_err += edge - left_edge;
-      ++rows;
+    SCOPED_TRACE(response.describe());
+    auto cam = testing::paper_camera(false);
+    cam.response = response;
+    const Renderer r(cam, 16);
+    Scene scene;
+    scene.table.colour_bgr = {250, 250, 250};
+    scene.table.texture_amplitude = 0;
+    Patch p;
+    p.is_marker = true;
+    p.name = "m";
+    p.polygon_mm = {{-30, -30}, {30, -30}, {30, 30}, {-30, 30}};
+    p.colour_bgr = {0, 0, 0};
+    scene.patches.push_back(p);
+    for (double shift_px : {0.0, 0.137, 0.5, 0.81}) {
+      // Slide the marker sideways by a fraction of a pixel at 300 mm.
+      const double dx = shift_px * 300.0 / cam.ku;
+      const auto world_T_cam = make_pose(Eigen::Matrix3d::Identity(), {-dx, 0, -300});
+      const Rendered out = r.render(scene, world_T_cam, ImageEffects{});
+      const double left_edge = out.markers[0].corners_px[0].x();
+      cv::Mat grey;
+      cv::cvtColor(out.bgr, grey, cv::COLOR_BGR2GRAY);
+      double mean_err = 0;
+      int rows = 0;
+      for (int row = 560; row < 680; row += 7) {
+        const int c0 = static_cast<int>(left_edge) - 6;
+        double dark = 0;  // covered area from column c0 - 0.5 to c0 + 12.5
+        const double white = response.to_linear(250.0);
+        for (int c = c0; c <= c0 + 12; ++c)
+          dark += (white - response.to_linear(grey.at<uchar>(row, c))) / white;
+        const double edge = (c0 + 12.5) - dark;
+        mean_err += edge - left_edge;
+        ++rows;
+      }
+      // 8-bit rounding limits each pixel to 1/500 of its area (sRGB: 1/250 near white); the mean
+      // over rows is unbiased.
+      EXPECT_NEAR(mean_err / rows, 0.0, 0.01) << "shift " << shift_px;
     }
-    // 8-bit rounding limits each pixel to 1/500 of its area (sRGB: 1/250 near white); the mean
-    // over rows is unbiased.
-    EXPECT_NEAR(mean_err / rows, 0.0, 0.01) << "shift " << shift_px;
-  }
   }
 }
 
@@ -100,10 +102,13 @@ TEST(Renderer, NearerPatchesCoverFartherOnes) {
   near_patch.colour_bgr = {255, 0, 0};
   near_patch.world_T_patch = make_pose(Eigen::Matrix3d::Identity(), {0, 0, -50});
   scene.patches = {near_patch, far_patch};  // listed in the wrong order on purpose
-  const Rendered out = r.render(scene, make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), ImageEffects{});
-  const cv::Vec3b centre = out.bgr.at<cv::Vec3b>(static_cast<int>(cam.v0), static_cast<int>(cam.u0));
+  const Rendered out =
+      r.render(scene, make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), ImageEffects{});
+  const cv::Vec3b centre =
+      out.bgr.at<cv::Vec3b>(static_cast<int>(cam.v0), static_cast<int>(cam.u0));
   EXPECT_EQ(centre, cv::Vec3b(255, 0, 0));
-  const cv::Vec3b side = out.bgr.at<cv::Vec3b>(static_cast<int>(cam.v0), static_cast<int>(cam.u0) + 80);
+  const cv::Vec3b side =
+      out.bgr.at<cv::Vec3b>(static_cast<int>(cam.v0), static_cast<int>(cam.u0) + 80);
   EXPECT_EQ(side, cv::Vec3b(0, 0, 255));
 }
 
@@ -136,7 +141,8 @@ TEST(Renderer, NoiseIsAddedInLightThenEncoded) {
   const Renderer r(cam, 1);
   ImageEffects fx;
   fx.noise_sigma = 4.0;
-  const Rendered a = r.render(plain_table(128), make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx);
+  const Rendered a =
+      r.render(plain_table(128), make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx);
   cv::Scalar mean, sd;
   cv::meanStdDev(a.bgr, mean, sd);
   EXPECT_NEAR(mean[0], 128, 0.3);
@@ -148,7 +154,10 @@ TEST(Renderer, NoiseIsAddedInLightThenEncoded) {
   const Renderer lin(cam, 1);
   double sds[2];
   for (int k = 0; k < 2; ++k) {
-    cv::meanStdDev(lin.render(plain_table(k == 0 ? 50 : 200), make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx).bgr, mean, sd);
+    cv::meanStdDev(lin.render(plain_table(k == 0 ? 50 : 200),
+                              make_pose(Eigen::Matrix3d::Identity(), {0, 0, -300}), fx)
+                       .bgr,
+                   mean, sd);
     sds[k] = sd[0];
   }
   EXPECT_NEAR(sds[0], std::sqrt(0.2 * 50), 0.25);
@@ -181,7 +190,8 @@ TEST(Renderer, ANanViewEncodesAsBlack) {
   const Renderer r(cam, 1);
   Scene scene;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const Rendered out = r.render(scene, make_pose(Eigen::Matrix3d::Identity(), {nan, 0, -300}), ImageEffects{});
+  const Rendered out =
+      r.render(scene, make_pose(Eigen::Matrix3d::Identity(), {nan, 0, -300}), ImageEffects{});
   EXPECT_EQ(cv::countNonZero(out.bgr.reshape(1)), 0);
 }
 
@@ -194,9 +204,11 @@ TEST(Renderer, LensBendsStraightEdges) {
   const auto spec = testing::square_spec(120);
   testing::ViewParams v;
   v.offset_v_px = 300;
-  const Rendered out = r.render(testing::single_marker_scene(spec), testing::view_pose(v, cam), ImageEffects{});
+  const Rendered out =
+      r.render(testing::single_marker_scene(spec), testing::view_pose(v, cam), ImageEffects{});
   const auto& c = out.markers[0].corners_px;
-  const Eigen::Vector3d mid3 = out.markers[0].cam_T_marker * Eigen::Vector3d(0, 60, 0);  // middle of p3-p4
+  const Eigen::Vector3d mid3 =
+      out.markers[0].cam_T_marker * Eigen::Vector3d(0, 60, 0);  // middle of p3-p4
   const Eigen::Vector2d mid = cam.project(mid3);
   const double chord_v = 0.5 * (c[2].y() + c[3].y());
   EXPECT_GT(std::abs(mid.y() - chord_v), 1.0);

@@ -25,7 +25,8 @@ TEST(Response, SrgbFollowsTheStandard) {
 }
 
 TEST(Response, EveryCurveRoundTripsAndIsMonotonic) {
-  for (const Response r : {Response::linear(), Response::srgb(), Response::power(1.0), Response::power(2.2), Response::power(3.0)}) {
+  for (const Response r : {Response::linear(), Response::srgb(), Response::power(1.0),
+                           Response::power(2.2), Response::power(3.0)}) {
     SCOPED_TRACE(r.describe());
     double last = -1;
     for (int v = 0; v <= 255; ++v) {
@@ -35,7 +36,8 @@ TEST(Response, EveryCurveRoundTripsAndIsMonotonic) {
       EXPECT_NEAR(r.to_encoded(l), v, 1e-9);
     }
     const auto table = r.linear_table();
-    for (int v = 0; v <= 255; ++v) EXPECT_FLOAT_EQ(table[static_cast<std::size_t>(v)], static_cast<float>(r.to_linear(v)));
+    for (int v = 0; v <= 255; ++v)
+      EXPECT_FLOAT_EQ(table[static_cast<std::size_t>(v)], static_cast<float>(r.to_linear(v)));
   }
   EXPECT_EQ(Response::power(2.2).describe(), "gamma 2.20");
   EXPECT_NEAR(Response::power(2.0).to_linear(127.5), 255.0 * 0.25, 1e-9);
@@ -57,8 +59,9 @@ struct Accuracy {
   int found = 0;
 };
 
-// 12 views of the 60 mm square at 200-300 mm, tilts to 20 degrees, noise 2 and blur 0.8 px, rendered
-// through a camera whose true response is `truth`, measured by a detector configured with `configured`.
+// 12 views of the 60 mm square at 200-300 mm, tilts to 20 degrees, noise 2 and blur 0.8 px,
+// rendered through a camera whose true response is `truth`, measured by a detector configured with
+// `configured`.
 Accuracy measure(const Response& truth, const Response& configured, int jpeg_quality,
                  EdgeChannel channel = EdgeChannel::luma, bool yuyv = false) {
   CameraModel true_camera = testing::paper_camera();
@@ -89,8 +92,11 @@ Accuracy measure(const Response& truth, const Response& configured, int jpeg_qua
     const auto r = detector.detect(image.bgr, spec);
     if (!r.found()) continue;
     ++a.found;
-    sq += std::pow(testing::corner_rms(r.markers[0].corners_px, image.markers[0].corners_px, spec.symmetry_deg), 2);
-    const auto pose = estimate_pose(r.markers[0].corners_undistorted_px, spec, model, PoseMethod::ippe);
+    sq += std::pow(testing::corner_rms(r.markers[0].corners_px, image.markers[0].corners_px,
+                                       spec.symmetry_deg),
+                   2);
+    const auto pose =
+        estimate_pose(r.markers[0].corners_undistorted_px, spec, model, PoseMethod::ippe);
     depth += pose.translation().z() - image.markers[0].cam_T_marker.translation().z();
   }
   if (a.found > 0) {
@@ -148,9 +154,12 @@ TEST(ResponseInTheDetector, MjpgMeasuredOnColourIsBiasedByTheChroma) {
 // (about twice the corner error of the same frames with full chroma; less than MJPG's, since YUYV's
 // chroma is not quantised).
 TEST(ResponseInTheDetector, YuyvFramesMeasuredOnLumaMeetTheTarget) {
-  expect_within(measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::luma, true), 0.05, 0.05);
-  const Accuracy on_colour = measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::colour, true);
-  const Accuracy full_chroma = measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::colour, false);
+  expect_within(measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::luma, true), 0.05,
+                0.05);
+  const Accuracy on_colour =
+      measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::colour, true);
+  const Accuracy full_chroma =
+      measure(Response::srgb(), Response::srgb(), 0, EdgeChannel::colour, false);
   EXPECT_GT(on_colour.corner_rms_px, 1.5 * full_chroma.corner_rms_px);
 }
 

@@ -26,8 +26,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("parapick-review-" + std::to_string(::getpid()) + "-" +
-                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::path path =
+      fs::temp_directory_path() / ("parapick-review-" + std::to_string(::getpid()) + "-" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   TempDir() { fs::create_directories(path); }
   ~TempDir() { fs::remove_all(path); }
   std::string file(const std::string& name, const std::string& text) const {
@@ -43,18 +44,25 @@ std::string ev(const std::string& time, const std::string& rest) {
 }
 
 // One operation: pick aligned in `moves` moves after a coarse move of `coarse_mm`, then the end.
-std::string operation(const std::string& time, int op, const std::string& outcome, double duration, int moves, double coarse_mm) {
-  std::string s = ev(time, R"("t_s":0,"kind":"operation_start","cycle":0,"operation":)" + std::to_string(op) + R"(,"part":"p")");
+std::string operation(const std::string& time, int op, const std::string& outcome, double duration,
+                      int moves, double coarse_mm) {
+  std::string s = ev(time, R"("t_s":0,"kind":"operation_start","cycle":0,"operation":)" +
+                               std::to_string(op) + R"(,"part":"p")");
   if (moves > 0) {
-    s += ev(time, R"("kind":"look","cycle":0,"operation":)" + std::to_string(op) +
-                      R"(,"part":"p","phase":"pick","state":"coarse","errors":{"e1":10,"e2":-8,"e3":2,"e4":1,"e5":0.1,"e6":30},"move":{"t_mm":[)" +
-                      std::to_string(coarse_mm) + R"(,0,0],"r_deg":[0,0,1]},"moves":0)");
-    s += ev(time, R"("kind":"aligned","cycle":0,"operation":)" + std::to_string(op) +
-                      R"(,"part":"p","phase":"pick","state":"aligned","errors":{"e1":0.1,"e2":-0.2,"e3":0.01,"e4":0.02,"e5":0.001,"e6":0.05},"moves":)" +
-                      std::to_string(moves));
+    s += ev(
+        time,
+        R"("kind":"look","cycle":0,"operation":)" + std::to_string(op) +
+            R"(,"part":"p","phase":"pick","state":"coarse","errors":{"e1":10,"e2":-8,"e3":2,"e4":1,"e5":0.1,"e6":30},"move":{"t_mm":[)" +
+            std::to_string(coarse_mm) + R"(,0,0],"r_deg":[0,0,1]},"moves":0)");
+    s += ev(
+        time,
+        R"("kind":"aligned","cycle":0,"operation":)" + std::to_string(op) +
+            R"(,"part":"p","phase":"pick","state":"aligned","errors":{"e1":0.1,"e2":-0.2,"e3":0.01,"e4":0.02,"e5":0.001,"e6":0.05},"moves":)" +
+            std::to_string(moves));
   }
-  s += ev(time, R"("kind":"operation_end","cycle":0,"operation":)" + std::to_string(op) + R"(,"part":"p","target":"t","duration_s":)" +
-                    std::to_string(duration) + R"(,"outcome":")" + outcome + R"(")");
+  s += ev(time, R"("kind":"operation_end","cycle":0,"operation":)" + std::to_string(op) +
+                    R"(,"part":"p","target":"t","duration_s":)" + std::to_string(duration) +
+                    R"(,"outcome":")" + outcome + R"(")");
   return s;
 }
 
@@ -70,8 +78,9 @@ TEST(JsonReader, ReadsNestedValuesAndRejectsWhatIsNotOneValue) {
   ASSERT_TRUE(c);
   EXPECT_EQ(c->text, "x\"y\xc3\xa9");
   EXPECT_FALSE(j.find(j.root(), "zz"));
-  for (const char* bad : {"", "{", R"({"a":1)", R"({"a":1}})", R"({"a" 1})", "[1,]", "nan", "+1", R"({"a":"\q"})", "{\"a\":\"x",
-                          R"({"a":01x})", "tru", "1.", "-", "1e", ".5", "--1"})
+  for (const char* bad :
+       {"", "{", R"({"a":1)", R"({"a":1}})", R"({"a" 1})", "[1,]", "nan", "+1", R"({"a":"\q"})",
+        "{\"a\":\"x", R"({"a":01x})", "tru", "1.", "-", "1e", ".5", "--1"})
     EXPECT_FALSE(j.parse(bad)) << bad;
   EXPECT_FALSE(j.parse(std::string(100, '[') + std::string(100, ']')));  // nesting is bounded
   EXPECT_THAT(j.error(), HasSubstr("nesting"));
@@ -85,8 +94,9 @@ TEST(Times, UtcLocalDatesAndShifts) {
   EXPECT_FALSE(parse_time_ms("yesterday"));
   EXPECT_FALSE(parse_time_ms("2026-13-01"));
   // Dates that do not exist, in each of the three layouts.
-  for (const char* no : {"2026-13-01T00:00:00.000Z", "2026-12-45T00:00:00.000Z", "2026-02-29T00:00:00.000Z", "2026-04-31T00:00:00Z",
-                         "2026-13-01T00:00:00Z", "2026-00-10T00:00:00Z", "2026-12-12T24:00:00Z", "2026-12-12T23:60:00Z",
+  for (const char* no : {"2026-13-01T00:00:00.000Z", "2026-12-45T00:00:00.000Z",
+                         "2026-02-29T00:00:00.000Z", "2026-04-31T00:00:00Z", "2026-13-01T00:00:00Z",
+                         "2026-00-10T00:00:00Z", "2026-12-12T24:00:00Z", "2026-12-12T23:60:00Z",
                          "2026-02-30", "2026-12-45T06:00", "2026-12-12T25:00"})
     EXPECT_FALSE(parse_time_ms(no)) << no;
   EXPECT_TRUE(parse_time_ms("2024-02-29T00:00:00.000Z"));  // a leap year
@@ -132,9 +142,12 @@ TEST(Review, CountsTimesAndErrorsOfAKnownLog) {
 
 TEST(Review, ShowsEachStationsLatestLearnedCorrection) {
   TempDir d;
-  auto aligned = [](const std::string& time, const std::string& phase, const std::string& station, double x, int samples) {
-    return ev(time, R"("kind":"aligned","cycle":0,"operation":0,"part":"p","target":")" + station + R"(","phase":")" + phase +
-                        R"(","state":"aligned","moves":1,"correction":{"t_mm":[)" + std::to_string(x) + R"(,0.4,0],"r_deg":[0,0,0.1],"samples":)" +
+  auto aligned = [](const std::string& time, const std::string& phase, const std::string& station,
+                    double x, int samples) {
+    return ev(time, R"("kind":"aligned","cycle":0,"operation":0,"part":"p","target":")" + station +
+                        R"(","phase":")" + phase +
+                        R"(","state":"aligned","moves":1,"correction":{"t_mm":[)" +
+                        std::to_string(x) + R"(,0.4,0],"r_deg":[0,0,0.1],"samples":)" +
                         std::to_string(samples) + "}");
   };
   std::string log = ev("2026-12-12T06:00:00.000Z", R"("t_s":0,"kind":"job_start")");
@@ -147,7 +160,8 @@ TEST(Review, ShowsEachStationsLatestLearnedCorrection) {
   EXPECT_NEAR(r.learned.at("place/t1").deg, 0.1, 1e-9);
   EXPECT_EQ(r.learned.at("place/t1").samples, 3);
   const Summary s = summarize(r);
-  EXPECT_THAT(to_text(r, s), HasSubstr("learned correction  place/t1: 0.500 mm, 0.100 deg (3 samples)"));
+  EXPECT_THAT(to_text(r, s),
+              HasSubstr("learned correction  place/t1: 0.500 mm, 0.100 deg (3 samples)"));
   EXPECT_THAT(to_json(r, s).dump(), HasSubstr(R"("learned_corrections":{"place/t1":{"mm":0.5)"));
 }
 
@@ -155,18 +169,24 @@ TEST(Review, ShowsEachStationsLatestLearnedCorrection) {
 // lost, the truth beside it in simulation, and the latest learned offset.
 TEST(Review, ShowsWhereThePartsWereSeenPlaced) {
   TempDir d;
-  auto placed = [](const std::string& time, const std::string& outcome, double mm, const std::string& extra) {
-    return ev(time, R"("kind":"placed","cycle":0,"operation":0,"part":"p","target":"t","phase":"place","outcome":")" + outcome +
-                        R"(","placed":{"t_mm":[)" + std::to_string(mm) + R"(,0,0.01],"mm":)" + std::to_string(mm) +
-                        R"(,"deg":-0.02})" + extra);
+  auto placed = [](const std::string& time, const std::string& outcome, double mm,
+                   const std::string& extra) {
+    return ev(
+        time,
+        R"("kind":"placed","cycle":0,"operation":0,"part":"p","target":"t","phase":"place","outcome":")" +
+            outcome + R"(","placed":{"t_mm":[)" + std::to_string(mm) + R"(,0,0.01],"mm":)" +
+            std::to_string(mm) + R"(,"deg":-0.02})" + extra);
   };
   std::string log = ev("2026-12-12T06:00:00.000Z", R"("t_s":0,"kind":"job_start")");
-  log += placed("2026-12-12T06:01:00.000Z", "ok", 0.10, R"(,"placed_truth":{"t_mm":[0.12,0],"mm":0.12,"deg":0})");
+  log += placed("2026-12-12T06:01:00.000Z", "ok", 0.10,
+                R"(,"placed_truth":{"t_mm":[0.12,0],"mm":0.12,"deg":0})");
   log += placed("2026-12-12T06:02:00.000Z", "placed_off", 0.50,
                 R"(,"placement_correction":{"t_mm":[-0.1,0],"mm":0.1,"deg":0,"samples":1})");
   log += placed("2026-12-12T06:03:00.000Z", "ok", 0.02,
                 R"(,"placement_correction":{"t_mm":[-0.2,0],"mm":0.2,"deg":0,"samples":2})");
-  log += ev("2026-12-12T06:04:00.000Z", R"("kind":"placed","cycle":0,"operation":0,"part":"p","target":"t","outcome":"part_lost")");
+  log += ev(
+      "2026-12-12T06:04:00.000Z",
+      R"("kind":"placed","cycle":0,"operation":0,"part":"p","target":"t","outcome":"part_lost")");
   d.file("events-2026-12-12.jsonl", log);
   const Review r = read_logs({d.path.string()}, {});
   ASSERT_EQ(r.placements.size(), 4u);
@@ -185,14 +205,17 @@ TEST(Review, ShowsWhereThePartsWereSeenPlaced) {
   const std::string text = to_text(r, s);
   EXPECT_THAT(text, HasSubstr("placed  t/p: seen p50 0.100 mm"));
   EXPECT_THAT(text, HasSubstr("max 0.500 mm"));
-  EXPECT_THAT(text, HasSubstr("1 placed_off, 1 part_lost; true mean 0.120 mm; learned 0.200 mm (2 samples)"));
+  EXPECT_THAT(
+      text,
+      HasSubstr("1 placed_off, 1 part_lost; true mean 0.120 mm; learned 0.200 mm (2 samples)"));
   EXPECT_THAT(to_json(r, s).dump(), HasSubstr(R"("placements":{"t/p":{"seen_mm":{)"));
 }
 
 TEST(Review, SinceUntilAndShiftSelectByTime) {
   TempDir d;
   std::string log;
-  for (int h = 0; h < 24; ++h) log += operation(fmt::format("2026-12-12T{:02d}:30:00.000Z", h), h, "ok", 1.0 + h, 1, 10);
+  for (int h = 0; h < 24; ++h)
+    log += operation(fmt::format("2026-12-12T{:02d}:30:00.000Z", h), h, "ok", 1.0 + h, 1, 10);
   d.file("events-2026-12-12.jsonl", log);
   Filter f;
   f.since_ms = parse_time_ms("2026-12-12T06:00:00Z");
@@ -224,15 +247,20 @@ TEST(Review, AGrowingCoarseCorrectionRaisesTheDriftWarningAndASteadyOneDoesNot) 
 TEST(Review, GarbledLinesUnknownSchemasAndMissingSnapshotsAreCountedAndTheRestReviewed) {
   TempDir d;
   std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
-  log += "{\"schema\":\"parapick.events/1\",\"kind\":\"operation_end\",\"outc\n";  // truncated by a power cut
+  log += "{\"schema\":\"parapick.events/1\",\"kind\":\"operation_end\",\"outc\n";  // truncated by a
+                                                                                   // power cut
   log += std::string("\x00\x01\xff garbage\n", 12);
-  log += R"({"schema":"parapick.events/9","kind":"operation_end","outcome":"ok"})" "\n";
-  log += R"({"schema":"parapick.events/1"})" "\n";  // no kind
+  log += R"({"schema":"parapick.events/9","kind":"operation_end","outcome":"ok"})"
+         "\n";
+  log += R"({"schema":"parapick.events/1"})"
+         "\n";  // no kind
   log += "[1,2,3]\n";
   log += operation("2026-12-12T06:02:00.000Z", 1, "not_converged", 12.0, 5, 40);
   d.file("events-2026-12-12.jsonl", log);
-  d.file("snapshots/snap-20261212T060200.000Z-c0-o1-not_converged.jsonl",
-         ev("2026-12-12T06:02:00.000Z", R"("kind":"operation_end","part":"p","target":"t","outcome":"not_converged","message":"m")"));
+  d.file(
+      "snapshots/snap-20261212T060200.000Z-c0-o1-not_converged.jsonl",
+      ev("2026-12-12T06:02:00.000Z",
+         R"("kind":"operation_end","part":"p","target":"t","outcome":"not_converged","message":"m")"));
   const Review r = read_logs({d.path.string(), (d.path / "nonexistent.jsonl").string()}, {});
   const Summary s = summarize(r);
   EXPECT_EQ(s.operations, 2);
@@ -247,15 +275,19 @@ TEST(Review, GarbledLinesUnknownSchemasAndMissingSnapshotsAreCountedAndTheRestRe
   const std::string html = to_html(r, s);
   EXPECT_THAT(html, HasSubstr("image missing"));
   EXPECT_THAT(html, ::testing::Not(HasSubstr("<script")));
-  EXPECT_THAT(to_text(r, s), HasSubstr("4 bad line(s), 0 over 1 MiB, 1 of an unknown schema, 1 missing snapshot file(s)"));
+  EXPECT_THAT(
+      to_text(r, s),
+      HasSubstr("4 bad line(s), 0 over 1 MiB, 1 of an unknown schema, 1 missing snapshot file(s)"));
 }
 
 TEST(Review, AKindItDoesNotKnowIsSkippedWithoutCountingAsDamage) {
   TempDir d;
   std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
   // A later writer's kind within version 1, and a step and a phase this version does not know.
-  log += ev("2026-12-12T06:01:30.000Z", R"("kind":"vacuum_check","cycle":0,"operation":1,"phase":"pick")");
-  log += ev("2026-12-12T06:01:31.000Z", R"("kind":"look","cycle":0,"operation":1,"phase":"hover","state":"fine_spiral")");
+  log += ev("2026-12-12T06:01:30.000Z",
+            R"("kind":"vacuum_check","cycle":0,"operation":1,"phase":"pick")");
+  log += ev("2026-12-12T06:01:31.000Z",
+            R"("kind":"look","cycle":0,"operation":1,"phase":"hover","state":"fine_spiral")");
   log += operation("2026-12-12T06:02:00.000Z", 1, "not_converged", 12.0, 5, 40);
   d.file("events-2026-12-12.jsonl", log);
   const Review r = read_logs({d.path.string()}, {});
@@ -271,11 +303,11 @@ TEST(Review, ALineOverOneMebibyteIsSkippedAndReportedWithoutEndingTheFile) {
   TempDir d;
   std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
   const int first_lines = 4;
-  log += std::string(3u << 20, 'x') + "\n";                         // longer than a read: streams past
+  log += std::string(3u << 20, 'x') + "\n";  // longer than a read: streams past
   log += "{\"a\":\"" + std::string((1u << 20) + 10, 'y') + "\"}\n";  // just over, whole in one read
-  log += std::string(1000, 'z') + "\n";                            // short garbage: a bad line as before
+  log += std::string(1000, 'z') + "\n";  // short garbage: a bad line as before
   log += operation("2026-12-12T06:02:00.000Z", 1, "ok", 12.0, 3, 40);
-  log += std::string(2u << 20, 'w');                                // unfinished at the end of the file
+  log += std::string(2u << 20, 'w');  // unfinished at the end of the file
   d.file("events-2026-12-12.jsonl", log);
   const Review r = read_logs({d.path.string()}, {});
   EXPECT_EQ(r.problems.long_lines, 3);
@@ -283,14 +315,18 @@ TEST(Review, ALineOverOneMebibyteIsSkippedAndReportedWithoutEndingTheFile) {
   EXPECT_EQ(summarize(r).operations, 2);
   EXPECT_EQ(r.lines, first_lines + 3 + 4 + 1);
   ASSERT_FALSE(r.problems.examples.empty());
-  EXPECT_THAT(r.problems.examples[0], HasSubstr(fmt::format("events-2026-12-12.jsonl:{}: longer than 1 MiB, skipped", first_lines + 1)));
-  EXPECT_THAT(r.problems.examples[1], HasSubstr(fmt::format(":{}: longer than 1 MiB", first_lines + 2)));
+  EXPECT_THAT(r.problems.examples[0],
+              HasSubstr(fmt::format("events-2026-12-12.jsonl:{}: longer than 1 MiB, skipped",
+                                    first_lines + 1)));
+  EXPECT_THAT(r.problems.examples[1],
+              HasSubstr(fmt::format(":{}: longer than 1 MiB", first_lines + 2)));
 }
 
 TEST(EventLog, NamesPerDayAndPerShiftWithTheNightShiftBelongingToItsFirstDay) {
   config::LogPolicy p;
   std::tm tm{};
-  tm.tm_year = 126, tm.tm_mon = 11, tm.tm_mday = 12, tm.tm_hour = 3, tm.tm_min = 5, tm.tm_isdst = -1;
+  tm.tm_year = 126, tm.tm_mon = 11, tm.tm_mday = 12, tm.tm_hour = 3, tm.tm_min = 5,
+  tm.tm_isdst = -1;
   EXPECT_EQ(cell::event_log_name(p, tm), "events-2026-12-12.jsonl");
   p.per_shift = true;  // 06:00, 14:00, 22:00
   EXPECT_EQ(cell::event_log_name(p, tm), "events-2026-12-11-2200.jsonl");
@@ -302,7 +338,8 @@ TEST(EventLog, NamesPerDayAndPerShiftWithTheNightShiftBelongingToItsFirstDay) {
 
 TEST(EventLog, TheOldestFilesGoFirstAndTheCurrentOneNever) {
   TempDir d;
-  for (const char* n : {"events-2026-12-01.jsonl", "events-2026-12-02.jsonl", "events-2026-12-03.jsonl"})
+  for (const char* n :
+       {"events-2026-12-01.jsonl", "events-2026-12-02.jsonl", "events-2026-12-03.jsonl"})
     d.file(n, std::string(1000, 'x'));
   d.file("other.txt", std::string(5000, 'x'));
   EXPECT_EQ(cell::enforce_cap(d.path.string(), "events-", 2000, 0, "events-2026-12-01.jsonl"), 1);
@@ -352,7 +389,8 @@ TEST(EventLog, WritingResumesWhenTheDiskHasRoomAgainAndStartsOnAFreshLine) {
     for (int k = 0; k < 5; ++k) log.emit(event(cell::EventKind::look));
   }
   EXPECT_EQ(log.lost(), 5u);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // a failed log is opened again after a second
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(1100));  // a failed log is opened again after a second
   log.emit(event(cell::EventKind::operation_end));
   EXPECT_EQ(log.lost(), 5u);
   const auto lines = lines_of(log.path());
@@ -379,8 +417,10 @@ TEST(EventLog, TheFileBeingWrittenCountsAgainstTheCapAndNeverGrowsPastIt) {
   EXPECT_FALSE(fs::exists(fs::path(p.dir) / "events-2020-01-01.jsonl"));  // the oldest went first
   EXPECT_FALSE(fs::exists(fs::path(p.dir) / "events-2020-01-02.jsonl"));
   EXPECT_GT(log.lost(), 0u);
-  EXPECT_GT(fs::file_size(log.path()), p.max_total_bytes - 300);  // filled up to the cap, not stopped early
-  for (const auto& l : lines_of(log.path())) EXPECT_THAT(l, HasSubstr(R"("kind":"look")"));  // whole lines only
+  EXPECT_GT(fs::file_size(log.path()),
+            p.max_total_bytes - 300);  // filled up to the cap, not stopped early
+  for (const auto& l : lines_of(log.path()))
+    EXPECT_THAT(l, HasSubstr(R"("kind":"look")"));  // whole lines only
 }
 
 TEST(EventVocabulary, KindsAndPhasesAreWrittenAsEveryLogHasThemAndUnknownOnesAreNone) {
@@ -409,8 +449,9 @@ TEST(EventVocabulary, KindsAndPhasesAreWrittenAsEveryLogHasThemAndUnknownOnesAre
   e.operation = 0;
   e.phase = P::place;
   e.state = control::AlignState::fine_pose;
-  EXPECT_EQ(cell::to_json(e).dump(),
-            R"({"schema":"parapick.events/1","t_s":0,"kind":"step","cycle":0,"operation":0,"phase":"place","state":"fine_pose"})");
+  EXPECT_EQ(
+      cell::to_json(e).dump(),
+      R"({"schema":"parapick.events/1","t_s":0,"kind":"step","cycle":0,"operation":0,"phase":"place","state":"fine_pose"})");
   e = cell::Event{};
   e.kind = K::job_end;
   EXPECT_EQ(cell::to_json(e).dump(), R"({"schema":"parapick.events/1","t_s":0,"kind":"job_end"})");

@@ -18,13 +18,13 @@ namespace parapick::service {
 namespace {
 
 using namespace std::chrono_literals;
-using ::testing::HasSubstr;
 using config::kRunPhases;
 using config::read_state;
 using config::run_phase_from_string;
 using config::RunPhase;
 using config::RunState;
 using config::write_state;
+using ::testing::HasSubstr;
 
 RunState at(int cycle, int operation, RunPhase phase, int cycles = 2) {
   RunState s;
@@ -47,7 +47,8 @@ TEST(ResumePlan, StartedResumesTheSameOperationPlacedTheNextHoldingAsks) {
   EXPECT_EQ(p.kind, ResumePlan::Kind::resume);
   EXPECT_EQ(p.cycle, 1);
   EXPECT_EQ(p.operation, 0);
-  EXPECT_EQ(plan_resume(at(1, 2, RunPhase::placed), 42, 3).kind, ResumePlan::Kind::fresh);  // that was the job's last
+  EXPECT_EQ(plan_resume(at(1, 2, RunPhase::placed), 42, 3).kind,
+            ResumePlan::Kind::fresh);  // that was the job's last
   p = plan_resume(at(0, 1, RunPhase::holding), 42, 3);
   EXPECT_EQ(p.kind, ResumePlan::Kind::ask_operator);
   EXPECT_THAT(p.reason, HasSubstr("may hold part 'red_block'"));
@@ -68,8 +69,10 @@ TEST(ResumePlan, AnEndedJobIsNeverTakenForACrash) {
     EXPECT_EQ(p.operation, 2) << to_string(phase);
     EXPECT_FALSE(p.after_crash) << to_string(phase);
     EXPECT_TRUE(is_terminal_phase(phase));
-    EXPECT_EQ(plan_resume(at(1, 2, phase), 7, 3).kind, ResumePlan::Kind::fresh) << to_string(phase);  // another job: afresh
-    EXPECT_EQ(plan_resume(at(2, 0, phase), 42, 3).kind, ResumePlan::Kind::fresh) << to_string(phase);  // nothing left
+    EXPECT_EQ(plan_resume(at(1, 2, phase), 7, 3).kind, ResumePlan::Kind::fresh)
+        << to_string(phase);  // another job: afresh
+    EXPECT_EQ(plan_resume(at(2, 0, phase), 42, 3).kind, ResumePlan::Kind::fresh)
+        << to_string(phase);  // nothing left
   }
   EXPECT_FALSE(is_terminal_phase(RunPhase::started));
   EXPECT_FALSE(is_terminal_phase(RunPhase::holding));
@@ -109,21 +112,25 @@ TEST(OperatorDecision, RetryRedoesSkipGoesOnAndAChangedJobOnlySkips) {
 }
 
 TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
-  const auto dir = std::filesystem::temp_directory_path() / ("parapick-state-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("parapick-state-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "state.json").string();
   EXPECT_FALSE(read_state(path));
   RunState s = at(1, 2, RunPhase::holding);
   s.job_digest = 0xfeedfacecafebeefull;
   config::write_state(path, s);
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);  // no temporary
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
+                          std::filesystem::directory_iterator()),
+            1);  // no temporary
   const auto back = config::read_state(path);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->job_digest, s.job_digest);
   EXPECT_EQ(back->cycle, 1);
   EXPECT_EQ(back->phase, RunPhase::holding);
   // A phase this version does not write: the operator is asked, as for a part maybe held.
-  std::ofstream(path) << R"({"schema": "parapick.state/1", "job": "demo.yaml", "job_digest": "000000000000002a",
+  std::ofstream(path)
+      << R"({"schema": "parapick.state/1", "job": "demo.yaml", "job_digest": "000000000000002a",
     "cycles": 2, "cycle": 0, "operation": 1, "part": "red_block", "phase": "sideways"})";
   const auto odd = read_state(path);
   ASSERT_TRUE(odd);
@@ -149,22 +156,27 @@ TEST(ControlRequest, EveryCommandParsesAndGarbageIsASentence) {
   r = parse_control_request(R"({"cmd": "load", "job": "/etc/parapick/jobs/a.yaml"})");
   ASSERT_TRUE(std::holds_alternative<ControlRequest>(r));
   EXPECT_EQ(std::get<ControlRequest>(r).job, "/etc/parapick/jobs/a.yaml");
-  for (const char* ok : {R"({"cmd":"status"})", R"({"cmd":"pause"})", R"({"cmd":"resume"})", R"({"cmd":"stop"})",
-                         R"({"cmd":"abort"})", R"({"cmd":"ack","decision":"skip"})"})
+  for (const char* ok :
+       {R"({"cmd":"status"})", R"({"cmd":"pause"})", R"({"cmd":"resume"})", R"({"cmd":"stop"})",
+        R"({"cmd":"abort"})", R"({"cmd":"ack","decision":"skip"})"})
     EXPECT_TRUE(std::holds_alternative<ControlRequest>(parse_control_request(ok))) << ok;
-  for (const char* bad : {"", "hello", "[1,2]", R"({"cmd": "dance"})", R"({"cmd": "load"})", R"({"cmd": "ack", "decision": "maybe"})",
-                          R"({"cmd": "start", "cycles": -1})", R"({"cmd": 5})", "{\"cmd\": \"status\""})
+  for (const char* bad :
+       {"", "hello", "[1,2]", R"({"cmd": "dance"})", R"({"cmd": "load"})",
+        R"({"cmd": "ack", "decision": "maybe"})", R"({"cmd": "start", "cycles": -1})",
+        R"({"cmd": 5})", "{\"cmd\": \"status\""})
     EXPECT_TRUE(std::holds_alternative<std::string>(parse_control_request(bad))) << bad;
 }
 
 TEST(ControlRequest, OnlyStrictJsonWithTheKeysOfItsCommand) {
-  EXPECT_EQ(std::get<ControlRequest>(parse_control_request(R"({"cmd":"reset"})")).cmd, ControlCommand::reset);
+  EXPECT_EQ(std::get<ControlRequest>(parse_control_request(R"({"cmd":"reset"})")).cmd,
+            ControlCommand::reset);
   const std::pair<const char*, const char*> corpus[] = {
-      {"cmd: status", "not JSON"},                                  // YAML was accepted
-      {R"({"cmd": "start", "cycles": 0x10})", "not JSON"},          // and so were hex numbers (16 cycles)
-      {R"({"cmd":"status","cmd":"abort"})", "given twice"},         // the first one won
+      {"cmd: status", "not JSON"},                           // YAML was accepted
+      {R"({"cmd": "start", "cycles": 0x10})", "not JSON"},   // and so were hex numbers (16 cycles)
+      {R"({"cmd":"status","cmd":"abort"})", "given twice"},  // the first one won
       {R"({"cmd":"status","force":true})", "takes no key \"force\""},
-      {R"({"cmd":"load","job":"a.yaml","cycles":3})", "load takes no key \"cycles\" (it takes: job)"},
+      {R"({"cmd":"load","job":"a.yaml","cycles":3})",
+       "load takes no key \"cycles\" (it takes: job)"},
       {R"({"cmd":"start","cycles":2.5})", "not allowed"},
       {R"({"cmd":"start","cycles":1e3})", "not allowed"},
       {R"({"cmd":"start","cycles":"3"})", "whole number"},
@@ -207,7 +219,8 @@ TEST(Health, AStaleFrameIsTenFramePeriodsAndTheLatencyButNeverUnderASecond) {
   c.latency = 100ms;
   EXPECT_EQ(stale_frame_limit(c), std::chrono::steady_clock::duration(1s));
   c.fps = 5;
-  EXPECT_EQ(std::chrono::duration_cast<std::chrono::milliseconds>(stale_frame_limit(c)).count(), 2100);
+  EXPECT_EQ(std::chrono::duration_cast<std::chrono::milliseconds>(stale_frame_limit(c)).count(),
+            2100);
 }
 
 TEST(Vocabulary, RunPhasesAndControlCommandsAreTheirWireStringsAndUnknownOnesAreNone) {

@@ -19,8 +19,8 @@ constexpr std::int64_t kDay = 1797033600000LL;  // 2026-12-12T00:00:00Z (date -d
 constexpr std::int64_t kAt = kDay + ((13 * 60 + 4) * 60 + 5) * 1000LL + 123;  // 13:04:05.123
 
 system_clock::time_point point(std::int64_t ms, std::int64_t extra_ns = 0) {
-  return system_clock::time_point(std::chrono::duration_cast<system_clock::duration>(
-      milliseconds(ms) + nanoseconds(extra_ns)));
+  return system_clock::time_point(
+      std::chrono::duration_cast<system_clock::duration>(milliseconds(ms) + nanoseconds(extra_ns)));
 }
 
 TEST(Time, AKnownInstantGivesTheExactStrings) {
@@ -60,7 +60,7 @@ TEST(Time, AResultTooLongForTheBufferIsEmpty) {
 
 TEST(Time, TheLocalOffsetFollowsDaylightSaving) {
   const parapick::testing::TimeZone zone("CET-1CEST,M3.5.0,M10.5.0/3");
-  EXPECT_EQ(local_offset_ms(kAt), 3600000);                      // December: CET
+  EXPECT_EQ(local_offset_ms(kAt), 3600000);                     // December: CET
   EXPECT_EQ(local_offset_ms(kAt - 180 * 86400000LL), 7200000);  // mid-June: CEST
   EXPECT_EQ(format_ms(kAt, "%H:%M:%S", true), "14:04:05");
   EXPECT_EQ(format_ms(kDay - 1, "%Y-%m-%d %H:%M", true), "2026-12-12 00:59");
