@@ -16,6 +16,7 @@ PACKAGES=(
 if [[ ${1:-} == --test ]]; then
   PACKAGES+=(chromium)       # headless: the review's HTML report is rendered and screenshotted
   PACKAGES+=(python3-seccomp)  # tests/systemd/confine.py: the unit's system call filter, rebuilt
+  PACKAGES+=(clang-format)     # scripts/format-check.sh, the test command's first stage
 fi
 
 missing=()

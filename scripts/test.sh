@@ -20,6 +20,8 @@ stage() { printf '== %s  (%d min %02d s in)\n' "$1" $(((SECONDS - start) / 60)) 
 # output only to its log): a test that took 339 s on CI and 45 s here said nothing of why.
 timings() { grep -h "slowest steps" "$1/Testing/Temporary/LastTest.log" 2>/dev/null || true; }
 scripts/install-deps.sh --test
+stage "format check (clang-format, the root .clang-format)"
+scripts/format-check.sh
 
 # The test executables (from tests/CMakeLists.txt) and the programs the CLI and daemon tests run.
 # A call may end after the name (its files on the next lines): the name alone is matched.
