@@ -1,12 +1,11 @@
 // parapick: the command-line entry point. Wires subcommands; all work happens in lib/ and drivers/.
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 
 #include "app/commands/commands.hpp"
+#include "lib/common/log.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -31,11 +30,9 @@ int main(int argc, char** argv) {
   parapick::app::add_serve_command(app, exit_code);
   parapick::app::add_review_command(app, exit_code);
 
-  auto logger = spdlog::stderr_color_mt("parapick");
-  spdlog::set_default_logger(logger);
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %n: %v");
+  parapick::log::init(spdlog::level::warn);
   app.parse_complete_callback(
-      [&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn); });
+      [&] { parapick::log::set_level(verbose ? spdlog::level::debug : spdlog::level::warn); });
 
   try {
     app.parse(argc, argv);

@@ -4,7 +4,7 @@ add_library(parapick_camera_driver STATIC camera/image_file.cpp camera/v4l2_came
   camera/frame_grabber.cpp)
 target_include_directories(parapick_camera_driver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_camera_driver PUBLIC opencv_core parapick_config Threads::Threads
-  PRIVATE parapick_common opencv_imgcodecs opencv_imgproc opencv_videoio spdlog::spdlog fmt::fmt)
+  PRIVATE parapick_common opencv_imgcodecs opencv_imgproc opencv_videoio parapick_log fmt::fmt)
 parapick_target_defaults(parapick_camera_driver)
 
 add_library(parapick_fake_driver STATIC fake/fake_robot.cpp fake/sim_camera.cpp fake/mirror_robot.cpp)
@@ -22,7 +22,7 @@ parapick_target_defaults(parapick_modbus)
 add_library(parapick_hiwin_driver STATIC hiwin/register_codec.cpp hiwin/hiwin_robot.cpp)
 target_include_directories(parapick_hiwin_driver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_hiwin_driver PUBLIC parapick_modbus parapick_config parapick_geometry
-  PRIVATE spdlog::spdlog fmt::fmt)
+  PRIVATE parapick_log fmt::fmt)
 parapick_target_defaults(parapick_hiwin_driver)
 
 # A fake HRSS controller on loopback, for tests, benchmarks and parapick-fake-hiwin.
@@ -36,11 +36,11 @@ parapick_target_defaults(parapick_fake_hiwin)
 add_library(parapick_record STATIC record/recorder.cpp record/replay.cpp record/snapshot.cpp)
 target_include_directories(parapick_record PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_record PUBLIC parapick_cell parapick_config
-  PRIVATE parapick_common parapick_camera_driver opencv_imgproc opencv_imgcodecs spdlog::spdlog fmt::fmt)
+  PRIVATE parapick_common parapick_camera_driver opencv_imgproc opencv_imgcodecs parapick_log fmt::fmt)
 parapick_target_defaults(parapick_record)
 
 # Running as a service: systemd's notify protocol.
 add_library(parapick_systemd STATIC service/systemd_notify.cpp)
 target_include_directories(parapick_systemd PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parapick_systemd PRIVATE spdlog::spdlog)
+target_link_libraries(parapick_systemd PRIVATE parapick_log)
 parapick_target_defaults(parapick_systemd)

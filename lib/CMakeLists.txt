@@ -3,6 +3,12 @@
 # ports/ is headers only: the interfaces that drivers/ implement. lib/config has a CMakeLists.txt
 # of its own: it is the only part that links the YAML library.
 
+# The one lib target that knows spdlog: named loggers for drivers/ and app/ (the core does not log).
+add_library(parapick_log STATIC common/log.cpp)
+target_include_directories(parapick_log PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_log PUBLIC spdlog::spdlog PRIVATE fmt::fmt)
+parapick_target_defaults(parapick_log)
+
 add_library(parapick_common STATIC
   common/json.cpp common/json_read.cpp common/address.cpp common/file_io.cpp common/time.cpp)
 target_include_directories(parapick_common PUBLIC ${PROJECT_SOURCE_DIR})

@@ -44,7 +44,8 @@ endfunction()
 
 parapick_unit_test(geometry_test unit/geometry_test.cpp)
 parapick_unit_test(common_test unit/json_test.cpp unit/address_test.cpp unit/file_io_test.cpp
-  unit/time_test.cpp)
+  unit/time_test.cpp unit/log_test.cpp)
+target_link_libraries(common_test PRIVATE parapick_log)
 parapick_unit_test(vision_test
   unit/camera_model_test.cpp
   unit/marker_spec_test.cpp

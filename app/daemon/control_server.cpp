@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <grp.h>
-#include <spdlog/spdlog.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,7 +11,12 @@
 #include <cerrno>
 #include <variant>
 
+#include "lib/common/log.hpp"
 #include "lib/service/control_request.hpp"
+
+namespace {
+const parapick::log::Part control_log("control");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::app {
 
@@ -119,7 +123,7 @@ bool ControlServer::listen() {
   if (!ec) acceptor_.bind(local::endpoint(path_), ec);
   if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) {
-    spdlog::error("control socket {}: {}", path_, ec.message());
+    control_log->error("socket {}: {}", path_, ec.message());
     return false;
   }
   ::chmod(path_.c_str(), 0660);
@@ -129,7 +133,7 @@ bool ControlServer::listen() {
   if (const group* g = ::getgrnam("parapick");
       g && ::stat(path_.c_str(), &st) == 0 && st.st_gid != g->gr_gid) {
     if (::chown(path_.c_str(), static_cast<uid_t>(-1), g->gr_gid) != 0)
-      spdlog::warn("control socket: cannot chown to group parapick");
+      control_log->warn("socket: cannot chown to group parapick");
   }
   accept();
   return true;
@@ -152,7 +156,7 @@ void ControlServer::accept() {
       // for the condition, and a count when it is over.
       const bool out_of_fds = ec.value() == EMFILE || ec.value() == ENFILE;
       if (accept_errors_++ == 0)
-        spdlog::warn("control socket: accept: {}; retrying until it works", ec.message());
+        control_log->warn("socket: accept: {}; retrying until it works", ec.message());
       retry_.expires_after(std::chrono::milliseconds(out_of_fds ? 100 : 10));
       retry_.async_wait([this](const boost::system::error_code& e) {
         if (!e && !closed_) accept();
@@ -160,7 +164,7 @@ void ControlServer::accept() {
       return;
     }
     if (accept_errors_ > 0)
-      spdlog::warn("control socket: accepting again after {} failed accepts", accept_errors_);
+      control_log->warn("socket: accepting again after {} failed accepts", accept_errors_);
     accept_errors_ = 0;
     const bool over = *open_ >= kMaxSessions;
     auto session = std::make_shared<Session>(

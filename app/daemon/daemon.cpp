@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <malloc.h>
-#include <spdlog/spdlog.h>
 
 #include <atomic>
 #include <boost/asio/io_context.hpp>
@@ -31,6 +30,7 @@
 #include "lib/cell/sim_cell.hpp"
 #include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
+#include "lib/common/log.hpp"
 #include "lib/config/cell_file.hpp"
 #include "lib/config/config_error.hpp"
 #include "lib/config/corrections_file.hpp"
@@ -39,6 +39,10 @@
 #include "lib/service/control_request.hpp"
 #include "lib/service/health.hpp"
 #include "lib/service/run_state.hpp"
+
+namespace {
+const parapick::log::Part daemon_log("daemon");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::app {
 
@@ -110,18 +114,18 @@ class Daemon {
       previous_ = config::read_state(state_path_);
       load_learned_tables(opt_.state_dir);
     } catch (const std::runtime_error& e) {  // ConfigError and files
-      spdlog::error("{}", e.what());
+      daemon_log->error("{}", e.what());
       notifier_.notify("STATUS=bad input: " + std::string(e.what()));
       return kExitBadInput;
     }
     try {
       connect();
     } catch (const ports::RobotError& e) {
-      spdlog::error("robot: {}", e.what());
+      daemon_log->error("robot: {}", e.what());
       notifier_.notify(fmt::format("STATUS=robot unreachable: {}", e.what()));
       return kExitRobot;
     } catch (const ports::CameraError& e) {
-      spdlog::error("camera: {}", e.what());
+      daemon_log->error("camera: {}", e.what());
       notifier_.notify(fmt::format("STATUS=camera unreachable: {}", e.what()));
       return kExitRobot;
     }
@@ -129,7 +133,7 @@ class Daemon {
     signals_.async_wait(
         [this](const boost::system::error_code& ec, int sig) { on_signal(ec, sig); });
     notifier_.notify("READY=1\nSTATUS=ready");
-    spdlog::info("serving on {} ({})", opt_.socket, opt_.dry_run ? "dry run" : "real cell");
+    daemon_log->info("serving on {} ({})", opt_.socket, opt_.dry_run ? "dry run" : "real cell");
     plan_startup();
     if (const auto w = notifier_.watchdog()) ping_watchdog(*w / 2);
     // A handler that throws must not end the process with the arm running: halt, latch, go on.
@@ -200,7 +204,7 @@ class Daemon {
     try {
       config::write_state(state_path_, s);
     } catch (const std::exception& e) {
-      spdlog::error("state: {}", e.what());
+      daemon_log->error("state: {}", e.what());
     }
   }
 
@@ -229,7 +233,7 @@ class Daemon {
       write_state(s);
       previous_ = s;
       set_mode(Mode::awaiting_operator, plan.reason);
-      spdlog::warn("{}", plan.reason);
+      daemon_log->warn("{}", plan.reason);
       return;
     }
     if (!previous_ || !job_) {
@@ -243,7 +247,7 @@ class Daemon {
       s.note = plan.reason;
       write_state(s);
       set_mode(Mode::awaiting_operator, plan.reason);
-      spdlog::warn("{}", plan.reason);
+      daemon_log->warn("{}", plan.reason);
       return;
     }
     if (plan.kind != service::ResumePlan::Kind::resume) {
@@ -251,22 +255,22 @@ class Daemon {
       return;
     }
     set_plan(plan, previous_->cycles);
-    spdlog::info("{}", plan_text(plan));
+    daemon_log->info("{}", plan_text(plan));
     set_mode(Mode::ready, plan_text(plan));
     if (plan.after_crash && cell_->service.resume_after_crash_automatic) {
       // Posted: a SIGTERM already queued (systemd stopping us) is handled first, and wins.
       asio::post(io_, [this] {
         if (shutting_down_ || !plan_ || guard_.latched() || mode() != Mode::ready) return;
-        if (const std::string why = health(); !why.empty()) {
-          spdlog::warn("not resuming by itself: {}", why);
+        if (const auto verdict = health(); !verdict.healthy()) {
+          daemon_log->warn("not resuming by itself: {}", verdict.reason);
           return;
         }
-        spdlog::warn(
+        daemon_log->warn(
             "resuming {} at cycle {}, operation {} after a crash (service.resume_after_crash: "
             "automatic)",
             job_path_, plan_->cycle, plan_->operation);
         if (const std::string refused = start(0); !refused.empty())
-          spdlog::warn("not resuming: {}", refused);
+          daemon_log->warn("not resuming: {}", refused);
       });
     }
   }
@@ -292,9 +296,9 @@ class Daemon {
       operation = plan_->operation;
       total = plan_cycles_;
     } else if (plan_) {
-      spdlog::info("the resume plan (cycle {}, operation {}) is dropped: {}", plan_->cycle,
-                   plan_->operation,
-                   cycles > 0 ? "a number of cycles was given" : "the job changed");
+      daemon_log->info("the resume plan (cycle {}, operation {}) is dropped: {}", plan_->cycle,
+                       plan_->operation,
+                       cycles > 0 ? "a number of cycles was given" : "the job changed");
     }
     if (opt_.dry_run) {
       try {
@@ -356,7 +360,8 @@ class Daemon {
       try {
         write(path, t);
       } catch (const std::exception& e) {
-        spdlog::warn("{} not saved (the job goes on; a restart relearns them): {}", what, e.what());
+        daemon_log->warn("{} not saved (the job goes on; a restart relearns them): {}", what,
+                         e.what());
       }
     };
   }
@@ -381,10 +386,10 @@ class Daemon {
                                              const char* what) {
     try {
       if (read(path, *table))
-        spdlog::info("{}: {} station(s) from {}", what, table->entries().size(), path);
+        daemon_log->info("{}: {} station(s) from {}", what, table->entries().size(), path);
     } catch (const std::exception& e) {
       table->clear();
-      spdlog::warn("{} not read, starting without them: {}", what, e.what());
+      daemon_log->warn("{} not read, starting without them: {}", what, e.what());
     }
     return table;
   }
@@ -415,7 +420,7 @@ class Daemon {
 
   JobEnding unexpected_in_worker(const std::string& what) {
     const std::string why = "unexpected error in the job: " + what;
-    spdlog::critical("{}; STOP sent, motion latched", why);
+    daemon_log->critical("{}; STOP sent, motion latched", why);
     guard_.abort(why);
     JobEnding e;
     e.end = cell::JobEnd::aborted;
@@ -445,7 +450,7 @@ class Daemon {
       r.end = cell::JobEnd::failed;
       r.stop_reason =
           std::string("cannot set up the simulated cell for the next cycle: ") + e.what();
-      spdlog::error("{}", r.stop_reason);
+      daemon_log->error("{}", r.stop_reason);
       return false;
     }
     std::unique_ptr<cell::Sequencer> seq = make_sequencer(files, fresh ? *fresh : *wiring_);
@@ -475,7 +480,8 @@ class Daemon {
     asio::post(io_,
                [this, done] { done->set_value(reload() ? std::optional(files()) : std::nullopt); });
     if (taken.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
-      spdlog::error("reload at the cycle boundary did not run: keeping the files loaded before");
+      daemon_log->error(
+          "reload at the cycle boundary did not run: keeping the files loaded before");
       return std::nullopt;
     }
     auto f = taken.get();
@@ -498,7 +504,7 @@ class Daemon {
       s.note = ending.part_maybe_held ? held_note(at, why) : unsaved_note(at, why);
       previous_ = s;
       write_state(s);
-      spdlog::warn("{}", s.note);
+      daemon_log->warn("{}", s.note);
       set_mode(Mode::awaiting_operator, s.note);
     } else if (ending.end == cell::JobEnd::completed) {
       config::RunState s = at;
@@ -558,7 +564,8 @@ class Daemon {
   }
 
   void unexpected(const std::string& what) {
-    spdlog::critical("unexpected error ({}): STOP sent, motion latched; the daemon goes on", what);
+    daemon_log->critical("unexpected error ({}): STOP sent, motion latched; the daemon goes on",
+                         what);
     abort_now("unexpected error: " + what);
   }
 
@@ -570,7 +577,7 @@ class Daemon {
       // change what it will read at the next cycle boundary underneath it either.
       if (worker_.joinable()) {
         reload_pending_ = true;
-        spdlog::info("SIGHUP: reloading at the next cycle boundary (or when the job ends)");
+        daemon_log->info("SIGHUP: reloading at the next cycle boundary (or when the job ends)");
         // Also for systemd's status line: an operator who sent it sees it was taken.
         notifier_.notify(
             "STATUS=reload pending: at the next cycle boundary (or when the job ends)");
@@ -583,7 +590,7 @@ class Daemon {
     shutting_down_ = true;
     notifier_.notify("STOPPING=1");
     if (worker_.joinable()) {
-      spdlog::warn(
+      daemon_log->warn(
           "signal {}: STOP now (the move under way halts), motion latched; exiting when the job "
           "has ended",
           sig);
@@ -591,7 +598,7 @@ class Daemon {
       set_mode(Mode::stopping, fmt::format("signal {}: aborted", sig));
       signals_.async_wait([this](const boost::system::error_code& e, int s) { on_signal(e, s); });
     } else {
-      spdlog::info("signal {}: exiting", sig);
+      daemon_log->info("signal {}: exiting", sig);
       io_.stop();
     }
   }
@@ -611,14 +618,14 @@ class Daemon {
         cell_ = old_cell;
         throw;
       }
-      spdlog::info("reloaded {}{}{}", opt_.cell, job_path_.empty() ? "" : " and " + job_path_,
-                   opt_.dry_run
-                       ? ""
+      daemon_log->info(
+          "reloaded {}{}{}", opt_.cell, job_path_.empty() ? "" : " and " + job_path_,
+          opt_.dry_run ? ""
                        : " (robot and camera connection settings apply when the service restarts)");
       notifier_.notify("STATUS=reloaded");
       return true;
     } catch (const std::runtime_error& e) {
-      spdlog::error("reload refused, keeping the files loaded before: {}", e.what());
+      daemon_log->error("reload refused, keeping the files loaded before: {}", e.what());
       notifier_.notify(std::string("STATUS=reload refused: ") + e.what());
       return false;
     }
@@ -629,15 +636,19 @@ class Daemon {
     watchdog_.expires_after(every);
     watchdog_.async_wait([this, every](const boost::system::error_code& ec) {
       if (ec) return;
-      const std::string why = health();
-      if (why.empty())
+      const auto verdict = health();
+      if (verdict.healthy()) {
         notifier_.notify("WATCHDOG=1");
-      else
-        spdlog::error("watchdog withheld: {}", why);
+        if (auto line = watchdog_withheld_.clear()) daemon_log->warn("{}", *line);
+      } else if (auto line = watchdog_withheld_.note(
+                     std::to_string(static_cast<int>(verdict.problem)),
+                     "watchdog withheld: " + verdict.reason, std::chrono::steady_clock::now())) {
+        daemon_log->error("{}", *line);
+      }
       ping_watchdog(every);
     });
   }
-  std::string health() {
+  service::HealthVerdict health() {
     service::HealthInputs in;
     const Mode m = mode();
     in.job_running = (m == Mode::running || m == Mode::stopping) && progress_;
@@ -684,7 +695,7 @@ class Daemon {
     }
     if (r.cmd == C::abort) {
       // Any time, job or not: STOP, and nothing moves until reset.
-      spdlog::warn("ctl abort: STOP now, motion latched");
+      daemon_log->warn("ctl abort: STOP now, motion latched");
       abort_now("parapick ctl abort");
       if (job_active(mode())) set_mode(Mode::stopping, "aborted");
       return status();
@@ -726,7 +737,7 @@ class Daemon {
           "the job is still ending: wait until the state is no longer stopping, then reset");
     const std::string reason = guard_.latch_reason();
     if (!guard_.reset()) return error("nothing is latched");
-    spdlog::warn("ctl reset: the abort latch ({}) is cleared by the operator", reason);
+    daemon_log->warn("ctl reset: the abort latch ({}) is cleared by the operator", reason);
     Json j = status();
     Json known = Json::object();
     known.set("cleared", reason);
@@ -754,8 +765,8 @@ class Daemon {
     if (!plan)
       return error(fmt::format(
           "'{}' does not apply here: the job changed, only skip (start afresh) does", decision));
-    spdlog::warn("operator decision: {} (cycle {}, operation {})", decision, previous_->cycle,
-                 previous_->operation);
+    daemon_log->warn("operator decision: {} (cycle {}, operation {})", decision, previous_->cycle,
+                     previous_->operation);
     const int cycles = previous_->cycles;
     previous_.reset();
     config::RunState s;
@@ -812,6 +823,9 @@ class Daemon {
   asio::signal_set signals_;
   ControlServer control_;
   asio::steady_timer watchdog_;
+  // The watchdog is asked every few seconds; a condition that lasts is one line a minute, keyed by
+  // the check that failed (its text changes with every figure and reconnect error).
+  log::RepeatLimiter watchdog_withheld_{std::chrono::minutes(1)};
   service::SystemdNotifier notifier_;
 
   // Files: replaced whole by a reload; a running sequencer keeps the ones it started with.

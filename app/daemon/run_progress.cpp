@@ -1,8 +1,12 @@
 #include "app/daemon/run_progress.hpp"
 
-#include <spdlog/spdlog.h>
-
 #include <stdexcept>
+
+#include "lib/common/log.hpp"
+
+namespace {
+const parapick::log::Part state_log("state");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::app {
 
@@ -39,7 +43,7 @@ void RunProgress::emit(const cell::Event& e) noexcept {
   try {
     config::write_state(path_, snap);
   } catch (const std::exception& ex) {
-    spdlog::error("state: {}", ex.what());
+    state_log->error("{}", ex.what());
   }
 }
 
@@ -89,7 +93,7 @@ void RunProgress::set_ending(const std::string& ending) {
   try {
     config::write_state(path_, snap);
   } catch (const std::exception& ex) {
-    spdlog::error("state: {}", ex.what());
+    state_log->error("{}", ex.what());
   }
 }
 

@@ -1,9 +1,14 @@
 #include "drivers/camera/frame_grabber.hpp"
 
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include <opencv2/core.hpp>
+
+#include "lib/common/log.hpp"
+
+namespace {
+const parapick::log::Part grabber_log("camera");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::drivers {
 
@@ -38,6 +43,8 @@ Clock::duration FrameGrabber::newest_frame_age() const {
 
 void FrameGrabber::loop() {
   auto backoff = options_.backoff_initial;
+  // A camera that stays unplugged is one warning, then one line every 30 s, not one per attempt.
+  log::RepeatLimiter reopen_failures(std::chrono::seconds(30));
   cv::Mat raw;
   while (!quit_) {
     bool is_lost;
@@ -56,13 +63,22 @@ void FrameGrabber::loop() {
         std::lock_guard lock(mutex_);
         lost_ = false;
         backoff = options_.backoff_initial;
-        spdlog::info("camera {}: reopened", options_.name);
+        grabber_log->info(
+            "{}: reopened{}", options_.name,
+            reopen_failures.suppressed() > 0
+                ? fmt::format(" after {} more failed attempts", reopen_failures.suppressed())
+                : "");
+        reopen_failures.clear();
       } catch (const ports::CameraError& e) {
         std::lock_guard lock(mutex_);
         ++reopen_attempts_;
         backoff = std::min(backoff * 2, options_.backoff_max);
-        spdlog::warn("camera {}: reopening (attempt {}): {}", options_.name, reopen_attempts_,
-                     e.what());
+        const auto line =
+            reopen_failures.note("reopening",
+                                 fmt::format("{}: reopening (attempt {}): {}", options_.name,
+                                             reopen_attempts_, e.what()),
+                                 Clock::now());
+        if (line) grabber_log->warn("{}", *line);
       }
       continue;
     }
@@ -70,7 +86,7 @@ void FrameGrabber::loop() {
       std::lock_guard lock(mutex_);
       lost_ = true;
       have_frame_ = false;
-      spdlog::error("camera {}: lost (read failed); reopening", options_.name);
+      grabber_log->error("{}: lost (read failed); reopening", options_.name);
       continue;
     }
     const auto delivered = Clock::now();

@@ -1,7 +1,6 @@
 #include "drivers/camera/v4l2_camera.hpp"
 
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 #include <sys/stat.h>
 
 #include <cerrno>
@@ -9,6 +8,12 @@
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
+
+#include "lib/common/log.hpp"
+
+namespace {
+const parapick::log::Part v4l2_log("camera");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::drivers {
 
@@ -95,7 +100,7 @@ std::string V4l2Camera::check_device_path(const std::string& path) {
 V4l2Camera::V4l2Camera(config::CaptureConfig config)
     : config_(std::move(config)), device_(std::make_unique<Device>()) {
   open_device(device_->cap, config_, warnings_);
-  for (const auto& w : warnings_) spdlog::warn("camera {}: {}", config_.source, w);
+  for (const auto& w : warnings_) v4l2_log->warn("{}: {}", config_.source, w);
   GrabberOptions g{config_.source, config_.latency, config_.backoff_initial, config_.backoff_max,
                    config_.rotate_deg};
   grabber_ = std::make_unique<FrameGrabber>(

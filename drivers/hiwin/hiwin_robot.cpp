@@ -1,11 +1,15 @@
 #include "drivers/hiwin/hiwin_robot.hpp"
 
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include <cmath>
 
 #include "drivers/hiwin/register_codec.hpp"
+#include "lib/common/log.hpp"
+
+namespace {
+const parapick::log::Part hiwin_log("hiwin");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::hiwin {
 
@@ -61,7 +65,7 @@ HiwinRobot::HiwinRobot(config::HiwinConfig map)
         "reconnected to {}:{} (connection {}): STOP sent first; motion state {} ({}); pose {}",
         map_.host, map_.port, connection, state, motion_state_name(state, map_.motion_idle),
         describe(pose));
-    spdlog::warn("hiwin: {}", report);
+    hiwin_log->warn("{}", report);
     // Its own mutex: this runs under the client's lock, and nothing may take the client's lock
     // while holding this one.
     std::lock_guard lock(report_mutex_);
@@ -113,10 +117,8 @@ void HiwinRobot::link_fault(const std::string& what, const modbus::LinkError& e)
 
 void HiwinRobot::recovery_loop() {
   // A controller that stays away is one condition, not one warning per attempt: the first, then a
-  // count every kWarnEvery.
-  constexpr auto kWarnEvery = std::chrono::seconds(10);
-  int quiet_failures = 0;
-  Clock::time_point last_warning{};
+  // count every 10 s.
+  log::RepeatLimiter failures(std::chrono::seconds(10));
   for (;;) {
     const auto wait = client_.reconnect_wait();  // the client's lock, never under recovery_mutex_
     {
@@ -126,22 +128,15 @@ void HiwinRobot::recovery_loop() {
     }
     try {
       client_.connect();  // the connect hook sends STOP and re-reads the state
-      if (quiet_failures > 0)
-        spdlog::warn("hiwin: reconnected after {} more failed attempts", quiet_failures);
+      if (failures.suppressed() > 0)
+        hiwin_log->warn("reconnected after {} more failed attempts", failures.suppressed());
       break;
     } catch (const std::exception& e) {
-      const auto now = Clock::now();
-      if (last_warning == Clock::time_point{} || now - last_warning >= kWarnEvery) {
-        if (quiet_failures > 0)
-          spdlog::warn("hiwin: reconnecting: {} more failed attempts; the last: {}", quiet_failures,
-                       e.what());
-        else
-          spdlog::warn("hiwin: reconnecting: {}", e.what());
-        quiet_failures = 0;
-        last_warning = now;
-      } else {
-        ++quiet_failures;
-      }
+      // One key for every failure: the error text (refused, timed out) may change attempt by
+      // attempt.
+      if (auto line = failures.note("reconnecting", fmt::format("reconnecting: {}", e.what()),
+                                    Clock::now()))
+        hiwin_log->warn("{}", *line);
     }
   }
   std::lock_guard lock(recovery_mutex_);
@@ -162,7 +157,7 @@ void HiwinRobot::stop_quietly() noexcept {
   try {
     send_stop(client_);
   } catch (const std::exception& e) {
-    spdlog::error("hiwin: STOP could not be sent: {}", e.what());
+    hiwin_log->error("STOP could not be sent: {}", e.what());
   }
 }
 
@@ -171,8 +166,8 @@ void HiwinRobot::connect(bool require_idle) {
     client_.connect();
     const int state = client_.read_input_registers(map_.registers.motion_state, 1).at(0);
     const auto pose = read_pose(client_, map_);
-    spdlog::info("hiwin: connected to {}:{}; motion state {}; pose {}", map_.host, map_.port, state,
-                 describe(pose));
+    hiwin_log->info("connected to {}:{}; motion state {}; pose {}", map_.host, map_.port, state,
+                    describe(pose));
     if (require_idle && state != map_.motion_idle)
       throw RobotError(RobotError::Kind::fault,
                        fmt::format("the arm is not idle at connect (motion state {}: {}); parapick "

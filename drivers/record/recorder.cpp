@@ -1,12 +1,16 @@
 #include "drivers/record/recorder.hpp"
 
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include <filesystem>
 
 #include "drivers/camera/image_file.hpp"
 #include "lib/common/file_io.hpp"
+#include "lib/common/log.hpp"
+
+namespace {
+const parapick::log::Part recording_log("recording");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::record {
 
@@ -109,7 +113,7 @@ void RecordingSink::emit(const cell::Event& e) noexcept {
   try {
     rec_.log_event(e);
   } catch (const std::exception& ex) {
-    spdlog::error("recording: {}", ex.what());
+    recording_log->error("{}", ex.what());
   }
 }
 

@@ -1,7 +1,6 @@
 #include "drivers/record/snapshot.hpp"
 
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -10,7 +9,12 @@
 
 #include "drivers/camera/image_file.hpp"
 #include "lib/common/file_io.hpp"
+#include "lib/common/log.hpp"
 #include "lib/common/time.hpp"
+
+namespace {
+const parapick::log::Part snapshot_log("snapshot");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::record {
 
@@ -42,7 +46,7 @@ void SnapshotSink::emit(const cell::Event& e) noexcept {
     if (e.kind == cell::EventKind::operation_end && e.outcome != "ok" && policy_.max_files > 0)
       write(e);
   } catch (const std::exception& ex) {
-    spdlog::error("snapshot: {}", ex.what());  // a failing disk loses the snapshot, not the run
+    snapshot_log->error("{}", ex.what());  // a failing disk loses the snapshot, not the run
   } catch (...) {
   }
 }

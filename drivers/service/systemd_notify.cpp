@@ -1,6 +1,5 @@
 #include "drivers/service/systemd_notify.hpp"
 
-#include <spdlog/spdlog.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -8,6 +7,12 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+
+#include "lib/common/log.hpp"
+
+namespace {
+const parapick::log::Part systemd_log("systemd");  // lib/common/log.hpp
+}  // namespace
 
 namespace parapick::service {
 
@@ -41,7 +46,7 @@ bool SystemdNotifier::notify(const std::string& state) {
   // Never block: a notification lost is better than a daemon stuck behind a full socket queue.
   if (::sendto(fd_, state.data(), state.size(), MSG_NOSIGNAL | MSG_DONTWAIT,
                reinterpret_cast<const sockaddr*>(&addr), len) < 0) {
-    if (!warned_) spdlog::warn("systemd notify to {} failed: {}", address_, std::strerror(errno));
+    if (!warned_) systemd_log->warn("notify to {} failed: {}", address_, std::strerror(errno));
     warned_ = true;
     return false;
   }

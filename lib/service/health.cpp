@@ -16,17 +16,20 @@ std::chrono::steady_clock::duration stale_frame_limit(const config::CaptureConfi
   return std::max<std::chrono::steady_clock::duration>(limit, std::chrono::seconds(1));
 }
 
-std::string health_verdict(const HealthInputs& in) {
+HealthVerdict health_verdict(const HealthInputs& in) {
   if (in.job_running && in.sequencer_quiet > in.sequencer_limit)
-    return fmt::format("the sequencer has said nothing for {} s (limit {} s)",
-                       duration_cast<std::chrono::seconds>(in.sequencer_quiet).count(),
-                       duration_cast<std::chrono::seconds>(in.sequencer_limit).count());
+    return {HealthProblem::sequencer_quiet,
+            fmt::format("the sequencer has said nothing for {} s (limit {} s)",
+                        duration_cast<std::chrono::seconds>(in.sequencer_quiet).count(),
+                        duration_cast<std::chrono::seconds>(in.sequencer_limit).count())};
   if (in.camera_frame_age && *in.camera_frame_age > in.camera_limit)
-    return fmt::format("the camera's newest frame is {} ms old (limit {} ms)",
-                       duration_cast<milliseconds>(*in.camera_frame_age).count(),
-                       duration_cast<milliseconds>(in.camera_limit).count());
-  if (!in.robot_link_error.empty()) return "robot link: " + in.robot_link_error;
-  return "";
+    return {HealthProblem::camera_stale,
+            fmt::format("the camera's newest frame is {} ms old (limit {} ms)",
+                        duration_cast<milliseconds>(*in.camera_frame_age).count(),
+                        duration_cast<milliseconds>(in.camera_limit).count())};
+  if (!in.robot_link_error.empty())
+    return {HealthProblem::robot_link, "robot link: " + in.robot_link_error};
+  return {};
 }
 
 }  // namespace parapick::service

@@ -28,7 +28,17 @@ struct HealthInputs {
 /// never under one second (a USB camera renegotiating is not yet dead).
 std::chrono::steady_clock::duration stale_frame_limit(const config::CaptureConfig& capture);
 
-/// "" when healthy, else why not, in one sentence for the log.
-std::string health_verdict(const HealthInputs& in);
+/// Which check failed: the condition a log line is about while its figures change ("quiet for 31
+/// s", "32 s", ...), and a reconnect's error text with them.
+enum class HealthProblem { none, sequencer_quiet, camera_stale, robot_link };
+
+struct HealthVerdict {
+  HealthProblem problem = HealthProblem::none;
+  std::string reason;  ///< "" when healthy, else why not, in one sentence for the log
+  bool healthy() const { return problem == HealthProblem::none; }
+};
+
+/// The first failing check, in the order sequencer, camera, robot link.
+HealthVerdict health_verdict(const HealthInputs& in);
 
 }  // namespace parapick::service

@@ -325,8 +325,32 @@ def scenario_11():
 
 
 
+def scenario_12():
+    # 12. The controller goes away while the daemon is idle: the watchdog is withheld at every ping
+    # (every 150 ms here) and the journal says so once, from the daemon's part, not once a ping.
+    d, fake, cell, s = cell_and_daemon("link-gone")
+    fake.close()
+    time.sleep(4)
+    seen = len(s.messages)
+    time.sleep(2)
+    fed = [m for m in s.messages[seen:] if m == "WATCHDOG=1"]
+    check("controller gone: the watchdog is withheld", fed == [], f"{len(fed)} pings in the last 2 s")
+    lines = open(os.path.join(d, "serve.err")).read().splitlines()
+    withheld = [l for l in lines if "watchdog withheld" in l]
+    check("controller gone: 'watchdog withheld' said once in 6 s, by the daemon's logger",
+          len(withheld) == 1 and " daemon: watchdog withheld: robot link" in withheld[0], "\n".join(withheld[:5]))
+    reconnecting = [l for l in lines if " hiwin: reconnecting" in l]
+    check("controller gone: the HIWIN link's attempts said once in 6 s, by its logger", len(reconnecting) == 1,
+          "\n".join(reconnecting[:5]))
+    s.stop()
+
+
 SCENARIOS = [scenario_1, scenario_2, scenario_5, scenario_6, scenario_7, scenario_8, scenario_9,
-             scenario_10, scenario_11]
+             scenario_10, scenario_11, scenario_12]
+# PARAPICK_SAFETY_SCENARIOS=12,9: only those (while working on one); the test command runs all.
+if os.environ.get("PARAPICK_SAFETY_SCENARIOS"):
+    wanted = {f"scenario_{n.strip()}" for n in os.environ["PARAPICK_SAFETY_SCENARIOS"].split(",")}
+    SCENARIOS = [f for f in SCENARIOS if f.__name__ in wanted]
 
 
 def run(scenario):

@@ -200,17 +200,21 @@ TEST(Health, EachFaultWithholdsTheWatchdogAndSaysWhich) {
   in.sequencer_limit = 30s;
   in.camera_frame_age = 40ms;
   in.camera_limit = 1s;
-  EXPECT_EQ(health_verdict(in), "");
+  EXPECT_TRUE(health_verdict(in).healthy());
+  EXPECT_EQ(health_verdict(in).reason, "");
   in.sequencer_quiet = 31s;
-  EXPECT_THAT(health_verdict(in), HasSubstr("sequencer has said nothing for 31 s"));
+  EXPECT_EQ(health_verdict(in).problem, HealthProblem::sequencer_quiet);
+  EXPECT_THAT(health_verdict(in).reason, HasSubstr("sequencer has said nothing for 31 s"));
   in.job_running = false;  // idle: silence is expected
-  EXPECT_EQ(health_verdict(in), "");
+  EXPECT_TRUE(health_verdict(in).healthy());
   in.camera_frame_age = 1500ms;
-  EXPECT_THAT(health_verdict(in), HasSubstr("newest frame is 1500 ms old"));
+  EXPECT_EQ(health_verdict(in).problem, HealthProblem::camera_stale);
+  EXPECT_THAT(health_verdict(in).reason, HasSubstr("newest frame is 1500 ms old"));
   in.camera_frame_age.reset();  // a source that renders on request cannot be stale
-  EXPECT_EQ(health_verdict(in), "");
+  EXPECT_TRUE(health_verdict(in).healthy());
   in.robot_link_error = "no answer within 500 ms";
-  EXPECT_THAT(health_verdict(in), HasSubstr("robot link: no answer"));
+  EXPECT_EQ(health_verdict(in).problem, HealthProblem::robot_link);
+  EXPECT_THAT(health_verdict(in).reason, HasSubstr("robot link: no answer"));
 }
 
 TEST(Health, AStaleFrameIsTenFramePeriodsAndTheLatencyButNeverUnderASecond) {
