@@ -7,7 +7,8 @@
 #include "app/commands/commands.hpp"
 #include "lib/common/log.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   CLI::App app{
       "parapick " PARAPICK_VERSION
       " - eye-in-hand pick and place on parallelogram markers (Shih & Lee, Sensors 2018).\n"
@@ -50,4 +51,18 @@ int main(int argc, char** argv) {
     return parapick::app::kExitBadInput;
   }
   return exit_code;
+}
+}  // namespace
+
+// What escapes run() (an allocation failing while the command line is built, say) is reported and
+// is exit status 2, never std::terminate.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "parapick: error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "parapick: error: an unknown exception\n";
+  }
+  return 2;
 }

@@ -51,8 +51,6 @@ void ConsoleProgress::emit(const cell::Event& e) noexcept {
                                        e.truth->lateral_mm, e.truth->depth_mm, e.truth->tilt_deg,
                                        e.truth->yaw_deg)
                          : "");
-    else if (!e.outcome.empty() && e.kind == K::step)
-      log_->warn("{}: {}: {}", head, e.outcome, e.message);
     else if (e.kind == K::pick || e.kind == K::place)
       log_->info("{}: {}", head, e.kind == K::pick ? "picked" : "placed");
     else if (e.kind == K::placed && e.placed)
@@ -66,7 +64,7 @@ void ConsoleProgress::emit(const cell::Event& e) noexcept {
                     ? fmt::format(", released with a learned {:.3f} mm / {:.3f} deg",
                                   e.placement_correction->mm(), e.placement_correction->deg())
                     : "");
-    else if (e.kind == K::placed)
+    else if (e.kind == K::placed || (e.kind == K::step && !e.outcome.empty()))
       log_->warn("{}: {}: {}", head, e.outcome, e.message);
     else if (e.kind == K::operation_end) {
       if (e.outcome == "ok")

@@ -78,7 +78,7 @@ struct ControlServer::Session : std::enable_shared_from_this<Session> {
           self->reply(self->handler(line), true);
         });
   }
-  void reply(Json j, bool keep) {
+  void reply(const Json& j, bool keep) {
     out = j.dump() + "\n";
     asio::async_write(
         socket, asio::buffer(out),

@@ -12,7 +12,7 @@ namespace parapick::app {
 
 RunProgress::RunProgress(std::string path, config::RunState base,
                          std::optional<cell::EventKind> fail_at)
-    : path_(std::move(path)), state_(std::move(base)), fail_at_(std::move(fail_at)) {}
+    : path_(std::move(path)), state_(std::move(base)), fail_at_(fail_at) {}
 
 void RunProgress::emit(const cell::Event& e) noexcept {
   std::lock_guard write_lock(write_mutex_);

@@ -26,7 +26,8 @@ bool parse_exception(const std::string& text, parapick::drivers::FakeHiwinFaults
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   using namespace parapick;
   CLI::App app{
       "parapick-fake-hiwin - a fake HIWIN HRSS controller serving the Modbus TCP register map on "
@@ -128,4 +129,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   return 0;
+}
+}  // namespace
+
+// What escapes run() (an allocation failing while the command line is built, say) is reported and
+// is exit status 2, never std::terminate.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "parapick-fake-hiwin: error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "parapick-fake-hiwin: error: an unknown exception\n";
+  }
+  return 2;
 }

@@ -72,7 +72,7 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   std::vector<std::shared_ptr<asio::steady_timer>> timers;
   bool stopped = false;
 
-  Impl(config::HiwinConfig mp, FakeHiwinOptions o)
+  Impl(config::HiwinConfig mp, const FakeHiwinOptions& o)
       : map(std::move(mp)), options(o), rest_pose(o.start), forced_state(o.motion_state_at_start) {}
 
   // --- the simulated arm (m held)
@@ -412,11 +412,14 @@ struct FakeHiwinController::Impl : std::enable_shared_from_this<Impl> {
   }
 };
 
-FakeHiwinController::FakeHiwinController(config::HiwinConfig map, FakeHiwinOptions options)
+FakeHiwinController::FakeHiwinController(config::HiwinConfig map, const FakeHiwinOptions& options)
     : impl_(std::make_shared<Impl>(std::move(map), options)) {}
 
 FakeHiwinController::~FakeHiwinController() {
-  shutdown();
+  try {
+    shutdown();
+  } catch (...) {  // a destructor must not throw; the io thread is joined or gone either way
+  }
 }
 
 void FakeHiwinController::start() {

@@ -72,7 +72,7 @@ struct LoggedRequest {
 
 class FakeHiwinController {
  public:
-  FakeHiwinController(config::HiwinConfig map, FakeHiwinOptions options);
+  FakeHiwinController(config::HiwinConfig map, const FakeHiwinOptions& options);
   ~FakeHiwinController();
   FakeHiwinController(const FakeHiwinController&) = delete;
   FakeHiwinController& operator=(const FakeHiwinController&) = delete;

@@ -43,7 +43,7 @@ void Recorder::log(const config::Interaction& i) {
 
 std::string Recorder::store_frame(const cv::Mat& bgr) {
   std::lock_guard lock(mutex_);
-  const std::string name = fmt::format("frames/{:06d}.png", ++frames_);
+  std::string name = fmt::format("frames/{:06d}.png", ++frames_);
   drivers::write_image((fs::path(dir_) / name).string(), bgr);
   return name;
 }

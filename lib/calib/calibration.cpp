@@ -154,9 +154,9 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<View>& views, const Ches
     for (std::size_t c = 0; c < projected.size(); ++c) {
       const cv::Point2f d = projected[c] - image[i][c];
       sum += d.dot(d);
-      const int cu = std::clamp(static_cast<int>(image[i][c].x * 4 / width_px), 0, 3);
-      const int cv_ = std::clamp(static_cast<int>(image[i][c].y * 4 / height_px), 0, 3);
-      cells[cv_ * 4 + cu] = true;
+      const int col = std::clamp(static_cast<int>(image[i][c].x * 4 / width_px), 0, 3);
+      const int row = std::clamp(static_cast<int>(image[i][c].y * 4 / height_px), 0, 3);
+      cells[row * 4 + col] = true;
     }
     r.view_rms_px.push_back(std::sqrt(sum / projected.size()));
     cv::Mat rot;

@@ -68,6 +68,7 @@ std::optional<std::vector<cv::Point2f>> find_chessboard(const cv::Mat& bgr,
   // Orientation: OpenCV may start at either end. The square outside the first corner is black.
   const auto board_pts = board.object_points();
   std::vector<cv::Point2f> planar;
+  planar.reserve(board_pts.size());
   for (const auto& p : board_pts) planar.emplace_back(p.x, p.y);
   auto mean_at = [&](const std::vector<cv::Point2f>& img, cv::Point2f board_xy) {
     const cv::Mat h = cv::findHomography(planar, img);
@@ -200,11 +201,11 @@ std::vector<BoardRect> charuco_drawing(const Charuco& b) {
   for (const auto& m : board->objPoints) {
     const int cx = static_cast<int>((m[0].x + m[2].x) / 2 / s),
               cy = static_cast<int>((m[0].y + m[2].y) / 2 / s);
-    has_marker[static_cast<std::size_t>(cy * b.cols + cx)] = true;
+    has_marker[static_cast<std::size_t>(cy) * b.cols + cx] = true;
   }
   for (int y = 0; y < b.rows; ++y)
     for (int x = 0; x < b.cols; ++x)
-      if (!has_marker[static_cast<std::size_t>(y * b.cols + x)])
+      if (!has_marker[static_cast<std::size_t>(y) * b.cols + x])
         out.push_back({x * s, y * s, (x + 1) * s, (y + 1) * s, true});
   const int n = board->dictionary->markerSize;
   for (std::size_t i = 0; i < board->objPoints.size(); ++i) {

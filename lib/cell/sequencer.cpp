@@ -505,7 +505,7 @@ std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_releas
 
 std::optional<Sequencer::Failure> Sequencer::release_at(
     const PartEntry& part, const TargetEntry& target, const Station& viewed,
-    const Aligned& at_target, PlaceReport& report, Event ev, Placed& placed, bool repicked) {
+    const Aligned& at_target, PlaceReport& report, const Event& ev, Placed& placed, bool repicked) {
   const auto& pl = cell_.placement;
   // A part picked up again from the target by a placed_off retry is carried a few mm, not from
   // its supply, so what the releases after a supply pick do is not what its release does (with

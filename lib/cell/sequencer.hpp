@@ -246,7 +246,8 @@ class Sequencer {
   std::optional<Failure> release_at(const config::PartEntry& part,
                                     const config::TargetEntry& target,
                                     const config::Station& viewed, const Aligned& at_target,
-                                    PlaceReport& report, Event ev, Placed& placed, bool repicked);
+                                    PlaceReport& report, const Event& ev, Placed& placed,
+                                    bool repicked);
   /// Back at the pose that aligned to the target: the part's marker against where it should be.
   std::variant<Placed, Failure> look_after_release(const config::PartEntry& part,
                                                    const config::TargetEntry& target,

@@ -66,7 +66,7 @@ void Json::write(std::string& out, int indent, int level) const {
   auto newline = [&](int lvl) {
     if (indent >= 0) {
       out += '\n';
-      out.append(static_cast<std::size_t>(indent * lvl), ' ');
+      out.append(static_cast<std::size_t>(indent) * static_cast<std::size_t>(lvl), ' ');
     }
   };
   if (std::holds_alternative<std::nullptr_t>(v_)) {

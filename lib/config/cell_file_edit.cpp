@@ -81,7 +81,9 @@ void set_key(std::vector<std::string>& lines, const std::string& section, const 
     while (j < end && !blank_or_comment(lines[j]) && indent_of(lines[j]) > ind) ++j;
     lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i + 1),
                 lines.begin() + static_cast<std::ptrdiff_t>(j));
-    lines[i] = std::string(ind, ' ') + key + ": " + value + comment;
+    std::string line(ind, ' ');
+    line.append(key).append(": ").append(value).append(comment);
+    lines[i] = std::move(line);
     return;
   }
   // Not there: after the section's last non-blank line.
@@ -121,7 +123,7 @@ std::string with_camera_calibration(const std::string& name, const std::string& 
     d += (i ? ", " : "") + number(c.distortion[i]);
   set_key(lines, "camera", "distortion", d + "]");
   if (with_response) set_key(lines, "camera", "response", response_yaml(c.response));
-  const std::string out = joined(lines);
+  std::string out = joined(lines);  // not const: returned by move
   const CellConfig back = load_cell_text(name, out);
   const auto& b = back.camera;
   auto same = [](double x, double y) {
@@ -151,7 +153,7 @@ std::string with_hand_eye(const std::string& name, const std::string& text,
       lines, "hand_eye", "tool_T_cam",
       fmt::format("{{xyz_mm: [{}, {}, {}], abc_deg: [{}, {}, {}]}}", number(p.x_mm), number(p.y_mm),
                   number(p.z_mm), number(p.a_deg), number(p.b_deg), number(p.c_deg)));
-  const std::string out = joined(lines);
+  std::string out = joined(lines);  // not const: returned by move
   const CellConfig back = load_cell_text(name, out);
   if ((back.tool_T_cam.translation() - tool_T_cam.translation()).norm() > 1e-6 ||
       !back.tool_T_cam.rotation().isApprox(tool_T_cam.rotation(), 1e-6))
@@ -164,7 +166,7 @@ std::string with_strategy(const std::string& name, const std::string& text,
                           const std::string& strategy) {
   auto lines = lines_of(text);
   set_key(lines, "strategy", "name", strategy);
-  const std::string out = joined(lines);
+  std::string out = joined(lines);  // not const: returned by move
   (void)load_cell_text(name, out);
   return out;
 }
@@ -180,7 +182,7 @@ std::string with_check_observation(const std::string& name, const std::string& t
                       number(r(0, 0)), number(r(0, 1)), number(r(0, 2)), number(r(1, 0)),
                       number(r(1, 1)), number(r(1, 2)), number(r(2, 0)), number(r(2, 1)),
                       number(r(2, 2)), number(t.x()), number(t.y()), number(t.z())));
-  const std::string out = joined(lines);
+  std::string out = joined(lines);  // not const: returned by move
   const CellConfig back = load_cell_text(name, out);
   if (!back.check || !back.check->expected_cam_T_marker ||
       (back.check->expected_cam_T_marker->translation() - t).norm() > 1e-6)

@@ -186,7 +186,7 @@ JobConfig read_job(const Node& root, const std::string& path) {
         job.sim_robot_error_moves.push_back(f->at(i).int_in(1, 1000000));
     }
     auto part_named = [&](const Node& n) {
-      const std::string name = n.as_string();
+      std::string name = n.as_string();
       if (!job.find_part(name))
         n.fail(
             fmt::format("'{}' is not a part of this job: known are {}", name, names_of(job.parts)));

@@ -15,8 +15,8 @@ std::string join_path(const std::string& base, const std::string& key) {
 }
 }  // namespace
 
-Node::Node(YAML::Node node, std::string file, std::string path, YAML::Mark fallback)
-    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)), fallback_(fallback) {}
+Node::Node(const YAML::Node& node, std::string file, std::string path, YAML::Mark fallback)
+    : node_(node), file_(std::move(file)), path_(std::move(path)), fallback_(fallback) {}
 
 Node Node::load_file(const std::string& file) {
   std::ifstream in(file);

@@ -14,9 +14,10 @@
 
 namespace parapick::config::detail {
 
+// NOLINTNEXTLINE(bugprone-exception-escape): YAML::Node has no noexcept move; nor has this.
 class Node {
  public:
-  Node(YAML::Node node, std::string file, std::string path,
+  Node(const YAML::Node& node, std::string file, std::string path,
        YAML::Mark fallback = YAML::Mark::null_mark());
 
   /// Parses a whole file; throws ConfigError for a missing, unreadable or malformed file.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -86,7 +87,7 @@ PoseResidual residual(const Pose& cam_T_marker, const Pose& cam_T_goal, double s
 }
 
 Alignment::Alignment(AlignmentConfig config, vision::AlignmentGoal goal, vision::CameraModel camera)
-    : config_(config),
+    : config_(std::move(config)),
       goal_(goal),
       camera_(std::move(camera)),
       cam_T_goal_(control::cam_T_goal(goal)) {}

@@ -20,6 +20,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "lib/geometry/pose.hpp"
 
@@ -60,7 +61,7 @@ class CorrectionTable {
 
   void clear() { entries_.clear(); }
   const std::map<std::string, LearnedCorrection>& entries() const { return entries_; }
-  void set(const std::string& key, LearnedCorrection c) { entries_[key] = c; }
+  void set(const std::string& key, LearnedCorrection c) { entries_[key] = std::move(c); }
   const LearnConfig& config() const { return config_; }
 
  private:

@@ -41,7 +41,8 @@ std::vector<Patch> marker_patches(const vision::MarkerSpec& spec,
   out.push_back(ground);
 
   // The label, in the content's own coordinates: u along p1->p2, v along p2->p3, both 0..1.
-  const Eigen::Vector2d o = inner[0], eu = inner[1] - inner[0], ev = inner[3] - inner[0];
+  const Eigen::Vector2d& o = inner[0];
+  const Eigen::Vector2d eu = inner[1] - inner[0], ev = inner[3] - inner[0];
   auto at = [&](double u, double v) -> Eigen::Vector2d { return o + u * eu + v * ev; };
   // The key's places in every orientation, and a margin around them, stay clear.
   std::vector<Eigen::Vector2d> keep_clear;

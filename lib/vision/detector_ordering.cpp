@@ -71,6 +71,7 @@ std::optional<MarkerDetection> order_and_check(
     std::sort(sorted.begin(), sorted.end());
     const double ground = 0.5 * (sorted[1] + sorted[2]);
     std::vector<std::pair<double, int>> scores;
+    scores.reserve(valid.size());
     for (const auto& o : valid) scores.emplace_back(std::abs(at[o.shift] - ground), o.shift);
     std::sort(scores.rbegin(), scores.rend());
     const double best = scores[0].first;
@@ -115,8 +116,8 @@ std::optional<MarkerDetection> order_and_check(
   } else {
     double best = 1e18;
     for (const auto& o : valid) {
-      const Vector2d p1 = und[o.shift];
-      const Vector2d p2 = und[(o.shift + 1) % 4];
+      const Vector2d& p1 = und[o.shift];
+      const Vector2d& p2 = und[(o.shift + 1) % 4];
       const double e5 =
           geometry::wrap_angle(std::atan2(p2.y() - p1.y(), p2.x() - p1.x()) - hints.goal_angle_rad);
       if (std::abs(e5) < best - 1e-12) {

@@ -211,8 +211,8 @@ SideSamples sample_side(const cv::Mat& img, const ContrastChannel& ch,
                         const std::vector<Vector2d>& curve, const Vector2d& inside, int half,
                         double skip_a_px, double skip_b_px, double min_step) {
   SideSamples out;
-  const Vector2d a = curve.front();
-  const Vector2d b = curve.back();
+  const Vector2d& a = curve.front();
+  const Vector2d& b = curve.back();
   const Vector2d d = b - a;
   const bool horizontal = std::abs(d.x()) >= std::abs(d.y());
   const int along = horizontal ? 0 : 1;
@@ -300,7 +300,7 @@ Band band_across_sides(const Corners& coarse, const MarkerSpec& spec, int dec) {
     const double area = std::abs(spec.area_mm2());
     const double width_mm = std::max(area / (pm[1] - pm[0]).norm(), area / (pm[2] - pm[1]).norm());
     for (int s = 0; s < 4; ++s) {
-      const Vector2d a = coarse[s], b = coarse[(s + 1) % 4];
+      const Vector2d &a = coarse[s], &b = coarse[(s + 1) % 4];
       const Vector2d m = 0.5 * (coarse[(s + 2) % 4] + coarse[(s + 3) % 4]);
       const Vector2d d = (b - a).normalized();
       const double across_px = std::abs(d.x() * (m - a).y() - d.y() * (m - a).x());
@@ -326,8 +326,8 @@ SideColours side_colours(const cv::Mat& bgr, const Corners& coarse, const Vector
                          const Band& band, int dec, const std::array<float, 256>& linear) {
   SideColours sc;
   for (int s = 0; s < 4; ++s) {
-    const Vector2d a = coarse[s];
-    const Vector2d b = coarse[(s + 1) % 4];
+    const Vector2d& a = coarse[s];
+    const Vector2d& b = coarse[(s + 1) % 4];
     Vector2d nrm(-(b - a).y(), (b - a).x());
     nrm.normalize();
     if (nrm.dot(centre - a) < 0) nrm = -nrm;
