@@ -2,6 +2,8 @@
 # Units are in every key's name: mm, px, degrees (YAML only), seconds. Poses are
 # {xyz_mm: [x, y, z], abc_deg: [A, B, C]} with HIWIN's R = Rz(C) Ry(B) Rx(A).
 
+# cell_name: cell-07          # in every logged event and in `review --by-cell`; default: the host name
+
 camera:
   # The configured (calibrated) model; the defaults are the paper's Table 1 (720 x 1280 portrait).
   image_size_px: [720, 1280]          # width, height

@@ -337,10 +337,12 @@ void read_sim(const Node& s, SimConfig& sim, const vision::CameraModel& configur
 
 namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
-  root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy",
-                  "limits", "recovery", "logging", "check", "sim", "service", "placement"});
+  root.only_keys({"cell_name", "camera", "capture", "detector", "hand_eye", "robot", "hiwin",
+                  "strategy", "limits", "recovery", "logging", "check", "sim", "service",
+                  "placement"});
   CellConfig cfg;
   cfg.source = path;
+  cfg.cell_name = detail::read_cell_name(root.find("cell_name"));
   cfg.camera = detail::read_camera(root.at("camera"));
   if (const auto c = root.find("capture")) read_capture(*c, cfg.capture, cfg.camera);
   if (const auto d = root.find("detector")) read_detector(*d, cfg.detector);

@@ -92,6 +92,9 @@ struct PlacementConfig {
 
 struct CellConfig {
   std::string source;
+  /// `cell_name`: which cell this is, in every event it logs (the `cell` key) and in `parapick
+  /// review --by-cell`. [A-Za-z0-9._-], 1 to 64; default the host name.
+  std::string cell_name;
   vision::CameraModel camera;
   CaptureConfig capture;  ///< where frames come from on the real cell
   vision::DetectorOptions detector;

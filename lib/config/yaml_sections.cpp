@@ -6,6 +6,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include <unistd.h>
+
 #include "lib/geometry/hiwin_abc.hpp"
 
 namespace parapick::config::detail {
@@ -247,6 +249,32 @@ geometry::Pose read_matrix_pose(const Node& n) {
         "and det = +1",
         off, m.determinant()));
   return geometry::make_pose(geometry::nearest_rotation(m), read_vec3(n.at("t_mm")));
+}
+
+namespace {
+constexpr std::size_t kCellNameMax = 64;
+bool cell_name_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+         c == '_' || c == '-';
+}
+}  // namespace
+
+std::string read_cell_name(const std::optional<Node>& n) {
+  if (!n) {
+    char host[256] = {};
+    std::string name = ::gethostname(host, sizeof host - 1) == 0 ? host : "";
+    if (name.size() > kCellNameMax) name.resize(kCellNameMax);
+    for (char& c : name)
+      if (!cell_name_char(c)) c = '_';
+    return name.empty() ? "cell" : name;
+  }
+  constexpr const char* kAllowed =
+      "1 to 64 letters, digits, '.', '_' or '-' (e.g. cell-07), or leave it out for the host name";
+  if (!n->is_scalar()) n->fail(fmt::format("'{}' is not allowed: {}", n->text(), kAllowed));
+  const std::string v = n->as_string();
+  if (v.empty() || v.size() > kCellNameMax || !std::all_of(v.begin(), v.end(), cell_name_char))
+    n->fail(fmt::format("'{}' is not allowed: {}", v, kAllowed));
+  return v;
 }
 
 }  // namespace parapick::config::detail

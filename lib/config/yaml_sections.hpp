@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <opencv2/core.hpp>
+#include <optional>
+#include <string>
 
 #include "lib/sim/scene.hpp"
 
@@ -35,5 +37,9 @@ Eigen::Vector3d read_vec3(const Node& n);
 geometry::Pose read_matrix_pose(const Node& n);
 /// The cell file's `hiwin:` section over the defaults already in `c`.
 void read_hiwin(const Node& h, HiwinConfig& c);
+/// The cell file's `cell_name` (`n`, absent: the host name): 1 to 64 of the characters
+/// [A-Za-z0-9._-], so that it reads the same in the event log, a Prometheus label and a report.
+/// A host name is made to fit: other characters become '_', and "cell" stands for none.
+std::string read_cell_name(const std::optional<Node>& n);
 
 }  // namespace parapick::config::detail

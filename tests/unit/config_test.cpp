@@ -2,6 +2,7 @@
 // key path, the value seen and what is allowed.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -460,6 +461,37 @@ TEST(CellFile, ServiceResumeAfterCrashIsOperatorUnlessSaidOtherwise) {
   EXPECT_THAT(error_of([&] { load_cell_file(f); }),
               AllOf(HasSubstr("service.resume_after_crash: 'always' is not allowed: operator"),
                     HasSubstr("automatic")));
+}
+
+TEST(CellFile, CellNameIsTheHostNameUnlessGivenAndOnlyOfSafeCharacters) {
+  TempDir d;
+  char host[256] = {};
+  ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+  EXPECT_EQ(load_cell_file(d.write("a.yaml", kCamera)).cell_name, std::string(host));
+  auto f = d.write("b.yaml", std::string(kCamera) + "cell_name: cell-07.hall_B\n");
+  EXPECT_EQ(load_cell_file(f).cell_name, "cell-07.hall_B");
+  // Each bad value: the file, its line, the key, the value seen and what is allowed.
+  const std::pair<const char*, const char*> bad[] = {
+      {"cell_name: \"\"", "cell_name: '' is not allowed: 1 to 64 letters, digits"},
+      {"cell_name: \"cell 7\"", "cell_name: 'cell 7' is not allowed: 1 to 64 letters, digits"},
+      {"cell_name: c\u00e9ll", "is not allowed"},
+      {"cell_name: a/b", "cell_name: 'a/b' is not allowed"},
+      {"cell_name: [a, b]", "cell_name: '[a, b]' is not allowed"},
+      {"cell_name: {a: 1}", "is not allowed"},
+  };
+  for (const auto& [yaml, want] : bad) {
+    f = d.write("c.yaml", std::string(kCamera) + yaml + "\n");
+    const std::string e = error_of([&] { load_cell_file(f); });
+    EXPECT_THAT(e, AllOf(HasSubstr(f + ":4:"), HasSubstr(want), HasSubstr("'.', '_' or '-'")))
+        << yaml;
+  }
+  // A key without a value is left out, as everywhere in the file: the host name.
+  f = d.write("n.yaml", std::string(kCamera) + "cell_name:\n");
+  EXPECT_EQ(load_cell_file(f).cell_name, std::string(host));
+  f = d.write("d.yaml", std::string(kCamera) + "cell_name: " + std::string(65, 'x') + "\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("1 to 64"));
+  f = d.write("e.yaml", std::string(kCamera) + "cell_name: " + std::string(64, 'x') + "\n");
+  EXPECT_EQ(load_cell_file(f).cell_name, std::string(64, 'x'));
 }
 
 TEST(CellFile, TransfersHaveACapToo) {
