@@ -38,6 +38,7 @@ Json to_json(const Event& e) {
   if (e.time.time_since_epoch().count() != 0) o.set("time", common::iso_utc_ms(e.time));
   o.set("t_s", e.t_s);
   o.set("kind", std::string(to_string(e.kind)));
+  if (!e.cell.empty()) o.set("cell", e.cell);
   if (e.operation >= 0) {
     o.set("cycle", e.cycle);
     o.set("operation", e.operation);
@@ -104,6 +105,7 @@ std::string canonical_event_line(const Event& e) {
   c.truth.reset();
   c.placed_truth.reset();
   c.message.clear();
+  c.cell.clear();
   return to_json(c).dump();
 }
 

@@ -16,7 +16,8 @@
 //   marker's frame; mm is the distance in the target's plane, deg the turn about its normal),
 //   placed_truth {t_mm [x, y], mm, deg} (placed, simulation only: the same by the truth),
 //   placement_correction {t_mm [x, y], deg, samples} (placed: the learned offset the release was
-//   commanded with).
+//   commanded with), cell (the cell file's cell_name: which cell wrote it; absent in logs written
+//   before it existed).
 // New keys may be added within version 1; a key's meaning never changes without a new version.
 // The strings of kind, phase and state: one table each, event_vocabulary.hpp and
 // lib/control/align_state.hpp.
@@ -67,11 +68,13 @@ struct Event {
   double duration_s = -1.0;
   std::string outcome;
   std::string message;
+  std::string cell;  ///< the cell file's cell_name; empty: not written
 };
 
 common::Json to_json(const Event& e);
 /// The event as a recording keeps it and replay compares it (lib/config/recording_file.hpp,
-/// events.jsonl): without t_s, compute_ms, truth, placed_truth and message.
+/// events.jsonl): without t_s, compute_ms, truth, placed_truth, message and cell (a recording
+/// replays the same on another cell).
 std::string canonical_event_line(const Event& e);
 
 class EventSink {

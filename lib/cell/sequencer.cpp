@@ -166,6 +166,7 @@ double Sequencer::elapsed_s() const {
 void Sequencer::emit(Event e) {
   e.t_s = elapsed_s();
   e.time = std::chrono::system_clock::now();
+  e.cell = cell_.cell_name;
   events_.emit(e);
 }
 

@@ -96,8 +96,9 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
-  SimRun run(shipped_cell(control::Strategy::fast),
-             load_job_file(source_path("config/jobs/demo.yaml")));
+  CellConfig cell = shipped_cell(control::Strategy::fast);
+  cell.cell_name = "cell-07";
+  SimRun run(cell, load_job_file(source_path("config/jobs/demo.yaml")));
   const JobReport r = run.run();
   ASSERT_EQ(r.operations.size(), 3u);
   EXPECT_FALSE(r.stopped);
@@ -122,6 +123,14 @@ TEST(DemoJob, AllThreeOperationsSucceedAndThePartsEndUpOnTheirTargets) {
   EXPECT_EQ(run.sink.count(EventKind::job_end, "done"), 1);
   const auto summary = to_json(r, "fast", 1).dump();
   EXPECT_NE(summary.find("\"succeeded\":3"), std::string::npos);
+  // Every event names its cell in the log; what replay compares does not, so that a recording
+  // replays the same on another cell.
+  ASSERT_FALSE(run.sink.events.empty());
+  for (const auto& e : run.sink.events) {
+    EXPECT_EQ(e.cell, "cell-07") << to_string(e.kind);
+    EXPECT_NE(to_json(e).dump().find(R"("cell":"cell-07")"), std::string::npos);
+    EXPECT_EQ(canonical_event_line(e).find("cell-07"), std::string::npos);
+  }
 }
 
 // --- Restocking between cycles (issue 18, item 0) ---------------------------------------------
