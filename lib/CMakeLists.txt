@@ -74,7 +74,8 @@ parapick_target_defaults(parapick_calib)
 
 # The shift review: event logs in, summary, JSON and an HTML report out.
 add_library(parapick_review STATIC review/calendar.cpp review/reading.cpp review/statistics.cpp
-  review/text_output.cpp review/json_output.cpp review/html_output.cpp review/plot_axes.cpp)
+  review/cells.cpp review/text_output.cpp review/json_output.cpp review/html_output.cpp
+  review/html_cells.cpp review/html_parts.cpp review/plot_axes.cpp)
 target_include_directories(parapick_review PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_review PUBLIC parapick_common PRIVATE fmt::fmt Threads::Threads)
 parapick_target_defaults(parapick_review)

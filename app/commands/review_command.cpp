@@ -1,6 +1,6 @@
-// parapick review LOGS...|DIR [--since T] [--until T] [--shift HH:MM-HH:MM] [--json] [--html
-// REPORT.html] The shift review of lib/review: a terminal summary, JSON for other programs, or an
-// HTML report.
+// parapick review LOGS...|DIR... [--since T] [--until T] [--shift HH:MM-HH:MM] [--by-cell] [--json]
+// [--html REPORT.html] The shift review of lib/review: a terminal summary, JSON for other programs,
+// or an HTML report.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -20,8 +20,28 @@ namespace {
 struct ReviewOptions {
   std::vector<std::string> paths;
   std::string since, until, shift, html;
-  bool json = false;
+  bool json = false, by_cell = false;
 };
+
+template <typename Page>
+int write_html(const ReviewOptions& opt, Page page) {
+  return guard_command("parapick review", Blame::input, [&] {
+    if (!opt.html.empty()) common::write_file_atomically(opt.html, page());
+    return kExitOk;
+  });
+}
+
+int by_cell(const ReviewOptions& opt, const review::Review& r) {
+  const std::vector<review::CellReview> cells = review::split_by_cell(r);
+  const int written = write_html(opt, [&] { return review::to_html(r, cells); });
+  if (written != kExitOk) return written;
+  if (opt.json)
+    std::cout << review::to_json(cells).dump(2) << "\n";
+  else
+    std::cout << review::to_text(r, cells)
+              << (opt.html.empty() ? "" : "report: " + opt.html + "\n");
+  return kExitOk;
+}
 
 int run_review_command(const ReviewOptions& opt) {
   review::Filter f;
@@ -54,17 +74,24 @@ int run_review_command(const ReviewOptions& opt) {
       std::cerr << fmt::format("parapick review: {}: no such file or directory\n", p);
       return kExitBadInput;
     }
+  if (opt.by_cell)  // each directory is a cell (or several): one without a log is a mistake
+    for (const auto& p : opt.paths)
+      if (std::filesystem::is_directory(p) && review::log_files(p).empty()) {
+        std::cerr << fmt::format(
+            "parapick review: {}: no event log in it (events-*.jsonl); --by-cell needs a log in "
+            "every directory given\n",
+            p);
+        return kExitBadInput;
+      }
   const review::Review r = review::read_logs(opt.paths, f);
   if (r.files.empty()) {
     std::cerr << "parapick review: no event log found (events-*.jsonl in the directories given, or "
                  "files)\n";
     return kExitBadInput;
   }
+  if (opt.by_cell) return by_cell(opt, r);
   const review::Summary s = review::summarize(r);
-  const int written = guard_command("parapick review", Blame::input, [&] {
-    if (!opt.html.empty()) common::write_file_atomically(opt.html, review::to_html(r, s));
-    return kExitOk;
-  });
+  const int written = write_html(opt, [&] { return review::to_html(r, s); });
   if (written != kExitOk) return written;
   if (opt.json)
     std::cout << review::to_json(r, s).dump(2) << "\n";
@@ -100,6 +127,9 @@ void add_review_command(CLI::App& app, int& exit_code) {
       "Print JSON (operations, succeeded, failed, failures_by_reason, cycle_time_s, ...)");
   cmd->add_option("--html", opt->html,
                   "Also write a self-contained HTML report with plots and failure snapshots");
+  cmd->add_flag("--by-cell", opt->by_cell,
+                "One row per cell (an event's cell_name, or its log directory's name for older "
+                "logs); with --json {\"cells\": [...]}, with --html the cells side by side");
   cmd->callback([opt, &exit_code] { exit_code = run_review_command(*opt); });
 }
 

@@ -9,39 +9,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "lib/review/html_parts.hpp"
 #include "lib/review/plot_axes.hpp"
 #include "lib/review/review.hpp"
 
 namespace parapick::review {
 
 namespace {
-
-constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c",
-                                    "#9467bd", "#ff7f0e", "#17becf"};
-
-std::string esc(const std::string& s) {
-  std::string o;
-  o.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
 
 std::string base64(const std::string& in) {
   static constexpr char t[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -72,72 +46,6 @@ std::string fmt_value(double v) {
   if (a < 1) return fmt::format("{:.3g}", v);
   return fmt::format("{:.4g}", v);
 }
-
-struct LegendEntry {
-  std::string colour, label;
-  bool line = false, dashed = false;  // the swatch: a line (maybe dashed) or a dot
-};
-
-/// A plot area with axes, ticks and labels, and a legend in a column right of the frame, where
-/// it hides no data; maps data to pixels. Set the axes before drawing: px and py read them.
-struct Chart {
-  static constexpr int kLegendWidth = 150, kDateRow = 12;
-  Axis x, y;
-  int w = 460, h = 260;  // the frame's box and margins; a legend widens the SVG beyond w
-  int l = 58, r = 12, t = 28, b = 42;
-  std::string title, xlabel, ylabel;
-  std::vector<LegendEntry> legend;
-  std::ostringstream body;
-
-  bool dated() const {
-    return std::any_of(x.ticks.begin(), x.ticks.end(),
-                       [](const AxisTick& k) { return !k.date.empty(); });
-  }
-  int base() const { return h - b - (dated() ? kDateRow : 0); }  // the frame's bottom edge
-  double px(double v) const { return l + (v - x.lo) / (x.hi - x.lo) * (w - l - r); }
-  double py(double v) const { return base() - (v - y.lo) / (y.hi - y.lo) * (base() - t); }
-  std::string svg() const {
-    std::ostringstream o;
-    const int full = w + (legend.empty() ? 0 : kLegendWidth), bottom = base();
-    o << fmt::format(R"(<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{0}" )"
-                     R"(height="{1}" viewBox="0 0 {0} {1}" role="img">)",
-                     full, h);
-    o << fmt::format(R"(<text x="{}" y="18" class="title">{}</text>)", l, esc(title));
-    o << fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" class="frame"/>)", l, t,
-                     w - l - r, bottom - t);
-    for (const AxisTick& k : x.ticks) {
-      o << fmt::format(
-          R"(<line x1="{0:.1f}" y1="{1}" x2="{0:.1f}" y2="{2}" class="tick"/>)"
-          R"(<text x="{0:.1f}" y="{3}" class="tl {4}" text-anchor="middle">{5}</text>)",
-          px(k.at), bottom, bottom + 4, bottom + 16, x.clock ? "t" : "x", esc(k.label));
-      if (!k.date.empty())
-        o << fmt::format(R"(<text x="{:.1f}" y="{}" class="tl d" text-anchor="middle">{}</text>)",
-                         px(k.at), bottom + 16 + kDateRow, esc(k.date));
-    }
-    for (const AxisTick& k : y.ticks)
-      o << fmt::format(R"(<line x1="{0}" y1="{1:.1f}" x2="{2}" y2="{1:.1f}" class="grid"/>)"
-                       R"(<text x="{3}" y="{4:.1f}" class="tl y" text-anchor="end">{5}</text>)",
-                       l, py(k.at), w - r, l - 5, py(k.at) + 4, esc(k.label));
-    o << fmt::format(R"(<text x="{}" y="{}" class="al" text-anchor="middle">{}</text>)",
-                     (l + w - r) / 2, h - 6, esc(xlabel));
-    o << fmt::format(R"svg(<text x="14" y="{0}" class="al" text-anchor="middle" )svg"
-                     R"svg(transform="rotate(-90 14 {0})">{1}</text>)svg",
-                     (t + bottom) / 2, esc(ylabel));
-    for (std::size_t i = 0; i < legend.size(); ++i) {
-      const LegendEntry& e = legend[i];
-      const int lx = w, ly = t + 12 + 18 * static_cast<int>(i);
-      if (e.line)
-        o << fmt::format(
-            R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="2"{}/>)", lx, ly - 4,
-            lx + 18, ly - 4, e.colour, e.dashed ? R"( stroke-dasharray="6 3")" : "");
-      else
-        o << fmt::format(R"(<circle cx="{}" cy="{}" r="3" fill="{}"/>)", lx + 9, ly - 4, e.colour);
-      o << fmt::format(R"(<text x="{}" y="{}" class="lg">{}</text>)", lx + 24, ly, esc(e.label));
-    }
-    o << body.str() << "</svg>";
-    return o.str();
-  }
-};
 
 std::string histogram(const std::vector<double>& v, const std::string& title,
                       const std::string& xlabel, int bins) {
@@ -307,20 +215,7 @@ std::string read_bytes(const std::string& path) {
 
 std::string to_html(const Review& r, const Summary& s) {
   std::ostringstream o;
-  o << R"(<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>parapick shift review</title><style>
-body{font:14px/1.4 system-ui,sans-serif;margin:24px;color:#222;max-width:1400px}
-h1{font-size:22px;margin:0 0 4px}h2{font-size:17px;margin:24px 0 8px;border-bottom:1px solid #ccc}
-table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #eee;text-align:left}
-.warn{background:#fff3cd;border:1px solid #e0b000;padding:8px 12px;margin:12px 0}
-.plots{display:flex;flex-wrap:wrap;gap:12px}.plot{background:#fafafa;border:1px solid #ddd}
-.plot .title{font-weight:600;font-size:13px}.plot .frame{fill:none;stroke:#888}.plot .grid{stroke:#e4e4e4}
-.plot .tick{stroke:#888}.plot .tl{font-size:10px;fill:#555}.plot .al{font-size:11px;fill:#333}
-.plot .lg{font-size:11px;fill:#333}.beside{display:flex;gap:16px;align-items:flex-start}
-.beside>.plots{flex:1 1 auto}.legend{flex:0 0 280px;font-size:12px;line-height:1.7}
-.legend div{padding-left:30px;text-indent:-30px}.legend .nw{white-space:nowrap}
-.gallery{display:flex;flex-wrap:wrap;gap:12px}.snap{width:300px;border:1px solid #ddd;padding:6px;background:#fafafa}
-.snap img{width:100%}.snap .missing{height:160px;display:flex;align-items:center;justify-content:center;background:#eee;color:#900}
-small{color:#666}</style></head><body>)";
+  o << page_head("parapick shift review");
   o << "<h1>parapick shift review</h1>";
   o << fmt::format("<p><small>{} file(s), {} lines, {} job(s)</small></p>", r.files.size(), r.lines,
                    r.jobs);

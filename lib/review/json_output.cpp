@@ -21,16 +21,9 @@ common::Json pjson(const Percentiles& p) {
 std::string iso(std::int64_t ms) {
   return ms == 0 ? "" : common::iso_utc_s(ms);
 }
-}  // namespace
-
-common::Json to_json(const Review& r, const Summary& s) {
+// The figures a shift and a cell are judged by, the same keys in both outputs.
+void set_figures(common::Json& j, const Review& r, const Summary& s) {
   using common::Json;
-  Json j = Json::object();
-  j.set("schema", "parapick.review/1");
-  Json files = Json::array();
-  for (const auto& f : r.files) files.push(f);
-  j.set("files", files).set("lines", static_cast<std::int64_t>(r.lines)).set("jobs", r.jobs);
-  j.set("from", iso(r.first_ms)).set("to", iso(r.last_ms));
   j.set("operations", s.operations).set("succeeded", s.succeeded).set("failed", s.failed);
   j.set("success_rate", s.operations ? static_cast<double>(s.succeeded) / s.operations : 0.0);
   Json reasons = Json::object();
@@ -50,6 +43,18 @@ common::Json to_json(const Review& r, const Summary& s) {
         s.coarse_slope_mm_per_h ? common::Json(*s.coarse_slope_mm_per_h) : common::Json());
   j.set("coarse_correction_mm", c);
   j.set("drift_warning", s.drift_warning.empty() ? Json() : Json(s.drift_warning));
+}
+}  // namespace
+
+common::Json to_json(const Review& r, const Summary& s) {
+  using common::Json;
+  Json j = Json::object();
+  j.set("schema", "parapick.review/1");
+  Json files = Json::array();
+  for (const auto& f : r.files) files.push(f);
+  j.set("files", files).set("lines", static_cast<std::int64_t>(r.lines)).set("jobs", r.jobs);
+  j.set("from", iso(r.first_ms)).set("to", iso(r.last_ms));
+  set_figures(j, r, s);
   Json learned = Json::object();
   for (const auto& [k, v] : r.learned)
     learned.set(k, Json::object()
@@ -88,6 +93,19 @@ common::Json to_json(const Review& r, const Summary& s) {
   p.set("examples", ex);
   j.set("problems", p);
   return j;
+}
+
+common::Json to_json(const std::vector<CellReview>& cells) {
+  common::Json rows = common::Json::array();
+  for (const auto& c : cells) {
+    common::Json row = common::Json::object();
+    row.set("cell", c.cell);
+    set_figures(row, c.review, c.summary);
+    row.set("from", iso(c.review.first_ms)).set("to", iso(c.review.last_ms));
+    row.set("jobs", c.review.jobs).set("snapshots", static_cast<int>(c.review.snapshots.size()));
+    rows.push(row);
+  }
+  return common::Json::object().set("cells", rows);
 }
 
 }  // namespace parapick::review

@@ -54,6 +54,14 @@ void keep_trace(std::vector<Trace>& traces, std::size_t kept, Trace t) {
   traces.push_back(std::move(t));
 }
 
+// The name of the directory `file` is in, whatever way the path was written ("logs/x.jsonl",
+// "./logs/./x.jsonl", "x.jsonl" in the current directory).
+std::string directory_name(const fs::path& file) {
+  std::error_code ec;
+  const fs::path full = fs::absolute(file, ec).lexically_normal();
+  return (ec ? file : full).parent_path().filename().string();
+}
+
 struct OpenAlignment {
   std::optional<double> coarse_mm;
   std::vector<std::array<double, 6>> steps;
@@ -73,6 +81,7 @@ class Reader {
     }
     r.files.push_back(path);
     open_ = {};
+    directory_cell_ = directory_name(path);
     // Big reads, lines as views into the buffer: a week of logs is half a gigabyte. Each byte is
     // searched for a newline once, and a line longer than kMaxLine is dropped as it streams past,
     // so memory stays within kMaxLine + kChunk whatever the file holds.
@@ -189,12 +198,21 @@ class Reader {
     const int cycle = static_cast<int>(num(j_, o, "cycle").value_or(0));
     const int op = static_cast<int>(num(j_, o, "operation").value_or(-1));
     const std::string_view phase = str(j_, o, "phase");
+    const std::string_view named = str(j_, o, "cell");
+    const std::string_view cell = named.empty() ? std::string_view(directory_cell_) : named;
+    auto seen = r.cells.find(cell);
+    if (seen == r.cells.end()) seen = r.cells.emplace(std::string(cell), CellSeen{}).first;
+    if (ms != 0) {
+      if (seen->second.first_ms == 0 || ms < seen->second.first_ms) seen->second.first_ms = ms;
+      seen->second.last_ms = std::max(seen->second.last_ms, ms);
+    }
     // A kind this version does not know (a later writer's, within version 1): nothing to count.
     const auto kind = cell::event_kind_from_string(kind_text);
     if (!kind) return;
     using K = cell::EventKind;
     if (kind == K::job_start) {
       ++r.jobs;
+      ++seen->second.jobs;
       open_ = {};
     } else if (kind == K::look || kind == K::step) {
       auto& a = slot(phase);
@@ -223,6 +241,7 @@ class Reader {
         a.steps.push_back(*e);
       }
       done.coarse_mm = a.coarse_mm;
+      done.cell = cell;
       r.alignments.push_back(done);
       if (const auto* c = j_.find(o, "correction"); c && c->type == Type::object) {
         auto norm3 = [&](const char* key) {
@@ -259,6 +278,7 @@ class Reader {
         x.correction_mm = num(j_, *c, "mm");
         x.correction_samples = static_cast<int>(num(j_, *c, "samples").value_or(0));
       }
+      x.cell = cell;
       r.placements.push_back(std::move(x));
     } else if (kind == K::operation_start) {
       open_ = {};
@@ -272,6 +292,7 @@ class Reader {
       x.outcome = str(j_, o, "outcome");
       x.message = str(j_, o, "message");
       x.duration_s = num(j_, o, "duration_s").value_or(0.0);
+      x.cell = cell;
       if (x.outcome.empty()) {
         ++r.problems.bad_lines;
         example(r, fmt::format("{}:{}: operation_end without outcome", path, number));
@@ -306,6 +327,7 @@ class Reader {
 
   const Filter& filter_;
   std::size_t traces_kept_;
+  std::string directory_cell_;  // the file's directory's name: the cell of events without one
   JsonReader j_;
   std::array<OpenAlignment, 2> open_;  // by phase: pick, place
 };
@@ -344,7 +366,9 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
       s.target = get("target");
       s.outcome = get("outcome");
       s.message = get("message");
+      s.cell = get("cell");
     }
+    if (s.cell.empty()) s.cell = directory_name(dir);  // snapshots/ is in the log directory
     if (!s.time.empty()) {
       const auto ms = parse_time_ms(s.time);
       if (ms && !in_filter(filter, *ms)) continue;
@@ -364,6 +388,18 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
 
 }  // namespace
 
+std::vector<std::string> log_files(const std::string& dir) {
+  std::vector<std::string> logs;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("events-", 0) == 0 && e.path().extension() == ".jsonl")
+      logs.push_back(e.path().string());
+  }
+  std::sort(logs.begin(), logs.end());
+  return logs;
+}
+
 Review read_logs(const std::vector<std::string>& paths, const Filter& filter,
                  std::size_t traces_kept) {
   std::vector<std::string> files;
@@ -371,13 +407,7 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter,
   for (const auto& p : paths) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
-      std::vector<std::string> logs;
-      for (const auto& e : fs::directory_iterator(p, ec)) {
-        const std::string name = e.path().filename().string();
-        if (name.rfind("events-", 0) == 0 && e.path().extension() == ".jsonl")
-          logs.push_back(e.path().string());
-      }
-      std::sort(logs.begin(), logs.end());
+      const std::vector<std::string> logs = log_files(p);
       files.insert(files.end(), logs.begin(), logs.end());
       snapshot_dirs.push_back(fs::path(p) / "snapshots");
     } else {
@@ -405,6 +435,12 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter,
     r.jobs += x.jobs;
     if (x.first_ms && (!r.first_ms || x.first_ms < r.first_ms)) r.first_ms = x.first_ms;
     r.last_ms = std::max(r.last_ms, x.last_ms);
+    for (const auto& [name, seen] : x.cells) {
+      CellSeen& c = r.cells[name];
+      if (seen.first_ms && (!c.first_ms || seen.first_ms < c.first_ms)) c.first_ms = seen.first_ms;
+      c.last_ms = std::max(c.last_ms, seen.last_ms);
+      c.jobs += seen.jobs;
+    }
     std::move(x.operations.begin(), x.operations.end(), std::back_inserter(r.operations));
     r.alignments.insert(r.alignments.end(), x.alignments.begin(), x.alignments.end());
     std::move(x.placements.begin(), x.placements.end(), std::back_inserter(r.placements));

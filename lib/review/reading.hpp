@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -28,10 +29,14 @@ struct Filter {
   std::optional<std::pair<int, int>> shift_min;
 };
 
+// Each record's `cell`: the `cell` key of its event, or, in a log written before events named
+// their cell, the name of the directory its log file is in (cells.hpp groups by it).
+
 struct Operation {
   std::int64_t end_ms = 0;
   int cycle = 0, operation = 0;
   std::string part, target, outcome, message;
+  std::string cell;
   double duration_s = 0.0;
 };
 
@@ -40,6 +45,7 @@ struct Alignment {
   int moves = 0;
   std::array<double, 6> final_errors{};  ///< e1..e4 px, e5 rad, e6 mm, as logged
   std::optional<double> coarse_mm;       ///< the first (coarse) move's translation
+  std::string cell;
 };
 
 /// One look after release (the `placed` event): where the part was seen against its place.
@@ -51,6 +57,7 @@ struct Placement {
   std::optional<double> truth_mm;       ///< simulation only
   std::optional<double> correction_mm;  ///< the learned offset the release was commanded with
   int correction_samples = 0;
+  std::string cell;
 };
 
 /// One alignment's e1..e6 at every step: the paper's Fig. 7, for all six errors.
@@ -63,6 +70,7 @@ struct Trace {
 struct Snapshot {
   std::string events_file, image_file;  ///< image_file empty when it is missing
   std::string time, part, target, outcome, message;
+  std::string cell;
 };
 
 struct Problems {
@@ -84,9 +92,16 @@ struct LearnedSeen {
   std::int64_t time_ms = 0;
 };
 
+/// A cell the log speaks of (reading.hpp's `cell`), seen within the filter.
+struct CellSeen {
+  std::int64_t first_ms = 0, last_ms = 0;  ///< its first and last event's time; 0: none had one
+  int jobs = 0;
+};
+
 struct Review {
   std::vector<std::string> files;
-  std::map<std::string, LearnedSeen> learned;  ///< by "phase/station", the latest seen
+  std::map<std::string, CellSeen, std::less<>> cells;  ///< every cell with an event, by name
+  std::map<std::string, LearnedSeen> learned;          ///< by "phase/station", the latest seen
   std::int64_t first_ms = 0, last_ms = 0;
   long lines = 0;
   int jobs = 0;
@@ -97,6 +112,10 @@ struct Review {
   std::vector<Snapshot> snapshots;
   Problems problems;
 };
+
+/// The event logs of a log directory (its events-*.jsonl files), in name order (= time order);
+/// none when it holds none or cannot be listed.
+std::vector<std::string> log_files(const std::string& dir);
 
 /// Reads event logs: files, or directories (their events-*.jsonl files, and snapshots/). With a
 /// filter, only the events inside it; an event whose time cannot be read is then left out (a

@@ -3,11 +3,21 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <string>
 
 #include "lib/review/calendar.hpp"
 
 namespace parapick::review {
+
+namespace {
+std::string skipped(const Problems& p) {
+  return fmt::format(
+      "skipped  {} bad line(s), {} over 1 MiB, {} of an unknown schema, {} missing snapshot "
+      "file(s), {} unreadable file(s)",
+      p.bad_lines, p.long_lines, p.unknown_schema, p.missing_snapshot_files, p.unreadable_files);
+}
+}  // namespace
 
 std::string to_text(const Review& r, const Summary& s) {
   std::string o;
@@ -47,12 +57,32 @@ std::string to_text(const Review& r, const Summary& s) {
   if (!r.snapshots.empty()) o += fmt::format("failure snapshots  {}\n", r.snapshots.size());
   const auto& p = r.problems;
   if (p.any()) {
-    o += fmt::format(
-        "skipped  {} bad line(s), {} over 1 MiB, {} of an unknown schema, {} missing snapshot "
-        "file(s), {} unreadable file(s)\n",
-        p.bad_lines, p.long_lines, p.unknown_schema, p.missing_snapshot_files, p.unreadable_files);
+    o += skipped(p) + "\n";
     for (const auto& x : p.examples) o += "  " + x + "\n";
   }
+  return o;
+}
+
+std::string to_text(const Review& r, const std::vector<CellReview>& cells) {
+  std::size_t w = 4;
+  for (const auto& c : cells) w = std::max(w, c.cell.size());
+  std::string o =
+      fmt::format("{} cell(s), {} file(s), {} lines\n", cells.size(), r.files.size(), r.lines);
+  o += fmt::format("{:<{}}  {:>10}  {:>9}  {:>8}  {:>9}  {:>9}  {:>5}  {:<34}  {}\n", "cell", w,
+                   "operations", "succeeded", "success", "cycle p50", "cycle p95", "moves",
+                   "coarse correction (quarters)", "failures");
+  for (const auto& c : cells) {
+    const Summary& s = c.summary;
+    o += fmt::format(
+        "{:<{}}  {:>10}  {:>9}  {:>6.1f} %  {:>7.2f} s  {:>7.2f} s  {:>5.2f}  {:<34}  {}\n", c.cell,
+        w, s.operations, s.succeeded, s.operations ? 100.0 * s.succeeded / s.operations : 0.0,
+        s.cycle_time_s.p50, s.cycle_time_s.p95, s.moves_per_alignment.mean, coarse_text(s),
+        failures_text(s));
+  }
+  for (const auto& c : cells)
+    if (!c.summary.drift_warning.empty())
+      o += fmt::format("WARNING {}: {}\n", c.cell, c.summary.drift_warning);
+  if (r.problems.any()) o += skipped(r.problems) + " (the review without --by-cell lists them)\n";
   return o;
 }
 

@@ -4,9 +4,11 @@ robot fault) writes its event log and snapshots; the review of that log must giv
 the run's own --summary-json; the HTML report is opened in headless Chromium, which must log no
 console message, and its screenshot must show the plots; the plots' ticks are round (1-2-5 steps)
 and a night shift's time axis reads in clock times with the date where the day changes; damaged
-logs are still reviewed. No Chromium is a failure, never a skip.
+logs are still reviewed. Across cells (--by-cell): dry runs of cells with different cell_name and an
+old log without the cell key, a row each equal to that directory's own review, and the report
+with the cells side by side, rendered and screenshotted. No Chromium is a failure, never a skip.
 Every wait is bounded. Usage: review_test.py PARAPICK SOURCE_DIR"""
-import datetime, json, math, os, re, shutil, struct, subprocess, sys, tempfile, zlib
+import datetime, json, math, os, re, shutil, socket, struct, subprocess, sys, tempfile, zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 import checks
@@ -188,6 +190,10 @@ try:
     check("a snapshot per failure, each with its image", len(rv["snapshots"]) == totals["failed"]
           and all(s["image"] and os.path.getsize(s["image"]) > 1000 for s in rv["snapshots"]), str(rv["snapshots"]))
     check("nothing skipped in a clean log", rv["problems"]["bad_lines"] == 0 and rv["problems"]["unknown_schema"] == 0, str(rv["problems"]))
+    events = [json.loads(l) for f in os.listdir(logs) if f.startswith("events-") for l in open(f"{logs}/{f}")]
+    check("every event names its cell: by default the host name",
+          events and all(e.get("cell") == socket.gethostname() for e in events),
+          str({e.get("cell") for e in events}))
     r = run("review", logs)
     check("terminal summary", r.returncode == 0 and f"operations  {totals['operations']}: {totals['succeeded']} succeeded" in r.stdout
           and "robot_fault" in r.stdout and "cycle time  p50" in r.stdout, r.stdout)
@@ -296,6 +302,83 @@ try:
     os.makedirs(f"{root}/empty")
     r = run("review", f"{root}/empty")
     check("no log in the directory: exit 2", r.returncode == 2 and "no event log" in r.stderr, r.stderr)
+
+    # 6. Across cells: two cells that name themselves in their cell files, and an old log whose
+    # events name no cell (named after its directory).
+    cells = f"{root}/cells"
+    base_cell = open(f"{SRC}/config/cell.yaml").read()
+    for name, job in (("cell-a", "demo-faults.yaml"), ("cell-b", "demo.yaml")):
+        open(f"{root}/{name}.yaml", "w").write(base_cell + f"\ncell_name: {name}\n")
+        r = run("run", f"{SRC}/config/jobs/{job}", "--cell", f"{root}/{name}.yaml", "--dry-run",
+                "--log-dir", f"{cells}/{name}-logs")
+        check(f"{name}: the dry run ran", r.returncode in (0, 1) and "Traceback" not in r.stderr, r.stderr[-300:])
+        lines = [json.loads(l) for f in os.listdir(f"{cells}/{name}-logs") if f.startswith("events-")
+                 for l in open(f"{cells}/{name}-logs/{f}")]
+        check(f"{name}: every event names it", lines and all(e.get("cell") == name for e in lines),
+              str({e.get("cell") for e in lines}))
+    old = f"{cells}/old-cell"
+    shutil.copytree(logs, old)
+    for dirpath, _, files in os.walk(old):
+        for f in files:
+            if f.endswith(".jsonl"):
+                stripped = [json.dumps({k: v for k, v in json.loads(l).items() if k != "cell"})
+                            for l in open(f"{dirpath}/{f}")]
+                open(f"{dirpath}/{f}", "w").write("\n".join(stripped) + "\n")
+    check("the old log names no cell", '"cell"' not in open(f"{old}/{[f for f in os.listdir(old) if f.startswith('events-')][0]}").read())
+    dirs = [f"{cells}/cell-a-logs", f"{cells}/cell-b-logs", old]
+    names = ["cell-a", "cell-b", "old-cell"]
+    r = run("review", *dirs, "--by-cell", "--json")
+    check("review --by-cell --json: exit 0", r.returncode == 0, r.stderr)
+    by = json.loads(r.stdout) if r.returncode == 0 else {"cells": []}
+    check("exactly {\"cells\": [...]}, a row per cell in name order", list(by) == ["cells"]
+          and [c["cell"] for c in by["cells"]] == names, r.stdout[:300])
+    for d, c in zip(dirs, by["cells"]):
+        own = json.loads(run("review", d, "--json").stdout)
+        for key in ("operations", "succeeded", "failed", "success_rate", "failures_by_reason", "cycle_time_s",
+                    "moves_per_alignment", "final_abs_errors", "coarse_correction_mm", "drift_warning", "from", "to", "jobs"):
+            check(f"{c['cell']}: {key} = its own review's", c[key] == own[key], f"{c[key]} vs {own[key]}")
+    check("cell-a's rehearsed failures are its own", by["cells"] and by["cells"][0]["failures_by_reason"]
+          == {"marker_not_found": 1, "robot_fault": 1} and by["cells"][1]["failures_by_reason"] == {}, str(by["cells"][:2]))
+    r = run("review", *dirs, "--by-cell")
+    rows = {l.split()[0]: l for l in r.stdout.splitlines()[2:5]} if r.returncode == 0 else {}
+    check("review --by-cell: a row per cell with operations and succeeded",
+          all(n in rows and rows[n].split()[1:3] == [str(c["operations"]), str(c["succeeded"])]
+              for n, c in zip(names, by["cells"])), r.stdout + r.stderr)
+    merged = json.loads(run("review", *dirs, "--json").stdout)
+    check("without --by-cell the directories are reviewed as one, as before",
+          merged["operations"] == sum(c["operations"] for c in by["cells"]), str(merged["operations"]))
+
+    html = f"{root}/cells.html"
+    r = run("review", *dirs, "--by-cell", "--html", html)
+    check("review --by-cell --html: exit 0", r.returncode == 0 and f"report: {html}" in r.stdout, r.stderr)
+    page = open(html).read() if r.returncode == 0 else ""
+    check("no scripts, nothing fetched", "<script" not in page and not re.search(r'(src|href)="(https?:)?//', page))
+    charts = plots(page)
+    check("four plots across cells", [c["title"] for c in charts] == [
+        "Cycle time by cell", "Robot moves per alignment by cell", "Coarse correction over time by cell",
+        "Final image error (e1, e2) by cell"], str([c["title"] for c in charts]))
+    for c in charts:
+        svg = [x for x in re.findall(r'<svg class="plot".*?</svg>', page, re.S) if f'class="title">{c["title"]}<' in x][0]
+        legend = re.findall(r'class="lg">([^<]*)<', svg)
+        check(f"{c['title']}: the legend names each cell, right of the frame", legend == names
+              and min(c["legend_x"]) > c["frame_right"], f"{legend} {c['legend_x']} {c['frame_right']}")
+        lines = len(re.findall(r"<polyline", svg))
+        check(f"{c['title']}: a line per cell (dots for the scatter)", lines == (0 if "error" in c["title"] else 3), str(lines))
+    check_round_ticks("cells, ", charts)
+    rc, console = chromium(html, f"{root}/cells.png", size=(1400, 1200))
+    check("Chromium renders the report across cells", rc == 0 and os.path.exists(f"{root}/cells.png"), str(rc))
+    check("no console messages (cells)", console == [], "\n".join(console))
+    shot = png_pixels(f"{root}/cells.png") if rc == 0 else (1, 1, 3, [bytearray(3)])
+    colours = {n: count_colour(shot, rgb, tol=20) for n, rgb in zip(names, ((31, 119, 180), (214, 39, 40), (44, 160, 44)))}
+    check("the screenshot shows each cell's colour", all(v > 150 for v in colours.values()), str(colours))
+    check("the screenshot is not blank (cells)", luminance_variance(shot) > 200)
+
+    # Bad directories name themselves.
+    r = run("review", dirs[0], f"{root}/nowhere", "--by-cell")
+    check("--by-cell, a missing directory: exit 2 naming it", r.returncode == 2 and f"{root}/nowhere" in r.stderr, r.stderr)
+    r = run("review", dirs[0], f"{root}/empty", "--by-cell")
+    check("--by-cell, a directory without a log: exit 2 naming it",
+          r.returncode == 2 and f"{root}/empty: no event log" in r.stderr, r.stderr)
 finally:
     shutil.rmtree(root, ignore_errors=True)
 

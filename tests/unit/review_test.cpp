@@ -244,6 +244,139 @@ TEST(Review, AGrowingCoarseCorrectionRaisesTheDriftWarningAndASteadyOneDoesNot) 
   EXPECT_GT(*b.coarse_slope_mm_per_h, 4.0);
 }
 
+// The lines of `log` as a cell that names itself writes them.
+std::string as_cell(const std::string& cell, std::string log) {
+  const std::string from = R"({"schema":"parapick.events/1",)";
+  const std::string to = from + R"("cell":")" + cell + R"(",)";
+  for (std::size_t at = 0; (at = log.find(from, at)) != std::string::npos; at += to.size())
+    log.replace(at, from.size(), to);
+  return log;
+}
+
+const CellReview& cell_named(const std::vector<CellReview>& cells, const std::string& name) {
+  for (const auto& c : cells)
+    if (c.cell == name) return c;
+  ADD_FAILURE() << "no cell " << name;
+  static const CellReview none;
+  return none;
+}
+
+TEST(ByCell, CellsAreNamedByTheirEventsOrElseByTheirLogDirectory) {
+  TempDir d;
+  // One directory where two named cells wrote (their logs gathered there), their lines
+  // interleaved; and one old directory whose events name no cell.
+  std::string mixed =
+      as_cell("cell-x", ev("2026-12-12T06:00:00.000Z", R"("t_s":0,"kind":"job_start")"));
+  mixed += as_cell("cell-y", ev("2026-12-12T06:00:30.000Z", R"("t_s":0,"kind":"job_start")"));
+  const double x_cycles[] = {5, 1, 4, 2, 3};
+  const char* x_outcomes[] = {"ok", "marker_not_found", "ok", "robot_fault", "marker_not_found"};
+  for (int i = 0; i < 5; ++i) {
+    mixed += as_cell("cell-x", operation(fmt::format("2026-12-12T06:0{}:00.000Z", i + 1), i,
+                                         x_outcomes[i], x_cycles[i], 2 + i % 2, 40));
+    if (i < 2)
+      mixed += as_cell("cell-y", operation(fmt::format("2026-12-12T06:0{}:30.000Z", i + 1), i, "ok",
+                                           10.0 * (i + 1), 5, 60));
+  }
+  d.file("gathered/events-2026-12-12.jsonl", mixed);
+  std::string old = ev("2026-12-11T06:00:00.000Z", R"("t_s":0,"kind":"job_start")");
+  old += operation("2026-12-11T06:01:00.000Z", 0, "not_converged", 7.0, 9, 30);
+  d.file("old-cell/events-2026-12-11.jsonl", old);
+
+  const Review r = read_logs({(d.path / "gathered").string(), (d.path / "old-cell").string()}, {});
+  const auto cells = split_by_cell(r);
+  ASSERT_EQ(cells.size(), 3u);
+  EXPECT_EQ(cells[0].cell, "cell-x");  // in name order
+  EXPECT_EQ(cells[1].cell, "cell-y");
+  EXPECT_EQ(cells[2].cell, "old-cell");
+
+  const Summary& x = cell_named(cells, "cell-x").summary;
+  EXPECT_EQ(x.operations, 5);
+  EXPECT_EQ(x.succeeded, 2);
+  EXPECT_EQ(x.failures_by_reason,
+            (std::map<std::string, int>{{"marker_not_found", 2}, {"robot_fault", 1}}));
+  EXPECT_DOUBLE_EQ(x.cycle_time_s.p50, 3.0);          // 1 2 3 4 5
+  EXPECT_NEAR(x.cycle_time_s.p95, 4.8, 1e-12);        // 4 + 0.8 * (5 - 4)
+  EXPECT_DOUBLE_EQ(x.moves_per_alignment.mean, 2.4);  // 2 3 2 3 2
+  EXPECT_EQ(cell_named(cells, "cell-x").review.jobs, 1);
+
+  const Summary& y = cell_named(cells, "cell-y").summary;
+  EXPECT_EQ(y.operations, 2);
+  EXPECT_EQ(y.succeeded, 2);
+  EXPECT_TRUE(y.failures_by_reason.empty());
+  EXPECT_DOUBLE_EQ(y.cycle_time_s.p50, 15.0);
+  EXPECT_NEAR(y.cycle_time_s.p95, 19.5, 1e-12);
+  EXPECT_DOUBLE_EQ(y.moves_per_alignment.mean, 5.0);
+  EXPECT_DOUBLE_EQ(y.coarse_mm.mean, 60.0);
+
+  const CellReview& o = cell_named(cells, "old-cell");
+  EXPECT_EQ(o.summary.operations, 1);
+  EXPECT_EQ(o.summary.failures_by_reason.at("not_converged"), 1);
+  EXPECT_EQ(o.review.first_ms, *parse_time_ms("2026-12-11T06:00:00.000Z"));
+
+  // The outputs: a row per cell.
+  const auto j = to_json(cells).dump();
+  EXPECT_THAT(j,
+              HasSubstr(R"({"cells":[{"cell":"cell-x","operations":5,"succeeded":2,"failed":3,)"));
+  EXPECT_THAT(j, HasSubstr(R"("failures_by_reason":{"marker_not_found":2,"robot_fault":1})"));
+  EXPECT_THAT(j, HasSubstr(R"({"cell":"old-cell","operations":1,)"));
+  const std::string text = to_text(r, cells);
+  EXPECT_THAT(text, HasSubstr("3 cell(s)"));
+  EXPECT_THAT(text, HasSubstr("marker_not_found 2, robot_fault 1"));
+  EXPECT_THAT(text, ::testing::ContainsRegex("cell-y +2 +2 +100.0 % +15.00 s +19.50 s +5.00"));
+}
+
+TEST(ByCell, ACellsRowIsWhatTheReviewOfItsOwnLogSays) {
+  TempDir d;
+  std::string steady, drifting;
+  for (int i = 0; i < 40; ++i) {
+    const std::string t = fmt::format("2026-12-12T{:02d}:{:02d}:00.000Z", 6 + i / 6, (i % 6) * 10);
+    steady += operation(t, i, i % 7 ? "ok" : "ambiguous", 5 + i % 4, 2 + i % 3, 30 + (i % 3));
+    drifting += operation(t, i, "ok", 5, 2, 30 + 0.8 * i);
+  }
+  d.file("a/events-2026-12-12.jsonl", as_cell("a-cell", steady));
+  d.file("b/events-2026-12-12.jsonl", drifting);  // an old log: named after its directory
+  const std::string a = (d.path / "a").string(), b = (d.path / "b").string();
+  const auto cells = split_by_cell(read_logs({a, b}, {}));
+  ASSERT_EQ(cells.size(), 2u);
+  auto same = [](const Percentiles& p, const Percentiles& q) {
+    return p.n == q.n && p.p50 == q.p50 && p.p95 == q.p95 && p.max == q.max && p.mean == q.mean;
+  };
+  for (const auto& [dir, name] : {std::pair{a, "a-cell"}, std::pair{b, "b"}}) {
+    const Review own = read_logs({dir}, {});
+    const Summary alone = summarize(own);
+    const CellReview& c = cell_named(cells, name);
+    const Summary& s = c.summary;
+    EXPECT_EQ(s.operations, alone.operations) << name;
+    EXPECT_EQ(s.succeeded, alone.succeeded) << name;
+    EXPECT_EQ(s.failures_by_reason, alone.failures_by_reason) << name;
+    EXPECT_TRUE(same(s.cycle_time_s, alone.cycle_time_s)) << name;
+    EXPECT_TRUE(same(s.moves_per_alignment, alone.moves_per_alignment)) << name;
+    EXPECT_TRUE(same(s.coarse_mm, alone.coarse_mm)) << name;
+    for (int k = 0; k < 6; ++k) EXPECT_TRUE(same(s.final_abs_errors[k], alone.final_abs_errors[k]));
+    EXPECT_EQ(s.coarse_first_quarter_mm, alone.coarse_first_quarter_mm) << name;
+    EXPECT_EQ(s.coarse_last_quarter_mm, alone.coarse_last_quarter_mm) << name;
+    EXPECT_EQ(s.coarse_slope_mm_per_h, alone.coarse_slope_mm_per_h) << name;
+    EXPECT_EQ(s.drift_warning, alone.drift_warning) << name;
+    EXPECT_EQ(c.review.first_ms, own.first_ms) << name;
+    EXPECT_EQ(c.review.last_ms, own.last_ms) << name;
+    EXPECT_EQ(c.review.jobs, own.jobs) << name;
+  }
+  EXPECT_THAT(cell_named(cells, "b").summary.drift_warning, HasSubstr("coarse correction grew"));
+  EXPECT_EQ(cell_named(cells, "a-cell").summary.drift_warning, "");
+  EXPECT_THAT(to_text(read_logs({a, b}, {}), cells),
+              HasSubstr("WARNING b: the coarse correction grew"));
+}
+
+TEST(ByCell, AFileGivenByItselfIsNamedAfterItsDirectoryHoweverThePathIsWritten) {
+  TempDir d;
+  d.file("hall-3/events-2026-12-12.jsonl",
+         operation("2026-12-12T06:01:00.000Z", 0, "ok", 1.0, 2, 40));
+  const auto cells = split_by_cell(
+      read_logs({(d.path / "hall-3" / "." / "events-2026-12-12.jsonl").string()}, {}));
+  ASSERT_EQ(cells.size(), 1u);
+  EXPECT_EQ(cells[0].cell, "hall-3");
+}
+
 TEST(Review, GarbledLinesUnknownSchemasAndMissingSnapshotsAreCountedAndTheRestReviewed) {
   TempDir d;
   std::string log = operation("2026-12-12T06:01:00.000Z", 0, "ok", 10.0, 2, 40);
