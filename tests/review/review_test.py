@@ -369,9 +369,18 @@ try:
     check("Chromium renders the report across cells", rc == 0 and os.path.exists(f"{root}/cells.png"), str(rc))
     check("no console messages (cells)", console == [], "\n".join(console))
     shot = png_pixels(f"{root}/cells.png") if rc == 0 else (1, 1, 3, [bytearray(3)])
-    colours = {n: count_colour(shot, rgb, tol=20) for n, rgb in zip(names, ((31, 119, 180), (214, 39, 40), (44, 160, 44)))}
-    check("the screenshot shows each cell's colour", all(v > 150 for v in colours.values()), str(colours))
+    rgbs = ((31, 119, 180), (214, 39, 40), (44, 160, 44))
+    colours = {n: count_colour(shot, rgb, tol=20) for n, rgb in zip(names, rgbs)}
+    check("the screenshot shows each cell's lines in its colour", all(v > 400 for v in colours.values()), str(colours))
     check("the screenshot is not blank (cells)", luminance_variance(shot) > 200)
+    # Control: the legends and the table's swatches alone (lines and dots taken out) stay under it.
+    bare = re.sub(r'<circle cx="[\d.]+" cy="[\d.]+" r="2(\.5)?"[^>]*/>', "",
+                  re.sub(r"<polyline .*?</polyline>", "", page))
+    open(f"{root}/bare.html", "w").write(bare)
+    rc, _ = chromium(f"{root}/bare.html", f"{root}/bare.png", size=(1400, 1200))
+    bare_shot = png_pixels(f"{root}/bare.png") if rc == 0 else shot
+    bare_colours = [count_colour(bare_shot, rgb, tol=20) for rgb in rgbs]
+    check("without lines the colour test fails (control)", rc == 0 and all(v <= 400 for v in bare_colours), str(bare_colours))
 
     # Bad directories name themselves.
     r = run("review", dirs[0], f"{root}/nowhere", "--by-cell")
