@@ -116,6 +116,9 @@ std::string moves_by_cell(const std::vector<CellReview>& cells) {
     for (const auto& a : cells[i].review.alignments) v[i].push_back(a.moves);
   double lo = 0, hi = 1;
   range(v, lo, hi);
+  // A move more on each side (none below 0): each line rises from 0 % and falls back to it, which
+  // shows even when all of a cell's alignments took the same number of moves.
+  lo = std::max(0.0, lo - 1), hi += 1;
   const int first = static_cast<int>(lo);
   // Points on whole moves, ticks under them, as the shift's bars are.
   return share_chart(
