@@ -31,7 +31,7 @@ int write_html(const ReviewOptions& opt, Page page) {
   });
 }
 
-int by_cell(const ReviewOptions& opt, const review::Review& r) {
+int by_cell(const ReviewOptions& opt, review::Review& r) {
   const std::vector<review::CellReview> cells = review::split_by_cell(r);
   const int written = write_html(opt, [&] { return review::to_html(r, cells); });
   if (written != kExitOk) return written;
@@ -83,7 +83,7 @@ int run_review_command(const ReviewOptions& opt) {
             p);
         return kExitBadInput;
       }
-  const review::Review r = review::read_logs(opt.paths, f);
+  review::Review r = review::read_logs(opt.paths, f);
   if (r.files.empty()) {
     std::cerr << "parapick review: no event log found (events-*.jsonl in the directories given, or "
                  "files)\n";

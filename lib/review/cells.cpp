@@ -4,28 +4,40 @@
 
 #include <fmt/format.h>
 
-#include <map>
+#include <algorithm>
 
 namespace parapick::review {
 
-std::vector<CellReview> split_by_cell(const Review& r) {
-  std::map<std::string, Review> by;
-  for (const auto& [name, seen] : r.cells) {
-    Review& c = by[name];
+std::vector<CellReview> split_by_cell(Review& r) {
+  std::vector<CellReview> out(r.cells.size());
+  for (std::size_t k = 0; k < r.cells.size(); ++k) {
+    const CellSeen& seen = r.cells[k];
+    out[k].cell = seen.name;
+    Review& c = out[k].review;
+    c.cells = {seen};  // its records' cell is 0, in here
     c.first_ms = seen.first_ms;
     c.last_ms = seen.last_ms;
     c.jobs = seen.jobs;
   }
-  for (const auto& x : r.operations) by[x.cell].operations.push_back(x);
-  for (const auto& x : r.alignments) by[x.cell].alignments.push_back(x);
-  for (const auto& x : r.placements) by[x.cell].placements.push_back(x);
-  for (const auto& x : r.snapshots) by[x.cell].snapshots.push_back(x);
-  std::vector<CellReview> out;
-  out.reserve(by.size());
-  for (auto& [name, review] : by) {
-    Summary s = summarize(review);
-    out.push_back(CellReview{name, std::move(review), std::move(s)});
-  }
+  // A record whose cell is not in r.cells (a review made by hand) belongs to no row.
+  // Moved, not copied: a week's records are most of the review's memory.
+  auto take = [&](auto member) {
+    for (auto& x : r.*member) {
+      if (x.cell >= out.size()) continue;
+      auto& into = out[x.cell].review.*member;
+      x.cell = 0;
+      into.push_back(std::move(x));
+    }
+    (r.*member).clear();
+    (r.*member).shrink_to_fit();
+  };
+  take(&Review::operations);
+  take(&Review::alignments);
+  take(&Review::placements);
+  take(&Review::snapshots);
+  std::sort(out.begin(), out.end(),
+            [](const CellReview& a, const CellReview& b) { return a.cell < b.cell; });
+  for (auto& c : out) c.summary = summarize(c.review);
   return out;
 }
 

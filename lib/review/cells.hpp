@@ -1,8 +1,8 @@
 // The review across cells (`parapick review DIR... --by-cell`): one review's records split by the
 // cell that wrote them (reading.hpp: an event's `cell` key, or, in logs written before events
 // named their cell, the log directory's name), each summarized as a review of that cell's logs
-// alone would be. Pure functions of their arguments, single-threaded, thread-compatible; they do
-// not throw (but std::bad_alloc).
+// alone would be. Pure (but for split_by_cell emptying the records it takes), single-threaded,
+// thread-compatible; they do not throw (but std::bad_alloc).
 #pragma once
 
 #include <string>
@@ -22,8 +22,11 @@ struct CellReview {
   Summary summary;  ///< summarize(review)
 };
 
-/// One per cell that has an event (Review::cells) or a record, in name order.
-std::vector<CellReview> split_by_cell(const Review& r);
+/// One per cell of Review::cells (a cell with an event or a snapshot), in name order. Moves the
+/// records (operations, alignments, placements, snapshots) out of `r` into the cells' reviews, so
+/// that a week is not held twice; the rest of `r` (files, lines, cells, time span, problems)
+/// stays, for what the outputs say of the whole.
+std::vector<CellReview> split_by_cell(Review& r);
 
 /// For a row of the table of cells: "61.1 -> 62.1 mm, +0.50 mm/h" (the first and last quarter's
 /// mean coarse correction and the trend; ", DRIFT" with a drift warning), "mean 61.3 mm, no

@@ -148,12 +148,17 @@ std::string coarse_by_cell(const Review& r, const std::vector<CellReview>& cells
   if (!first) first = r.first_ms, last = r.last_ms;
   c.x = time_axis(first, last, 6);
   c.xlabel = c.x.title;
-  c.y = number_axis(0, std::min(top * 1.1, 100.0), 5);  // a share is never over 100 %
+  c.y = number_axis(0, top * 1.1, 5);
   add_legend(c, cells, true);
   for (std::size_t i = 0; i < cells.size(); ++i) {
-    std::stable_sort(lines[i].begin(), lines[i].end(),
+    auto& pts = lines[i];
+    std::stable_sort(pts.begin(), pts.end(),
                      [](const auto& p, const auto& q) { return p.first < q.first; });
-    polyline(c, lines[i], cell_style(i), cells[i].cell);
+    // A readable, bounded page: a week is 200,000 alignments, the plot 400 pixels wide.
+    const std::size_t step = std::max<std::size_t>(1, pts.size() / 1000);
+    std::vector<std::pair<double, double>> kept;
+    for (std::size_t k = 0; k < pts.size(); k += step) kept.push_back(pts[k]);
+    polyline(c, kept, cell_style(i), cells[i].cell);
   }
   return c.svg();
 }

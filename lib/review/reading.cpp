@@ -62,6 +62,14 @@ std::string directory_name(const fs::path& file) {
   return (ec ? file : full).parent_path().filename().string();
 }
 
+// The index of the cell named `name` in r.cells, added when it is not there yet.
+std::uint32_t cell_index(Review& r, std::string_view name) {
+  for (std::size_t k = 0; k < r.cells.size(); ++k)
+    if (r.cells[k].name == name) return static_cast<std::uint32_t>(k);
+  r.cells.push_back(CellSeen{std::string(name)});
+  return static_cast<std::uint32_t>(r.cells.size() - 1);
+}
+
 struct OpenAlignment {
   std::optional<double> coarse_mm;
   std::vector<std::array<double, 6>> steps;
@@ -82,6 +90,7 @@ class Reader {
     r.files.push_back(path);
     open_ = {};
     directory_cell_ = directory_name(path);
+    last_cell_ = 0;
     // Big reads, lines as views into the buffer: a week of logs is half a gigabyte. Each byte is
     // searched for a newline once, and a line longer than kMaxLine is dropped as it streams past,
     // so memory stays within kMaxLine + kChunk whatever the file holds.
@@ -199,12 +208,15 @@ class Reader {
     const int op = static_cast<int>(num(j_, o, "operation").value_or(-1));
     const std::string_view phase = str(j_, o, "phase");
     const std::string_view named = str(j_, o, "cell");
-    const std::string_view cell = named.empty() ? std::string_view(directory_cell_) : named;
-    auto seen = r.cells.find(cell);
-    if (seen == r.cells.end()) seen = r.cells.emplace(std::string(cell), CellSeen{}).first;
+    // Lines of one cell come in runs: the last one's index first, then a search of a few.
+    const std::string_view name = named.empty() ? std::string_view(directory_cell_) : named;
+    if (last_cell_ >= r.cells.size() || r.cells[last_cell_].name != name)
+      last_cell_ = cell_index(r, name);
+    const std::uint32_t cell = last_cell_;
+    CellSeen& seen = r.cells[cell];
     if (ms != 0) {
-      if (seen->second.first_ms == 0 || ms < seen->second.first_ms) seen->second.first_ms = ms;
-      seen->second.last_ms = std::max(seen->second.last_ms, ms);
+      if (seen.first_ms == 0 || ms < seen.first_ms) seen.first_ms = ms;
+      seen.last_ms = std::max(seen.last_ms, ms);
     }
     // A kind this version does not know (a later writer's, within version 1): nothing to count.
     const auto kind = cell::event_kind_from_string(kind_text);
@@ -212,7 +224,7 @@ class Reader {
     using K = cell::EventKind;
     if (kind == K::job_start) {
       ++r.jobs;
-      ++seen->second.jobs;
+      ++seen.jobs;
       open_ = {};
     } else if (kind == K::look || kind == K::step) {
       auto& a = slot(phase);
@@ -328,6 +340,7 @@ class Reader {
   const Filter& filter_;
   std::size_t traces_kept_;
   std::string directory_cell_;  // the file's directory's name: the cell of events without one
+  std::uint32_t last_cell_ = 0;
   JsonReader j_;
   std::array<OpenAlignment, 2> open_;  // by phase: pick, place
 };
@@ -355,6 +368,7 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
       if (line.find("\"operation_end\"") != std::string::npos) last_end = line;
     Snapshot s;
     s.events_file = f.string();
+    std::string cell;
     if (!last_end.empty() && j.parse(last_end)) {
       const auto& o = j.root();
       auto get = [&](std::string_view k) {
@@ -366,9 +380,8 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
       s.target = get("target");
       s.outcome = get("outcome");
       s.message = get("message");
-      s.cell = get("cell");
+      cell = get("cell");
     }
-    if (s.cell.empty()) s.cell = directory_name(dir);  // snapshots/ is in the log directory
     if (!s.time.empty()) {
       const auto ms = parse_time_ms(s.time);
       if (ms && !in_filter(filter, *ms)) continue;
@@ -382,6 +395,8 @@ void read_snapshots(const fs::path& dir, const Filter& filter, Review& r) {
       if (r.problems.examples.size() < kExamples)
         r.problems.examples.push_back(fmt::format("{}: its image is missing", f.string()));
     }
+    // A snapshot's events are its cell's; snapshots/ is in the log directory.
+    s.cell = cell_index(r, cell.empty() ? directory_name(dir) : cell);
     r.snapshots.push_back(std::move(s));
   }
 }
@@ -435,12 +450,18 @@ Review read_logs(const std::vector<std::string>& paths, const Filter& filter,
     r.jobs += x.jobs;
     if (x.first_ms && (!r.first_ms || x.first_ms < r.first_ms)) r.first_ms = x.first_ms;
     r.last_ms = std::max(r.last_ms, x.last_ms);
-    for (const auto& [name, seen] : x.cells) {
-      CellSeen& c = r.cells[name];
+    std::vector<std::uint32_t> to(x.cells.size());  // the part's cell indices in r's
+    for (std::size_t k = 0; k < x.cells.size(); ++k) {
+      const CellSeen& seen = x.cells[k];
+      to[k] = cell_index(r, seen.name);
+      CellSeen& c = r.cells[to[k]];
       if (seen.first_ms && (!c.first_ms || seen.first_ms < c.first_ms)) c.first_ms = seen.first_ms;
       c.last_ms = std::max(c.last_ms, seen.last_ms);
       c.jobs += seen.jobs;
     }
+    for (auto& o : x.operations) o.cell = to[o.cell];
+    for (auto& a : x.alignments) a.cell = to[a.cell];
+    for (auto& p : x.placements) p.cell = to[p.cell];
     std::move(x.operations.begin(), x.operations.end(), std::back_inserter(r.operations));
     r.alignments.insert(r.alignments.end(), x.alignments.begin(), x.alignments.end());
     std::move(x.placements.begin(), x.placements.end(), std::back_inserter(r.placements));

@@ -14,7 +14,6 @@
 
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -29,14 +28,15 @@ struct Filter {
   std::optional<std::pair<int, int>> shift_min;
 };
 
-// Each record's `cell`: the `cell` key of its event, or, in a log written before events named
-// their cell, the name of the directory its log file is in (cells.hpp groups by it).
+// Each record's `cell`: which cell wrote it, an index into Review::cells (an index, not the name:
+// a week holds half a million records). A cell is named by the `cell` key of its events, or, in a
+// log written before events named their cell, by the directory its log file is in.
 
 struct Operation {
   std::int64_t end_ms = 0;
   int cycle = 0, operation = 0;
   std::string part, target, outcome, message;
-  std::string cell;
+  std::uint32_t cell = 0;
   double duration_s = 0.0;
 };
 
@@ -45,7 +45,7 @@ struct Alignment {
   int moves = 0;
   std::array<double, 6> final_errors{};  ///< e1..e4 px, e5 rad, e6 mm, as logged
   std::optional<double> coarse_mm;       ///< the first (coarse) move's translation
-  std::string cell;
+  std::uint32_t cell = 0;
 };
 
 /// One look after release (the `placed` event): where the part was seen against its place.
@@ -57,7 +57,7 @@ struct Placement {
   std::optional<double> truth_mm;       ///< simulation only
   std::optional<double> correction_mm;  ///< the learned offset the release was commanded with
   int correction_samples = 0;
-  std::string cell;
+  std::uint32_t cell = 0;
 };
 
 /// One alignment's e1..e6 at every step: the paper's Fig. 7, for all six errors.
@@ -70,7 +70,7 @@ struct Trace {
 struct Snapshot {
   std::string events_file, image_file;  ///< image_file empty when it is missing
   std::string time, part, target, outcome, message;
-  std::string cell;
+  std::uint32_t cell = 0;
 };
 
 struct Problems {
@@ -92,16 +92,17 @@ struct LearnedSeen {
   std::int64_t time_ms = 0;
 };
 
-/// A cell the log speaks of (reading.hpp's `cell`), seen within the filter.
+/// A cell the log speaks of (the records' `cell`), seen within the filter.
 struct CellSeen {
+  std::string name;
   std::int64_t first_ms = 0, last_ms = 0;  ///< its first and last event's time; 0: none had one
   int jobs = 0;
 };
 
 struct Review {
   std::vector<std::string> files;
-  std::map<std::string, CellSeen, std::less<>> cells;  ///< every cell with an event, by name
-  std::map<std::string, LearnedSeen> learned;          ///< by "phase/station", the latest seen
+  std::vector<CellSeen> cells;  ///< every cell with an event or a snapshot, as first read
+  std::map<std::string, LearnedSeen> learned;  ///< by "phase/station", the latest seen
   std::int64_t first_ms = 0, last_ms = 0;
   long lines = 0;
   int jobs = 0;

@@ -31,7 +31,7 @@ std::string to_text(const Review& r, const Summary& s);
 /// One self-contained HTML file: inline CSS and SVG, snapshots as data: URIs, no scripts.
 std::string to_html(const Review& r, const Summary& s);
 
-// Across cells (--by-cell): `r` the whole review, `cells` split_by_cell(r).
+// Across cells (--by-cell): `cells` from split_by_cell(r), `r` what is left of the whole review.
 /// {"cells": [{"cell", then the keys of to_json's figures (operations, succeeded, failed,
 /// success_rate, failures_by_reason, cycle_time_s, alignments, moves_per_alignment,
 /// final_abs_errors, coarse_correction_mm, drift_warning), from, to, jobs, snapshots}]}.

@@ -282,8 +282,10 @@ TEST(ByCell, CellsAreNamedByTheirEventsOrElseByTheirLogDirectory) {
   old += operation("2026-12-11T06:01:00.000Z", 0, "not_converged", 7.0, 9, 30);
   d.file("old-cell/events-2026-12-11.jsonl", old);
 
-  const Review r = read_logs({(d.path / "gathered").string(), (d.path / "old-cell").string()}, {});
+  Review r = read_logs({(d.path / "gathered").string(), (d.path / "old-cell").string()}, {});
   const auto cells = split_by_cell(r);
+  EXPECT_TRUE(r.operations.empty() && r.alignments.empty());  // moved into the cells
+  EXPECT_EQ(r.files.size(), 2u);
   ASSERT_EQ(cells.size(), 3u);
   EXPECT_EQ(cells[0].cell, "cell-x");  // in name order
   EXPECT_EQ(cells[1].cell, "cell-y");
@@ -336,7 +338,8 @@ TEST(ByCell, ACellsRowIsWhatTheReviewOfItsOwnLogSays) {
   d.file("a/events-2026-12-12.jsonl", as_cell("a-cell", steady));
   d.file("b/events-2026-12-12.jsonl", drifting);  // an old log: named after its directory
   const std::string a = (d.path / "a").string(), b = (d.path / "b").string();
-  const auto cells = split_by_cell(read_logs({a, b}, {}));
+  Review both = read_logs({a, b}, {});
+  const auto cells = split_by_cell(both);
   ASSERT_EQ(cells.size(), 2u);
   auto same = [](const Percentiles& p, const Percentiles& q) {
     return p.n == q.n && p.p50 == q.p50 && p.p95 == q.p95 && p.max == q.max && p.mean == q.mean;
@@ -363,16 +366,15 @@ TEST(ByCell, ACellsRowIsWhatTheReviewOfItsOwnLogSays) {
   }
   EXPECT_THAT(cell_named(cells, "b").summary.drift_warning, HasSubstr("coarse correction grew"));
   EXPECT_EQ(cell_named(cells, "a-cell").summary.drift_warning, "");
-  EXPECT_THAT(to_text(read_logs({a, b}, {}), cells),
-              HasSubstr("WARNING b: the coarse correction grew"));
+  EXPECT_THAT(to_text(both, cells), HasSubstr("WARNING b: the coarse correction grew"));
 }
 
 TEST(ByCell, AFileGivenByItselfIsNamedAfterItsDirectoryHoweverThePathIsWritten) {
   TempDir d;
   d.file("hall-3/events-2026-12-12.jsonl",
          operation("2026-12-12T06:01:00.000Z", 0, "ok", 1.0, 2, 40));
-  const auto cells = split_by_cell(
-      read_logs({(d.path / "hall-3" / "." / "events-2026-12-12.jsonl").string()}, {}));
+  Review r = read_logs({(d.path / "hall-3" / "." / "events-2026-12-12.jsonl").string()}, {});
+  const auto cells = split_by_cell(r);
   ASSERT_EQ(cells.size(), 1u);
   EXPECT_EQ(cells[0].cell, "hall-3");
 }
