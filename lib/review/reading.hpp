@@ -43,9 +43,9 @@ struct Operation {
 struct Alignment {
   std::int64_t end_ms = 0;
   int moves = 0;
+  std::uint32_t cell = 0;                ///< here, where it costs no padding: 200,000 a week
   std::array<double, 6> final_errors{};  ///< e1..e4 px, e5 rad, e6 mm, as logged
   std::optional<double> coarse_mm;       ///< the first (coarse) move's translation
-  std::uint32_t cell = 0;
 };
 
 /// One look after release (the `placed` event): where the part was seen against its place.
