@@ -44,3 +44,10 @@ add_library(parapick_systemd STATIC service/systemd_notify.cpp)
 target_include_directories(parapick_systemd PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parapick_systemd PRIVATE spdlog::spdlog)
 parapick_target_defaults(parapick_systemd)
+
+# Metrics for Prometheus: the Metrics port in a prometheus-cpp registry, and its pull exposer.
+find_package(prometheus-cpp REQUIRED COMPONENTS core pull)
+add_library(parapick_metrics_driver STATIC metrics/prometheus_metrics.cpp)
+target_include_directories(parapick_metrics_driver PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parapick_metrics_driver PRIVATE prometheus-cpp::core prometheus-cpp::pull fmt::fmt)
+parapick_target_defaults(parapick_metrics_driver)

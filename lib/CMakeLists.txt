@@ -48,7 +48,8 @@ add_library(parapick_cell STATIC
   cell/motion_guard.cpp
   cell/sequencer.cpp
   cell/sim_cell.cpp
-  cell/job_report_json.cpp)
+  cell/job_report_json.cpp
+  cell/metrics_sink.cpp)
 target_link_libraries(parapick_cell PUBLIC parapick_config parapick_vision parapick_sim parapick_control
   PRIVATE parapick_common fmt::fmt opencv_imgproc)
 parapick_target_defaults(parapick_cell)

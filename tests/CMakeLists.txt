@@ -57,6 +57,10 @@ parapick_unit_test(config_test unit/config_test.cpp)
 parapick_unit_test(service_test unit/service_test.cpp)
 target_link_libraries(service_test PRIVATE parapick_service)
 parapick_unit_test(motion_guard_test unit/motion_guard_test.cpp)
+# The metrics: events and robot calls into the Prometheus registry, read back from its text
+# exposition (no port); the example dashboard's names against it.
+parapick_unit_test(metrics_test unit/metrics_test.cpp)
+target_link_libraries(metrics_test PRIVATE parapick_metrics_driver)
 parapick_unit_test(control_test unit/alignment_test.cpp unit/learned_correction_test.cpp unit/placement_offset_test.cpp)
 target_link_libraries(control_test PRIVATE parapick_control)
 parapick_unit_test(sequencer_test integration/sequencer_test.cpp integration/placement_test.cpp INTEGRATION)

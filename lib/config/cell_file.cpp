@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "lib/common/address.hpp"
 #include "lib/config/yaml_sections.hpp"
 
 namespace parapick::config {
@@ -338,7 +339,8 @@ void read_sim(const Node& s, SimConfig& sim, const vision::CameraModel& configur
 namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
   root.only_keys({"camera", "capture", "detector", "hand_eye", "robot", "hiwin", "strategy",
-                  "limits", "recovery", "logging", "check", "sim", "service", "placement"});
+                  "limits", "recovery", "logging", "check", "sim", "service", "placement",
+                  "metrics"});
   CellConfig cfg;
   cfg.source = path;
   cfg.camera = detail::read_camera(root.at("camera"));
@@ -421,6 +423,17 @@ CellConfig read_cell(const Node& root, const std::string& path) {
             "automatic (resume after a crash while running, when healthy and nothing is held)",
             v));
     }
+  }
+  if (const auto m = root.find("metrics")) {
+    m->only_keys({"listen"});
+    const auto n = m->at("listen");
+    cfg.metrics.listen = n.as_string();
+    if (!common::parse_listen_address(cfg.metrics.listen))
+      n.fail(fmt::format(
+          "'{}' is not allowed: an address and a port to serve /metrics on, A.B.C.D:PORT or "
+          "[IPv6]:PORT with PORT 1 to 65535 (e.g. 127.0.0.1:9464); no host name, no bare port, "
+          "not 0.0.0.0 or [::]; or leave the section out for no metrics",
+          cfg.metrics.listen));
   }
   return cfg;
 }

@@ -71,6 +71,13 @@ struct ServiceConfig {
   bool resume_after_crash_automatic = false;
 };
 
+/// Live figures for Prometheus (the `metrics:` section, drivers/metrics). Absent: off.
+struct MetricsConfig {
+  /// Where GET /metrics is served: "A.B.C.D:PORT" or "[IPv6]:PORT" exactly as written
+  /// (common::parse_listen_address); nothing else is ever bound. Empty: no listener.
+  std::string listen;
+};
+
 /// Where the part lands (the `placement:` section).
 struct PlacementConfig {
   /// Align to a target from the view that sees the part's marker, once released, as the pick
@@ -107,6 +114,7 @@ struct CellConfig {
   LogPolicy logging;                 ///< the event log and failure snapshots (log_policy.hpp)
   std::optional<CheckConfig> check;  ///< the calibration check (parapick check)
   ServiceConfig service;
+  MetricsConfig metrics;
   PlacementConfig placement;
   SimConfig sim;
 };

@@ -17,5 +17,38 @@ TEST(LoopbackAddress, OnlyLoopbackAddressesAndTheLiteralLocalhost) {
     EXPECT_FALSE(is_loopback_address(no)) << no;
 }
 
+TEST(ListenAddress, AnAddressAndAPortNeverANameOrABarePort) {
+  const auto v4 = parse_listen_address("127.0.0.1:9464");
+  ASSERT_TRUE(v4);
+  EXPECT_EQ(v4->host, "127.0.0.1");
+  EXPECT_EQ(v4->port, 9464);
+  const auto v6 = parse_listen_address("[::1]:1");
+  ASSERT_TRUE(v6);
+  EXPECT_EQ(v6->host, "::1");
+  EXPECT_EQ(v6->port, 1);
+  EXPECT_TRUE(parse_listen_address("192.168.10.7:65535"));
+  const char* const refused[] = {"9464",
+                                 ":9464",
+                                 "localhost:9464",
+                                 "metrics.example:9464",
+                                 "127.0.0.1",
+                                 "127.0.0.1:",
+                                 "127.0.0.1:0",
+                                 "127.0.0.1:65536",
+                                 "127.0.0.1:94x",
+                                 "127.0.0.1: 9464",
+                                 " 127.0.0.1:9464",
+                                 "::1:9464",
+                                 "[::1]",
+                                 "[]:9464",
+                                 "[127.0.0.1]:9464",
+                                 "127.1:9464",
+                                 "0x7f000001:9464",
+                                 "0.0.0.0:9464",
+                                 "[::]:9464",
+                                 ""};
+  for (const char* no : refused) EXPECT_FALSE(parse_listen_address(no)) << no;
+}
+
 }  // namespace
 }  // namespace parapick::common
