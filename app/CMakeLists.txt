@@ -10,9 +10,9 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 add_executable(parapick main.cpp commands/render_command.cpp commands/detect_command.cpp commands/run_command.cpp
   commands/console_progress.cpp commands/robot_command.cpp
   commands/calibrate_command.cpp commands/replay_command.cpp commands/command_guard.cpp
-  commands/cell_wiring.cpp commands/abort_on_signal.cpp commands/event_logging.cpp commands/review_command.cpp commands/check_command.cpp commands/serve_command.cpp daemon/daemon.cpp daemon/run_progress.cpp daemon/control_server.cpp daemon/instance_lock.cpp)
+  commands/cell_wiring.cpp commands/metrics_setup.cpp commands/abort_on_signal.cpp commands/event_logging.cpp commands/review_command.cpp commands/check_command.cpp commands/serve_command.cpp daemon/daemon.cpp daemon/run_progress.cpp daemon/control_server.cpp daemon/instance_lock.cpp)
 target_link_libraries(parapick PRIVATE parapick_config parapick_cell parapick_service parapick_review parapick_camera_driver
-  parapick_fake_driver parapick_hiwin_driver parapick_calib parapick_record parapick_systemd CLI11::CLI11 spdlog::spdlog fmt::fmt)
+  parapick_fake_driver parapick_hiwin_driver parapick_calib parapick_record parapick_systemd parapick_metrics_driver CLI11::CLI11 spdlog::spdlog fmt::fmt)
 target_compile_definitions(parapick PRIVATE PARAPICK_VERSION="${PROJECT_VERSION}")
 target_include_directories(parapick PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 parapick_target_defaults(parapick)

@@ -29,7 +29,7 @@ std::string wiring_refusal(const config::CellConfig& cell, const std::string& ce
 
 CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run,
                      const std::string& camera, const sim::SimWorld* same_sim_as,
-                     std::shared_ptr<record::LastFrame> last_frame) {
+                     std::shared_ptr<record::LastFrame> last_frame, ports::Metrics& metrics) {
   CellWiring w;
   if (dry_run) {
     w.world = cell::make_sim_world(cell, job, same_sim_as);
@@ -40,7 +40,7 @@ CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& jo
     w.camera = w.sim_camera.get();
   }
   if (cell.robot.driver == "hiwin") {
-    w.hiwin_robot = std::make_unique<hiwin::HiwinRobot>(cell.hiwin);
+    w.hiwin_robot = std::make_unique<hiwin::HiwinRobot>(cell.hiwin, metrics);
     w.hiwin_robot->connect();
     w.robot = w.hiwin_robot.get();
     if (dry_run) {  // the simulated cell follows the pose the (fake) controller reports

@@ -41,9 +41,11 @@ std::string wiring_refusal(const config::CellConfig& cell, const std::string& ce
 /// Connects everything (robot first: it is checked idle; then the camera), before anything
 /// moves. Throws ports::RobotError or ports::CameraError. `same_sim_as`: a dry run's world of
 /// this same cell whose renderer to share (see make_sim_world). `last_frame`: where the camera
-/// leaves each frame it delivers, for failure snapshots.
+/// leaves each frame it delivers, for failure snapshots. `metrics`: the robot link's figures (the
+/// HIWIN driver's); it must outlive the wiring.
 CellWiring wire_cell(const config::CellConfig& cell, const config::JobConfig& job, bool dry_run,
                      const std::string& camera, const sim::SimWorld* same_sim_as = nullptr,
-                     std::shared_ptr<record::LastFrame> last_frame = nullptr);
+                     std::shared_ptr<record::LastFrame> last_frame = nullptr,
+                     ports::Metrics& metrics = ports::no_metrics());
 
 }  // namespace parapick::app

@@ -14,10 +14,12 @@
 #include "app/commands/commands.hpp"
 #include "app/commands/console_progress.hpp"
 #include "app/commands/event_logging.hpp"
+#include "app/commands/metrics_setup.hpp"
 #include "app/embedded/demo_config.hpp"
 #include "drivers/camera/image_file.hpp"
 #include "drivers/record/recorder.hpp"
 #include "lib/cell/job_report_json.hpp"
+#include "lib/cell/metrics_sink.hpp"
 #include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/cell/sim_cell.hpp"
@@ -85,6 +87,8 @@ int run_job(const RunOptions& opt) {
       cell.robot.settle = std::chrono::milliseconds(static_cast<long long>(
           std::llround(static_cast<double>(cell.robot.settle.count()) * cell.sim.time_scale)));
     EventLogging logging = open_event_logging(cell.logging, opt.log_dir);
+    // metrics: in the cell file: the same figures as `serve`'s, for as long as the job runs.
+    const auto prometheus = start_metrics(cell);
 
     // Before the wiring starts any thread: a signal during the job halts the move under way.
     AbortOnSignal signals;
@@ -92,7 +96,8 @@ int run_job(const RunOptions& opt) {
     // Only the wiring blames the hardware (exit 3: an arm or a camera that cannot be reached); the
     // job reports its own robot and camera failures in its outcomes.
     const int wired = guard_command("parapick run", Blame::robot_and_camera, [&] {
-      wiring = wire_cell(cell, job, dry_run, opt.camera, nullptr, logging.last_frame);
+      wiring = wire_cell(cell, job, dry_run, opt.camera, nullptr, logging.last_frame,
+                         prometheus ? *prometheus : ports::no_metrics());
       return kExitOk;
     });
     if (wired != kExitOk) return wired;
@@ -117,8 +122,12 @@ int run_job(const RunOptions& opt) {
       robot = recording_robot.get();
       camera = recording_camera.get();
     }
+    std::unique_ptr<cell::MetricsEventSink> metrics_sink;
+    if (prometheus)
+      metrics_sink = std::make_unique<cell::MetricsEventSink>(*prometheus, job, cell.camera);
     ConsoleProgress progress(job.sequence.size(), job.cycles, ::isatty(STDOUT_FILENO) != 0);
     cell::FanoutSink sinks;
+    if (metrics_sink) sinks.add(*metrics_sink);
     sinks.add(progress);
     if (logging.log) sinks.add(*logging.log);
     if (logging.snapshots) sinks.add(*logging.snapshots);
@@ -126,7 +135,10 @@ int run_job(const RunOptions& opt) {
     // Every motion command passes the guard: an abort (a signal) latches it, so nothing moves
     // after.
     cell::MotionGuard guard(robot);
-    cell::Sequencer sequencer(cell, job, guard, *camera, sinks, wiring.truth.get());
+    std::optional<cell::MeteredRobot> metered;
+    if (prometheus) metered.emplace(guard, *prometheus);
+    cell::Sequencer sequencer(cell, job, metered ? static_cast<ports::Robot&>(*metered) : guard,
+                              *camera, sinks, wiring.truth.get());
     // A dry run of several cycles restocks its cell between them, as `serve` does: the placed parts
     // leave the targets and a new scatter of parts arrives.
     if (wiring.world)

@@ -19,6 +19,7 @@
 #include "app/commands/cell_wiring.hpp"
 #include "app/commands/commands.hpp"
 #include "app/commands/event_logging.hpp"
+#include "app/commands/metrics_setup.hpp"
 #include "app/daemon/control_server.hpp"
 #include "app/daemon/instance_lock.hpp"
 #include "app/daemon/mode.hpp"
@@ -26,6 +27,7 @@
 #include "drivers/camera/image_file.hpp"
 #include "drivers/service/systemd_notify.hpp"
 #include "lib/cell/events.hpp"
+#include "lib/cell/metrics_sink.hpp"
 #include "lib/cell/motion_guard.hpp"
 #include "lib/cell/sequencer.hpp"
 #include "lib/cell/sim_cell.hpp"
@@ -90,7 +92,8 @@ class Daemon {
         control_(
             io_, opt_.socket, [this](const std::string& line) { return handle(line); },
             opt_.session_idle),
-        watchdog_(io_) {}
+        watchdog_(io_),
+        metrics_timer_(io_) {}
 
   int run() {
     namespace fs = std::filesystem;
@@ -106,6 +109,7 @@ class Daemon {
       state_lock_.emplace((fs::path(opt_.state_dir) / "parapick.lock").string());
       socket_lock_.emplace(opt_.socket + ".lock");
       state_path_ = (fs::path(opt_.state_dir) / "state.json").string();
+      start_metrics();  // after the locks: a second daemon of this state directory binds nothing
       logging_ = open_event_logging(cell_->logging, opt_.log_dir);
       previous_ = config::read_state(state_path_);
       load_learned_tables(opt_.state_dir);
@@ -132,6 +136,7 @@ class Daemon {
     spdlog::info("serving on {} ({})", opt_.socket, opt_.dry_run ? "dry run" : "real cell");
     plan_startup();
     if (const auto w = notifier_.watchdog()) ping_watchdog(*w / 2);
+    if (prometheus_) sample_metrics();
     // A handler that throws must not end the process with the arm running: halt, latch, go on.
     for (;;) {
       try {
@@ -170,7 +175,8 @@ class Daemon {
     config::JobConfig none;
     none.source = "(none)";
     return std::make_unique<CellWiring>(wire_cell(*f.cell, f.job ? *f.job : none, opt_.dry_run, "",
-                                                  f.sim_assets.get(), logging_.last_frame));
+                                                  f.sim_assets.get(), logging_.last_frame,
+                                                  *metrics_));
   }
   void connect() {
     if (const std::string why = wiring_refusal(*cell_, opt_.cell, opt_.dry_run, ""); !why.empty())
@@ -179,6 +185,7 @@ class Daemon {
     std::lock_guard lock(wiring_mutex_);
     guard_.attach(fresh->robot);  // before the old wiring goes
     wiring_.swap(fresh);
+    if (!wiring_->hiwin_robot) metrics_->robot_link(true);  // in-process: no link to lose
     if (!sim_assets_) sim_assets_ = wiring_->world;
   }
 
@@ -194,6 +201,38 @@ class Daemon {
       detail_ = detail;
     }
     notifier_.notify(fmt::format("STATUS={}{}", to_string(m), detail.empty() ? "" : ": " + detail));
+    metrics_->mode(to_string(m));
+  }
+
+  // --- metrics (cell file `metrics: {listen: ...}`; absent: metrics_ records nothing)
+  /// Listens where the cell file says, and only there. Throws metrics::MetricsError (a bad start:
+  /// the operator asked for the figures and would not get them). A reload keeps the listener: a
+  /// changed address takes effect when the service restarts.
+  void start_metrics() {
+    std::vector<std::string> modes;
+    for (const Mode m : {Mode::starting, Mode::idle, Mode::ready, Mode::running, Mode::paused,
+                         Mode::stopping, Mode::awaiting_operator})
+      modes.emplace_back(to_string(m));
+    prometheus_ = app::start_metrics(*cell_, std::move(modes));
+    if (!prometheus_) return;
+    metrics_ = prometheus_.get();
+    metered_ = std::make_unique<cell::MeteredRobot>(guard_, *metrics_);
+    metrics_->mode(to_string(mode()));
+  }
+  /// What is a state rather than an event, once a second: the abort latch (the guard also latches
+  /// by itself, on an arm halted from outside) and the camera's newest frame's age.
+  void sample_metrics() {
+    metrics_->abort_latch(guard_.latched());
+    {
+      std::lock_guard lock(wiring_mutex_);
+      if (wiring_ && wiring_->camera)
+        if (const auto age = wiring_->camera->newest_frame_age())
+          metrics_->camera_frame_age(std::chrono::duration<double>(*age).count());
+    }
+    metrics_timer_.expires_after(std::chrono::seconds(1));
+    metrics_timer_.async_wait([this](const boost::system::error_code& ec) {
+      if (!ec) sample_metrics();
+    });
   }
 
   void write_state(const config::RunState& s) {
@@ -319,6 +358,10 @@ class Daemon {
         *logging_.log);  // the log first: what happened is on disk before the state moves on
     fanout_->add(*logging_.snapshots);
     fanout_->add(*progress_);
+    if (prometheus_) {
+      metrics_sink_ = std::make_unique<cell::MetricsEventSink>(*metrics_, *job_, cell_->camera);
+      fanout_->add(*metrics_sink_);
+    }
     JobFiles f = files();
     auto seq = make_sequencer(f, *wiring_);
     {
@@ -335,8 +378,10 @@ class Daemon {
 
   std::unique_ptr<cell::Sequencer> make_sequencer(const JobFiles& f, CellWiring& w) {
     // Its own copies: a reload replaces cell_ and job_, never what a running sequencer reads.
-    auto seq = std::make_unique<cell::Sequencer>(f.cell, f.job, guard_, *w.camera, *fanout_,
-                                                 w.truth.get());
+    // Through the counting decorator when metrics are on; it passes everything to the guard.
+    ports::Robot& robot = metered_ ? static_cast<ports::Robot&>(*metered_) : guard_;
+    auto seq =
+        std::make_unique<cell::Sequencer>(f.cell, f.job, robot, *w.camera, *fanout_, w.truth.get());
     seq->set_checkpoint(progress_.get());
     // Learned on the worker thread, saved there: nothing else touches the table during a job.
     seq->set_corrections(corrections_.get(),
@@ -543,6 +588,7 @@ class Daemon {
   /// Halt now and latch: ctl abort, SIGTERM/SIGINT, an unexpected error.
   void abort_now(const std::string& why) {
     guard_.abort(why);
+    metrics_->abort_latch(true);
     bool running = false;
     {
       std::lock_guard lock(wiring_mutex_);
@@ -661,8 +707,12 @@ class Daemon {
 
   Json handle(const std::string& line) {
     auto parsed = service::parse_control_request(line);
-    if (auto* why = std::get_if<std::string>(&parsed)) return error(*why);
+    if (auto* why = std::get_if<std::string>(&parsed)) {
+      metrics_->control_request("invalid");
+      return error(*why);
+    }
     const auto& r = std::get<service::ControlRequest>(parsed);
+    metrics_->control_request(to_string(r.cmd));
     using C = service::ControlCommand;
     if (r.cmd == C::status) return status();
     if (r.cmd == C::load) {
@@ -726,6 +776,7 @@ class Daemon {
           "the job is still ending: wait until the state is no longer stopping, then reset");
     const std::string reason = guard_.latch_reason();
     if (!guard_.reset()) return error("nothing is latched");
+    metrics_->abort_latch(false);
     spdlog::warn("ctl reset: the abort latch ({}) is cleared by the operator", reason);
     Json j = status();
     Json known = Json::object();
@@ -812,7 +863,12 @@ class Daemon {
   asio::signal_set signals_;
   ControlServer control_;
   asio::steady_timer watchdog_;
+  asio::steady_timer metrics_timer_;
   service::SystemdNotifier notifier_;
+  // Metrics: off (no_metrics) unless the cell file has a metrics: section. Set once at start, read
+  // from every thread after that.
+  std::unique_ptr<metrics::PrometheusMetrics> prometheus_;
+  ports::Metrics* metrics_ = &ports::no_metrics();
 
   // Files: replaced whole by a reload; a running sequencer keeps the ones it started with.
   std::shared_ptr<const config::CellConfig> cell_;
@@ -836,6 +892,8 @@ class Daemon {
       sim_assets_;  // dry runs: whose renderer the next cells share
   std::unique_ptr<RunProgress> progress_;
   std::unique_ptr<cell::FanoutSink> fanout_;
+  std::unique_ptr<cell::MetricsEventSink> metrics_sink_;  ///< in fanout_ when metrics are on
+  std::unique_ptr<cell::MeteredRobot> metered_;           ///< in front of guard_, metrics on
   std::unique_ptr<cell::Sequencer> sequencer_;
   std::thread worker_;
   std::mutex wiring_mutex_;  // wiring_, sequencer_ and the three flags: the worker swaps per cycle

@@ -49,10 +49,17 @@ std::string motion_state_name(int state, int idle_value) {
 }
 
 // The client takes the link part of the map as it is.
-HiwinRobot::HiwinRobot(config::HiwinConfig map)
-    : map_(std::move(map)), client_(static_cast<const common::ModbusLink&>(map_)) {
+HiwinRobot::HiwinRobot(config::HiwinConfig map, ports::Metrics& metrics)
+    : map_(std::move(map)),
+      metrics_(metrics),
+      client_(static_cast<const common::ModbusLink&>(map_)) {
+  client_.on_request([this](std::chrono::nanoseconds rtt) {
+    metrics_.modbus_request(std::chrono::duration<double>(rtt).count());
+  });
   client_.on_connect([this](modbus::Client& raw, int connection) {
-    if (connection == 1) return;  // the first connection: connect() checks the state instead
+    metrics_.robot_link(true);
+    if (connection == 1) return;
+    metrics_.robot_reconnect();  // the first connection: connect() checks the state instead
     // Whether a dropped connection stopped the arm is unknown (shared/HIWIN.md): STOP first.
     send_stop(raw);
     const int state = raw.read_input_registers(map_.registers.motion_state, 1).at(0);
@@ -96,6 +103,7 @@ auto HiwinRobot::guarded(const std::string& what, F&& f) -> decltype(f()) {
 }
 
 void HiwinRobot::link_fault(const std::string& what, const modbus::LinkError& e) {
+  metrics_.robot_link(false);
   const bool had_link = client_.connections() > 0;
   if (had_link) {
     std::lock_guard lock(recovery_mutex_);

@@ -35,6 +35,7 @@
 #include "drivers/modbus/client.hpp"
 #include "lib/config/hiwin_config.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
+#include "lib/ports/metrics.hpp"
 #include "lib/ports/robot.hpp"
 
 namespace parapick::hiwin {
@@ -44,7 +45,9 @@ std::string motion_state_name(int state, int idle_value = 1);
 
 class HiwinRobot final : public ports::Robot {
  public:
-  explicit HiwinRobot(config::HiwinConfig map);
+  /// `metrics`: the link's figures (parapick_robot_link_up, reconnects, each Modbus request's
+  /// round trip); must outlive the robot.
+  explicit HiwinRobot(config::HiwinConfig map, ports::Metrics& metrics = ports::no_metrics());
   ~HiwinRobot() override;
 
   /// Connects and reads the pose and motion state; unless `require_idle` is false (status, stop),
@@ -90,6 +93,7 @@ class HiwinRobot final : public ports::Robot {
                  std::chrono::milliseconds deadline);
 
   config::HiwinConfig map_;
+  ports::Metrics& metrics_;
   modbus::Client client_;
   std::atomic<int> stops_sent_{0};
   std::atomic<bool> stop_requested_{false};

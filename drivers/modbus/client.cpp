@@ -31,6 +31,7 @@ struct Client::Impl {
   int connections = 0;
   std::chrono::nanoseconds last_round_trip{0};
   ConnectHook hook;
+  RequestHook request_hook;
 
   void close() noexcept {
     boost::system::error_code ignored;
@@ -63,6 +64,11 @@ Client::~Client() {
 void Client::on_connect(ConnectHook hook) {
   std::lock_guard lock(mutex_);
   impl_->hook = std::move(hook);
+}
+
+void Client::on_request(RequestHook hook) {
+  std::lock_guard lock(mutex_);
+  impl_->request_hook = std::move(hook);
 }
 
 bool Client::connected() const {
@@ -274,6 +280,7 @@ Response Client::transact_locked(Request request, std::chrono::milliseconds time
   try {
     Response r = decode_response(request, answer);
     s.last_round_trip = Clock::now() - start;
+    if (s.request_hook) s.request_hook(s.last_round_trip);
     return r;
   } catch (const ProtocolError& e) {
     lost(LinkError::Kind::protocol, e.what());

@@ -56,6 +56,10 @@ class Client {
   /// connection and propagates to the call that triggered the connect.
   using ConnectHook = std::function<void(Client& raw, int connection_number)>;
   void on_connect(ConnectHook hook);
+  /// Runs after every successful request with its round trip (as last_round_trip()), with the
+  /// lock held: it must be quick and must not throw (the HIWIN driver feeds a histogram with it).
+  using RequestHook = std::function<void(std::chrono::nanoseconds round_trip)>;
+  void on_request(RequestHook hook);
 
   /// Connects now if not connected (waiting out the backoff if needed). Throws LinkError.
   void connect();
