@@ -7,6 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config ccache git
   libopencv-dev libopencv-contrib-dev libeigen3-dev libboost-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  prometheus-cpp-dev         # drivers/metrics: the registry and its pull exposer (civetweb)
   # python3-pymodbus: the independent Modbus peer of the HIWIN driver tests; pymodbus.server imports
   # serial_asyncio, which --no-install-recommends leaves out (the peer tests would not start)
   python3 python3-pymodbus python3-serial-asyncio
@@ -17,6 +18,9 @@ if [[ ${1:-} == --test ]]; then
   PACKAGES+=(chromium)       # headless: the review's HTML report is rendered and screenshotted
   PACKAGES+=(python3-seccomp)  # tests/systemd/confine.py: the unit's system call filter, rebuilt
   PACKAGES+=(clang-format)     # scripts/format-check.sh, the test command's first stage
+  # tests/daemon/prometheus_test.py: a real server scrapes serve's metrics (its postinst starts no
+  # service without systemd as PID 1; the test runs its own on a temporary directory)
+  PACKAGES+=(prometheus)
 fi
 
 missing=()

@@ -116,6 +116,12 @@ endforeach()
 # their daemons' threads are checked; serve_restarts with the release build ("release").
 set_tests_properties(serve_basic PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 900 COST 200)
 set_tests_properties(serve_restarts PROPERTIES LABELS "cli;daemon;release" TIMEOUT 900 COST 200)
+# A real Prometheus (Debian's) scrapes serve's metrics through a demo job; its answers must equal
+# the run's own record. Fails under CI=true when the server cannot start, else skipped (77).
+add_test(NAME serve_prometheus COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/prometheus_test.py
+                                       $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
+set_tests_properties(serve_prometheus PROPERTIES LABELS "cli;daemon;release" TIMEOUT 180 COST 60
+                                                 SKIP_RETURN_CODE 77)
 # Stop, abort and restart as fault injection: the daemon, the HIWIN driver and a fake controller
 # process whose command log is what reached the wire.
 add_test(NAME daemon_safety COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/safety_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})

@@ -30,6 +30,10 @@ mkdir -p "$root"/{bin,etc,state,log,run}
 cp "$PARAPICK" "$root/bin/parapick"
 cp "$SRC/tests/systemd/confine.py" "$root/bin/confine.py"
 cp "$SRC/config/cell.yaml" "$SRC/config/jobs/demo.yaml" "$root/etc/"
+# Metrics on a loopback port: the listener must work under the system call filter (the unit's
+# IPAddressAllow=localhost is a cgroup part, not rebuilt here; systemd-analyze checks the unit).
+mport=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+printf '\nmetrics: {listen: "127.0.0.1:%s"}\n' "$mport" >>"$root/etc/cell.yaml"
 chown nobody:nogroup "$root"/{state,log,run}
 
 unshare --mount --ipc --propagation private -- bash -c '
@@ -83,6 +87,8 @@ check "the sandbox holds (no write to the configuration or /usr, no /root, no ot
 ctl start 1 >/dev/null
 for _ in $(seq 1200); do ctl status | grep -q '"detail":"job done"' && break; kill -0 $pid 2>/dev/null || break; sleep 0.1; done
 check "a dry-run job runs to the end" 'ctl status | grep -q "\"succeeded\":3"'
+check "metrics: the loopback listener serves /metrics in the sandbox, the job counted" \
+  '/usr/bin/python3 -c "import sys, urllib.request; t = urllib.request.urlopen(\"http://127.0.0.1:$mport/metrics\", timeout=5).read().decode(); sys.exit(0 if t.count(\"parapick_operations_total{outcome=\\\"ok\\\"\") == 3 else 1)"'
 check "state written in the state directory, nothing for others, the group only reads (UMask 0027)" \
   'grep -q "\"phase\": \"done\"" "$root/state/state.json" && [[ $(stat -c %a "$root/state/state.json") == 6[04]0 ]]'
 check "events written in the log directory, not writable by the group" 'ls "$root"/log/events-*.jsonl >/dev/null 2>&1 && grep -q operation_end "$root"/log/events-*.jsonl && [[ $(stat -c %a "$(ls "$root"/log/events-*.jsonl | head -1)") == 6[04]0 ]]'
