@@ -36,3 +36,7 @@ add_executable(parapick_learning_bench learning_bench.cpp)
 target_link_libraries(parapick_learning_bench PRIVATE parapick_test_support parapick_config parapick_cell parapick_fake_driver fmt::fmt)
 target_compile_definitions(parapick_learning_bench PRIVATE PARAPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 parapick_target_defaults(parapick_learning_bench)
+
+add_executable(parapick_metrics_bench metrics_bench.cpp)
+target_link_libraries(parapick_metrics_bench PRIVATE parapick_cell parapick_metrics_driver benchmark::benchmark)
+parapick_target_defaults(parapick_metrics_bench)
