@@ -48,9 +48,10 @@ class PrometheusMetrics final : public ports::Metrics {
   PrometheusMetrics(const PrometheusMetrics&) = delete;
   PrometheusMetrics& operator=(const PrometheusMetrics&) = delete;
 
-  /// Starts serving GET /metrics on `host_port` ("127.0.0.1:9464", "[::1]:9464": what the cell
-  /// file's metrics.listen holds; nothing else is ever bound). Two threads of its own. Throws
-  /// MetricsError naming the address when it cannot listen. At most once.
+  /// Starts serving GET /metrics on `host_port` ("127.0.0.1:9464": what the cell file's
+  /// metrics.listen holds; nothing else is ever bound). Two threads of its own. Throws MetricsError
+  /// naming the address when it cannot listen (Debian's civetweb also fails on "[::1]:PORT", which
+  /// the cell file therefore refuses). At most once.
   void listen(const std::string& host_port);
   /// The port listened on (0 before listen()).
   int port() const;

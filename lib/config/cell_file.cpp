@@ -428,11 +428,13 @@ CellConfig read_cell(const Node& root, const std::string& path) {
     m->only_keys({"listen"});
     const auto n = m->at("listen");
     cfg.metrics.listen = n.as_string();
-    if (!common::parse_listen_address(cfg.metrics.listen))
+    // IPv4 only: the exposer (prometheus-cpp on Debian's civetweb) fails to bind "[::1]:PORT".
+    const auto a = common::parse_listen_address(cfg.metrics.listen);
+    if (!a || a->host.find(':') != std::string::npos)
       n.fail(fmt::format(
-          "'{}' is not allowed: an address and a port to serve /metrics on, A.B.C.D:PORT or "
-          "[IPv6]:PORT with PORT 1 to 65535 (e.g. 127.0.0.1:9464); no host name, no bare port, "
-          "not 0.0.0.0 or [::]; or leave the section out for no metrics",
+          "'{}' is not allowed: an IPv4 address and a port to serve /metrics on, A.B.C.D:PORT "
+          "with PORT 1 to 65535 (e.g. 127.0.0.1:9464); no host name, no bare port, not 0.0.0.0, "
+          "no IPv6 (the metrics server cannot bind one); or leave the section out for no metrics",
           cfg.metrics.listen));
   }
   return cfg;

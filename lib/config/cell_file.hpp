@@ -73,8 +73,8 @@ struct ServiceConfig {
 
 /// Live figures for Prometheus (the `metrics:` section, drivers/metrics). Absent: off.
 struct MetricsConfig {
-  /// Where GET /metrics is served: "A.B.C.D:PORT" or "[IPv6]:PORT" exactly as written
-  /// (common::parse_listen_address); nothing else is ever bound. Empty: no listener.
+  /// Where GET /metrics is served: "A.B.C.D:PORT" exactly as written (common::parse_listen_address,
+  /// IPv4 only); nothing else is ever bound. Empty: no listener.
   std::string listen;
 };
 

@@ -147,6 +147,19 @@ scrape_configs:
     info = query(base, "parapick_build_info")
     check("build info", len(info) == 1 and info[0][0].get("strategy") in ("paper", "fast")
           and info[0][0].get("version"), str(info))
+    # A second daemon (its own state directory and socket) with the same address cannot bind it:
+    # it does not start (exit 2), and says which address and why.
+    d2 = os.path.join(root, "second")
+    os.makedirs(d2)
+    second = Serve(d2, cell=cell)
+    try:
+        rc2 = second.p.wait(60)
+    except subprocess.TimeoutExpired:
+        rc2 = None
+    second.stop()
+    err2 = open(os.path.join(d2, "serve.err")).read()
+    check("a second daemon on the same metrics address exits 2, naming it",
+          rc2 == 2 and f"cannot listen on 127.0.0.1:{metrics_port}" in err2, f"{rc2} {err2[-500:]}")
     check("daemon stops with 0", serve.stop() == 0)
     serve = None
 finally:

@@ -468,15 +468,13 @@ TEST(CellFile, MetricsListenOnlyWhereTheFileSaysAndOnlyAnAddress) {
   EXPECT_EQ(load_cell_file(d.write("a.yaml", kCamera)).metrics.listen, "");  // absent: off
   auto f = d.write("b.yaml", std::string(kCamera) + "metrics: {listen: \"127.0.0.1:9464\"}\n");
   EXPECT_EQ(load_cell_file(f).metrics.listen, "127.0.0.1:9464");
-  f = d.write("c.yaml", std::string(kCamera) + "metrics: {listen: \"[::1]:9100\"}\n");
-  EXPECT_EQ(load_cell_file(f).metrics.listen, "[::1]:9100");
   // A bare port or 0.0.0.0 would listen on every interface, a name on whatever it resolves to:
   // refused, with the file, the line, the key, the value and what is allowed.
   f = d.write("d.yaml", std::string(kCamera) + "metrics:\n  listen: \"9464\"\n");
   EXPECT_THAT(error_of([&] { load_cell_file(f); }),
               AllOf(ContainsRegex(R"(d\.yaml:[0-9]+:[0-9]+: metrics\.listen: '9464' is not)"),
-                    HasSubstr("A.B.C.D:PORT"), HasSubstr("[IPv6]:PORT")));
-  for (const char* bad : {"localhost:9464", "0.0.0.0:9464", "127.0.0.1:0"}) {
+                    HasSubstr("A.B.C.D:PORT"), HasSubstr("no IPv6")));
+  for (const char* bad : {"localhost:9464", "0.0.0.0:9464", "127.0.0.1:0", "[::1]:9464"}) {
     f = d.write("e.yaml", std::string(kCamera) + "metrics: {listen: \"" + bad + "\"}\n");
     EXPECT_THAT(error_of([&] { load_cell_file(f); }),
                 HasSubstr(std::string("metrics.listen: '") + bad + "' is not allowed"));
