@@ -4,11 +4,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "drivers/metrics/prometheus_metrics.hpp"
 #include "lib/cell/metrics_sink.hpp"
@@ -39,6 +41,46 @@ std::set<std::string> families(const std::string& text) {
   while (std::getline(in, line))
     if (line.rfind("# TYPE ", 0) == 0) out.insert(line.substr(7, line.find(' ', 7) - 7));
   return out;
+}
+
+/// Every "parapick_..." name in `text` (std::regex is avoided: GCC 12 warns inside it at -O1 with
+/// the sanitizers, and the warnings are errors).
+std::vector<std::string> names_in(const std::string& text) {
+  std::vector<std::string> out;
+  for (auto at = text.find("parapick_"); at != std::string::npos;
+       at = text.find("parapick_", at + 1)) {
+    auto end = at + 9;
+    while (end < text.size() &&
+           (std::islower(static_cast<unsigned char>(text[end])) ||
+            std::isdigit(static_cast<unsigned char>(text[end])) || text[end] == '_'))
+      ++end;
+    out.push_back(text.substr(at, end - at));
+    at = end - 1;
+  }
+  return out;
+}
+
+/// The string values of the JSON keys `key` in `json` (escapes kept as written).
+std::vector<std::string> string_values(const std::string& json, const std::string& key) {
+  std::vector<std::string> out;
+  const std::string quoted = "\"" + key + "\"";
+  for (auto at = json.find(quoted); at != std::string::npos; at = json.find(quoted, at + 1)) {
+    auto p = json.find_first_not_of(" \t\n", at + quoted.size());
+    if (p == std::string::npos || json[p] != ':') continue;
+    p = json.find_first_not_of(" \t\n", p + 1);
+    if (p == std::string::npos || json[p] != '"') continue;  // an object or a number
+    std::string value;
+    for (++p; p < json.size() && json[p] != '"'; ++p) {
+      if (json[p] == '\\' && p + 1 < json.size()) value += json[p++];
+      value += json[p];
+    }
+    out.push_back(value);
+  }
+  return out;
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
 config::JobConfig job() {
@@ -266,11 +308,14 @@ TEST_F(Metrics, EveryNameStartsWithParapickAndCarriesItsUnit) {
   EXPECT_THAT(text, HasSubstr("# TYPE parapick_cycle_time_seconds histogram"));
   EXPECT_THAT(text, HasSubstr("# TYPE parapick_mode gauge"));
   // A unit where there is one; counts and states are named for what they count.
-  const std::regex unit(
-      "parapick_[a-z_]+(_total|_seconds|_mm|_deg|_info|_up|_latched|_cycle|_operation|"
-      "_per_alignment)|parapick_mode");
   const auto names = families(text);
-  for (const auto& f : names) EXPECT_TRUE(std::regex_match(f, unit)) << f;
+  for (const auto& f : names) {
+    bool named = f == "parapick_mode";
+    for (const char* tail : {"_total", "_seconds", "_mm", "_deg", "_info", "_up", "_latched",
+                             "_cycle", "_operation", "_per_alignment"})
+      named = named || ends_with(f, tail);
+    EXPECT_TRUE(f.rfind("parapick_", 0) == 0 && named) << f;
+  }
   EXPECT_EQ(names.size(), 22u);  // 7 counters, 6 histograms, 9 gauges
 }
 
@@ -291,26 +336,19 @@ TEST(Dashboard, EveryMetricItNamesIsExported) {
   // Each query of the dashboard (a panel's "expr", a variable's "query" and "definition"), and in
   // it each parapick_ name.
   const std::string dashboard = text.str();
-  const std::regex expr(R"re("(?:expr|query|definition)"\s*:\s*"((?:[^"\\]|\\.)*)")re");
-  const std::regex name("parapick_[a-z0-9_]+");
   int expressions = 0, names = 0;
-  for (auto e = std::sregex_iterator(dashboard.begin(), dashboard.end(), expr);
-       e != std::sregex_iterator(); ++e) {
-    ++expressions;
-    const std::string q = (*e)[1];
-    for (auto n = std::sregex_iterator(q.begin(), q.end(), name); n != std::sregex_iterator();
-         ++n) {
-      ++names;
-      EXPECT_TRUE(exported.count(n->str())) << n->str() << " in " << q;
+  for (const char* key : {"expr", "query", "definition"})
+    for (const auto& q : string_values(dashboard, key)) {
+      ++expressions;
+      for (const auto& n : names_in(q)) {
+        ++names;
+        EXPECT_TRUE(exported.count(n)) << n << " in " << q;
+      }
     }
-  }
   EXPECT_GE(expressions, 5);  // success rate, cycle time, moves, drift, faults at least
   EXPECT_GE(names, 10);
   // A name outside the expressions would not be checked: there must be none.
-  int anywhere = 0;
-  for (auto n = std::sregex_iterator(dashboard.begin(), dashboard.end(), name);
-       n != std::sregex_iterator(); ++n)
-    ++anywhere;
+  const int anywhere = static_cast<int>(names_in(dashboard).size());
   EXPECT_EQ(anywhere, names) << "a parapick_ name outside a query";
 }
 
