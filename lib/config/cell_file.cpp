@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "lib/common/address.hpp"
 #include "lib/config/yaml_sections.hpp"
 
 namespace parapick::config {
@@ -339,7 +340,7 @@ namespace {
 CellConfig read_cell(const Node& root, const std::string& path) {
   root.only_keys({"cell_name", "camera", "capture", "detector", "hand_eye", "robot", "hiwin",
                   "strategy", "limits", "recovery", "logging", "check", "sim", "service",
-                  "placement"});
+                  "placement", "metrics"});
   CellConfig cfg;
   cfg.source = path;
   cfg.cell_name = detail::read_cell_name(root.find("cell_name"));
@@ -423,6 +424,19 @@ CellConfig read_cell(const Node& root, const std::string& path) {
             "automatic (resume after a crash while running, when healthy and nothing is held)",
             v));
     }
+  }
+  if (const auto m = root.find("metrics")) {
+    m->only_keys({"listen"});
+    const auto n = m->at("listen");
+    cfg.metrics.listen = n.as_string();
+    // IPv4 only: the exposer (prometheus-cpp on Debian's civetweb) fails to bind "[::1]:PORT".
+    const auto a = common::parse_listen_address(cfg.metrics.listen);
+    if (!a || a->host.find(':') != std::string::npos)
+      n.fail(fmt::format(
+          "'{}' is not allowed: an IPv4 address and a port to serve /metrics on, A.B.C.D:PORT "
+          "with PORT 1 to 65535 (e.g. 127.0.0.1:9464); no host name, no bare port, not 0.0.0.0, "
+          "no IPv6 (the metrics server cannot bind one); or leave the section out for no metrics",
+          cfg.metrics.listen));
   }
   return cfg;
 }
