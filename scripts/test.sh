@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The whole test suite, every test run once or more, in three builds with warnings as errors:
 # 1. the release build (what ships): the product, the benchmarks, and the tests that need its
-#    speed or its plain binary: the "long" grids, the command line's dry runs, the daemon's
-#    restarts, the systemd sandbox (labels long, release, sandbox);
-# 2. AddressSanitizer and UndefinedBehaviorSanitizer: every unit test, the HIWIN and review
-#    command lines;
+#    speed or its plain binary: the "long" grids, the command lines (run, robot, review with its
+#    HTML report in Chromium), the daemon's restarts and Prometheus, the systemd unit and sandbox
+#    (labels long, release, sandbox);
+# 2. AddressSanitizer and UndefinedBehaviorSanitizer: every unit test (no program is built there:
+#    the app's compile under ASan cost over two minutes of the twenty, and the command lines'
+#    code below the app is what the unit tests run);
 # 3. ThreadSanitizer: the multi-threaded parts (the daemon's scenarios, the HIWIN driver and its
 #    Modbus client, the frame grabber, the review's readers). The detector and the renderer are
 #    not instrumented there (cmake/ParapickTargets.cmake, parapick_hot_code).
@@ -67,14 +69,14 @@ sanitized() {  # BUILD_DIR SANITIZERS TARGETS...
 }
 
 stage "build (address,undefined sanitizers)"
-sanitized build-sanitize address,undefined $(unit_targets) parapick parapick-fake-hiwin
-stage "tests under ASan and UBSan (unit and cli; the long grids and the command line's ran above, the daemon's under"
-echo "   TSan below, the sandbox's with the release build only: LeakSanitizer needs ptrace, which the unit's filter refuses)"
+sanitized build-sanitize address,undefined $(unit_targets)
+stage "tests under ASan and UBSan (unit; the long grids and the command lines ran above, the daemon's under TSan"
+echo "   below, the sandbox's with the release build only: LeakSanitizer needs ptrace, which the unit's filter refuses)"
 # The reports go to files, not to the test's output: they are printed whether the tests pass or not.
 rc=0
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$PWD/build-sanitize/reports/asan \
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=$PWD/build-sanitize/reports/ubsan \
-  ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit|cli" -LE "daemon|sandbox|release" || rc=$?
+  ctest --test-dir build-sanitize --output-on-failure -j 2 --timeout 900 -L "unit" -LE "daemon|sandbox|release" || rc=$?
 timings build-sanitize
 reports_fail build-sanitize/reports || rc=1
 ((rc == 0)) || exit "$rc"

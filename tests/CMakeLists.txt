@@ -80,7 +80,8 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_F
 # COST: the longest first, so that two runners finish together (a fresh clone has no timings yet).
 # Label "release": scripts/test.sh runs it with the release build only. Most of its time is dry
 # runs (193 s under ASan, 60 s in release), whose code the sequencer's and the simulated cell's
-# tests run under ASan, as robot_cli and review run the program itself.
+# tests run under ASan. So do robot_cli, systemd_unit and review: the sanitizer stage builds no
+# program, only the unit tests (the app's compile under ASan was over two minutes of the 20).
 set_tests_properties(cli PROPERTIES LABELS "cli;release" TIMEOUT 900 COST 200)
 parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp LABEL unit-threads)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
@@ -93,7 +94,7 @@ parapick_unit_test(pymodbus_peer_test integration/pymodbus_peer_test.cpp INTEGRA
 target_link_libraries(pymodbus_peer_test PRIVATE parapick_hiwin_driver)
 add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.sh $<TARGET_FILE:parapick>
   $<TARGET_FILE:parapick-fake-hiwin> ${PROJECT_SOURCE_DIR})
-set_tests_properties(robot_cli PROPERTIES LABELS cli TIMEOUT 600 COST 60)
+set_tests_properties(robot_cli PROPERTIES LABELS "cli;release" TIMEOUT 600 COST 60)
 parapick_unit_test(calibration_test unit/calibration_test.cpp)
 target_link_libraries(calibration_test PRIVATE parapick_calib)
 parapick_unit_test(record_replay_test integration/record_replay_test.cpp INTEGRATION)
@@ -131,14 +132,14 @@ set_tests_properties(daemon_safety PROPERTIES LABELS "cli;safety;daemon;threads"
 add_test(NAME daemon_control COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/control_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(daemon_control PROPERTIES LABELS "cli;daemon;threads" TIMEOUT 300)
 add_test(NAME systemd_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/unit_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(systemd_unit PROPERTIES LABELS cli TIMEOUT 300)
+set_tests_properties(systemd_unit PROPERTIES LABELS "cli;release" TIMEOUT 300)
 
 # The shift review: the library on known and damaged logs; then the whole path from a dry run with
 # injected failures to the HTML report in headless Chromium.
 parapick_unit_test(review_test unit/review_test.cpp unit/plot_axes_test.cpp LABEL unit-threads)
 target_link_libraries(review_test PRIVATE parapick_review fmt::fmt)
 add_test(NAME review COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/review/review_test.py $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
-set_tests_properties(review PROPERTIES LABELS cli TIMEOUT 900 COST 50)
+set_tests_properties(review PROPERTIES LABELS "cli;release" TIMEOUT 900 COST 50)
 # The unit's sandbox rebuilt by hand (no systemd as PID 1 in CI): the daemon must still run in it.
 add_test(NAME systemd_hardening COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/hardening_test.sh $<TARGET_FILE:parapick> ${PROJECT_SOURCE_DIR})
 set_tests_properties(systemd_hardening PROPERTIES LABELS "cli;sandbox" TIMEOUT 300)

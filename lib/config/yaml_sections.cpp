@@ -271,7 +271,7 @@ std::string read_cell_name(const std::optional<Node>& n) {
   constexpr const char* kAllowed =
       "1 to 64 letters, digits, '.', '_' or '-' (e.g. cell-07), or leave it out for the host name";
   if (!n->is_scalar()) n->fail(fmt::format("'{}' is not allowed: {}", n->text(), kAllowed));
-  const std::string v = n->as_string();
+  std::string v = n->as_string();
   if (v.empty() || v.size() > kCellNameMax || !std::all_of(v.begin(), v.end(), cell_name_char))
     n->fail(fmt::format("'{}' is not allowed: {}", v, kAllowed));
   return v;

@@ -307,10 +307,12 @@ try:
     # events name no cell (named after its directory).
     cells = f"{root}/cells"
     base_cell = open(f"{SRC}/config/cell.yaml").read()
-    for name, job in (("cell-a", "demo-faults.yaml"), ("cell-b", "demo.yaml")):
+    # cell-a runs the old log's job with another seed: with the same one its figures would be the
+    # old log's to the digit, and its lines would lie under old-cell's in every plot.
+    for name, job, seed in (("cell-a", "demo-faults.yaml", "7"), ("cell-b", "demo.yaml", None)):
         open(f"{root}/{name}.yaml", "w").write(base_cell + f"\ncell_name: {name}\n")
         r = run("run", f"{SRC}/config/jobs/{job}", "--cell", f"{root}/{name}.yaml", "--dry-run",
-                "--log-dir", f"{cells}/{name}-logs")
+                "--log-dir", f"{cells}/{name}-logs", *(("--seed", seed) if seed else ()))
         check(f"{name}: the dry run ran", r.returncode in (0, 1) and "Traceback" not in r.stderr, r.stderr[-300:])
         lines = [json.loads(l) for f in os.listdir(f"{cells}/{name}-logs") if f.startswith("events-")
                  for l in open(f"{cells}/{name}-logs/{f}")]
@@ -371,16 +373,21 @@ try:
     shot = png_pixels(f"{root}/cells.png") if rc == 0 else (1, 1, 3, [bytearray(3)])
     rgbs = ((31, 119, 180), (214, 39, 40), (44, 160, 44))
     colours = {n: count_colour(shot, rgb, tol=20) for n, rgb in zip(names, rgbs)}
-    check("the screenshot shows each cell's lines in its colour", all(v > 400 for v in colours.values()), str(colours))
     check("the screenshot is not blank (cells)", luminance_variance(shot) > 200)
-    # Control: the legends and the table's swatches alone (lines and dots taken out) stay under it.
+    # Against a control: the same page with the lines and dots taken out (its legends and the
+    # table's swatches keep their colour). Each cell's lines must add pixels of its colour beyond
+    # that. A fixed count failed now and then: two cells with the same histogram (three operations
+    # each, the same moves) draw one line over the other, so the first cell may show only in the
+    # coarse-correction line and the scatter's dots (about 50 pixels); 25 is a line or dots seen.
     bare = re.sub(r'<circle cx="[\d.]+" cy="[\d.]+" r="2(\.5)?"[^>]*/>', "",
                   re.sub(r"<polyline .*?</polyline>", "", page))
     open(f"{root}/bare.html", "w").write(bare)
     rc, _ = chromium(f"{root}/bare.html", f"{root}/bare.png", size=(1400, 1200))
     bare_shot = png_pixels(f"{root}/bare.png") if rc == 0 else shot
-    bare_colours = [count_colour(bare_shot, rgb, tol=20) for rgb in rgbs]
-    check("without lines the colour test fails (control)", rc == 0 and all(v <= 400 for v in bare_colours), str(bare_colours))
+    bare_colours = {n: count_colour(bare_shot, rgb, tol=20) for n, rgb in zip(names, rgbs)}
+    added = {n: colours[n] - bare_colours[n] for n in names}
+    check("the screenshot shows each cell's lines in its colour (pixels beyond the page without lines)",
+          rc == 0 and all(v >= 25 for v in added.values()), f"with lines {colours}, without {bare_colours}")
 
     # Bad directories name themselves.
     r = run("review", dirs[0], f"{root}/nowhere", "--by-cell")
@@ -389,6 +396,6 @@ try:
     check("--by-cell, a directory without a log: exit 2 naming it",
           r.returncode == 2 and f"{root}/empty: no event log" in r.stderr, r.stderr)
 finally:
-    shutil.rmtree(root, ignore_errors=True)
+    if not os.environ.get("PARAPICK_KEEP"): shutil.rmtree(root, ignore_errors=True)
 
 sys.exit(checks.finish("review"))
