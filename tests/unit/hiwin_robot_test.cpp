@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "drivers/fake/hiwin_controller.hpp"
@@ -476,6 +478,71 @@ TEST(HiwinRobot, WhatTheMapCannotDoIsSaidSo) {
                 std::string::npos);
     }
   }
+}
+
+// What the driver tells the metrics port (parapick_robot_link_up, _reconnects_total,
+// parapick_modbus_request_seconds): a recorder here, the Prometheus registry in the daemon.
+class LinkFigures final : public ports::Metrics {
+ public:
+  void operation(std::string_view, std::string_view, std::string_view, double) noexcept override {}
+  void alignment(std::string_view, int, std::optional<double>, std::optional<double>,
+                 bool) noexcept override {}
+  void detection(std::string_view, std::optional<double>) noexcept override {}
+  void coarse_correction(std::string_view, std::string_view, double, double) noexcept override {}
+  void progress(int, int) noexcept override {}
+  void robot_move() noexcept override {}
+  void robot_fault(std::string_view) noexcept override {}
+  void robot_reconnect() noexcept override { ++reconnects; }
+  void robot_link(bool up) noexcept override {
+    std::lock_guard lock(mutex);
+    link.push_back(up);
+  }
+  void modbus_request(double seconds) noexcept override {
+    std::lock_guard lock(mutex);
+    requests.push_back(seconds);
+  }
+  void control_request(std::string_view) noexcept override {}
+  void mode(std::string_view) noexcept override {}
+  void abort_latch(bool) noexcept override {}
+  void camera_frame_age(double) noexcept override {}
+
+  std::vector<bool> link_changes() {
+    std::lock_guard lock(mutex);
+    return link;
+  }
+  std::vector<double> request_times() {
+    std::lock_guard lock(mutex);
+    return requests;
+  }
+  std::atomic<int> reconnects{0};
+
+ private:
+  std::mutex mutex;
+  std::vector<bool> link;
+  std::vector<double> requests;
+};
+
+TEST(HiwinRobot, TheLinkFiguresFollowTheWire) {
+  Cell c(1.0);
+  LinkFigures figures;
+  HiwinRobot robot(c.map, figures);
+  robot.connect();
+  robot.move_ptp(pose_from_xyzabc({400, 0, 300, 180, 0, 0}), 10s);
+  // One round trip timed per request the controller answered, each within the request timeout.
+  const auto times = figures.request_times();
+  EXPECT_EQ(times.size(), c.fake.log().size());
+  EXPECT_TRUE(std::all_of(times.begin(), times.end(), [](double t) { return t > 0 && t < 0.2; }));
+  EXPECT_EQ(figures.link_changes(), std::vector<bool>{true});
+  EXPECT_EQ(figures.reconnects, 0);
+
+  FakeHiwinFaults f;
+  f.drop_after_motion_start = 50ms;
+  f.refuse_connections_for = 100ms;
+  c.fake.set_faults(f);
+  EXPECT_THROW(robot.move_ptp(pose_from_xyzabc({450, 0, 200, 180, 0, 0}), 10s), RobotError);
+  for (int i = 0; i < 300 && figures.reconnects == 0; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(figures.reconnects, 1);
+  EXPECT_EQ(figures.link_changes(), (std::vector<bool>{true, false, true}));  // up, lost, back
 }
 
 TEST(HiwinRobot, NoControllerIsALostLinkNamingTheAddress) {
