@@ -60,8 +60,9 @@ class Metrics {
   virtual void camera_frame_age(double seconds) noexcept = 0;
 };
 
-/// Records nothing: the default when the cell file has no `metrics:` section.
-class NoMetrics final : public Metrics {
+/// Records nothing: the default when the cell file has no `metrics:` section, and the base of a
+/// recorder that wants only a few figures (a test's).
+class NoMetrics : public Metrics {
  public:
   void operation(std::string_view, std::string_view, std::string_view, double) noexcept override {}
   void alignment(std::string_view, int, std::optional<double>, std::optional<double>,

@@ -482,16 +482,8 @@ TEST(HiwinRobot, WhatTheMapCannotDoIsSaidSo) {
 
 // What the driver tells the metrics port (parapick_robot_link_up, _reconnects_total,
 // parapick_modbus_request_seconds): a recorder here, the Prometheus registry in the daemon.
-class LinkFigures final : public ports::Metrics {
+class LinkFigures final : public ports::NoMetrics {
  public:
-  void operation(std::string_view, std::string_view, std::string_view, double) noexcept override {}
-  void alignment(std::string_view, int, std::optional<double>, std::optional<double>,
-                 bool) noexcept override {}
-  void detection(std::string_view, std::optional<double>) noexcept override {}
-  void coarse_correction(std::string_view, std::string_view, double, double) noexcept override {}
-  void progress(int, int) noexcept override {}
-  void robot_move() noexcept override {}
-  void robot_fault(std::string_view) noexcept override {}
   void robot_reconnect() noexcept override { ++reconnects; }
   void robot_link(bool up) noexcept override {
     std::lock_guard lock(mutex);
@@ -501,10 +493,6 @@ class LinkFigures final : public ports::Metrics {
     std::lock_guard lock(mutex);
     requests.push_back(seconds);
   }
-  void control_request(std::string_view) noexcept override {}
-  void mode(std::string_view) noexcept override {}
-  void abort_latch(bool) noexcept override {}
-  void camera_frame_age(double) noexcept override {}
 
   std::vector<bool> link_changes() {
     std::lock_guard lock(mutex);
