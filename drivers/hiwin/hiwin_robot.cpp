@@ -61,9 +61,10 @@ HiwinRobot::HiwinRobot(config::HiwinConfig map, ports::Metrics& metrics)
     metrics_.modbus_request(std::chrono::duration<double>(rtt).count());
   });
   client_.on_connect([this](modbus::Client& raw, int connection) {
-    metrics_.robot_link(true);
-    if (connection == 1) return;
-    metrics_.robot_reconnect();  // the first connection: connect() checks the state instead
+    if (connection == 1) {  // the first connection: connect() checks the state instead
+      metrics_.robot_link(true);
+      return;
+    }
     // Whether a dropped connection stopped the arm is unknown (shared/HIWIN.md): STOP first.
     send_stop(raw);
     const int state = raw.read_input_registers(map_.registers.motion_state, 1).at(0);
@@ -73,6 +74,10 @@ HiwinRobot::HiwinRobot(config::HiwinConfig map, ports::Metrics& metrics)
         map_.host, map_.port, connection, state, motion_state_name(state, map_.motion_idle),
         describe(pose));
     hiwin_log->warn("{}", report);
+    // Up, and reconnected, only once the controller answered STOP and the reads: a connection that
+    // is reset during them is another failed attempt, not a reconnect.
+    metrics_.robot_reconnect();
+    metrics_.robot_link(true);
     // Its own mutex: this runs under the client's lock, and nothing may take the client's lock
     // while holding this one.
     std::lock_guard lock(report_mutex_);
