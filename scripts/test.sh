@@ -59,12 +59,15 @@ reports_fail() {  # DIR
   fi
 }
 # -O1 -g1 (line tables only): the sanitizers' own advice, and under half the compile time of
-# -O2 -g with ASan and UBSan (69 s against 28 s for the detector).
+# -O2 -g with ASan and UBSan (69 s against 28 s for the detector). A test executable runs whole or
+# in shards there, not a process per case (tests/CMakeLists.txt, PARAPICK_TEST_PER_CASE): a
+# sanitized process costs up to half a second to start.
 sanitized() {  # BUILD_DIR SANITIZERS TARGETS...
   local dir=$1 sanitizers=$2
   shift 2
   TARGETS="$*" BUILD_TYPE=Debug BUILD_DIR=$dir scripts/build.sh -DPARAPICK_WERROR=ON -DPARAPICK_BUILD_TESTS=ON \
-    -DPARAPICK_BUILD_BENCH=OFF "-DPARAPICK_SANITIZE=$sanitizers" "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1"
+    -DPARAPICK_BUILD_BENCH=OFF "-DPARAPICK_SANITIZE=$sanitizers" "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
+    -DPARAPICK_TEST_PER_CASE=OFF
   rm -rf "$dir/reports" && mkdir -p "$dir/reports"
 }
 

@@ -22,8 +22,17 @@ parapick_precompile(parapick_test_pch <gtest/gtest.h> <gmock/gmock.h>)
 # simulated cell, the HIWIN driver against the fake controller, record and replay, the pymodbus
 # peer, the Monte Carlo): "-integration" appended to their label, so every selection by "unit",
 # "threads" or "long" still runs them, and `ctest -LE integration` leaves them out.
+#
+# PARAPICK_TEST_PER_CASE (default ON): one ctest test per GoogleTest case, found by running the
+# executable after its link, so a failure is named by its case. OFF (the sanitizer stages of
+# scripts/test.sh): one ctest test per executable, or per shard of it (SHARDS n: GoogleTest's own
+# sharding, a case in every n-th), every case still run once. Under AddressSanitizer a process
+# costs 0.3-0.45 s to start and list its cases; 278 of the 384 cases took under a second, 138 s in
+# all, where their executables run whole in 0.4-0.7 s each, and the listing after each link is
+# gone too. COST (seconds, whole, under ASan) orders the first run of a fresh clone, longest first.
+option(PARAPICK_TEST_PER_CASE "One ctest test per GoogleTest case (OFF: one per executable or shard)" ON)
 function(parapick_unit_test name)
-  cmake_parse_arguments(T "INTEGRATION" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(T "INTEGRATION" "LABEL;SHARDS;COST" "" ${ARGN})
   if(NOT T_LABEL)
     set(T_LABEL unit)
   endif()
@@ -39,7 +48,28 @@ function(parapick_unit_test name)
   if(PARAPICK_PCH)
     target_precompile_headers(${name} REUSE_FROM parapick_test_pch)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")
+  if(PARAPICK_TEST_PER_CASE)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")
+    return()
+  endif()
+  if(NOT T_SHARDS)
+    set(T_SHARDS 1)
+  endif()
+  if(NOT T_COST)
+    set(T_COST 1)
+  endif()
+  math(EXPR cost "${T_COST} / ${T_SHARDS} + 1")
+  math(EXPR last "${T_SHARDS} - 1")
+  foreach(i RANGE ${last})
+    set(test ${name})
+    if(T_SHARDS GREATER 1)
+      math(EXPR n "${i} + 1")
+      set(test ${name}_shard${n}of${T_SHARDS})
+    endif()
+    add_test(NAME ${test} COMMAND ${name})
+    set_tests_properties(${test} PROPERTIES LABELS "${T_LABEL}" COST ${cost}
+                         ENVIRONMENT "GTEST_TOTAL_SHARDS=${T_SHARDS};GTEST_SHARD_INDEX=${i}")
+  endforeach()
 endfunction()
 
 parapick_unit_test(geometry_test unit/geometry_test.cpp)
@@ -50,10 +80,10 @@ parapick_unit_test(vision_test
   unit/camera_model_test.cpp
   unit/marker_spec_test.cpp
   unit/marker_pose_test.cpp
-  unit/response_test.cpp)
-parapick_unit_test(detector_test unit/detector_test.cpp unit/bordered_marker_test.cpp)
+  unit/response_test.cpp SHARDS 2 COST 26)
+parapick_unit_test(detector_test unit/detector_test.cpp unit/bordered_marker_test.cpp SHARDS 2 COST 24)
 parapick_unit_test(detector_long_test unit/detector_grid_long_test.cpp unit/detector_yaw_long_test.cpp LABEL long)
-parapick_unit_test(renderer_test unit/renderer_test.cpp)
+parapick_unit_test(renderer_test unit/renderer_test.cpp COST 8)
 parapick_unit_test(config_test unit/config_test.cpp)
 parapick_unit_test(service_test unit/service_test.cpp)
 target_link_libraries(service_test PRIVATE parapick_service)
@@ -64,9 +94,9 @@ parapick_unit_test(metrics_test unit/metrics_test.cpp)
 target_link_libraries(metrics_test PRIVATE parapick_metrics_driver)
 parapick_unit_test(control_test unit/alignment_test.cpp unit/learned_correction_test.cpp unit/placement_offset_test.cpp)
 target_link_libraries(control_test PRIVATE parapick_control)
-parapick_unit_test(sequencer_test integration/sequencer_test.cpp integration/placement_test.cpp INTEGRATION)
+parapick_unit_test(sequencer_test integration/sequencer_test.cpp integration/placement_test.cpp INTEGRATION SHARDS 6 COST 200)
 target_link_libraries(sequencer_test PRIVATE parapick_fake_driver)
-parapick_unit_test(fake_cell_test integration/fake_cell_test.cpp INTEGRATION)
+parapick_unit_test(fake_cell_test integration/fake_cell_test.cpp INTEGRATION COST 5)
 target_link_libraries(fake_cell_test PRIVATE parapick_fake_driver)
 parapick_unit_test(modbus_codec_test unit/modbus_codec_test.cpp)
 target_link_libraries(modbus_codec_test PRIVATE parapick_modbus)
@@ -85,9 +115,9 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_F
 set_tests_properties(cli PROPERTIES LABELS "cli;release" TIMEOUT 900 COST 200)
 parapick_unit_test(modbus_client_test unit/modbus_client_test.cpp LABEL unit-threads)
 target_link_libraries(modbus_client_test PRIVATE parapick_modbus parapick_fake_hiwin parapick_hiwin_driver)
-parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp LABEL unit-threads)
+parapick_unit_test(hiwin_robot_test unit/hiwin_robot_test.cpp LABEL unit-threads COST 5)
 target_link_libraries(hiwin_robot_test PRIVATE parapick_hiwin_driver parapick_fake_hiwin)
-parapick_unit_test(hiwin_cell_test integration/hiwin_cell_test.cpp LABEL unit-threads INTEGRATION)
+parapick_unit_test(hiwin_cell_test integration/hiwin_cell_test.cpp LABEL unit-threads INTEGRATION COST 16)
 target_link_libraries(hiwin_cell_test PRIVATE parapick_fake_driver parapick_hiwin_driver parapick_fake_hiwin)
 # Against Debian's python3-pymodbus (scripts/install-deps.sh installs it).
 parapick_unit_test(pymodbus_peer_test integration/pymodbus_peer_test.cpp INTEGRATION)
@@ -95,9 +125,9 @@ target_link_libraries(pymodbus_peer_test PRIVATE parapick_hiwin_driver)
 add_test(NAME robot_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/robot_cli_test.sh $<TARGET_FILE:parapick>
   $<TARGET_FILE:parapick-fake-hiwin> ${PROJECT_SOURCE_DIR})
 set_tests_properties(robot_cli PROPERTIES LABELS "cli;release" TIMEOUT 600 COST 60)
-parapick_unit_test(calibration_test unit/calibration_test.cpp)
+parapick_unit_test(calibration_test unit/calibration_test.cpp SHARDS 2 COST 27)
 target_link_libraries(calibration_test PRIVATE parapick_calib)
-parapick_unit_test(record_replay_test integration/record_replay_test.cpp INTEGRATION)
+parapick_unit_test(record_replay_test integration/record_replay_test.cpp INTEGRATION SHARDS 2 COST 35)
 target_link_libraries(record_replay_test PRIVATE parapick_record parapick_fake_driver)
 parapick_unit_test(camera_driver_test unit/camera_driver_test.cpp)
 target_link_libraries(camera_driver_test PRIVATE parapick_camera_driver opencv_imgcodecs opencv_videoio fmt::fmt)

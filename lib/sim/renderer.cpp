@@ -364,7 +364,11 @@ Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) con
     cv::RNG drift(fx.noise_seed ^ 0x6472696674ull);
     gain *= std::max(0.05, 1.0 + fx.exposure_drift * drift.gaussian(1.0));
   }
-  cv::Mat img;
+  // The working image never leaves this call (out.bgr is a new one), so each thread keeps its
+  // own and reuses it: a new 11 MB image every frame was a fresh mapping whose pages the kernel
+  // faulted in and zeroed each time under AddressSanitizer (its allocator maps every large block
+  // anew), a third of a sanitized sequencer test's time.
+  thread_local cv::Mat img;
   exposure.light.convertTo(img, CV_32FC3, gain);
   if (fx.shot_noise > 0) {
     // Before the read noise, so it scales with the light itself. A second window of the same unit

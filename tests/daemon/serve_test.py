@@ -195,7 +195,9 @@ try:
         before = s.state()
         check("killed while an operation after the first looks for its part", looking_not_first(before), str(before))
         at = (before.get("cycle"), before.get("operation"))
-        s = Serve(d, cell=SLOW)
+        # The rest runs at full speed: only the kill needed slow moves (the cell's sim section is
+        # not part of what a resume checks), and at 0.3 it was 28 s of this test.
+        s = Serve(d, cell=CELL)
         check("restart: READY", s.wait_message("READY=1"))
         st = s.wait_status(lambda x: x.get("state") == "ready", 60)
         check("restart: ready with a resume plan, not running", st is not None and
@@ -228,7 +230,7 @@ try:
         held = s.state()  # what the restart will find
         check("killed while holding, before the last operation", holding_not_last(held), str(held))
         # A restart without a job still refuses to move: load, then start, are not enough.
-        s = Serve(d, job=None, cell=SLOW)
+        s = Serve(d, job=None, cell=CELL)
         s.wait_message("READY=1")
         st = s.wait_status(lambda x: x.get("state") == "awaiting_operator", 120)
         check("restart without a job: awaits the operator", st is not None and held.get("part", "?") in st.get("detail", ""),
@@ -237,7 +239,7 @@ try:
         rc, st, _ = s.ctl("start")
         check("restart without a job: load then start is refused", rc == 1 and "operator decision" in st.get("error", ""), str(st))
         s.stop()
-        s = Serve(d, cell=SLOW)
+        s = Serve(d, cell=CELL)
         s.wait_message("READY=1")
         st = s.wait_status(lambda x: x.get("state") == "awaiting_operator", 120)
         check("restart asks the operator", st is not None and held.get("part", "?") in st.get("detail", ""), str(s.status()))
