@@ -18,7 +18,9 @@ int run(int argc, char** argv) {
   app.set_version_flag("--version", "parapick " PARAPICK_VERSION);
   app.require_subcommand(1);
   bool verbose = false;
-  app.add_flag("-v,--verbose", verbose, "Log progress to stderr");
+  app.add_flag("-v,--verbose", verbose,
+               "Log debug detail to stderr (by default warnings and errors; serve also says what "
+               "it does: serving, reloads, resume plans, signals)");
 
   int exit_code = parapick::app::kExitOk;
   parapick::app::add_render_command(app, exit_code);
@@ -32,8 +34,13 @@ int run(int argc, char** argv) {
   parapick::app::add_review_command(app, exit_code);
 
   parapick::log::init(spdlog::level::warn);
-  app.parse_complete_callback(
-      [&] { parapick::log::set_level(verbose ? spdlog::level::debug : spdlog::level::warn); });
+  // The daemon's journal is where an operator reads what it did and when: its lifecycle lines are
+  // info. A one-shot command's console shows its own progress, so its log stays quiet.
+  app.parse_complete_callback([&] {
+    parapick::log::set_level(verbose                       ? spdlog::level::debug
+                             : app.got_subcommand("serve") ? spdlog::level::info
+                                                           : spdlog::level::warn);
+  });
 
   try {
     app.parse(argc, argv);
