@@ -3,14 +3,16 @@
 // step (detection, pose, control; simulated motion and rendering excluded), frames per alignment.
 // Starts: the paper's two (Section 4, ten noise seeds each) and random ones. Prints Markdown.
 //   build/bin/parapick_alignment_bench [random_starts [frames_near_tolerance [band
-//   [coarse_turn_deg]]]]
-// The last three override config/cell.yaml's strategy.frames_near_tolerance (0: off), the
-// alignment's near_tolerance_band and its coarse_turn_deg (0: eq. 7 as is), to measure them.
+//   [coarse_turn_deg [cell_file]]]]]
+// The next three override config/cell.yaml's strategy.frames_near_tolerance (0: off), the
+// alignment's near_tolerance_band and its coarse_turn_deg (0: eq. 7 as is), to measure them; "-"
+// keeps the cell's. cell_file replaces config/cell.yaml (e.g. its sim section changed).
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <random>
+#include <string_view>
 
 #include "lib/config/cell_file.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
@@ -93,11 +95,13 @@ void print(const std::string& label, const Row& r) {
 int main(int argc, char** argv) {
   using namespace parapick;
   const int random_starts = argc > 1 ? std::max(1, std::atoi(argv[1])) : 50;
-  const auto cell = config::load_cell_file(PARAPICK_SOURCE_DIR "/config/cell.yaml");
+  const auto given = [&](int i) { return argc > i && std::string_view(argv[i]) != "-"; };
+  const auto cell =
+      config::load_cell_file(given(5) ? argv[5] : PARAPICK_SOURCE_DIR "/config/cell.yaml");
   testing::LoopSetup base = testing::setup_from_cell(cell);
-  if (argc > 2) base.config.frames_near_tolerance = std::max(0, std::atoi(argv[2]));
-  if (argc > 3) base.config.near_tolerance_band = std::atof(argv[3]);
-  if (argc > 4) base.config.coarse_turn_deg = std::atof(argv[4]);
+  if (given(2)) base.config.frames_near_tolerance = std::max(0, std::atoi(argv[2]));
+  if (given(3)) base.config.near_tolerance_band = std::atof(argv[3]);
+  if (given(4)) base.config.coarse_turn_deg = std::atof(argv[4]);
   base.base_T_marker = geometry::pose_from_xyzabc({450, -150, 20, 180, 0, 0});
   const vision::Detector detector(cell.camera, cell.detector);
 
