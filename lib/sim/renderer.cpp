@@ -364,45 +364,42 @@ Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) con
     cv::RNG drift(fx.noise_seed ^ 0x6472696674ull);
     gain *= std::max(0.05, 1.0 + fx.exposure_drift * drift.gaussian(1.0));
   }
-  // The working image never leaves this call (out.bgr is a new one), so each thread keeps its
-  // own and reuses it: a new 11 MB image every frame was a fresh mapping whose pages the kernel
-  // faulted in and zeroed each time under AddressSanitizer (its allocator maps every large block
-  // anew), a third of a sanitized sequencer test's time.
-  thread_local cv::Mat img;
-  exposure.light.convertTo(img, CV_32FC3, gain);
-  if (fx.shot_noise > 0) {
-    // Before the read noise, so it scales with the light itself. A second window of the same unit
-    // noise, its rows in reverse and offset: practically independent of the read noise's.
-    cv::RNG rng(fx.noise_seed ^ 0x73686f74ull);
-    const int ox = rng.uniform(0, kNoiseMargin);
-    const int oy = rng.uniform(0, kNoiseMargin);
-    const auto k = static_cast<float>(1.0 / kNoiseSteps);
-    const auto shot = static_cast<float>(fx.shot_noise);
-    for (int j = 0; j < height; ++j) {
-      float* out = &img.ptr<cv::Vec3f>(j)[0][0];
+  // Row by row, each element through the same operations as a whole image would take them
+  // (OpenCV's conversions are element-wise), so the frame is the same to the bit. A frame-sized
+  // float working image would be 11 MB: fresh for every frame (which ASan's allocator maps, and
+  // the kernel faults in and zeroes, anew: a third of a sanitized sequencer test's time) or kept
+  // by each rendering thread (11 MB more in the dry run's daemon).
+  cv::RNG shot_rng(fx.noise_seed ^ 0x73686f74ull);
+  const int shot_ox = shot_rng.uniform(0, kNoiseMargin);
+  const int shot_oy = shot_rng.uniform(0, kNoiseMargin);
+  cv::RNG read_rng(fx.noise_seed);
+  const int read_ox = read_rng.uniform(0, kNoiseMargin);
+  const int read_oy = read_rng.uniform(0, kNoiseMargin);
+  const auto shot_k = static_cast<float>(1.0 / kNoiseSteps);
+  const auto shot = static_cast<float>(fx.shot_noise);
+  const auto read_k = static_cast<float>(fx.noise_sigma / kNoiseSteps);
+  const std::vector<float>& table = encode_table_;  // built for every response but linear
+  constexpr float kScale = kEncodeSteps / 255.0f;
+  Rendered out;
+  out.bgr.create(height, width, CV_8UC3);
+  cv::Mat line;  // one row, CV_32FC3
+  for (int j = 0; j < height; ++j) {
+    exposure.light.row(j).convertTo(line, CV_32FC3, gain);
+    float* v = line.ptr<float>(0);
+    if (fx.shot_noise > 0) {
+      // Before the read noise, so it scales with the light itself. A second window of the same
+      // unit noise, its rows in reverse and offset: practically independent of the read noise's.
       const std::int16_t* q =
-          noise_.ptr<std::int16_t>(camera_.height_px + kNoiseMargin - 1 - oy - j) + 3 * ox;
+          noise_.ptr<std::int16_t>(camera_.height_px + kNoiseMargin - 1 - shot_oy - j) +
+          3 * shot_ox;
       for (int i = 0; i < 3 * width; ++i)
-        out[i] += k * q[i] * std::sqrt(shot * std::max(out[i], 0.0f));
+        v[i] += shot_k * q[i] * std::sqrt(shot * std::max(v[i], 0.0f));
     }
-  }
-  if (fx.noise_sigma > 0) {
-    cv::RNG rng(fx.noise_seed);
-    const int ox = rng.uniform(0, kNoiseMargin);
-    const int oy = rng.uniform(0, kNoiseMargin);
-    const auto k = static_cast<float>(fx.noise_sigma / kNoiseSteps);
-    for (int j = 0; j < height; ++j) {
-      auto* row = img.ptr<cv::Vec3f>(j);
-      float* out = &row[0][0];
-      const std::int16_t* q = noise_.ptr<std::int16_t>(oy + j) + 3 * ox;
-      for (int i = 0; i < 3 * width; ++i) out[i] += k * q[i];
+    if (fx.noise_sigma > 0) {
+      const std::int16_t* q = noise_.ptr<std::int16_t>(read_oy + j) + 3 * read_ox;
+      for (int i = 0; i < 3 * width; ++i) v[i] += read_k * q[i];
     }
-  }
-  if (!encode_table_.empty()) {  // built for every response but linear
-    const std::vector<float>& table = encode_table_;
-    constexpr float kScale = kEncodeSteps / 255.0f;
-    for (int j = 0; j < height; ++j) {
-      float* v = &img.ptr<cv::Vec3f>(j)[0][0];
+    if (!table.empty()) {
       for (int i = 0; i < 3 * width; ++i) {
         // NaN-safe: a NaN (from a degenerate pose) becomes black, as convertTo makes it on the
         // linear path.
@@ -413,9 +410,9 @@ Rendered Renderer::develop(const Exposure& exposure, const ImageEffects& fx) con
                f * (table[static_cast<std::size_t>(t) + 1] - table[static_cast<std::size_t>(t)]);
       }
     }
+    cv::Mat row = out.bgr.row(j);
+    line.convertTo(row, CV_8UC3);  // rounds and saturates
   }
-  Rendered out;
-  img.convertTo(out.bgr, CV_8UC3);  // rounds and saturates
   if (fx.jpeg_quality > 0) {
     std::vector<std::uint8_t> jpeg;
     cv::imencode(".jpg", out.bgr, jpeg,
