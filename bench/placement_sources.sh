@@ -55,5 +55,5 @@ print(f"{sys.argv[1]:<27} {len(sys.argv) - 2:>5} {sum(late) / max(1, len(late)):
       f"{sorted(worst)[len(worst) // 2]:>12.3f} {sum(seen) / max(1, len(seen)):>9.3f} {max(seen, default=float('nan')):>10.3f}")
 PY
 done
-echo "(c>=2: every placement from cycle 2 on, by the simulation's truth, mm; worst seed: the median over seeds of each seed's worst;"
+echo "(c>=2: every placement from cycle 2 on, by the simulation's truth, mm; median worst: the median over the seeds of each seed's worst;"
 echo " seen-true: the look after release against the truth, mm)"

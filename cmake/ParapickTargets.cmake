@@ -83,9 +83,8 @@ endfunction()
 #
 # FIXTURE names the files that are the other tests' fixture rather than what they test: the
 # simulated camera's renderer. Neither ASan nor UBSan instruments them in this target (UBSan alone
-# still cost a fifth of a sequencer test), and their
-# own test executable compiles an instrumented copy of them (parapick_checked_copy), which its own
-# objects put first on the link line. Instrumented, the renderer was most of the sanitizer stage's
+# still cost a fifth of a sequencer test), and their own test executable compiles an instrumented
+# copy of them (parapick_checked_copy), which its own objects put first on the link line. Instrumented, the renderer was most of the sanitizer stage's
 # time (a two-cycle sequencer test: 36.7 s under ASan, 6-8 s in the release build; perf in the
 # release build: 60 % of it in Renderer::expose and its value noise, 16 % in develop).
 function(parapick_hot_code target)

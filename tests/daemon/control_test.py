@@ -18,7 +18,7 @@ serves = []
 try:
     d = os.path.join(root, "flood"); os.makedirs(d)
     s = Serve(d, extra=["--session-idle-s", "1.5"], nofile=64); serves.append(s)
-    check("READY", s.wait_message("READY=1"), open(os.path.join(d, "serve.err")).read()[-1500:])
+    check("READY", s.wait_message("READY=1"), s.stderr_text()[-1500:])
 
     # 1. More sessions than the cap: the one over it is told so and closed; the rest still work.
     held = [s.connect() for _ in range(16)]

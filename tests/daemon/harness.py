@@ -71,6 +71,11 @@ class Serve:
         # preexec_fn only when asked: it is not safe beside other threads (safety_test.py runs several).
         self.p = subprocess.Popen(args, env=env, stderr=self.err, stdout=subprocess.DEVNULL, preexec_fn=limits if nofile else None)
 
+    def stderr_text(self):
+        """What the daemon has written to its stderr (the journal on a real cell) so far."""
+        with open(self.err.name) as f:
+            return f.read()
+
     def _read_notify(self):
         while True:
             try:

@@ -92,7 +92,7 @@ scrape_configs:
     d = os.path.join(root, "serve")
     os.makedirs(d)
     serve = Serve(d, cell=cell)
-    check("READY=1", serve.wait_message("READY=1", 60), open(os.path.join(d, "serve.err")).read()[-2000:])
+    check("READY=1", serve.wait_message("READY=1", 60), serve.stderr_text()[-2000:])
     rc, st, _ = serve.ctl("start")
     check("ctl start", rc == 0 and st["state"] == "running", str(st))
     st = serve.wait_status(lambda x: x.get("state") == "ready" and x.get("progress", {}).get("phase") is None
@@ -157,7 +157,7 @@ scrape_configs:
     except subprocess.TimeoutExpired:
         rc2 = None
     second.stop()
-    err2 = open(os.path.join(d2, "serve.err")).read()
+    err2 = second.stderr_text()
     check("a second daemon on the same metrics address exits 2, naming it",
           rc2 == 2 and f"cannot listen on 127.0.0.1:{metrics_port}" in err2, f"{rc2} {err2[-500:]}")
     check("daemon stops with 0", serve.stop() == 0)

@@ -40,7 +40,7 @@ def cell_and_daemon(name, *fake_args, speed_mm_s=2000, job_extra="", cycles=None
     cell = fake.cell(d, replace)
     s = Serve(d, cell=cell, job=job_with(d, job_extra, cycles) if job_extra or cycles else "default")
     serves.append(s)
-    check(f"{name}: READY", s.wait_message("READY=1"), open(os.path.join(d, "serve.err")).read()[-2000:])
+    check(f"{name}: READY", s.wait_message("READY=1"), s.stderr_text()[-2000:])
     return d, fake, cell, s
 
 
@@ -335,7 +335,7 @@ def scenario_12():
     time.sleep(2)
     fed = [m for m in s.messages[seen:] if m == "WATCHDOG=1"]
     check("controller gone: the watchdog is withheld", fed == [], f"{len(fed)} pings in the last 2 s")
-    lines = open(os.path.join(d, "serve.err")).read().splitlines()
+    lines = s.stderr_text().splitlines()
     withheld = [l for l in lines if "watchdog withheld" in l]
     check("controller gone: 'watchdog withheld' said once in 6 s, by the daemon's logger",
           len(withheld) == 1 and " daemon: watchdog withheld: robot link" in withheld[0], "\n".join(withheld[:5]))

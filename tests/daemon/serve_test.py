@@ -28,8 +28,7 @@ try:
         check("READY=1", s.wait_message("READY=1"), str(s.messages[:3]))
         check("STATUS with READY", any("STATUS=ready" in m for m in s.messages))
         # The journal (stderr) says what the daemon does without -v: the unit passes none.
-        with open(os.path.join(d, "serve.err")) as f:
-            err = f.read()
+        err = s.stderr_text()
         check("the journal says where it serves, without -v", "info daemon: serving on " in err, err[-500:])
         time.sleep(1.0)
         s.drain()
