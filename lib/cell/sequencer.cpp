@@ -45,6 +45,12 @@ Pose planar_pose(const control::PlanarOffset& o) {
   return geometry::make_pose(geometry::rot_z(o.yaw_rad), {o.x_mm, o.y_mm, 0.0});
 }
 
+// The turn of a pose's x axis about the base's z axis (the tool points down, so this is how far
+// the tool is turned about its own axis).
+double yaw_about_z(const Pose& p) {
+  return std::atan2(p.linear()(1, 0), p.linear()(0, 0));
+}
+
 // The part's marker at `placed` against `want`, in want's frame; the turn wrapped by the marker's
 // symmetry (a square placed a quarter-turn round is where it belongs).
 control::PlanarOffset planar_offset(const Pose& want, const Pose& placed, double symmetry_rad,
@@ -506,7 +512,8 @@ std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_releas
 
 std::optional<Sequencer::Failure> Sequencer::release_at(
     const PartEntry& part, const TargetEntry& target, const Station& viewed,
-    const Aligned& at_target, PlaceReport& report, const Event& ev, Placed& placed, bool repicked) {
+    const Aligned& at_target, const Pose& base_T_grasp, PlaceReport& report, const Event& ev,
+    Placed& placed, bool repicked) {
   const auto& pl = cell_.placement;
   // A part picked up again from the target by a placed_off retry is carried a few mm, not from
   // its supply, so what the releases after a supply pick do is not what its release does (with
@@ -521,15 +528,19 @@ std::optional<Sequencer::Failure> Sequencer::release_at(
       learning ? text_digest(fmt::format("{:016x}/{:016x}", correction_context(viewed),
                                          correction_context(part)))
                : 0;
-  const auto applied = learning ? placements_->correction(key, context) : std::nullopt;
+  const Pose want = at_target.base_T_marker * target.marker_T_part_marker;
+  // What the placement error changes with: the tool's turn where it took the part and where it
+  // lets go (before any correction, so that the learned samples do not depend on it).
+  const control::ReleaseYaws yaws{yaw_about_z(base_T_grasp),
+                                  yaw_about_z(want * part.marker_T_grasp)};
+  const auto applied = learning ? placements_->correction(key, context, yaws) : std::nullopt;
   // Nothing of an earlier release stays in the report: a retry that fails before its release
   // leaves no figure of where the part lay before it was picked up again.
   report.clear_placed();
   report.correction = applied;
   report.correction_samples =
-      applied ? static_cast<int>(placements_->entries().at(key).errors.size()) : 0;
+      applied ? static_cast<int>(placements_->entries().at(key).samples.size()) : 0;
   ++report.releases;
-  const Pose want = at_target.base_T_marker * target.marker_T_part_marker;
   const Pose release =
       want * planar_pose(applied.value_or(control::PlanarOffset{})) * part.marker_T_grasp;
   if (auto f = grip_at(release, target.approach_mm, false, ev)) return f;
@@ -566,7 +577,8 @@ std::optional<Sequencer::Failure> Sequencer::release_at(
   const bool off = placed.offset.mm() > pl.tolerance_mm || placed.offset.deg() > pl.tolerance_deg;
   e.outcome = off ? "placed_off" : "ok";
   if (learning &&
-      placements_->learn(key, context, applied.value_or(control::PlanarOffset{}), placed.offset) &&
+      placements_->learn(key, context, applied.value_or(control::PlanarOffset{}), placed.offset,
+                         yaws) &&
       on_placement_learned_)
     on_placement_learned_(*placements_);
   emit(e);
@@ -615,7 +627,8 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
     Aligned at_part;
     if (auto f = align(part, OperationPhase::pick, rep.pick, at_part, ev))
       return finish(f->outcome, f->detail);
-    if (auto f = grip_at(at_part.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
+    Pose base_T_grasp = at_part.base_T_marker * part.marker_T_grasp;
+    if (auto f = grip_at(base_T_grasp, part.approach_mm, true, ev))
       return finish(f->outcome, f->detail);
 
     // Place, and look.
@@ -631,7 +644,8 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       if (auto f = align(viewed, OperationPhase::place, rep.place, at_target, ev))
         return finish(f->outcome, f->detail);
       Placed placed;
-      auto f = release_at(part, target, viewed, at_target, rep.place, ev, placed, attempt > 0);
+      auto f = release_at(part, target, viewed, at_target, base_T_grasp, rep.place, ev, placed,
+                          attempt > 0);
       if (!f) break;
       const Recovery& rec = cell_.recovery[f->outcome];
       if (f->outcome != Outcome::placed_off || rec.action != RecoveryAction::retry ||
@@ -656,8 +670,8 @@ OperationReport Sequencer::run_operation(int cycle, int index, const Operation& 
       Aligned at_again;
       if (auto g = align(again, OperationPhase::pick, repick, at_again, ev, false, placed.seen_px))
         return finish(g->outcome, g->detail);
-      if (auto g =
-              grip_at(at_again.base_T_marker * part.marker_T_grasp, part.approach_mm, true, ev))
+      base_T_grasp = at_again.base_T_marker * part.marker_T_grasp;
+      if (auto g = grip_at(base_T_grasp, part.approach_mm, true, ev))
         return finish(g->outcome, g->detail);
     }
     return finish(Outcome::ok, "");

@@ -241,13 +241,14 @@ class Sequencer {
   std::optional<Failure> align_once(const config::Station& station, AlignmentReport& report,
                                     Aligned& aligned, Event base_event, bool learn,
                                     std::optional<cv::Rect> first_region);
-  /// Releases the part at the target aligned to, looks after release, and learns the offset (a
-  /// part `repicked` from the target by a placed_off retry under "<key>/again").
+  /// Releases the part (taken at `base_T_grasp`) at the target aligned to, looks after release,
+  /// and learns the offset (a part `repicked` from the target by a placed_off retry under
+  /// "<key>/again").
   std::optional<Failure> release_at(const config::PartEntry& part,
                                     const config::TargetEntry& target,
                                     const config::Station& viewed, const Aligned& at_target,
-                                    PlaceReport& report, const Event& ev, Placed& placed,
-                                    bool repicked);
+                                    const geometry::Pose& base_T_grasp, PlaceReport& report,
+                                    const Event& ev, Placed& placed, bool repicked);
   /// Back at the pose that aligned to the target: the part's marker against where it should be.
   std::variant<Placed, Failure> look_after_release(const config::PartEntry& part,
                                                    const config::TargetEntry& target,

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <optional>
 #include <sstream>
 
@@ -102,8 +103,14 @@ void write_placements(const std::string& path, const control::PlacementTable& ta
   Json all = Json::object();
   for (const auto& [key, p] : table.entries()) {
     Json errors = Json::array();
-    for (const auto& e : p.errors)
-      errors.push(Json::array({e.x_mm, e.y_mm, geometry::rad_to_deg(e.yaw_rad)}));
+    // [x mm, y mm, yaw deg] and, where the sample has them, [.., pick turn deg, place turn deg]:
+    // a reader of the three-number form (before the turns were kept) still reads the first three.
+    for (const auto& [e, at] : p.samples) {
+      Json sample = Json::array({e.x_mm, e.y_mm, geometry::rad_to_deg(e.yaw_rad)});
+      if (at)
+        sample.push(geometry::rad_to_deg(at->pick_rad)).push(geometry::rad_to_deg(at->place_rad));
+      errors.push(sample);
+    }
     Json e = Json::object();
     e.set("context", fmt::format("{:016x}", p.context)).set("errors", errors);
     all.set(key, e);
@@ -123,6 +130,10 @@ bool read_placements(const std::string& path, control::PlacementTable& table) {
       control::LearnedPlacement p;
       p.context = std::stoull(kv.second["context"].as<std::string>(), nullptr, 16);
       for (const auto& e : kv.second["errors"]) {
+        if (!e.IsSequence() || (e.size() != 3 && e.size() != 5))
+          throw ConfigError(path, 0, 0, "placements." + key,
+                            "damaged: each error is [x mm, y mm, yaw deg] or [x mm, y mm, yaw deg, "
+                            "pick turn deg, place turn deg]");
         const control::PlanarOffset o{e[0].as<double>(), e[1].as<double>(),
                                       geometry::deg_to_rad(e[2].as<double>())};
         // The learner keeps samples of a few mm and degrees at most: anything large is damage.
@@ -130,7 +141,16 @@ bool read_placements(const std::string& path, control::PlacementTable& table) {
             o.mm() > 100.0 || o.deg() > 30.0)
           throw ConfigError(path, 0, 0, "placements." + key,
                             "damaged: errors must be finite, under 100 mm and 30 degrees");
-        p.errors.push_back(o);
+        std::optional<control::ReleaseYaws> at;
+        if (e.size() == 5) {
+          at = control::ReleaseYaws{geometry::deg_to_rad(e[3].as<double>()),
+                                    geometry::deg_to_rad(e[4].as<double>())};
+          if (!(std::abs(at->pick_rad) <= 2 * std::numbers::pi) ||
+              !(std::abs(at->place_rad) <= 2 * std::numbers::pi))
+            throw ConfigError(path, 0, 0, "placements." + key,
+                              "damaged: the turns must be finite, within 360 degrees");
+        }
+        p.samples.push_back({o, at});
       }
       table.set(key, std::move(p));
     }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Dense>
+
 #include "lib/control/context_entries.hpp"
 #include "lib/geometry/pose.hpp"
 
@@ -39,15 +41,69 @@ PlanarOffset inverse(const PlanarOffset& a) {
           geometry::wrap_angle(-a.yaw_rad)};
 }
 
+PlanarOffset PlacementTable::predict(const std::vector<PlacementSample>& samples,
+                                     const std::optional<ReleaseYaws>& at) const {
+  if (samples.empty()) return {};
+  std::vector<double> x, y, yaw;
+  for (const auto& s : samples)
+    x.push_back(s.error.x_mm), y.push_back(s.error.y_mm), yaw.push_back(s.error.yaw_rad);
+  const double mx = median(x), my = median(y), myaw = median(yaw);
+  std::vector<double> off_mm, off_deg;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    off_mm.push_back(std::hypot(x[i] - mx, y[i] - my));
+    off_deg.push_back(std::abs(geometry::rad_to_deg(yaw[i] - myaw)));
+  }
+  // 3 sigmas of a normal spread, from the median deviation; never tighter than a knock's size, so
+  // that the cell's own spread (or a real slope) is not taken for knocks. Two samples cannot
+  // tell which one is the knock.
+  const double limit_mm = std::max(config_.knock_mm, 4.45 * median(off_mm));
+  const double limit_deg = std::max(config_.knock_deg, 4.45 * median(off_deg));
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (samples.size() <= 2 || (off_mm[i] <= limit_mm && off_deg[i] <= limit_deg))
+      kept.push_back(i);
+
+  // The turns, relative to the first sample's (so that a turn through +-180 degrees stays
+  // continuous), then centred over the samples that have them.
+  const auto first = std::find_if(samples.begin(), samples.end(),
+                                  [](const PlacementSample& s) { return s.yaws.has_value(); });
+  const ReleaseYaws ref = first != samples.end() ? *first->yaws : ReleaseYaws{};
+  auto turns = [&](const ReleaseYaws& r) {
+    return Eigen::Vector2d(geometry::wrap_angle(r.pick_rad - ref.pick_rad),
+                           geometry::wrap_angle(r.place_rad - ref.place_rad));
+  };
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  int with_turns = 0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const std::size_t i : kept) {
+    mean += Eigen::Vector3d(x[i], y[i], yaw[i]);
+    if (samples[i].yaws) centre += turns(*samples[i].yaws), ++with_turns;
+  }
+  mean /= static_cast<double>(kept.size());
+  if (with_turns > 0) centre /= with_turns;
+  // Ridge least squares for the slopes, the intercept the mean (both regressors centred).
+  Eigen::Matrix2d normal = config_.yaw_ridge_rad2 * Eigen::Matrix2d::Identity();
+  Eigen::Matrix<double, 2, 3> rhs = Eigen::Matrix<double, 2, 3>::Zero();
+  for (const std::size_t i : kept) {
+    if (!samples[i].yaws) continue;  // at the centre: no say in the slopes
+    const Eigen::Vector2d f = turns(*samples[i].yaws) - centre;
+    normal += f * f.transpose();
+    rhs += f * (Eigen::Vector3d(x[i], y[i], yaw[i]) - mean).transpose();
+  }
+  const Eigen::Matrix<double, 2, 3> slopes = normal.ldlt().solve(rhs);
+  const Eigen::Vector2d q =
+      at && with_turns > 0 ? Eigen::Vector2d(turns(*at) - centre) : Eigen::Vector2d::Zero();
+  const Eigen::Vector3d e = mean + slopes.transpose() * q;
+  return {e.x(), e.y(), geometry::wrap_angle(e.z())};
+}
+
 std::optional<PlanarOffset> PlacementTable::correction(const std::string& key,
-                                                       std::uint64_t context) {
+                                                       std::uint64_t context,
+                                                       const std::optional<ReleaseYaws>& at) {
   if (!config_.enabled) return std::nullopt;
   const LearnedPlacement* entry = entry_in_context(entries_, key, context);
-  if (!entry || entry->errors.empty()) return std::nullopt;
-  const auto& errors = entry->errors;
-  std::vector<double> x, y, yaw;
-  for (const auto& e : errors) x.push_back(e.x_mm), y.push_back(e.y_mm), yaw.push_back(e.yaw_rad);
-  PlanarOffset c = inverse({median(x), median(y), median(yaw)});
+  if (!entry || entry->samples.empty()) return std::nullopt;
+  PlanarOffset c = inverse(predict(entry->samples, at));
   if (const double mm = c.mm(); mm > config_.cap_mm)
     c.x_mm *= config_.cap_mm / mm, c.y_mm *= config_.cap_mm / mm;
   const double cap = geometry::deg_to_rad(config_.cap_deg);
@@ -56,17 +112,18 @@ std::optional<PlanarOffset> PlacementTable::correction(const std::string& key,
 }
 
 bool PlacementTable::learn(const std::string& key, std::uint64_t context,
-                           const PlanarOffset& applied, const PlanarOffset& measured) {
+                           const PlanarOffset& applied, const PlanarOffset& measured,
+                           const std::optional<ReleaseYaws>& at) {
   if (!config_.enabled) return false;
   const PlanarOffset e = compose(inverse(applied), measured);
   if (!(e.mm() <= config_.max_sample_mm) || !(e.deg() <= config_.max_sample_deg)) return false;
   LearnedPlacement& entry = entries_[key];
   if (entry.context != context) entry = LearnedPlacement{{}, context};
-  entry.errors.push_back(e);
+  entry.samples.push_back({e, at});
   const auto window = static_cast<std::size_t>(std::max(1, config_.window));
-  if (entry.errors.size() > window)
-    entry.errors.erase(entry.errors.begin(),
-                       entry.errors.end() - static_cast<std::ptrdiff_t>(window));
+  if (entry.samples.size() > window)
+    entry.samples.erase(entry.samples.begin(),
+                        entry.samples.end() - static_cast<std::ptrdiff_t>(window));
   return true;
 }
 

@@ -6,10 +6,22 @@
 // at want * C * E, where E is what the arm and gripper do between the grasp and the open fingers
 // (the arm's error between the two places, the part settling in the fingers, the hand-eye error
 // that equal view does not cancel). The look after release measures M = want^-1 * placed = C * E
-// in the target's plane, so E = C^-1 * M, free of whatever C was. The table keeps the last
-// `window` E's per key and commands C = median(E)^-1 next: the component-wise median ignores a
-// single knock, and a short window follows a slow drift. A sample over the learn limits is a slip
-// or a knock, not the cell's behaviour, and is not learned; C is never larger than the cap.
+// in the target's plane, so E = C^-1 * M, free of whatever C was.
+//
+// E is not one constant per target. The arm's pose-dependent error acts on the grasp and on the
+// release through levers that turn with the tool (the camera and the tool point are 100-170 mm
+// apart), so in the marker's frame E changes with the tool's turn at the grasp and at the
+// release: with the parts' +-10 degrees of scatter, by +-0.05 mm in the simulated cell, which a
+// constant cannot take out (bench/RESULTS.md, "What the placed error is made of"). So the table
+// keeps, with each E, the two turns it was made at, and predicts E for the next release as
+// E = a + b_pick * (pick - mean) + b_place * (place - mean), per component (x, y, yaw), by least
+// squares over the last `window` samples, with a ridge on the slopes (`yaw_ridge_rad2`): a
+// spread of turns much under sqrt(yaw_ridge_rad2) says little about a slope, and the prediction
+// stays near the samples' mean. With one sample, or with turns that do not vary, it is the mean.
+// Before the fit, a sample further from the component-wise median than a knock could be
+// (`knock_mm`, `knock_deg`, or 3 robust sigmas if the samples spread wider) is left out: one knock
+// must not tilt a slope. A sample over the learn limits is a slip or a knock, not the cell's
+// behaviour, and is not learned; C is never larger than the cap.
 //
 // Offsets are planar (x, y in mm in the target marker's frame, the turn about its normal): a part
 // rests on the target, so its height and tilt are the fixture's, not the release's.
@@ -37,9 +49,29 @@ struct PlanarOffset {
 PlanarOffset compose(const PlanarOffset& a, const PlanarOffset& b);
 PlanarOffset inverse(const PlanarOffset& a);
 
+/// The tool's turn about the base's z axis at the grasp that took the part and at the release
+/// (before any correction), radians: what the placement error changes with.
+struct ReleaseYaws {
+  double pick_rad = 0.0;
+  double place_rad = 0.0;
+};
+
+/// One release's E, with the turns it was made at (absent for samples written before they were
+/// kept: those count for the mean and not for the slopes).
+struct PlacementSample {
+  PlanarOffset error;
+  std::optional<ReleaseYaws> yaws;
+};
+
 struct PlacementLearnConfig {
   bool enabled = true;
-  int window = 7;              ///< samples kept per key (the median's span)
+  int window = 7;  ///< samples kept per key (the fit's span)
+  /// The slopes' ridge, rad^2: samples whose turns spread by sqrt(this), 5.7 degrees, give a
+  /// slope half its least-squares size. Chosen on the placement bench (bench/RESULTS.md): 0.002
+  /// followed the noise of the first few samples in the harsh cell, 0.02 gained nothing.
+  double yaw_ridge_rad2 = 0.01;
+  double knock_mm = 0.1;  ///< a sample this far from the median may be a knock
+  double knock_deg = 0.1;
   double max_sample_mm = 1.0;  ///< a larger E is a slip or a knock: not learned
   double max_sample_deg = 1.0;
   double cap_mm = 1.0;  ///< the largest correction ever applied
@@ -47,7 +79,7 @@ struct PlacementLearnConfig {
 };
 
 struct LearnedPlacement {
-  std::vector<PlanarOffset> errors;  ///< the E's, oldest first, at most `window`
+  std::vector<PlacementSample> samples;  ///< the E's, oldest first, at most `window`
   /// What it was learned under (the calibration and both stations, as the caller fingerprints
   /// them): used and added to only under the same context; another drops it.
   std::uint64_t context = 0;
@@ -57,14 +89,19 @@ class PlacementTable {
  public:
   explicit PlacementTable(PlacementLearnConfig config = {}) : config_(config) {}
 
-  /// The correction C to command the next release at `key` with, capped; nullopt when disabled,
-  /// before anything was learned, or when learned under another context (dropped then).
-  std::optional<PlanarOffset> correction(const std::string& key, std::uint64_t context);
-  /// Learns E = applied^-1 * measured from one release commanded with `applied` (zero when none)
-  /// after which the part was measured at `measured`. False (nothing learned) when disabled or
-  /// E is over the learn limits. An entry of another context is replaced.
+  /// The correction C to command the next release at `key` with, made at `at`, capped (the
+  /// inverse of the E predicted there); nullopt when disabled, before anything was learned, or
+  /// when learned under another context (dropped then). Without `at`: the samples' mean E.
+  std::optional<PlanarOffset> correction(const std::string& key, std::uint64_t context,
+                                         const std::optional<ReleaseYaws>& at = std::nullopt);
+  /// Learns E = applied^-1 * measured from one release made at `at` and commanded with `applied`
+  /// (zero when none) after which the part was measured at `measured`. False (nothing learned)
+  /// when disabled or E is over the learn limits. An entry of another context is replaced.
   bool learn(const std::string& key, std::uint64_t context, const PlanarOffset& applied,
-             const PlanarOffset& measured);
+             const PlanarOffset& measured, const std::optional<ReleaseYaws>& at = std::nullopt);
+  /// The E predicted at `at` from `samples` (the fit described above); zero when empty.
+  PlanarOffset predict(const std::vector<PlacementSample>& samples,
+                       const std::optional<ReleaseYaws>& at) const;
 
   void clear() { entries_.clear(); }
   const std::map<std::string, LearnedPlacement>& entries() const { return entries_; }

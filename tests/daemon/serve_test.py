@@ -291,6 +291,10 @@ try:
               placements.get("schema") == "parapick.placements/1"
               and sorted(placements.get("placements", {})) == ["place/slot_blue/blue_block", "place/slot_green/green_block",
                                                                "place/slot_red/red_block"], str(placements)[:300])
+        # Each sample with the tool's turns at the grasp and the release: [x, y, yaw, pick, place].
+        samples = [e for p in placements.get("placements", {}).values() for e in p.get("errors", [])]
+        check("learned: each placement sample keeps the tool's turns at the grasp and the release",
+              samples and all(len(e) == 5 for e in samples), str(samples)[:300])
         logged = len(event_lines(d))
         s = Serve(d, cell=learning_cell)
         s.wait_message("READY=1")

@@ -122,8 +122,8 @@ TEST(LookAfterRelease, ARetrysReleaseIsCommandedWithoutTheSupplyPicksLearnedOffs
   ASSERT_TRUE(second.place.placed_error_mm);
   EXPECT_LT(*second.place.placed_error_mm, 0.15);
   // Learned from cycle 0's release and cycle 1's first (the slip), the retry's on its own.
-  EXPECT_EQ(table.entries().at("place/slot_red/red_block").errors.size(), 2u);
-  EXPECT_EQ(table.entries().at("place/slot_red/red_block/again").errors.size(), 1u);
+  EXPECT_EQ(table.entries().at("place/slot_red/red_block").samples.size(), 2u);
+  EXPECT_EQ(table.entries().at("place/slot_red/red_block/again").samples.size(), 1u);
 }
 
 // skip: the operation ends placed_off and the job goes on; stop: the job ends there, failed.
@@ -262,7 +262,7 @@ TEST(LearnedPlacement, ConvergesOnTheCellsOwnOffsetAndIsDroppedWhenTheCalibratio
   for (const auto& op : after.reports.at(0).operations)
     EXPECT_FALSE(op.place.correction) << op.part;
   ASSERT_EQ(table.entries().count("place/slot_red/red_block"), 1u);
-  EXPECT_EQ(table.entries().at("place/slot_red/red_block").errors.size(), 1u);  // learned afresh
+  EXPECT_EQ(table.entries().at("place/slot_red/red_block").samples.size(), 1u);  // learned afresh
   EXPECT_EQ(table.entries().size(), 3u);  // the others, not asked for yet: dropped when they are
 }
 

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include "lib/config/config_error.hpp"
 #include "lib/config/corrections_file.hpp"
@@ -52,10 +53,11 @@ TEST(PlacementTable, TheNextReleaseCancelsTheErrorAndAKnockDoesNotMoveTheMedian)
   const PlanarOffset left = seen_after(c, kPlacementError);
   EXPECT_LT(left.mm(), 0.02);  // the median's noise, not the knock's 0.8 / 6
   EXPECT_LT(left.deg(), 1e-6);
-  EXPECT_EQ(t.entries().at("place/t/a").errors.size(), 6u);
+  EXPECT_EQ(t.entries().at("place/t/a").samples.size(), 6u);
   // The window: the oldest go first.
   for (int i = 0; i < 10; ++i) t.learn("place/t/a", 7, c, seen_after(c, kPlacementError));
-  EXPECT_EQ(t.entries().at("place/t/a").errors.size(), static_cast<std::size_t>(t.config().window));
+  EXPECT_EQ(t.entries().at("place/t/a").samples.size(),
+            static_cast<std::size_t>(t.config().window));
 }
 
 TEST(PlacementTable, ASlipIsNotLearnedTheCorrectionIsCappedAndAnotherContextStartsAfresh) {
@@ -80,6 +82,72 @@ TEST(PlacementTable, ASlipIsNotLearnedTheCorrectionIsCappedAndAnotherContextStar
   EXPECT_FALSE(off.correction("k", 1));
 }
 
+// The error as the simulated cell makes it: a constant, and a part that turns with the tool's
+// turn at the grasp (0.3 mm per radian, about 0.05 mm over the parts' +-10 degrees).
+PlanarOffset error_at(const ReleaseYaws& at) {
+  PlanarOffset e = kPlacementError;
+  e.x_mm += 0.3 * at.pick_rad;
+  e.y_mm -= 0.2 * at.pick_rad;
+  e.yaw_rad += 0.004 * at.place_rad;
+  return e;
+}
+
+TEST(PlacementTable, TheErrorThatTurnsWithTheToolIsPredictedAtTheNextTurn) {
+  PlacementTable t;
+  PlacementTable mean_only;  // the same samples learned without their turns
+  const double pick_deg[] = {-8, 3, 9, -2, 6, -9};
+  const double noise[] = {0.004, -0.003, 0.0, 0.003, -0.004, 0.002};
+  for (int i = 0; i < 6; ++i) {
+    const ReleaseYaws at{deg_to_rad(pick_deg[i]), deg_to_rad(2.0 * pick_deg[i])};
+    PlanarOffset e = error_at(at);
+    e.x_mm += noise[i];
+    ASSERT_TRUE(t.learn("k", 1, {}, e, at));
+    ASSERT_TRUE(mean_only.learn("k", 1, {}, e));
+  }
+  for (const double next : {-10.0, 0.5, 10.0}) {
+    const ReleaseYaws at{deg_to_rad(next), deg_to_rad(2.0 * next)};
+    const PlanarOffset left = compose(*t.correction("k", 1, at), error_at(at));
+    const PlanarOffset left_mean = compose(*mean_only.correction("k", 1, at), error_at(at));
+    EXPECT_LT(left.mm(), 0.012) << next;  // the ridge shrinks the slope a little, and the noise
+    EXPECT_LT(left.deg(), 0.005) << next;
+    if (std::abs(next) > 5) {
+      EXPECT_GT(left_mean.mm(), 0.04) << next;  // what a constant leaves
+    }
+  }
+  // Turns that do not vary say nothing of a slope: the mean, wherever the next release is.
+  PlacementTable same;
+  for (int i = 0; i < 4; ++i) same.learn("k", 1, {}, error_at({0.1, 0.0}), ReleaseYaws{0.1, 0.0});
+  EXPECT_LT(compose(*same.correction("k", 1, ReleaseYaws{-0.1, 0.0}), error_at({0.1, 0.0})).mm(),
+            1e-9);
+  // Turns through +-180 degrees are continuous: samples at 179 and -179 degrees are 2 apart.
+  PlacementTable round;
+  for (const double d : {176.0, 179.0, -179.0, -176.0}) {
+    const ReleaseYaws at{deg_to_rad(d), 0.0};
+    round.learn("k", 1, {}, {0.01 * geometry::wrap_angle(deg_to_rad(d) - std::numbers::pi), 0, 0},
+                at);
+  }
+  EXPECT_LT(std::abs(round.correction("k", 1, ReleaseYaws{deg_to_rad(180.0), 0.0})->x_mm), 1e-4);
+}
+
+TEST(PlacementTable, AKnockAtTheEdgeOfTheTurnsDoesNotTiltTheSlope) {
+  PlacementTable t, without;  // `without` never saw the knock
+  const double pick_deg[] = {-6, 4, -1, 7, 10};
+  for (int i = 0; i < 5; ++i) {
+    const ReleaseYaws at{deg_to_rad(pick_deg[i]), 0.0};
+    PlanarOffset e = error_at(at);
+    if (i == 4) e.x_mm += 0.6;  // knocked, at the widest turn: a slope would lean on it most
+    ASSERT_TRUE(t.learn("k", 1, {}, e, at));
+    if (i != 4) {
+      ASSERT_TRUE(without.learn("k", 1, {}, e, at));
+    }
+  }
+  const ReleaseYaws at{deg_to_rad(-10.0), 0.0};
+  const PlanarOffset c = *t.correction("k", 1, at), c_without = *without.correction("k", 1, at);
+  EXPECT_NEAR(c.x_mm, c_without.x_mm, 1e-12);
+  EXPECT_NEAR(c.y_mm, c_without.y_mm, 1e-12);
+  EXPECT_LT(compose(c, error_at(at)).mm(), 0.02);  // 4 samples over 13 degrees: the ridge's share
+}
+
 TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("parapick-placements-" + std::to_string(::getpid()));
@@ -87,7 +155,8 @@ TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
   const std::string path = (dir / "placements.json").string();
   PlacementTable t;
   t.learn("place/slot_red/red_block", 0xabcdef0123456789ull, {}, kPlacementError);
-  t.learn("place/slot_red/red_block", 0xabcdef0123456789ull, {}, inverse(kPlacementError));
+  t.learn("place/slot_red/red_block", 0xabcdef0123456789ull, {}, inverse(kPlacementError),
+          ReleaseYaws{deg_to_rad(-171.5), deg_to_rad(93.25)});
   t.learn("place/slot_blue/blue_block", 42, {}, kPlacementError);
   config::write_placements(path, t);
   PlacementTable back;
@@ -96,11 +165,16 @@ TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
   for (const auto& [key, p] : t.entries()) {
     const auto& b = back.entries().at(key);
     EXPECT_EQ(b.context, p.context) << key;
-    ASSERT_EQ(b.errors.size(), p.errors.size()) << key;
-    for (std::size_t i = 0; i < p.errors.size(); ++i) {
-      EXPECT_NEAR(b.errors[i].x_mm, p.errors[i].x_mm, 1e-12);
-      EXPECT_NEAR(b.errors[i].y_mm, p.errors[i].y_mm, 1e-12);
-      EXPECT_NEAR(b.errors[i].yaw_rad, p.errors[i].yaw_rad, 1e-12);
+    ASSERT_EQ(b.samples.size(), p.samples.size()) << key;
+    for (std::size_t i = 0; i < p.samples.size(); ++i) {
+      EXPECT_NEAR(b.samples[i].error.x_mm, p.samples[i].error.x_mm, 1e-12);
+      EXPECT_NEAR(b.samples[i].error.y_mm, p.samples[i].error.y_mm, 1e-12);
+      EXPECT_NEAR(b.samples[i].error.yaw_rad, p.samples[i].error.yaw_rad, 1e-12);
+      ASSERT_EQ(b.samples[i].yaws.has_value(), p.samples[i].yaws.has_value()) << key << i;
+      if (p.samples[i].yaws) {
+        EXPECT_NEAR(b.samples[i].yaws->pick_rad, p.samples[i].yaws->pick_rad, 1e-12);
+        EXPECT_NEAR(b.samples[i].yaws->place_rad, p.samples[i].yaws->place_rad, 1e-12);
+      }
     }
   }
   EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::others_read,
@@ -116,6 +190,24 @@ TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
   } catch (const config::ConfigError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr(path));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("placements.place/t/a"));
+  }
+  // A file written before the turns were kept: read, its samples without turns.
+  std::ofstream(path) << "{\"schema\": \"parapick.placements/1\", \"placements\": {\"place/t/a\": "
+                         "{\"context\": \"2a\", \"errors\": [[0.1, -0.2, 0.05]]}}}\n";
+  PlacementTable old;
+  ASSERT_TRUE(config::read_placements(path, old));
+  ASSERT_EQ(old.entries().at("place/t/a").samples.size(), 1u);
+  EXPECT_FALSE(old.entries().at("place/t/a").samples[0].yaws);
+  EXPECT_NEAR(old.correction("place/t/a", 0x2a, ReleaseYaws{0.3, 0.1})->x_mm, -0.1, 1e-3);
+  // Four numbers is neither form.
+  std::ofstream(path) << "{\"schema\": \"parapick.placements/1\", \"placements\": {\"place/t/a\": "
+                         "{\"context\": \"2a\", \"errors\": [[0.1, -0.2, 0.05, 3]]}}}\n";
+  try {
+    config::read_placements(path, none);
+    ADD_FAILURE() << "a sample of four numbers was read";
+  } catch (const config::ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("placements.place/t/a"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("pick turn deg"));
   }
   std::ofstream(path) << "{\"schema\": \"parapick.corrections/1\", \"corrections\": {}}\n";
   EXPECT_THROW(config::read_placements(path, none), config::ConfigError);  // the other file
