@@ -61,14 +61,18 @@ int run_replay(const ReplayOptions& opt) {
           r.replayed, r.interactions, r.frames, r.moves, r.events_same, r.events_recorded);
       if (r.identical())
         std::cout << "today's code decides exactly as recorded\n";
-      else
+      else if (r.difference_count > 0)
         std::cout << fmt::format(
             "{} differences{}\n", r.difference_count,
             r.difference_count > r.differences.size() ? " (first 100 below)" : ":");
       for (const auto& d : r.differences)
         std::cout << fmt::format("  at {}: {}\n    recorded: {}\n    today:    {}\n", d.index,
                                  d.what, d.recorded, d.today);
-      if (r.diverged) std::cout << "stopped: " << *r.diverged << "\n";
+      // Departing before any event differs is a difference too: the events after it were never
+      // compared, so "0 differences" would read as a pass.
+      if (r.diverged)
+        std::cout << (r.difference_count > 0 ? "stopped: " : "stopped before any event differed: ")
+                  << *r.diverged << "\n";
     }
     return r.identical() ? kExitOk : kExitNotFound;
   });

@@ -212,7 +212,9 @@ check "replay with other settings: differences" run 1 "$PARAPICK" replay "$TMP/r
 # Where depends on how the tighter tolerance first tells: an event that differs (an alignment that
 # now goes on), or an interaction today's code makes that the recording did not (more frames at a
 # stop near the tolerance, strategy.frames_near_tolerance).
-check "replay says where" grep -qE '^recorded: \{"schema":"parapick.events/1","t_s":0,"kind":"aligned"|^stopped: at interaction [0-9]+: today.s code asks for ' "$TMP/out"
+check "replay says where" grep -qE '^recorded: \{"schema":"parapick.events/1","t_s":0,"kind":"aligned"|^stopped( before any event differed)?: at interaction [0-9]+: today.s code asks for ' "$TMP/out"
+# A replay that departs before any event differs has not passed: it never says "0 differences".
+check "replay never reports 0 differences" bash -c "! grep -q '^0 differences' '$TMP/out'"
 check "replay of a non-recording" run 2 "$PARAPICK" replay "$TMP"
 check "non-recording named" has "$TMP/err" "is this a recording directory"
 check "record never overwrites" run 2 "$PARAPICK" run --record "$TMP/rec"
