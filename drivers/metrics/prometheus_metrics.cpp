@@ -124,6 +124,13 @@ struct PrometheusMetrics::Impl {
 PrometheusMetrics::PrometheusMetrics(const MetricsOptions& o) : impl_(std::make_unique<Impl>()) {
   impl_->build.Add({{"version", o.version}, {"strategy", o.strategy}, {"detector", o.detector}})
       .Set(1);
+  for (const auto& k : o.fault_kinds) impl_->faults.Add({{"kind", k}});
+  for (const auto& r : o.detection_results) impl_->detections.Add({{"result", r}});
+  for (const auto& p : o.phases) {
+    impl_->alignments.Add({{"phase", p}});
+    impl_->moves_per.Add({{"phase", p}}, kMoves);
+  }
+  for (const auto& c : o.commands) impl_->requests.Add({{"command", c}});
   std::lock_guard lock(impl_->mode_mutex);
   for (const auto& m : o.modes) impl_->mode_series(m);
 }

@@ -39,6 +39,13 @@ struct MetricsOptions {
   /// Every mode parapick_mode has a series for from the start (0 until it is the current one), so
   /// that a query for a mode never finds nothing. A mode reported later is added when first seen.
   std::vector<std::string> modes;
+  /// Label values whose series exist from the start at 0, for the same reason: a rate() or an
+  /// alert on a fault kind, a detection result, a phase or a control command that has not
+  /// happened yet finds 0, not nothing. parapick_robot_faults_total{kind},
+  /// parapick_detections_total{result}, parapick_alignments_total{phase} and
+  /// parapick_moves_per_alignment{phase}, parapick_control_requests_total{command}. A value not
+  /// listed gets its series when first reported.
+  std::vector<std::string> fault_kinds, detection_results, phases, commands;
 };
 
 class PrometheusMetrics final : public ports::Metrics {

@@ -1,5 +1,6 @@
 #include "lib/cell/metrics_sink.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "lib/common/vocabulary.hpp"
@@ -10,12 +11,10 @@ namespace parapick::cell {
 
 namespace {
 
-/// The outcomes that mean a stop's detection failed (the rest fail later, with the marker seen).
 bool detection_outcome(std::string_view o) {
-  using config::Outcome;
   const auto parsed = config::outcome_from_string(o);
-  return parsed && (*parsed == Outcome::marker_not_found || *parsed == Outcome::ambiguous ||
-                    *parsed == Outcome::marker_left_image);
+  return parsed && std::find(kDetectionFailures.begin(), kDetectionFailures.end(), *parsed) !=
+                       kDetectionFailures.end();
 }
 
 std::optional<double> seconds_of(const Event& e) {

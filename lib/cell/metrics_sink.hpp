@@ -19,11 +19,13 @@
 // thread-safe by its own contract. Nothing here throws out of emit().
 #pragma once
 
+#include <array>
 #include <string>
 #include <unordered_map>
 
 #include "lib/cell/events.hpp"
 #include "lib/config/job_file.hpp"
+#include "lib/config/recovery_policy.hpp"
 #include "lib/ports/forwarding_robot.hpp"
 #include "lib/ports/metrics.hpp"
 #include "lib/vision/camera_model.hpp"
@@ -66,5 +68,11 @@ class MeteredRobot final : public ports::ForwardingRobot {
 
 /// The name a RobotError's kind is counted under (parapick_robot_faults_total{kind}).
 std::string_view to_string(ports::RobotError::Kind k);
+
+/// The outcomes that mean a stop's detection failed, counted as parapick_detections_total{result}
+/// beside "found" (the other outcomes fail later, with the marker seen).
+inline constexpr std::array<config::Outcome, 3> kDetectionFailures{
+    config::Outcome::marker_not_found, config::Outcome::ambiguous,
+    config::Outcome::marker_left_image};
 
 }  // namespace parapick::cell

@@ -142,6 +142,17 @@ scrape_configs:
     check("state.json agrees: done", serve.state().get("phase") == "done", str(serve.state()))
     check("control requests counted", any(m["command"] == "start" and v >= 1
                                           for m, v in query(base, "parapick_control_requests_total")))
+    # Series announced from the start: what has not happened is 0, not absent (an alert on a rate
+    # of faults or aborts works before the first one).
+    faults = {m["kind"]: v for m, v in query(base, "parapick_robot_faults_total")}
+    check("fault kinds at 0 before any fault",
+          faults == {k: 0 for k in ("fault", "timeout", "link_lost", "not_supported", "stopped")}, str(faults))
+    requests = {m["command"]: v for m, v in query(base, "parapick_control_requests_total")}
+    check("every control command has a series; abort 0", len(requests) == 9 and requests.get("abort") == 0,
+          str(requests))
+    detections = {m["result"]: v for m, v in query(base, "parapick_detections_total")}
+    check("detection results announced", {"found", "marker_not_found", "ambiguous", "marker_left_image"}
+          <= set(detections) and detections["found"] > 0, str(detections))
     check("robot moves counted", (query(base, "parapick_robot_moves_total") or [({}, 0)])[0][1] > 0)
     check("robot link up (in-process robot)", (query(base, "parapick_robot_link_up") or [({}, 0)])[0][1] == 1)
     info = query(base, "parapick_build_info")

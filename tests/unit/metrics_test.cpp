@@ -279,6 +279,32 @@ TEST_F(Metrics, OneSeriesPerModeWithOneForTheCurrentAndTheBuildInfo) {
   EXPECT_EQ(s.at(R"(parapick_control_requests_total{command="status"})"), 2);
 }
 
+TEST(PrometheusMetrics, AnnouncedLabelValuesHaveTheirSeriesAtZeroFromTheStart) {
+  metrics::MetricsOptions o;
+  o.fault_kinds = {"fault", "link_lost"};
+  o.detection_results = {"found", "marker_not_found"};
+  o.phases = {"pick", "place"};
+  o.commands = {"status", "abort"};
+  metrics::PrometheusMetrics prom(o);
+  auto s = samples(prom.exposition());
+  for (const char* series : {R"(parapick_robot_faults_total{kind="link_lost"})",
+                             R"(parapick_detections_total{result="marker_not_found"})",
+                             R"(parapick_alignments_total{phase="place"})",
+                             R"(parapick_moves_per_alignment_count{phase="pick"})",
+                             R"(parapick_moves_per_alignment_bucket{phase="pick",le="+Inf"})",
+                             R"(parapick_control_requests_total{command="abort"})"})
+    EXPECT_EQ(s.count(series) ? s.at(series) : -1.0, 0.0) << series;
+  // Reported later, into the same series; one not announced is added.
+  prom.robot_fault("link_lost");
+  prom.robot_fault("timeout");
+  prom.control_request("abort");
+  s = samples(prom.exposition());
+  EXPECT_EQ(s.at(R"(parapick_robot_faults_total{kind="link_lost"})"), 1);
+  EXPECT_EQ(s.at(R"(parapick_robot_faults_total{kind="timeout"})"), 1);
+  EXPECT_EQ(s.at(R"(parapick_robot_faults_total{kind="fault"})"), 0);
+  EXPECT_EQ(s.at(R"(parapick_control_requests_total{command="abort"})"), 1);
+}
+
 /// Every call of the port once: a family is exported once it has a series (a labelled one has none
 /// until its first label set is seen).
 void every_call(metrics::PrometheusMetrics& prom) {
