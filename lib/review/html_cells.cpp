@@ -16,22 +16,25 @@ namespace parapick::review {
 
 namespace {
 
-// Six colours, then the same six dashed: twelve cells stay apart.
+// Six colours, each solid, dashed, dotted and dash-dotted for lines, and as a dot, a ring, a
+// square and a square's outline for points: 24 cells stay apart; the 25th looks like the first.
 struct Style {
   std::string colour;
-  bool dashed = false;
+  int pattern = 0;  // 0..3
 };
+inline constexpr const char* kPatterns[] = {"", "6 3", "2 2", "8 3 2 3"};
+inline constexpr std::size_t kStyles = kColourCount * 4;
 Style cell_style(std::size_t i) {
-  return {kColours[i % kColourCount], (i / kColourCount) % 2 == 1};
+  return {kColours[i % kColourCount], static_cast<int>(i % kStyles / kColourCount)};
 }
 std::string dash(const Style& s) {
-  return s.dashed ? R"( stroke-dasharray="6 3")" : "";
+  return s.pattern == 0 ? "" : fmt::format(R"( stroke-dasharray="{}")", kPatterns[s.pattern]);
 }
 
 void add_legend(Chart& c, const std::vector<CellReview>& cells, bool lines) {
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const Style s = cell_style(i);
-    c.legend.push_back({s.colour, cells[i].cell, lines, s.dashed});
+    c.legend.push_back({s.colour, cells[i].cell, lines, false, kPatterns[s.pattern], s.pattern});
   }
 }
 
@@ -175,10 +178,10 @@ std::string errors_by_cell(const std::vector<CellReview>& cells) {
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const auto& al = cells[i].review.alignments;
     const std::size_t step = std::max<std::size_t>(1, al.size() / 1000);  // a bounded page
+    const Style st = cell_style(i);
     for (std::size_t k = 0; k < al.size(); k += step)
-      c.body << fmt::format(
-          R"(<circle cx="{:.1f}" cy="{:.1f}" r="2" fill="{}" fill-opacity="0.7"/>)",
-          c.px(al[k].final_errors[0]), c.py(al[k].final_errors[1]), cell_style(i).colour);
+      c.body << dot_svg(c.px(al[k].final_errors[0]), c.py(al[k].final_errors[1]), 2, st.colour,
+                        st.pattern, 0.7);
   }
   return c.svg();
 }

@@ -47,12 +47,26 @@ table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #e
 .cells th{white-space:nowrap}small{color:#666}</style></head><body>)";
 }
 
+std::string dot_svg(double x, double y, double r, const std::string& colour, int shape,
+                    double opacity) {
+  const std::string paint =
+      shape % 2 == 0 ? fmt::format(R"(fill="{}")", colour)
+                     : fmt::format(R"(fill="none" stroke="{}" stroke-width="1.2")", colour);
+  const std::string alpha = opacity < 1.0 ? fmt::format(R"( opacity="{}")", opacity) : "";
+  if (shape / 2 % 2 == 0)
+    return fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="{}" {}{}/>)", x, y, r, paint, alpha);
+  return fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" {}{}/>)", x - r,
+                     y - r, 2 * r, 2 * r, paint, alpha);
+}
+
 std::string Chart::svg() const {
   std::ostringstream o;
   const int full = w + (legend.empty() ? 0 : kLegendWidth), bottom = base();
+  // A legend longer than the frame is tall makes the SVG taller, not cut off.
+  const int tall = std::max(h, t + 12 + kLegendRow * static_cast<int>(legend.size()));
   o << fmt::format(R"(<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{0}" )"
                    R"(height="{1}" viewBox="0 0 {0} {1}" role="img">)",
-                   full, h);
+                   full, tall);
   o << fmt::format(R"(<text x="{}" y="18" class="title">{}</text>)", l, esc(title));
   o << fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" class="frame"/>)", l, t, w - l - r,
                    bottom - t);
@@ -75,14 +89,19 @@ std::string Chart::svg() const {
                    (t + bottom) / 2, esc(ylabel));
   for (std::size_t i = 0; i < legend.size(); ++i) {
     const LegendEntry& e = legend[i];
-    const int lx = w, ly = t + 12 + 18 * static_cast<int>(i);
+    const int lx = w, ly = t + 12 + kLegendRow * static_cast<int>(i);
+    const std::string pattern = !e.dasharray.empty() ? e.dasharray : e.dashed ? "6 3" : "";
     if (e.line)
       o << fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="2"{}/>)",
                        lx, ly - 4, lx + 18, ly - 4, e.colour,
-                       e.dashed ? R"( stroke-dasharray="6 3")" : "");
+                       pattern.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", pattern));
     else
-      o << fmt::format(R"(<circle cx="{}" cy="{}" r="3" fill="{}"/>)", lx + 9, ly - 4, e.colour);
-    o << fmt::format(R"(<text x="{}" y="{}" class="lg">{}</text>)", lx + 24, ly, esc(e.label));
+      o << dot_svg(lx + 9, ly - 4, 3, e.colour, e.dot);
+    // A name that would run past the SVG's edge is cut; the whole name stays as its tooltip.
+    const bool cut = e.label.size() > kLegendChars;
+    o << fmt::format(R"(<text x="{}" y="{}" class="lg">{}{}</text>)", lx + 24, ly,
+                     esc(cut ? e.label.substr(0, kLegendChars - 1) + "\u2026" : e.label),
+                     cut ? "<title>" + esc(e.label) + "</title>" : "");
   }
   o << body.str() << "</svg>";
   return o.str();

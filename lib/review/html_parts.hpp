@@ -26,12 +26,23 @@ std::string page_head(const std::string& title);
 struct LegendEntry {
   std::string colour, label;
   bool line = false, dashed = false;  // the swatch: a line (maybe dashed) or a dot
+  std::string dasharray{};            // the line's pattern when not "6 3" (dashed) or solid
+  int dot = 0;                        // the dot's shape: dot_svg's
 };
+
+/// A point marker at (x, y) px: shape 0 a filled dot, 1 a ring, 2 a filled square, 3 a square's
+/// outline (so that cells of the same colour stay apart where no line can be dashed).
+std::string dot_svg(double x, double y, double r, const std::string& colour, int shape,
+                    double opacity = 1.0);
+
+/// A legend's label of at most kLegendChars characters: a longer one is cut, with "…", and the
+/// whole of it is the text's tooltip.
+inline constexpr std::size_t kLegendChars = 20;
 
 /// A plot area with axes, ticks and labels, and a legend in a column right of the frame, where
 /// it hides no data; maps data to pixels. Set the axes before drawing: px and py read them.
 struct Chart {
-  static constexpr int kLegendWidth = 150, kDateRow = 12;
+  static constexpr int kLegendWidth = 150, kDateRow = 12, kLegendRow = 18;
   Axis x, y;
   int w = 460, h = 260;  // the frame's box and margins; a legend widens the SVG beyond w
   int l = 58, r = 12, t = 28, b = 42;

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "lib/cell/event_log.hpp"
 #include "lib/common/json_read.hpp"
@@ -367,6 +368,57 @@ TEST(ByCell, ACellsRowIsWhatTheReviewOfItsOwnLogSays) {
   EXPECT_THAT(cell_named(cells, "b").summary.drift_warning, HasSubstr("coarse correction grew"));
   EXPECT_EQ(cell_named(cells, "a-cell").summary.drift_warning, "");
   EXPECT_THAT(to_text(both, cells), HasSubstr("WARNING b: the coarse correction grew"));
+}
+
+TEST(ByCell, FourteenCellsWithLongNamesStayApartAndTheirLegendsFitTheirPlots) {
+  TempDir d;
+  std::vector<std::string> dirs;
+  for (int c = 0; c < 14; ++c) {
+    std::string log;
+    for (int i = 0; i < 3; ++i)
+      log += operation(fmt::format("2026-12-12T06:{:02d}:00.000Z", i), i, "ok", 5 + c, 2, 30 + c);
+    const std::string name = fmt::format("assembly-line-{:02d}-station-west", c);  // 31 chars
+    d.file(fmt::format("c{}/events-2026-12-12.jsonl", c), as_cell(name, log));
+    dirs.push_back((d.path / fmt::format("c{}", c)).string());
+  }
+  Review r = read_logs(dirs, {});
+  const auto cells = split_by_cell(r);
+  ASSERT_EQ(cells.size(), 14u);
+  const std::string html = to_html(r, cells);
+  // Every plot's SVG is tall enough for its legend: the last entry's baseline inside it.
+  std::size_t plots = 0;
+  for (std::size_t at = 0; (at = html.find("<svg class=\"plot\"", at)) != std::string::npos; ++at) {
+    const std::size_t end = html.find("</svg>", at);
+    const std::string svg = html.substr(at, end - at);
+    const int height = std::stoi(svg.substr(svg.find("height=\"") + 8));
+    int last = 0;
+    for (std::size_t k = 0; (k = svg.find("class=\"lg\"", k)) != std::string::npos; ++k)
+      last = std::stoi(svg.substr(svg.rfind("y=\"", k) + 3));
+    EXPECT_LE(last + 4, height) << svg.substr(0, 200);
+    ++plots;
+  }
+  EXPECT_EQ(plots, 4u);
+  // Names are cut to 20 characters in the legends, whole in their tooltips.
+  EXPECT_THAT(html,
+              HasSubstr("assembly-line-00-st\u2026<title>assembly-line-00-station-west</title>"));
+  EXPECT_THAT(html, Not(HasSubstr(">assembly-line-13-station-west</text>")));
+  // Lines: 14 different (colour, pattern) pairs; points: 14 different (shape, colour) markers.
+  std::set<std::string> lines, points;
+  for (std::size_t at = 0; (at = html.find("<polyline ", at)) != std::string::npos; ++at) {
+    const std::string p = html.substr(at, html.find("<title>", at) - at);
+    lines.insert(p.substr(p.find("stroke=")));
+  }
+  EXPECT_EQ(lines.size(), 14u);
+  const std::size_t errors = html.find("Final image error");
+  ASSERT_NE(errors, std::string::npos);
+  const std::string scatter = html.substr(errors, html.find("</svg>", errors) - errors);
+  for (std::size_t at = 0; (at = scatter.find('<', at)) != std::string::npos; ++at)
+    if (scatter.compare(at, 7, "<circle") == 0 || scatter.compare(at, 5, "<rect") == 0) {
+      std::string m = scatter.substr(at, scatter.find("/>", at) - at);
+      m.erase(m.find(' '), m.find(" fill") - m.find(' '));  // the position out: the look stays
+      if (m.find("opacity") != std::string::npos) points.insert(m);  // the data, not the legend
+    }
+  EXPECT_EQ(points.size(), 14u);
 }
 
 TEST(ByCell, AFileGivenByItselfIsNamedAfterItsDirectoryHoweverThePathIsWritten) {
