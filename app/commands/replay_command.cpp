@@ -73,6 +73,11 @@ int run_replay(const ReplayOptions& opt) {
       if (r.diverged)
         std::cout << (r.difference_count > 0 ? "stopped: " : "stopped before any event differed: ")
                   << *r.diverged << "\n";
+      else if (!r.identical() && r.difference_count == 0)
+        std::cout << fmt::format(
+            "every event compared is the same, but today's code made {} events where the "
+            "recording has {}\n",
+            r.events_today, r.events_recorded);
     }
     return r.identical() ? kExitOk : kExitNotFound;
   });

@@ -68,6 +68,11 @@ class MeteredRobot final : public ports::ForwardingRobot {
 
 /// The name a RobotError's kind is counted under (parapick_robot_faults_total{kind}).
 std::string_view to_string(ports::RobotError::Kind k);
+/// Every RobotError kind, in the order they are counted and announced.
+inline constexpr std::array<ports::RobotError::Kind, 5> kRobotErrorKinds{
+    ports::RobotError::Kind::fault, ports::RobotError::Kind::timeout,
+    ports::RobotError::Kind::link_lost, ports::RobotError::Kind::not_supported,
+    ports::RobotError::Kind::stopped};
 
 /// The outcomes that mean a stop's detection failed, counted as parapick_detections_total{result}
 /// beside "found" (the other outcomes fail later, with the marker seen).

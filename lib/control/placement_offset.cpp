@@ -53,15 +53,19 @@ PlanarOffset PlacementTable::predict(const std::vector<PlacementSample>& samples
     off_mm.push_back(std::hypot(x[i] - mx, y[i] - my));
     off_deg.push_back(std::abs(geometry::rad_to_deg(yaw[i] - myaw)));
   }
-  // 3 sigmas of a normal spread, from the median deviation; never tighter than a knock's size, so
-  // that the cell's own spread (or a real slope) is not taken for knocks. Two samples cannot
-  // tell which one is the knock.
-  const double limit_mm = std::max(config_.knock_mm, 4.45 * median(off_mm));
+  // About 3 sigmas of a normal spread, from the median deviation (a 2-D distance's median is
+  // 1.18 sigma, a 1-D one's 0.67); never tighter than a knock's size, so that the cell's own
+  // spread (or a real slope) is not taken for knocks. Three samples or fewer cannot tell a knock
+  // from a slope: none is left out then.
+  const double limit_mm = std::max(config_.knock_mm, 2.55 * median(off_mm));
   const double limit_deg = std::max(config_.knock_deg, 4.45 * median(off_deg));
   std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < samples.size(); ++i)
-    if (samples.size() <= 2 || (off_mm[i] <= limit_mm && off_deg[i] <= limit_deg))
+    if (samples.size() <= 3 || (off_mm[i] <= limit_mm && off_deg[i] <= limit_deg))
       kept.push_back(i);
+  // Each limit keeps at least half; together they could, in principle, keep none.
+  if (kept.empty())
+    for (std::size_t i = 0; i < samples.size(); ++i) kept.push_back(i);
 
   // The turns, relative to the first sample's (so that a turn through +-180 degrees stays
   // continuous), then centred over the samples that have them.
@@ -91,8 +95,17 @@ PlanarOffset PlacementTable::predict(const std::vector<PlacementSample>& samples
     rhs += f * (Eigen::Vector3d(x[i], y[i], yaw[i]) - mean).transpose();
   }
   const Eigen::Matrix<double, 2, 3> slopes = normal.ldlt().solve(rhs);
-  const Eigen::Vector2d q =
-      at && with_turns > 0 ? Eigen::Vector2d(turns(*at) - centre) : Eigen::Vector2d::Zero();
+  // Never beyond the turns sampled: a slope seen over 20 degrees says nothing of 170.
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();
+  if (at && with_turns > 0) {
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
+    for (const std::size_t i : kept)
+      if (samples[i].yaws) {
+        const Eigen::Vector2d f = turns(*samples[i].yaws) - centre;
+        lo = lo.cwiseMin(f), hi = hi.cwiseMax(f);
+      }
+    q = (turns(*at) - centre).cwiseMax(lo).cwiseMin(hi);
+  }
   const Eigen::Vector3d e = mean + slopes.transpose() * q;
   return {e.x(), e.y(), geometry::wrap_angle(e.z())};
 }

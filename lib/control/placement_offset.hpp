@@ -15,13 +15,15 @@
 // constant cannot take out (bench/RESULTS.md, "What the placed error is made of"). So the table
 // keeps, with each E, the two turns it was made at, and predicts E for the next release as
 // E = a + b_pick * (pick - mean) + b_place * (place - mean), per component (x, y, yaw), by least
-// squares over the last `window` samples, with a ridge on the slopes (`yaw_ridge_rad2`): a
-// spread of turns much under sqrt(yaw_ridge_rad2) says little about a slope, and the prediction
-// stays near the samples' mean. With one sample, or with turns that do not vary, it is the mean.
-// Before the fit, a sample further from the component-wise median than a knock could be
-// (`knock_mm`, `knock_deg`, or 3 robust sigmas if the samples spread wider) is left out: one knock
-// must not tilt a slope. A sample over the learn limits is a slip or a knock, not the cell's
-// behaviour, and is not learned; C is never larger than the cap.
+// squares over the last `window` samples, with a ridge on the slopes (`yaw_ridge_rad2`): turns
+// whose squared spreads sum to much less than yaw_ridge_rad2 say little about a slope, and the
+// prediction stays near the samples' mean. With one sample, or with turns that do not vary, it is
+// the mean; at a turn beyond those sampled, it is the prediction at the nearest sampled one.
+// Before the fit, from 4 samples on, a sample further from the component-wise median than a knock
+// could be (`knock_mm`, `knock_deg`, or about 3 robust sigmas if the samples spread wider) is
+// left out: one knock must not tilt a slope. With 3 or fewer a knock cannot be told from a slope. A
+// sample over the learn limits is a slip or a knock, not the cell's behaviour, and is not learned;
+// C is never larger than the cap.
 //
 // Offsets are planar (x, y in mm in the target marker's frame, the turn about its normal): a part
 // rests on the target, so its height and tilt are the fixture's, not the release's.
@@ -66,9 +68,10 @@ struct PlacementSample {
 struct PlacementLearnConfig {
   bool enabled = true;
   int window = 7;  ///< samples kept per key (the fit's span)
-  /// The slopes' ridge, rad^2: samples whose turns spread by sqrt(this), 5.7 degrees, give a
-  /// slope half its least-squares size. Chosen on the placement bench (bench/RESULTS.md): 0.002
-  /// followed the noise of the first few samples in the harsh cell, 0.02 gained nothing.
+  /// The slopes' ridge, rad^2: turns whose squared deviations from their mean sum to this (two
+  /// samples 8 degrees apart, seven of +-2.2 degrees) give a slope half its least-squares size.
+  /// Chosen on the placement bench (bench/RESULTS.md): 0.002 followed the noise of the first few
+  /// samples in the harsh cell, 0.02 gained nothing.
   double yaw_ridge_rad2 = 0.01;
   double knock_mm = 0.1;  ///< a sample this far from the median may be a knock
   double knock_deg = 0.1;
@@ -91,7 +94,8 @@ class PlacementTable {
 
   /// The correction C to command the next release at `key` with, made at `at`, capped (the
   /// inverse of the E predicted there); nullopt when disabled, before anything was learned, or
-  /// when learned under another context (dropped then). Without `at`: the samples' mean E.
+  /// when learned under another context (dropped then). Without `at`: the mean E of the samples
+  /// kept (knocks left out).
   std::optional<PlanarOffset> correction(const std::string& key, std::uint64_t context,
                                          const std::optional<ReleaseYaws>& at = std::nullopt);
   /// Learns E = applied^-1 * measured from one release made at `at` and commanded with `applied`

@@ -47,6 +47,13 @@ table{border-collapse:collapse}td,th{padding:3px 10px;border-bottom:1px solid #e
 .cells th{white-space:nowrap}small{color:#666}</style></head><body>)";
 }
 
+std::string utf8_prefix(const std::string& s, std::size_t bytes) {
+  if (bytes >= s.size()) return s;
+  // Back to the start of the character the cut falls in: never half of a multi-byte one.
+  while (bytes > 0 && (static_cast<unsigned char>(s[bytes]) & 0xC0) == 0x80) --bytes;
+  return s.substr(0, bytes);
+}
+
 std::string dot_svg(double x, double y, double r, const std::string& colour, int shape,
                     double opacity) {
   const std::string paint =
@@ -100,7 +107,7 @@ std::string Chart::svg() const {
     // A name that would run past the SVG's edge is cut; the whole name stays as its tooltip.
     const bool cut = e.label.size() > kLegendChars;
     o << fmt::format(R"(<text x="{}" y="{}" class="lg">{}{}</text>)", lx + 24, ly,
-                     esc(cut ? e.label.substr(0, kLegendChars - 1) + "\u2026" : e.label),
+                     esc(cut ? utf8_prefix(e.label, kLegendChars - 1) + "\u2026" : e.label),
                      cut ? "<title>" + esc(e.label) + "</title>" : "");
   }
   o << body.str() << "</svg>";

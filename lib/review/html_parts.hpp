@@ -35,9 +35,11 @@ struct LegendEntry {
 std::string dot_svg(double x, double y, double r, const std::string& colour, int shape,
                     double opacity = 1.0);
 
-/// A legend's label of at most kLegendChars characters: a longer one is cut, with "…", and the
-/// whole of it is the text's tooltip.
+/// A legend's label of at most kLegendChars bytes: a longer one is cut, with "…", and the whole
+/// of it is the text's tooltip.
 inline constexpr std::size_t kLegendChars = 20;
+/// The first `bytes` bytes of UTF-8 `s`, or fewer: never ending inside a character.
+std::string utf8_prefix(const std::string& s, std::size_t bytes);
 
 /// A plot area with axes, ticks and labels, and a legend in a column right of the frame, where
 /// it hides no data; maps data to pixels. Set the axes before drawing: px and py read them.

@@ -37,7 +37,7 @@ TEST(PlanarOffset, ComposesAndInvertsAsRigidMotionsInAPlane) {
   EXPECT_NEAR(none.deg(), 0.0, 1e-12);
 }
 
-TEST(PlacementTable, TheNextReleaseCancelsTheErrorAndAKnockDoesNotMoveTheMedian) {
+TEST(PlacementTable, TheNextReleaseCancelsTheErrorAndAKnockIsLeftOut) {
   PlacementTable t;
   EXPECT_FALSE(t.correction("place/t/a", 7));
   // Noise of +-0.03 mm around the error, and one knock of 0.8 mm (under the learn limit).
@@ -51,7 +51,7 @@ TEST(PlacementTable, TheNextReleaseCancelsTheErrorAndAKnockDoesNotMoveTheMedian)
   }
   const PlanarOffset c = *t.correction("place/t/a", 7);
   const PlanarOffset left = seen_after(c, kPlacementError);
-  EXPECT_LT(left.mm(), 0.02);  // the median's noise, not the knock's 0.8 / 6
+  EXPECT_LT(left.mm(), 0.02);  // the noise, not the knock's 0.8 / 6
   EXPECT_LT(left.deg(), 1e-6);
   EXPECT_EQ(t.entries().at("place/t/a").samples.size(), 6u);
   // The window: the oldest go first.
@@ -83,11 +83,12 @@ TEST(PlacementTable, ASlipIsNotLearnedTheCorrectionIsCappedAndAnotherContextStar
 }
 
 // The error as the simulated cell makes it: a constant, and a part that turns with the tool's
-// turn at the grasp (0.3 mm per radian, about 0.05 mm over the parts' +-10 degrees).
+// turn at the grasp (0.3 mm per radian, about 0.05 mm over the parts' +-10 degrees); and, as where
+// the targets turn too, one with the turn at the release.
 PlanarOffset error_at(const ReleaseYaws& at) {
   PlanarOffset e = kPlacementError;
   e.x_mm += 0.3 * at.pick_rad;
-  e.y_mm -= 0.2 * at.pick_rad;
+  e.y_mm += -0.2 * at.pick_rad + 0.25 * at.place_rad;
   e.yaw_rad += 0.004 * at.place_rad;
   return e;
 }
@@ -95,21 +96,23 @@ PlanarOffset error_at(const ReleaseYaws& at) {
 TEST(PlacementTable, TheErrorThatTurnsWithTheToolIsPredictedAtTheNextTurn) {
   PlacementTable t;
   PlacementTable mean_only;  // the same samples learned without their turns
+  // The two turns vary apart (a fit that swapped them would fail).
   const double pick_deg[] = {-8, 3, 9, -2, 6, -9};
+  const double place_deg[] = {5, -7, 2, 8, -4, -1};
   const double noise[] = {0.004, -0.003, 0.0, 0.003, -0.004, 0.002};
   for (int i = 0; i < 6; ++i) {
-    const ReleaseYaws at{deg_to_rad(pick_deg[i]), deg_to_rad(2.0 * pick_deg[i])};
+    const ReleaseYaws at{deg_to_rad(pick_deg[i]), deg_to_rad(place_deg[i])};
     PlanarOffset e = error_at(at);
     e.x_mm += noise[i];
     ASSERT_TRUE(t.learn("k", 1, {}, e, at));
     ASSERT_TRUE(mean_only.learn("k", 1, {}, e));
   }
-  for (const double next : {-10.0, 0.5, 10.0}) {
-    const ReleaseYaws at{deg_to_rad(next), deg_to_rad(2.0 * next)};
+  for (const auto& [next, next_place] : {std::pair{-8.5, 6.0}, {0.5, -6.5}, {8.5, 1.0}}) {
+    const ReleaseYaws at{deg_to_rad(next), deg_to_rad(next_place)};
     const PlanarOffset left = compose(*t.correction("k", 1, at), error_at(at));
     const PlanarOffset left_mean = compose(*mean_only.correction("k", 1, at), error_at(at));
     EXPECT_LT(left.mm(), 0.012) << next;  // the ridge shrinks the slope a little, and the noise
-    EXPECT_LT(left.deg(), 0.005) << next;
+    EXPECT_LT(left.deg(), 0.01) << next;  // a constant would leave 0.02-0.03
     if (std::abs(next) > 5) {
       EXPECT_GT(left_mean.mm(), 0.04) << next;  // what a constant leaves
     }
@@ -120,13 +123,18 @@ TEST(PlacementTable, TheErrorThatTurnsWithTheToolIsPredictedAtTheNextTurn) {
   EXPECT_LT(compose(*same.correction("k", 1, ReleaseYaws{-0.1, 0.0}), error_at({0.1, 0.0})).mm(),
             1e-9);
   // Turns through +-180 degrees are continuous: samples at 179 and -179 degrees are 2 apart.
-  PlacementTable round;
-  for (const double d : {176.0, 179.0, -179.0, -176.0}) {
-    const ReleaseYaws at{deg_to_rad(d), 0.0};
-    round.learn("k", 1, {}, {0.01 * geometry::wrap_angle(deg_to_rad(d) - std::numbers::pi), 0, 0},
-                at);
-  }
-  EXPECT_LT(std::abs(round.correction("k", 1, ReleaseYaws{deg_to_rad(180.0), 0.0})->x_mm), 1e-4);
+  // (No ridge here, so that the slope is the data's.)
+  PlacementTable round(PlacementLearnConfig{.yaw_ridge_rad2 = 1e-12});
+  auto across = [](double d) {
+    return 0.5 * geometry::wrap_angle(deg_to_rad(d) - std::numbers::pi);
+  };
+  for (const double d : {176.0, 179.0, -179.0, -176.0})
+    round.learn("k", 1, {}, {across(d), 0, 0}, ReleaseYaws{deg_to_rad(d), 0.0});
+  EXPECT_NEAR(round.correction("k", 1, ReleaseYaws{deg_to_rad(178.0), 0.0})->x_mm, -across(178.0),
+              1e-6);
+  // Beyond the turns sampled, the slope is not followed further.
+  EXPECT_NEAR(round.correction("k", 1, ReleaseYaws{deg_to_rad(150.0), 0.0})->x_mm, -across(176.0),
+              1e-6);
 }
 
 TEST(PlacementTable, AKnockAtTheEdgeOfTheTurnsDoesNotTiltTheSlope) {
@@ -141,7 +149,7 @@ TEST(PlacementTable, AKnockAtTheEdgeOfTheTurnsDoesNotTiltTheSlope) {
       ASSERT_TRUE(without.learn("k", 1, {}, e, at));
     }
   }
-  const ReleaseYaws at{deg_to_rad(-10.0), 0.0};
+  const ReleaseYaws at{deg_to_rad(-5.0), 0.0};
   const PlanarOffset c = *t.correction("k", 1, at), c_without = *without.correction("k", 1, at);
   EXPECT_NEAR(c.x_mm, c_without.x_mm, 1e-12);
   EXPECT_NEAR(c.y_mm, c_without.y_mm, 1e-12);

@@ -16,6 +16,7 @@
 
 #include "lib/cell/event_log.hpp"
 #include "lib/common/json_read.hpp"
+#include "lib/review/html_parts.hpp"
 #include "lib/review/review.hpp"
 #include "tests/support/file_size_limit.hpp"
 #include "tests/support/vocabulary_checks.hpp"
@@ -370,10 +371,10 @@ TEST(ByCell, ACellsRowIsWhatTheReviewOfItsOwnLogSays) {
   EXPECT_THAT(to_text(both, cells), HasSubstr("WARNING b: the coarse correction grew"));
 }
 
-TEST(ByCell, FourteenCellsWithLongNamesStayApartAndTheirLegendsFitTheirPlots) {
+TEST(ByCell, TwentyCellsWithLongNamesStayApartAndTheirLegendsFitTheirPlots) {
   TempDir d;
   std::vector<std::string> dirs;
-  for (int c = 0; c < 14; ++c) {
+  for (int c = 0; c < 20; ++c) {
     std::string log;
     for (int i = 0; i < 3; ++i)
       log += operation(fmt::format("2026-12-12T06:{:02d}:00.000Z", i), i, "ok", 5 + c, 2, 30 + c);
@@ -383,7 +384,7 @@ TEST(ByCell, FourteenCellsWithLongNamesStayApartAndTheirLegendsFitTheirPlots) {
   }
   Review r = read_logs(dirs, {});
   const auto cells = split_by_cell(r);
-  ASSERT_EQ(cells.size(), 14u);
+  ASSERT_EQ(cells.size(), 20u);
   const std::string html = to_html(r, cells);
   // Every plot's SVG is tall enough for its legend: the last entry's baseline inside it.
   std::size_t plots = 0;
@@ -401,14 +402,25 @@ TEST(ByCell, FourteenCellsWithLongNamesStayApartAndTheirLegendsFitTheirPlots) {
   // Names are cut to 20 characters in the legends, whole in their tooltips.
   EXPECT_THAT(html,
               HasSubstr("assembly-line-00-st\u2026<title>assembly-line-00-station-west</title>"));
-  EXPECT_THAT(html, Not(HasSubstr(">assembly-line-13-station-west</text>")));
-  // Lines: 14 different (colour, pattern) pairs; points: 14 different (shape, colour) markers.
+  EXPECT_THAT(html, Not(HasSubstr(">assembly-line-19-station-west</text>")));
+  // A cut never splits a character: "ü" is two bytes, its first the last one that would fit.
+  EXPECT_EQ(utf8_prefix("zelle-nord-s\xc3\xbc"
+                        "d-7",
+                        13),
+            "zelle-nord-s");
+  EXPECT_EQ(utf8_prefix("zelle-nord-s\xc3\xbc"
+                        "d-7",
+                        14),
+            "zelle-nord-s\xc3\xbc");
+  EXPECT_EQ(utf8_prefix("abc", 20), "abc");
+  // Lines: 20 different (colour, pattern) pairs; points: 20 different (shape, colour) markers
+  // (all four patterns and shapes).
   std::set<std::string> lines, points;
   for (std::size_t at = 0; (at = html.find("<polyline ", at)) != std::string::npos; ++at) {
     const std::string p = html.substr(at, html.find("<title>", at) - at);
     lines.insert(p.substr(p.find("stroke=")));
   }
-  EXPECT_EQ(lines.size(), 14u);
+  EXPECT_EQ(lines.size(), 20u);
   const std::size_t errors = html.find("Final image error");
   ASSERT_NE(errors, std::string::npos);
   const std::string scatter = html.substr(errors, html.find("</svg>", errors) - errors);
@@ -418,7 +430,7 @@ TEST(ByCell, FourteenCellsWithLongNamesStayApartAndTheirLegendsFitTheirPlots) {
       m.erase(m.find(' '), m.find(" fill") - m.find(' '));  // the position out: the look stays
       if (m.find("opacity") != std::string::npos) points.insert(m);  // the data, not the legend
     }
-  EXPECT_EQ(points.size(), 14u);
+  EXPECT_EQ(points.size(), 20u);
 }
 
 TEST(ByCell, AFileGivenByItselfIsNamedAfterItsDirectoryHoweverThePathIsWritten) {
