@@ -21,7 +21,7 @@ std::unique_ptr<metrics::PrometheusMetrics> start_metrics(const config::CellConf
   o.strategy = std::string(control::to_string(cell.alignment.strategy));
   o.detector = std::string(vision::to_string(cell.detector.method));
   o.modes = std::move(modes);
-  for (const auto k : cell::kRobotErrorKinds) o.fault_kinds.emplace_back(cell::to_string(k));
+  for (const auto& [kind, name] : cell::kRobotErrorKinds.entries) o.fault_kinds.emplace_back(name);
   o.detection_results = {"found"};
   for (const auto out : cell::kDetectionFailures)
     o.detection_results.emplace_back(config::to_string(out));

@@ -85,16 +85,6 @@ void MetricsEventSink::emit(const Event& e) noexcept {
   }
 }
 
-std::string_view to_string(ports::RobotError::Kind k) {
-  using K = ports::RobotError::Kind;
-  static constexpr common::Vocabulary<K, 5> kKinds{{{{K::fault, "fault"},
-                                                     {K::timeout, "timeout"},
-                                                     {K::link_lost, "link_lost"},
-                                                     {K::not_supported, "not_supported"},
-                                                     {K::stopped, "stopped"}}}};
-  return kKinds.name(k);
-}
-
 template <typename F>
 auto MeteredRobot::counted(F&& f) -> decltype(f()) {
   try {

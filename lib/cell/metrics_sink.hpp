@@ -24,6 +24,7 @@
 #include <unordered_map>
 
 #include "lib/cell/events.hpp"
+#include "lib/common/vocabulary.hpp"
 #include "lib/config/job_file.hpp"
 #include "lib/config/recovery_policy.hpp"
 #include "lib/ports/forwarding_robot.hpp"
@@ -66,13 +67,17 @@ class MeteredRobot final : public ports::ForwardingRobot {
   ports::Metrics& metrics_;
 };
 
-/// The name a RobotError's kind is counted under (parapick_robot_faults_total{kind}).
-std::string_view to_string(ports::RobotError::Kind k);
-/// Every RobotError kind, in the order they are counted and announced.
-inline constexpr std::array<ports::RobotError::Kind, 5> kRobotErrorKinds{
-    ports::RobotError::Kind::fault, ports::RobotError::Kind::timeout,
-    ports::RobotError::Kind::link_lost, ports::RobotError::Kind::not_supported,
-    ports::RobotError::Kind::stopped};
+/// Every RobotError kind and the name it is counted under (parapick_robot_faults_total{kind}).
+inline constexpr common::Vocabulary<ports::RobotError::Kind, 5> kRobotErrorKinds{{{
+    {ports::RobotError::Kind::fault, "fault"},
+    {ports::RobotError::Kind::timeout, "timeout"},
+    {ports::RobotError::Kind::link_lost, "link_lost"},
+    {ports::RobotError::Kind::not_supported, "not_supported"},
+    {ports::RobotError::Kind::stopped, "stopped"},
+}}};
+constexpr std::string_view to_string(ports::RobotError::Kind k) {
+  return kRobotErrorKinds.name(k);
+}
 
 /// The outcomes that mean a stop's detection failed, counted as parapick_detections_total{result}
 /// beside "found" (the other outcomes fail later, with the marker seen).

@@ -79,33 +79,30 @@ PlanarOffset PlacementTable::predict(const std::vector<PlacementSample>& samples
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   int with_turns = 0;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::vector<std::optional<Eigen::Vector2d>> f(samples.size());  // each kept sample's turns
   for (const std::size_t i : kept) {
     mean += Eigen::Vector3d(x[i], y[i], yaw[i]);
-    if (samples[i].yaws) centre += turns(*samples[i].yaws), ++with_turns;
+    if (samples[i].yaws) centre += *(f[i] = turns(*samples[i].yaws)), ++with_turns;
   }
   mean /= static_cast<double>(kept.size());
   if (with_turns > 0) centre /= with_turns;
-  // Ridge least squares for the slopes, the intercept the mean (both regressors centred).
+  // Ridge least squares for the slopes, the intercept the mean (both regressors centred); and the
+  // range of the turns sampled, beyond which no slope is followed (a slope seen over 20 degrees
+  // says nothing of 170).
   Eigen::Matrix2d normal = config_.yaw_ridge_rad2 * Eigen::Matrix2d::Identity();
   Eigen::Matrix<double, 2, 3> rhs = Eigen::Matrix<double, 2, 3>::Zero();
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
   for (const std::size_t i : kept) {
-    if (!samples[i].yaws) continue;  // at the centre: no say in the slopes
-    const Eigen::Vector2d f = turns(*samples[i].yaws) - centre;
-    normal += f * f.transpose();
-    rhs += f * (Eigen::Vector3d(x[i], y[i], yaw[i]) - mean).transpose();
+    if (!f[i]) continue;  // at the centre: no say in the slopes
+    const Eigen::Vector2d d = *f[i] - centre;
+    normal += d * d.transpose();
+    rhs += d * (Eigen::Vector3d(x[i], y[i], yaw[i]) - mean).transpose();
+    lo = lo.cwiseMin(d), hi = hi.cwiseMax(d);  // the centre lies within the range
   }
   const Eigen::Matrix<double, 2, 3> slopes = normal.ldlt().solve(rhs);
-  // Never beyond the turns sampled: a slope seen over 20 degrees says nothing of 170.
-  Eigen::Vector2d q = Eigen::Vector2d::Zero();
-  if (at && with_turns > 0) {
-    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
-    for (const std::size_t i : kept)
-      if (samples[i].yaws) {
-        const Eigen::Vector2d f = turns(*samples[i].yaws) - centre;
-        lo = lo.cwiseMin(f), hi = hi.cwiseMax(f);
-      }
-    q = (turns(*at) - centre).cwiseMax(lo).cwiseMin(hi);
-  }
+  const Eigen::Vector2d q = at && with_turns > 0
+                                ? Eigen::Vector2d((turns(*at) - centre).cwiseMax(lo).cwiseMin(hi))
+                                : Eigen::Vector2d::Zero();
   const Eigen::Vector3d e = mean + slopes.transpose() * q;
   return {e.x(), e.y(), geometry::wrap_angle(e.z())};
 }

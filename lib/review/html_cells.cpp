@@ -28,13 +28,13 @@ Style cell_style(std::size_t i) {
   return {kColours[i % kColourCount], static_cast<int>(i % kStyles / kColourCount)};
 }
 std::string dash(const Style& s) {
-  return s.pattern == 0 ? "" : fmt::format(R"( stroke-dasharray="{}")", kPatterns[s.pattern]);
+  return dash_attr(kPatterns[s.pattern]);
 }
 
 void add_legend(Chart& c, const std::vector<CellReview>& cells, bool lines) {
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const Style s = cell_style(i);
-    c.legend.push_back({s.colour, cells[i].cell, lines, false, kPatterns[s.pattern], s.pattern});
+    c.legend.push_back({s.colour, cells[i].cell, lines, kPatterns[s.pattern], s.pattern});
   }
 }
 

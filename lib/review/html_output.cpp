@@ -145,7 +145,7 @@ std::string coarse_chart(const Review& r, const Summary& s) {
       R"(stroke-dasharray="6 3"/>)",
       c.px(static_cast<double>(r.first_ms)), c.py(std::clamp(y_at, 0.0, c.y.hi)),
       c.px(static_cast<double>(last)), c.py(std::clamp(y_end, 0.0, c.y.hi)));
-  c.legend.push_back({"#222", "trend, least squares", true, true});
+  c.legend.push_back({"#222", "trend, least squares", true, "6 3"});
   return c.svg();
 }
 

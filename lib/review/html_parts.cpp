@@ -54,6 +54,10 @@ std::string utf8_prefix(const std::string& s, std::size_t bytes) {
   return s.substr(0, bytes);
 }
 
+std::string dash_attr(const std::string& dasharray) {
+  return dasharray.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", dasharray);
+}
+
 std::string dot_svg(double x, double y, double r, const std::string& colour, int shape,
                     double opacity) {
   const std::string paint =
@@ -97,11 +101,9 @@ std::string Chart::svg() const {
   for (std::size_t i = 0; i < legend.size(); ++i) {
     const LegendEntry& e = legend[i];
     const int lx = w, ly = t + 12 + kLegendRow * static_cast<int>(i);
-    const std::string pattern = !e.dasharray.empty() ? e.dasharray : e.dashed ? "6 3" : "";
     if (e.line)
       o << fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="2"{}/>)",
-                       lx, ly - 4, lx + 18, ly - 4, e.colour,
-                       pattern.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", pattern));
+                       lx, ly - 4, lx + 18, ly - 4, e.colour, dash_attr(e.dasharray));
     else
       o << dot_svg(lx + 9, ly - 4, 3, e.colour, e.dot);
     // A name that would run past the SVG's edge is cut; the whole name stays as its tooltip.

@@ -25,10 +25,13 @@ std::string page_head(const std::string& title);
 
 struct LegendEntry {
   std::string colour, label;
-  bool line = false, dashed = false;  // the swatch: a line (maybe dashed) or a dot
-  std::string dasharray{};            // the line's pattern when not "6 3" (dashed) or solid
-  int dot = 0;                        // the dot's shape: dot_svg's
+  bool line = false;        // the swatch: a line, or a dot
+  std::string dasharray{};  // the line's stroke-dasharray ("6 3"); empty: solid
+  int dot = 0;              // the dot's shape: dot_svg's
 };
+
+/// ` stroke-dasharray="PATTERN"` for an SVG line or polyline; empty for a solid one ("").
+std::string dash_attr(const std::string& dasharray);
 
 /// A point marker at (x, y) px: shape 0 a filled dot, 1 a ring, 2 a filled square, 3 a square's
 /// outline (so that cells of the same colour stay apart where no line can be dashed).
