@@ -84,10 +84,12 @@ strategy:
   lateral_tol_mm: 0.08
   depth_tol_mm: 0.15
   angle_tol_deg: 0.08
-  # fast: learn each station's systematic first-move error (arm and hand-eye) from the look after it
-  # and command the corrected move; kept in the daemon's state directory (corrections.json).
-  # Experimental, off: it does not yet reach one move per alignment (bench/RESULTS.md)
-  learn: {enabled: false, rate: 0.5, max_residual_mm: 3, max_residual_deg: 1.5}
+  # fast: learn how each station's first move errs (the arm's error where the tool goes, the
+  # hand-eye error) from the look after it, fitted to the commanded move over the last `window`
+  # alignments, and command the corrected move; the look pose's tilt is averaged with the station's
+  # earlier looks. Kept in the daemon's state directory (corrections.json). From the fourth cycle
+  # most alignments take one move (bench/RESULTS.md, "Learned first-move correction")
+  learn: {enabled: true, window: 8, max_residual_mm: 3, max_residual_deg: 1.5}
   frames_per_look: 3        # frames averaged at each stop (MJPG corners are noisier; bench/RESULTS.md)
   # fast: a stop whose measured residual is just outside the tolerances (within 3 times them) takes
   # more frames, this many in all, and decides on their average rather than moving on one look's

@@ -207,7 +207,7 @@ std::vector<config::PoseSample> collect(const config::CellConfig& cell, const Ca
 
 int calibrate_hand_eye(const CalibrateOptions& opt) {
   const calib::Chessboard board = calib::parse_board(opt.board);
-  const config::CellConfig cell = config::load_cell_file(opt.cell);
+  const config::CellConfig cell = load_cell(opt.cell);
   if (opt.samples.empty() == opt.collect.empty()) {
     std::cerr << "parapick calibrate hand-eye: give --samples SAMPLES.yaml, or --collect "
                  "POSES.yaml --out DIR\n";

@@ -5,8 +5,19 @@
 #include "drivers/camera/recorded_camera.hpp"
 #include "lib/cell/sim_cell.hpp"
 #include "lib/common/address.hpp"
+#include "lib/common/log.hpp"
 
 namespace parapick::app {
+
+namespace {
+const parapick::log::Part wiring_log("config");  // lib/common/log.hpp
+}  // namespace
+
+config::CellConfig load_cell(const std::string& path) {
+  config::CellConfig cell = config::load_cell_file(path);
+  for (const auto& n : cell.notices) wiring_log->warn("{}", n);
+  return cell;
+}
 
 std::string wiring_refusal(const config::CellConfig& cell, const std::string& cell_name,
                            bool dry_run, const std::string& camera) {

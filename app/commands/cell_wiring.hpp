@@ -18,6 +18,10 @@
 
 namespace parapick::app {
 
+/// config::load_cell_file, with each of its notices (a former setting the file still gives) logged
+/// as a warning that names the file, line and key. Throws what load_cell_file throws.
+config::CellConfig load_cell(const std::string& path);
+
 struct CellWiring {
   std::shared_ptr<sim::SimWorld> world;  ///< dry runs only
   std::unique_ptr<drivers::FakeRobot> fake_robot;

@@ -28,7 +28,7 @@ struct CheckOptions {
 
 int run_check_command(const CheckOptions& opt) {
   return guard_command("parapick check", Blame::robot_and_camera, [&] {
-    config::CellConfig cell = config::load_cell_file(opt.cell);
+    config::CellConfig cell = load_cell(opt.cell);
     if (!cell.check) {
       std::cerr << fmt::format(
           "parapick check: {}: no check: section (a reference marker and the pose to view it from; "

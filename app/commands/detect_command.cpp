@@ -5,6 +5,7 @@
 #include <iostream>
 #include <optional>
 
+#include "app/commands/cell_wiring.hpp"
 #include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
@@ -59,7 +60,7 @@ void print_human(const vision::FrameReport& r) {
 int run_detect(const DetectOptions& opt) {
   // A recorded camera source that gives no frame is bad input, not an unreachable camera.
   return guard_command("parapick detect", Blame::input, [&] {
-    const config::CellConfig cell = config::load_cell_file(opt.cell);
+    const config::CellConfig cell = load_cell(opt.cell);
     const config::JobConfig job = config::load_job_file(opt.job);
     const config::MarkerEntry* entry = job.find_marker(opt.marker);
     if (!entry) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/commands/cell_wiring.hpp"
 #include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/camera/image_file.hpp"
@@ -28,7 +29,7 @@ int run_replay(const ReplayOptions& opt) {
     const std::string recorded_cell = (std::filesystem::path(opt.dir) / "cell.yaml").string();
     const config::CellConfig cell = opt.cell.empty()
                                         ? config::load_cell_text(recorded_cell, rec.cell_text)
-                                        : config::load_cell_file(opt.cell);
+                                        : load_cell(opt.cell);
     const config::JobConfig job =
         config::load_job_text((std::filesystem::path(opt.dir) / "job.yaml").string(), rec.job_text);
     const record::ReplayReport r = record::replay(rec, cell, job);

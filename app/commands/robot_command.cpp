@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "app/commands/abort_on_signal.hpp"
+#include "app/commands/cell_wiring.hpp"
 #include "app/commands/command_guard.hpp"
 #include "app/commands/commands.hpp"
 #include "drivers/hiwin/hiwin_robot.hpp"
@@ -159,7 +160,7 @@ int stop(hiwin::HiwinRobot& robot, const RobotOptions& opt) {
 
 int run_robot(const std::string& action, const RobotOptions& opt) {
   return guard_command("parapick robot " + action, Blame::robot, [&] {
-    config::CellConfig cell = config::load_cell_file(opt.cell);
+    config::CellConfig cell = load_cell(opt.cell);
     if (!opt.host.empty()) cell.hiwin.host = opt.host;
     if (opt.port != 0) cell.hiwin.port = static_cast<std::uint16_t>(opt.port);
     hiwin::HiwinRobot robot(cell.hiwin);

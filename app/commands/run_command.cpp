@@ -59,7 +59,7 @@ int run_job(const RunOptions& opt) {
     }
     config::CellConfig cell =
         demo ? config::load_cell_text(embedded::kDemoCellName, embedded::kDemoCell)
-             : config::load_cell_file(opt.cell);
+             : load_cell(opt.cell);
     const config::JobConfig job =
         demo ? config::load_job_text(embedded::kDemoJobName, embedded::kDemoJob)
              : config::load_job_file(opt.job);

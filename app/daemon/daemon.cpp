@@ -160,7 +160,7 @@ class Daemon {
  private:
   // --- files and wiring (io thread only)
   void load_cell(const std::string& path) {
-    auto c = std::make_shared<config::CellConfig>(config::load_cell_file(path));
+    auto c = std::make_shared<config::CellConfig>(app::load_cell(path));
     if (opt_.dry_run) c->robot.settle = std::chrono::milliseconds(0);
     cell_ = std::move(c);
     sim_assets_.reset();  // the camera or the table may have changed

@@ -125,28 +125,45 @@ void Sequencer::set_placements(control::PlacementTable* table,
   on_placement_learned_ = std::move(on_learned);
 }
 
-std::uint64_t Sequencer::correction_context(const Station& s) const {
-  // Whole multiples of 1e-6 (um, or 1e-6 of a unit): the same files give the same digest on every
-  // run and build, -0 and a last-bit difference in a computed look pose included.
+namespace {
+
+// Whole multiples of 1e-6 (um, or 1e-6 of a unit): the same files give the same digest on every
+// run and build, -0 and a last-bit difference in a computed look pose included.
+struct DigestText {
   std::string text;
-  auto add = [&](double x) { text += std::to_string(std::llround(x * 1e6)) + ","; };
-  auto add_pose = [&](const Pose& p) {
+  void add(double x) { text += std::to_string(std::llround(x * 1e6)) + ","; }
+  void add(const Pose& p) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) add(p.matrix()(r, c));
-  };
-  const auto& cam = cell_.camera;
-  for (double x : {cam.ku, cam.kv, cam.u0, cam.v0, cam.gamma}) add(x);
-  for (double d : cam.distortion) add(d * 100.0);  // coefficients are small: 1e-8 resolution
-  add_pose(cell_.tool_T_cam);
-  text += ";" + s.marker + ";";
-  if (const MarkerEntry* m = job_.find_marker(s.marker)) {  // its size and shape, not only its name
-    for (const auto& c : m->spec.corners_mm) add(c.x()), add(c.y());
-    add(m->spec.symmetry_deg);
   }
-  add_pose(look_pose(s));
-  add(s.goal.angle_rad);
-  add(s.goal.depth_mm);
-  return text_digest(text);
+};
+
+DigestText calibration_text(const config::CellConfig& cell) {
+  DigestText t;
+  const auto& cam = cell.camera;
+  for (double x : {cam.ku, cam.kv, cam.u0, cam.v0, cam.gamma}) t.add(x);
+  for (double d : cam.distortion) t.add(d * 100.0);  // coefficients are small: 1e-8 resolution
+  t.add(cell.tool_T_cam);
+  return t;
+}
+
+}  // namespace
+
+std::uint64_t Sequencer::calibration_context() const {
+  return text_digest(calibration_text(cell_).text);
+}
+
+std::uint64_t Sequencer::correction_context(const Station& s) const {
+  DigestText t = calibration_text(cell_);
+  t.text += ";" + s.marker + ";";
+  if (const MarkerEntry* m = job_.find_marker(s.marker)) {  // its size and shape, not only its name
+    for (const auto& c : m->spec.corners_mm) t.add(c.x()), t.add(c.y());
+    t.add(m->spec.symmetry_deg);
+  }
+  t.add(look_pose(s));
+  t.add(s.goal.angle_rad);
+  t.add(s.goal.depth_mm);
+  return text_digest(t.text);
 }
 
 std::optional<Sequencer::Failure> Sequencer::commit(const Event& e) {
@@ -318,7 +335,16 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station,
   const bool learning = learn && config.strategy == control::Strategy::fast;
   const std::string key = correction_key(ev.phase.value(), station, ev.part);
   const std::uint64_t context = learning ? correction_context(station) : 0;
-  if (learning) config.first_move_correction = corrections_->correction(key, context);
+  const std::uint64_t calibration = learning ? calibration_context() : 0;
+  if (learning && corrections_->has(key, context)) {
+    config.first_move_correction =
+        [&, goal = control::cam_T_goal(station.goal)](const Pose& cam_T_camnext) {
+          return corrections_->correction(key, context, calibration, cam_T_camnext, goal);
+        };
+    config.refine_look = [&](const Pose& cam_T_marker) {
+      return corrections_->refine_look(key, context, cam_T_marker);
+    };
+  }
   control::Alignment al(config, station.goal, cell_.camera);
   std::optional<vision::MarkerDetection> previous;
   bool first = true;
@@ -375,12 +401,14 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station,
       }
       ev.kind = EventKind::aligned;
       ev.truth = report.truth;
-      if (config.first_move_correction) {
-        ev.correction = config.first_move_correction;
-        ev.correction_samples = corrections_->entries().at(key).samples;
+      if (al.applied_correction()) {
+        ev.correction = al.applied_correction();
+        ev.correction_samples = static_cast<int>(corrections_->entries().at(key).samples.size());
       }
-      if (learning && al.first_residual() &&
-          corrections_->learn(key, context, al.applied_correction(), *al.first_residual()) &&
+      if (learning && al.first_residual() && al.coarse_command() && al.first_look() &&
+          corrections_->learn(key, context, calibration, *al.first_look(), *al.coarse_command(),
+                              al.applied_correction().value_or(Pose::Identity()),
+                              *al.first_residual()) &&
           on_learned_)
         on_learned_(*corrections_);
       emit(ev);

@@ -169,6 +169,9 @@ class Sequencer {
     return phase == OperationPhase::place ? p + "/" + s.name + "/" + part : p + "/" + s.name;
   }
   std::uint64_t correction_context(const config::Station& s) const;
+  /// The calibration's part of it alone (camera, hand-eye): the first-move corrections pool their
+  /// slopes over the stations that share it.
+  std::uint64_t calibration_context() const;
 
   /// The learned placement offsets (control/placement_offset.hpp) to use and add to, e.g. the
   /// daemon's; `on_learned` after each addition. Set before run(). Without one the sequencer

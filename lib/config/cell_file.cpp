@@ -159,10 +159,17 @@ void read_strategy(const Node& s, CellConfig& cfg) {
   if (s.has("detection_attempts"))
     cfg.detection_attempts = s.at("detection_attempts").int_in(1, 100);
   if (const auto l = s.find("learn")) {
-    l->only_keys({"enabled", "rate", "max_residual_mm", "max_residual_deg"});
+    if (const auto r = l->find("rate")) {
+      r->number_in(0.01, 1.0);  // as it was allowed, so that a typo is still an error
+      cfg.notices.push_back(
+          r->error("ignored: 'rate' is no longer a setting, the correction is fitted over each "
+                   "station's last 'window' alignments (default 8, 2..50); remove it")
+              .what());
+    }
+    l->only_keys({"enabled", "rate", "window", "max_residual_mm", "max_residual_deg"});
     auto& c = cfg.learn;
     if (l->has("enabled")) c.enabled = l->at("enabled").as_bool();
-    if (l->has("rate")) c.rate = l->at("rate").number_in(0.01, 1.0);
+    if (l->has("window")) c.window = l->at("window").int_in(2, 50);
     if (l->has("max_residual_mm"))
       c.max_residual_mm = l->at("max_residual_mm").number_in(0.01, 50, "mm");
     if (l->has("max_residual_deg"))

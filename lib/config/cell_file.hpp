@@ -99,6 +99,9 @@ struct PlacementConfig {
 
 struct CellConfig {
   std::string source;
+  /// Settings the file gives that no longer do anything, each as a message naming the file, line
+  /// and key: the caller logs them as warnings. A former setting is not a reason to refuse a cell.
+  std::vector<std::string> notices;
   /// `cell_name`: which cell this is, in every event it logs (the `cell` key) and in `parapick
   /// review --by-cell`. [A-Za-z0-9._-], 1 to 64; default the host name.
   std::string cell_name;

@@ -20,16 +20,30 @@ namespace parapick::config {
 
 using common::Json;
 
+namespace {
+
+common::Json numbers(const control::MoveVector& v) {
+  common::Json a = common::Json::array();
+  for (double x : v) a.push(x);
+  return a;
+}
+
+}  // namespace
+
 void write_corrections(const std::string& path, const control::CorrectionTable& table) {
   Json all = Json::object();
   for (const auto& [key, c] : table.entries()) {
-    const Eigen::AngleAxisd aa(c.cam_T_correction.linear());
-    const Eigen::Vector3d r = geometry::rad_to_deg(aa.angle()) * aa.axis();
-    const Eigen::Vector3d& t = c.cam_T_correction.translation();
+    Json samples = Json::array();
+    for (const auto& m : c.samples)
+      samples.push(Json::object()
+                       .set("commanded", numbers(m.commanded))
+                       .set("error", numbers(m.error))
+                       .set("look_normal",
+                            Json::array({m.look_normal[0], m.look_normal[1], m.look_normal[2]})));
     Json e = Json::object();
-    e.set("context", fmt::format("{:016x}", c.context)).set("samples", c.samples);
-    e.set("t_mm", Json::array({t.x(), t.y(), t.z()}))
-        .set("r_deg", Json::array({r.x(), r.y(), r.z()}));
+    e.set("context", fmt::format("{:016x}", c.context))
+        .set("calibration", fmt::format("{:016x}", c.calibration))
+        .set("samples", samples);
     all.set(key, e);
   }
   Json j = Json::object();
@@ -64,6 +78,22 @@ std::optional<YAML::Node> load_learned(const std::string& path, const char* sche
 
 }  // namespace
 
+namespace {
+
+// A digest as written: 1 to 16 hex digits, the whole string.
+std::uint64_t hex_digest(const YAML::Node& n, const std::string& path, const std::string& key) {
+  const std::string text = n.as<std::string>();
+  std::size_t used = 0;
+  const bool hex = !text.empty() && text.size() <= 16 &&
+                   text.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
+  const std::uint64_t v = hex ? std::stoull(text, &used, 16) : 0;
+  if (!hex || used != text.size())
+    throw ConfigError(path, 0, 0, key, "damaged: '" + text + "' is not a digest (16 hex digits)");
+  return v;
+}
+
+}  // namespace
+
 bool read_corrections(const std::string& path, control::CorrectionTable& table) {
   const auto n = load_learned(path, kCorrectionsSchema, "corrections");
   if (!n) return false;
@@ -72,23 +102,44 @@ bool read_corrections(const std::string& path, control::CorrectionTable& table) 
       const std::string key = kv.first.as<std::string>();
       const YAML::Node e = kv.second;
       control::LearnedCorrection c;
-      c.context = std::stoull(e["context"].as<std::string>(), nullptr, 16);
-      c.samples = e["samples"].as<int>();
-      const Eigen::Vector3d t(e["t_mm"][0].as<double>(), e["t_mm"][1].as<double>(),
-                              e["t_mm"][2].as<double>());
-      const Eigen::Vector3d r(e["r_deg"][0].as<double>(), e["r_deg"][1].as<double>(),
-                              e["r_deg"][2].as<double>());
-      // A correction is small (the learner rejects residuals over a few mm and degrees): anything
-      // large is damage, not a correction to apply to a move.
-      if (!t.allFinite() || !r.allFinite() || c.samples < 0 || t.norm() > 100.0 || r.norm() > 30.0)
-        throw ConfigError(
-            path, 0, 0, "corrections." + key,
-            "damaged: t_mm must be finite and under 100 mm, r_deg under 30 degrees, samples >= 0");
-      const double angle = geometry::deg_to_rad(r.norm());
-      const Eigen::Matrix3d rot = angle > 0
-                                      ? Eigen::AngleAxisd(angle, r.normalized()).toRotationMatrix()
-                                      : Eigen::Matrix3d::Identity();
-      c.cam_T_correction = geometry::make_pose(rot, t);
+      c.context = hex_digest(e["context"], path, "corrections." + key + ".context");
+      c.calibration = hex_digest(e["calibration"], path, "corrections." + key + ".calibration");
+      if (!e["samples"].IsSequence())
+        throw ConfigError(path, 0, 0, "corrections." + key + ".samples",
+                          "damaged: a list of samples ({commanded, error, look_normal})");
+      for (const auto& s : e["samples"]) {
+        control::MoveSample m;
+        for (auto [name, v] :
+             {std::pair{"commanded", &m.commanded}, std::pair{"error", &m.error}}) {
+          const YAML::Node a = s[name];
+          if (!a.IsSequence() || a.size() != 6)
+            throw ConfigError(path, 0, 0, "corrections." + key + ".samples",
+                              fmt::format("damaged: '{}' is 6 numbers (x, y, z mm, rotation "
+                                          "vector degrees)",
+                                          name));
+          for (std::size_t i = 0; i < 6; ++i) (*v)[i] = a[i].as<double>();
+        }
+        // A first move is a few hundred mm and a turn; its error is a few mm and degrees at most
+        // (the learner rejects more): anything larger is damage, not a move to learn from.
+        const auto bad = [](const control::MoveVector& v, double mm, double deg) {
+          const Eigen::Vector3d t(v[0], v[1], v[2]), r(v[3], v[4], v[5]);
+          return !t.allFinite() || !r.allFinite() || t.norm() > mm || r.norm() > deg;
+        };
+        if (bad(m.commanded, 5000.0, 360.0) || bad(m.error, 100.0, 30.0))
+          throw ConfigError(path, 0, 0, "corrections." + key + ".samples",
+                            "damaged: a commanded move must be finite, under 5000 mm and 360 "
+                            "degrees, its error under 100 mm and 30 degrees");
+        const YAML::Node nn = s["look_normal"];
+        if (!nn.IsSequence() || nn.size() != 3)
+          throw ConfigError(path, 0, 0, "corrections." + key + ".samples",
+                            "damaged: 'look_normal' is 3 numbers (a unit vector)");
+        const Eigen::Vector3d normal(nn[0].as<double>(), nn[1].as<double>(), nn[2].as<double>());
+        if (!normal.allFinite() || std::abs(normal.norm() - 1.0) > 1e-3)
+          throw ConfigError(path, 0, 0, "corrections." + key + ".samples",
+                            "damaged: 'look_normal' must be a unit vector");
+        for (int i = 0; i < 3; ++i) m.look_normal[static_cast<std::size_t>(i)] = normal[i];
+        c.samples.push_back(m);
+      }
       table.set(key, c);
     }
   } catch (const YAML::Exception& e) {

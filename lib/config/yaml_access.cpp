@@ -65,12 +65,16 @@ Node Node::load_text(const std::string& name, const std::string& text) {
   }
 }
 
-[[noreturn]] void Node::fail(const std::string& message) const {
+ConfigError Node::error(const std::string& message) const {
   YAML::Mark m = node_.IsDefined() ? node_.Mark() : fallback_;
   if (m.is_null()) m = fallback_;
   const int line = m.is_null() ? 0 : m.line + 1;
   const int col = m.is_null() ? 0 : m.column + 1;
-  throw ConfigError(file_, line, col, path_, message);
+  return ConfigError(file_, line, col, path_, message);
+}
+
+[[noreturn]] void Node::fail(const std::string& message) const {
+  throw error(message);
 }
 
 [[noreturn]] void Node::fail_at_key(const std::string& relative_key,

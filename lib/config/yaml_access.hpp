@@ -55,6 +55,8 @@ class Node {
   std::vector<double> numbers_any_of(std::initializer_list<std::size_t> allowed_sizes) const;
   std::string text() const;  ///< the value as written, for messages
 
+  /// The error `fail` throws: file, line, column and key, then `message` (also for notices).
+  ConfigError error(const std::string& message) const;
   [[noreturn]] void fail(const std::string& message) const;
   [[noreturn]] void fail_at_key(const std::string& relative_key, const std::string& message) const;
 

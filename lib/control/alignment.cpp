@@ -207,8 +207,13 @@ Pose Alignment::coarse_goal() const {
 Decision Alignment::decide_fast(const Observation& obs) {
   if (state_ == AlignState::coarse) {
     state_ = AlignState::fine_pose;
-    return move(AlignState::coarse,
-                coarse_move(obs.cam_T_marker, coarse_goal()) * applied_correction());
+    first_look_ = obs.cam_T_marker;
+    const Pose seen =
+        config_.refine_look ? config_.refine_look(obs.cam_T_marker) : obs.cam_T_marker;
+    const Pose c = coarse_move(seen, coarse_goal());
+    if (config_.first_move_correction) applied_correction_ = config_.first_move_correction(c);
+    coarse_command_ = applied_correction_ ? c * *applied_correction_ : c;
+    return move(AlignState::coarse, *coarse_command_);
   }
   if (moves_fine_ == 0) first_residual_ = coarse_move(obs.cam_T_marker, coarse_goal());
   // The marker's symmetry is already folded into the detector's corner order, so the measured

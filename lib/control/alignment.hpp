@@ -49,6 +49,7 @@
 // Not thread-safe: one Alignment per alignment.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -115,9 +116,14 @@ struct AlignmentConfig {
   /// is. Not applied with a learned correction, whose aim is a coarse move that lands within the
   /// tolerances. Not a cell-file key.
   double coarse_turn_deg = 0.75;
-  /// fast: the learned correction L of this station's first move (learned_correction.hpp): the
-  /// coarse move is commanded as eq. 7 times L. Not used by paper.
-  std::optional<geometry::Pose> first_move_correction;
+  /// fast: the learned correction of this station's first move (learned_correction.hpp): given
+  /// the coarse move eq. 7 asks for, the L it is commanded times, or nullopt for none. Set (even
+  /// when it may answer nullopt), the coarse move aims at the goal itself. Not used by paper.
+  std::function<std::optional<geometry::Pose>(const geometry::Pose& cam_T_camnext)>
+      first_move_correction;
+  /// fast, with first_move_correction: the look pose's measured marker pose as the station's
+  /// earlier looks refine it (CorrectionTable::refine_look); the coarse move aims from it.
+  std::function<geometry::Pose(const geometry::Pose& cam_T_marker)> refine_look;
 };
 
 // AlignState, the steps as the event log names them: align_state.hpp.
@@ -198,12 +204,12 @@ class Alignment {
   /// learned correction learns from); nullopt before that look, and for paper.
   /// (With coarse_turn_deg the coarse move's aim is coarse_goal(), and the residual is against it.)
   const std::optional<geometry::Pose>& first_residual() const { return first_residual_; }
-  /// The correction the coarse move was commanded with (identity when none).
-  geometry::Pose applied_correction() const {
-    return config_.strategy == Strategy::fast && config_.first_move_correction
-               ? *config_.first_move_correction
-               : geometry::Pose::Identity();
-  }
+  /// The correction the coarse move was commanded with; nullopt before it, or when none was.
+  const std::optional<geometry::Pose>& applied_correction() const { return applied_correction_; }
+  /// fast: the marker's pose the first look measured (before refine_look); nullopt before it.
+  const std::optional<geometry::Pose>& first_look() const { return first_look_; }
+  /// The coarse move as commanded (eq. 7 times the applied correction); nullopt before it.
+  const std::optional<geometry::Pose>& coarse_command() const { return coarse_command_; }
 
  private:
   Decision move(AlignState from, const geometry::Pose& cam_T_camnext);
@@ -226,6 +232,7 @@ class Alignment {
   int moves_rotate_ = 0;
   bool looked_again_ = false;  ///< at this stop
   std::optional<geometry::Pose> first_residual_;
+  std::optional<geometry::Pose> applied_correction_, coarse_command_, first_look_;
 };
 
 /// The residual of a marker pose against the goal: lateral and depth mm, tilt and yaw degrees

@@ -159,6 +159,13 @@ check "no image after a failed render" test ! -e "$TMP/x.png"
 # run --dry-run: the demo job against the simulated cell
 check "run demo" run 0 "$PARAPICK" run "$JOB" --cell "$CELL" --dry-run --summary-json "$TMP/summary.json" --log-dir "$TMP/logs"
 check "run prints a result per operation" has "$TMP/out" "3 of 3 operations succeeded"
+# A cell file from before the learned first move was fitted (strategy.learn.rate) still runs, and
+# says the setting is ignored.
+sed 's/  learn: {enabled: true, window: 8,/  learn: {enabled: true, rate: 0.5,/' "$CELL" >"$TMP/former-cell.yaml"
+check "a former learn.rate is in the edited cell" grep -q "learn: {enabled: true, rate: 0.5," "$TMP/former-cell.yaml"
+check "run with a former setting" run 0 "$PARAPICK" run "$JOB" --cell "$TMP/former-cell.yaml" --dry-run
+check "the former setting is named as ignored" has "$TMP/err" "former-cell.yaml:"
+check "the former setting's key and what to do" has "$TMP/err" "strategy.learn.rate: ignored: 'rate' is no longer a setting"
 check "summary keys" json "$TMP/summary.json" \
   "len(d['operations']) == 3 and d['totals']['succeeded'] == 3 and all(o['outcome'] == 'ok' and all(k in o for k in ['part','target','duration_s','pick','place']) and all(k in o[p] for p in ['pick','place'] for k in ['moves_coarse','moves_fine','moves_translate','moves_rotate','lateral_mm','depth_mm','tilt_deg','yaw_deg']) and 'placed_error_mm' in o['place'] and 'placed_yaw_deg' in o['place'] for o in d['operations'])"
 check "event log written" bash -c "ls '$TMP'/logs/events-*.jsonl >/dev/null"
@@ -177,13 +184,14 @@ check "run four cycles" run 0 "$PARAPICK" run "$TMP/four-cycles.yaml" --cell "$C
 check "four cycles: every operation succeeded" has "$TMP/out" "12 of 12 operations succeeded"
 check "four cycles: the summary has all twelve" json "$TMP/four.json" \
   "len(d['operations']) == 12 and all(o['outcome'] == 'ok' for o in d['operations']) and {o['cycle'] for o in d['operations']} == {0, 1, 2, 3}"
-# The first look at each cycle's first part sees it somewhere else: a new scatter, not cycle 0's again.
+# The first look (from the look pose) at each cycle's first part sees it somewhere else: a new
+# scatter, not cycle 0's again.
 check "four cycles: a new scatter each cycle" /usr/bin/python3 -c "
 import json, glob, sys
 lines = [json.loads(l) for f in sorted(glob.glob(sys.argv[1] + '/events-*.jsonl')) for l in open(f)]
 first = {}
 for e in lines:
-    if e['kind'] == 'step' and e.get('phase') == 'pick' and e.get('operation') == 0 and 'corners_px' in e:
+    if e['kind'] == 'look' and e.get('phase') == 'pick' and e.get('operation') == 0 and 'corners_px' in e:
         first.setdefault(e['cycle'], tuple(round(v, 1) for p in e['corners_px'] for v in p))
 sys.exit(0 if sorted(first) == [0, 1, 2, 3] and len(set(first.values())) == 4 else 1)" "$TMP/four-logs"
 # The paper releases as if the marker were at its goal, and lands 0.4-0.7 mm off: over the shipped

@@ -125,8 +125,10 @@ try:
         # "holding" could see the last cycle's (CI did), and then no cycle was left to run the new job.
         logged = len(event_lines(d))
         s.messages.clear()
-        s.ctl("start", "3")
-        s.ctl("pause")
+        rc, _, err = s.ctl("start", "3")
+        check("SIGHUP mid-job: started", rc == 0, err)
+        rc, _, err = s.ctl("pause")
+        check("SIGHUP mid-job: the pause is taken", rc == 0, err)
         st = s.wait_status(lambda x: x.get("state") == "paused" and x.get("holding_at_boundary") is True, 300)
         paused_in = (st or {}).get("progress", {}).get("cycle", 99)
         # Paused after a cycle's last operation: the next cycle was set up (its files taken) before
@@ -265,12 +267,10 @@ try:
         # 9. Learned first-move corrections (strategy fast) are kept in the state directory: after a
         # restart the first alignments use them.
         d = os.path.join(root, "learned"); os.makedirs(d)
-        learning_cell = os.path.join(d, "cell.yaml")  # learning is off in the shipped file
+        learning_cell = CELL
         with open(CELL) as f:
             text = f.read()
-        check("learned: the shipped cell has learning off", "learn: {enabled: false" in text)
-        with open(learning_cell, "w") as f:
-            f.write(text.replace("learn: {enabled: false", "learn: {enabled: true"))
+        check("learned: the shipped cell learns the first move", "learn: {enabled: true" in text)
         s = Serve(d, cell=learning_cell)
         s.wait_message("READY=1")
         s.ctl("start", "4")
@@ -282,7 +282,8 @@ try:
         except (OSError, ValueError) as e:
             saved = {"error": str(e)}
         check("learned: corrections.json holds pick and place of each station",
-              saved.get("schema") == "parapick.corrections/1" and len(saved.get("corrections", {})) == 6, str(saved)[:300])
+              saved.get("schema") == "parapick.corrections/2" and len(saved.get("corrections", {})) == 6
+              and all(len(c.get("samples", [])) == 4 for c in saved.get("corrections", {}).values()), str(saved)[:300])
         try:
             placements = json.load(open(os.path.join(d, "placements.json")))
         except (OSError, ValueError) as e:

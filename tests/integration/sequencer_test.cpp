@@ -310,7 +310,7 @@ LearnedCycles run_cycles(control::CorrectionTable& table, int cycles, const Cell
 
 CellConfig learning_cell(control::Strategy strategy = control::Strategy::fast) {
   CellConfig c = behaviour_cell(strategy);
-  c.learn.enabled = true;  // off in the shipped cell file: experimental
+  c.learn.enabled = true;  // as shipped (the next test checks that), whatever the file says
   return c;
 }
 
@@ -392,22 +392,54 @@ TEST(LearnedCorrection, IsDroppedWhenTheCalibrationChangesAndNeverUsedByPaper) {
   for (const auto& e : r.aligned_events[0])
     EXPECT_FALSE(e.correction) << e.part << " " << to_string(e.phase.value());
   for (const auto& [key, c] : table.entries())
-    EXPECT_EQ(c.samples, 1) << key << ": relearned from scratch";
+    EXPECT_EQ(c.samples.size(), 1u) << key << ": relearned from scratch";
   // paper neither applies nor learns.
   const control::CorrectionTable before = table;
   const auto p = run_cycles(table, 1, learning_cell(control::Strategy::paper));
   for (const auto& e : p.aligned_events[0]) EXPECT_FALSE(e.correction);
   for (const auto& [key, c] : table.entries())
-    EXPECT_EQ(c.samples, before.entries().at(key).samples) << key;
+    EXPECT_EQ(c.samples.size(), before.entries().at(key).samples.size()) << key;
 }
 
-TEST(LearnedCorrection, OffInTheShippedCellNothingIsLearnedOrApplied) {
-  const CellConfig cell = behaviour_cell(control::Strategy::fast);
-  EXPECT_FALSE(cell.learn.enabled);
+TEST(LearnedCorrection, OnInTheShippedCellAndOffWhenTheCellSaysSo) {
+  CellConfig cell = behaviour_cell(control::Strategy::fast);
+  EXPECT_TRUE(cell.learn.enabled);
+  cell.learn.enabled = false;
   control::CorrectionTable table(cell.learn);
   const auto r = run_cycles(table, 2, cell);
   EXPECT_TRUE(table.entries().empty());
   for (const auto& e : r.aligned_events[1]) EXPECT_FALSE(e.correction);
+}
+
+// Issue 15's target: the demo job, six cycles, the parts scattered anew each cycle (a few mm and
+// up to 10 degrees). The first move's error follows the move (the arm's error where the tool goes,
+// the hand-eye error's conjugation), so only a fit over the moves can cancel it; with it most
+// alignments from cycle 4 on take one move. Not all: the arm's repeatability (0.01 mm, 0.005 deg
+// at each of two poses) and the tilt the look after the move measures leave some outside the
+// stop tolerances (bench/RESULTS.md, "Learned first-move correction").
+TEST(LearnedCorrection, FromCycleFourMostAlignmentsTakeOneMoveAndFewerMovesInAll) {
+  const CellConfig on = learning_cell();
+  CellConfig off = on;
+  off.learn.enabled = false;
+  control::CorrectionTable learned(on.learn), none(off.learn);
+  const auto with = run_cycles(learned, 6, on);
+  const auto without = run_cycles(none, 6, off);
+  int ones = 0, ones_without = 0, moves_with = 0, moves_without = 0;
+  for (int cycle = 0; cycle < 6; ++cycle)
+    for (std::size_t i = 0; i < 6; ++i) {
+      const AlignmentReport& a = *with.alignments[cycle][i];
+      const AlignmentReport& b = *without.alignments[cycle][i];
+      ASSERT_TRUE(a.done && a.truth && b.done);
+      const int m = a.moves_coarse + a.moves_fine;
+      moves_with += m;
+      moves_without += b.moves_coarse + b.moves_fine;
+      if (cycle >= 3) ones += m == 1, ones_without += b.moves_coarse + b.moves_fine == 1;
+      EXPECT_LE(a.truth->lateral_mm, 0.1) << "cycle " << cycle + 1 << " alignment " << i;
+      EXPECT_LE(std::abs(a.truth->depth_mm), 0.2) << "cycle " << cycle + 1 << " alignment " << i;
+    }
+  EXPECT_GE(ones, 10) << "of 18 alignments in cycles 4-6 took one move";
+  EXPECT_EQ(ones_without, 0) << "the first move alone never lands within the tolerances";
+  EXPECT_LT(moves_with, moves_without - 18);
 }
 
 // --- Failure outcomes, each with its recovery ----------------------------------------------

@@ -150,10 +150,10 @@ TEST(FastStateMachine, TheCoarseMoveAimsAtTheGoalTurnedAndTheNextMoveTurnsBack) 
   ASSERT_TRUE(a.first_residual());
   EXPECT_TRUE(a.first_residual()->isApprox(Pose::Identity(), 1e-12));  // against the aim
   // With a learned correction, or turn 0: eq. 7 as is.
-  c.first_move_correction = Pose::Identity();
+  c.first_move_correction = [](const Pose&) { return std::optional<Pose>(); };
   EXPECT_TRUE(
       Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
-  c.first_move_correction.reset();
+  c.first_move_correction = nullptr;
   c.coarse_turn_deg = 0.0;
   EXPECT_TRUE(
       Alignment(c, g, testing::paper_camera(false)).coarse_goal().isApprox(cam_T_goal(g), 1e-12));
@@ -171,6 +171,43 @@ Alignment fast_after_coarse(int frames) {
   Alignment a(c, {0.0, 250.0}, testing::paper_camera(false));
   a.next(with_errors(0, 0, 0, 0));
   return a;
+}
+
+// A learned correction (learned_correction.hpp): the coarse move aims from the look as refined,
+// at the goal itself, and is commanded times what the correction makes of that move; the
+// alignment keeps what it saw, what it applied and what it commanded, to learn from.
+TEST(FastStateMachine, ALearnedCorrectionRefinesTheLookAndIsAppliedToTheCoarseMove) {
+  const vision::AlignmentGoal g{0.0, 250.0};
+  AlignmentConfig c;
+  c.coarse_turn_deg = 0.75;
+  const Pose refined_by = geometry::make_pose(geometry::rot_x(deg_to_rad(0.1)), {0, 0, 0});
+  const Pose l = geometry::make_pose(geometry::rot_z(deg_to_rad(0.2)), {0.3, -0.1, 0.05});
+  Pose asked_for = Pose::Identity();
+  c.refine_look = [&](const Pose& seen) { return Pose(seen * refined_by); };
+  c.first_move_correction = [&](const Pose& move) {
+    asked_for = move;
+    return std::optional<Pose>(l);
+  };
+  Alignment a(c, g, testing::paper_camera(false));
+  EXPECT_FALSE(a.applied_correction());
+  EXPECT_FALSE(a.coarse_command());
+  Observation o = with_errors(0, 0, 0, 0);
+  const Decision coarse = a.next(o);
+  ASSERT_EQ(coarse.kind, Decision::Kind::move);
+  const Pose eq7 = (o.cam_T_marker * refined_by) * cam_T_goal(g).inverse();
+  EXPECT_TRUE(asked_for.isApprox(eq7, 1e-12)) << "aimed from the refined look, at the goal";
+  EXPECT_TRUE(coarse.cam_T_camnext.isApprox(eq7 * l, 1e-12));
+  ASSERT_TRUE(a.applied_correction() && a.coarse_command() && a.first_look());
+  EXPECT_TRUE(a.applied_correction()->isApprox(l, 1e-12));
+  EXPECT_TRUE(a.coarse_command()->isApprox(coarse.cam_T_camnext, 1e-12));
+  EXPECT_TRUE(a.first_look()->isApprox(o.cam_T_marker, 1e-12)) << "as measured, not as refined";
+  // A correction that has nothing to say: eq. 7 as is, and nothing recorded as applied.
+  c.first_move_correction = [](const Pose&) { return std::optional<Pose>(); };
+  c.refine_look = nullptr;
+  Alignment b(c, g, testing::paper_camera(false));
+  const Decision plain = b.next(o);
+  EXPECT_TRUE(plain.cam_T_camnext.isApprox(o.cam_T_marker * cam_T_goal(g).inverse(), 1e-12));
+  EXPECT_FALSE(b.applied_correction());
 }
 
 // A residual just outside the tolerances (0.1 degrees of tilt against 0.08) is about one look's

@@ -328,6 +328,30 @@ TEST(CellFile, UnknownRecoveryActionAndOutcome) {
               AllOf(HasSubstr("recovery.robot_falt: unknown key"), HasSubstr("robot_fault")));
 }
 
+// The learned first move (issue 15): on as shipped, its window, and the former 'rate' ignored
+// with a notice that says so (a cell file written before still loads).
+TEST(CellFile, LearnedFirstMoveSettings) {
+  const CellConfig shipped = load_cell_file(kSource + "/config/cell.yaml");
+  EXPECT_TRUE(shipped.learn.enabled);
+  EXPECT_EQ(shipped.learn.window, 8);
+  TempDir d;
+  auto f =
+      d.write("a.yaml", std::string(kCamera) + "strategy: {learn: {enabled: false, window: 5}}\n");
+  EXPECT_FALSE(load_cell_file(f).learn.enabled);
+  EXPECT_EQ(load_cell_file(f).learn.window, 5);
+  EXPECT_TRUE(load_cell_file(f).notices.empty());
+  f = d.write("b.yaml", std::string(kCamera) + "strategy: {learn: {enabled: true, rate: 0.5}}\n");
+  const CellConfig former = load_cell_file(f);
+  EXPECT_TRUE(former.learn.enabled);
+  ASSERT_EQ(former.notices.size(), 1u);
+  EXPECT_THAT(former.notices[0], AllOf(HasSubstr(f), HasSubstr("strategy.learn.rate"),
+                                       HasSubstr("ignored"), HasSubstr("window")));
+  f = d.write("b2.yaml", std::string(kCamera) + "strategy: {learn: {rate: 5}}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("strategy.learn.rate"));
+  f = d.write("c.yaml", std::string(kCamera) + "strategy: {learn: {window: 1}}\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(f); }), HasSubstr("strategy.learn.window"));
+}
+
 // The look after release and its outcomes (issue 18): the shipped defaults, and what is refused.
 TEST(CellFile, PlacementVerifyToleranceAndLearn) {
   const CellConfig shipped = load_cell_file(kSource + "/config/cell.yaml");
