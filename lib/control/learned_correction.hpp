@@ -11,14 +11,19 @@
 //
 //   d = d_s + B (c - c_s)
 //
-// with d the move's error and c the commanded move (each as translation mm and rotation vector
-// degrees), d_s and c_s their means at the station s, and B one 6 x 6 map for the cell (the arm's
-// error gradient and the hand-eye error are the cell's, not a station's). B is fitted by least
-// squares over every station's last `window` samples, each centred on its own station's means,
-// with a ridge that keeps directions the commanded moves never varied in (depth, tilt) at zero
-// slope. The correction for the next move is L = D^-1 at its predicted d. A station's first
-// alignment (no mean yet) is not corrected; from its second one it is, with the slopes of all.
-// The look after the move confirms it (aligned in one move) or the usual refinement follows.
+// with d the move's error and c the commanded move measured from the station's first one (each as
+// translation mm and rotation vector degrees), d_s and c_s their means at the station s, and B one
+// 6 x 6 map for the cell (the arm's error gradient and the hand-eye error are the cell's, not a
+// station's). B is fitted by least squares over every station's last `window` samples, each
+// centred on its own station's means, with a ridge that keeps directions the commanded moves never
+// varied in (depth, tilt) near zero slope, and is not followed beyond the moves it was fitted on.
+// The correction for the next move is L = D^-1 at its predicted d, with all of D's translation and
+// `rotation_share` of its rotation as the marker sees them (a look measures where the marker is to
+// a few um, its tilt to a few hundredths of a degree). The look pose's measured normal, which the
+// first move's tilt inherits, is averaged with the station's earlier looks (refine_look). A
+// station's first alignment (no mean yet) is not corrected; from its second one it is, with the
+// slopes of all. The look after the move confirms it (aligned in one move) or the usual refinement
+// follows.
 //
 // Corrections are per key (the phase and the station: "pick/part_a"; a place's names the part too:
 // "place/slot_a/part_a"), each under the context (calibration and station fingerprint) it was
