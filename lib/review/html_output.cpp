@@ -235,7 +235,8 @@ std::string to_html(const Review& r, const Summary& s) {
                   s.moves_per_alignment.p95, s.moves_per_alignment.max));
   for (const auto& [k, v] : r.learned)
     row("learned correction " + k,
-        fmt::format("{:.3f} mm, {:.3f} deg ({} samples)", v.mm, v.deg, v.samples));
+        fmt::format("{:.3f} mm, {:.3f} deg ({} samples); one move in {} of {}", v.mm, v.deg,
+                    v.samples, v.one_move, v.applied));
   for (const auto& [k, v] : s.placed) {
     const std::string line = placed_line(k, v);
     row("placed " + k, line.substr(line.find(": ") + 2));

@@ -61,6 +61,8 @@ common::Json to_json(const Review& r, const Summary& s) {
                        .set("mm", v.mm)
                        .set("deg", v.deg)
                        .set("samples", v.samples)
+                       .set("applied", v.applied)
+                       .set("one_move", v.one_move)
                        .set("time", iso(v.time_ms)));
   j.set("learned_corrections", learned);
   Json placed = Json::object();

@@ -266,9 +266,14 @@ class Reader {
         };
         const std::string station(str(j_, o, is_place(phase) ? "target" : "part"));
         const std::string key = std::string(phase) + "/" + station;
-        if (auto it = r.learned.find(key); it == r.learned.end() || ms >= it->second.time_ms)
-          r.learned[key] = LearnedSeen{norm3("t_mm"), norm3("r_deg"),
-                                       static_cast<int>(num(j_, *c, "samples").value_or(0)), ms};
+        LearnedSeen& learned = r.learned[key];
+        if (learned.applied == 0 || ms >= learned.time_ms) {
+          learned.mm = norm3("t_mm"), learned.deg = norm3("r_deg");
+          learned.samples = static_cast<int>(num(j_, *c, "samples").value_or(0));
+          learned.time_ms = ms;
+        }
+        ++learned.applied;
+        learned.one_move += done.moves == 1;
       }
       if (wanted(r, done.moves) && !a.steps.empty())
         keep_trace(r,

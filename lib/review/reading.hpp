@@ -90,6 +90,9 @@ struct LearnedSeen {
   double mm = 0, deg = 0;  ///< size of the correction
   int samples = 0;
   std::int64_t time_ms = 0;
+  /// Of the alignments there that had a correction, how many, and how many took one move: whether
+  /// the correction does what it is for.
+  int applied = 0, one_move = 0;
 };
 
 /// A cell the log speaks of (the records' `cell`), seen within the filter.

@@ -51,8 +51,9 @@ std::string to_text(const Review& r, const Summary& s) {
                      s.coarse_mm.mean);
   if (!s.drift_warning.empty()) o += "WARNING: " + s.drift_warning + "\n";
   for (const auto& [k, v] : r.learned)
-    o += fmt::format("learned correction  {}: {:.3f} mm, {:.3f} deg ({} samples)\n", k, v.mm, v.deg,
-                     v.samples);
+    o += fmt::format(
+        "learned correction  {}: {:.3f} mm, {:.3f} deg ({} samples); one move in {} of {}\n", k,
+        v.mm, v.deg, v.samples, v.one_move, v.applied);
   for (const auto& [k, v] : s.placed) o += placed_line(k, v) + "\n";
   if (!r.snapshots.empty()) o += fmt::format("failure snapshots  {}\n", r.snapshots.size());
   const auto& p = r.problems;

@@ -145,16 +145,16 @@ TEST(Review, CountsTimesAndErrorsOfAKnownLog) {
 TEST(Review, ShowsEachStationsLatestLearnedCorrection) {
   TempDir d;
   auto aligned = [](const std::string& time, const std::string& phase, const std::string& station,
-                    double x, int samples) {
+                    double x, int samples, int moves = 1) {
     return ev(time, R"("kind":"aligned","cycle":0,"operation":0,"part":"p","target":")" + station +
-                        R"(","phase":")" + phase +
-                        R"(","state":"aligned","moves":1,"correction":{"t_mm":[)" +
-                        std::to_string(x) + R"(,0.4,0],"r_deg":[0,0,0.1],"samples":)" +
-                        std::to_string(samples) + "}");
+                        R"(","phase":")" + phase + R"(","state":"aligned","moves":)" +
+                        std::to_string(moves) + R"(,"correction":{"t_mm":[)" + std::to_string(x) +
+                        R"(,0.4,0],"r_deg":[0,0,0.1],"samples":)" + std::to_string(samples) + "}");
   };
   std::string log = ev("2026-12-12T06:00:00.000Z", R"("t_s":0,"kind":"job_start")");
   log += aligned("2026-12-12T06:01:00.000Z", "place", "t1", 0.1, 2);
-  log += aligned("2026-12-12T06:02:00.000Z", "place", "t1", 0.3, 3);  // the latest counts
+  log += aligned("2026-12-12T06:02:00.000Z", "place", "t1", 0.3, 3);     // the latest counts
+  log += aligned("2026-12-12T06:00:30.000Z", "place", "t1", 0.9, 1, 2);  // older, two moves
   d.file("events-2026-12-12.jsonl", log);
   const Review r = read_logs({d.path.string()}, {});
   ASSERT_EQ(r.learned.count("place/t1"), 1u);
@@ -162,9 +162,12 @@ TEST(Review, ShowsEachStationsLatestLearnedCorrection) {
   EXPECT_NEAR(r.learned.at("place/t1").deg, 0.1, 1e-9);
   EXPECT_EQ(r.learned.at("place/t1").samples, 3);
   const Summary s = summarize(r);
-  EXPECT_THAT(to_text(r, s),
-              HasSubstr("learned correction  place/t1: 0.500 mm, 0.100 deg (3 samples)"));
+  EXPECT_EQ(r.learned.at("place/t1").applied, 3);
+  EXPECT_EQ(r.learned.at("place/t1").one_move, 2);
+  EXPECT_THAT(to_text(r, s), HasSubstr("learned correction  place/t1: 0.500 mm, 0.100 deg (3 "
+                                       "samples); one move in 2 of 3"));
   EXPECT_THAT(to_json(r, s).dump(), HasSubstr(R"("learned_corrections":{"place/t1":{"mm":0.5)"));
+  EXPECT_THAT(to_json(r, s).dump(), HasSubstr(R"("samples":3,"applied":3,"one_move":2)"));
 }
 
 // The looks after release (issue 18): per target and part, what was seen, how often it was off or
