@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "lib/common/time.hpp"
+#include "lib/control/learned_correction.hpp"
 
 namespace parapick::cell {
 
@@ -13,12 +14,10 @@ namespace {
 
 // A camera move as translation mm and rotation vector degrees.
 Json move_json(const geometry::Pose& p) {
-  const Eigen::AngleAxisd aa(p.linear());
-  const Eigen::Vector3d r = geometry::rad_to_deg(aa.angle()) * aa.axis();
-  const Eigen::Vector3d& t = p.translation();
+  const control::MoveVector v = control::to_move_vector(p);
   Json m = Json::object();
-  m.set("t_mm", Json::array({t.x(), t.y(), t.z()}));
-  m.set("r_deg", Json::array({r.x(), r.y(), r.z()}));
+  m.set("t_mm", Json::array({v[0], v[1], v[2]}));
+  m.set("r_deg", Json::array({v[3], v[4], v[5]}));
   return m;
 }
 

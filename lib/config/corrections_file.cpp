@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -22,37 +23,24 @@ using common::Json;
 
 namespace {
 
-common::Json numbers(const control::MoveVector& v) {
-  common::Json a = common::Json::array();
+template <std::size_t N>
+Json numbers(const std::array<double, N>& v) {
+  Json a = Json::array();
   for (double x : v) a.push(x);
   return a;
 }
 
-}  // namespace
-
-void write_corrections(const std::string& path, const control::CorrectionTable& table) {
-  Json all = Json::object();
-  for (const auto& [key, c] : table.entries()) {
-    Json samples = Json::array();
-    for (const auto& m : c.samples)
-      samples.push(Json::object()
-                       .set("commanded", numbers(m.commanded))
-                       .set("error", numbers(m.error))
-                       .set("look_normal",
-                            Json::array({m.look_normal[0], m.look_normal[1], m.look_normal[2]})));
-    Json e = Json::object();
-    e.set("context", fmt::format("{:016x}", c.context))
-        .set("calibration", fmt::format("{:016x}", c.calibration))
-        .set("samples", samples);
-    all.set(key, e);
-  }
-  Json j = Json::object();
-  j.set("schema", kCorrectionsSchema).set("corrections", all);
-  common::write_file_atomically(path, j.dump(2) + "\n",
-                                {.new_file_mode = 0640, .owner_required = false});
+// A digest as written: 1 to 16 hex digits, the whole string.
+std::uint64_t hex_digest(const YAML::Node& n, const std::string& path, const std::string& key) {
+  const std::string text = n.as<std::string>();
+  std::size_t used = 0;
+  const bool hex = !text.empty() && text.size() <= 16 &&
+                   text.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
+  const std::uint64_t v = hex ? std::stoull(text, &used, 16) : 0;
+  if (!hex || used != text.size())
+    throw ConfigError(path, 0, 0, key, "damaged: '" + text + "' is not a digest (16 hex digits)");
+  return v;
 }
-
-namespace {
 
 // The file's YAML (JSON is YAML) once its schema is checked; nullopt when there is no file.
 std::optional<YAML::Node> load_learned(const std::string& path, const char* schema,
@@ -78,21 +66,26 @@ std::optional<YAML::Node> load_learned(const std::string& path, const char* sche
 
 }  // namespace
 
-namespace {
-
-// A digest as written: 1 to 16 hex digits, the whole string.
-std::uint64_t hex_digest(const YAML::Node& n, const std::string& path, const std::string& key) {
-  const std::string text = n.as<std::string>();
-  std::size_t used = 0;
-  const bool hex = !text.empty() && text.size() <= 16 &&
-                   text.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
-  const std::uint64_t v = hex ? std::stoull(text, &used, 16) : 0;
-  if (!hex || used != text.size())
-    throw ConfigError(path, 0, 0, key, "damaged: '" + text + "' is not a digest (16 hex digits)");
-  return v;
+void write_corrections(const std::string& path, const control::CorrectionTable& table) {
+  Json all = Json::object();
+  for (const auto& [key, c] : table.entries()) {
+    Json samples = Json::array();
+    for (const auto& m : c.samples)
+      samples.push(Json::object()
+                       .set("commanded", numbers(m.commanded))
+                       .set("error", numbers(m.error))
+                       .set("look_normal", numbers(m.look_normal)));
+    Json e = Json::object();
+    e.set("context", fmt::format("{:016x}", c.context))
+        .set("calibration", fmt::format("{:016x}", c.calibration))
+        .set("samples", samples);
+    all.set(key, e);
+  }
+  Json j = Json::object();
+  j.set("schema", kCorrectionsSchema).set("corrections", all);
+  common::write_file_atomically(path, j.dump(2) + "\n",
+                                {.new_file_mode = 0640, .owner_required = false});
 }
-
-}  // namespace
 
 bool read_corrections(const std::string& path, control::CorrectionTable& table) {
   const auto n = load_learned(path, kCorrectionsSchema, "corrections");

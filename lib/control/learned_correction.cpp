@@ -198,17 +198,19 @@ bool CorrectionTable::learn(const std::string& key, std::uint64_t context,
   e.samples.push_back({to_move_vector(commanded),
                        to_move_vector((residual * applied).inverse()),
                        {normal.x(), normal.y(), normal.z()}});
-  const auto keep = static_cast<std::size_t>(std::max(config_.window, 1));
-  if (e.samples.size() > keep)
-    e.samples.erase(e.samples.begin(), e.samples.end() - static_cast<std::ptrdiff_t>(keep));
+  keep_window(e);
   return true;
 }
 
 void CorrectionTable::set(const std::string& key, LearnedCorrection c) {
-  const auto keep = static_cast<std::size_t>(std::max(config_.window, 1));
-  if (c.samples.size() > keep)
-    c.samples.erase(c.samples.begin(), c.samples.end() - static_cast<std::ptrdiff_t>(keep));
+  keep_window(c);
   entries_[key] = std::move(c);
+}
+
+void CorrectionTable::keep_window(LearnedCorrection& e) const {
+  const auto keep = static_cast<std::size_t>(std::max(config_.window, 1));
+  if (e.samples.size() > keep)
+    e.samples.erase(e.samples.begin(), e.samples.end() - static_cast<std::ptrdiff_t>(keep));
 }
 
 }  // namespace parapick::control

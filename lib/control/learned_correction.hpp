@@ -132,6 +132,8 @@ class CorrectionTable {
   const LearnConfig& config() const { return config_; }
 
  private:
+  void keep_window(LearnedCorrection& e) const;  ///< drops all but the newest `window` samples
+
   LearnConfig config_;
   std::map<std::string, LearnedCorrection> entries_;
 };
