@@ -60,8 +60,13 @@ Means means_of(const LearnedCorrection& e) {
   return m;
 }
 
-// The slopes B of d = d_s + B (c - c_s), pooled over the entries of one calibration, and the
-// range of the centred inputs they were fitted on.
+// The slopes B of d = d_s + B (c - c_s), pooled over the entries of one calibration, and how far
+// along them a prediction goes: the range of the centred inputs they were fitted on, widened on
+// each side by its own width. The error is affine in the move to well beyond that (the arm's
+// gradient and the hand-eye conjugation), and a part that lies a little further turned than in the
+// few cycles seen is the common case, not the exception: stopped at the range's edge, such moves
+// were corrected up to 0.1 mm short (13 of 90 first moves from cycle 4 over 0.08 mm, 4 when
+// followed; bench/RESULTS.md). Further than that a slope fitted on a few cycles is not trusted.
 struct Slopes {
   Matrix6d map = Matrix6d::Zero();
   Vector6d lo = Vector6d::Zero(), hi = Vector6d::Zero();
@@ -83,6 +88,9 @@ Slopes pooled_slopes(const std::map<std::string, LearnedCorrection>& entries,
     }
   }
   out.map = (ctc + std::max(ridge, 1e-9) * Matrix6d::Identity()).ldlt().solve(ctd).transpose();
+  const Vector6d width = out.hi - out.lo;
+  out.lo -= width;
+  out.hi += width;
   return out;
 }
 

@@ -16,7 +16,8 @@
 // 6 x 6 map for the cell (the arm's error gradient and the hand-eye error are the cell's, not a
 // station's). B is fitted by least squares over every station's last `window` samples, each
 // centred on its own station's means, with a ridge that keeps directions the commanded moves never
-// varied in (depth, tilt) near zero slope, and is not followed beyond the moves it was fitted on.
+// varied in (depth, tilt) near zero slope, and is followed beyond the moves it was fitted on by
+// no more than as far again as they spread.
 // The correction for the next move is L = D^-1 at its predicted d, with all of D's translation and
 // `rotation_share` of its rotation as the marker sees them (a look measures where the marker is to
 // a few um, its tilt to a few hundredths of a degree). The look pose's measured normal, which the
@@ -53,9 +54,11 @@ struct LearnConfig {
   /// their stations' means square-sum to much less than this say little about a slope.
   double ridge = 1.0;
   /// How much of the predicted rotation (as the marker sees it) is corrected, 0..1. Its
-  /// measurement is about as noisy as the error itself: fitted to noise it tilts the move more
-  /// than it straightens it (bench/RESULTS.md). Not a cell-file key.
-  double rotation_share = 0.25;
+  /// measurement is about as noisy as the error itself: all of it follows the looks' noise and
+  /// tilts the move more than it straightens it; half was best once the slopes were followed
+  /// beyond the moves seen (replayed on 60 held-out looks, 0.25, the first choice, left 12 over
+  /// the stop tolerance, 0.5 left 4; bench/RESULTS.md). Not a cell-file key.
+  double rotation_share = 0.5;
   /// A look whose normal is this far from the station's earlier ones is taken as it is, and not
   /// learned from. Not a cell-file key.
   double max_look_tilt_deg = 1.0;

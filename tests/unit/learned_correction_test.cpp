@@ -43,11 +43,12 @@ struct Station {
   Pose look_at;  ///< where the look pose sees the marker before the scatter
 };
 
-// A station's i-th alignment: the marker scattered a few mm and degrees on its plane.
-Pose scattered(const Station& s, int i) {
-  const double yaw = deg_to_rad(std::sin(1.7 * i + s.key.size()) * 9.0);
+// A station's i-th alignment: the marker scattered a few mm and degrees on its plane (times
+// `spread`).
+Pose scattered(const Station& s, int i, double spread = 1.0) {
+  const double yaw = deg_to_rad(std::sin(1.7 * i + s.key.size()) * 9.0 * spread);
   const Eigen::Vector3d shift(6.0 * std::cos(2.3 * i), 5.0 * std::sin(1.1 * i + 0.5), 0.0);
-  return s.look_at * geometry::make_pose(geometry::rot_z(yaw), shift);
+  return s.look_at * geometry::make_pose(geometry::rot_z(yaw), spread * shift);
 }
 
 const std::vector<Station>& stations() {
@@ -65,8 +66,9 @@ const std::vector<Station>& stations() {
 }
 
 // One alignment at `s` through the table: its first move's residual as the marker sees it.
-PoseResidual align(CorrectionTable& t, const Station& s, int i, bool learn = true) {
-  const Pose seen = scattered(s, i);
+PoseResidual align(CorrectionTable& t, const Station& s, int i, bool learn = true,
+                   double spread = 1.0) {
+  const Pose seen = scattered(s, i, spread);
   const Pose aim_from = t.refine_look(s.key, 1, seen);
   const Pose c = aim_from * s.goal.inverse();
   const auto l = t.correction(s.key, 1, 9, c, s.goal);
@@ -85,7 +87,7 @@ TEST(CorrectionTable, FollowsAnErrorThatChangesWithTheMoveAndPoolsTheSlopesOverS
   for (int i = 0; i < 4; ++i)
     for (const auto& s : stations()) align(t, s, i + (s.key == "pick/a" ? 1 : 0));
   // From there on, at new places and turns: within a few um where the marker lands, and the
-  // tilt no worse than the error's own (a quarter of the predicted rotation is corrected).
+  // tilt no worse than the error's own (half of the predicted rotation is corrected).
   CorrectionTable mean_only(LearnConfig{.enabled = true, .ridge = 1e9});  // slopes held at 0
   for (int i = 0; i < 4; ++i)
     for (const auto& s : stations()) align(mean_only, s, i);
@@ -105,19 +107,36 @@ TEST(CorrectionTable, FollowsAnErrorThatChangesWithTheMoveAndPoolsTheSlopesOverS
   EXPECT_EQ(t.entries().at("pick/a").samples.size(), 5u);
 }
 
-TEST(CorrectionTable, KeepsTheWindowAndNeverFollowsASlopeBeyondTheMovesItSaw) {
+TEST(CorrectionTable, KeepsTheWindow) {
   CorrectionTable t(LearnConfig{.enabled = true, .window = 3});
   for (int i = 0; i < 6; ++i)
     for (const auto& s : stations()) align(t, s, i);
   for (const auto& [key, e] : t.entries()) EXPECT_EQ(e.samples.size(), 3u) << key;
-  // A move 200 mm further than any seen: the correction is the one at the edge of what was seen.
+}
+
+// Parts that lie further turned and shifted than in any alignment learned from (twice as far):
+// the error is nearly affine in the move, and its slope is followed there. (The first form
+// stopped at the edge of the moves seen: here that left up to 0.18 mm; in the simulated cell one
+// part lying a little further turned than in three earlier cycles was corrected up to 0.1 mm
+// short, bench/RESULTS.md.) Far beyond, a move a metre further than any seen, the slope is not
+// followed: its correction is that of one two metres further.
+TEST(CorrectionTable, FollowsTheSlopeAsFarAgainAsTheMovesItSawAndNoFurther) {
+  CorrectionTable t(kOn);
+  for (int i = 0; i < 4; ++i)
+    for (const auto& s : stations()) align(t, s, i, true, 0.5);
+  double worst = 0;
+  for (int i = 4; i < 12; ++i)
+    for (const auto& s : stations()) worst = std::max(worst, align(t, s, i, false, 1.0).lateral_mm);
+  EXPECT_LT(worst, 0.03);
   const Station& s = stations()[0];
   const Pose c = scattered(s, 2) * s.goal.inverse();
-  const Pose far = geometry::make_pose(c.linear(), c.translation() + Eigen::Vector3d(200, 0, 0));
-  const Pose edge = geometry::make_pose(c.linear(), c.translation() + Eigen::Vector3d(6.5, 0, 0));
-  const auto at_far = t.correction(s.key, 1, 9, far, s.goal);
-  ASSERT_TRUE(at_far);
-  EXPECT_TRUE(at_far->isApprox(*t.correction(s.key, 1, 9, edge, s.goal), 1e-3));
+  auto further = [&](double mm) {
+    return t.correction(
+        s.key, 1, 9, geometry::make_pose(c.linear(), c.translation() + Eigen::Vector3d(mm, 0, 0)),
+        s.goal);
+  };
+  ASSERT_TRUE(further(1000) && further(2000));
+  EXPECT_TRUE(further(1000)->isApprox(*further(2000), 1e-9));
 }
 
 TEST(CorrectionTable, AveragesTheLooksTiltAndTakesALookThatDiffersAsItIs) {
@@ -162,7 +181,7 @@ TEST(CorrectionTable, AveragesTheLooksTiltAndTakesALookThatDiffersAsItIs) {
 // A station whose goal is turned half a turn from its look: its moves turn by 171-189 degrees,
 // where a rotation vector jumps from +180 to -180. Measured from the station's first move they
 // stay a few degrees apart, and the fit is as good as anywhere. (The hand-eye error turned half a
-// turn is a 0.6 degree tilt of the move: a quarter of it corrected leaves the camera-frame
+// turn is a 0.6 degree tilt of the move: part of it corrected leaves the camera-frame
 // translation of the correction over 3 mm, which the limit must not refuse.)
 TEST(CorrectionTable, MovesThatTurnAboutHalfATurnAreFittedAsWellAsOthers) {
   CorrectionTable t(kOn);
