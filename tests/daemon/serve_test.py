@@ -125,7 +125,10 @@ try:
         # "holding" could see the last cycle's (CI did), and then no cycle was left to run the new job.
         logged = len(event_lines(d))
         s.messages.clear()
-        rc, _, err = s.ctl("start", "3")
+        # Six cycles, though the pause is sent at once: on a loaded machine (CI's two cores under the
+        # sanitizer stages) three cycles of a dry run once ended before the pause reached the daemon.
+        cycles = 6
+        rc, _, err = s.ctl("start", str(cycles))
         check("SIGHUP mid-job: started", rc == 0, err)
         rc, _, err = s.ctl("pause")
         check("SIGHUP mid-job: the pause is taken", rc == 0, err)
@@ -135,7 +138,7 @@ try:
         # the pause held it at its first operation, which the progress does not show yet.
         if (st or {}).get("progress", {}).get("operation") == 2:
             paused_in += 1
-        check("SIGHUP mid-job: paused before the last cycle", paused_in < 2, str(st))
+        check("SIGHUP mid-job: paused before the last cycle", paused_in < cycles - 1, str(st))
         open(mine, "w").write(two)
         s.p.send_signal(signal.SIGHUP)
         # The signal is handled on the daemon's own thread: resuming before it is taken would race it.
@@ -147,9 +150,9 @@ try:
         picks = picks_per_operation(d, logged)
         old_cycles = range(paused_in + 1)  # the cycle it paused in ends as it began
         check("SIGHUP mid-job: the cycles up to the pause ran the old job, the rest the new one",
-              st is not None and st["progress"]["succeeded"] == 3 * len(old_cycles) + 2 * (3 - len(old_cycles))
+              st is not None and st["progress"]["succeeded"] == 3 * len(old_cycles) + 2 * (cycles - len(old_cycles))
               and all((c, 2) in picks for c in old_cycles) and all((c, 2) not in picks and (c, 1) in picks
-                                                                   for c in range(len(old_cycles), 3)),
+                                                                   for c in range(len(old_cycles), cycles)),
               f"paused in cycle {paused_in}: {st} {sorted(picks)}")
         shutil.copy(JOB, mine)
         s.messages.clear()  # the reload of 5b said "reloaded" too
