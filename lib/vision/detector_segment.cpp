@@ -25,7 +25,66 @@ double signed_area(const std::vector<cv::Point2f>& q) {
   return a / 2;
 }
 
+double area_of(const std::vector<cv::Point>& h, std::size_t a, std::size_t b, std::size_t c) {
+  const double abx = h[b].x - h[a].x, aby = h[b].y - h[a].y;
+  const double acx = h[c].x - h[a].x, acy = h[c].y - h[a].y;
+  return 0.5 * std::abs(abx * acy - aby * acx);
+}
+
+// The four hull points that span the largest quadrilateral: for each diagonal (i, k), the point of
+// each side of it farthest from it. O(n^3); a decimated marker's hull has tens of points, a larger
+// one is thinned to kMaxPoints first.
+std::vector<cv::Point2f> largest_quad(const std::vector<cv::Point>& full) {
+  constexpr std::size_t kMaxPoints = 64;
+  std::vector<cv::Point> h;
+  const std::size_t step = (full.size() + kMaxPoints - 1) / kMaxPoints;
+  for (std::size_t i = 0; i < full.size(); i += std::max<std::size_t>(step, 1))
+    h.push_back(full[i]);
+  const std::size_t n = h.size();
+  std::vector<cv::Point2f> best;
+  if (n < 4) return best;
+  double best_area = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = i + 2; k < n; ++k) {
+      if (i == 0 && k == n - 1) continue;  // adjacent around the hull: no point beyond
+      std::size_t j = i + 1, l = k + 1 < n ? k + 1 : 0;
+      double aj = 0, al = 0;
+      for (std::size_t m = i + 1; m < k; ++m)
+        if (const double a = area_of(h, i, m, k); a > aj) aj = a, j = m;
+      for (std::size_t m = (k + 1) % n; m != i; m = (m + 1) % n)
+        if (const double a = area_of(h, k, m, i); a > al) al = a, l = m;
+      if (aj + al > best_area) {
+        best_area = aj + al;
+        best = {cv::Point2f(h[i]), cv::Point2f(h[j]), cv::Point2f(h[k]), cv::Point2f(h[l])};
+      }
+    }
+  return best;
+}
+
 }  // namespace
+
+std::optional<std::array<cv::Point2f, 4>> quad_of_hull(const std::vector<cv::Point>& hull) {
+  std::vector<cv::Point2f> quad;
+  const double perimeter = cv::arcLength(hull, true);
+  for (double eps : {0.04, 0.06, 0.025, 0.08}) {
+    std::vector<cv::Point> approx;
+    cv::approxPolyDP(hull, approx, eps * perimeter, true);
+    if (approx.size() == 4) {
+      for (const auto& p : approx)
+        quad.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+      break;
+    }
+  }
+  if (quad.size() != 4) return std::nullopt;
+  const double hull_area = cv::contourArea(hull);
+  if (std::abs(signed_area(quad)) < kQuadOfHullArea * hull_area) {
+    const auto largest = largest_quad(hull);
+    if (largest.size() == 4 && std::abs(signed_area(largest)) > std::abs(signed_area(quad)))
+      quad = largest;
+  }
+  if (signed_area(quad) < 0) std::reverse(quad.begin(), quad.end());
+  return std::array<cv::Point2f, 4>{quad[0], quad[1], quad[2], quad[3]};
+}
 
 cv::Mat appearance_mask(const cv::Mat& img, const MarkerSpec& spec, double min_contrast) {
   const int sw = img.cols, sh = img.rows;
@@ -171,24 +230,13 @@ std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spe
              centre);
       continue;
     }
-    std::vector<cv::Point2f> quad;
-    const double perimeter = cv::arcLength(hull, true);
-    for (double eps : {0.04, 0.06, 0.025, 0.08}) {
-      std::vector<cv::Point> approx;
-      cv::approxPolyDP(hull, approx, eps * perimeter, true);
-      if (approx.size() == 4) {
-        for (const auto& p : approx)
-          quad.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
-        break;
-      }
-    }
-    if (quad.size() != 4) {
+    const auto quad = quad_of_hull(hull);
+    if (!quad) {
       reject(DetectionFailure::not_a_parallelogram, "blob is not a quadrilateral", centre);
       continue;
     }
-    if (signed_area(quad) < 0) std::reverse(quad.begin(), quad.end());
     Candidate cand;
-    for (int i = 0; i < 4; ++i) cand.coarse[i] = to_full(quad[i].x, quad[i].y);
+    for (int i = 0; i < 4; ++i) cand.coarse[i] = to_full((*quad)[i].x, (*quad)[i].y);
     cand.centre = centre;
     candidates.push_back(cand);
   }

@@ -46,6 +46,16 @@ std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spe
                                        const cv::Rect& roi, const DetectorOptions& options,
                                        std::vector<Rejection>& rejected);
 
+/// The blob's four corners from its convex hull (cells, in hull order), or nullopt when no four
+/// points describe it. Douglas-Peucker first (at 4, 6, 2.5 and 8 % of the perimeter, the first to
+/// give four vertices). A four-vertex result can still cut a corner and keep a point along a side,
+/// depending on where the decimated hull's points fall: a clean frontal frame of a parallelogram
+/// lost a side that way ("too few clean edge points", bench/RESULTS.md). So when that quadrilateral
+/// covers under kQuadOfHullArea of the hull, the four hull points of largest area are taken if
+/// they cover more. Counter-clockwise in the image's axes (clockwise on screen).
+inline constexpr double kQuadOfHullArea = 0.95;
+std::optional<std::array<cv::Point2f, 4>> quad_of_hull(const std::vector<cv::Point>& hull);
+
 /// A candidate's four sides located to sub-pixel and fitted with straight lines (in undistorted px,
 /// where a lens-curved edge is straight).
 struct RefinedSides {

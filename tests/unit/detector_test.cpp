@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <memory>
+#include <opencv2/imgproc.hpp>
 
 #include "lib/vision/detector.hpp"
+#include "lib/vision/detector_stages.hpp"
 #include "lib/vision/marker_pose.hpp"
 #include "tests/support/corner_match.hpp"
 #include "tests/support/views.hpp"
@@ -124,6 +126,33 @@ INSTANTIATE_TEST_SUITE_P(DistanceTilt, DetectorGrid,
 
 MarkerSpec square60() {
   return testing::square_spec();
+}
+
+// The decimated hull (cells) of a clean, frontal frame of the demo's skewed marker, recorded from
+// the frame the detector refused with "side p3-p4 has too few clean edge points" (a dry run,
+// bench/RESULTS.md, "The look pose off the pixel grid"). Douglas-Peucker's four vertices there cut
+// the bottom-left corner and kept (78, 176), a point along the bottom side: its quadrilateral
+// covered 90 % of the hull, and the side between its wrong corners found 18 edge points of 200.
+TEST(DetectorCoarse, TheCoarseQuadrilateralKeepsTheBlobsFourCorners) {
+  const std::vector<cv::Point> hull = {{104, 132}, {119, 133}, {120, 134}, {123, 142}, {130, 162},
+                                       {134, 174}, {134, 176}, {78, 176},  {69, 175},  {68, 174},
+                                       {64, 163},  {57, 143},  {54, 134},  {54, 132}};
+  const auto q = detail::quad_of_hull(hull);
+  ASSERT_TRUE(q);
+  std::vector<cv::Point2f> quad(q->begin(), q->end());
+  EXPECT_GT(cv::contourArea(quad), detail::kQuadOfHullArea * cv::contourArea(hull));
+  for (const cv::Point2f corner : {cv::Point2f(54, 133), cv::Point2f(119.5, 133.5),
+                                   cv::Point2f(134, 175), cv::Point2f(68.5, 174.5)}) {
+    double nearest = 1e9;
+    for (const auto& v : quad)
+      nearest = std::min(nearest, std::hypot(double{v.x} - corner.x, double{v.y} - corner.y));
+    EXPECT_LT(nearest, 2.0) << corner;
+  }
+  // A hull that is its own quadrilateral comes back as it is.
+  const std::vector<cv::Point> square = {{0, 0}, {40, 0}, {40, 40}, {0, 40}};
+  const auto sq = detail::quad_of_hull(square);
+  ASSERT_TRUE(sq);
+  EXPECT_DOUBLE_EQ(cv::contourArea(std::vector<cv::Point2f>(sq->begin(), sq->end())), 1600.0);
 }
 
 TEST(DetectorOrder, NeverFlipsBetweenFramesWithThePreviousDetection) {
