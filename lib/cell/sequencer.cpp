@@ -31,6 +31,17 @@ using std::chrono::steady_clock;
 
 namespace {
 
+// `fast` turns the look pose of a `height` look this much about the camera's axis. A fixture's
+// marker lies where the job says, so the far look would see it within the arm's few tenths of a
+// degree of the pixel grid every cycle, where MJPG tilts the fitted sides (the edges' bias changes
+// along a side that crosses a fraction of a pixel row; AlignmentConfig::coarse_turn_deg), and the
+// first move inherits the far look's tilt. With the turn the worst true tilt from cycle 4 of the
+// learning bench fell from up to 0.17 to 0.07-0.11 degrees (bench/RESULTS.md, "The look pose off
+// the pixel grid"); that the far look's tilt is what changed is the explanation that fits, not a
+// measurement. 0.75 degrees is where the sweep is flat; the look is a transfer, and the coarse
+// move turns back.
+constexpr double kLookTurnDeg = 0.75;
+
 double ms_since(steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
 }
@@ -199,7 +210,12 @@ Pose Sequencer::look_pose(const Station& s) const {
       return s.look.base_T_tool;
     case LookSpec::Kind::height: {
       // Straight above the expected marker, camera axes along the marker's: the upright view.
-      const Pose base_T_cam = s.base_T_marker * along_tool_z(-s.look.height_mm);
+      // `fast` turns it kLookTurnDeg about the camera's axis, off the pixel grid; `paper` looks
+      // as the paper does.
+      const double turn = cell_.alignment.strategy == control::Strategy::fast ? kLookTurnDeg : 0.0;
+      const Pose base_T_cam =
+          s.base_T_marker * along_tool_z(-s.look.height_mm) *
+          geometry::make_pose(geometry::rot_z(geometry::deg_to_rad(turn)), Eigen::Vector3d::Zero());
       return base_T_cam * cell_.tool_T_cam.inverse();
     }
     case LookSpec::Kind::cam_T_marker:

@@ -22,7 +22,9 @@ struct MarkerEntry {
 };
 
 /// Where the camera first looks for a marker. One of: a tool pose; straight above the expected
-/// marker at a height; or the marker as the camera should first see it (the paper's starts).
+/// marker at a height (with `fast`, turned 0.75 degrees about the camera's axis, off the pixel
+/// grid: see the sequencer's look_pose); or the marker as the camera should first see it (the
+/// paper's starts).
 struct LookSpec {
   enum class Kind { tool_pose, height, cam_T_marker };
   Kind kind = Kind::height;

@@ -111,7 +111,9 @@ TEST(LookAfterRelease, ARetrysReleaseIsCommandedWithoutTheSupplyPicksLearnedOffs
     s.set_placements(&table);
     s.set_before_cycle([&](int c) {
       resupply(*run.world, run.cell, run.job, c);
-      run.world->slip_at_next_release("red_block", 0.0, 0.9, 0.0);  // learned 0.9 mm < 1 mm
+      // Under the 1 mm cap on what is learned, the cell's own offset included (0.9 mm came to
+      // just over it with the look pose turned off the pixel grid).
+      run.world->slip_at_next_release("red_block", 0.0, 0.75, 0.0);
     });
   });
   ASSERT_EQ(r.operations.size(), 2u);
