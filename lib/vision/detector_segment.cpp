@@ -79,7 +79,8 @@ std::optional<std::array<cv::Point2f, 4>> quad_of_hull(const std::vector<cv::Poi
   const double hull_area = cv::contourArea(hull);
   if (std::abs(signed_area(quad)) < kQuadOfHullArea * hull_area) {
     const auto largest = largest_quad(hull);
-    if (largest.size() == 4 && std::abs(signed_area(largest)) > std::abs(signed_area(quad)))
+    if (largest.size() == 4 &&
+        std::abs(signed_area(largest)) > std::abs(signed_area(quad)) + kQuadOfHullGain * hull_area)
       quad = largest;
   }
   if (signed_area(quad) < 0) std::reverse(quad.begin(), quad.end());

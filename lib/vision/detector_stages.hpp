@@ -52,8 +52,11 @@ std::vector<Candidate> find_candidates(const cv::Mat& bgr, const MarkerSpec& spe
 /// depending on where the decimated hull's points fall: a clean frontal frame of a parallelogram
 /// lost a side that way ("too few clean edge points", bench/RESULTS.md). So when that quadrilateral
 /// covers under kQuadOfHullArea of the hull, the four hull points of largest area are taken if
-/// they cover more. Counter-clockwise in the image's axes (clockwise on screen).
+/// they cover kQuadOfHullGain of it more. (Taken whenever larger, 14 cases of the long detector
+/// grids failed, steep and blurred views among them; why was not found.) Counter-clockwise in the
+/// image's axes (clockwise on screen).
 inline constexpr double kQuadOfHullArea = 0.95;
+inline constexpr double kQuadOfHullGain = 0.05;
 std::optional<std::array<cv::Point2f, 4>> quad_of_hull(const std::vector<cv::Point>& hull);
 
 /// A candidate's four sides located to sub-pixel and fitted with straight lines (in undistorted px,
