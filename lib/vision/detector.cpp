@@ -196,4 +196,37 @@ Corners mean_corners(const std::vector<MarkerDetection>& seen) {
   return mean;
 }
 
+FrameAgreement frames_that_agree(const std::vector<MarkerDetection>& seen, double floor_px) {
+  FrameAgreement a;
+  const std::size_t n = seen.size();
+  for (std::size_t f = 0; f < n; ++f) a.kept.push_back(f);
+  if (n < 3) return a;
+  auto median = [](std::vector<double> v) {
+    const std::size_t h = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+    if (v.size() % 2) return v[h];
+    return (v[h] + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h))) / 2.0;
+  };
+  Corners med{};
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 2; ++k) {
+      std::vector<double> v;
+      v.reserve(n);
+      for (const auto& d : seen) v.push_back(d.corners_undistorted_px[i](k));
+      med[i](k) = median(std::move(v));
+    }
+  std::vector<double> distance(n, 0.0);
+  for (std::size_t f = 0; f < n; ++f)
+    for (int i = 0; i < 4; ++i) {
+      const double d = (seen[f].corners_undistorted_px[i] - med[i]).norm();
+      if (d > distance[f]) distance[f] = d;
+      if (d > a.worst_px) a.worst_px = d, a.worst_frame = f, a.worst_corner = i;
+    }
+  a.limit_px = std::max(floor_px, 5.0 * median(distance));
+  a.kept.clear();
+  for (std::size_t f = 0; f < n; ++f)
+    if (distance[f] <= a.limit_px) a.kept.push_back(f);
+  return a;
+}
+
 }  // namespace parapick::vision

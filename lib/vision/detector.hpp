@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -63,6 +64,23 @@ struct MarkerDetection {
 /// (frames of one stop, each detected with the previous as its hint). `seen` must not be empty.
 Corners mean_corners(const std::vector<MarkerDetection>& seen);
 
+/// Which frames of one stop show the marker's corners where the others do. Each corner's median
+/// over the frames is taken per coordinate; a frame's distance is its largest corner distance from
+/// those medians (undistorted px). A frame is left out when its distance exceeds
+/// max(floor_px, 5 x the median of the frames' distances): a damaged detection (a corner cut, a
+/// point along a side taken for one) moves a corner by tenths of a pixel to pixels, while one
+/// frame differs from the next by the image noise, hundredths of a pixel to about 0.25 px in a
+/// noisy cell (bench/RESULTS.md, "Frames that disagree"). With fewer than three frames there is
+/// no majority to judge by and every frame is kept. Pure; thread-safe.
+struct FrameAgreement {
+  std::vector<std::size_t> kept;  ///< indices into the frames, in order
+  double limit_px = 0.0;          ///< the distance a frame had to be within
+  std::size_t worst_frame = 0;    ///< the frame furthest from the medians
+  int worst_corner = 0;           ///< its corner furthest from its median (0-based: p1 is 0)
+  double worst_px = 0.0;          ///< that distance
+};
+FrameAgreement frames_that_agree(const std::vector<MarkerDetection>& seen, double floor_px);
+
 struct Rejection {
   DetectionFailure reason = DetectionFailure::no_marker;
   std::string detail;
@@ -90,9 +108,14 @@ struct DetectorOptions {
   double min_area_px2 = 600.0;      ///< smaller markers are "too_small", px^2
   double max_shape_residual = 0.1;  ///< see shape_residual(), dimensionless
   double max_line_rms_px = 0.6;     ///< a side that is not straight to this is not an edge, px
-  double min_solidity = 0.9;        ///< blob area / convex hull area; lower means partly hidden
-  double min_contrast = 20.0;       ///< grey levels between marker and background
-  double border_margin_px = 2.0;    ///< corners closer than this to the border are "touching"
+  /// The sequencer leaves out a frame whose sub-pixel corners lie further than this (RMS, px)
+  /// from a view of the marker (reprojection_rms_px, marker_pose.hpp): a damaged detection.
+  /// Clean frames: a few hundredths of a pixel; raise it for a camera whose calibration reports
+  /// a larger reprojection error. Not used by method paper (integer corners).
+  double max_reprojection_px = 0.2;
+  double min_solidity = 0.9;      ///< blob area / convex hull area; lower means partly hidden
+  double min_contrast = 20.0;     ///< grey levels between marker and background
+  double border_margin_px = 2.0;  ///< corners closer than this to the border are "touching"
   double ambiguity_margin_px =
       10.0;  ///< two candidates nearer than this in centre offset: ambiguous
   /// Half-length of the fine edge profile in px; 0 = measure each side's blur in the coarse pass

@@ -81,6 +81,19 @@ double image_area_px2(const Corners& px) {
   return a / 2.0;
 }
 
+double reprojection_rms_px(const Corners& undistorted_px, const MarkerSpec& spec,
+                           const CameraModel& camera) {
+  const geometry::Pose cam_T_marker = estimate_pose(undistorted_px, spec, camera, PoseMethod::ippe);
+  const Eigen::Matrix3d a = camera.intrinsic_matrix();
+  double sum = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d p =
+        a * (cam_T_marker * Eigen::Vector3d(spec.corners_mm[i].x(), spec.corners_mm[i].y(), 0.0));
+    sum += (p.hnormalized() - undistorted_px[i]).squaredNorm();
+  }
+  return std::sqrt(sum / 4.0);
+}
+
 double depth_from_area_mm(const Corners& undistorted_px, const MarkerSpec& spec,
                           const CameraModel& camera) {
   const double s_uv = image_area_px2(undistorted_px);

@@ -40,6 +40,14 @@ std::string_view to_string(PoseMethod m);
 geometry::Pose estimate_pose(const Corners& undistorted_px, const MarkerSpec& spec,
                              const CameraModel& camera, PoseMethod method);
 
+/// How far the four undistorted corners are from a view of the spec's shape: the RMS distance,
+/// undistorted px, between them and the corners of the best pose (ippe above) projected back. A
+/// few hundredths of a pixel for a clean sub-pixel detection (0.11 px at worst in a cell with
+/// noise 4 and blur 1.2); tenths of a pixel when one corner is cut or taken along a side
+/// (bench/RESULTS.md, "Frames that disagree").
+double reprojection_rms_px(const Corners& undistorted_px, const MarkerSpec& spec,
+                           const CameraModel& camera);
+
 /// Depth from area (eq. 3): z_c = sqrt(ku * kv * S_xy / S_uv), in mm. Exact only when the view is
 /// affine (e3 = e4 = 0). Returns 0 when the image area is not positive.
 double depth_from_area_mm(const Corners& undistorted_px, const MarkerSpec& spec,

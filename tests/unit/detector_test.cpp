@@ -155,6 +155,52 @@ TEST(DetectorCoarse, TheCoarseQuadrilateralKeepsTheBlobsFourCorners) {
   EXPECT_DOUBLE_EQ(cv::contourArea(std::vector<cv::Point2f>(sq->begin(), sq->end())), 1600.0);
 }
 
+// Frames of one stop: a frame whose corner lies away from the others' is left out; the noise of
+// a noisy cell is not; with two frames there is no majority and both are kept.
+MarkerDetection frame_at(double du, double dv, int corner = -1, double noise = 0.0, int seed = 0) {
+  MarkerDetection d;
+  const Corners square{Eigen::Vector2d(500, 300), Eigen::Vector2d(740, 300),
+                       Eigen::Vector2d(740, 540), Eigen::Vector2d(500, 540)};
+  for (int i = 0; i < 4; ++i) {
+    const double wiggle = noise * std::sin(12.9898 * (seed * 4 + i + 1));
+    d.corners_undistorted_px[i] = square[i] + Eigen::Vector2d(wiggle, -wiggle);
+    if (corner < 0 || corner == i) d.corners_undistorted_px[i] += Eigen::Vector2d(du, dv);
+  }
+  return d;
+}
+
+TEST(FrameAgreement, AFrameWithACornerAwayFromTheOthersIsLeftOut) {
+  const std::vector<MarkerDetection> stop{frame_at(0.01, 0), frame_at(0.6, -0.3, 2),
+                                          frame_at(-0.01, 0.005)};
+  const FrameAgreement a = frames_that_agree(stop, 0.25);
+  EXPECT_EQ(a.kept, (std::vector<std::size_t>{0, 2}));
+  EXPECT_EQ(a.worst_frame, 1u);
+  EXPECT_EQ(a.worst_corner, 2);
+  EXPECT_NEAR(a.worst_px, std::hypot(0.59, 0.3), 0.01);
+  EXPECT_DOUBLE_EQ(a.limit_px, 0.25) << "the floor: five times the frames' median is less";
+  // The whole frame moved (a jolt) counts the same.
+  EXPECT_EQ(frames_that_agree({frame_at(0, 0), frame_at(0, 0.01), frame_at(1.5, 0)}, 0.25).kept,
+            (std::vector<std::size_t>{0, 1}));
+}
+
+TEST(FrameAgreement, ANoisyCellsFramesAreAllKept) {
+  // Twelve frames whose corners scatter by up to 0.24 px, as in a cell with noise 4 and blur 1.2.
+  std::vector<MarkerDetection> stop(12);
+  for (int f = 0; f < 12; ++f) stop[f] = frame_at(0, 0, -1, 0.17, f);
+  const FrameAgreement a = frames_that_agree(stop, 0.25);
+  EXPECT_EQ(a.kept.size(), 12u);
+  EXPECT_GT(a.limit_px, 0.25) << "five times the frames' own median distance";
+  // One far frame among them is still found.
+  stop[5] = frame_at(2.0, 0, 0, 0.17, 5);
+  EXPECT_EQ(frames_that_agree(stop, 0.25).kept.size(), 11u);
+}
+
+TEST(FrameAgreement, WithoutAMajorityEveryFrameIsKept) {
+  EXPECT_EQ(frames_that_agree({frame_at(0, 0), frame_at(3, 0)}, 0.25).kept.size(), 2u);
+  EXPECT_EQ(frames_that_agree({frame_at(3, 0)}, 0.25).kept.size(), 1u);
+  EXPECT_TRUE(frames_that_agree({}, 0.25).kept.empty());
+}
+
 TEST(DetectorOrder, NeverFlipsBetweenFramesWithThePreviousDetection) {
   // A square turned by 45 degrees sits exactly between two equivalent orderings: without memory
   // the choice would follow the noise. With the previous detection it must not move.

@@ -72,6 +72,19 @@ INSTANTIATE_TEST_SUITE_P(All, PoseMethods,
                            return std::string(to_string(param_info.param));
                          });
 
+// Exact corners are a view of the marker; one corner moved by a pixel is not, by tenths of one.
+TEST(Reprojection, IsNilForAViewOfTheMarkerAndTenthsOfAPixelForACornerMovedByOne) {
+  const CameraModel cam = testing::paper_camera(false);
+  const MarkerSpec s = testing::square_spec();
+  for (double tilt : {0.0, 30.0}) {
+    Corners c = project_exact(s, view(tilt, 20.0, 250), cam);
+    EXPECT_LT(reprojection_rms_px(c, s, cam), 1e-6) << tilt;
+    c[2] += Eigen::Vector2d(0.8, -0.6);
+    EXPECT_GT(reprojection_rms_px(c, s, cam), 0.2) << tilt;
+    EXPECT_LT(reprojection_rms_px(c, s, cam), 1.0) << tilt;
+  }
+}
+
 TEST(PoseMethods, IppeIsNoWorseThanThePaperUnderNoise) {
   const CameraModel cam = testing::paper_camera(false);
   const MarkerSpec s = testing::square_spec();
