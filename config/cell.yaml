@@ -30,6 +30,7 @@ detector:
   min_area_px2: 600         # smaller blobs are reported as too_small
   max_shape_residual: 0.1   # how far the quadrilateral may be from a rigid view of the marker
   max_line_rms_px: 0.6      # how straight each side must be
+  max_reprojection_px: 0.2  # a frame whose corners are further (RMS) from a view of the marker is left out
   min_solidity: 0.9         # blob area / convex hull area (lower: partly hidden)
   min_contrast: 20          # grey levels between marker and background
   border_margin_px: 2       # corners nearer the border than this: touching_border

@@ -42,6 +42,13 @@ namespace {
 // move turns back.
 constexpr double kLookTurnDeg = 0.75;
 
+// The least distance, px, at which a frame's corner is too far from the stop's other frames'
+// (vision::frames_that_agree; it also scales with the frames' own spread). In the learning bench
+// a frame's corner lay at most 0.10 px from its stop's mean in the shipped cell and 0.24 px in a
+// noisy one (noise 4, blur 1.2), over some 2,100 stops; the damaged frames, 0.4-0.9 px
+// (bench/RESULTS.md, "Frames that disagree").
+constexpr double kFrameAgreementPx = 0.25;
+
 double ms_since(steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
 }
@@ -281,40 +288,79 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
   const int wanted = so_far ? frames : cell_.frames_per_look;
   const int to_take = wanted - static_cast<int>(seen.size());
   vision::DetectionResult last;
-  int attempts = 0;
-  while (static_cast<int>(seen.size()) < wanted &&
-         attempts < cell_.detection_attempts + to_take - 1) {
-    ++attempts;
-    ports::Frame frame;
-    try {
-      frame = camera_.frame_after(after, cell_.limits.frame_timeout);
-    } catch (const ports::CameraError& e) {
-      return Failure{Outcome::camera_fault, e.what()};
-    }
-    after = frame.exposed_at + std::chrono::nanoseconds(1);
-    const auto t0 = steady_clock::now();
-    last = detector_.detect(frame.bgr, spec, hints);
-    compute_ms_ += ms_since(t0);
-    if (last.found()) {
-      // With a region: the marker nearest its centre (the detector ranks by the principal point's).
-      auto best = last.markers.begin();
-      if (region) {
-        const Eigen::Vector2d at(region->x + region->width / 2.0, region->y + region->height / 2.0);
-        auto centre = [](const vision::MarkerDetection& m) {
-          return (m.corners_px[0] + m.corners_px[1] + m.corners_px[2] + m.corners_px[3]) / 4.0;
-        };
-        best = std::min_element(
-            last.markers.begin(), last.markers.end(), [&](const auto& a, const auto& b) {
-              return (centre(a) - at).squaredNorm() < (centre(b) - at).squaredNorm();
-            });
+  int attempts = 0, left_out = 0;
+  std::string disagreement;
+  for (;;) {
+    while (static_cast<int>(seen.size()) < wanted &&
+           attempts < cell_.detection_attempts + to_take - 1 + left_out) {
+      ++attempts;
+      ports::Frame frame;
+      try {
+        frame = camera_.frame_after(after, cell_.limits.frame_timeout);
+      } catch (const ports::CameraError& e) {
+        return Failure{Outcome::camera_fault, e.what()};
       }
-      seen.push_back(*best);
-      hints.previous = &seen.front();
+      after = frame.exposed_at + std::chrono::nanoseconds(1);
+      const auto t0 = steady_clock::now();
+      last = detector_.detect(frame.bgr, spec, hints);
+      compute_ms_ += ms_since(t0);
+      if (last.found()) {
+        // With a region: the marker nearest its centre (the detector ranks by the principal
+        // point's).
+        auto best = last.markers.begin();
+        if (region) {
+          const Eigen::Vector2d at(region->x + region->width / 2.0,
+                                   region->y + region->height / 2.0);
+          auto centre = [](const vision::MarkerDetection& m) {
+            return (m.corners_px[0] + m.corners_px[1] + m.corners_px[2] + m.corners_px[3]) / 4.0;
+          };
+          best = std::min_element(
+              last.markers.begin(), last.markers.end(), [&](const auto& a, const auto& b) {
+                return (centre(a) - at).squaredNorm() < (centre(b) - at).squaredNorm();
+              });
+        }
+        // Four corners that are not a view of the marker's shape: a corner cut, or a point along
+        // a side taken for one. The pose from them is off by degrees; the frame is not used.
+        const double reprojection =
+            cell_.detector.method == vision::DetectionMethod::subpixel
+                ? vision::reprojection_rms_px(best->corners_undistorted_px, spec, cell_.camera)
+                : 0.0;
+        if (reprojection > cell_.detector.max_reprojection_px) {
+          ++left_out;
+          disagreement = fmt::format(
+              "{} frame(s) of this stop left out; the last: its corners are {:.2f} px (RMS) from "
+              "a view of the marker (limit {:.2f} px, detector.max_reprojection_px)",
+              left_out, reprojection, cell_.detector.max_reprojection_px);
+          if (left_out >= wanted) break;
+          continue;
+        }
+        seen.push_back(*best);
+        hints.previous = &seen.front();
+      }
     }
+    // A frame whose corners are not where the stop's other frames put them is a damaged detection;
+    // averaged in, it would move the arm by its error. It is left out and another frame taken in
+    // its place, for at most as many frames again as the stop wanted.
+    const vision::FrameAgreement agree = vision::frames_that_agree(seen, kFrameAgreementPx);
+    if (agree.kept.size() == seen.size()) break;
+    left_out += static_cast<int>(seen.size() - agree.kept.size());
+    disagreement = fmt::format(
+        "{} frame(s) of this stop left out; the furthest had corner p{} {:.2f} px from the frames' "
+        "median (limit {:.2f} px)",
+        left_out, agree.worst_corner + 1, agree.worst_px, agree.limit_px);
+    std::vector<vision::MarkerDetection> kept;
+    for (const std::size_t i : agree.kept) kept.push_back(seen[i]);
+    seen = std::move(kept);
+    hints.previous = seen.empty() ? previous : &seen.front();
+    if (left_out >= wanted) break;
   }
   if (seen.empty()) {
     Outcome o = first_look ? Outcome::marker_not_found : Outcome::marker_left_image;
     if (last.failure == vision::DetectionFailure::ambiguous) o = Outcome::ambiguous;
+    if (last.found())  // every frame found it, and none was a view of it
+      return Failure{o,
+                     fmt::format("marker '{}' {}: {}", spec.name,
+                                 first_look ? "not found at the look pose" : "lost", disagreement)};
     return Failure{o, fmt::format("marker '{}' {}: {} ({})", spec.name,
                                   first_look ? "not found at the look pose" : "lost",
                                   vision::to_string(last.failure), last.detail)};
@@ -334,6 +380,7 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
   obs.frames = static_cast<int>(seen.size());
   out.frames = std::move(seen);
   out.next_after = after;
+  out.frames_left_out = std::move(disagreement);
   compute_ms_ += ms_since(t0);
   return out;
 }
@@ -393,6 +440,7 @@ std::optional<Sequencer::Failure> Sequencer::align_once(const Station& station,
     ev.compute_ms = compute;
     ev.move.reset();
     ev.truth.reset();
+    ev.message = o.frames_left_out;
     first = false;
     if (d.kind == control::Decision::Kind::failed) {
       emit(ev);

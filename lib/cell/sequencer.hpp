@@ -228,6 +228,8 @@ class Sequencer {
     control::Observation obs;
     vision::MarkerDetection detection;
     std::vector<vision::MarkerDetection> frames;  ///< the stop's detections, averaged into obs
+    /// Why frames of the stop were left out (vision::frames_that_agree); empty when none were.
+    std::string frames_left_out;
     /// A further frame of the stop must be exposed after this.
     std::chrono::steady_clock::time_point next_after;
   };

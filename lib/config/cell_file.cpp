@@ -15,8 +15,8 @@ using detail::Node;
 
 void read_detector(const Node& d, vision::DetectorOptions& o) {
   d.only_keys({"method", "decimation", "min_area_px2", "max_shape_residual", "max_line_rms_px",
-               "min_solidity", "min_contrast", "border_margin_px", "ambiguity_margin_px",
-               "edge_half_window_px", "edge_channel"});
+               "max_reprojection_px", "min_solidity", "min_contrast", "border_margin_px",
+               "ambiguity_margin_px", "edge_half_window_px", "edge_channel"});
   if (const auto m = d.find("method")) {
     const std::string v = m->as_string();
     if (v == "subpixel")
@@ -46,6 +46,8 @@ void read_detector(const Node& d, vision::DetectorOptions& o) {
     o.max_shape_residual = d.at("max_shape_residual").number_in(0.001, 1.0);
   if (d.has("max_line_rms_px"))
     o.max_line_rms_px = d.at("max_line_rms_px").number_in(0.01, 10, "px");
+  if (d.has("max_reprojection_px"))
+    o.max_reprojection_px = d.at("max_reprojection_px").number_in(0.01, 10, "px");
   if (d.has("min_solidity")) o.min_solidity = d.at("min_solidity").number_in(0.5, 1.0);
   if (d.has("min_contrast")) o.min_contrast = d.at("min_contrast").number_in(1, 255, "grey levels");
   if (d.has("border_margin_px"))

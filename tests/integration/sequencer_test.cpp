@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
+#include <opencv2/imgproc.hpp>
 
 #include "lib/cell/job_report_json.hpp"
 #include "lib/geometry/hiwin_abc.hpp"
@@ -480,6 +482,100 @@ TEST(Observation, EveryFrameAveragedAtAStopIsANewOne) {
   ASSERT_EQ(r.operations.size(), 3u);
   EXPECT_GT(camera.asked, 3 * 6);
   EXPECT_EQ(camera.distinct, camera.asked);
+}
+
+// Warps the frames of another camera by the affine map `warp` gives for the n-th frame (1-based)
+// and the frame's size, or leaves it as it is for an empty map.
+class WarpingCamera final : public ports::Camera {
+ public:
+  using Warp = std::function<cv::Mat(int n, cv::Size size)>;
+  WarpingCamera(ports::Camera& inner, Warp warp) : inner_(inner), warp_(std::move(warp)) {}
+  ports::Frame frame_after(std::chrono::steady_clock::time_point after,
+                           std::chrono::milliseconds deadline) override {
+    ports::Frame f = inner_.frame_after(after, deadline);
+    const cv::Mat map = warp_(++taken, f.bgr.size());
+    if (!map.empty()) {
+      cv::Mat moved;
+      cv::warpAffine(f.bgr, moved, map, f.bgr.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      f.bgr = moved;
+      ++warped;
+    }
+    return f;
+  }
+  int taken = 0, warped = 0;
+
+ private:
+  ports::Camera& inner_;
+  Warp warp_;
+};
+
+// Every third frame shifted by 1.5 px, as if the camera had been jolted or the detector had found
+// another quadrilateral in it: one frame in three of every stop disagrees with the others.
+cv::Mat jolt_every_third(int n, cv::Size) {
+  if (n % 3 != 2) return {};
+  return cv::Mat_<double>(2, 3) << 1, 0, 1.5, 0, 1, 0;
+}
+
+// Every frame sheared by 1 % across its rows, as a rolling shutter shears frames exposed while the
+// arm still moves: the four corners found are not a view of the square marker, and a pose from
+// them would be off by a degree or more.
+cv::Mat shear_all(int, cv::Size size) {
+  return cv::Mat_<double>(2, 3) << 1, 0.01, -0.005 * size.height, 0, 1, 0;
+}
+
+// A frame whose corners are not where the stop's other frames put them is left out, and another
+// taken in its place: averaged in, a third of its 1.5 px would be measured as 0.1 mm of lateral
+// error at 250 mm and commanded. The look's event says so.
+TEST(Observation, AFrameThatDisagreesWithTheStopsOthersIsLeftOut) {
+  JobConfig job = demo_job();
+  job.sequence.resize(1);
+  SimRun run(shipped_cell(control::Strategy::fast), job);
+  ASSERT_EQ(run.cell.frames_per_look, 3);
+  WarpingCamera camera(run.camera, jolt_every_third);
+  cell::Sequencer s(run.cell, run.job, run.guard, camera, run.sink, &run.truth);
+  const JobReport r = s.run();
+  ASSERT_EQ(r.operations.size(), 1u);
+  ASSERT_EQ(r.operations[0].outcome, Outcome::ok) << r.operations[0].detail;
+  EXPECT_GT(camera.warped, 4);
+  for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&r.operations[0].pick),
+                                   static_cast<const AlignmentReport*>(&r.operations[0].place)}) {
+    ASSERT_TRUE(a->truth);
+    EXPECT_LT(a->truth->lateral_mm, 0.03) << "the measured pose the grasp is computed from";
+  }
+  int said = 0;
+  for (const auto& e : run.sink.events)
+    said += e.message.find("left out") != std::string::npos &&
+            e.message.find("limit 0.25 px") != std::string::npos;
+  EXPECT_GT(said, 2);
+}
+
+// Frames whose corners are not a view of the marker are not aligned on: the stop takes others,
+// and when none is, the marker counts as not found, with why; nothing moves on them.
+// detector.max_reprojection_px raised, the same frames are used.
+TEST(Observation, FramesWhoseCornersAreNoViewOfTheMarkerAreNotAlignedOn) {
+  JobConfig job = demo_job();
+  job.sequence.resize(1);
+  {
+    SimRun run(behaviour_cell(control::Strategy::fast), job);
+    WarpingCamera camera(run.camera, shear_all);
+    cell::Sequencer s(run.cell, run.job, run.guard, camera, run.sink, &run.truth);
+    const JobReport r = s.run();
+    ASSERT_EQ(r.operations.size(), 1u);
+    EXPECT_EQ(r.operations[0].outcome, Outcome::marker_not_found) << r.operations[0].detail;
+    EXPECT_NE(r.operations[0].detail.find("from a view of the marker (limit 0.20 px, "
+                                          "detector.max_reprojection_px)"),
+              std::string::npos)
+        << r.operations[0].detail;
+    EXPECT_EQ(r.operations[0].pick.moves_coarse + r.operations[0].pick.moves_fine, 0);
+  }
+  CellConfig tolerant = behaviour_cell(control::Strategy::fast);
+  tolerant.detector.max_reprojection_px = 5.0;
+  SimRun run(tolerant, job);
+  WarpingCamera camera(run.camera, shear_all);
+  cell::Sequencer s(run.cell, run.job, run.guard, camera, run.sink, &run.truth);
+  const JobReport r = s.run();
+  ASSERT_EQ(r.operations.size(), 1u);
+  EXPECT_GT(r.operations[0].pick.moves_coarse, 0) << r.operations[0].detail;
 }
 
 // strategy.frames_near_tolerance: a stop whose residual is near the tolerances takes more frames
