@@ -11,13 +11,13 @@
 //   detection, raw pixels), moves (alignment moves so far), compute_ms (detection and control time
 //   of this step), correction {t_mm, r_deg, samples} (aligned, fast: the learned correction of the
 //   first move), duration_s (operation_end: the operation's cycle time), outcome, message (look,
-//   step, aligned: which frames of the stop were left out, and why), truth {lateral_mm, depth_mm,
-//   tilt_deg, yaw_deg} (simulation only), placed {t_mm [x, y, z], mm, deg} (placed: the look after
-//   release, the part's marker against where it should be, in the target marker's frame; mm is the
-//   distance in the target's plane, deg the turn about its normal), placed_truth {t_mm [x, y], mm,
-//   deg} (placed, simulation only: the same by the truth), placement_correction {t_mm [x, y], deg,
-//   samples} (placed: the learned offset the release was commanded with), cell (the cell file's
-//   cell_name: which cell wrote it; absent in logs written before it existed).
+//   step, aligned, placed: which frames of the stop were left out, and why), truth {lateral_mm,
+//   depth_mm, tilt_deg, yaw_deg} (simulation only), placed {t_mm [x, y, z], mm, deg} (placed: the
+//   look after release, the part's marker against where it should be, in the target marker's frame;
+//   mm is the distance in the target's plane, deg the turn about its normal), placed_truth {t_mm
+//   [x, y], mm, deg} (placed, simulation only: the same by the truth), placement_correction {t_mm
+//   [x, y], deg, samples} (placed: the learned offset the release was commanded with), cell (the
+//   cell file's cell_name: which cell wrote it; absent in logs written before it existed).
 // New keys may be added within version 1; a key's meaning never changes without a new version.
 // The strings of kind, phase and state: one table each, event_vocabulary.hpp and
 // lib/control/align_state.hpp.

@@ -289,7 +289,9 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
   const int to_take = wanted - static_cast<int>(seen.size());
   vision::DetectionResult last;
   int attempts = 0, left_out = 0;
-  std::string disagreement;
+  // A second look at a stop keeps what the first said.
+  std::string disagreement = so_far ? so_far->frames_left_out : std::string();
+  const bool subpixel = cell_.detector.method == vision::DetectionMethod::subpixel;
   for (;;) {
     while (static_cast<int>(seen.size()) < wanted &&
            attempts < cell_.detection_attempts + to_take - 1 + left_out) {
@@ -321,17 +323,18 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
         }
         // Four corners that are not a view of the marker's shape: a corner cut, or a point along
         // a side taken for one. The pose from them is off by degrees; the frame is not used.
+        const auto t1 = steady_clock::now();
         const double reprojection =
-            cell_.detector.method == vision::DetectionMethod::subpixel
-                ? vision::reprojection_rms_px(best->corners_undistorted_px, spec, cell_.camera)
-                : 0.0;
+            subpixel ? vision::reprojection_rms_px(best->corners_undistorted_px, spec, cell_.camera)
+                     : 0.0;
+        compute_ms_ += ms_since(t1);
         if (reprojection > cell_.detector.max_reprojection_px) {
           ++left_out;
           disagreement = fmt::format(
               "{} frame(s) of this stop left out; the last: its corners are {:.2f} px (RMS) from "
               "a view of the marker (limit {:.2f} px, detector.max_reprojection_px)",
               left_out, reprojection, cell_.detector.max_reprojection_px);
-          if (left_out >= wanted) break;
+          if (left_out > wanted) break;
           continue;
         }
         seen.push_back(*best);
@@ -341,7 +344,11 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
     // A frame whose corners are not where the stop's other frames put them is a damaged detection;
     // averaged in, it would move the arm by its error. It is left out and another frame taken in
     // its place, for at most as many frames again as the stop wanted.
+    // (Not for the paper's integer corners, which a pixel of noise flips.)
+    if (!subpixel) break;
+    const auto t1 = steady_clock::now();
     const vision::FrameAgreement agree = vision::frames_that_agree(seen, kFrameAgreementPx);
+    compute_ms_ += ms_since(t1);
     if (agree.kept.size() == seen.size()) break;
     left_out += static_cast<int>(seen.size() - agree.kept.size());
     disagreement = fmt::format(
@@ -352,18 +359,19 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
     for (const std::size_t i : agree.kept) kept.push_back(seen[i]);
     seen = std::move(kept);
     hints.previous = seen.empty() ? previous : &seen.front();
-    if (left_out >= wanted) break;
+    if (left_out > wanted) break;
   }
   if (seen.empty()) {
+    if (last.found())  // it is in view, and no frame of it was a view of the marker
+      return Failure{Outcome::marker_not_found,
+                     fmt::format("marker '{}' not found {}: {}", spec.name,
+                                 first_look ? "at the look pose" : "again", disagreement)};
     Outcome o = first_look ? Outcome::marker_not_found : Outcome::marker_left_image;
     if (last.failure == vision::DetectionFailure::ambiguous) o = Outcome::ambiguous;
-    if (last.found())  // every frame found it, and none was a view of it
-      return Failure{o,
-                     fmt::format("marker '{}' {}: {}", spec.name,
-                                 first_look ? "not found at the look pose" : "lost", disagreement)};
-    return Failure{o, fmt::format("marker '{}' {}: {} ({})", spec.name,
+    return Failure{o, fmt::format("marker '{}' {}: {} ({}){}", spec.name,
                                   first_look ? "not found at the look pose" : "lost",
-                                  vision::to_string(last.failure), last.detail)};
+                                  vision::to_string(last.failure), last.detail,
+                                  disagreement.empty() ? "" : "; " + disagreement)};
   }
   const auto t0 = steady_clock::now();
   Observed out;
@@ -585,6 +593,7 @@ std::variant<Sequencer::Placed, Sequencer::Failure> Sequencer::look_after_releas
   for (const auto& c : o.detection.corners_px)
     corners.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
   p.seen_px = cv::boundingRect(corners);
+  p.frames_left_out = o.frames_left_out;
   // Not the part: a marker of its kind at another height (the target's own, uncovered, lies the
   // part's height deeper) or well away from the release (a neighbour's).
   const double depth_limit =
@@ -666,6 +675,7 @@ std::optional<Sequencer::Failure> Sequencer::release_at(
   report.measured_offset = placed.offset;
   e.placed = placed.offset;
   e.placed_dz_mm = placed.dz_mm;
+  e.message = placed.frames_left_out;
   const bool off = placed.offset.mm() > pl.tolerance_mm || placed.offset.deg() > pl.tolerance_deg;
   e.outcome = off ? "placed_off" : "ok";
   if (learning &&

@@ -223,6 +223,7 @@ class Sequencer {
     double dz_mm = 0.0;
     geometry::Pose base_T_part_marker;  ///< where the controller now believes the part's marker is
     std::optional<cv::Rect> seen_px;    ///< its marker's bounding box in the look's image
+    std::string frames_left_out;        ///< Observed::frames_left_out of that look
   };
   struct Observed {
     control::Observation obs;

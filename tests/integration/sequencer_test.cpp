@@ -549,14 +549,39 @@ TEST(Observation, AFrameThatDisagreesWithTheStopsOthersIsLeftOut) {
   EXPECT_GT(said, 2);
 }
 
-// Frames whose corners are not a view of the marker are not aligned on: the stop takes others,
-// and when none is, the marker counts as not found, with why; nothing moves on them.
+// Frames whose corners are not a view of the marker are not aligned on. One such frame is left
+// out and the next taken in its place, even at one frame a stop; when no frame of a stop is a
+// view, the marker counts as not found, with why, and nothing moves on it. With
 // detector.max_reprojection_px raised, the same frames are used.
 TEST(Observation, FramesWhoseCornersAreNoViewOfTheMarkerAreNotAlignedOn) {
   JobConfig job = demo_job();
   job.sequence.resize(1);
+  auto says = [](const testing::CollectingSink& sink) {
+    int n = 0;
+    for (const auto& e : sink.events)
+      n += e.message.find(
+               "from a view of the marker (limit 0.20 px, "
+               "detector.max_reprojection_px)") != std::string::npos;
+    return n;
+  };
   {
-    SimRun run(behaviour_cell(control::Strategy::fast), job);
+    SimRun run(behaviour_cell(control::Strategy::fast), job);  // one frame a stop
+    WarpingCamera camera(run.camera, [](int n, cv::Size size) {
+      return n % 2 == 1 ? shear_all(n, size) : cv::Mat();
+    });
+    cell::Sequencer s(run.cell, run.job, run.guard, camera, run.sink, &run.truth);
+    const JobReport r = s.run();
+    ASSERT_EQ(r.operations.size(), 1u);
+    EXPECT_EQ(r.operations[0].outcome, Outcome::ok) << r.operations[0].detail;
+    EXPECT_GT(says(run.sink), 2) << "every other frame was left out";
+    for (const AlignmentReport* a : {static_cast<const AlignmentReport*>(&r.operations[0].pick),
+                                     static_cast<const AlignmentReport*>(&r.operations[0].place)}) {
+      ASSERT_TRUE(a->truth);
+      EXPECT_LT(a->truth->tilt_deg, 0.3) << "aligned on the unsheared frames";
+    }
+  }
+  {
+    SimRun run(shipped_cell(control::Strategy::fast), job);
     WarpingCamera camera(run.camera, shear_all);
     cell::Sequencer s(run.cell, run.job, run.guard, camera, run.sink, &run.truth);
     const JobReport r = s.run();
@@ -576,6 +601,7 @@ TEST(Observation, FramesWhoseCornersAreNoViewOfTheMarkerAreNotAlignedOn) {
   const JobReport r = s.run();
   ASSERT_EQ(r.operations.size(), 1u);
   EXPECT_GT(r.operations[0].pick.moves_coarse, 0) << r.operations[0].detail;
+  EXPECT_EQ(says(run.sink), 0);
 }
 
 // strategy.frames_near_tolerance: a stop whose residual is near the tolerances takes more frames

@@ -124,6 +124,19 @@ TEST(CellFile, DetectorOptionOutOfRange) {
               HasSubstr(":5:15: detector.decimation: 20 is not allowed: a whole number 1 to 8"));
 }
 
+// detector.max_reprojection_px: read, 0.2 px by default, named with its range when out of it.
+TEST(CellFile, TheReprojectionLimitIsReadAndNamedWhenOutOfRange) {
+  TempDir d;
+  EXPECT_DOUBLE_EQ(load_cell_text("embedded", kCamera).detector.max_reprojection_px, 0.2);
+  const auto ok =
+      d.write("ok.yaml", std::string(kCamera) + "detector: {max_reprojection_px: 0.5}\n");
+  EXPECT_DOUBLE_EQ(load_cell_file(ok).detector.max_reprojection_px, 0.5);
+  const auto bad =
+      d.write("bad.yaml", std::string(kCamera) + "detector:\n  max_reprojection_px: 0\n");
+  EXPECT_THAT(error_of([&] { load_cell_file(bad); }),
+              HasSubstr(":5:24: detector.max_reprojection_px: 0 is not allowed: 0.01 to 10 px"));
+}
+
 TEST(CellFile, DetectorMethodAndGainUnitsAreReadAndNamedWhenWrong) {
   TempDir d;
   const auto ok = d.write(
