@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -49,12 +50,16 @@ int ctl(const CtlOptions& opt) {
         "job",
         std::filesystem::absolute(*arg).string());  // the daemon's working directory is not ours
   } else if (command == service::ControlCommand::start && arg) {
-    try {
-      req.set("cycles", std::stoi(*arg));
-    } catch (const std::exception&) {
-      std::cerr << fmt::format("parapick ctl start: '{}' is not a number of cycles\n", *arg);
+    // The whole argument: "3x" is not 3 cycles.
+    int cycles = 0;
+    const char* end = arg->data() + arg->size();
+    const auto [ptr, ec] = std::from_chars(arg->data(), end, cycles);
+    if (ec != std::errc() || ptr != end || cycles < 1) {
+      std::cerr << fmt::format(
+          "parapick ctl start: '{}' is not a number of cycles (a whole number, 1 or more)\n", *arg);
       return kExitBadInput;
     }
+    req.set("cycles", cycles);
   } else if (command == service::ControlCommand::ack) {
     if (!arg) {
       std::cerr << "parapick ctl ack: give the decision: retry (redo the operation) or skip (go on "

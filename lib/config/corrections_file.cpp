@@ -172,7 +172,7 @@ bool read_placements(const std::string& path, control::PlacementTable& table) {
     for (const auto& kv : (*n)["placements"]) {
       const std::string key = kv.first.as<std::string>();
       control::LearnedPlacement p;
-      p.context = std::stoull(kv.second["context"].as<std::string>(), nullptr, 16);
+      p.context = hex_digest(kv.second["context"], path, "placements." + key + ".context");
       for (const auto& e : kv.second["errors"]) {
         if (!e.IsSequence() || (e.size() != 3 && e.size() != 5))
           throw ConfigError(path, 0, 0, "placements." + key,

@@ -57,6 +57,9 @@ check "help" run 0 "$PARAPICK" --help
 check "help lists subcommands" has "$TMP/out" "detect"
 check "version" run 0 "$PARAPICK" --version
 check "no subcommand is a usage error" run 2 "$PARAPICK"
+check "ctl start 3x is not 3 cycles" run 2 "$PARAPICK" ctl --socket "$TMP/none.sock" start 3x
+check "ctl start 3x says why" has "$TMP/err" "'3x' is not a number of cycles"
+check "ctl start 0 is not a number of cycles" run 2 "$PARAPICK" ctl --socket "$TMP/none.sock" start 0
 
 # render: image and truth
 check "render demo" run 0 "$PARAPICK" render "$SCENE" --out "$TMP/frame.png" --truth "$TMP/truth.json"

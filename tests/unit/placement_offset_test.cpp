@@ -199,6 +199,16 @@ TEST(PlacementsFile, RoundTripsAndADamagedFileIsNamed) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr(path));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("placements.place/t/a"));
   }
+  // A context that is not a digest is damage, not the digest of its first hex digits.
+  std::ofstream(path) << "{\"schema\": \"parapick.placements/1\", \"placements\": {\"place/t/a\": "
+                         "{\"context\": \"2azz\", \"errors\": [[0.1, -0.2, 0.05]]}}}\n";
+  try {
+    config::read_placements(path, none);
+    ADD_FAILURE() << "a context of '2azz' was read";
+  } catch (const config::ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("placements.place/t/a.context"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("'2azz' is not a digest"));
+  }
   // A file written before the turns were kept: read, its samples without turns.
   std::ofstream(path) << "{\"schema\": \"parapick.placements/1\", \"placements\": {\"place/t/a\": "
                          "{\"context\": \"2a\", \"errors\": [[0.1, -0.2, 0.05]]}}}\n";

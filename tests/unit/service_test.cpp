@@ -138,6 +138,16 @@ TEST(StateFile, RoundTripsAndADamagedFileNamesItself) {
   const auto plan = plan_resume(*odd, 42, 3);
   EXPECT_EQ(plan.kind, ResumePlan::Kind::ask_operator);
   EXPECT_THAT(plan.reason, HasSubstr("unknown phase 'sideways' in the state file"));
+  // A digest that is not one: the state file is damaged (it is not the digest of "2a").
+  std::ofstream(path) << R"({"schema": "parapick.state/1", "job": "demo.yaml", "job_digest": "2azz",
+    "cycles": 2, "cycle": 0, "operation": 1, "part": "red_block", "phase": "holding"})";
+  try {
+    config::read_state(path);
+    FAIL() << "a job digest of '2azz' was read";
+  } catch (const config::ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("job_digest"));
+    EXPECT_THAT(e.what(), HasSubstr("damaged state file: '2azz' is not a digest"));
+  }
   std::ofstream(path) << "{\"schema\": \"parapick.state/1\", \"job\": ";
   try {
     config::read_state(path);
