@@ -49,6 +49,20 @@ constexpr double kLookTurnDeg = 0.75;
 // (bench/RESULTS.md, "Frames that disagree").
 constexpr double kFrameAgreementPx = 0.25;
 
+// The detection to use: with a region, the marker nearest its centre (the detector ranks by the
+// principal point's); else the first. `markers` is not empty.
+const vision::MarkerDetection* nearest_to(const std::vector<vision::MarkerDetection>& markers,
+                                          const std::optional<cv::Rect>& region) {
+  if (!region) return &markers.front();
+  const Eigen::Vector2d at(region->x + region->width / 2.0, region->y + region->height / 2.0);
+  auto centre = [](const vision::MarkerDetection& m) {
+    return (m.corners_px[0] + m.corners_px[1] + m.corners_px[2] + m.corners_px[3]) / 4.0;
+  };
+  return &*std::min_element(markers.begin(), markers.end(), [&](const auto& a, const auto& b) {
+    return (centre(a) - at).squaredNorm() < (centre(b) - at).squaredNorm();
+  });
+}
+
 double ms_since(steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
 }
@@ -306,40 +320,26 @@ std::variant<Sequencer::Observed, Sequencer::Failure> Sequencer::observe(
       const auto t0 = steady_clock::now();
       last = detector_.detect(frame.bgr, spec, hints);
       compute_ms_ += ms_since(t0);
-      if (last.found()) {
-        // With a region: the marker nearest its centre (the detector ranks by the principal
-        // point's).
-        auto best = last.markers.begin();
-        if (region) {
-          const Eigen::Vector2d at(region->x + region->width / 2.0,
-                                   region->y + region->height / 2.0);
-          auto centre = [](const vision::MarkerDetection& m) {
-            return (m.corners_px[0] + m.corners_px[1] + m.corners_px[2] + m.corners_px[3]) / 4.0;
-          };
-          best = std::min_element(
-              last.markers.begin(), last.markers.end(), [&](const auto& a, const auto& b) {
-                return (centre(a) - at).squaredNorm() < (centre(b) - at).squaredNorm();
-              });
-        }
-        // Four corners that are not a view of the marker's shape: a corner cut, or a point along
-        // a side taken for one. The pose from them is off by degrees; the frame is not used.
-        const auto t1 = steady_clock::now();
-        const double reprojection =
-            subpixel ? vision::reprojection_rms_px(best->corners_undistorted_px, spec, cell_.camera)
-                     : 0.0;
-        compute_ms_ += ms_since(t1);
-        if (reprojection > cell_.detector.max_reprojection_px) {
-          ++left_out;
-          disagreement = fmt::format(
-              "{} frame(s) of this stop left out; the last: its corners are {:.2f} px (RMS) from "
-              "a view of the marker (limit {:.2f} px, detector.max_reprojection_px)",
-              left_out, reprojection, cell_.detector.max_reprojection_px);
-          if (left_out > wanted) break;
-          continue;
-        }
-        seen.push_back(*best);
-        hints.previous = &seen.front();
+      if (!last.found()) continue;
+      const vision::MarkerDetection* best = nearest_to(last.markers, region);
+      // Four corners that are not a view of the marker's shape: a corner cut, or a point along
+      // a side taken for one. The pose from them is off by degrees; the frame is not used.
+      const auto t1 = steady_clock::now();
+      const double reprojection =
+          subpixel ? vision::reprojection_rms_px(best->corners_undistorted_px, spec, cell_.camera)
+                   : 0.0;
+      compute_ms_ += ms_since(t1);
+      if (reprojection > cell_.detector.max_reprojection_px) {
+        ++left_out;
+        disagreement = fmt::format(
+            "{} frame(s) of this stop left out; the last: its corners are {:.2f} px (RMS) from "
+            "a view of the marker (limit {:.2f} px, detector.max_reprojection_px)",
+            left_out, reprojection, cell_.detector.max_reprojection_px);
+        if (left_out > wanted) break;
+        continue;
       }
+      seen.push_back(*best);
+      hints.previous = &seen.front();
     }
     // A frame whose corners are not where the stop's other frames put them is a damaged detection;
     // averaged in, it would move the arm by its error. It is left out and another frame taken in

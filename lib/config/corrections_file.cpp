@@ -16,6 +16,7 @@
 #include "lib/common/file_io.hpp"
 #include "lib/common/json.hpp"
 #include "lib/config/config_error.hpp"
+#include "lib/config/yaml_access.hpp"
 
 namespace parapick::config {
 
@@ -30,16 +31,9 @@ Json numbers(const std::array<double, N>& v) {
   return a;
 }
 
-// A digest as written: 1 to 16 hex digits, the whole string.
+// A digest as written (detail::hex_digest).
 std::uint64_t hex_digest(const YAML::Node& n, const std::string& path, const std::string& key) {
-  const std::string text = n.as<std::string>();
-  std::size_t used = 0;
-  const bool hex = !text.empty() && text.size() <= 16 &&
-                   text.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
-  const std::uint64_t v = hex ? std::stoull(text, &used, 16) : 0;
-  if (!hex || used != text.size())
-    throw ConfigError(path, 0, 0, key, "damaged: '" + text + "' is not a digest (16 hex digits)");
-  return v;
+  return detail::hex_digest(n.as<std::string>(), path, key);
 }
 
 // The file's YAML (JSON is YAML) once its schema is checked; nullopt when there is no file.

@@ -12,6 +12,7 @@
 #include "lib/common/json.hpp"
 #include "lib/common/time.hpp"
 #include "lib/config/config_error.hpp"
+#include "lib/config/yaml_access.hpp"
 
 namespace parapick::config {
 
@@ -57,12 +58,8 @@ std::optional<RunState> read_state(const std::string& path) {
       throw ConfigError(path, 0, 0, "schema",
                         fmt::format("not {}: written by another version?", kStateSchema));
     s.job = n["job"].as<std::string>();
-    const std::string digest = n["job_digest"].as<std::string>();
-    if (digest.empty() || digest.size() > 16 ||
-        digest.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
-      throw ConfigError(path, 0, 0, "job_digest",
-                        "damaged state file: '" + digest + "' is not a digest (16 hex digits)");
-    s.job_digest = std::stoull(digest, nullptr, 16);
+    s.job_digest = detail::hex_digest(n["job_digest"].as<std::string>(), path, "job_digest",
+                                      "damaged state file");
     s.cycles = n["cycles"].as<int>();
     s.cycle = n["cycle"].as<int>();
     s.operation = n["operation"].as<int>();

@@ -214,4 +214,13 @@ std::vector<double> Node::numbers_any_of(std::initializer_list<std::size_t> allo
   return out;
 }
 
+std::uint64_t hex_digest(const std::string& text, const std::string& file, const std::string& key,
+                         const std::string& damaged) {
+  if (text.empty() || text.size() > 16 ||
+      text.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+    throw ConfigError(file, 0, 0, key,
+                      damaged + ": '" + text + "' is not a digest (16 hex digits)");
+  return std::stoull(text, nullptr, 16);
+}
+
 }  // namespace parapick::config::detail

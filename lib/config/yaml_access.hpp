@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -66,5 +67,10 @@ class Node {
   std::string path_;
   YAML::Mark fallback_;
 };
+
+/// A digest as the learned-state files write it: 1 to 16 hex digits, the whole string. Anything
+/// else throws ConfigError naming `file` and `key`: "<damaged>: '<text>' is not a digest".
+std::uint64_t hex_digest(const std::string& text, const std::string& file, const std::string& key,
+                         const std::string& damaged = "damaged");
 
 }  // namespace parapick::config::detail

@@ -199,8 +199,10 @@ Corners mean_corners(const std::vector<MarkerDetection>& seen) {
 FrameAgreement frames_that_agree(const std::vector<MarkerDetection>& seen, double floor_px) {
   FrameAgreement a;
   const std::size_t n = seen.size();
-  for (std::size_t f = 0; f < n; ++f) a.kept.push_back(f);
-  if (n < 3) return a;
+  if (n < 3) {
+    for (std::size_t f = 0; f < n; ++f) a.kept.push_back(f);
+    return a;
+  }
   auto median = [](std::vector<double> v) {
     const std::size_t h = v.size() / 2;
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
@@ -223,7 +225,6 @@ FrameAgreement frames_that_agree(const std::vector<MarkerDetection>& seen, doubl
       if (d > a.worst_px) a.worst_px = d, a.worst_frame = f, a.worst_corner = i;
     }
   a.limit_px = std::max(floor_px, 5.0 * median(distance));
-  a.kept.clear();
   for (std::size_t f = 0; f < n; ++f)
     if (distance[f] <= a.limit_px) a.kept.push_back(f);
   return a;
